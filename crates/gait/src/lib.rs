@@ -1,0 +1,1 @@
+//! aaslip gait (work in progress).

@@ -1,0 +1,19 @@
+//! Dense Bunch–Kaufman factorization (work in progress).
+
+use super::{Inertia, KktSolver, LinearSolverError};
+
+/// Dense pivoting LBLᵀ (Bunch–Kaufman) solver.
+#[derive(Debug, Default)]
+pub struct DenseBunchKaufman {}
+
+impl KktSolver for DenseBunchKaufman {
+    fn analyze(&mut self, _dim: usize, _rows: &[usize], _cols: &[usize]) -> Result<(), LinearSolverError> {
+        Err(LinearSolverError::NotReady("not implemented"))
+    }
+    fn factorize(&mut self, _values: &[f64]) -> Result<Inertia, LinearSolverError> {
+        Err(LinearSolverError::NotReady("not implemented"))
+    }
+    fn solve(&mut self, _rhs: &mut [f64]) -> Result<(), LinearSolverError> {
+        Err(LinearSolverError::NotReady("not implemented"))
+    }
+}

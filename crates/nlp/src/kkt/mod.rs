@@ -1,0 +1,53 @@
+//! Linear solvers for the symmetric indefinite KKT systems of the interior-point method.
+//!
+//! The solver core talks only to [`KktSolver`], so the factorization can be swapped: a sparse
+//! LDLᵀ from `faer` ([`SparseLdlt`]) by default, and a dense Bunch–Kaufman factorization
+//! ([`DenseBunchKaufman`]) as a fallback and for tests.
+
+mod dense;
+mod sparse;
+
+pub use dense::DenseBunchKaufman;
+pub use sparse::SparseLdlt;
+
+/// Inertia of a symmetric matrix: the numbers of positive, negative and zero eigenvalues.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Inertia {
+    /// Number of positive eigenvalues.
+    pub positive: usize,
+    /// Number of negative eigenvalues.
+    pub negative: usize,
+    /// Number of zero eigenvalues (pivots judged numerically zero).
+    pub zero: usize,
+}
+
+/// Failure of a linear solver.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LinearSolverError {
+    /// The structure passed to [`KktSolver::analyze`] is not valid.
+    #[error("invalid matrix structure: {0}")]
+    InvalidStructure(String),
+    /// The matrix is singular (or numerically so) and cannot be factorized as it is.
+    #[error("the matrix is singular")]
+    Singular,
+    /// [`KktSolver::solve`] or [`KktSolver::factorize`] was called out of order.
+    #[error("the solver is not ready: {0}")]
+    NotReady(&'static str),
+}
+
+/// A solver for a symmetric matrix `K` of fixed sparsity structure.
+///
+/// The structure is given once as the lower-triangle positions `(row, column)`, `row ≥ column`,
+/// of its entries; positions may repeat (values are summed). Each later factorization receives
+/// the values in the same order. Implementations do their symbolic work in
+/// [`KktSolver::analyze`] and must not allocate in [`KktSolver::factorize`] or
+/// [`KktSolver::solve`].
+pub trait KktSolver {
+    /// Analyse the structure of a `dim × dim` symmetric matrix (lower triangle triplets).
+    fn analyze(&mut self, dim: usize, rows: &[usize], cols: &[usize]) -> Result<(), LinearSolverError>;
+    /// Factorize the matrix with the given values (one per structure entry) and return its
+    /// inertia. A singular matrix may be reported either as an error or through `zero > 0`.
+    fn factorize(&mut self, values: &[f64]) -> Result<Inertia, LinearSolverError>;
+    /// Solve `K x = rhs` in place with the last factorization.
+    fn solve(&mut self, rhs: &mut [f64]) -> Result<(), LinearSolverError>;
+}

@@ -1,0 +1,90 @@
+//! Solver settings.
+
+use serde::{Deserialize, Serialize};
+
+/// How the barrier parameter `μ` is driven to zero.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum MuStrategy {
+    /// Fiacco–McCormick: solve each barrier problem to a tolerance, then decrease `μ`
+    /// superlinearly (IPOPT's default).
+    #[default]
+    Monotone,
+    /// Choose `μ` at every iteration from the complementarity (Mehrotra-like probing), with a
+    /// monotone safeguard when progress stalls.
+    Adaptive,
+}
+
+/// Which factorization solves the KKT systems.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum LinearSolverKind {
+    /// `faer`'s sparse LDLᵀ with an AMD ordering; symbolic analysis done once per structure.
+    #[default]
+    SparseLdlt,
+    /// Dense Bunch–Kaufman (pivoting LBLᵀ); for small problems and tests.
+    DenseBunchKaufman,
+}
+
+/// Settings of the interior-point solver. Defaults follow IPOPT's.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Options {
+    /// Overall (scaled) convergence tolerance (IPOPT `tol`).
+    pub tol: f64,
+    /// Absolute tolerance on the unscaled constraint violation (IPOPT `constr_viol_tol`).
+    pub constr_viol_tol: f64,
+    /// Absolute tolerance on the unscaled dual infeasibility (IPOPT `dual_inf_tol`).
+    pub dual_inf_tol: f64,
+    /// Absolute tolerance on the unscaled complementarity (IPOPT `compl_inf_tol`).
+    pub compl_inf_tol: f64,
+    /// Maximum number of iterations (restoration iterations included).
+    pub max_iter: usize,
+    /// Wall-clock limit in seconds (`f64::INFINITY` for none).
+    pub max_wall_time: f64,
+    /// Initial barrier parameter.
+    pub mu_init: f64,
+    /// Barrier strategy.
+    pub mu_strategy: MuStrategy,
+    /// Smallest barrier parameter.
+    pub mu_min: f64,
+    /// Relative relaxation of the bounds (IPOPT `bound_relax_factor`).
+    pub bound_relax_factor: f64,
+    /// Gradient-based scaling: scale any function whose gradient at the start exceeds this norm.
+    pub nlp_scaling_max_gradient: f64,
+    /// Relative push of the starting point into the interior (IPOPT `bound_push`).
+    pub bound_push: f64,
+    /// Absolute-relative push for two-sided bounds (IPOPT `bound_frac`).
+    pub bound_frac: f64,
+    /// Least-squares estimate of the initial constraint multipliers, kept only if below this.
+    pub constr_mult_init_max: f64,
+    /// Use the primal and dual values of a [`crate::WarmStart`] as given (no push into the interior
+    /// beyond `warm_start_bound_push`).
+    pub warm_start_bound_push: f64,
+    /// Linear solver for the KKT systems.
+    pub linear_solver: LinearSolverKind,
+    /// Print an iteration log in IPOPT's style to standard error.
+    pub print_log: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            tol: 1e-8,
+            constr_viol_tol: 1e-9,
+            dual_inf_tol: 1.0,
+            compl_inf_tol: 1e-4,
+            max_iter: 3000,
+            max_wall_time: f64::INFINITY,
+            mu_init: 0.1,
+            mu_strategy: MuStrategy::Monotone,
+            mu_min: 1e-11,
+            bound_relax_factor: 1e-8,
+            nlp_scaling_max_gradient: 100.0,
+            bound_push: 1e-2,
+            bound_frac: 1e-2,
+            constr_mult_init_max: 1e3,
+            warm_start_bound_push: 1e-9,
+            linear_solver: LinearSolverKind::SparseLdlt,
+            print_log: false,
+        }
+    }
+}

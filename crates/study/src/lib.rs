@@ -1,0 +1,1 @@
+//! aaslip study (work in progress).
