@@ -88,7 +88,7 @@ impl Default for CheckSettings {
             rel_tol: 1e-5,
             obj_factor: None,
             lambda: None,
-            seed: 0x5eed_0f_d1ff,
+            seed: 0x5eed_0fd1_ff00,
             check_hessian: true,
             max_listed: 20,
         }
@@ -186,10 +186,10 @@ pub struct PartSummary {
 
 impl PartSummary {
     fn record(&mut self, e: Entry) {
-        if self.worst_abs.map_or(true, |w| e.abs_error() > w.abs_error()) {
+        if !self.worst_abs.is_some_and(|w| w.abs_error() >= e.abs_error()) {
             self.worst_abs = Some(e);
         }
-        if self.worst_rel.map_or(true, |w| e.rel_error() > w.rel_error()) {
+        if !self.worst_rel.is_some_and(|w| w.rel_error() >= e.rel_error()) {
             self.worst_rel = Some(e);
         }
     }
@@ -551,8 +551,8 @@ impl Columns {
         let mut slots_start = vec![0];
         let mut slots = Vec::new();
         let mut k = 0;
-        for col in 0..ncols {
-            start[col] = rows.len();
+        for (col, col_start) in start.iter_mut().enumerate().take(ncols) {
+            *col_start = rows.len();
             while k < valid.len() && valid[k].0 == col {
                 let row = valid[k].1;
                 while k < valid.len() && valid[k].0 == col && valid[k].1 == row {
