@@ -1,0 +1,131 @@
+//! The Hock–Schittkowski test suite: every problem is solved from its standard start with both
+//! linear solvers and must reach its published optimal value (1e-6 relative, 1e-6 absolute at
+//! 0, or the digits published), with bounds and constraints satisfied to 1e-9; its hand-written
+//! derivatives are first checked against finite differences at the start and a perturbed point.
+
+mod common;
+
+use common::hs_problems as hs;
+use common::{run, verify_derivatives, DefProblem, Published};
+
+macro_rules! hs_tests {
+    ($($name:ident),* $(,)?) => {
+        $(
+            #[test]
+            fn $name() {
+                run(&hs::$name());
+            }
+        )*
+    };
+}
+
+hs_tests!(
+    hs001, hs002, hs003, hs004, hs005, hs006, hs007, hs010, hs011, hs012, hs013, hs014, hs015, hs016, hs018,
+    hs019, hs021, hs023, hs024, hs026, hs027, hs028, hs029, hs030, hs032, hs034, hs035, hs036, hs037, hs038,
+    hs039, hs040, hs041, hs042, hs043, hs044, hs045, hs046, hs047, hs048, hs049, hs050, hs051, hs052, hs053,
+    hs056, hs060, hs063, hs065, hs066, hs071, hs073, hs076, hs077, hs078, hs079, hs080, hs081, hs093, hs100,
+    hs104, hs106, hs108, hs110, hs113, hs116, hs118,
+);
+
+/// Independent of the solver: every problem's derivatives agree with finite differences.
+#[test]
+fn all_derivatives_match_finite_differences() {
+    let failures: Vec<String> = hs::all()
+        .iter()
+        .filter_map(|def| verify_derivatives(def).err())
+        .collect();
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// The suite is what it claims: enough distinct problems, consistent dimensions, published
+/// values whose tolerance is at least as strict as 1e-6 relative unless digits are missing.
+#[test]
+fn suite_is_well_formed() {
+    let all = hs::all();
+    assert!(all.len() >= 45, "only {} problems", all.len());
+    let mut names: Vec<&str> = all.iter().map(|d| d.name).collect();
+    names.sort_unstable();
+    names.dedup();
+    assert_eq!(names.len(), all.len(), "duplicate problem names");
+    for def in &all {
+        assert_eq!(def.xl.len(), def.n(), "{}", def.name);
+        assert_eq!(def.xu.len(), def.n(), "{}", def.name);
+        assert_eq!(def.gu.len(), def.m(), "{}", def.name);
+        assert!(!def.optima.is_empty(), "{}", def.name);
+        let problem = DefProblem::new(def);
+        let (jac_nnz, hess_nnz) = problem.nnz();
+        assert!(
+            jac_nnz <= def.n() * def.m() && hess_nnz <= def.n() * (def.n() + 1) / 2,
+            "{}",
+            def.name
+        );
+        for p in &def.optima {
+            if let Published::Digits(s) = p {
+                let digits = s.chars().filter(char::is_ascii_digit).collect::<String>();
+                let significant = digits.trim_start_matches('0').len();
+                // Values published with at least 7 significant digits are held to 1e-6.
+                if significant >= 7 {
+                    assert!(p.tolerance() <= 1e-6 * p.value().abs(), "{}: {s}", def.name);
+                }
+            }
+        }
+    }
+}
+
+/// Repeated structure positions are summed by the solver: hs071 and hs108 (whose Hessian
+/// code adds several terms at the same positions) solved with the repeats kept.
+#[test]
+fn duplicate_structure_entries() {
+    for def in [hs::hs071(), hs::hs108(), hs::hs116()] {
+        let kept = DefProblem::with_merging(&def, false);
+        let merged = DefProblem::new(&def);
+        assert!(
+            kept.nnz().1 > merged.nnz().1,
+            "{}: no repeated Hessian positions",
+            def.name
+        );
+        let mut kept = kept;
+        let sol = nlp::Solver::new(nlp::Options::default()).solve(&mut kept);
+        if let Err(e) = common::verify_solution(&def, &sol) {
+            panic!("{} with repeated entries: {e}", def.name);
+        }
+    }
+}
+
+/// The derivative verification used above does catch defects in a definition.
+#[test]
+fn derivative_verification_catches_defects() {
+    let mut def = hs::hs071();
+    // Hessian without the constraint terms.
+    def.hess = |x, s, _, h| (hs::hs071().hess)(x, s, &[0.0, 0.0], h);
+    assert!(verify_derivatives(&def).is_err());
+
+    let mut def = hs::hs071();
+    // Jacobian without the entry (1, 3).
+    def.jac = |x, j| {
+        for i in 0..4 {
+            j.add(
+                0,
+                i,
+                x.iter()
+                    .enumerate()
+                    .filter(|(k, _)| *k != i)
+                    .map(|(_, v)| v)
+                    .product(),
+            );
+        }
+        for (i, xi) in x.iter().enumerate().take(3) {
+            j.add(1, i, 2.0 * xi);
+        }
+    };
+    let err = verify_derivatives(&def).unwrap_err();
+    assert!(err.contains("NOT IN STRUCTURE"), "{err}");
+
+    let mut def = hs::hs104();
+    // A wrong exponent in the objective gradient.
+    def.grad = |x, g| {
+        (hs::hs104().grad)(x, g);
+        g[6] *= 1.001;
+    };
+    assert!(verify_derivatives(&def).is_err());
+}
