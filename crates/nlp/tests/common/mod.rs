@@ -4,6 +4,7 @@
 #![allow(dead_code, clippy::needless_range_loop)]
 
 pub mod hs_problems;
+pub mod ocp;
 
 use nlp::check::{check_derivatives, CheckSettings};
 use nlp::{EvalError, EvalResult, LinearSolverKind, Options, Problem, Solution, Solver, Status};
