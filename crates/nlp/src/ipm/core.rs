@@ -291,7 +291,6 @@ pub(crate) struct Core<'a, K: KktSolver + ?Sized> {
     settings: RunSettings<'a>,
     stats: &'a mut Statistics,
     nw: usize,
-    dim: usize,
     bounds: Bounds,
     // iterate
     w: Vec<f64>,
@@ -380,7 +379,7 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
                 upper[i] = lay.g_upper[j] + relax(lay.g_upper[j], cs);
             }
         }
-        let (dim, kkt_rows, kkt_cols) = lay.kkt_structure();
+        let (_, kkt_rows, kkt_cols) = lay.kkt_structure();
         let nnz = kkt_rows.len();
         Self {
             lay,
@@ -388,7 +387,6 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
             settings,
             stats,
             nw,
-            dim,
             bounds: Bounds {
                 lower,
                 upper,
@@ -431,11 +429,6 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
             theta_min: 0.0,
             tiny_steps: 0,
         }
-    }
-
-    /// The internal bounds (relaxed), for the restoration phase.
-    pub(crate) fn bounds(&self) -> &Bounds {
-        &self.bounds
     }
 
     fn time_up(&self) -> bool {
@@ -1080,7 +1073,6 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
                         layout: self.lay,
                         bounds: &self.bounds,
                         w: &self.w,
-                        lambda: &self.lam,
                         z_lower: &self.zl,
                         z_upper: &self.zu,
                         cres: &self.cres,
@@ -1359,7 +1351,6 @@ pub(crate) struct RestorationRequest<'r, P: ?Sized> {
     pub layout: &'r Layout,
     pub bounds: &'r Bounds,
     pub w: &'r [f64],
-    pub lambda: &'r [f64],
     pub z_lower: &'r [f64],
     pub z_upper: &'r [f64],
     pub cres: &'r [f64],
