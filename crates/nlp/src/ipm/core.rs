@@ -379,7 +379,7 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
                 upper[i] = lay.g_upper[j] + relax(lay.g_upper[j], cs);
             }
         }
-        let (_, kkt_rows, kkt_cols) = lay.kkt_structure();
+        let (dim, kkt_rows, kkt_cols) = lay.kkt_structure();
         let nnz = kkt_rows.len();
         Self {
             lay,
