@@ -1,19 +1,436 @@
-//! Dense Bunch–Kaufman factorization (work in progress).
+//! Dense Bunch–Kaufman (pivoting LBLᵀ) factorization with `faer`.
+//!
+//! The matrix is assembled densely (`dim²` numbers) and factorized as `P K Pᵀ = L B Lᵀ` with
+//! `B` block diagonal (1×1 and 2×2 blocks), using `faer`'s blocked Bunch–Kaufman with partial
+//! pivoting on the column and the remaining diagonal. The pivoting makes it robust for any
+//! symmetric matrix, at `O(dim³)` cost: meant for small problems, as a fallback, and as a
+//! reference in tests.
 
-use super::{Inertia, KktSolver, LinearSolverError};
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::linalg::cholesky::lblt;
+use faer::perm::PermRef;
+use faer::{Col, Conj, Mat, MatMut, Par, Spec};
+
+use super::sparse::DEFAULT_ZERO_PIVOT_TOLERANCE;
+use super::{check_lower_triplets, Inertia, KktSolver, LinearSolverError};
 
 /// Dense pivoting LBLᵀ (Bunch–Kaufman) solver.
-#[derive(Debug, Default)]
-pub struct DenseBunchKaufman {}
+///
+/// The inertia is counted over the blocks of `B`: the sign of each 1×1 pivot, and the signs of
+/// both eigenvalues of each 2×2 pivot. An eigenvalue `λ` with `|λ| ≤ tol · max|K_ij|`
+/// (`tol` = [`DEFAULT_ZERO_PIVOT_TOLERANCE`] unless changed) counts as zero; a non-finite
+/// matrix entry makes [`KktSolver::factorize`] return [`LinearSolverError::Singular`].
+pub struct DenseBunchKaufman {
+    zero_pivot_tol: f64,
+    dim: usize,
+    /// Lower-triangle position of each input triplet.
+    rows: Vec<usize>,
+    cols: Vec<usize>,
+    /// The matrix, overwritten by `L` (strict lower part) and the diagonal of `B`.
+    a: Mat<f64>,
+    /// Sub-diagonal of `B`: nonzero at `i` when rows `i, i+1` form a 2×2 block.
+    subdiag: Col<f64>,
+    perm: Vec<usize>,
+    perm_inv: Vec<usize>,
+    mem: MemBuffer,
+    analyzed: bool,
+    factorized: bool,
+}
+
+impl std::fmt::Debug for DenseBunchKaufman {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("DenseBunchKaufman")
+            .field("zero_pivot_tol", &self.zero_pivot_tol)
+            .field("dim", &self.dim)
+            .field("entries", &self.rows.len())
+            .field("analyzed", &self.analyzed)
+            .field("factorized", &self.factorized)
+            .finish()
+    }
+}
+
+impl Default for DenseBunchKaufman {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl DenseBunchKaufman {
+    /// A solver with the default zero-pivot tolerance.
+    pub fn new() -> Self {
+        Self {
+            zero_pivot_tol: DEFAULT_ZERO_PIVOT_TOLERANCE,
+            dim: 0,
+            rows: Vec::new(),
+            cols: Vec::new(),
+            a: Mat::new(),
+            subdiag: Col::zeros(0),
+            perm: Vec::new(),
+            perm_inv: Vec::new(),
+            mem: MemBuffer::new(StackReq::EMPTY),
+            analyzed: false,
+            factorized: false,
+        }
+    }
+
+    /// Set the relative threshold under which an eigenvalue of a pivot block counts as zero:
+    /// `|λ| ≤ tol · max|K_ij|`.
+    pub fn set_zero_pivot_tolerance(&mut self, tol: f64) {
+        self.zero_pivot_tol = tol.max(0.0);
+    }
+
+    /// The relative zero-pivot threshold in use.
+    pub fn zero_pivot_tolerance(&self) -> f64 {
+        self.zero_pivot_tol
+    }
+}
+
+/// Count the eigenvalue `lambda` into `inertia`.
+fn count(inertia: &mut Inertia, lambda: f64, tol: f64) {
+    if lambda.abs() <= tol {
+        inertia.zero += 1;
+    } else if lambda > 0.0 {
+        inertia.positive += 1;
+    } else {
+        inertia.negative += 1;
+    }
+}
+
+/// Eigenvalues of the symmetric 2×2 block `[a, b; b, c]`, the larger-magnitude one computed
+/// directly and the other from the determinant to avoid cancellation.
+fn eigenvalues_2x2(a: f64, b: f64, c: f64) -> (f64, f64) {
+    let mid = 0.5 * (a + c);
+    let rad = f64::hypot(0.5 * (a - c), b);
+    let det = a.mul_add(c, -b * b);
+    let big = if mid >= 0.0 { mid + rad } else { mid - rad };
+    if big == 0.0 {
+        (0.0, 0.0)
+    } else {
+        (big, det / big)
+    }
+}
 
 impl KktSolver for DenseBunchKaufman {
-    fn analyze(&mut self, _dim: usize, _rows: &[usize], _cols: &[usize]) -> Result<(), LinearSolverError> {
-        Err(LinearSolverError::NotReady("not implemented"))
+    fn analyze(&mut self, dim: usize, rows: &[usize], cols: &[usize]) -> Result<(), LinearSolverError> {
+        self.analyzed = false;
+        self.factorized = false;
+        check_lower_triplets(dim, rows, cols)?;
+        dim.checked_mul(dim)
+            .and_then(|n2| n2.checked_mul(std::mem::size_of::<f64>()))
+            .ok_or_else(|| LinearSolverError::InvalidStructure(format!("{dim}×{dim} is too large")))?;
+        self.dim = dim;
+        self.rows = rows.to_vec();
+        self.cols = cols.to_vec();
+        self.a = Mat::zeros(dim, dim);
+        self.subdiag = Col::zeros(dim);
+        self.perm = vec![0; dim];
+        self.perm_inv = vec![0; dim];
+        let req = StackReq::or(
+            lblt::factor::cholesky_in_place_scratch::<usize, f64>(dim, Par::Seq, Spec::default()),
+            lblt::solve::solve_in_place_scratch::<usize, f64>(dim, 1, Par::Seq),
+        );
+        self.mem = MemBuffer::try_new(req)
+            .map_err(|_| LinearSolverError::InvalidStructure("out of memory for the workspace".into()))?;
+        self.analyzed = true;
+        Ok(())
     }
-    fn factorize(&mut self, _values: &[f64]) -> Result<Inertia, LinearSolverError> {
-        Err(LinearSolverError::NotReady("not implemented"))
+
+    fn factorize(&mut self, values: &[f64]) -> Result<Inertia, LinearSolverError> {
+        self.factorized = false;
+        if !self.analyzed {
+            return Err(LinearSolverError::NotReady("factorize before analyze"));
+        }
+        if values.len() != self.rows.len() {
+            return Err(LinearSolverError::InvalidStructure(format!(
+                "{} values for a structure of {} entries",
+                values.len(),
+                self.rows.len()
+            )));
+        }
+        let n = self.dim;
+        // faer's LBLᵀ reads and writes the lower triangle only.
+        for j in 0..n {
+            self.a.as_mut().col_mut(j).subrows_mut(j, n - j).fill(0.0);
+        }
+        for ((&r, &c), &v) in self.rows.iter().zip(&self.cols).zip(values) {
+            self.a[(r, c)] += v;
+        }
+        let mut scale = 0.0f64;
+        for j in 0..n {
+            for &v in self.a.col(j).subrows(j, n - j).iter() {
+                if !v.is_finite() {
+                    return Err(LinearSolverError::Singular);
+                }
+                scale = scale.max(v.abs());
+            }
+        }
+        let stack = MemStack::new(&mut self.mem);
+        lblt::factor::cholesky_in_place(
+            self.a.as_mut(),
+            self.subdiag.as_mut().as_diagonal_mut(),
+            &mut self.perm,
+            &mut self.perm_inv,
+            Par::Seq,
+            stack,
+            Spec::default(),
+        );
+        let tol = self.zero_pivot_tol * scale;
+        let mut inertia = Inertia::default();
+        let mut i = 0;
+        while i < n {
+            let a = self.a[(i, i)];
+            let b = self.subdiag[i];
+            if b != 0.0 && i + 1 < n {
+                let (l1, l2) = eigenvalues_2x2(a, b, self.a[(i + 1, i + 1)]);
+                if !(l1.is_finite() && l2.is_finite()) {
+                    return Err(LinearSolverError::Singular);
+                }
+                count(&mut inertia, l1, tol);
+                count(&mut inertia, l2, tol);
+                i += 2;
+            } else {
+                if !a.is_finite() {
+                    return Err(LinearSolverError::Singular);
+                }
+                count(&mut inertia, a, tol);
+                i += 1;
+            }
+        }
+        self.factorized = true;
+        Ok(inertia)
     }
-    fn solve(&mut self, _rhs: &mut [f64]) -> Result<(), LinearSolverError> {
-        Err(LinearSolverError::NotReady("not implemented"))
+
+    fn solve(&mut self, rhs: &mut [f64]) -> Result<(), LinearSolverError> {
+        if !self.factorized {
+            return Err(LinearSolverError::NotReady(
+                "solve without a successful factorization",
+            ));
+        }
+        let n = self.dim;
+        if rhs.len() != n {
+            return Err(LinearSolverError::InvalidStructure(format!(
+                "right-hand side of length {} for a {n}×{n} matrix",
+                rhs.len()
+            )));
+        }
+        let stack = MemStack::new(&mut self.mem);
+        lblt::solve::solve_in_place_with_conj(
+            self.a.as_ref(),
+            self.a.as_ref().diagonal(),
+            self.subdiag.as_ref().as_diagonal(),
+            Conj::No,
+            PermRef::new_checked(&self.perm, &self.perm_inv, n),
+            MatMut::from_column_major_slice_mut(rhs, n, 1),
+            Par::Seq,
+            stack,
+        );
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::test_support::{
+        eigen_inertia, factor_and_solve, random_kkt, refactor_and_solve, Kind, Rng,
+    };
+    use super::*;
+
+    #[test]
+    fn inertia_matches_eigenvalues_for_all_kinds() {
+        let mut rng = Rng::new(11);
+        let mut checked = 0;
+        for trial in 0..60 {
+            let kind = [
+                Kind::QuasiDefinite,
+                Kind::Indefinite,
+                Kind::IndefiniteUnregularized,
+            ][trial % 3];
+            let n = 1 + rng.below(90);
+            let m = rng.below(n + 1);
+            let t = random_kkt(&mut rng, n, m, kind);
+            let (reference, min_rel) = eigen_inertia(&t.dense(), 1e-12);
+            if min_rel < 1e-8 {
+                continue;
+            }
+            checked += 1;
+            let mut solver = DenseBunchKaufman::new();
+            let (inertia, residual) = factor_and_solve(&mut solver, &t, &mut rng);
+            assert_eq!(inertia, reference, "trial {trial} {kind:?} n={n} m={m}");
+            // Pivoting bounds the growth: backward stable.
+            assert!(residual < 1e-13, "trial {trial}: residual {residual:e}");
+        }
+        assert!(checked >= 50, "only {checked} well-conditioned draws");
+    }
+
+    #[test]
+    fn two_by_two_blocks_give_both_signs() {
+        // [0 1; 1 0] needs a 2×2 pivot: eigenvalues ±1.
+        let mut solver = DenseBunchKaufman::new();
+        solver.analyze(2, &[0, 1, 1], &[0, 0, 1]).unwrap();
+        let inertia = solver.factorize(&[0.0, 1.0, 0.0]).unwrap();
+        assert_eq!(
+            inertia,
+            Inertia {
+                positive: 1,
+                negative: 1,
+                zero: 0
+            }
+        );
+        assert_ne!(solver.subdiag[0], 0.0, "expected a 2×2 pivot");
+        let mut x = [3.0, 5.0];
+        solver.solve(&mut x).unwrap();
+        assert_eq!(x, [5.0, 3.0]);
+        // Two 2×2 blocks: [ε 1; 1 ε] ⊕ [−ε 1; 1 −ε] has eigenvalues ±1 + ε, ±1 − ε.
+        let e = 1e-3;
+        solver
+            .analyze(4, &[0, 1, 1, 2, 3, 3], &[0, 0, 1, 2, 2, 3])
+            .unwrap();
+        let inertia = solver.factorize(&[e, 1.0, e, -e, 1.0, -e]).unwrap();
+        assert_eq!(
+            inertia,
+            Inertia {
+                positive: 2,
+                negative: 2,
+                zero: 0
+            }
+        );
+        assert!(
+            solver.subdiag[0] != 0.0 && solver.subdiag[2] != 0.0,
+            "expected 2×2 pivots"
+        );
+        // Blocks with eigenvalues of one sign (possible in larger matrices) are counted too.
+        let (l1, l2) = eigenvalues_2x2(2.0, 1.0, 2.0);
+        assert!((l1 - 3.0).abs() < 1e-15 && (l2 - 1.0).abs() < 1e-15);
+        let (l1, l2) = eigenvalues_2x2(-2.0, 1.0, -2.0);
+        assert!((l1 + 3.0).abs() < 1e-15 && (l2 + 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn duplicates_are_summed() {
+        let rows = [0, 1, 0, 1, 2, 1, 2, 2, 1];
+        let cols = [0, 0, 0, 1, 1, 0, 2, 2, 1];
+        let vals = [3.0, 0.25, 1.0, 3.5, 2.0, 0.75, -2.0, -3.0, -0.5];
+        let x_true = [1.0, -2.0, 0.5];
+        let b = [
+            4.0 * 1.0 + 1.0 * -2.0,
+            1.0 * 1.0 + 3.0 * -2.0 + 2.0 * 0.5,
+            2.0 * -2.0 - 5.0 * 0.5,
+        ];
+        let mut solver = DenseBunchKaufman::new();
+        solver.analyze(3, &rows, &cols).unwrap();
+        assert_eq!(
+            solver.factorize(&vals).unwrap(),
+            Inertia {
+                positive: 2,
+                negative: 1,
+                zero: 0
+            }
+        );
+        let mut x = b;
+        solver.solve(&mut x).unwrap();
+        for (xi, ti) in x.iter().zip(&x_true) {
+            assert!((xi - ti).abs() < 1e-14, "{x:?}");
+        }
+    }
+
+    #[test]
+    fn singular_matrices_are_reported() {
+        let mut solver = DenseBunchKaufman::new();
+        // Two identical constraint rows, δc = 0: one zero eigenvalue.
+        let rows = [0, 1, 2, 2, 3, 3, 2, 3];
+        let cols = [0, 1, 0, 1, 0, 1, 2, 3];
+        solver.analyze(4, &rows, &cols).unwrap();
+        let inertia = solver
+            .factorize(&[1.0, 2.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0])
+            .unwrap();
+        assert_eq!(
+            inertia,
+            Inertia {
+                positive: 2,
+                negative: 1,
+                zero: 1
+            }
+        );
+        // A zero row and column.
+        solver.analyze(3, &[0, 1, 2, 1], &[0, 1, 2, 0]).unwrap();
+        let inertia = solver.factorize(&[1.0, 0.0, 2.0, 0.0]).unwrap();
+        assert_eq!(
+            inertia,
+            Inertia {
+                positive: 2,
+                negative: 0,
+                zero: 1
+            }
+        );
+        assert_eq!(
+            solver.factorize(&[1.0, f64::NAN, 2.0, 0.0]),
+            Err(LinearSolverError::Singular)
+        );
+        assert!(matches!(
+            solver.solve(&mut [0.0; 3]),
+            Err(LinearSolverError::NotReady(_))
+        ));
+        // A rank-one 2×2 block [1 1; 1 1] ⊕ [1]: a zero eigenvalue.
+        solver.analyze(3, &[0, 1, 1, 2], &[0, 0, 1, 2]).unwrap();
+        let inertia = solver.factorize(&[1.0, 1.0, 1.0, 1.0]).unwrap();
+        assert_eq!(
+            inertia,
+            Inertia {
+                positive: 2,
+                negative: 0,
+                zero: 1
+            }
+        );
+    }
+
+    #[test]
+    fn refactorize_with_new_values() {
+        let mut rng = Rng::new(13);
+        let t1 = random_kkt(&mut rng, 50, 20, Kind::Indefinite);
+        let mut solver = DenseBunchKaufman::new();
+        solver.analyze(t1.dim, &t1.rows, &t1.cols).unwrap();
+        for round in 0..5 {
+            let mut t = t1.clone();
+            for v in &mut t.vals {
+                *v *= rng.range(0.5, 1.5);
+            }
+            let (reference, min_rel) = eigen_inertia(&t.dense(), 1e-12);
+            if min_rel < 1e-8 {
+                continue;
+            }
+            let (inertia, residual) = refactor_and_solve(&mut solver, &t, &mut rng);
+            assert_eq!(inertia, reference, "round {round}");
+            assert!(residual < 1e-13, "round {round}: {residual:e}");
+        }
+    }
+
+    #[test]
+    fn misuse_is_an_error() {
+        let mut solver = DenseBunchKaufman::new();
+        assert!(matches!(
+            solver.factorize(&[]),
+            Err(LinearSolverError::NotReady(_))
+        ));
+        assert!(matches!(
+            solver.solve(&mut []),
+            Err(LinearSolverError::NotReady(_))
+        ));
+        assert!(matches!(
+            solver.analyze(2, &[0], &[1]),
+            Err(LinearSolverError::InvalidStructure(_))
+        ));
+        solver.analyze(2, &[0, 1], &[0, 1]).unwrap();
+        assert!(matches!(
+            solver.factorize(&[1.0]),
+            Err(LinearSolverError::InvalidStructure(_))
+        ));
+        solver.factorize(&[1.0, -1.0]).unwrap();
+        assert!(matches!(
+            solver.solve(&mut [1.0]),
+            Err(LinearSolverError::InvalidStructure(_))
+        ));
+        solver.analyze(0, &[], &[]).unwrap();
+        assert_eq!(solver.factorize(&[]).unwrap(), Inertia::default());
+        solver.solve(&mut []).unwrap();
     }
 }

@@ -6,9 +6,11 @@
 
 mod dense;
 mod sparse;
+#[cfg(test)]
+mod test_support;
 
 pub use dense::DenseBunchKaufman;
-pub use sparse::SparseLdlt;
+pub use sparse::{SparseLdlt, SparseLdltMethod, DEFAULT_ZERO_PIVOT_TOLERANCE};
 
 /// Inertia of a symmetric matrix: the numbers of positive, negative and zero eigenvalues.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -50,4 +52,23 @@ pub trait KktSolver {
     fn factorize(&mut self, values: &[f64]) -> Result<Inertia, LinearSolverError>;
     /// Solve `K x = rhs` in place with the last factorization.
     fn solve(&mut self, rhs: &mut [f64]) -> Result<(), LinearSolverError>;
+}
+
+/// Check that the triplets are in the lower triangle of a `dim × dim` matrix.
+fn check_lower_triplets(dim: usize, rows: &[usize], cols: &[usize]) -> Result<(), LinearSolverError> {
+    if rows.len() != cols.len() {
+        return Err(LinearSolverError::InvalidStructure(format!(
+            "{} row indices but {} column indices",
+            rows.len(),
+            cols.len()
+        )));
+    }
+    for (t, (&r, &c)) in rows.iter().zip(cols).enumerate() {
+        if r >= dim || c > r {
+            return Err(LinearSolverError::InvalidStructure(format!(
+                "entry {t} at ({r}, {c}) is not in the lower triangle of a {dim}×{dim} matrix"
+            )));
+        }
+    }
+    Ok(())
 }

@@ -1,19 +1,718 @@
-//! Sparse LDLᵀ factorization with faer (work in progress).
+//! Sparse LDLᵀ factorization with `faer`, without pivoting.
+//!
+//! [`KktSolver::analyze`] computes an AMD fill-reducing ordering `P`, the symbolic factor of
+//! `P K Pᵀ`, and the map from each input triplet to its slot in the permuted matrix; every buffer
+//! the later calls need is allocated there. [`KktSolver::factorize`] scatters the values, runs
+//! `faer`'s numeric LDLᵀ (simplicial or supernodal) and reads the inertia from the signs of `D`.
+//! [`KktSolver::solve`] applies the permutation and the two triangular solves.
+//!
+//! **No pivoting happens.** The elimination order is fixed by the symbolic analysis, so a pivot
+//! can come out tiny or zero even when the matrix is well conditioned (a zero diagonal entry is
+//! eliminated before the entries that would fill it in). For the regularized IPOPT matrix
+//! `[W + Σ + δw I, Jᵀ; J, −δc I]` this is safe when it is quasi-definite (`W + Σ + δw I ≻ 0`,
+//! `δc > 0`): every symmetric ordering then has an LDLᵀ factorization. Otherwise the caller
+//! relies on its inertia correction (raise `δw`, `δc` when the inertia is wrong or a pivot is
+//! zero) and on iterative refinement of the solution to recover accuracy lost to growth in `L`.
+//!
+//! `faer` can also regularize pivots dynamically (replace a pivot of the wrong sign by ±δ, given
+//! the expected signs: `+` for the first `n` rows, `−` for the last `m`). That would always
+//! produce the quasi-definite inertia and so hide the information the interior-point method
+//! needs; it is deliberately not used here. A caller that only wants a solution of a system it
+//! knows to be quasi-definite up to rounding could use it instead of a refactorization.
 
-use super::{Inertia, KktSolver, LinearSolverError};
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, simplicial, supernodal, CholeskySymbolicParams, SymbolicCholesky,
+    SymbolicCholeskyRaw, SymmetricOrdering,
+};
+use faer::sparse::linalg::SupernodalThreshold;
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef};
+use faer::{Conj, MatMut, Par, Side, Spec};
 
-/// Sparse LDLᵀ solver (faer).
-#[derive(Debug, Default)]
-pub struct SparseLdlt {}
+use super::{check_lower_triplets, Inertia, KktSolver, LinearSolverError};
+
+/// Default relative threshold below which a pivot counts as zero (see
+/// [`SparseLdlt::set_zero_pivot_tolerance`]).
+pub const DEFAULT_ZERO_PIVOT_TOLERANCE: f64 = 1e-14;
+
+/// How the numeric LDLᵀ factorization is organised.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SparseLdltMethod {
+    /// Let `faer` choose from the flop count per factor entry (its default heuristic).
+    #[default]
+    Auto,
+    /// Column by column (up-looking); fastest when the factor stays very sparse.
+    Simplicial,
+    /// By supernodes (blocks of columns sharing a pattern), with dense kernels; fastest when
+    /// the factor has dense parts.
+    Supernodal,
+}
+
+/// Sparse LDLᵀ solver (`faer`, AMD ordering, no pivoting).
+///
+/// The inertia is read from the signs of `D`. A pivot `d` with `|d| ≤ tol · max|K_ij|`
+/// (`tol` = [`DEFAULT_ZERO_PIVOT_TOLERANCE`] unless changed) is counted as zero; an exactly
+/// zero or non-finite pivot, or a non-finite matrix entry, makes [`KktSolver::factorize`]
+/// return [`LinearSolverError::Singular`]. After a factorization that counted zero pivots,
+/// [`KktSolver::solve`] still runs, but its result is meaningless for the singular directions.
+pub struct SparseLdlt {
+    method: SparseLdltMethod,
+    zero_pivot_tol: f64,
+    analysis: Option<Analysis>,
+    factorized: bool,
+}
+
+impl Default for SparseLdlt {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl std::fmt::Debug for SparseLdlt {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SparseLdlt")
+            .field("method", &self.method)
+            .field("zero_pivot_tol", &self.zero_pivot_tol)
+            .field("dim", &self.analysis.as_ref().map(|a| a.dim))
+            .field("chosen_method", &self.chosen_method())
+            .field("factor_len", &self.factor_len())
+            .field("factorized", &self.factorized)
+            .finish()
+    }
+}
+
+/// Everything fixed by the structure, and the buffers reused by every factorization.
+struct Analysis {
+    dim: usize,
+    /// Number of input triplets.
+    n_entries: usize,
+    /// Symbolic factor of `P K Pᵀ` (also holds `P`, which we do not use through it).
+    symbolic: SymbolicCholesky<usize>,
+    /// `perm_fwd[i]` = original index of permuted row `i`.
+    perm_fwd: Vec<usize>,
+    /// `perm_inv[j]` = permuted index of original row `j`.
+    perm_inv: Vec<usize>,
+    /// Structure of `P K Pᵀ`: upper triangle for the simplicial factorization, lower for the
+    /// supernodal one (what each `faer` kernel reads), rows sorted, no duplicates.
+    a_structure: SymbolicSparseColMat<usize>,
+    a_values: Vec<f64>,
+    /// Slot in `a_values` of each input triplet.
+    slot: Vec<usize>,
+    /// Values of `L` and `D` (`D` on the diagonal).
+    l_values: Vec<f64>,
+    /// Position of each pivot `D_kk` in `l_values`.
+    d_pos: Vec<usize>,
+    /// Workspace of the numeric factorization and of the solve.
+    mem: MemBuffer,
+    /// Permuted right-hand side.
+    x: Vec<f64>,
+}
+
+impl SparseLdlt {
+    /// A solver with `faer`'s choice between simplicial and supernodal factorization.
+    pub fn new() -> Self {
+        Self::with_method(SparseLdltMethod::Auto)
+    }
+
+    /// A solver that always uses the given factorization method.
+    pub fn with_method(method: SparseLdltMethod) -> Self {
+        Self {
+            method,
+            zero_pivot_tol: DEFAULT_ZERO_PIVOT_TOLERANCE,
+            analysis: None,
+            factorized: false,
+        }
+    }
+
+    /// Set the relative threshold under which a pivot counts as zero: `|d| ≤ tol · max|K_ij|`.
+    /// `0` counts only exact zeros (which are reported as [`LinearSolverError::Singular`]).
+    pub fn set_zero_pivot_tolerance(&mut self, tol: f64) {
+        self.zero_pivot_tol = tol.max(0.0);
+    }
+
+    /// The relative zero-pivot threshold in use.
+    pub fn zero_pivot_tolerance(&self) -> f64 {
+        self.zero_pivot_tol
+    }
+
+    /// The method the last analysis chose ([`SparseLdltMethod::Simplicial`] or
+    /// [`SparseLdltMethod::Supernodal`]), or `None` before [`KktSolver::analyze`].
+    pub fn chosen_method(&self) -> Option<SparseLdltMethod> {
+        self.analysis.as_ref().map(|a| match a.symbolic.raw() {
+            SymbolicCholeskyRaw::Simplicial(_) => SparseLdltMethod::Simplicial,
+            SymbolicCholeskyRaw::Supernodal(_) => SparseLdltMethod::Supernodal,
+        })
+    }
+
+    /// Number of stored entries of the factor `L` (diagonal included), or `None` before
+    /// [`KktSolver::analyze`].
+    pub fn factor_len(&self) -> Option<usize> {
+        self.analysis.as_ref().map(|a| a.l_values.len())
+    }
+}
+
+/// The lower-triangle CSC structure of the distinct positions of a triplet list.
+struct LowerCsc {
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    /// For each triplet, the index of its distinct position.
+    distinct: Vec<usize>,
+}
+
+/// Check the triplets and sort them by (column, row), merging duplicates.
+fn lower_csc(dim: usize, rows: &[usize], cols: &[usize]) -> Result<LowerCsc, LinearSolverError> {
+    check_lower_triplets(dim, rows, cols)?;
+    let nnz = rows.len();
+    // Two stable counting sorts: by row, then by column, give (column, row) order.
+    let by_row = counting_sort(dim, nnz, |t| rows[t], 0..nnz);
+    let by_col = counting_sort(dim, nnz, |t| cols[t], by_row.into_iter());
+    let mut col_ptr = vec![0usize; dim + 1];
+    let mut row_idx = Vec::with_capacity(nnz);
+    let mut distinct = vec![0usize; nnz];
+    let mut last: Option<(usize, usize)> = None;
+    for t in by_col {
+        let pos = (cols[t], rows[t]);
+        if last != Some(pos) {
+            row_idx.push(pos.1);
+            col_ptr[pos.0 + 1] += 1;
+            last = Some(pos);
+        }
+        distinct[t] = row_idx.len() - 1;
+    }
+    for j in 0..dim {
+        col_ptr[j + 1] += col_ptr[j];
+    }
+    Ok(LowerCsc {
+        col_ptr,
+        row_idx,
+        distinct,
+    })
+}
+
+/// Stable counting sort of the items `order` by `key(item) < n_keys`.
+fn counting_sort(
+    n_keys: usize,
+    n_items: usize,
+    key: impl Fn(usize) -> usize,
+    order: impl Iterator<Item = usize> + Clone,
+) -> Vec<usize> {
+    let mut start = vec![0usize; n_keys + 1];
+    for t in order.clone() {
+        start[key(t) + 1] += 1;
+    }
+    for k in 0..n_keys {
+        start[k + 1] += start[k];
+    }
+    let mut out = vec![0usize; n_items];
+    for t in order {
+        let k = key(t);
+        out[start[k]] = t;
+        start[k] += 1;
+    }
+    out
+}
+
+impl Analysis {
+    fn new(
+        dim: usize,
+        rows: &[usize],
+        cols: &[usize],
+        method: SparseLdltMethod,
+    ) -> Result<Self, LinearSolverError> {
+        let LowerCsc {
+            col_ptr,
+            row_idx,
+            distinct,
+        } = lower_csc(dim, rows, cols)?;
+        let structure = SymbolicSparseColMatRef::new_checked(dim, dim, &col_ptr, None, &row_idx);
+        let params = CholeskySymbolicParams {
+            supernodal_flop_ratio_threshold: match method {
+                SparseLdltMethod::Auto => SupernodalThreshold::AUTO,
+                SparseLdltMethod::Simplicial => SupernodalThreshold::FORCE_SIMPLICIAL,
+                SparseLdltMethod::Supernodal => SupernodalThreshold::FORCE_SUPERNODAL,
+            },
+            ..Default::default()
+        };
+        let symbolic = factorize_symbolic_cholesky(structure, Side::Lower, SymmetricOrdering::Amd, params)
+            .map_err(|e| LinearSolverError::InvalidStructure(format!("symbolic analysis failed: {e:?}")))?;
+        let (perm_fwd, perm_inv) = match symbolic.perm() {
+            Some(p) => (p.arrays().0.to_vec(), p.arrays().1.to_vec()),
+            None => ((0..dim).collect(), (0..dim).collect()),
+        };
+        let supernodal = matches!(symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_));
+
+        // Permuted structure, in the triangle the numeric kernel reads.
+        let n_distinct = row_idx.len();
+        let mut perm_row = vec![0usize; n_distinct];
+        let mut perm_col = vec![0usize; n_distinct];
+        for j in 0..dim {
+            for p in col_ptr[j]..col_ptr[j + 1] {
+                let (a, b) = (perm_inv[row_idx[p]], perm_inv[j]);
+                let (lo, hi) = if a < b { (a, b) } else { (b, a) };
+                (perm_row[p], perm_col[p]) = if supernodal { (hi, lo) } else { (lo, hi) };
+            }
+        }
+        let by_row = counting_sort(dim, n_distinct, |p| perm_row[p], 0..n_distinct);
+        let by_col = counting_sort(dim, n_distinct, |p| perm_col[p], by_row.into_iter());
+        let mut a_col_ptr = vec![0usize; dim + 1];
+        let mut a_row_idx = vec![0usize; n_distinct];
+        let mut distinct_slot = vec![0usize; n_distinct];
+        for (s, &p) in by_col.iter().enumerate() {
+            a_row_idx[s] = perm_row[p];
+            a_col_ptr[perm_col[p] + 1] += 1;
+            distinct_slot[p] = s;
+        }
+        for j in 0..dim {
+            a_col_ptr[j + 1] += a_col_ptr[j];
+        }
+        let a_structure = SymbolicSparseColMat::new_checked(dim, dim, a_col_ptr, None, a_row_idx);
+        let slot = distinct.iter().map(|&p| distinct_slot[p]).collect();
+
+        let (d_pos, factor_req, solve_req) = match symbolic.raw() {
+            SymbolicCholeskyRaw::Simplicial(s) => (
+                // Each column of L starts with its diagonal entry, which holds D.
+                s.col_ptr()[..dim].to_vec(),
+                simplicial::factorize_simplicial_numeric_ldlt_scratch::<usize, f64>(dim),
+                s.solve_in_place_scratch::<f64>(1),
+            ),
+            SymbolicCholeskyRaw::Supernodal(s) => {
+                let mut d_pos = Vec::with_capacity(dim);
+                for k in 0..s.n_supernodes() {
+                    let begin = s.supernode_begin()[k];
+                    let ncols = s.supernode_end()[k] - begin;
+                    let nrows = ncols + s.supernode(k).pattern().len();
+                    // Column-major block, D on the diagonal of its top square.
+                    let base = s.col_ptr_for_val()[k];
+                    d_pos.extend((0..ncols).map(|j| base + j * nrows + j));
+                }
+                (
+                    d_pos,
+                    supernodal::factorize_supernodal_numeric_ldlt_scratch::<usize, f64>(
+                        s,
+                        Par::Seq,
+                        Spec::default(),
+                    ),
+                    s.solve_in_place_scratch::<f64>(1, Par::Seq),
+                )
+            }
+        };
+        let mem = MemBuffer::try_new(StackReq::or(factor_req, solve_req))
+            .map_err(|_| LinearSolverError::InvalidStructure("out of memory for the workspace".into()))?;
+        Ok(Self {
+            dim,
+            n_entries: rows.len(),
+            l_values: vec![0.0; symbolic.len_val()],
+            symbolic,
+            perm_fwd,
+            perm_inv,
+            a_structure,
+            a_values: vec![0.0; n_distinct],
+            slot,
+            d_pos,
+            mem,
+            x: vec![0.0; dim],
+        })
+    }
+
+    fn factorize(&mut self, values: &[f64], zero_pivot_tol: f64) -> Result<Inertia, LinearSolverError> {
+        if values.len() != self.n_entries {
+            return Err(LinearSolverError::InvalidStructure(format!(
+                "{} values for a structure of {} entries",
+                values.len(),
+                self.n_entries
+            )));
+        }
+        self.a_values.fill(0.0);
+        for (&s, &v) in self.slot.iter().zip(values) {
+            self.a_values[s] += v;
+        }
+        let mut scale = 0.0f64;
+        for &v in &self.a_values {
+            if !v.is_finite() {
+                return Err(LinearSolverError::Singular);
+            }
+            scale = scale.max(v.abs());
+        }
+        let a = SparseColMatRef::new(self.a_structure.as_ref(), &self.a_values);
+        let stack = MemStack::new(&mut self.mem);
+        let result = match self.symbolic.raw() {
+            SymbolicCholeskyRaw::Simplicial(s) => simplicial::factorize_simplicial_numeric_ldlt(
+                &mut self.l_values,
+                a,
+                LdltRegularization::default(),
+                s,
+                stack,
+            ),
+            SymbolicCholeskyRaw::Supernodal(s) => supernodal::factorize_supernodal_numeric_ldlt(
+                &mut self.l_values,
+                a,
+                LdltRegularization::default(),
+                s,
+                Par::Seq,
+                stack,
+                Spec::default(),
+            ),
+        };
+        // faer stops at an exactly zero or non-finite pivot.
+        if result.is_err() {
+            return Err(LinearSolverError::Singular);
+        }
+        let tol = zero_pivot_tol * scale;
+        let mut inertia = Inertia::default();
+        for &p in &self.d_pos {
+            let d = self.l_values[p];
+            if !d.is_finite() {
+                return Err(LinearSolverError::Singular);
+            }
+            if d.abs() <= tol {
+                inertia.zero += 1;
+            } else if d > 0.0 {
+                inertia.positive += 1;
+            } else {
+                inertia.negative += 1;
+            }
+        }
+        Ok(inertia)
+    }
+
+    fn solve(&mut self, rhs: &mut [f64]) -> Result<(), LinearSolverError> {
+        if rhs.len() != self.dim {
+            return Err(LinearSolverError::InvalidStructure(format!(
+                "right-hand side of length {} for a {}×{} matrix",
+                rhs.len(),
+                self.dim,
+                self.dim
+            )));
+        }
+        for (x, &f) in self.x.iter_mut().zip(&self.perm_fwd) {
+            *x = rhs[f];
+        }
+        let x = MatMut::from_column_major_slice_mut(&mut self.x, self.dim, 1);
+        let stack = MemStack::new(&mut self.mem);
+        match self.symbolic.raw() {
+            SymbolicCholeskyRaw::Simplicial(s) => simplicial::SimplicialLdltRef::new(s, &self.l_values)
+                .solve_in_place_with_conj(Conj::No, x, Par::Seq, stack),
+            SymbolicCholeskyRaw::Supernodal(s) => supernodal::SupernodalLdltRef::new(s, &self.l_values)
+                .solve_in_place_with_conj(Conj::No, x, Par::Seq, stack),
+        }
+        for (r, &i) in rhs.iter_mut().zip(&self.perm_inv) {
+            *r = self.x[i];
+        }
+        Ok(())
+    }
+}
 
 impl KktSolver for SparseLdlt {
-    fn analyze(&mut self, _dim: usize, _rows: &[usize], _cols: &[usize]) -> Result<(), LinearSolverError> {
-        Err(LinearSolverError::NotReady("not implemented"))
+    fn analyze(&mut self, dim: usize, rows: &[usize], cols: &[usize]) -> Result<(), LinearSolverError> {
+        self.analysis = None;
+        self.factorized = false;
+        self.analysis = Some(Analysis::new(dim, rows, cols, self.method)?);
+        Ok(())
     }
-    fn factorize(&mut self, _values: &[f64]) -> Result<Inertia, LinearSolverError> {
-        Err(LinearSolverError::NotReady("not implemented"))
+
+    fn factorize(&mut self, values: &[f64]) -> Result<Inertia, LinearSolverError> {
+        self.factorized = false;
+        let analysis = self
+            .analysis
+            .as_mut()
+            .ok_or(LinearSolverError::NotReady("factorize before analyze"))?;
+        let inertia = analysis.factorize(values, self.zero_pivot_tol)?;
+        self.factorized = true;
+        Ok(inertia)
     }
-    fn solve(&mut self, _rhs: &mut [f64]) -> Result<(), LinearSolverError> {
-        Err(LinearSolverError::NotReady("not implemented"))
+
+    fn solve(&mut self, rhs: &mut [f64]) -> Result<(), LinearSolverError> {
+        if !self.factorized {
+            return Err(LinearSolverError::NotReady(
+                "solve without a successful factorization",
+            ));
+        }
+        match self.analysis.as_mut() {
+            Some(analysis) => analysis.solve(rhs),
+            None => Err(LinearSolverError::NotReady("solve before analyze")),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::test_support::{
+        eigen_inertia, factor_and_solve, random_kkt, refactor_and_solve, Kind, Rng,
+    };
+    use super::super::DenseBunchKaufman;
+    use super::*;
+
+    const METHODS: [SparseLdltMethod; 3] = [
+        SparseLdltMethod::Auto,
+        SparseLdltMethod::Simplicial,
+        SparseLdltMethod::Supernodal,
+    ];
+
+    #[test]
+    fn quasi_definite_inertia_and_residual() {
+        let mut rng = Rng::new(1);
+        for &(n, m) in &[(1, 0), (3, 1), (20, 8), (60, 40), (150, 90)] {
+            let t = random_kkt(&mut rng, n, m, Kind::QuasiDefinite);
+            let (reference, _) = eigen_inertia(&t.dense(), 1e-12);
+            assert_eq!(
+                reference,
+                Inertia {
+                    positive: n,
+                    negative: m,
+                    zero: 0
+                }
+            );
+            for method in METHODS {
+                let mut solver = SparseLdlt::with_method(method);
+                let (inertia, residual) = factor_and_solve(&mut solver, &t, &mut rng);
+                assert_eq!(inertia, reference, "n={n} m={m} {method:?}");
+                assert!(residual < 1e-13, "n={n} m={m} {method:?}: residual {residual:e}");
+            }
+        }
+    }
+
+    #[test]
+    fn indefinite_inertia_matches_eigenvalues_and_dense_solver() {
+        let mut rng = Rng::new(2);
+        let mut checked = 0;
+        for trial in 0..40 {
+            let n = 5 + rng.below(80);
+            let m = rng.below(n);
+            let t = random_kkt(&mut rng, n, m, Kind::Indefinite);
+            let (reference, min_rel) = eigen_inertia(&t.dense(), 1e-12);
+            // Nearly singular draws have no well-defined numerical inertia; skip them.
+            if min_rel < 1e-8 {
+                continue;
+            }
+            checked += 1;
+            let mut dense = DenseBunchKaufman::new();
+            let (dense_inertia, dense_residual) = factor_and_solve(&mut dense, &t, &mut rng);
+            assert_eq!(dense_inertia, reference, "trial {trial}: dense");
+            assert!(
+                dense_residual < 1e-13,
+                "trial {trial}: dense residual {dense_residual:e}"
+            );
+            for method in METHODS {
+                let mut solver = SparseLdlt::with_method(method);
+                let (inertia, residual) = factor_and_solve(&mut solver, &t, &mut rng);
+                assert_eq!(inertia, reference, "trial {trial} n={n} m={m} {method:?}");
+                // No pivoting: growth in L is not bounded, so the residual is only checked
+                // loosely here; the caller refines iteratively.
+                assert!(residual < 1e-9, "trial {trial} {method:?}: residual {residual:e}");
+            }
+        }
+        assert!(checked >= 30, "only {checked} well-conditioned draws");
+    }
+
+    #[test]
+    fn unregularized_constraint_block_is_right_or_reported_singular() {
+        // With δc = 0 a constraint row may be eliminated before any of its variables and give
+        // an exactly zero pivot although the matrix is nonsingular: that must come back as
+        // Singular (or zero pivots), never as a wrong inertia.
+        let mut rng = Rng::new(5);
+        let (mut right, mut singular) = (0, 0);
+        for trial in 0..40 {
+            let n = 5 + rng.below(80);
+            let m = 1 + rng.below(n);
+            let t = random_kkt(&mut rng, n, m, Kind::IndefiniteUnregularized);
+            let (reference, min_rel) = eigen_inertia(&t.dense(), 1e-12);
+            if min_rel < 1e-8 {
+                continue;
+            }
+            let mut dense = DenseBunchKaufman::new();
+            assert_eq!(
+                factor_and_solve(&mut dense, &t, &mut rng).0,
+                reference,
+                "trial {trial}: dense"
+            );
+            for method in METHODS {
+                let mut solver = SparseLdlt::with_method(method);
+                solver.analyze(t.dim, &t.rows, &t.cols).unwrap();
+                match solver.factorize(&t.vals) {
+                    Err(LinearSolverError::Singular) => singular += 1,
+                    Ok(inertia) if inertia.zero > 0 => singular += 1,
+                    Ok(inertia) => {
+                        assert_eq!(inertia, reference, "trial {trial} {method:?}");
+                        right += 1;
+                    }
+                    Err(e) => panic!("{e}"),
+                }
+            }
+        }
+        assert!(
+            right > 0 && right + singular >= 60,
+            "right {right}, singular {singular}"
+        );
+    }
+
+    #[test]
+    fn duplicates_are_summed() {
+        // K = [4 1 0; 1 3 2; 0 2 -5] given with split entries and a repeated diagonal.
+        let rows = [0, 1, 0, 1, 2, 1, 2, 2, 1];
+        let cols = [0, 0, 0, 1, 1, 0, 2, 2, 1];
+        let vals = [3.0, 0.25, 1.0, 3.5, 2.0, 0.75, -2.0, -3.0, -0.5];
+        let x_true = [1.0, -2.0, 0.5];
+        // b = K x_true.
+        let b = [
+            4.0 * 1.0 + 1.0 * -2.0,
+            1.0 * 1.0 + 3.0 * -2.0 + 2.0 * 0.5,
+            2.0 * -2.0 - 5.0 * 0.5,
+        ];
+        for method in METHODS {
+            let mut solver = SparseLdlt::with_method(method);
+            solver.analyze(3, &rows, &cols).unwrap();
+            let inertia = solver.factorize(&vals).unwrap();
+            assert_eq!(
+                inertia,
+                Inertia {
+                    positive: 2,
+                    negative: 1,
+                    zero: 0
+                }
+            );
+            let mut x = b;
+            solver.solve(&mut x).unwrap();
+            for (xi, ti) in x.iter().zip(&x_true) {
+                assert!((xi - ti).abs() < 1e-14, "{x:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn singular_matrices_are_reported() {
+        // Two identical constraint rows and δc = 0: rank deficient.
+        let rows = [0, 1, 2, 2, 3, 3, 2, 3];
+        let cols = [0, 1, 0, 1, 0, 1, 2, 3];
+        let vals = [1.0, 2.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0];
+        for method in METHODS {
+            let mut solver = SparseLdlt::with_method(method);
+            solver.analyze(4, &rows, &cols).unwrap();
+            match solver.factorize(&vals) {
+                Err(LinearSolverError::Singular) => {
+                    assert!(matches!(
+                        solver.solve(&mut [0.0; 4]),
+                        Err(LinearSolverError::NotReady(_))
+                    ));
+                }
+                Ok(inertia) => assert!(inertia.zero >= 1, "{method:?}: {inertia:?}"),
+                Err(e) => panic!("{e}"),
+            }
+        }
+        // A zero row and column.
+        let mut solver = SparseLdlt::new();
+        solver.analyze(3, &[0, 1, 2, 1], &[0, 1, 2, 0]).unwrap();
+        let r = solver.factorize(&[1.0, 0.0, 2.0, 0.0]);
+        assert!(matches!(r, Err(LinearSolverError::Singular)) || r.unwrap().zero == 1);
+        // Non-finite input.
+        assert_eq!(
+            solver.factorize(&[1.0, f64::NAN, 2.0, 0.0]),
+            Err(LinearSolverError::Singular)
+        );
+        assert_eq!(
+            solver.factorize(&[1.0, 1.0, f64::INFINITY, 0.0]),
+            Err(LinearSolverError::Singular)
+        );
+        // A tiny pivot relative to the matrix counts as zero.
+        let inertia = solver.factorize(&[1.0, 1e-17, 2.0, 0.0]).unwrap();
+        assert_eq!(
+            inertia,
+            Inertia {
+                positive: 2,
+                negative: 0,
+                zero: 1
+            }
+        );
+        solver.set_zero_pivot_tolerance(0.0);
+        let inertia = solver.factorize(&[1.0, 1e-17, 2.0, 0.0]).unwrap();
+        assert_eq!(
+            inertia,
+            Inertia {
+                positive: 3,
+                negative: 0,
+                zero: 0
+            }
+        );
+    }
+
+    #[test]
+    fn refactorize_with_new_values() {
+        let mut rng = Rng::new(3);
+        let (n, m) = (70, 30);
+        let t1 = random_kkt(&mut rng, n, m, Kind::QuasiDefinite);
+        for method in METHODS {
+            let mut solver = SparseLdlt::with_method(method);
+            solver.analyze(t1.dim, &t1.rows, &t1.cols).unwrap();
+            for round in 0..5 {
+                let mut t = t1.clone();
+                // Same structure, new values: perturb, and shift the Hessian diagonal (as δw
+                // does) far enough negative in odd rounds to change the inertia.
+                for v in &mut t.vals {
+                    *v *= rng.range(0.5, 1.5);
+                }
+                if round % 2 == 1 {
+                    for (k, (&r, &c)) in t.rows.iter().zip(&t.cols).enumerate() {
+                        if r == c && r < n && k % 3 == 0 {
+                            t.vals[k] -= 50.0;
+                        }
+                    }
+                }
+                let (reference, min_rel) = eigen_inertia(&t.dense(), 1e-12);
+                assert!(min_rel > 1e-10);
+                let (inertia, residual) = refactor_and_solve(&mut solver, &t, &mut rng);
+                assert_eq!(inertia, reference, "{method:?} round {round}");
+                assert!(residual < 1e-10, "{method:?} round {round}: {residual:e}");
+            }
+        }
+    }
+
+    #[test]
+    fn misuse_is_an_error() {
+        let mut solver = SparseLdlt::new();
+        assert!(matches!(
+            solver.factorize(&[]),
+            Err(LinearSolverError::NotReady(_))
+        ));
+        assert!(matches!(
+            solver.solve(&mut []),
+            Err(LinearSolverError::NotReady(_))
+        ));
+        assert!(matches!(
+            solver.analyze(2, &[0], &[1]),
+            Err(LinearSolverError::InvalidStructure(_))
+        ));
+        assert!(matches!(
+            solver.analyze(2, &[2], &[0]),
+            Err(LinearSolverError::InvalidStructure(_))
+        ));
+        assert!(matches!(
+            solver.analyze(2, &[0, 1], &[0]),
+            Err(LinearSolverError::InvalidStructure(_))
+        ));
+        solver.analyze(2, &[0, 1], &[0, 1]).unwrap();
+        assert!(matches!(
+            solver.solve(&mut [1.0, 1.0]),
+            Err(LinearSolverError::NotReady(_))
+        ));
+        assert!(matches!(
+            solver.factorize(&[1.0]),
+            Err(LinearSolverError::InvalidStructure(_))
+        ));
+        solver.factorize(&[1.0, -1.0]).unwrap();
+        assert!(matches!(
+            solver.solve(&mut [1.0]),
+            Err(LinearSolverError::InvalidStructure(_))
+        ));
+        let mut x = [2.0, 3.0];
+        solver.solve(&mut x).unwrap();
+        assert_eq!(x, [2.0, -3.0]);
+    }
+
+    #[test]
+    fn empty_matrix() {
+        let mut solver = SparseLdlt::new();
+        solver.analyze(0, &[], &[]).unwrap();
+        assert_eq!(solver.factorize(&[]).unwrap(), Inertia::default());
+        solver.solve(&mut []).unwrap();
     }
 }
