@@ -1,1 +1,41 @@
-//! aaslip gait (work in progress).
+//! Minimum cost-of-transport periodic gaits of the ankle-actuated spring-loaded inverted pendulum
+//! (AASLIP) and of the actuated SLIP without ankle (ASLIP), and the ankle utility that compares
+//! them, after Hector, Green, Sencer & Hurst, "Ankle Torque During Mid-Stance Does Not Lower
+//! Energy Requirements of Steady Gaits".
+//!
+//! The stance phase is transcribed by direct collocation (trapezoidal by default,
+//! Hermite–Simpson as an option) and solved with the project's interior-point solver
+//! ([`nlp`]). Flight phases are ballistic and enter as boundary conditions.
+//!
+//! ```no_run
+//! use gait::{GaitSolver, GaitTargets, Model, ModelParams, Transcription};
+//!
+//! let mut solver = GaitSolver::new(Model::Aaslip, &Transcription::default(), gait::default_solver_options())?;
+//! let gait = solver.solve(&ModelParams::default(), &GaitTargets::default())?;
+//! println!("{} CoT = {}", gait.status, gait.cot);
+//! let utility = gait::ankle_utility(&ModelParams::default(), &GaitTargets::default(), &Transcription::default())?;
+//! println!("U = {:?} %", utility.utility_percent);
+//! # Ok::<(), gait::GaitError>(())
+//! ```
+#![warn(missing_docs)]
+
+mod error;
+mod guess;
+mod params;
+pub mod physics;
+pub mod simulate;
+mod solve;
+mod transcription;
+mod utility;
+
+pub use error::GaitError;
+pub use params::{GaitSpec, GaitTargets, Method, Model, ModelParams, Objective, Transcription, MAX_KNOTS};
+pub use solve::{
+    default_solver_options, solve, solve_warm, status_word, GaitSolver, KnotRecord, RawPoint, SolvedGait,
+    Start, Verification,
+};
+pub use transcription::GaitProblem;
+pub use utility::{ankle_utility, AaslipStart, Attempt, UtilityResult, UtilitySolver};
+
+/// The version of this library, recorded in every output.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");

@@ -1,0 +1,239 @@
+//! The stance physics, written once and generic over the scalar type.
+//!
+//! Every function here works with `f64` (the simulator, reports) and with `num-dual` numbers
+//! (exact Jacobians and Hessians of the transcription). Frame: foot (ankle pin) at the origin,
+//! body at `(x, y)` travelling toward `+x`; negative ankle torque pushes the body forward.
+
+use num_dual::DualNum;
+
+use crate::ModelParams;
+
+/// A scalar the physics can be evaluated with: `f64` or any `num-dual` number over `f64`.
+pub trait Scalar: DualNum<Primitive = f64> + Copy {}
+impl<T: DualNum<Primitive = f64> + Copy> Scalar for T {}
+
+/// The stance state: body position and velocity, leg-spring set point and its rate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct State<D> {
+    /// Horizontal body position relative to the foot.
+    pub x: D,
+    /// Body height.
+    pub y: D,
+    /// Horizontal velocity.
+    pub vx: D,
+    /// Vertical velocity.
+    pub vy: D,
+    /// Leg-spring set point `r0`.
+    pub r0: D,
+    /// Its rate `ṙ0`.
+    pub r0_dot: D,
+}
+
+impl<D: Copy> State<D> {
+    /// The state as an array `[x, y, vx, vy, r0, r0_dot]`.
+    pub fn to_array(&self) -> [D; 6] {
+        [self.x, self.y, self.vx, self.vy, self.r0, self.r0_dot]
+    }
+
+    /// The state from an array `[x, y, vx, vy, r0, r0_dot]`.
+    pub fn from_array(a: [D; 6]) -> Self {
+        Self {
+            x: a[0],
+            y: a[1],
+            vx: a[2],
+            vy: a[3],
+            r0: a[4],
+            r0_dot: a[5],
+        }
+    }
+}
+
+/// Leg length, its rate and its inverse.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Leg<D> {
+    /// `r = sqrt(x² + y²)`.
+    pub r: D,
+    /// `1 / r`.
+    pub inv_r: D,
+    /// `ṙ = (x ẋ + y ẏ) / r`.
+    pub r_dot: D,
+}
+
+/// Leg length and rate of a state.
+#[inline]
+pub fn leg<D: Scalar>(s: &State<D>) -> Leg<D> {
+    let r = (s.x * s.x + s.y * s.y).sqrt();
+    let inv_r = r.recip();
+    let r_dot = (s.x * s.vx + s.y * s.vy) * inv_r;
+    Leg { r, inv_r, r_dot }
+}
+
+/// Leg force along the leg, `F = k (r0 − r) + c (ṙ0 − ṙ)`.
+#[inline]
+pub fn leg_force<D: Scalar>(p: &ModelParams, s: &State<D>, leg: &Leg<D>) -> D {
+    (s.r0 - leg.r) * p.stiffness + (s.r0_dot - leg.r_dot) * p.damping
+}
+
+/// Body accelerations `(ẍ, ÿ)` under leg force `f_leg` and ankle torque `tau`:
+/// `m ẍ = F x/r + Fa y/r`, `m ÿ = F y/r − Fa x/r − m g` with `Fa = −τ/r`.
+#[inline]
+pub fn accelerations<D: Scalar>(p: &ModelParams, s: &State<D>, leg: &Leg<D>, f_leg: D, tau: D) -> (D, D) {
+    let fa = -(tau * leg.inv_r);
+    let scale = leg.inv_r * (1.0 / p.mass);
+    let ax = (f_leg * s.x + fa * s.y) * scale;
+    let ay = (f_leg * s.y - fa * s.x) * scale - p.gravity;
+    (ax, ay)
+}
+
+/// Time derivative of the state under controls `u = r̈0` and `tau`.
+#[inline]
+pub fn dynamics<D: Scalar>(p: &ModelParams, s: &State<D>, u: D, tau: D) -> [D; 6] {
+    let l = leg(s);
+    let f = leg_force(p, s, &l);
+    let (ax, ay) = accelerations(p, s, &l, f, tau);
+    [s.vx, s.vy, ax, ay, s.r0_dot, u]
+}
+
+/// Mechanical power of the leg actuator, `P_leg = F ṙ0`.
+#[inline]
+pub fn leg_power<D: Scalar>(f_leg: D, r0_dot: D) -> D {
+    f_leg * r0_dot
+}
+
+/// Mechanical power of the ankle, `P_ankle = −τ (ẋ y − x ẏ) / r²` (the ankle force times the
+/// body's velocity across the leg).
+#[inline]
+pub fn ankle_power<D: Scalar>(s: &State<D>, leg: &Leg<D>, tau: D) -> D {
+    -(tau * (s.vx * s.y - s.x * s.vy) * leg.inv_r * leg.inv_r)
+}
+
+/// The leg's cost integrand before `max(0, ·)`: `(1−α) P_leg + α R_leg F²`.
+#[inline]
+pub fn leg_cost_term<D: Scalar>(p: &ModelParams, alpha: f64, f_leg: D, r0_dot: D) -> D {
+    leg_power(f_leg, r0_dot) * (1.0 - alpha) + f_leg * f_leg * (alpha * p.r_leg)
+}
+
+/// The ankle's cost integrand before `max(0, ·)`: `(1−α) P_ankle + α R_ankle τ²`.
+#[inline]
+pub fn ankle_cost_term<D: Scalar>(p: &ModelParams, alpha: f64, s: &State<D>, leg: &Leg<D>, tau: D) -> D {
+    ankle_power(s, leg, tau) * (1.0 - alpha) + tau * tau * (alpha * p.r_ankle)
+}
+
+/// The paper's smooth `max(0, z) ≈ (z + sqrt(z² + ε²)) / 2`.
+#[inline]
+pub fn smooth_max<D: Scalar>(z: D, epsilon: f64) -> D {
+    (z + (z * z + epsilon * epsilon).sqrt()) * 0.5
+}
+
+/// Centre-of-pressure margins `(lf/2) F y/r + τ` and `(lf/2) F y/r − τ`, both `≥ 0` when
+/// `|x_cop| ≤ lf/2` (the paper's `x_cop = −τ / (F sin θ)` without the division).
+#[inline]
+pub fn cop_margins<D: Scalar>(p: &ModelParams, s: &State<D>, leg: &Leg<D>, f_leg: D, tau: D) -> (D, D) {
+    let reach = f_leg * s.y * leg.inv_r * (0.5 * p.foot_length);
+    (reach + tau, reach - tau)
+}
+
+/// Centre of pressure `x_cop = −τ r / (F y)` for reports; zero where the leg is unloaded and the
+/// torque is zero (the ratio is undefined there).
+pub fn centre_of_pressure(s: &State<f64>, f_leg: f64, tau: f64) -> f64 {
+    let l = leg(s);
+    let den = f_leg * s.y;
+    if tau == 0.0 || den.abs() < 1e-300 {
+        0.0
+    } else {
+        -tau * l.r / den
+    }
+}
+
+/// Residual of the ballistic apex condition `ẏ² − 2 g (h − y)`: zero when a flight from (or to)
+/// an apex at height `h` passes through this state.
+#[inline]
+pub fn apex_residual<D: Scalar>(p: &ModelParams, apex_height: f64, s: &State<D>) -> D {
+    s.vy * s.vy - (-s.y + apex_height) * (2.0 * p.gravity)
+}
+
+/// Apex height reached ballistically from a state: `y + ẏ² / (2 g)`.
+pub fn ballistic_apex_height(p: &ModelParams, s: &State<f64>) -> f64 {
+    s.y + s.vy * s.vy / (2.0 * p.gravity)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use num_dual::{first_derivative, Dual64};
+
+    fn state() -> State<f64> {
+        State {
+            x: -0.3,
+            y: 0.9,
+            vx: 1.1,
+            vy: -0.4,
+            r0: 1.0,
+            r0_dot: 0.2,
+        }
+    }
+
+    #[test]
+    fn negative_torque_pushes_forward() {
+        let p = ModelParams::default();
+        let s = state();
+        let l = leg(&s);
+        let (ax0, _) = accelerations(&p, &s, &l, 1.0, 0.0);
+        let (ax1, _) = accelerations(&p, &s, &l, 1.0, -0.05);
+        assert!(ax1 > ax0);
+        // The ankle force is across the leg: it does no work along the leg.
+        let (ax, ay) = accelerations(&p, &s, &l, 0.0, -0.05);
+        let along = ax * s.x + (ay + p.gravity) * s.y;
+        assert!(along.abs() < 1e-14);
+    }
+
+    #[test]
+    fn ankle_power_is_force_times_velocity() {
+        let p = ModelParams::default();
+        let s = state();
+        let l = leg(&s);
+        let tau = -0.07;
+        let (ax, ay) = accelerations(&p, &s, &l, 0.0, tau);
+        let power = p.mass * (ax * s.vx + (ay + p.gravity) * s.vy);
+        assert!((power - ankle_power(&s, &l, tau)).abs() < 1e-14);
+    }
+
+    #[test]
+    fn leg_rate_is_derivative_of_length() {
+        let s = state();
+        let (_, dr) = first_derivative(
+            |t: Dual64| {
+                let st = State {
+                    x: t * s.vx + s.x,
+                    y: t * s.vy + s.y,
+                    vx: Dual64::from(s.vx),
+                    vy: Dual64::from(s.vy),
+                    r0: Dual64::from(s.r0),
+                    r0_dot: Dual64::from(s.r0_dot),
+                };
+                leg(&st).r
+            },
+            0.0,
+        );
+        assert!((dr - leg(&s).r_dot).abs() < 1e-14);
+    }
+
+    #[test]
+    fn smooth_max_limits() {
+        assert!((smooth_max(1.0, 1e-6) - 1.0).abs() < 1e-12);
+        assert!(smooth_max(-1.0, 1e-6).abs() < 1e-12);
+        assert!((smooth_max(0.0, 1e-6) - 5e-7).abs() < 1e-18);
+    }
+
+    #[test]
+    fn cop_margins_bound_the_centre_of_pressure() {
+        let p = ModelParams::default();
+        let s = state();
+        let l = leg(&s);
+        let f = 2.0;
+        let tau_max = 0.5 * p.foot_length * f * s.y / l.r;
+        let (lo, hi) = cop_margins(&p, &s, &l, f, tau_max);
+        assert!(hi.abs() < 1e-14 && lo > 0.0);
+        assert!((centre_of_pressure(&s, f, tau_max) + 0.5 * p.foot_length).abs() < 1e-14);
+    }
+}

@@ -1,0 +1,569 @@
+//! Solving gaits: [`GaitSolver`] and the solved-gait record.
+
+use std::collections::HashMap;
+use std::time::Instant;
+
+use nlp::{Problem, Status, WarmStart};
+use serde::{Deserialize, Serialize};
+
+use crate::physics::{self, State};
+use crate::simulate::{self, Tolerances};
+use crate::transcription::{build_rows, local, out, Ctx, GaitProblem, Layout, RowKey, Rows};
+use crate::{GaitError, GaitSpec, GaitTargets, Method, Model, ModelParams, Transcription};
+
+/// Serialize a solver status as its lowercase word (`"optimal"`, `"infeasible"`, …).
+pub mod status_word {
+    use nlp::Status;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    const ALL: [Status; 8] = [
+        Status::Optimal,
+        Status::LocallyInfeasible,
+        Status::RestorationFailed,
+        Status::IterationLimit,
+        Status::TimeLimit,
+        Status::Diverging,
+        Status::NumericalFailure,
+        Status::InvalidProblem,
+    ];
+
+    /// Write the status word.
+    pub fn serialize<S: Serializer>(status: &Status, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(status.as_str())
+    }
+
+    /// Read a status word.
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Status, D::Error> {
+        let word = String::deserialize(d)?;
+        parse(&word).ok_or_else(|| serde::de::Error::custom(format!("unknown status {word:?}")))
+    }
+
+    /// The status of a word.
+    pub fn parse(word: &str) -> Option<Status> {
+        ALL.into_iter().find(|s| s.as_str() == word)
+    }
+}
+
+/// How a solve was started.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Start {
+    /// From the guess built from the targets.
+    Cold,
+    /// From another solved gait (same mesh; the same model, or the ASLIP for an AASLIP).
+    Warm,
+}
+
+/// One knot of a solved gait.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct KnotRecord {
+    /// Time since touchdown.
+    pub t: f64,
+    /// Horizontal body position relative to the foot.
+    pub x: f64,
+    /// Body height.
+    pub y: f64,
+    /// Horizontal velocity.
+    pub vx: f64,
+    /// Vertical velocity.
+    pub vy: f64,
+    /// Leg-spring set point.
+    pub r0: f64,
+    /// Its rate.
+    pub r0_dot: f64,
+    /// Leg actuator acceleration (the control).
+    pub r0_ddot: f64,
+    /// Ankle torque (zero for the ASLIP).
+    pub tau: f64,
+    /// Leg force.
+    pub leg_force: f64,
+    /// Centre of pressure `−τ r / (F y)` (zero where both `F` and `τ` vanish).
+    pub cop: f64,
+}
+
+/// The optimized gait replayed by simulation: how well the collocation solution satisfies the
+/// continuous dynamics.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Verification {
+    /// Apex height reached after liftoff (simulated stance, then ballistic flight) minus the
+    /// target.
+    pub apex_height_error: f64,
+    /// Horizontal velocity at that apex minus the target.
+    pub apex_velocity_error: f64,
+    /// Largest absolute difference between a simulated state component and the knot's.
+    pub max_state_deviation: f64,
+    /// Integrator steps taken.
+    pub steps: usize,
+    /// Integrator tolerances.
+    pub tolerances: Tolerances,
+}
+
+/// The raw optimizer point, enough to warm-start a neighbouring solve.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct RawPoint {
+    /// Primal variables.
+    pub x: Vec<f64>,
+    /// Constraint multipliers.
+    pub lambda: Vec<f64>,
+    /// Lower-bound multipliers.
+    pub z_lower: Vec<f64>,
+    /// Upper-bound multipliers.
+    pub z_upper: Vec<f64>,
+}
+
+/// A solved (or attempted) gait.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SolvedGait {
+    /// Which model.
+    pub model: Model,
+    /// How the solve ended (`"optimal"` when converged).
+    #[serde(with = "status_word")]
+    pub status: Status,
+    /// Cost of transport `E / (m g d)`.
+    pub cot: f64,
+    /// Energy per stride `E`.
+    pub energy: f64,
+    /// Apex-to-apex distance `d`.
+    pub distance: f64,
+    /// Stance time `T`.
+    pub stance_time: f64,
+    /// Target apex height.
+    pub apex_height: f64,
+    /// Target apex velocity.
+    pub apex_velocity: f64,
+    /// Cost weight.
+    pub alpha: f64,
+    /// Model parameters.
+    pub params: ModelParams,
+    /// Transcription settings.
+    pub transcription: Transcription,
+    /// Solver iterations.
+    pub iterations: usize,
+    /// Wall-clock seconds in the solver.
+    pub solve_seconds: f64,
+    /// Largest violation of any constraint or bound at the returned point.
+    pub max_constraint_violation: f64,
+    /// How the solve was started.
+    pub start: Start,
+    /// Simulation check of the result (absent if the simulation failed).
+    pub verification: Option<Verification>,
+    /// One record per knot.
+    pub knots: Vec<KnotRecord>,
+    /// The optimizer's point and multipliers.
+    pub raw: RawPoint,
+}
+
+impl SolvedGait {
+    /// Whether the solve converged.
+    pub fn is_optimal(&self) -> bool {
+        self.status.is_optimal()
+    }
+
+    /// The targets the gait was solved for.
+    pub fn targets(&self) -> GaitTargets {
+        GaitTargets {
+            apex_height: self.apex_height,
+            apex_velocity: self.apex_velocity,
+            alpha: self.alpha,
+        }
+    }
+
+    /// The full problem specification.
+    pub fn spec(&self) -> GaitSpec {
+        GaitSpec {
+            model: self.model,
+            params: self.params,
+            targets: self.targets(),
+            transcription: self.transcription,
+        }
+    }
+}
+
+/// Default solver settings for gait problems.
+pub fn default_solver_options() -> nlp::Options {
+    nlp::Options::default()
+}
+
+/// Solves gaits of one shape (model and transcription) again and again, reusing the problem
+/// structure and the solver's symbolic analysis. Keep one per thread in sweeps.
+pub struct GaitSolver {
+    problem: GaitProblem,
+    solver: nlp::Solver,
+}
+
+impl GaitSolver {
+    /// A solver for `model` under `transcription` with solver settings `options`.
+    pub fn new(
+        model: Model,
+        transcription: &Transcription,
+        options: nlp::Options,
+    ) -> Result<Self, GaitError> {
+        transcription.validate()?;
+        let problem = GaitProblem::new_unchecked(
+            model,
+            transcription,
+            &ModelParams::default(),
+            &GaitTargets::default(),
+        );
+        Ok(Self {
+            problem,
+            solver: nlp::Solver::new(options),
+        })
+    }
+
+    /// The model solved.
+    pub fn model(&self) -> Model {
+        self.problem.lay.model
+    }
+
+    /// The transcription used.
+    pub fn transcription(&self) -> &Transcription {
+        &self.problem.lay.transcription
+    }
+
+    /// Solver settings, to change between solves.
+    pub fn options_mut(&mut self) -> &mut nlp::Options {
+        self.solver.options_mut()
+    }
+
+    /// The program, set to the last gait solved or guessed.
+    pub fn problem(&mut self) -> &mut GaitProblem {
+        &mut self.problem
+    }
+
+    fn set(&mut self, params: &ModelParams, targets: &GaitTargets) -> Result<(), GaitError> {
+        params.validate()?;
+        targets.validate()?;
+        self.problem.set_gait(params, targets);
+        Ok(())
+    }
+
+    /// Solve from the cold-start guess.
+    pub fn solve(&mut self, params: &ModelParams, targets: &GaitTargets) -> Result<SolvedGait, GaitError> {
+        self.set(params, targets)?;
+        let clock = Instant::now();
+        let sol = self.solver.solve(&mut self.problem);
+        let secs = clock.elapsed().as_secs_f64();
+        Ok(self.record(&sol, secs, Start::Cold))
+    }
+
+    /// Solve warm-started from `from`, a gait of the same transcription; of the same model, or an
+    /// ASLIP gait for an AASLIP solve (the torque starts at zero), or vice versa (the torque is
+    /// dropped).
+    pub fn solve_warm(
+        &mut self,
+        params: &ModelParams,
+        targets: &GaitTargets,
+        from: &SolvedGait,
+    ) -> Result<SolvedGait, GaitError> {
+        self.set(params, targets)?;
+        let warm = self.problem.map_warm_start(from)?;
+        let clock = Instant::now();
+        let sol = self.solver.solve_warm(&mut self.problem, &warm);
+        let secs = clock.elapsed().as_secs_f64();
+        Ok(self.record(&sol, secs, Start::Warm))
+    }
+
+    /// The cold-start guess for a gait, as a record (status `invalid_problem`, zero iterations),
+    /// to inspect or plot.
+    pub fn guess(&mut self, params: &ModelParams, targets: &GaitTargets) -> Result<SolvedGait, GaitError> {
+        self.set(params, targets)?;
+        let x = self.problem.start.clone();
+        let sol = nlp::Solution {
+            status: Status::InvalidProblem,
+            objective: f64::NAN,
+            g: Vec::new(),
+            lambda: vec![0.0; self.problem.num_constraints()],
+            z_lower: vec![0.0; x.len()],
+            z_upper: vec![0.0; x.len()],
+            x,
+            stats: nlp::Statistics::default(),
+        };
+        Ok(self.record(&sol, 0.0, Start::Cold))
+    }
+
+    fn record(&mut self, sol: &nlp::Solution, secs: f64, start: Start) -> SolvedGait {
+        let p = &mut self.problem;
+        let (lay, ctx) = (p.lay.clone(), p.ctx);
+        let x = &sol.x;
+        let ok = x.len() == lay.n && x.iter().all(|v| v.is_finite());
+        let (energy, distance, stance_time) = if ok {
+            (x[lay.idx_e], x[lay.idx_d], x[lay.idx_t])
+        } else {
+            (f64::NAN, f64::NAN, f64::NAN)
+        };
+        let cot = energy / (ctx.params.mass * ctx.params.gravity * distance);
+        let knots = if ok { knot_records(&lay, p, x) } else { Vec::new() };
+        let verification = if ok { verify(&lay, &ctx, x) } else { None };
+        let max_constraint_violation = if ok { p.max_violation(x) } else { f64::INFINITY };
+        SolvedGait {
+            model: lay.model,
+            status: sol.status,
+            cot,
+            energy,
+            distance,
+            stance_time,
+            apex_height: ctx.targets.apex_height,
+            apex_velocity: ctx.targets.apex_velocity,
+            alpha: ctx.targets.alpha,
+            params: ctx.params,
+            transcription: lay.transcription,
+            iterations: sol.stats.iterations,
+            solve_seconds: secs,
+            max_constraint_violation,
+            start,
+            verification,
+            knots,
+            raw: RawPoint {
+                x: sol.x.clone(),
+                lambda: sol.lambda.clone(),
+                z_lower: sol.z_lower.clone(),
+                z_upper: sol.z_upper.clone(),
+            },
+        }
+    }
+}
+
+/// Solve one gait from the cold-start guess with default solver settings.
+pub fn solve(spec: &GaitSpec) -> Result<SolvedGait, GaitError> {
+    spec.validate()?;
+    GaitSolver::new(spec.model, &spec.transcription, default_solver_options())?
+        .solve(&spec.params, &spec.targets)
+}
+
+/// Solve one gait warm-started from `from` with default solver settings.
+pub fn solve_warm(spec: &GaitSpec, from: &SolvedGait) -> Result<SolvedGait, GaitError> {
+    spec.validate()?;
+    GaitSolver::new(spec.model, &spec.transcription, default_solver_options())?.solve_warm(
+        &spec.params,
+        &spec.targets,
+        from,
+    )
+}
+
+fn knot_records(lay: &Layout, p: &mut GaitProblem, x: &[f64]) -> Vec<KnotRecord> {
+    let Some(outs) = p.outputs_at(x) else {
+        return Vec::new();
+    };
+    let t_total = x[lay.idx_t];
+    (0..lay.transcription.knots)
+        .map(|k| {
+            let pt = lay.knot_point(k);
+            let v = &x[pt * lay.nvp..(pt + 1) * lay.nvp];
+            let tau = lay.tau.map_or(0.0, |i| v[i]);
+            let st = State::from_array([v[0], v[1], v[2], v[3], v[4], v[5]]);
+            let f = outs[pt][out::FORCE];
+            KnotRecord {
+                t: t_total * lay.time_fraction(pt),
+                x: st.x,
+                y: st.y,
+                vx: st.vx,
+                vy: st.vy,
+                r0: st.r0,
+                r0_dot: st.r0_dot,
+                r0_ddot: v[local::U],
+                tau,
+                leg_force: f,
+                cop: physics::centre_of_pressure(&st, f, tau),
+            }
+        })
+        .collect()
+}
+
+/// Controls `(u, τ)` at time `t`, interpolated as the transcription assumes: linearly between
+/// knots (trapezoid), quadratically through knot, midpoint, knot (Hermite–Simpson).
+pub(crate) fn controls_at(lay: &Layout, x: &[f64], t: f64) -> (f64, f64) {
+    let t_total = x[lay.idx_t];
+    let intervals = lay.transcription.knots - 1;
+    let s = (t / t_total * intervals as f64).clamp(0.0, intervals as f64);
+    let k = (s.floor() as usize).min(intervals - 1);
+    let frac = s - k as f64;
+    let ctrl = |pt: usize| {
+        let v = &x[pt * lay.nvp..(pt + 1) * lay.nvp];
+        (v[local::U], lay.tau.map_or(0.0, |i| v[i]))
+    };
+    match lay.transcription.method {
+        Method::Trapezoid => {
+            let (a, b) = (ctrl(k), ctrl(k + 1));
+            (a.0 + (b.0 - a.0) * frac, a.1 + (b.1 - a.1) * frac)
+        }
+        Method::HermiteSimpson => {
+            let (a, m, b) = (ctrl(2 * k), ctrl(2 * k + 1), ctrl(2 * k + 2));
+            let la = (2.0 * frac - 1.0) * (frac - 1.0);
+            let lm = 4.0 * frac * (1.0 - frac);
+            let lb = frac * (2.0 * frac - 1.0);
+            (a.0 * la + m.0 * lm + b.0 * lb, a.1 * la + m.1 * lm + b.1 * lb)
+        }
+    }
+}
+
+/// Replay the stance by simulation from the touchdown knot, knot to knot, then fly to the apex.
+pub(crate) fn verify(lay: &Layout, ctx: &Ctx, x: &[f64]) -> Option<Verification> {
+    let tol = Tolerances::default();
+    let t_total = x[lay.idx_t];
+    let knot_state = |k: usize| {
+        let pt = lay.knot_point(k);
+        let v = &x[pt * lay.nvp..pt * lay.nvp + 6];
+        State::from_array([v[0], v[1], v[2], v[3], v[4], v[5]])
+    };
+    let intervals = lay.transcription.knots - 1;
+    let mut s = knot_state(0);
+    let mut worst = 0.0f64;
+    let mut steps = 0;
+    for k in 0..intervals {
+        let t0 = t_total * k as f64 / intervals as f64;
+        let t1 = t_total * (k + 1) as f64 / intervals as f64;
+        // Controls sampled inside this interval, so its own interpolant is used at both ends.
+        let ctrl = |t: f64| controls_at(lay, x, t.clamp(t0 + 1e-12 * (t1 - t0), t1 - 1e-12 * (t1 - t0)));
+        let (next, n) = simulate::simulate_stance(&ctx.params, &s, ctrl, t0, t1, tol).ok()?;
+        steps += n;
+        s = next;
+        let knot = knot_state(k + 1);
+        for (a, b) in s.to_array().iter().zip(knot.to_array()) {
+            worst = worst.max((a - b).abs());
+        }
+    }
+    Some(Verification {
+        apex_height_error: physics::ballistic_apex_height(&ctx.params, &s) - ctx.targets.apex_height,
+        apex_velocity_error: s.vx - ctx.targets.apex_velocity,
+        max_state_deviation: worst,
+        steps,
+        tolerances: tol,
+    })
+}
+
+impl GaitProblem {
+    /// A program for `spec` (validated), for direct use with an [`nlp::Solver`] or the
+    /// derivative checker.
+    pub fn new(spec: &GaitSpec) -> Result<Self, GaitError> {
+        spec.validate()?;
+        Ok(Self::new_unchecked(
+            spec.model,
+            &spec.transcription,
+            &spec.params,
+            &spec.targets,
+        ))
+    }
+
+    /// The starting point of a warm start from `from`, mapped into this program's layout.
+    pub(crate) fn map_warm_start(&self, from: &SolvedGait) -> Result<WarmStart, GaitError> {
+        let (a, b) = (&from.transcription, &self.lay.transcription);
+        if a.knots != b.knots || a.method != b.method || a.objective != b.objective {
+            return Err(GaitError::WarmStartMismatch {
+                reason: format!(
+                    "it has {} knots, {} collocation, {} objective; this solve has {} knots, {} collocation, {} objective",
+                    a.knots,
+                    a.method.as_str(),
+                    a.objective.as_str(),
+                    b.knots,
+                    b.method.as_str(),
+                    b.objective.as_str()
+                ),
+            });
+        }
+        let src = Layout::new(from.model, a);
+        let mut src_rows = Rows::default();
+        build_rows(
+            &src,
+            &Ctx {
+                params: from.params,
+                targets: from.targets(),
+                ..self.ctx
+            },
+            &mut src_rows,
+        );
+        let raw = &from.raw;
+        let (n_src, m_src) = (src.n, src_rows.lower.len());
+        if raw.x.len() != n_src
+            || raw.lambda.len() != m_src
+            || raw.z_lower.len() != n_src
+            || raw.z_upper.len() != n_src
+        {
+            return Err(GaitError::WarmStartMismatch {
+                reason: "its raw point does not match its own model and transcription".into(),
+            });
+        }
+        if raw
+            .x
+            .iter()
+            .chain(&raw.lambda)
+            .chain(&raw.z_lower)
+            .chain(&raw.z_upper)
+            .any(|v| !v.is_finite())
+        {
+            return Err(GaitError::WarmStartMismatch {
+                reason: "its raw point is not finite".into(),
+            });
+        }
+        let lay = &self.lay;
+        let mut x = vec![0.0; lay.n];
+        let mut zl = vec![0.0; lay.n];
+        let mut zu = vec![0.0; lay.n];
+        // Variables: shared ones copied; τ starts at zero; a new ankle slack starts slightly
+        // positive with the bound multiplier that makes its dual residual vanish.
+        let map_local = |l: usize| -> Option<usize> {
+            if l <= local::U {
+                Some(l)
+            } else if Some(l) == lay.tau {
+                src.tau
+            } else if Some(l) == lay.s_leg {
+                src.s_leg
+            } else if Some(l) == lay.s_ankle {
+                src.s_ankle
+            } else {
+                None
+            }
+        };
+        let src_t = raw.x[src.idx_t];
+        let lambda_e = src_rows
+            .keys
+            .iter()
+            .position(|k| *k == RowKey::Energy)
+            .map_or(0.0, |r| raw.lambda[r]);
+        let mut extra_energy = 0.0;
+        for pt in 0..lay.points {
+            for l in 0..lay.nvp {
+                let dst = lay.var(pt, l);
+                match map_local(l) {
+                    Some(sl) => {
+                        let s = src.var(pt, sl);
+                        x[dst] = raw.x[s];
+                        zl[dst] = raw.z_lower[s];
+                        zu[dst] = raw.z_upper[s];
+                    }
+                    None if Some(l) == lay.s_ankle => {
+                        let s0 = 1e-6;
+                        x[dst] = s0;
+                        zl[dst] = (-lambda_e * src_t * lay.cost_weight(pt)).max(1e-8);
+                        extra_energy += lay.cost_weight(pt) * s0;
+                    }
+                    None => {}
+                }
+            }
+        }
+        for (d, s) in [
+            (lay.idx_t, src.idx_t),
+            (lay.idx_e, src.idx_e),
+            (lay.idx_d, src.idx_d),
+        ] {
+            x[d] = raw.x[s];
+            zl[d] = raw.z_lower[s];
+            zu[d] = raw.z_upper[s];
+        }
+        x[lay.idx_e] += src_t * extra_energy;
+        let index: HashMap<RowKey, usize> = src_rows.keys.iter().enumerate().map(|(i, k)| (*k, i)).collect();
+        let lambda = self
+            .rows
+            .keys
+            .iter()
+            .map(|k| index.get(k).map_or(0.0, |&i| raw.lambda[i]))
+            .collect();
+        Ok(WarmStart {
+            x,
+            lambda,
+            z_lower: zl,
+            z_upper: zu,
+            mu: None,
+        })
+    }
+}
