@@ -18,9 +18,10 @@ fn hs071_with_radius2(radius2: f64) -> Def {
     def
 }
 
-fn options(kind: LinearSolverKind) -> Options {
+fn options(kind: LinearSolverKind, print_log: bool) -> Options {
     Options {
         linear_solver: kind,
+        print_log,
         ..Options::default()
     }
 }
@@ -38,64 +39,87 @@ fn cold_and_warm<P: Problem>(
     base: &mut P,
     perturbed: &mut P,
     kind: LinearSolverKind,
+    print_log: bool,
 ) -> (Solution, Solution, Solution) {
-    let mut solver = Solver::new(options(kind));
+    let mut solver = Solver::new(options(kind, print_log));
     let first = solver.solve(base);
-    assert_eq!(first.status, Status::Optimal, "base problem: {:?}", first.status);
     let cold = solver.solve(perturbed);
     let warm = solver.solve_warm(perturbed, &warm_from(&first));
     (first, cold, warm)
 }
 
-fn assert_warm_is_faster(name: &str, cold: &Solution, warm: &Solution) {
-    assert_eq!(
-        cold.status,
-        Status::Optimal,
-        "{name}: cold start {:?}",
-        cold.status
-    );
-    assert_eq!(
-        warm.status,
-        Status::Optimal,
-        "{name}: warm start {:?}",
-        warm.status
-    );
+fn check_warm_is_faster(
+    name: &str,
+    first: &Solution,
+    cold: &Solution,
+    warm: &Solution,
+) -> Result<(), String> {
+    for (what, sol) in [
+        ("base problem", first),
+        ("cold start", cold),
+        ("warm start", warm),
+    ] {
+        if sol.status != Status::Optimal {
+            return Err(format!(
+                "{name}: {what} ended {:?} after {} iterations",
+                sol.status, sol.stats.iterations
+            ));
+        }
+    }
     let (c, w) = (cold.stats.iterations, warm.stats.iterations);
     eprintln!("{name}: cold {c} iterations, warm {w}");
-    assert!(
-        w > 0,
-        "{name}: the warm start cannot be optimal without an iteration"
-    );
-    assert!(
-        2 * w <= c,
-        "{name}: warm start took {w} iterations, cold {c} (want at most half)"
-    );
+    if w == 0 {
+        return Err(format!(
+            "{name}: the warm start cannot be optimal without an iteration"
+        ));
+    }
+    if 2 * w > c {
+        return Err(format!(
+            "{name}: warm start took {w} iterations, cold {c} (want at most half)"
+        ));
+    }
     let scale = cold.objective.abs().max(1.0);
-    assert!(
-        (cold.objective - warm.objective).abs() <= 1e-6 * scale,
-        "{name}: cold objective {} but warm {}",
-        cold.objective,
-        warm.objective
-    );
+    if (cold.objective - warm.objective).abs() > 1e-6 * scale {
+        return Err(format!(
+            "{name}: cold objective {} but warm {}",
+            cold.objective, warm.objective
+        ));
+    }
+    Ok(())
+}
+
+/// Run the three solves and `check`; on failure run them again with the log on, then panic.
+fn run_case<P: Problem>(
+    name: &str,
+    make: impl Fn() -> (P, P),
+    kind: LinearSolverKind,
+    check: impl Fn(&Solution, &Solution, &Solution) -> Result<(), String>,
+) {
+    let (mut base, mut perturbed) = make();
+    let (first, cold, warm) = cold_and_warm(&mut base, &mut perturbed, kind, false);
+    let verdict = check_warm_is_faster(name, &first, &cold, &warm).and_then(|()| check(&first, &cold, &warm));
+    if let Err(e) = verdict {
+        eprintln!("===== {e}\n===== solver logs (base, cold, warm):");
+        let (mut base, mut perturbed) = make();
+        let _ = cold_and_warm(&mut base, &mut perturbed, kind, true);
+        panic!("{e}");
+    }
 }
 
 #[test]
 fn hs071_warm_start_after_changing_the_radius() {
+    let (base, perturbed) = (hs071_with_radius2(40.0), hs071_with_radius2(40.5));
     for kind in [LinearSolverKind::SparseLdlt, LinearSolverKind::DenseBunchKaufman] {
-        let (base, perturbed) = (hs071_with_radius2(40.0), hs071_with_radius2(40.5));
-        let (first, cold, warm) = cold_and_warm(
-            &mut DefProblem::new(&base),
-            &mut DefProblem::new(&perturbed),
-            kind,
-        );
-        // The unperturbed solve is the book's problem.
-        if let Err(e) = verify_solution(&hs071(), &first) {
-            panic!("{kind:?}: {e}");
-        }
-        assert_warm_is_faster(&format!("hs071 {kind:?}"), &cold, &warm);
-        // The perturbed constraint holds at the warm solution.
-        let r2: f64 = warm.x.iter().map(|v| v * v).sum();
-        assert!((r2 - 40.5).abs() <= 1e-9 * 40.5, "Σx² = {r2}");
+        let make = || (DefProblem::new(&base), DefProblem::new(&perturbed));
+        run_case(&format!("hs071 {kind:?}"), make, kind, |first, _, warm| {
+            // The unperturbed solve is the book's problem; the perturbed constraint holds.
+            verify_solution(&hs071(), first)?;
+            let r2: f64 = warm.x.iter().map(|v| v * v).sum();
+            if (r2 - 40.5).abs() > 1e-9 * 40.5 {
+                return Err(format!("warm solution has Σx² = {r2}"));
+            }
+            Ok(())
+        });
     }
 }
 
@@ -113,25 +137,36 @@ fn van_der_pol_derivatives() {
 fn van_der_pol_warm_start_after_changing_the_initial_state() {
     let intervals = 100;
     for kind in [LinearSolverKind::SparseLdlt, LinearSolverKind::DenseBunchKaufman] {
-        let mut base = VanDerPol::new(intervals);
-        let mut perturbed = VanDerPol {
-            y2_initial: 1.02,
-            ..VanDerPol::new(intervals)
+        let make = || {
+            (
+                VanDerPol::new(intervals),
+                VanDerPol {
+                    y2_initial: 1.02,
+                    ..VanDerPol::new(intervals)
+                },
+            )
         };
-        let (first, cold, warm) = cold_and_warm(&mut base, &mut perturbed, kind);
-        assert_warm_is_faster(&format!("van der pol N={intervals} {kind:?}"), &cold, &warm);
-        // The solution uses the path constraint and the control bounds.
-        let y1_min = warm.x.iter().step_by(3).fold(f64::INFINITY, |a, &b| a.min(b));
-        assert!(y1_min >= Y1_MIN - 1e-9, "path constraint violated: {y1_min}");
-        assert!(
-            (y1_min - Y1_MIN).abs() < 1e-6,
-            "path constraint inactive: min y1 = {y1_min}"
+        run_case(
+            &format!("van der pol N={intervals} {kind:?}"),
+            make,
+            kind,
+            |first, _, warm| {
+                // The solution runs along the path constraint and meets the new initial state.
+                let y1_min = warm.x.iter().step_by(3).fold(f64::INFINITY, |a, &b| a.min(b));
+                if y1_min < Y1_MIN - 1e-9 {
+                    return Err(format!("path constraint violated: min y1 = {y1_min}"));
+                }
+                if (y1_min - Y1_MIN).abs() > 1e-6 {
+                    return Err(format!("path constraint inactive: min y1 = {y1_min}"));
+                }
+                if (warm.x[1] - 1.02).abs() > 1e-9 {
+                    return Err(format!("initial condition: y2(0) = {}", warm.x[1]));
+                }
+                if first.objective == warm.objective {
+                    return Err("the perturbation did not change the optimum".into());
+                }
+                Ok(())
+            },
         );
-        assert!(
-            (warm.x[1] - 1.02).abs() <= 1e-9,
-            "initial condition: {}",
-            warm.x[1]
-        );
-        assert!(first.objective != warm.objective);
     }
 }

@@ -2747,7 +2747,9 @@ pub fn hs106() -> Def {
             h.add(7, 2, l[5]);
             h.add(4, 2, -l[5]);
         },
-        optima: vec![Digits("7049.330923")],
+        // The book's 7049.330923 belongs to an x* that is not quite optimal; the same problem is
+        // g10 of the CEC 2006 benchmark (Liang et al., 2006), published as 7049.24802052867.
+        optima: vec![Digits("7049.24802052867")],
         note: "badly scaled (heat exchanger design): variables from 10 to 10⁴, constraint terms up to 10⁷",
     }
 }
@@ -2860,7 +2862,9 @@ pub fn hs116() -> Def {
             h.add(9, 1, -a * l[14]);
             h.add(9, 2, a * l[14]);
         },
-        optima: vec![Digits("97.588409")],
+        // The book's x* (f = 97.588409) violates a bound (x4 = 0.99999 > 0.1); TOMLAB's HS
+        // collection (chs_prob, problem 84) publishes a feasible x* with f = 97.587509553650435.
+        optima: vec![Digits("97.587509553650435")],
         note: "fifteen inequalities, badly scaled (membrane separation), start infeasible",
     }
 }

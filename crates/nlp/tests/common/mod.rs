@@ -341,6 +341,9 @@ pub fn solve(def: &Def, kind: LinearSolverKind, print_log: bool) -> Solution {
 pub fn max_violation(def: &Def, x: &[f64]) -> (f64, String) {
     let mut worst = (0.0, String::from("none"));
     let mut consider = |v: f64, bound: f64, what: String| {
+        if bound.is_infinite() {
+            return;
+        }
         let v = v / bound.abs().max(1.0);
         if v > worst.0 || v.is_nan() {
             worst = (v, what);
