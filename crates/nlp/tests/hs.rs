@@ -129,3 +129,15 @@ fn derivative_verification_catches_defects() {
     };
     assert!(verify_derivatives(&def).is_err());
 }
+
+/// The crate README shows `examples/hs071.rs` in full; keep them the same.
+#[test]
+fn readme_shows_the_hs071_example() {
+    let readme = include_str!("../README.md");
+    let example = include_str!("../examples/hs071.rs");
+    let code = &example[example.find("use nlp::check").unwrap()..];
+    assert!(
+        readme.contains(&format!("```rust\n{code}```")),
+        "README.md and examples/hs071.rs differ"
+    );
+}
