@@ -17,7 +17,7 @@ use super::{check_lower_triplets, Inertia, KktSolver, LinearSolverError};
 /// Dense pivoting LBLᵀ (Bunch–Kaufman) solver.
 ///
 /// The inertia is counted over the blocks of `B`: the sign of each 1×1 pivot, and the signs of
-/// both eigenvalues of each 2×2 pivot. An eigenvalue `λ` with `|λ| ≤ tol · max|K_ij|`
+/// both eigenvalues of each 2×2 pivot. An eigenvalue `λ` with `|λ| ≤ tol · max_j |K_ij|` over the pivot's rows
 /// (`tol` = [`DEFAULT_ZERO_PIVOT_TOLERANCE`] unless changed) counts as zero; a non-finite
 /// matrix entry makes [`KktSolver::factorize`] return [`LinearSolverError::Singular`].
 pub struct DenseBunchKaufman {
@@ -32,6 +32,8 @@ pub struct DenseBunchKaufman {
     subdiag: Col<f64>,
     perm: Vec<usize>,
     perm_inv: Vec<usize>,
+    /// Largest magnitude in each row/column of the assembled matrix.
+    colmax: Vec<f64>,
     mem: MemBuffer,
     analyzed: bool,
     factorized: bool,
@@ -67,6 +69,7 @@ impl DenseBunchKaufman {
             subdiag: Col::zeros(0),
             perm: Vec::new(),
             perm_inv: Vec::new(),
+            colmax: Vec::new(),
             mem: MemBuffer::new(StackReq::EMPTY),
             analyzed: false,
             factorized: false,
@@ -125,6 +128,7 @@ impl KktSolver for DenseBunchKaufman {
         self.subdiag = Col::zeros(dim);
         self.perm = vec![0; dim];
         self.perm_inv = vec![0; dim];
+        self.colmax = vec![0.0; dim];
         let req = StackReq::or(
             lblt::factor::cholesky_in_place_scratch::<usize, f64>(dim, Par::Seq, Spec::default()),
             lblt::solve::solve_in_place_scratch::<usize, f64>(dim, 1, Par::Seq),
@@ -155,13 +159,17 @@ impl KktSolver for DenseBunchKaufman {
         for ((&r, &c), &v) in self.rows.iter().zip(&self.cols).zip(values) {
             self.a[(r, c)] += v;
         }
-        let mut scale = 0.0f64;
+        // Pivots are judged zero against the largest entry of their own row and column, so a
+        // small but genuine pivot (e.g. −δc beside huge barrier terms) keeps its sign.
+        self.colmax.fill(0.0);
         for j in 0..n {
-            for &v in self.a.col(j).subrows(j, n - j).iter() {
+            for (k, &v) in self.a.col(j).subrows(j, n - j).iter().enumerate() {
                 if !v.is_finite() {
                     return Err(LinearSolverError::Singular);
                 }
-                scale = scale.max(v.abs());
+                let i = j + k;
+                self.colmax[i] = self.colmax[i].max(v.abs());
+                self.colmax[j] = self.colmax[j].max(v.abs());
             }
         }
         let stack = MemStack::new(&mut self.mem);
@@ -174,7 +182,7 @@ impl KktSolver for DenseBunchKaufman {
             stack,
             Spec::default(),
         );
-        let tol = self.zero_pivot_tol * scale;
+        let tol = |i: usize| self.zero_pivot_tol * self.colmax[self.perm[i]];
         let mut inertia = Inertia::default();
         let mut i = 0;
         while i < n {
@@ -185,14 +193,15 @@ impl KktSolver for DenseBunchKaufman {
                 if !(l1.is_finite() && l2.is_finite()) {
                     return Err(LinearSolverError::Singular);
                 }
-                count(&mut inertia, l1, tol);
-                count(&mut inertia, l2, tol);
+                let t = tol(i).max(tol(i + 1));
+                count(&mut inertia, l1, t);
+                count(&mut inertia, l2, t);
                 i += 2;
             } else {
                 if !a.is_finite() {
                     return Err(LinearSolverError::Singular);
                 }
-                count(&mut inertia, a, tol);
+                count(&mut inertia, a, tol(i));
                 i += 1;
             }
         }

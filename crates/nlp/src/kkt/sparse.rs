@@ -51,7 +51,7 @@ pub enum SparseLdltMethod {
 
 /// Sparse LDLᵀ solver (`faer`, AMD ordering, no pivoting).
 ///
-/// The inertia is read from the signs of `D`. A pivot `d` with `|d| ≤ tol · max|K_ij|`
+/// The inertia is read from the signs of `D`. A pivot `d` with `|d| ≤ tol · max_j |K_ij|` over its own row
 /// (`tol` = [`DEFAULT_ZERO_PIVOT_TOLERANCE`] unless changed) is counted as zero; an exactly
 /// zero or non-finite pivot, or a non-finite matrix entry, makes [`KktSolver::factorize`]
 /// return [`LinearSolverError::Singular`]. After a factorization that counted zero pivots,
@@ -107,6 +107,8 @@ struct Analysis {
     mem: MemBuffer,
     /// Permuted right-hand side.
     x: Vec<f64>,
+    /// Largest magnitude in each row/column of the permuted matrix.
+    colmax: Vec<f64>,
 }
 
 impl SparseLdlt {
@@ -125,7 +127,7 @@ impl SparseLdlt {
         }
     }
 
-    /// Set the relative threshold under which a pivot counts as zero: `|d| ≤ tol · max|K_ij|`.
+    /// Set the relative threshold under which a pivot counts as zero: `|d| ≤ tol · max_j |K_ij|` over the pivot's row.
     /// `0` counts only exact zeros (which are reported as [`LinearSolverError::Singular`]).
     pub fn set_zero_pivot_tolerance(&mut self, tol: f64) {
         self.zero_pivot_tol = tol.max(0.0);
@@ -312,6 +314,7 @@ impl Analysis {
             d_pos,
             mem,
             x: vec![0.0; dim],
+            colmax: vec![0.0; dim],
         })
     }
 
@@ -327,12 +330,20 @@ impl Analysis {
         for (&s, &v) in self.slot.iter().zip(values) {
             self.a_values[s] += v;
         }
-        let mut scale = 0.0f64;
-        for &v in &self.a_values {
-            if !v.is_finite() {
-                return Err(LinearSolverError::Singular);
+        // Pivots are judged zero against the largest entry of their own row and column, so a
+        // small but genuine pivot (e.g. −δc beside huge barrier terms) keeps its sign.
+        self.colmax.fill(0.0);
+        let (col_ptr, row_idx) = (self.a_structure.col_ptr(), self.a_structure.row_idx());
+        for j in 0..self.dim {
+            for p in col_ptr[j]..col_ptr[j + 1] {
+                let v = self.a_values[p];
+                if !v.is_finite() {
+                    return Err(LinearSolverError::Singular);
+                }
+                let i = row_idx[p];
+                self.colmax[i] = self.colmax[i].max(v.abs());
+                self.colmax[j] = self.colmax[j].max(v.abs());
             }
-            scale = scale.max(v.abs());
         }
         let a = SparseColMatRef::new(self.a_structure.as_ref(), &self.a_values);
         let stack = MemStack::new(&mut self.mem);
@@ -358,14 +369,13 @@ impl Analysis {
         if result.is_err() {
             return Err(LinearSolverError::Singular);
         }
-        let tol = zero_pivot_tol * scale;
         let mut inertia = Inertia::default();
-        for &p in &self.d_pos {
+        for (k, &p) in self.d_pos.iter().enumerate() {
             let d = self.l_values[p];
             if !d.is_finite() {
                 return Err(LinearSolverError::Singular);
             }
-            if d.abs() <= tol {
+            if d.abs() <= zero_pivot_tol * self.colmax[k] {
                 inertia.zero += 1;
             } else if d > 0.0 {
                 inertia.positive += 1;
@@ -613,8 +623,8 @@ mod tests {
             solver.factorize(&[1.0, 1.0, f64::INFINITY, 0.0]),
             Err(LinearSolverError::Singular)
         );
-        // A tiny pivot relative to the matrix counts as zero.
-        let inertia = solver.factorize(&[1.0, 1e-17, 2.0, 0.0]).unwrap();
+        // A pivot tiny relative to its own row and column counts as zero.
+        let inertia = solver.factorize(&[1.0, 1.0 + 1e-15, 2.0, 1.0]).unwrap();
         assert_eq!(
             inertia,
             Inertia {
@@ -624,7 +634,7 @@ mod tests {
             }
         );
         solver.set_zero_pivot_tolerance(0.0);
-        let inertia = solver.factorize(&[1.0, 1e-17, 2.0, 0.0]).unwrap();
+        let inertia = solver.factorize(&[1.0, 1.0 + 1e-15, 2.0, 1.0]).unwrap();
         assert_eq!(
             inertia,
             Inertia {
