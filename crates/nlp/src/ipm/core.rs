@@ -39,6 +39,8 @@ const KAPPA_W_PLUS_BAR: f64 = 100.0;
 const DELTA_C_BAR: f64 = 1e-8;
 const KAPPA_C: f64 = 0.25;
 const MAX_REFINEMENT: usize = 10;
+const RESIDUAL_RATIO_MAX: f64 = 1e-10;
+const RESIDUAL_RATIO_SINGULAR: f64 = 1e-5;
 const DIVERGING: f64 = 1e20;
 
 /// Where a solve starts.
@@ -327,6 +329,7 @@ pub(crate) struct Core<'a, K: KktSolver + ?Sized> {
     delta_w_last: f64,
     delta_w: f64,
     delta_c: f64,
+    delta_c_sticky: bool,
     filter: Filter,
     theta_max: f64,
     theta_min: f64,
@@ -424,6 +427,7 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
             delta_w_last: 0.0,
             delta_w: 0.0,
             delta_c: 0.0,
+            delta_c_sticky: false,
             filter: Filter::with_capacity(64),
             theta_max: 0.0,
             theta_min: 0.0,
@@ -760,22 +764,39 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
         }
     }
 
-    /// Solves `K sol = rhs` with iterative refinement against the assembled matrix.
+    /// Solves `K sol = rhs` with iterative refinement against the assembled matrix, until the
+    /// residual ratio `‖r‖ / (‖K‖‖sol‖ + ‖rhs‖)` is below IPOPT's `residual_ratio_max`.
     fn solve_refined(&mut self) -> Result<(), LinearSolverError> {
         let t = Instant::now();
+        let r = self.solve_refined_inner();
+        self.stats.solve_seconds += t.elapsed().as_secs_f64();
+        r
+    }
+
+    fn solve_refined_inner(&mut self) -> Result<(), LinearSolverError> {
         self.sol.copy_from_slice(&self.rhs);
         self.kkt.solve(&mut self.sol)?;
-        let scale = self.rhs.iter().fold(1.0f64, |a, v| a.max(v.abs()));
+        let norm_k = self.kkt_vals.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let norm_b = self.rhs.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         let mut last = f64::INFINITY;
-        for _ in 0..MAX_REFINEMENT {
+        for step in 0..=MAX_REFINEMENT {
             self.kkt_residual();
             let r = self.res.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-            if !r.is_finite() {
-                self.stats.solve_seconds += t.elapsed().as_secs_f64();
+            let norm_x = self.sol.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            let ratio = r / (norm_k * norm_x + norm_b).max(f64::MIN_POSITIVE);
+            if !ratio.is_finite() {
                 return Err(LinearSolverError::Singular);
             }
-            if r <= 1e-14 * scale || r > 0.5 * last {
-                break;
+            if ratio <= RESIDUAL_RATIO_MAX {
+                return Ok(());
+            }
+            if step == MAX_REFINEMENT || r > 0.5 * last {
+                // Refinement stalled: accept a reasonable solution, reject a bad one.
+                return if ratio <= RESIDUAL_RATIO_SINGULAR {
+                    Ok(())
+                } else {
+                    Err(LinearSolverError::Singular)
+                };
             }
             last = r;
             self.cor.copy_from_slice(&self.res);
@@ -784,12 +805,7 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
                 *s += c;
             }
         }
-        self.stats.solve_seconds += t.elapsed().as_secs_f64();
-        if self.sol.iter().all(|v| v.is_finite()) {
-            Ok(())
-        } else {
-            Err(LinearSolverError::Singular)
-        }
+        Ok(())
     }
 
     /// Factorizes with IPOPT's inertia correction (Algorithm IC). `false` if no regularization
@@ -798,8 +814,14 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
         let want_pos = self.nw;
         let want_neg = self.lay.m;
         let mut delta_w = 0.0;
-        let mut delta_c = 0.0;
-        let mut first_fix = true;
+        // A structurally singular KKT matrix (a constraint pivoted before its variables in the
+        // fill-reducing order) stays singular: once δc was needed, start with it.
+        let delta_c_value = DELTA_C_BAR * self.mu.powf(KAPPA_C);
+        let mut delta_c = if self.delta_c_sticky && want_neg > 0 {
+            delta_c_value
+        } else {
+            0.0
+        };
         loop {
             self.assemble(delta_w, delta_c, false);
             let r = self.factorize();
@@ -816,14 +838,13 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
                 if delta_w > 0.0 {
                     self.delta_w_last = delta_w;
                 }
+                if delta_c > 0.0 && delta_w == 0.0 {
+                    self.delta_c_sticky = true;
+                }
                 return true;
             }
             if singular && delta_c == 0.0 && want_neg > 0 {
-                delta_c = DELTA_C_BAR * self.mu.powf(KAPPA_C);
-                if !first_fix {
-                    continue;
-                }
-                first_fix = false;
+                delta_c = delta_c_value;
                 continue;
             }
             if delta_w == 0.0 {
