@@ -1,0 +1,124 @@
+//! Gait solve benchmarks (issue 5): cold solves at several mesh sizes, warm-started
+//! neighbours, and the phases of one interior-point iteration at the default mesh.
+//!
+//! Run with `cargo bench -p aaslip-gait --bench gait`.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use gait::{default_solver_options, GaitSolver, GaitTargets, Model, ModelParams, Transcription};
+use nlp::kkt::{KktSolver, SparseLdlt};
+use nlp::Problem;
+use std::hint::black_box;
+
+fn solver(model: Model, knots: usize) -> GaitSolver {
+    let transcription = Transcription {
+        knots,
+        ..Transcription::default()
+    };
+    match GaitSolver::new(model, &transcription, default_solver_options()) {
+        Ok(s) => s,
+        Err(e) => panic!("cannot build the gait solver: {e}"),
+    }
+}
+
+/// Cold solves from the default guess, at the nominal gait and at the paper's band.
+fn cold(c: &mut Criterion) {
+    let mut group = c.benchmark_group("cold");
+    group.sample_size(10);
+    let params = ModelParams::default();
+    for model in [Model::Aslip, Model::Aaslip] {
+        for knots in [30, 100, 300] {
+            let mut s = solver(model, knots);
+            let targets = GaitTargets::default();
+            group.bench_with_input(BenchmarkId::new(format!("{model:?}"), knots), &knots, |b, _| {
+                b.iter(|| black_box(s.solve(&params, &targets).map(|g| g.cot)))
+            });
+        }
+    }
+    group.finish();
+}
+
+/// Warm start from the optimum of a neighbour 0.005 lower in apex height, as in a sweep.
+fn warm(c: &mut Criterion) {
+    let mut group = c.benchmark_group("warm");
+    let params = ModelParams::default();
+    for model in [Model::Aslip, Model::Aaslip] {
+        let mut s = solver(model, 30);
+        let from = match s.solve(&params, &GaitTargets::default()) {
+            Ok(g) => g,
+            Err(e) => panic!("{e}"),
+        };
+        let next = GaitTargets {
+            apex_height: GaitTargets::default().apex_height + 0.005,
+            ..GaitTargets::default()
+        };
+        group.bench_function(format!("{model:?}/30"), |b| {
+            b.iter(|| black_box(s.solve_warm(&params, &next, &from).map(|g| g.cot)))
+        });
+    }
+    group.finish();
+}
+
+/// One iteration's phases at N = 30: problem evaluation (all callbacks), and the
+/// factorization and solve of a KKT matrix of the gait problem's structure.
+fn phases(c: &mut Criterion) {
+    let mut group = c.benchmark_group("phases");
+    for model in [Model::Aslip, Model::Aaslip] {
+        let mut s = solver(model, 30);
+        let optimum = match s.solve(&ModelParams::default(), &GaitTargets::default()) {
+            Ok(g) => g,
+            Err(e) => panic!("{e}"),
+        };
+        let p = s.problem();
+        let (n, m) = (p.num_variables(), p.num_constraints());
+        let x = optimum.raw.x.clone();
+        let lambda = optimum.raw.lambda.clone();
+        let jac_s = p.jacobian_structure();
+        let hess_s = p.hessian_structure();
+        let mut g = vec![0.0; m];
+        let mut grad = vec![0.0; n];
+        let mut jac = vec![0.0; jac_s.len()];
+        let mut hess = vec![0.0; hess_s.len()];
+        group.bench_function(format!("{model:?}/evaluate"), |b| {
+            b.iter(|| {
+                // A new point each time, so no callback can reuse a cached result.
+                let mut y = x.clone();
+                y[0] += 1e-12;
+                let f = p.objective(&y);
+                let _ = p.constraints(&y, &mut g);
+                let _ = p.gradient(&y, &mut grad);
+                let _ = p.jacobian_values(&y, &mut jac);
+                let _ = p.hessian_values(&y, 1.0, &lambda, &mut hess);
+                black_box((f, hess[0]))
+            })
+        });
+        // The KKT matrix [W + Σ, Jᵀ; J, −δc I] at the optimum, with unit barrier terms.
+        let dim = n + m;
+        let mut rows: Vec<usize> = hess_s.iter().map(|e| e.0).collect();
+        let mut cols: Vec<usize> = hess_s.iter().map(|e| e.1).collect();
+        rows.extend(jac_s.iter().map(|e| n + e.0));
+        cols.extend(jac_s.iter().map(|e| e.1));
+        rows.extend(0..dim);
+        cols.extend(0..dim);
+        let mut vals = hess.clone();
+        vals.extend_from_slice(&jac);
+        vals.extend((0..dim).map(|i| if i < n { 1.0 } else { -1e-9 }));
+        let mut kkt = SparseLdlt::default();
+        if let Err(e) = kkt.analyze(dim, &rows, &cols) {
+            panic!("{e}");
+        }
+        let mut rhs = vec![1.0; dim];
+        group.bench_function(format!("{model:?}/factorize"), |b| {
+            b.iter(|| black_box(kkt.factorize(&vals)))
+        });
+        group.bench_function(format!("{model:?}/solve"), |b| {
+            b.iter(|| {
+                rhs.fill(1.0);
+                black_box(kkt.solve(&mut rhs))
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, cold, warm, phases);
+criterion_main!(benches);
