@@ -11,14 +11,14 @@ use faer::linalg::cholesky::lblt;
 use faer::perm::PermRef;
 use faer::{Col, Conj, Mat, MatMut, Par, Spec};
 
-use super::sparse::DEFAULT_ZERO_PIVOT_TOLERANCE;
-use super::{check_lower_triplets, Inertia, KktSolver, LinearSolverError};
+use super::{check_lower_triplets, Inertia, KktSolver, LinearSolverError, DEFAULT_ZERO_PIVOT_TOLERANCE};
 
 /// Dense pivoting LBLᵀ (Bunch–Kaufman) solver.
 ///
 /// The inertia is counted over the blocks of `B`: the sign of each 1×1 pivot, and the signs of
-/// both eigenvalues of each 2×2 pivot. An eigenvalue `λ` with `|λ| ≤ tol · max|K_ij|`
-/// (`tol` = [`DEFAULT_ZERO_PIVOT_TOLERANCE`] unless changed) counts as zero; a non-finite
+/// both eigenvalues of each 2×2 pivot. A pivot lost to cancellation (see
+/// [`DEFAULT_ZERO_PIVOT_TOLERANCE`]; for a 2×2 block, an eigenvalue below the tolerance times
+/// the larger of its rows' magnitudes and its off-diagonal entry) counts as zero; a non-finite
 /// matrix entry makes [`KktSolver::factorize`] return [`LinearSolverError::Singular`].
 pub struct DenseBunchKaufman {
     zero_pivot_tol: f64,
@@ -32,6 +32,10 @@ pub struct DenseBunchKaufman {
     subdiag: Col<f64>,
     perm: Vec<usize>,
     perm_inv: Vec<usize>,
+    /// Diagonal of the matrix before factorization.
+    diag: Vec<f64>,
+    /// `|a_kk| + Σ_j |L_kj B_jj' L_kj'|` for every row `k` of the permuted matrix.
+    magnitude: Vec<f64>,
     mem: MemBuffer,
     analyzed: bool,
     factorized: bool,
@@ -67,14 +71,16 @@ impl DenseBunchKaufman {
             subdiag: Col::zeros(0),
             perm: Vec::new(),
             perm_inv: Vec::new(),
+            diag: Vec::new(),
+            magnitude: Vec::new(),
             mem: MemBuffer::new(StackReq::EMPTY),
             analyzed: false,
             factorized: false,
         }
     }
 
-    /// Set the relative threshold under which an eigenvalue of a pivot block counts as zero:
-    /// `|λ| ≤ tol · max|K_ij|`.
+    /// Set the relative threshold under which an eigenvalue of a pivot block counts as zero
+    /// (see [`DEFAULT_ZERO_PIVOT_TOLERANCE`]).
     pub fn set_zero_pivot_tolerance(&mut self, tol: f64) {
         self.zero_pivot_tol = tol.max(0.0);
     }
@@ -110,6 +116,40 @@ fn eigenvalues_2x2(a: f64, b: f64, c: f64) -> (f64, f64) {
     }
 }
 
+impl DenseBunchKaufman {
+    /// Fill `magnitude` from the factors: `|a_kk| + Σ_j |L_kj| |B_jj'| |L_kj'|` (the sizes of the
+    /// terms each pivot is computed from), `a` the permuted matrix.
+    fn pivot_magnitudes(&mut self) {
+        let n = self.dim;
+        for (m, &p) in self.magnitude.iter_mut().zip(&self.perm) {
+            *m = self.diag[p].abs();
+        }
+        let l = self.a.as_ref();
+        let mut j = 0;
+        while j < n {
+            let d = l[(j, j)].abs();
+            let b = self.subdiag[j].abs();
+            if b != 0.0 && j + 1 < n {
+                let c = l[(j + 1, j + 1)].abs();
+                let (l0, l1) = (l.col(j), l.col(j + 1));
+                for i in j + 2..n {
+                    let (x, y) = (l0[i].abs(), l1[i].abs());
+                    self.magnitude[i] += x * x * d + 2.0 * x * y * b + y * y * c;
+                }
+                j += 2;
+            } else {
+                for (m, &x) in self.magnitude[j + 1..]
+                    .iter_mut()
+                    .zip(l.col(j).subrows(j + 1, n - j - 1).iter())
+                {
+                    *m += x * x * d;
+                }
+                j += 1;
+            }
+        }
+    }
+}
+
 impl KktSolver for DenseBunchKaufman {
     fn analyze(&mut self, dim: usize, rows: &[usize], cols: &[usize]) -> Result<(), LinearSolverError> {
         self.analyzed = false;
@@ -125,6 +165,8 @@ impl KktSolver for DenseBunchKaufman {
         self.subdiag = Col::zeros(dim);
         self.perm = vec![0; dim];
         self.perm_inv = vec![0; dim];
+        self.diag = vec![0.0; dim];
+        self.magnitude = vec![0.0; dim];
         let req = StackReq::or(
             lblt::factor::cholesky_in_place_scratch::<usize, f64>(dim, Par::Seq, Spec::default()),
             lblt::solve::solve_in_place_scratch::<usize, f64>(dim, 1, Par::Seq),
@@ -155,14 +197,11 @@ impl KktSolver for DenseBunchKaufman {
         for ((&r, &c), &v) in self.rows.iter().zip(&self.cols).zip(values) {
             self.a[(r, c)] += v;
         }
-        let mut scale = 0.0f64;
         for j in 0..n {
-            for &v in self.a.col(j).subrows(j, n - j).iter() {
-                if !v.is_finite() {
-                    return Err(LinearSolverError::Singular);
-                }
-                scale = scale.max(v.abs());
+            if !self.a.col(j).subrows(j, n - j).iter().all(|v| v.is_finite()) {
+                return Err(LinearSolverError::Singular);
             }
+            self.diag[j] = self.a[(j, j)];
         }
         let stack = MemStack::new(&mut self.mem);
         lblt::factor::cholesky_in_place(
@@ -174,7 +213,8 @@ impl KktSolver for DenseBunchKaufman {
             stack,
             Spec::default(),
         );
-        let tol = self.zero_pivot_tol * scale;
+        self.pivot_magnitudes();
+        let tol = self.zero_pivot_tol;
         let mut inertia = Inertia::default();
         let mut i = 0;
         while i < n {
@@ -185,14 +225,15 @@ impl KktSolver for DenseBunchKaufman {
                 if !(l1.is_finite() && l2.is_finite()) {
                     return Err(LinearSolverError::Singular);
                 }
-                count(&mut inertia, l1, tol);
-                count(&mut inertia, l2, tol);
+                let mag = self.magnitude[i].max(self.magnitude[i + 1]).max(b.abs());
+                count(&mut inertia, l1, tol * mag);
+                count(&mut inertia, l2, tol * mag);
                 i += 2;
             } else {
                 if !a.is_finite() {
                     return Err(LinearSolverError::Singular);
                 }
-                count(&mut inertia, a, tol);
+                count(&mut inertia, a, tol * self.magnitude[i]);
                 i += 1;
             }
         }
@@ -231,7 +272,7 @@ impl KktSolver for DenseBunchKaufman {
 #[cfg(test)]
 mod tests {
     use super::super::test_support::{
-        eigen_inertia, factor_and_solve, random_kkt, refactor_and_solve, Kind, Rng,
+        eigen_inertia, factor_and_solve, inertia, random_kkt, refactor_and_solve, Kind, Rng,
     };
     use super::*;
 
@@ -254,8 +295,8 @@ mod tests {
             }
             checked += 1;
             let mut solver = DenseBunchKaufman::new();
-            let (inertia, residual) = factor_and_solve(&mut solver, &t, &mut rng);
-            assert_eq!(inertia, reference, "trial {trial} {kind:?} n={n} m={m}");
+            let (found, residual) = factor_and_solve(&mut solver, &t, &mut rng);
+            assert_eq!(found, reference, "trial {trial} {kind:?} n={n} m={m}");
             // Pivoting bounds the growth: backward stable.
             assert!(residual < 1e-13, "trial {trial}: residual {residual:e}");
         }
@@ -267,15 +308,8 @@ mod tests {
         // [0 1; 1 0] needs a 2×2 pivot: eigenvalues ±1.
         let mut solver = DenseBunchKaufman::new();
         solver.analyze(2, &[0, 1, 1], &[0, 0, 1]).unwrap();
-        let inertia = solver.factorize(&[0.0, 1.0, 0.0]).unwrap();
-        assert_eq!(
-            inertia,
-            Inertia {
-                positive: 1,
-                negative: 1,
-                zero: 0
-            }
-        );
+        let found = solver.factorize(&[0.0, 1.0, 0.0]).unwrap();
+        assert_eq!(found, inertia(1, 1, 0));
         assert_ne!(solver.subdiag[0], 0.0, "expected a 2×2 pivot");
         let mut x = [3.0, 5.0];
         solver.solve(&mut x).unwrap();
@@ -285,15 +319,8 @@ mod tests {
         solver
             .analyze(4, &[0, 1, 1, 2, 3, 3], &[0, 0, 1, 2, 2, 3])
             .unwrap();
-        let inertia = solver.factorize(&[e, 1.0, e, -e, 1.0, -e]).unwrap();
-        assert_eq!(
-            inertia,
-            Inertia {
-                positive: 2,
-                negative: 2,
-                zero: 0
-            }
-        );
+        let found = solver.factorize(&[e, 1.0, e, -e, 1.0, -e]).unwrap();
+        assert_eq!(found, inertia(2, 2, 0));
         assert!(
             solver.subdiag[0] != 0.0 && solver.subdiag[2] != 0.0,
             "expected 2×2 pivots"
@@ -318,14 +345,7 @@ mod tests {
         ];
         let mut solver = DenseBunchKaufman::new();
         solver.analyze(3, &rows, &cols).unwrap();
-        assert_eq!(
-            solver.factorize(&vals).unwrap(),
-            Inertia {
-                positive: 2,
-                negative: 1,
-                zero: 0
-            }
-        );
+        assert_eq!(solver.factorize(&vals).unwrap(), inertia(2, 1, 0));
         let mut x = b;
         solver.solve(&mut x).unwrap();
         for (xi, ti) in x.iter().zip(&x_true) {
@@ -340,28 +360,14 @@ mod tests {
         let rows = [0, 1, 2, 2, 3, 3, 2, 3];
         let cols = [0, 1, 0, 1, 0, 1, 2, 3];
         solver.analyze(4, &rows, &cols).unwrap();
-        let inertia = solver
+        let found = solver
             .factorize(&[1.0, 2.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0])
             .unwrap();
-        assert_eq!(
-            inertia,
-            Inertia {
-                positive: 2,
-                negative: 1,
-                zero: 1
-            }
-        );
+        assert_eq!(found, inertia(2, 1, 1));
         // A zero row and column.
         solver.analyze(3, &[0, 1, 2, 1], &[0, 1, 2, 0]).unwrap();
-        let inertia = solver.factorize(&[1.0, 0.0, 2.0, 0.0]).unwrap();
-        assert_eq!(
-            inertia,
-            Inertia {
-                positive: 2,
-                negative: 0,
-                zero: 1
-            }
-        );
+        let found = solver.factorize(&[1.0, 0.0, 2.0, 0.0]).unwrap();
+        assert_eq!(found, inertia(2, 0, 1));
         assert_eq!(
             solver.factorize(&[1.0, f64::NAN, 2.0, 0.0]),
             Err(LinearSolverError::Singular)
@@ -372,15 +378,25 @@ mod tests {
         ));
         // A rank-one 2×2 block [1 1; 1 1] ⊕ [1]: a zero eigenvalue.
         solver.analyze(3, &[0, 1, 1, 2], &[0, 0, 1, 2]).unwrap();
-        let inertia = solver.factorize(&[1.0, 1.0, 1.0, 1.0]).unwrap();
-        assert_eq!(
-            inertia,
-            Inertia {
-                positive: 2,
-                negative: 0,
-                zero: 1
-            }
-        );
+        let found = solver.factorize(&[1.0, 1.0, 1.0, 1.0]).unwrap();
+        assert_eq!(found, inertia(2, 0, 1));
+    }
+
+    #[test]
+    fn small_pivots_from_scaling_are_not_zero() {
+        // [1e10 1; 1 −1e−12] ⊕ [4 1; 1 −1e−6], indices shuffled so that the pivoting permutes:
+        // eigenvalues ≈ 1e10, −1e−10 (tiny against the matrix, but not from cancellation), and
+        // one of each sign from the second block.
+        let rows = [3, 3, 0, 1, 2, 2, 3];
+        let cols = [3, 0, 0, 1, 1, 2, 2];
+        let vals = [1e10, 1.0, -1e-12, 4.0, 1.0, -1e-6, 0.0];
+        let mut solver = DenseBunchKaufman::new();
+        solver.analyze(4, &rows, &cols).unwrap();
+        assert_eq!(solver.factorize(&vals).unwrap(), inertia(2, 2, 0));
+        assert_ne!(solver.perm, [0, 1, 2, 3]);
+        // [1e12 1; 1 1e−12] is singular, its second pivot 1e−12 − 1²/1e12 cancels.
+        let vals = [1e12, 1.0, 1e-12, 4.0, 1.0, -1e-6, 0.0];
+        assert_eq!(solver.factorize(&vals).unwrap(), inertia(2, 1, 1));
     }
 
     #[test]
@@ -398,8 +414,8 @@ mod tests {
             if min_rel < 1e-8 {
                 continue;
             }
-            let (inertia, residual) = refactor_and_solve(&mut solver, &t, &mut rng);
-            assert_eq!(inertia, reference, "round {round}");
+            let (found, residual) = refactor_and_solve(&mut solver, &t, &mut rng);
+            assert_eq!(found, reference, "round {round}");
             assert!(residual < 1e-13, "round {round}: {residual:e}");
         }
     }

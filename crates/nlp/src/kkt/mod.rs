@@ -10,7 +10,19 @@ mod sparse;
 mod test_support;
 
 pub use dense::DenseBunchKaufman;
-pub use sparse::{SparseLdlt, SparseLdltMethod, DEFAULT_ZERO_PIVOT_TOLERANCE};
+pub use sparse::{SparseLdlt, SparseLdltMethod};
+
+/// Default relative threshold under which a pivot counts as zero.
+///
+/// Both solvers judge a pivot by the numbers it was computed from, not by the size of the
+/// matrix: in the elimination order, pivot `k` is `d_k = a_kk − Σ_{j<k} L_kj² d_j` (with the
+/// 2×2 blocks of `B` in place of `d_j` for Bunch–Kaufman), and it counts as zero when
+/// `|d_k| ≤ tol · (|a_kk| + Σ_{j<k} L_kj² |d_j|)`, i.e. when it is what is left after the
+/// cancellation of much larger terms (rounding noise for an exactly singular matrix). The test
+/// is invariant under diagonal scaling, so the wide range of `Σ` in an interior-point method
+/// does not make legitimate small pivots (such as `−J Σ⁻¹ Jᵀ` next to an active bound) look
+/// singular.
+pub const DEFAULT_ZERO_PIVOT_TOLERANCE: f64 = 1e-12;
 
 /// Inertia of a symmetric matrix: the numbers of positive, negative and zero eigenvalues.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

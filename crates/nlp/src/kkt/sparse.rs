@@ -30,11 +30,7 @@ use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side, Spec};
 
-use super::{check_lower_triplets, Inertia, KktSolver, LinearSolverError};
-
-/// Default relative threshold below which a pivot counts as zero (see
-/// [`SparseLdlt::set_zero_pivot_tolerance`]).
-pub const DEFAULT_ZERO_PIVOT_TOLERANCE: f64 = 1e-14;
+use super::{check_lower_triplets, Inertia, KktSolver, LinearSolverError, DEFAULT_ZERO_PIVOT_TOLERANCE};
 
 /// How the numeric LDLᵀ factorization is organised.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -51,10 +47,10 @@ pub enum SparseLdltMethod {
 
 /// Sparse LDLᵀ solver (`faer`, AMD ordering, no pivoting).
 ///
-/// The inertia is read from the signs of `D`. A pivot `d` with `|d| ≤ tol · max|K_ij|`
-/// (`tol` = [`DEFAULT_ZERO_PIVOT_TOLERANCE`] unless changed) is counted as zero; an exactly
-/// zero or non-finite pivot, or a non-finite matrix entry, makes [`KktSolver::factorize`]
-/// return [`LinearSolverError::Singular`]. After a factorization that counted zero pivots,
+/// The inertia is read from the signs of `D`. A pivot lost to cancellation (see
+/// [`DEFAULT_ZERO_PIVOT_TOLERANCE`]) is counted as zero; an exactly zero or non-finite pivot,
+/// or a non-finite matrix entry, makes [`KktSolver::factorize`] return
+/// [`LinearSolverError::Singular`]. After a factorization that counted zero pivots,
 /// [`KktSolver::solve`] still runs, but its result is meaningless for the singular directions.
 pub struct SparseLdlt {
     method: SparseLdltMethod,
@@ -103,6 +99,10 @@ struct Analysis {
     l_values: Vec<f64>,
     /// Position of each pivot `D_kk` in `l_values`.
     d_pos: Vec<usize>,
+    /// Slot in `a_values` of each diagonal entry of `P K Pᵀ` ([`NONE`] if not in the structure).
+    diag_slot: Vec<usize>,
+    /// `|a_kk| + Σ_j L_kj² |d_j|`: the size of the terms pivot `k` is computed from.
+    magnitude: Vec<f64>,
     /// Workspace of the numeric factorization and of the solve.
     mem: MemBuffer,
     /// Permuted right-hand side.
@@ -125,8 +125,9 @@ impl SparseLdlt {
         }
     }
 
-    /// Set the relative threshold under which a pivot counts as zero: `|d| ≤ tol · max|K_ij|`.
-    /// `0` counts only exact zeros (which are reported as [`LinearSolverError::Singular`]).
+    /// Set the relative threshold under which a pivot counts as zero (see
+    /// [`DEFAULT_ZERO_PIVOT_TOLERANCE`]). `0` leaves only exact zeros, which are reported as
+    /// [`LinearSolverError::Singular`].
     pub fn set_zero_pivot_tolerance(&mut self, tol: f64) {
         self.zero_pivot_tol = tol.max(0.0);
     }
@@ -213,6 +214,9 @@ fn counting_sort(
     out
 }
 
+/// Marks a diagonal entry absent from the structure.
+const NONE: usize = usize::MAX;
+
 impl Analysis {
     fn new(
         dim: usize,
@@ -258,10 +262,14 @@ impl Analysis {
         let mut a_col_ptr = vec![0usize; dim + 1];
         let mut a_row_idx = vec![0usize; n_distinct];
         let mut distinct_slot = vec![0usize; n_distinct];
+        let mut diag_slot = vec![NONE; dim];
         for (s, &p) in by_col.iter().enumerate() {
             a_row_idx[s] = perm_row[p];
             a_col_ptr[perm_col[p] + 1] += 1;
             distinct_slot[p] = s;
+            if perm_row[p] == perm_col[p] {
+                diag_slot[perm_row[p]] = s;
+            }
         }
         for j in 0..dim {
             a_col_ptr[j + 1] += a_col_ptr[j];
@@ -310,6 +318,8 @@ impl Analysis {
             a_values: vec![0.0; n_distinct],
             slot,
             d_pos,
+            diag_slot,
+            magnitude: vec![0.0; dim],
             mem,
             x: vec![0.0; dim],
         })
@@ -327,12 +337,8 @@ impl Analysis {
         for (&s, &v) in self.slot.iter().zip(values) {
             self.a_values[s] += v;
         }
-        let mut scale = 0.0f64;
-        for &v in &self.a_values {
-            if !v.is_finite() {
-                return Err(LinearSolverError::Singular);
-            }
-            scale = scale.max(v.abs());
+        if !self.a_values.iter().all(|v| v.is_finite()) {
+            return Err(LinearSolverError::Singular);
         }
         let a = SparseColMatRef::new(self.a_structure.as_ref(), &self.a_values);
         let stack = MemStack::new(&mut self.mem);
@@ -358,14 +364,14 @@ impl Analysis {
         if result.is_err() {
             return Err(LinearSolverError::Singular);
         }
-        let tol = zero_pivot_tol * scale;
+        self.pivot_magnitudes();
         let mut inertia = Inertia::default();
-        for &p in &self.d_pos {
+        for (&p, &mag) in self.d_pos.iter().zip(&self.magnitude) {
             let d = self.l_values[p];
             if !d.is_finite() {
                 return Err(LinearSolverError::Singular);
             }
-            if d.abs() <= tol {
+            if d.abs() <= zero_pivot_tol * mag {
                 inertia.zero += 1;
             } else if d > 0.0 {
                 inertia.positive += 1;
@@ -374,6 +380,45 @@ impl Analysis {
             }
         }
         Ok(inertia)
+    }
+
+    /// Fill `magnitude` from the factor: `|a_kk| + Σ_j L_kj² |d_j|` for every pivot `k`.
+    fn pivot_magnitudes(&mut self) {
+        let mag = &mut self.magnitude;
+        for (m, &s) in mag.iter_mut().zip(&self.diag_slot) {
+            *m = if s == NONE { 0.0 } else { self.a_values[s].abs() };
+        }
+        let l = &self.l_values;
+        match self.symbolic.raw() {
+            SymbolicCholeskyRaw::Simplicial(s) => {
+                let (col_ptr, row_idx) = (s.col_ptr(), s.row_idx());
+                for j in 0..self.dim {
+                    let (p0, p1) = (col_ptr[j], col_ptr[j + 1]);
+                    let dj = l[p0].abs();
+                    for (&i, &lij) in row_idx[p0 + 1..p1].iter().zip(&l[p0 + 1..p1]) {
+                        mag[i] += lij * lij * dj;
+                    }
+                }
+            }
+            SymbolicCholeskyRaw::Supernodal(s) => {
+                for k in 0..s.n_supernodes() {
+                    let start = s.supernode_begin()[k];
+                    let ncols = s.supernode_end()[k] - start;
+                    let pattern = s.supernode(k).pattern();
+                    let nrows = ncols + pattern.len();
+                    let block = &l[s.col_ptr_for_val()[k]..][..nrows * ncols];
+                    for (jj, col) in block.chunks_exact(nrows).enumerate() {
+                        let dj = col[jj].abs();
+                        for (r, &lij) in col.iter().enumerate().take(ncols).skip(jj + 1) {
+                            mag[start + r] += lij * lij * dj;
+                        }
+                        for (&i, &lij) in pattern.iter().zip(&col[ncols..]) {
+                            mag[i] += lij * lij * dj;
+                        }
+                    }
+                }
+            }
+        }
     }
 
     fn solve(&mut self, rhs: &mut [f64]) -> Result<(), LinearSolverError> {
@@ -438,7 +483,7 @@ impl KktSolver for SparseLdlt {
 #[cfg(test)]
 mod tests {
     use super::super::test_support::{
-        eigen_inertia, factor_and_solve, random_kkt, refactor_and_solve, Kind, Rng,
+        eigen_inertia, factor_and_solve, inertia, random_kkt, refactor_and_solve, Kind, Rng,
     };
     use super::super::DenseBunchKaufman;
     use super::*;
@@ -455,18 +500,11 @@ mod tests {
         for &(n, m) in &[(1, 0), (3, 1), (20, 8), (60, 40), (150, 90)] {
             let t = random_kkt(&mut rng, n, m, Kind::QuasiDefinite);
             let (reference, _) = eigen_inertia(&t.dense(), 1e-12);
-            assert_eq!(
-                reference,
-                Inertia {
-                    positive: n,
-                    negative: m,
-                    zero: 0
-                }
-            );
+            assert_eq!(reference, inertia(n, m, 0));
             for method in METHODS {
                 let mut solver = SparseLdlt::with_method(method);
-                let (inertia, residual) = factor_and_solve(&mut solver, &t, &mut rng);
-                assert_eq!(inertia, reference, "n={n} m={m} {method:?}");
+                let (found, residual) = factor_and_solve(&mut solver, &t, &mut rng);
+                assert_eq!(found, reference, "n={n} m={m} {method:?}");
                 assert!(residual < 1e-13, "n={n} m={m} {method:?}: residual {residual:e}");
             }
         }
@@ -481,7 +519,7 @@ mod tests {
             let m = rng.below(n);
             let t = random_kkt(&mut rng, n, m, Kind::Indefinite);
             let (reference, min_rel) = eigen_inertia(&t.dense(), 1e-12);
-            // Nearly singular draws have no well-defined numerical inertia; skip them.
+            // Nearly singular draws have no well-defined numerical found; skip them.
             if min_rel < 1e-8 {
                 continue;
             }
@@ -495,8 +533,8 @@ mod tests {
             );
             for method in METHODS {
                 let mut solver = SparseLdlt::with_method(method);
-                let (inertia, residual) = factor_and_solve(&mut solver, &t, &mut rng);
-                assert_eq!(inertia, reference, "trial {trial} n={n} m={m} {method:?}");
+                let (found, residual) = factor_and_solve(&mut solver, &t, &mut rng);
+                assert_eq!(found, reference, "trial {trial} n={n} m={m} {method:?}");
                 // No pivoting: growth in L is not bounded, so the residual is only checked
                 // loosely here; the caller refines iteratively.
                 assert!(residual < 1e-9, "trial {trial} {method:?}: residual {residual:e}");
@@ -509,7 +547,7 @@ mod tests {
     fn unregularized_constraint_block_is_right_or_reported_singular() {
         // With δc = 0 a constraint row may be eliminated before any of its variables and give
         // an exactly zero pivot although the matrix is nonsingular: that must come back as
-        // Singular (or zero pivots), never as a wrong inertia.
+        // Singular (or zero pivots), never as a wrong found.
         let mut rng = Rng::new(5);
         let (mut right, mut singular) = (0, 0);
         for trial in 0..40 {
@@ -531,9 +569,9 @@ mod tests {
                 solver.analyze(t.dim, &t.rows, &t.cols).unwrap();
                 match solver.factorize(&t.vals) {
                     Err(LinearSolverError::Singular) => singular += 1,
-                    Ok(inertia) if inertia.zero > 0 => singular += 1,
-                    Ok(inertia) => {
-                        assert_eq!(inertia, reference, "trial {trial} {method:?}");
+                    Ok(found) if found.zero > 0 => singular += 1,
+                    Ok(found) => {
+                        assert_eq!(found, reference, "trial {trial} {method:?}");
                         right += 1;
                     }
                     Err(e) => panic!("{e}"),
@@ -562,15 +600,8 @@ mod tests {
         for method in METHODS {
             let mut solver = SparseLdlt::with_method(method);
             solver.analyze(3, &rows, &cols).unwrap();
-            let inertia = solver.factorize(&vals).unwrap();
-            assert_eq!(
-                inertia,
-                Inertia {
-                    positive: 2,
-                    negative: 1,
-                    zero: 0
-                }
-            );
+            let found = solver.factorize(&vals).unwrap();
+            assert_eq!(found, inertia(2, 1, 0));
             let mut x = b;
             solver.solve(&mut x).unwrap();
             for (xi, ti) in x.iter().zip(&x_true) {
@@ -595,7 +626,7 @@ mod tests {
                         Err(LinearSolverError::NotReady(_))
                     ));
                 }
-                Ok(inertia) => assert!(inertia.zero >= 1, "{method:?}: {inertia:?}"),
+                Ok(found) => assert!(found.zero >= 1, "{method:?}: {found:?}"),
                 Err(e) => panic!("{e}"),
             }
         }
@@ -613,26 +644,41 @@ mod tests {
             solver.factorize(&[1.0, 1.0, f64::INFINITY, 0.0]),
             Err(LinearSolverError::Singular)
         );
-        // A tiny pivot relative to the matrix counts as zero.
-        let inertia = solver.factorize(&[1.0, 1e-17, 2.0, 0.0]).unwrap();
-        assert_eq!(
-            inertia,
-            Inertia {
-                positive: 2,
-                negative: 0,
-                zero: 1
-            }
-        );
+        // A pivot left by cancellation counts as zero: [1 1; 1 1+1e-15] ⊕ [2].
+        let nearly_singular = [1.0, 1.0 + 1e-15, 2.0, 1.0];
+        let found = solver.factorize(&nearly_singular).unwrap();
+        assert_eq!(found, inertia(2, 0, 1));
         solver.set_zero_pivot_tolerance(0.0);
-        let inertia = solver.factorize(&[1.0, 1e-17, 2.0, 0.0]).unwrap();
-        assert_eq!(
-            inertia,
-            Inertia {
-                positive: 3,
-                negative: 0,
-                zero: 0
+        let found = solver.factorize(&nearly_singular).unwrap();
+        assert_eq!(found, inertia(3, 0, 0));
+        // A small pivot that is small by scaling only is not zero.
+        solver.set_zero_pivot_tolerance(DEFAULT_ZERO_PIVOT_TOLERANCE);
+        let found = solver.factorize(&[1.0, 1e-17, 2.0, 0.0]).unwrap();
+        assert_eq!(found, inertia(3, 0, 0));
+    }
+
+    #[test]
+    fn small_pivots_from_scaling_are_not_zero() {
+        // An active bound (Σ = 1e10) next to a constraint with δc = 1e-12: in either elimination
+        // order the pivots (1e10 then ≈ −1e−10, or −1e−12 then ≈ 1e12) are tiny or huge against
+        // the matrix but exact. Eigenvalues ≈ 1e10, −1e−10, and those of [4 1; 1 −1e-6].
+        let rows = [0, 1, 1, 2, 3, 3, 3];
+        let cols = [0, 0, 1, 2, 2, 3, 0];
+        let vals = [1e10, 1.0, -1e-12, 4.0, 1.0, -1e-6, 0.0];
+        for method in METHODS {
+            let mut solver = SparseLdlt::with_method(method);
+            solver.analyze(4, &rows, &cols).unwrap();
+            let found = solver.factorize(&vals).unwrap();
+            assert_eq!(found, inertia(2, 2, 0), "{method:?}");
+            // [1e12 1; 1 1e−12] is singular: whichever pivot comes second cancels.
+            match solver.factorize(&[1e12, 1.0, 1e-12, 4.0, 1.0, -1e-6, 0.0]) {
+                Ok(found) => assert_eq!(found, inertia(2, 1, 1), "{method:?}"),
+                Err(e) => assert_eq!(e, LinearSolverError::Singular),
             }
-        );
+        }
+        let mut dense = DenseBunchKaufman::new();
+        dense.analyze(4, &rows, &cols).unwrap();
+        assert_eq!(dense.factorize(&vals).unwrap(), inertia(2, 2, 0));
     }
 
     #[test]
@@ -646,7 +692,7 @@ mod tests {
             for round in 0..5 {
                 let mut t = t1.clone();
                 // Same structure, new values: perturb, and shift the Hessian diagonal (as δw
-                // does) far enough negative in odd rounds to change the inertia.
+                // does) far enough negative in odd rounds to change the found.
                 for v in &mut t.vals {
                     *v *= rng.range(0.5, 1.5);
                 }
@@ -659,8 +705,8 @@ mod tests {
                 }
                 let (reference, min_rel) = eigen_inertia(&t.dense(), 1e-12);
                 assert!(min_rel > 1e-10);
-                let (inertia, residual) = refactor_and_solve(&mut solver, &t, &mut rng);
-                assert_eq!(inertia, reference, "{method:?} round {round}");
+                let (found, residual) = refactor_and_solve(&mut solver, &t, &mut rng);
+                assert_eq!(found, reference, "{method:?} round {round}");
                 assert!(residual < 1e-10, "{method:?} round {round}: {residual:e}");
             }
         }

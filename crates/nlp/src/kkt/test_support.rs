@@ -4,6 +4,15 @@ use faer::{Mat, Side};
 
 use super::{Inertia, KktSolver};
 
+/// Shorthand for an [`Inertia`].
+pub(crate) fn inertia(positive: usize, negative: usize, zero: usize) -> Inertia {
+    Inertia {
+        positive,
+        negative,
+        zero,
+    }
+}
+
 /// A small deterministic generator (SplitMix64), so the tests need no extra crate.
 pub(crate) struct Rng(u64);
 
