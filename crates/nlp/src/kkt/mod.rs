@@ -8,6 +8,7 @@ mod dense;
 mod sparse;
 #[cfg(test)]
 mod test_support;
+mod uplooking;
 
 pub use dense::DenseBunchKaufman;
 pub use sparse::{SparseLdlt, SparseLdltMethod};

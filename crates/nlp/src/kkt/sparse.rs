@@ -1,18 +1,29 @@
-//! Sparse LDLᵀ factorization with `faer`, without pivoting.
+//! Sparse LDLᵀ factorization, without pivoting, on `faer`'s symbolic analysis.
 //!
-//! [`KktSolver::analyze`] computes an AMD fill-reducing ordering `P`, the symbolic factor of
-//! `P K Pᵀ`, and the map from each input triplet to its slot in the permuted matrix; every buffer
-//! the later calls need is allocated there. [`KktSolver::factorize`] scatters the values, runs
-//! `faer`'s numeric LDLᵀ (simplicial or supernodal) and reads the inertia from the signs of `D`.
+//! [`KktSolver::analyze`] computes an AMD fill-reducing ordering `P` and the symbolic factor of
+//! `P K Pᵀ` with `faer`, and the map from each input triplet to its slot in the permuted matrix;
+//! every buffer the later calls need is allocated there. [`KktSolver::factorize`] scatters the
+//! values, computes `L D Lᵀ = P K Pᵀ` and reads the inertia from the signs of `D`.
 //! [`KktSolver::solve`] applies the permutation and the two triangular solves.
 //!
+//! `faer`'s heuristic (flops per factor entry) picks one of two numeric kernels:
+//! - *simplicial*, for very sparse factors (the gait KKT matrices): an up-looking LDLᵀ of our
+//!   own (`uplooking.rs`) on `faer`'s symbolic structure, which stores the row patterns once
+//!   instead of recomputing them from the elimination tree at every factorization as `faer`'s
+//!   simplicial kernel does (about twice as fast on these matrices);
+//! - *supernodal*, for factors with dense blocks: `faer`'s supernodal LDLᵀ.
+//!
 //! **No pivoting happens.** The elimination order is fixed by the symbolic analysis, so a pivot
-//! can come out tiny or zero even when the matrix is well conditioned (a zero diagonal entry is
-//! eliminated before the entries that would fill it in). For the regularized IPOPT matrix
-//! `[W + Σ + δw I, Jᵀ; J, −δc I]` this is safe when it is quasi-definite (`W + Σ + δw I ≻ 0`,
-//! `δc > 0`): every symmetric ordering then has an LDLᵀ factorization. Otherwise the caller
-//! relies on its inertia correction (raise `δw`, `δc` when the inertia is wrong or a pivot is
-//! zero) and on iterative refinement of the solution to recover accuracy lost to growth in `L`.
+//! can come out tiny or zero even when the matrix is well conditioned: with `δc = 0` a
+//! constraint row that AMD eliminates before any of its variables (a low-degree row, such as a
+//! boundary condition on one variable) has an exactly zero pivot, and the matrix is reported
+//! [`LinearSolverError::Singular`] although it is not. For the regularized IPOPT matrix
+//! `[W + Σ + δw I, Jᵀ; J, −δc I]` the factorization is safe when the matrix is quasi-definite
+//! (`W + Σ + δw I ≻ 0`, `δc > 0`): every symmetric ordering then has an LDLᵀ factorization; with
+//! `δc > 0` it exists generically for other inertias too. The caller therefore keeps `δc > 0`
+//! (IPOPT's `perturb_always_cd`), corrects the inertia (raises `δw`, `δc` when the inertia is
+//! wrong or a pivot is zero), and refines the solution iteratively to recover accuracy lost to
+//! growth in `L`.
 //!
 //! `faer` can also regularize pivots dynamically (replace a pivot of the wrong sign by ±δ, given
 //! the expected signs: `+` for the first `n` rows, `−` for the last `m`). That would always
@@ -23,19 +34,20 @@
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
 use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, simplicial, supernodal, CholeskySymbolicParams, SymbolicCholesky,
-    SymbolicCholeskyRaw, SymmetricOrdering,
+    factorize_symbolic_cholesky, supernodal, CholeskySymbolicParams, SymbolicCholesky, SymbolicCholeskyRaw,
+    SymmetricOrdering,
 };
 use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side, Spec};
 
+use super::uplooking::UpLooking;
 use super::{check_lower_triplets, Inertia, KktSolver, LinearSolverError, DEFAULT_ZERO_PIVOT_TOLERANCE};
 
 /// How the numeric LDLᵀ factorization is organised.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum SparseLdltMethod {
-    /// Let `faer` choose from the flop count per factor entry (its default heuristic).
+    /// Let `faer`'s heuristic choose from the flop count per factor entry.
     #[default]
     Auto,
     /// Column by column (up-looking); fastest when the factor stays very sparse.
@@ -45,13 +57,16 @@ pub enum SparseLdltMethod {
     Supernodal,
 }
 
-/// Sparse LDLᵀ solver (`faer`, AMD ordering, no pivoting).
+/// Sparse LDLᵀ solver (AMD ordering, no pivoting).
 ///
 /// The inertia is read from the signs of `D`. A pivot lost to cancellation (see
 /// [`DEFAULT_ZERO_PIVOT_TOLERANCE`]) is counted as zero; an exactly zero or non-finite pivot,
 /// or a non-finite matrix entry, makes [`KktSolver::factorize`] return
 /// [`LinearSolverError::Singular`]. After a factorization that counted zero pivots,
 /// [`KktSolver::solve`] still runs, but its result is meaningless for the singular directions.
+///
+/// `factorize` and `solve` do not allocate; the supernodal kernel's dense products may set up a
+/// per-thread buffer on their first use in a thread.
 pub struct SparseLdlt {
     method: SparseLdltMethod,
     zero_pivot_tol: f64,
@@ -83,31 +98,44 @@ struct Analysis {
     dim: usize,
     /// Number of input triplets.
     n_entries: usize,
-    /// Symbolic factor of `P K Pᵀ` (also holds `P`, which we do not use through it).
-    symbolic: SymbolicCholesky<usize>,
     /// `perm_fwd[i]` = original index of permuted row `i`.
     perm_fwd: Vec<usize>,
     /// `perm_inv[j]` = permuted index of original row `j`.
     perm_inv: Vec<usize>,
-    /// Structure of `P K Pᵀ`: upper triangle for the simplicial factorization, lower for the
-    /// supernodal one (what each `faer` kernel reads), rows sorted, no duplicates.
+    /// Structure of `P K Pᵀ`: upper triangle for the simplicial kernel, lower for the
+    /// supernodal one (what each kernel reads), rows sorted, no duplicates.
     a_structure: SymbolicSparseColMat<usize>,
     a_values: Vec<f64>,
     /// Slot in `a_values` of each input triplet.
     slot: Vec<usize>,
-    /// Values of `L` and `D` (`D` on the diagonal).
+    /// `|a_kk| + Σ_j L_kj² |d_j|`: the size of the terms pivot `k` is computed from.
+    magnitude: Vec<f64>,
+    kernel: Kernel,
+    /// Permuted right-hand side.
+    x: Vec<f64>,
+}
+
+/// The numeric factorization and its storage.
+enum Kernel {
+    Simplicial(UpLooking),
+    Supernodal(Supernodal),
+}
+
+/// `faer`'s supernodal LDLᵀ.
+struct Supernodal {
+    symbolic: SymbolicCholesky<usize>,
+    /// Values of `L` and `D` (`D` on the diagonal of each supernode's top block).
     l_values: Vec<f64>,
     /// Position of each pivot `D_kk` in `l_values`.
     d_pos: Vec<usize>,
     /// Slot in `a_values` of each diagonal entry of `P K Pᵀ` ([`NONE`] if not in the structure).
     diag_slot: Vec<usize>,
-    /// `|a_kk| + Σ_j L_kj² |d_j|`: the size of the terms pivot `k` is computed from.
-    magnitude: Vec<f64>,
     /// Workspace of the numeric factorization and of the solve.
     mem: MemBuffer,
-    /// Permuted right-hand side.
-    x: Vec<f64>,
 }
+
+/// Marks a diagonal entry absent from the structure.
+const NONE: usize = usize::MAX;
 
 impl SparseLdlt {
     /// A solver with `faer`'s choice between simplicial and supernodal factorization.
@@ -140,16 +168,19 @@ impl SparseLdlt {
     /// The method the last analysis chose ([`SparseLdltMethod::Simplicial`] or
     /// [`SparseLdltMethod::Supernodal`]), or `None` before [`KktSolver::analyze`].
     pub fn chosen_method(&self) -> Option<SparseLdltMethod> {
-        self.analysis.as_ref().map(|a| match a.symbolic.raw() {
-            SymbolicCholeskyRaw::Simplicial(_) => SparseLdltMethod::Simplicial,
-            SymbolicCholeskyRaw::Supernodal(_) => SparseLdltMethod::Supernodal,
+        self.analysis.as_ref().map(|a| match a.kernel {
+            Kernel::Simplicial(_) => SparseLdltMethod::Simplicial,
+            Kernel::Supernodal(_) => SparseLdltMethod::Supernodal,
         })
     }
 
     /// Number of stored entries of the factor `L` (diagonal included), or `None` before
     /// [`KktSolver::analyze`].
     pub fn factor_len(&self) -> Option<usize> {
-        self.analysis.as_ref().map(|a| a.l_values.len())
+        self.analysis.as_ref().map(|a| match &a.kernel {
+            Kernel::Simplicial(k) => k.len(),
+            Kernel::Supernodal(k) => k.l_values.len(),
+        })
     }
 }
 
@@ -214,9 +245,6 @@ fn counting_sort(
     out
 }
 
-/// Marks a diagonal entry absent from the structure.
-const NONE: usize = usize::MAX;
-
 impl Analysis {
     fn new(
         dim: usize,
@@ -277,13 +305,8 @@ impl Analysis {
         let a_structure = SymbolicSparseColMat::new_checked(dim, dim, a_col_ptr, None, a_row_idx);
         let slot = distinct.iter().map(|&p| distinct_slot[p]).collect();
 
-        let (d_pos, factor_req, solve_req) = match symbolic.raw() {
-            SymbolicCholeskyRaw::Simplicial(s) => (
-                // Each column of L starts with its diagonal entry, which holds D.
-                s.col_ptr()[..dim].to_vec(),
-                simplicial::factorize_simplicial_numeric_ldlt_scratch::<usize, f64>(dim),
-                s.solve_in_place_scratch::<f64>(1),
-            ),
+        let kernel = match symbolic.raw() {
+            SymbolicCholeskyRaw::Simplicial(s) => Kernel::Simplicial(UpLooking::new(s)?),
             SymbolicCholeskyRaw::Supernodal(s) => {
                 let mut d_pos = Vec::with_capacity(dim);
                 for k in 0..s.n_supernodes() {
@@ -294,33 +317,34 @@ impl Analysis {
                     let base = s.col_ptr_for_val()[k];
                     d_pos.extend((0..ncols).map(|j| base + j * nrows + j));
                 }
-                (
+                let factor_req = supernodal::factorize_supernodal_numeric_ldlt_scratch::<usize, f64>(
+                    s,
+                    Par::Seq,
+                    Spec::default(),
+                );
+                let solve_req = s.solve_in_place_scratch::<f64>(1, Par::Seq);
+                let mem = MemBuffer::try_new(StackReq::or(factor_req, solve_req)).map_err(|_| {
+                    LinearSolverError::InvalidStructure("out of memory for the workspace".into())
+                })?;
+                Kernel::Supernodal(Supernodal {
+                    l_values: vec![0.0; s.len_val()],
                     d_pos,
-                    supernodal::factorize_supernodal_numeric_ldlt_scratch::<usize, f64>(
-                        s,
-                        Par::Seq,
-                        Spec::default(),
-                    ),
-                    s.solve_in_place_scratch::<f64>(1, Par::Seq),
-                )
+                    diag_slot,
+                    mem,
+                    symbolic,
+                })
             }
         };
-        let mem = MemBuffer::try_new(StackReq::or(factor_req, solve_req))
-            .map_err(|_| LinearSolverError::InvalidStructure("out of memory for the workspace".into()))?;
         Ok(Self {
             dim,
             n_entries: rows.len(),
-            l_values: vec![0.0; symbolic.len_val()],
-            symbolic,
             perm_fwd,
             perm_inv,
             a_structure,
             a_values: vec![0.0; n_distinct],
             slot,
-            d_pos,
-            diag_slot,
             magnitude: vec![0.0; dim],
-            mem,
+            kernel,
             x: vec![0.0; dim],
         })
     }
@@ -340,37 +364,8 @@ impl Analysis {
         if !self.a_values.iter().all(|v| v.is_finite()) {
             return Err(LinearSolverError::Singular);
         }
-        let a = SparseColMatRef::new(self.a_structure.as_ref(), &self.a_values);
-        let stack = MemStack::new(&mut self.mem);
-        let result = match self.symbolic.raw() {
-            SymbolicCholeskyRaw::Simplicial(s) => simplicial::factorize_simplicial_numeric_ldlt(
-                &mut self.l_values,
-                a,
-                LdltRegularization::default(),
-                s,
-                stack,
-            ),
-            SymbolicCholeskyRaw::Supernodal(s) => supernodal::factorize_supernodal_numeric_ldlt(
-                &mut self.l_values,
-                a,
-                LdltRegularization::default(),
-                s,
-                Par::Seq,
-                stack,
-                Spec::default(),
-            ),
-        };
-        // faer stops at an exactly zero or non-finite pivot.
-        if result.is_err() {
-            return Err(LinearSolverError::Singular);
-        }
-        self.pivot_magnitudes();
         let mut inertia = Inertia::default();
-        for (&p, &mag) in self.d_pos.iter().zip(&self.magnitude) {
-            let d = self.l_values[p];
-            if !d.is_finite() {
-                return Err(LinearSolverError::Singular);
-            }
+        let mut count = |d: f64, mag: f64| {
             if d.abs() <= zero_pivot_tol * mag {
                 inertia.zero += 1;
             } else if d > 0.0 {
@@ -378,47 +373,43 @@ impl Analysis {
             } else {
                 inertia.negative += 1;
             }
+        };
+        match &mut self.kernel {
+            Kernel::Simplicial(k) => {
+                let a = self.a_structure.as_ref();
+                k.factorize(a.col_ptr(), a.row_idx(), &self.a_values, &mut self.magnitude)
+                    .map_err(|_| LinearSolverError::Singular)?;
+                for (i, &mag) in self.magnitude.iter().enumerate() {
+                    count(k.pivot(i), mag);
+                }
+            }
+            Kernel::Supernodal(k) => {
+                let a = SparseColMatRef::new(self.a_structure.as_ref(), &self.a_values);
+                let SymbolicCholeskyRaw::Supernodal(s) = k.symbolic.raw() else {
+                    return Err(LinearSolverError::NotReady("inconsistent analysis"));
+                };
+                supernodal::factorize_supernodal_numeric_ldlt(
+                    &mut k.l_values,
+                    a,
+                    LdltRegularization::default(),
+                    s,
+                    Par::Seq,
+                    MemStack::new(&mut k.mem),
+                    Spec::default(),
+                )
+                // faer stops at an exactly zero or non-finite pivot.
+                .map_err(|_| LinearSolverError::Singular)?;
+                k.pivot_magnitudes(&self.a_values, &mut self.magnitude);
+                for (&p, &mag) in k.d_pos.iter().zip(&self.magnitude) {
+                    let d = k.l_values[p];
+                    if !d.is_finite() {
+                        return Err(LinearSolverError::Singular);
+                    }
+                    count(d, mag);
+                }
+            }
         }
         Ok(inertia)
-    }
-
-    /// Fill `magnitude` from the factor: `|a_kk| + Σ_j L_kj² |d_j|` for every pivot `k`.
-    fn pivot_magnitudes(&mut self) {
-        let mag = &mut self.magnitude;
-        for (m, &s) in mag.iter_mut().zip(&self.diag_slot) {
-            *m = if s == NONE { 0.0 } else { self.a_values[s].abs() };
-        }
-        let l = &self.l_values;
-        match self.symbolic.raw() {
-            SymbolicCholeskyRaw::Simplicial(s) => {
-                let (col_ptr, row_idx) = (s.col_ptr(), s.row_idx());
-                for j in 0..self.dim {
-                    let (p0, p1) = (col_ptr[j], col_ptr[j + 1]);
-                    let dj = l[p0].abs();
-                    for (&i, &lij) in row_idx[p0 + 1..p1].iter().zip(&l[p0 + 1..p1]) {
-                        mag[i] += lij * lij * dj;
-                    }
-                }
-            }
-            SymbolicCholeskyRaw::Supernodal(s) => {
-                for k in 0..s.n_supernodes() {
-                    let start = s.supernode_begin()[k];
-                    let ncols = s.supernode_end()[k] - start;
-                    let pattern = s.supernode(k).pattern();
-                    let nrows = ncols + pattern.len();
-                    let block = &l[s.col_ptr_for_val()[k]..][..nrows * ncols];
-                    for (jj, col) in block.chunks_exact(nrows).enumerate() {
-                        let dj = col[jj].abs();
-                        for (r, &lij) in col.iter().enumerate().take(ncols).skip(jj + 1) {
-                            mag[start + r] += lij * lij * dj;
-                        }
-                        for (&i, &lij) in pattern.iter().zip(&col[ncols..]) {
-                            mag[i] += lij * lij * dj;
-                        }
-                    }
-                }
-            }
-        }
     }
 
     fn solve(&mut self, rhs: &mut [f64]) -> Result<(), LinearSolverError> {
@@ -433,18 +424,53 @@ impl Analysis {
         for (x, &f) in self.x.iter_mut().zip(&self.perm_fwd) {
             *x = rhs[f];
         }
-        let x = MatMut::from_column_major_slice_mut(&mut self.x, self.dim, 1);
-        let stack = MemStack::new(&mut self.mem);
-        match self.symbolic.raw() {
-            SymbolicCholeskyRaw::Simplicial(s) => simplicial::SimplicialLdltRef::new(s, &self.l_values)
-                .solve_in_place_with_conj(Conj::No, x, Par::Seq, stack),
-            SymbolicCholeskyRaw::Supernodal(s) => supernodal::SupernodalLdltRef::new(s, &self.l_values)
-                .solve_in_place_with_conj(Conj::No, x, Par::Seq, stack),
+        match &mut self.kernel {
+            Kernel::Simplicial(k) => k.solve(&mut self.x),
+            Kernel::Supernodal(k) => {
+                let SymbolicCholeskyRaw::Supernodal(s) = k.symbolic.raw() else {
+                    return Err(LinearSolverError::NotReady("inconsistent analysis"));
+                };
+                supernodal::SupernodalLdltRef::new(s, &k.l_values).solve_in_place_with_conj(
+                    Conj::No,
+                    MatMut::from_column_major_slice_mut(&mut self.x, self.dim, 1),
+                    Par::Seq,
+                    MemStack::new(&mut k.mem),
+                );
+            }
         }
         for (r, &i) in rhs.iter_mut().zip(&self.perm_inv) {
             *r = self.x[i];
         }
         Ok(())
+    }
+}
+
+impl Supernodal {
+    /// Fill `mag` from the factor: `|a_kk| + Σ_j L_kj² |d_j|` for every pivot `k`.
+    fn pivot_magnitudes(&self, a_values: &[f64], mag: &mut [f64]) {
+        for (m, &s) in mag.iter_mut().zip(&self.diag_slot) {
+            *m = if s == NONE { 0.0 } else { a_values[s].abs() };
+        }
+        let SymbolicCholeskyRaw::Supernodal(s) = self.symbolic.raw() else {
+            return;
+        };
+        let l = &self.l_values;
+        for k in 0..s.n_supernodes() {
+            let start = s.supernode_begin()[k];
+            let ncols = s.supernode_end()[k] - start;
+            let pattern = s.supernode(k).pattern();
+            let nrows = ncols + pattern.len();
+            let block = &l[s.col_ptr_for_val()[k]..][..nrows * ncols];
+            for (jj, col) in block.chunks_exact(nrows).enumerate() {
+                let dj = col[jj].abs();
+                for (r, &lij) in col.iter().enumerate().take(ncols).skip(jj + 1) {
+                    mag[start + r] += lij * lij * dj;
+                }
+                for (&i, &lij) in pattern.iter().zip(&col[ncols..]) {
+                    mag[i] += lij * lij * dj;
+                }
+            }
+        }
     }
 }
 

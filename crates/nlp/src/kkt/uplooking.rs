@@ -1,0 +1,179 @@
+//! Up-looking simplicial LDLᵀ on a structure fixed in advance.
+//!
+//! The numeric kernel of `faer`'s simplicial LDLᵀ recomputes each row's pattern (an elimination
+//! tree walk) at every factorization. Here the structure of `L` comes from `faer`'s symbolic
+//! analysis once, and the row patterns are stored with the positions their entries take in the
+//! columns of `L`, so a factorization is a single pass of scatter, sparse triangular solve per
+//! row and store. The pivot magnitudes used for zero-pivot detection are accumulated on the way.
+
+use faer::sparse::linalg::cholesky::simplicial::SymbolicSimplicialCholesky;
+
+use super::LinearSolverError;
+
+/// Factor `L D Lᵀ` of a permuted matrix, stored by columns with `D_kk` in place of the unit
+/// diagonal of `L`.
+pub(super) struct UpLooking {
+    n: usize,
+    /// Start of each column of `L` (its diagonal entry), `n + 1` entries.
+    col_ptr: Vec<u32>,
+    /// Row of each entry of `L`, increasing within a column.
+    row_idx: Vec<u32>,
+    /// Rows of the strict lower part of `L`: for row `k`, `row_ptr[k]..row_ptr[k + 1]` indexes
+    /// `row_col` (the columns `j < k` with `L_kj ≠ 0`, increasing) and `row_pos` (where `L_kj`
+    /// is stored in `values`).
+    row_ptr: Vec<u32>,
+    row_col: Vec<u32>,
+    row_pos: Vec<u32>,
+    /// Entries of `L`, with `D_kk` at `col_ptr[k]`.
+    values: Vec<f64>,
+    /// `1 / D_kk`.
+    d_inv: Vec<f64>,
+    /// Dense accumulator, all zero between rows.
+    work: Vec<f64>,
+}
+
+/// A pivot came out exactly zero or not finite.
+pub(super) struct ZeroPivot;
+
+impl UpLooking {
+    /// Take the structure of `L` from `faer`'s simplicial symbolic factor.
+    pub(super) fn new(symbolic: &SymbolicSimplicialCholesky<usize>) -> Result<Self, LinearSolverError> {
+        let n = symbolic.nrows();
+        let (col_ptr, row_idx) = (symbolic.col_ptr(), symbolic.row_idx());
+        let nnz = row_idx.len();
+        if u32::try_from(nnz).is_err() {
+            return Err(LinearSolverError::InvalidStructure(format!(
+                "the factor would have {nnz} entries, more than this solver indexes"
+            )));
+        }
+        // Check the layout the kernel relies on: diagonal first, rows increasing and in range.
+        for j in 0..n {
+            let col = &row_idx[col_ptr[j]..col_ptr[j + 1]];
+            if col.first() != Some(&j) || col.windows(2).any(|w| w[0] >= w[1]) || col.last() >= Some(&n) {
+                return Err(LinearSolverError::InvalidStructure(
+                    "unexpected layout of the symbolic factor".into(),
+                ));
+            }
+        }
+        // Transpose the strict lower part, keeping each entry's position.
+        let mut row_ptr = vec![0u32; n + 1];
+        for j in 0..n {
+            for &i in &row_idx[col_ptr[j] + 1..col_ptr[j + 1]] {
+                row_ptr[i + 1] += 1;
+            }
+        }
+        for k in 0..n {
+            row_ptr[k + 1] += row_ptr[k];
+        }
+        let n_off = nnz - n;
+        let mut row_col = vec![0u32; n_off];
+        let mut row_pos = vec![0u32; n_off];
+        let mut next: Vec<u32> = row_ptr[..n].to_vec();
+        for j in 0..n {
+            for (p, &i) in row_idx
+                .iter()
+                .enumerate()
+                .take(col_ptr[j + 1])
+                .skip(col_ptr[j] + 1)
+            {
+                let q = next[i] as usize;
+                row_col[q] = j as u32;
+                row_pos[q] = p as u32;
+                next[i] += 1;
+            }
+        }
+        Ok(Self {
+            n,
+            col_ptr: col_ptr.iter().map(|&p| p as u32).collect(),
+            row_idx: row_idx.iter().map(|&i| i as u32).collect(),
+            row_ptr,
+            row_col,
+            row_pos,
+            values: vec![0.0; nnz],
+            d_inv: vec![0.0; n],
+            work: vec![0.0; n],
+        })
+    }
+
+    /// Number of stored entries of `L` (diagonal included).
+    pub(super) fn len(&self) -> usize {
+        self.values.len()
+    }
+
+    /// Factorize the matrix whose upper triangle is given by columns (rows `≤` column, any
+    /// order, no duplicates), and store `|a_kk| + Σ_j L_kj² |D_jj|` in `magnitude[k]`.
+    pub(super) fn factorize(
+        &mut self,
+        a_col_ptr: &[usize],
+        a_row_idx: &[usize],
+        a_values: &[f64],
+        magnitude: &mut [f64],
+    ) -> Result<(), ZeroPivot> {
+        let x = &mut self.work[..self.n];
+        // A previous factorization may have stopped halfway.
+        x.fill(0.0);
+        for k in 0..self.n {
+            let (a0, a1) = (a_col_ptr[k], a_col_ptr[k + 1]);
+            for (&i, &v) in a_row_idx[a0..a1].iter().zip(&a_values[a0..a1]) {
+                x[i] += v;
+            }
+            // Only a_kk lands on x[k]: the updates below touch rows < k.
+            let mut d = x[k];
+            x[k] = 0.0;
+            let mut mag = d.abs();
+            let (r0, r1) = (self.row_ptr[k] as usize, self.row_ptr[k + 1] as usize);
+            for (&j, &p) in self.row_col[r0..r1].iter().zip(&self.row_pos[r0..r1]) {
+                let (j, p) = (j as usize, p as usize);
+                let xj = x[j];
+                x[j] = 0.0;
+                // Entries of column j above row k (they precede L_kj in storage).
+                let c0 = self.col_ptr[j] as usize + 1;
+                for (&i, &l) in self.row_idx[c0..p].iter().zip(&self.values[c0..p]) {
+                    x[i as usize] -= l * xj;
+                }
+                let lkj = xj * self.d_inv[j];
+                let t = lkj * xj;
+                d -= t;
+                mag += t.abs();
+                self.values[p] = lkj;
+            }
+            if d == 0.0 || !d.is_finite() {
+                return Err(ZeroPivot);
+            }
+            self.values[self.col_ptr[k] as usize] = d;
+            self.d_inv[k] = d.recip();
+            magnitude[k] = mag;
+        }
+        Ok(())
+    }
+
+    /// The pivot `D_kk`.
+    pub(super) fn pivot(&self, k: usize) -> f64 {
+        self.values[self.col_ptr[k] as usize]
+    }
+
+    /// Solve `L D Lᵀ x = b` in place.
+    pub(super) fn solve(&self, x: &mut [f64]) {
+        let n = self.n;
+        for j in 0..n {
+            let xj = x[j];
+            if xj != 0.0 {
+                let (c0, c1) = (self.col_ptr[j] as usize + 1, self.col_ptr[j + 1] as usize);
+                for (&i, &l) in self.row_idx[c0..c1].iter().zip(&self.values[c0..c1]) {
+                    x[i as usize] -= l * xj;
+                }
+            }
+        }
+        for (xj, &d) in x.iter_mut().zip(&self.d_inv) {
+            *xj *= d;
+        }
+        for j in (0..n).rev() {
+            let (c0, c1) = (self.col_ptr[j] as usize + 1, self.col_ptr[j + 1] as usize);
+            let mut s = x[j];
+            for (&i, &l) in self.row_idx[c0..c1].iter().zip(&self.values[c0..c1]) {
+                s -= l * x[i as usize];
+            }
+            x[j] = s;
+        }
+    }
+}
