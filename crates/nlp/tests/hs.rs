@@ -72,24 +72,41 @@ fn suite_is_well_formed() {
     }
 }
 
-/// Repeated structure positions are summed by the solver: hs071 and hs108 (whose Hessian
-/// code adds several terms at the same positions) solved with the repeats kept.
+/// Repeated structure positions are summed by the solver: problems whose Hessian code adds
+/// several terms at one position, solved with the repeats kept as separate structure entries,
+/// follow exactly the same iterates as with the repeats merged.
 #[test]
 fn duplicate_structure_entries() {
-    for def in [hs::hs071(), hs::hs108(), hs::hs116()] {
-        let kept = DefProblem::with_merging(&def, false);
-        let merged = DefProblem::new(&def);
+    let mut failures = Vec::new();
+    for def in [
+        hs::hs040(),
+        hs::hs046(),
+        hs::hs071(),
+        hs::hs081(),
+        hs::hs108(),
+        hs::hs116(),
+    ] {
+        let mut kept = DefProblem::with_merging(&def, false);
+        let mut merged = DefProblem::new(&def);
         assert!(
             kept.nnz().1 > merged.nnz().1,
             "{}: no repeated Hessian positions",
             def.name
         );
-        let mut kept = kept;
-        let sol = nlp::Solver::new(nlp::Options::default()).solve(&mut kept);
-        if let Err(e) = common::verify_solution(&def, &sol) {
-            panic!("{} with repeated entries: {e}", def.name);
+        let a = nlp::Solver::new(nlp::Options::default()).solve(&mut kept);
+        let b = nlp::Solver::new(nlp::Options::default()).solve(&mut merged);
+        let same_x =
+            a.x.iter()
+                .zip(&b.x)
+                .all(|(u, v)| (u - v).abs() <= 1e-8 * v.abs().max(1.0));
+        if a.status != b.status || a.stats.iterations != b.stats.iterations || !same_x {
+            failures.push(format!(
+                "{}: repeated entries {:?} after {} iterations at {:?}; merged {:?} after {} at {:?}",
+                def.name, a.status, a.stats.iterations, a.x, b.status, b.stats.iterations, b.x
+            ));
         }
     }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
 /// The derivative verification used above does catch defects in a definition.

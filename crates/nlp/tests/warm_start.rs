@@ -70,7 +70,7 @@ fn check_warm_is_faster(
     eprintln!("{name}: cold {c} iterations, warm {w}");
     if w == 0 {
         return Err(format!(
-            "{name}: the warm start cannot be optimal without an iteration"
+            "{name}: the perturbed problem cannot be optimal at the unperturbed solution"
         ));
     }
     if 2 * w > c {
