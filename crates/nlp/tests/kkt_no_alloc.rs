@@ -2,23 +2,19 @@
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use nlp::kkt::{DenseBunchKaufman, KktSolver, SparseLdlt, SparseLdltMethod};
 
-/// Counts the allocations made by threads that asked to be counted.
+/// Counts the allocations made by threads that asked to be counted (per thread, so that tests
+/// running in parallel do not see each other's).
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
 thread_local! {
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
+    static ALLOCATIONS: Cell<Option<usize>> = const { Cell::new(None) };
 }
 
 fn note() {
-    if COUNTING.with(|c| c.get()) {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-    }
+    let _ = ALLOCATIONS.try_with(|c| c.set(c.get().map(|n| n + 1)));
 }
 
 unsafe impl GlobalAlloc for Counting {
@@ -44,11 +40,9 @@ static GLOBAL: Counting = Counting;
 
 /// Allocations made by the current thread while running `f`.
 fn allocations_in(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
-    COUNTING.with(|c| c.set(true));
+    ALLOCATIONS.with(|c| c.set(Some(0)));
     f();
-    COUNTING.with(|c| c.set(false));
-    ALLOCATIONS.load(Ordering::SeqCst) - before
+    ALLOCATIONS.with(|c| c.take()).unwrap_or(0)
 }
 
 /// A KKT matrix shaped like a collocation problem: `knots` blocks of `nv` variables with a dense
@@ -103,13 +97,17 @@ fn collocation_kkt(knots: usize, seed: f64) -> (usize, Vec<usize>, Vec<usize>, V
     (dim, rows, cols, vals)
 }
 
-fn check<S: KktSolver>(name: &str, mut solver: S, knots: usize) {
+/// Analyse, optionally warm up (the dense kernels of `faer` set up a per-thread buffer on first
+/// use), then count the allocations of two factorize + solve rounds.
+fn check<S: KktSolver>(name: &str, mut solver: S, knots: usize, warm_up: bool) {
     let (dim, rows, cols, vals) = collocation_kkt(knots, 0.3);
     let (_, _, _, vals2) = collocation_kkt(knots, 0.7);
     solver.analyze(dim, &rows, &cols).unwrap();
     let mut rhs = vec![1.0; dim];
-    solver.factorize(&vals).unwrap();
-    solver.solve(&mut rhs).unwrap();
+    if warm_up {
+        solver.factorize(&vals).unwrap();
+        solver.solve(&mut rhs).unwrap();
+    }
     let count = allocations_in(|| {
         for values in [&vals2, &vals] {
             solver.factorize(values).unwrap();
@@ -133,10 +131,21 @@ fn factorize_and_solve_do_not_allocate() {
                 &format!("sparse {method:?}, {knots} knots"),
                 SparseLdlt::with_method(method),
                 knots,
+                true,
             );
         }
     }
-    check("dense", DenseBunchKaufman::new(), 30);
+    check("dense", DenseBunchKaufman::new(), 30, true);
+}
+
+#[test]
+fn simplicial_kernel_needs_no_warm_up() {
+    check(
+        "sparse Simplicial, cold",
+        SparseLdlt::with_method(SparseLdltMethod::Simplicial),
+        30,
+        false,
+    );
 }
 
 #[test]

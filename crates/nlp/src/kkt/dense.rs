@@ -20,6 +20,9 @@ use super::{check_lower_triplets, Inertia, KktSolver, LinearSolverError, DEFAULT
 /// [`DEFAULT_ZERO_PIVOT_TOLERANCE`]; for a 2×2 block, an eigenvalue below the tolerance times
 /// the larger of its rows' magnitudes and its off-diagonal entry) counts as zero; a non-finite
 /// matrix entry makes [`KktSolver::factorize`] return [`LinearSolverError::Singular`].
+///
+/// `factorize` and `solve` do not allocate, except that `faer`'s dense products set up a
+/// per-thread buffer on their first use in a thread.
 pub struct DenseBunchKaufman {
     zero_pivot_tol: f64,
     dim: usize,
