@@ -70,12 +70,8 @@ impl UpLooking {
         let mut row_pos = vec![0u32; n_off];
         let mut next: Vec<u32> = row_ptr[..n].to_vec();
         for j in 0..n {
-            for (p, &i) in row_idx
-                .iter()
-                .enumerate()
-                .take(col_ptr[j + 1])
-                .skip(col_ptr[j] + 1)
-            {
+            let (c0, c1) = (col_ptr[j] + 1, col_ptr[j + 1]);
+            for (p, &i) in (c0..c1).zip(&row_idx[c0..c1]) {
                 let q = next[i] as usize;
                 row_col[q] = j as u32;
                 row_pos[q] = p as u32;
@@ -174,6 +170,82 @@ impl UpLooking {
                 s -= l * x[i as usize];
             }
             x[j] = s;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
+    use faer::sparse::linalg::cholesky::{
+        factorize_symbolic_cholesky, simplicial, CholeskySymbolicParams, SymbolicCholeskyRaw,
+        SymmetricOrdering,
+    };
+    use faer::sparse::linalg::SupernodalThreshold;
+    use faer::sparse::{SparseColMat, Triplet};
+    use faer::Side;
+
+    use super::super::test_support::{random_kkt, Kind, Rng};
+    use super::*;
+
+    /// The kernel computes the same factor as `faer`'s simplicial LDLᵀ, entry for entry, up to
+    /// rounding (the two sum the updates of a row in different orders). Quasi-definite matrices
+    /// keep the growth in `L` small, so the rounding differences stay at the unit roundoff.
+    #[test]
+    fn matches_faer_simplicial_kernel() {
+        let mut rng = Rng::new(21);
+        for &(n, m) in &[(40, 15), (120, 70), (300, 200)] {
+            let t = random_kkt(&mut rng, n, m, Kind::QuasiDefinite);
+            // Upper triangle, duplicates summed by faer.
+            let triplets: Vec<_> = t
+                .rows
+                .iter()
+                .zip(&t.cols)
+                .zip(&t.vals)
+                .map(|((&r, &c), &v)| Triplet::new(c, r, v))
+                .collect();
+            let a = SparseColMat::<usize, f64>::try_new_from_triplets(t.dim, t.dim, &triplets).unwrap();
+            let params = CholeskySymbolicParams {
+                supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SIMPLICIAL,
+                ..Default::default()
+            };
+            let symbolic =
+                factorize_symbolic_cholesky(a.symbolic(), Side::Upper, SymmetricOrdering::Identity, params)
+                    .unwrap();
+            let SymbolicCholeskyRaw::Simplicial(s) = symbolic.raw() else {
+                panic!("not simplicial")
+            };
+            let mut expected = vec![0.0; s.len_val()];
+            let mut mem =
+                MemBuffer::new(simplicial::factorize_simplicial_numeric_ldlt_scratch::<usize, f64>(t.dim));
+            simplicial::factorize_simplicial_numeric_ldlt(
+                &mut expected,
+                a.as_ref(),
+                LdltRegularization::default(),
+                s,
+                MemStack::new(&mut mem),
+            )
+            .unwrap();
+
+            let mut kernel = UpLooking::new(s).unwrap();
+            let mut magnitude = vec![0.0; t.dim];
+            let (col_ptr, row_idx) = (a.symbolic().col_ptr(), a.symbolic().row_idx());
+            assert!(kernel
+                .factorize(col_ptr, row_idx, a.val(), &mut magnitude)
+                .is_ok());
+            for (p, (&got, &want)) in kernel.values.iter().zip(&expected).enumerate() {
+                assert!(
+                    (got - want).abs() <= 1e-12 * want.abs().max(1.0),
+                    "entry {p}: {got} vs {want}"
+                );
+            }
+            for (k, &mag) in magnitude.iter().enumerate() {
+                assert!(
+                    mag >= kernel.pivot(k).abs() * (1.0 - 1e-12),
+                    "magnitude below |d| at {k}"
+                );
+            }
         }
     }
 }
