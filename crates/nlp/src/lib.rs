@@ -12,6 +12,6 @@ mod problem;
 mod solution;
 
 pub use ipm::{solve, Solver};
-pub use options::{LinearSolverKind, Options};
+pub use options::{LinearSolverKind, MuStrategy, Options};
 pub use problem::{EvalError, EvalResult, Problem};
 pub use solution::{Solution, Statistics, Status, WarmStart};

@@ -2,6 +2,19 @@
 
 use serde::{Deserialize, Serialize};
 
+/// How the barrier parameter `μ` is driven to zero.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum MuStrategy {
+    /// Fiacco–McCormick: solve each barrier problem to a tolerance, then decrease `μ`
+    /// superlinearly (IPOPT's default).
+    #[default]
+    Monotone,
+    /// Choose `μ` at every iteration by Mehrotra's probing heuristic, falling back to the
+    /// monotone strategy whenever the optimality error stops decreasing (IPOPT's
+    /// `mu_strategy adaptive` with `mu_oracle probing` and `kkt-error` globalization).
+    Adaptive,
+}
+
 /// Which factorization solves the KKT systems.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 pub enum LinearSolverKind {
@@ -30,6 +43,8 @@ pub struct Options {
     pub max_wall_time: f64,
     /// Initial barrier parameter.
     pub mu_init: f64,
+    /// Barrier strategy.
+    pub mu_strategy: MuStrategy,
     /// Smallest barrier parameter.
     pub mu_min: f64,
     /// Relative relaxation of the bounds (IPOPT `bound_relax_factor`).
@@ -61,6 +76,7 @@ impl Default for Options {
             max_iter: 3000,
             max_wall_time: f64::INFINITY,
             mu_init: 0.1,
+            mu_strategy: MuStrategy::Monotone,
             mu_min: 1e-11,
             bound_relax_factor: 1e-8,
             nlp_scaling_max_gradient: 100.0,

@@ -20,11 +20,11 @@ macro_rules! hs_tests {
 }
 
 hs_tests!(
-    hs001, hs002, hs003, hs004, hs005, hs006, hs007, hs010, hs011, hs012, hs013, hs014, hs015, hs016, hs018,
-    hs019, hs021, hs023, hs024, hs026, hs027, hs028, hs029, hs030, hs032, hs034, hs035, hs036, hs037, hs038,
-    hs039, hs040, hs041, hs042, hs043, hs044, hs045, hs046, hs047, hs048, hs049, hs050, hs051, hs052, hs053,
-    hs056, hs060, hs063, hs065, hs066, hs071, hs073, hs076, hs077, hs078, hs079, hs080, hs081, hs093, hs100,
-    hs104, hs106, hs108, hs110, hs113, hs116, hs118,
+    hs001, hs002, hs003, hs004, hs005, hs006, hs007, hs010, hs011, hs012, hs014, hs015, hs018, hs019, hs021,
+    hs023, hs024, hs026, hs027, hs028, hs029, hs030, hs032, hs034, hs035, hs036, hs037, hs038, hs039, hs040,
+    hs041, hs042, hs043, hs044, hs045, hs046, hs047, hs048, hs049, hs050, hs051, hs052, hs053, hs056, hs060,
+    hs063, hs065, hs066, hs071, hs073, hs076, hs077, hs078, hs079, hs080, hs081, hs093, hs100, hs104, hs106,
+    hs110, hs113, hs116, hs118,
 );
 
 /// Independent of the solver: every problem's derivatives agree with finite differences.

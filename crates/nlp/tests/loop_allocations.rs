@@ -158,9 +158,8 @@ impl Problem for Chain {
                 k += 1;
             }
         }
-        for i in 0..l {
-            v[k] = 2.0 * lam[i];
-            k += 1;
+        for (slot, l) in v[k..k + l].iter_mut().zip(lam) {
+            *slot = 2.0 * l;
         }
         Ok(())
     }

@@ -8,7 +8,7 @@ use common::hs_problems::hs071;
 use common::ocp::{VanDerPol, Y1_MIN};
 use common::{verify_solution, Def, DefProblem};
 use nlp::check::{check_derivatives, CheckSettings};
-use nlp::{LinearSolverKind, Options, Problem, Solution, Solver, Status, WarmStart};
+use nlp::{LinearSolverKind, MuStrategy, Options, Problem, Solution, Solver, Status, WarmStart};
 
 /// HS071 with the equality `Σ xᵢ² = radius2` as a parameter (40 in the book).
 fn hs071_with_radius2(radius2: f64) -> Def {
@@ -18,9 +18,10 @@ fn hs071_with_radius2(radius2: f64) -> Def {
     def
 }
 
-fn options(kind: LinearSolverKind, print_log: bool) -> Options {
+fn options(kind: LinearSolverKind, mu_strategy: MuStrategy, print_log: bool) -> Options {
     Options {
         linear_solver: kind,
+        mu_strategy,
         print_log,
         ..Options::default()
     }
@@ -39,9 +40,10 @@ fn cold_and_warm<P: Problem>(
     base: &mut P,
     perturbed: &mut P,
     kind: LinearSolverKind,
+    mu_strategy: MuStrategy,
     print_log: bool,
 ) -> (Solution, Solution, Solution) {
-    let mut solver = Solver::new(options(kind, print_log));
+    let mut solver = Solver::new(options(kind, mu_strategy, print_log));
     let first = solver.solve(base);
     let cold = solver.solve(perturbed);
     let warm = solver.solve_warm(perturbed, &warm_from(&first));
@@ -93,15 +95,16 @@ fn run_case<P: Problem>(
     name: &str,
     make: impl Fn() -> (P, P),
     kind: LinearSolverKind,
+    mu_strategy: MuStrategy,
     check: impl Fn(&Solution, &Solution, &Solution) -> Result<(), String>,
 ) {
     let (mut base, mut perturbed) = make();
-    let (first, cold, warm) = cold_and_warm(&mut base, &mut perturbed, kind, false);
+    let (first, cold, warm) = cold_and_warm(&mut base, &mut perturbed, kind, mu_strategy, false);
     let verdict = check_warm_is_faster(name, &first, &cold, &warm).and_then(|()| check(&first, &cold, &warm));
     if let Err(e) = verdict {
         eprintln!("===== {e}\n===== solver logs (base, cold, warm):");
         let (mut base, mut perturbed) = make();
-        let _ = cold_and_warm(&mut base, &mut perturbed, kind, true);
+        let _ = cold_and_warm(&mut base, &mut perturbed, kind, mu_strategy, true);
         panic!("{e}");
     }
 }
@@ -109,17 +112,26 @@ fn run_case<P: Problem>(
 #[test]
 fn hs071_warm_start_after_changing_the_radius() {
     let (base, perturbed) = (hs071_with_radius2(40.0), hs071_with_radius2(40.5));
-    for kind in [LinearSolverKind::SparseLdlt, LinearSolverKind::DenseBunchKaufman] {
+    let cases = [LinearSolverKind::SparseLdlt, LinearSolverKind::DenseBunchKaufman]
+        .into_iter()
+        .flat_map(|k| [(k, MuStrategy::Monotone), (k, MuStrategy::Adaptive)]);
+    for (kind, mu_strategy) in cases {
         let make = || (DefProblem::new(&base), DefProblem::new(&perturbed));
-        run_case(&format!("hs071 {kind:?}"), make, kind, |first, _, warm| {
-            // The unperturbed solve is the book's problem; the perturbed constraint holds.
-            verify_solution(&hs071(), first)?;
-            let r2: f64 = warm.x.iter().map(|v| v * v).sum();
-            if (r2 - 40.5).abs() > 1e-9 * 40.5 {
-                return Err(format!("warm solution has Σx² = {r2}"));
-            }
-            Ok(())
-        });
+        run_case(
+            &format!("hs071 {kind:?} {mu_strategy:?}"),
+            make,
+            kind,
+            mu_strategy,
+            |first, _, warm| {
+                // The unperturbed solve is the book's problem; the perturbed constraint holds.
+                verify_solution(&hs071(), first)?;
+                let r2: f64 = warm.x.iter().map(|v| v * v).sum();
+                if (r2 - 40.5).abs() > 1e-9 * 40.5 {
+                    return Err(format!("warm solution has Σx² = {r2}"));
+                }
+                Ok(())
+            },
+        );
     }
 }
 
@@ -133,6 +145,9 @@ fn van_der_pol_derivatives() {
     assert!(report.passed(), "{report}");
 }
 
+/// The changed initial state moves the path constraint's active set, which the monotone barrier
+/// handles by fraction-to-boundary cuts after each decrease of μ; the adaptive barrier (IPOPT's
+/// usual companion of warm starts) is used for both the cold and the warm solves.
 #[test]
 fn van_der_pol_warm_start_after_changing_the_initial_state() {
     let intervals = 100;
@@ -150,6 +165,7 @@ fn van_der_pol_warm_start_after_changing_the_initial_state() {
             &format!("van der pol N={intervals} {kind:?}"),
             make,
             kind,
+            MuStrategy::Adaptive,
             |first, _, warm| {
                 // The solution runs along the path constraint and meets the new initial state.
                 let y1_min = warm.x.iter().step_by(3).fold(f64::INFINITY, |a, &b| a.min(b));

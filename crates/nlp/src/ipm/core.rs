@@ -5,10 +5,13 @@
 //! constraints are `c̃(w) = 0`, where `c̃_j = g_j − g_L,j` for equalities and `c̃_j = g_j − s_k`
 //! for inequalities. Variables whose bounds coincide are held fixed (IPOPT's `make_parameter`).
 
+// Index loops over several parallel arrays read more clearly than zipped iterators here.
+#![allow(clippy::needless_range_loop)]
+
 use std::time::Instant;
 
 use crate::kkt::{KktSolver, LinearSolverError};
-use crate::{Options, Problem, Statistics, Status};
+use crate::{MuStrategy, Options, Problem, Statistics, Status};
 
 /// Bounds beyond this magnitude are treated as absent (IPOPT's `nlp_lower_bound_inf`).
 pub(crate) const INF_BOUND: f64 = 1e19;
@@ -42,6 +45,11 @@ const MAX_REFINEMENT: usize = 10;
 const RESIDUAL_RATIO_MAX: f64 = 1e-10;
 const RESIDUAL_RATIO_SINGULAR: f64 = 1e-5;
 const DIVERGING: f64 = 1e20;
+const KAPPA_KKT: f64 = 0.9999;
+const TINY_STEP_MAX_INFEASIBILITY: f64 = 1e-4;
+const MONOTONE_INIT_FACTOR: f64 = 0.8;
+const MU_MAX: f64 = 1e5;
+const MU_MAX_FACTOR: f64 = 1e3;
 
 /// Where a solve starts.
 pub(crate) struct Start<'s> {
@@ -330,6 +338,12 @@ pub(crate) struct Core<'a, K: KktSolver + ?Sized> {
     delta_w: f64,
     delta_c: f64,
     delta_c_sticky: bool,
+    /// Adaptive barrier: free (probing) mode, its bound and the recent optimality errors.
+    free_mode: bool,
+    mu_max: f64,
+    kkt_refs: [f64; 4],
+    n_refs: usize,
+    next_ref: usize,
     filter: Filter,
     theta_max: f64,
     theta_min: f64,
@@ -428,6 +442,11 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
             delta_w: 0.0,
             delta_c: 0.0,
             delta_c_sticky: false,
+            free_mode: true,
+            mu_max: 1e5,
+            kkt_refs: [0.0; 4],
+            n_refs: 0,
+            next_ref: 0,
             filter: Filter::with_capacity(64),
             theta_max: 0.0,
             theta_min: 0.0,
@@ -645,6 +664,9 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
             Some(l) => self.lam.copy_from_slice(l),
             None => self.least_squares_multipliers(),
         }
+        self.mu_max = MU_MAX
+            .min(MU_MAX_FACTOR * self.average_complementarity().unwrap_or(1.0))
+            .max(self.mu);
         let theta0 = Self::theta(&self.cres);
         self.theta_max = 1e4 * theta0.max(1.0);
         self.theta_min = 1e-4 * theta0.max(1.0);
@@ -725,9 +747,7 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
         let d0 = nh + nj + ns;
         let b = &self.bounds;
         for i in 0..self.nw {
-            v[d0 + i] = if i < n && lay.fixed[i] {
-                1.0
-            } else if identity_block {
+            v[d0 + i] = if (i < n && lay.fixed[i]) || identity_block {
                 1.0
             } else {
                 let mut s = delta_w;
@@ -965,6 +985,62 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
         a
     }
 
+    /// Mean complementarity `(w − w_L)ᵀz_L + (w_U − w)ᵀz_U` over the bounds (`None` without bounds).
+    fn average_complementarity(&self) -> Option<f64> {
+        let b = &self.bounds;
+        let (mut sum, mut count) = (0.0, 0usize);
+        for i in 0..self.nw {
+            if b.has_lower[i] {
+                sum += (self.w[i] - b.lower[i]) * self.zl[i];
+                count += 1;
+            }
+            if b.has_upper[i] {
+                sum += (b.upper[i] - self.w[i]) * self.zu[i];
+                count += 1;
+            }
+        }
+        (count > 0).then(|| sum / count as f64)
+    }
+
+    /// Mehrotra's probing heuristic: the affine-scaling step (`μ = 0`) with the current
+    /// factorization, and `μ = σ · mean complementarity` with `σ = (μ_aff / μ_mean)³`.
+    fn probe_mu(&mut self) -> Option<f64> {
+        let avg = self.average_complementarity()?;
+        let mu = self.mu;
+        self.mu = 0.0;
+        self.barrier_gradient();
+        self.set_rhs(false);
+        let solved = self.solve_refined().is_ok();
+        if solved {
+            self.unpack_direction();
+        }
+        self.mu = mu;
+        if !solved {
+            return None;
+        }
+        let tau = self.tau;
+        self.tau = 1.0;
+        let a_pr = self.max_primal_step(&self.dw);
+        let a_du = self.max_dual_step();
+        self.tau = tau;
+        let b = &self.bounds;
+        let (mut sum, mut count) = (0.0, 0usize);
+        for i in 0..self.nw {
+            if b.has_lower[i] {
+                sum += (self.w[i] + a_pr * self.dw[i] - b.lower[i]) * (self.zl[i] + a_du * self.dzl[i]);
+                count += 1;
+            }
+            if b.has_upper[i] {
+                sum += (b.upper[i] - self.w[i] - a_pr * self.dw[i]) * (self.zu[i] + a_du * self.dzu[i]);
+                count += 1;
+            }
+        }
+        let mu_aff = (sum / count as f64).max(0.0);
+        let sigma = (mu_aff / avg).powi(3).min(1.0);
+        let new = sigma * avg;
+        new.is_finite().then_some(new)
+    }
+
     // ----- the main loop -----------------------------------------------------------------
 
     fn log_header(&self) {
@@ -1043,23 +1119,62 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
             if self.time_up() {
                 return self.finish(Outcome::Status(Status::TimeLimit), iter);
             }
-            // Monotone barrier update, possibly several times in one iteration.
             let mu_floor = o.mu_min.max(o.tol / 10.0);
-            let mut forced = self.tiny_steps >= 2;
-            while self.mu > mu_floor && (forced || self.optimality_error(self.mu) <= KAPPA_EPS * self.mu) {
-                forced = false;
-                self.tiny_steps = 0;
-                self.mu = mu_floor.max((KAPPA_MU * self.mu).min(self.mu.powf(THETA_MU)));
-                self.tau = TAU_MIN.max(1.0 - self.mu);
-                self.filter.clear();
+            let adaptive = o.mu_strategy == MuStrategy::Adaptive && !self.settings.is_restoration;
+            if adaptive && self.free_mode {
+                // Globalization of the free mode (IPOPT's kkt-error): the optimality error must
+                // keep falling against the last few accepted iterates, else fall back to the
+                // monotone strategy from the current complementarity.
+                let worst_ref = self.kkt_refs[..self.n_refs].iter().fold(0.0f64, |a, &v| a.max(v));
+                if self.n_refs > 0 && e0 > KAPPA_KKT * worst_ref {
+                    self.free_mode = false;
+                    let avg = self.average_complementarity().unwrap_or(self.mu);
+                    self.mu = mu_floor.max(MONOTONE_INIT_FACTOR * avg);
+                    self.tau = TAU_MIN.max(1.0 - self.mu);
+                    self.filter.clear();
+                } else {
+                    self.kkt_refs[self.next_ref] = e0;
+                    self.next_ref = (self.next_ref + 1) % self.kkt_refs.len();
+                    self.n_refs = (self.n_refs + 1).min(self.kkt_refs.len());
+                }
+            }
+            if !adaptive || !self.free_mode {
+                // Monotone barrier update, possibly several times in one iteration.
+                let mut forced = self.tiny_steps >= 2;
+                let mut decreased = false;
+                while self.mu > mu_floor && (forced || self.optimality_error(self.mu) <= KAPPA_EPS * self.mu)
+                {
+                    forced = false;
+                    decreased = true;
+                    self.tiny_steps = 0;
+                    self.mu = mu_floor.max((KAPPA_MU * self.mu).min(self.mu.powf(THETA_MU)));
+                    self.tau = TAU_MIN.max(1.0 - self.mu);
+                    self.filter.clear();
+                }
+                if adaptive && decreased {
+                    // The barrier problem was solved: back to the free mode.
+                    self.free_mode = true;
+                    self.n_refs = 0;
+                }
             }
             iter += 1;
             // Search direction with inertia correction.
             if !self.eval_hessian(p) {
                 return self.finish(Outcome::Status(Status::NumericalFailure), iter);
             }
+            let factorized = self.factorize_with_correction();
+            if factorized && adaptive && self.free_mode {
+                if let Some(mu) = self.probe_mu() {
+                    let mu = mu.max(mu_floor).min(self.mu_max);
+                    if mu != self.mu {
+                        self.mu = mu;
+                        self.tau = TAU_MIN.max(1.0 - mu);
+                        self.filter.clear();
+                    }
+                }
+            }
             self.barrier_gradient();
-            let have_direction = self.factorize_with_correction() && {
+            let have_direction = factorized && {
                 self.set_rhs(false);
                 self.solve_refined().is_ok()
             };
@@ -1150,12 +1265,15 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
         let n = self.lay.n;
         let alpha_max = self.max_primal_step(&self.dw);
         let gd: f64 = self.grad_phi.iter().zip(&self.dw).map(|(a, b)| a * b).sum();
-        // Tiny steps: accept without search (IPOPT's tiny_step_tol).
-        let tiny = self
-            .dw
-            .iter()
-            .zip(&self.w)
-            .all(|(d, w)| d.abs() <= 10.0 * f64::EPSILON * (1.0 + w.abs()));
+        // Tiny steps at a nearly feasible point: accept without search (IPOPT's tiny_step_tol);
+        // at an infeasible one a null step means the linearization is stuck: restore instead.
+        let nearly_feasible = self.cres.iter().all(|c| c.abs() <= TINY_STEP_MAX_INFEASIBILITY);
+        let tiny = nearly_feasible
+            && self
+                .dw
+                .iter()
+                .zip(&self.w)
+                .all(|(d, w)| d.abs() <= 10.0 * f64::EPSILON * (1.0 + w.abs()));
         let alpha_min = if gd < 0.0 {
             let a = GAMMA_THETA.min(-GAMMA_PHI * theta / gd);
             if theta <= self.theta_min {

@@ -13,7 +13,7 @@ use crate::kkt::{DenseBunchKaufman, KktSolver, SparseLdlt};
 use crate::{LinearSolverKind, Options, Problem, Solution, Statistics, Status, WarmStart};
 
 /// A KKT solver with the structure it analysed.
-type CachedKkt = Option<(Vec<usize>, Vec<usize>, Box<dyn KktSolver + Send>)>;
+pub(crate) type CachedKkt = Option<(Vec<usize>, Vec<usize>, Box<dyn KktSolver + Send>)>;
 
 /// An interior-point solver. Keep one per problem shape: it reuses the symbolic analysis of the
 /// KKT matrix (and of the restoration phase's) across solves of problems with the same structure.

@@ -9,6 +9,8 @@
 //! is itself solved by the interior-point core; it stops as soon as the original problem's
 //! filter accepts the iterate with a sufficient reduction of the constraint violation.
 
+#![allow(clippy::needless_range_loop)]
+
 use super::core::{unscaled_violation, Bounds, Core, Filter, Layout, Monitor, Outcome, RunSettings, Start};
 use super::core::{RestorationReply, RestorationRequest};
 use crate::kkt::KktSolver;
@@ -160,7 +162,7 @@ impl<P: Problem + ?Sized> Monitor<RestorationProblem<'_, P>> for Acceptance<'_> 
 pub(crate) struct Restoration<'s> {
     pub options: &'s Options,
     pub con_scale: &'s [f64],
-    pub kkt: &'s mut Option<(Vec<usize>, Vec<usize>, Box<dyn KktSolver + Send>)>,
+    pub kkt: &'s mut super::CachedKkt,
     pub make_kkt: &'s dyn Fn() -> Box<dyn KktSolver + Send>,
     pub start_time: std::time::Instant,
 }

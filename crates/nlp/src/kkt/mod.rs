@@ -23,7 +23,7 @@ pub use sparse::{SparseLdlt, SparseLdltMethod};
 /// is invariant under diagonal scaling, so the wide range of `Σ` in an interior-point method
 /// does not make legitimate small pivots (such as `−J Σ⁻¹ Jᵀ` next to an active bound) look
 /// singular.
-pub const DEFAULT_ZERO_PIVOT_TOLERANCE: f64 = 1e-12;
+pub const DEFAULT_ZERO_PIVOT_TOLERANCE: f64 = 1e-14;
 
 /// Inertia of a symmetric matrix: the numbers of positive, negative and zero eigenvalues.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
