@@ -1,20 +1,19 @@
 //! The cold-start guess, built from the gait targets.
 //!
-//! A SLIP-like stance symmetric about mid-stance: the body moves at the apex speed `v`, its
-//! height follows `y(t) = y_td + ẏ_td (T/π) sin(π t/T)` (so `ẏ` goes from `ẏ_td` to `−ẏ_td`),
-//! and the leg force is a half sine `F(t) = A sin(π t/T)` whose vertical impulse returns the
-//! body's vertical momentum. The set point `r0` is the exact solution of `c ė + k e = F` with
-//! `e = r0 − r`, `e(0) = 0`, so the touchdown (`r0 = r`) and liftoff (`F = 0`) conditions hold,
-//! as do the ballistic apex conditions. The stance time is the spring's half period
-//! `π sqrt(m/k)` unless that needs too large a force, and touchdown is at the apex (grounded
-//! running) when the leg reaches the ground from there.
+//! A SLIP-like stance symmetric about mid-stance. The body moves at the apex speed `v`; its
+//! height follows `y(t) = y_td + ẏ_td sin(ωt)/ω − D sin²(ωt)` with `ω = π/T`, so `ẏ` goes from
+//! `ẏ_td` to `−ẏ_td` and the body dips by `D` more than a plain arc. The leg-spring set point
+//! starts at the leg length (`r0 = r`, unloaded spring) and extends with a constant small
+//! acceleration chosen so that the leg force vanishes at liftoff; the leg force is then that of
+//! the model, and the dip `D` is chosen so that its vertical impulse returns the body's vertical
+//! momentum. Touchdown is at the apex (grounded running) when the leg reaches the ground from
+//! there, and below it otherwise; the stance time is the spring's half period `π sqrt(m/k)`
+//! unless that needs too large a force or too short a leg.
 
 use std::f64::consts::PI;
 
 use crate::params::limits;
-#[cfg(test)]
-use crate::physics;
-use crate::physics::State;
+use crate::physics::{self, State};
 use crate::transcription::{local, out, point_outputs, Ctx, Layout, PointVars};
 
 /// Leg length at touchdown, as a fraction of `l0`.
@@ -22,9 +21,11 @@ const TOUCHDOWN_LEG: f64 = 0.97;
 /// Largest horizontal foot offset at touchdown, as a fraction of `l0`.
 const MAX_REACH: f64 = 0.9;
 /// Peak force the guess aims to stay under, as a fraction of the bound.
-const FORCE_MARGIN: f64 = 0.6;
+const FORCE_MARGIN: f64 = 0.8;
+/// Shortest leg the guess aims to stay above, as a fraction of `l0`.
+const SHORTEST_LEG: f64 = 0.55;
 /// Samples of the impulse quadrature.
-const SAMPLES: usize = 200;
+const SAMPLES: usize = 100;
 
 /// The guessed stance of a given duration.
 #[derive(Debug, Clone, Copy)]
@@ -34,123 +35,155 @@ pub(crate) struct Arc {
     pub y_td: f64,
     pub vy_td: f64,
     pub v: f64,
-    /// Peak leg force.
-    pub a: f64,
+    /// Extra dip at mid-stance.
+    pub dip: f64,
+    /// Touchdown leg length.
+    pub r_td: f64,
+    /// `r̈0 / 2`.
+    pub b: f64,
+    /// Amplitude of the horizontal deceleration `ẍ = −A sin(2ωt)`.
+    pub decel: f64,
 }
 
 impl Arc {
     fn new(ctx: &Ctx, t: f64) -> Self {
+        // The leg slows the body before mid-stance and speeds it up after: fit that once.
+        let plain = Self::with_decel(ctx, t, 0.0);
+        let w = PI / t;
+        let mut first_half = 0.0;
+        for i in 0..SAMPLES {
+            let s = (i as f64 + 0.5) / SAMPLES as f64 * 0.5 * t;
+            let (st, _) = plain.at(s);
+            let l = physics::leg(&st);
+            first_half += physics::leg_force(&ctx.params, &st, &l) * st.x * l.inv_r / ctx.params.mass;
+        }
+        first_half *= 0.5 * t / SAMPLES as f64;
+        let decel = (-w * first_half).clamp(0.0, 0.8 * ctx.targets.apex_velocity * w);
+        Self::with_decel(ctx, t, decel)
+    }
+
+    fn with_decel(ctx: &Ctx, t: f64, decel: f64) -> Self {
         let p = &ctx.params;
         let (h, v, g) = (ctx.targets.apex_height, ctx.targets.apex_velocity, p.gravity);
         let l0 = p.leg_length;
-        let x_td = -(0.5 * v * t).min(MAX_REACH * l0);
+        let w = PI / t;
+        let x_td = -((v - decel / (2.0 * w)) * 0.5 * t).min(MAX_REACH * l0);
         let reach = ((TOUCHDOWN_LEG * l0).powi(2) - x_td * x_td).max(0.0).sqrt();
         let y_td = h.min(reach);
         let vy_td = -(2.0 * g * (h - y_td)).max(0.0).sqrt();
-        let mut arc = Self {
-            t,
-            x_td,
-            y_td,
-            vy_td,
-            v,
-            a: 0.0,
-        };
-        // ∫ A sin(ωt) y/r dt = m (g T − 2 ẏ_td): the vertical momentum is returned.
-        let mut integral = 0.0;
-        for i in 0..SAMPLES {
-            let s = (i as f64 + 0.5) / SAMPLES as f64 * t;
-            let (x, y) = (arc.x(s), arc.y(s));
-            integral += (PI * s / t).sin() * y / (x * x + y * y).sqrt() * (t / SAMPLES as f64);
+        let r_td = (x_td * x_td + y_td * y_td).sqrt();
+        let mut arc = Self { t, x_td, y_td, vy_td, v, dip: 0.0, r_td, b: 0.0, decel };
+        // Leg force zero at liftoff: k b T² + c (2 b T − ṙ_lo) = 0 with r0(t) = r_td + b t².
+        let s_lo = arc.state_kin(t);
+        let r_dot_lo = (s_lo.0 * s_lo.2 + s_lo.1 * s_lo.3) / r_td;
+        arc.b = p.damping * r_dot_lo / (p.stiffness * t * t + 2.0 * p.damping * t);
+        // Dip so that ∫ F y/r dt = m (g T − 2 ẏ_td); the impulse grows with the dip.
+        let need = p.mass * (g * t - 2.0 * vy_td);
+        let plain = -vy_td * t / PI;
+        let (mut lo, mut hi) = (-0.9 * plain, (y_td - plain - SHORTEST_LEG * l0).max(-0.9 * plain));
+        for _ in 0..50 {
+            arc.dip = 0.5 * (lo + hi);
+            if arc.impulse(ctx) < need {
+                lo = arc.dip;
+            } else {
+                hi = arc.dip;
+            }
         }
-        arc.a = p.mass * (g * t - 2.0 * vy_td) / integral.max(1e-9);
         arc
     }
 
     fn omega(&self) -> f64 {
         PI / self.t
     }
-    fn x(&self, s: f64) -> f64 {
-        self.x_td + self.v * s
+
+    /// `(x, y, ẋ, ẏ, ÿ)` at time `s`.
+    fn state_kin(&self, s: f64) -> (f64, f64, f64, f64, f64) {
+        let w = self.omega();
+        let (sn, cs) = ((w * s).sin(), (w * s).cos());
+        let y = self.y_td + self.vy_td / w * sn - self.dip * sn * sn;
+        let vy = self.vy_td * cs - self.dip * w * (2.0 * w * s).sin();
+        let ay = -self.vy_td * w * sn - 2.0 * self.dip * w * w * (2.0 * w * s).cos();
+        let q = self.decel / (2.0 * w);
+        let x = self.x_td + self.v * s + q * ((2.0 * w * s).sin() / (2.0 * w) - s);
+        let vx = self.v + q * ((2.0 * w * s).cos() - 1.0);
+        (x, y, vx, vy, ay)
     }
-    fn y(&self, s: f64) -> f64 {
-        self.y_td + self.vy_td / self.omega() * (self.omega() * s).sin()
+
+    /// The guessed state and leg acceleration at time `s`.
+    fn at(&self, s: f64) -> (State<f64>, f64) {
+        let (x, y, vx, vy, _) = self.state_kin(s);
+        (State { x, y, vx, vy, r0: self.r_td + self.b * s * s, r0_dot: 2.0 * self.b * s }, 2.0 * self.b)
     }
-    fn vy(&self, s: f64) -> f64 {
-        self.vy_td * (self.omega() * s).cos()
+
+    fn force(&self, ctx: &Ctx, s: f64) -> f64 {
+        let (st, _) = self.at(s);
+        physics::leg_force(&ctx.params, &st, &physics::leg(&st))
     }
-    fn ay(&self, s: f64) -> f64 {
-        -self.vy_td * self.omega() * (self.omega() * s).sin()
+
+    fn impulse(&self, ctx: &Ctx) -> f64 {
+        let mut total = 0.0;
+        for i in 0..SAMPLES {
+            let s = (i as f64 + 0.5) / SAMPLES as f64 * self.t;
+            let (st, _) = self.at(s);
+            let l = physics::leg(&st);
+            total += physics::leg_force(&ctx.params, &st, &l) * st.y * l.inv_r;
+        }
+        total * self.t / SAMPLES as f64
+    }
+
+    fn peak_force(&self, ctx: &Ctx) -> f64 {
+        (0..=SAMPLES).map(|i| self.force(ctx, i as f64 / SAMPLES as f64 * self.t)).fold(f64::MIN, f64::max)
+    }
+
+    fn shortest_leg(&self) -> f64 {
+        (0..=SAMPLES)
+            .map(|i| {
+                let (x, y, ..) = self.state_kin(i as f64 / SAMPLES as f64 * self.t);
+                (x * x + y * y).sqrt()
+            })
+            .fold(f64::MAX, f64::min)
+    }
+
+    fn acceptable(&self, ctx: &Ctx) -> bool {
+        let p = &ctx.params;
+        self.peak_force(ctx) <= FORCE_MARGIN * limits::F_MAX * p.mass * p.gravity
+            && self.shortest_leg() >= SHORTEST_LEG * p.leg_length
+            && 2.0 * self.b.abs() <= 0.9 * limits::U_MAX * p.gravity
     }
 }
 
-/// Stance duration of the guess.
+/// The guessed stance.
 pub(crate) fn stance_time(ctx: &Ctx) -> Arc {
     let p = &ctx.params;
     let time_unit = (p.leg_length / p.gravity).sqrt();
-    let natural = (PI * (p.mass / p.stiffness).sqrt())
-        .clamp(limits::T_MIN * time_unit * 4.0, limits::T_MAX * time_unit / 2.0);
+    let (t_min, t_max) = (limits::T_MIN * time_unit * 4.0, limits::T_MAX * time_unit / 2.0);
+    let natural = (PI * (p.mass / p.stiffness).sqrt()).clamp(t_min, t_max);
     let nominal = Arc::new(ctx, natural);
-    let fmax = FORCE_MARGIN * limits::F_MAX * p.mass * p.gravity;
-    if nominal.a <= fmax {
+    if nominal.acceptable(ctx) {
         return nominal;
     }
-    // Too much force: the closest duration that keeps the force down, or the one needing the
-    // least force.
-    let longest = (2.0 * MAX_REACH * p.leg_length / ctx.targets.apex_velocity).min(limits::T_MAX * time_unit);
+    // The closest acceptable duration, or else the one needing the least force.
+    let longest = (2.0 * MAX_REACH * p.leg_length / ctx.targets.apex_velocity).clamp(natural, t_max);
+    let shortest = (0.5 * natural).max(t_min);
     let mut best = nominal;
     let mut best_ok: Option<Arc> = None;
-    let steps = 60;
+    let steps = 40;
     for i in 0..=steps {
-        let t = natural * 0.5 + (longest - natural * 0.5) * i as f64 / steps as f64;
-        if t <= 0.0 {
-            continue;
-        }
+        let t = shortest + (longest - shortest) * i as f64 / steps as f64;
         let arc = Arc::new(ctx, t);
-        if arc.a.is_finite() && arc.a < best.a {
+        if arc.peak_force(ctx) < best.peak_force(ctx) {
             best = arc;
         }
-        if arc.a <= fmax && best_ok.map_or(true, |b: Arc| (arc.t - natural).abs() < (b.t - natural).abs()) {
+        if arc.acceptable(ctx) && best_ok.map_or(true, |b: Arc| (arc.t - natural).abs() < (b.t - natural).abs()) {
             best_ok = Some(arc);
         }
     }
     best_ok.unwrap_or(best)
 }
 
-/// Offset `e = r0 − r` and its first two derivatives solving `c ė + k e = A sin(ωt)`, `e(0) = 0`.
-fn spring_offset(k: f64, c: f64, a: f64, w: f64, s: f64) -> (f64, f64, f64) {
-    let (sn, cs) = ((w * s).sin(), (w * s).cos());
-    if c <= 0.0 {
-        return (a * sn / k, a * w * cs / k, -a * w * w * sn / k);
-    }
-    let den = k * k + c * c * w * w;
-    let ex = (-k * s / c).exp();
-    let e = a / den * (k * sn - c * w * cs + c * w * ex);
-    let de = a / den * (k * w * cs + c * w * w * sn - k * w * ex);
-    let dde = a / den * (-k * w * w * sn + c * w * w * w * cs + k * k * w / c * ex);
-    (e, de, dde)
-}
-
 /// The guessed state and controls at time `s` of the stance.
-pub(crate) fn guess_at(ctx: &Ctx, arc: &Arc, s: f64) -> (State<f64>, f64) {
-    let p = &ctx.params;
-    let (x, y, vx, vy, ay) = (arc.x(s), arc.y(s), arc.v, arc.vy(s), arc.ay(s));
-    let r = (x * x + y * y).sqrt();
-    let r_dot = (x * vx + y * vy) / r;
-    let r_ddot = (vx * vx + vy * vy + y * ay) / r - r_dot * r_dot / r;
-    let (e, de, dde) = spring_offset(p.stiffness, p.damping, arc.a, arc.omega(), s);
-    let umax = 0.95 * limits::U_MAX * p.gravity;
-    let u = (r_ddot + dde).clamp(-umax, umax);
-    (
-        State {
-            x,
-            y,
-            vx,
-            vy,
-            r0: r + e,
-            r0_dot: r_dot + de,
-        },
-        u,
-    )
+pub(crate) fn guess_at(_ctx: &Ctx, arc: &Arc, s: f64) -> (State<f64>, f64) {
+    arc.at(s)
 }
 
 /// The full starting point of the program.
@@ -186,6 +219,14 @@ pub(crate) fn initial_point(lay: &Layout, ctx: &Ctx) -> Vec<f64> {
     let g = ctx.params.gravity;
     let v = ctx.targets.apex_velocity;
     let last = lay.points - 1;
+    // The ends exactly as the boundary conditions want them (no round-off across the bounds).
+    x[lay.var(0, local::X)] = arc.x_td;
+    x[lay.var(0, local::VX)] = v;
+    x[lay.var(last, local::VX)] = v;
+    x[lay.var(0, local::VY)] = arc.vy_td;
+    x[lay.var(last, local::X)] = -arc.x_td;
+    x[lay.var(last, local::VY)] = -arc.vy_td;
+    x[lay.var(last, local::Y)] = arc.y_td;
     let (x0, vy0) = (x[lay.var(0, local::X)], x[lay.var(0, local::VY)]);
     let (x1, vy1) = (x[lay.var(last, local::X)], x[lay.var(last, local::VY)]);
     x[lay.idx_t] = arc.t;
@@ -198,7 +239,134 @@ pub(crate) fn initial_point(lay: &Layout, ctx: &Ctx) -> Vec<f64> {
 /// The guessed leg force at time `s` (for tests).
 #[cfg(test)]
 pub(crate) fn leg_force_at(ctx: &Ctx, arc: &Arc, s: f64) -> f64 {
-    let (st, _) = guess_at(ctx, arc, s);
-    let l = physics::leg(&st);
-    physics::leg_force(&ctx.params, &st, &l)
+    arc.force(ctx, s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::transcription::{GaitProblem, RowKey};
+    use crate::{GaitTargets, Method, Model, ModelParams, Objective, Transcription};
+    use nlp::Problem;
+
+    fn grid() -> Vec<(ModelParams, GaitTargets)> {
+        let mut v = Vec::new();
+        for h in [0.6, 0.8, 0.95, 1.0, 1.2] {
+            for vel in [0.6, 1.0, 1.6] {
+                for c in [0.1, 0.4, 0.8] {
+                    for alpha in [0.0, 1.0] {
+                        let p = ModelParams { damping: c, ..ModelParams::default() };
+                        v.push((p, GaitTargets { apex_height: h, apex_velocity: vel, alpha }));
+                    }
+                }
+            }
+        }
+        v
+    }
+
+    /// The guess meets every boundary condition and bound exactly, and the dynamics defects stay
+    /// within a modest multiple of the interval length (the guess is kinematic, not a solution).
+    #[test]
+    fn guess_meets_boundary_conditions_and_roughly_the_dynamics() {
+        for method in [Method::Trapezoid, Method::HermiteSimpson] {
+            let tr = Transcription { method, ..Transcription::default() };
+            for model in [Model::Aaslip, Model::Aslip] {
+                for (params, targets) in grid() {
+                    let mut p = GaitProblem::new_unchecked(model, &tr, &params, &targets);
+                    let (n, m) = (p.num_variables(), p.num_constraints());
+                    let mut x = vec![0.0; n];
+                    p.initial_point(&mut x);
+                    let (mut xl, mut xu, mut gl, mut gu) = (vec![0.0; n], vec![0.0; n], vec![0.0; m], vec![0.0; m]);
+                    p.bounds(&mut xl, &mut xu, &mut gl, &mut gu);
+                    let mut g = vec![0.0; m];
+                    p.constraints(&x, &mut g).unwrap();
+                    let what = format!("{model:?} {method:?} {params:?} {targets:?}");
+                    for i in 0..n {
+                        assert!(xl[i] <= x[i] && x[i] <= xu[i], "{what}: variable {i} = {} out of bounds", x[i]);
+                    }
+                    let h = x[p.lay.idx_t] / (tr.knots - 1) as f64;
+                    let mut worst_defect = 0.0f64;
+                    for (i, key) in p.rows.keys.clone().iter().enumerate() {
+                        let viol = (gl[i] - g[i]).max(g[i] - gu[i]).max(0.0);
+                        match key {
+                            RowKey::Defect(..) => worst_defect = worst_defect.max(g[i].abs()),
+                            RowKey::Radius(_) | RowKey::Force(_) | RowKey::CopLo(_) | RowKey::CopHi(_) => {
+                                assert!(viol < 1e-9, "{what}: {key:?} violated by {viol}")
+                            }
+                            _ => assert!(viol < 1e-9, "{what}: {key:?} violated by {viol}"),
+                        }
+                    }
+                    // Defects below 6 h: accelerations off by less than the force bound allows.
+                    assert!(worst_defect < 6.0 * h, "{what}: defect {worst_defect} vs h = {h}");
+                    let t = x[p.lay.idx_t];
+                    assert!((0.3..=3.0).contains(&t), "{what}: stance time {t}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn touchdown_at_apex_when_the_leg_reaches() {
+        let ctx = Ctx {
+            params: ModelParams::default(),
+            targets: GaitTargets { apex_height: 0.7, apex_velocity: 1.0, alpha: 0.5 },
+            objective: Objective::Slack,
+            epsilon: 1e-6,
+        };
+        let arc = stance_time(&ctx);
+        assert_eq!(arc.y_td, 0.7);
+        assert_eq!(arc.vy_td, 0.0);
+        // Unloaded spring at touchdown: only the damper pushes as the leg shortens; no force at
+        // liftoff.
+        let r_dot = arc.x_td * arc.v / arc.r_td;
+        assert!((leg_force_at(&ctx, &arc, 0.0) + ctx.params.damping * r_dot).abs() < 1e-12);
+        assert!(leg_force_at(&ctx, &arc, arc.t).abs() < 1e-9);
+        assert!(leg_force_at(&ctx, &arc, 0.5 * arc.t) > 1.0);
+    }
+
+    #[test]
+    fn aerial_running_touches_down_below_the_apex() {
+        let ctx = Ctx {
+            params: ModelParams::default(),
+            targets: GaitTargets { apex_height: 1.1, apex_velocity: 1.0, alpha: 0.5 },
+            objective: Objective::Slack,
+            epsilon: 1e-6,
+        };
+        let arc = stance_time(&ctx);
+        assert!(arc.y_td < 1.0 && arc.vy_td < 0.0);
+        assert!((arc.vy_td * arc.vy_td - 2.0 * (1.1 - arc.y_td)).abs() < 1e-12);
+    }
+}
+
+#[cfg(test)]
+mod debug {
+    use super::*;
+    use crate::transcription::{GaitProblem, RowKey};
+    use crate::{GaitTargets, Model, ModelParams, Transcription};
+    use nlp::Problem;
+
+    #[test]
+    #[ignore]
+    fn print_guess() {
+        for (h, v, c) in [(0.95, 1.6, 0.1), (1.0, 1.0, 0.4), (0.6, 0.6, 0.4), (1.2, 1.6, 0.8)] {
+            let params = ModelParams { damping: c, ..ModelParams::default() };
+            let targets = GaitTargets { apex_height: h, apex_velocity: v, alpha: 0.5 };
+            let tr = Transcription::default();
+            let mut p = GaitProblem::new_unchecked(Model::Aslip, &tr, &params, &targets);
+            let arc = stance_time(&p.ctx);
+            println!("h {h} v {v} c {c}: {arc:?} peak {} shortest {}", arc.peak_force(&p.ctx), arc.shortest_leg());
+            let mut x = vec![0.0; p.num_variables()];
+            p.initial_point(&mut x);
+            let mut g = vec![0.0; p.num_constraints()];
+            p.constraints(&x, &mut g).unwrap();
+            let hh = x[p.lay.idx_t] / 29.0;
+            let mut worst = [0.0f64; 6];
+            for (i, k) in p.rows.keys.iter().enumerate() {
+                if let RowKey::Defect(_, c, _) = k {
+                    worst[*c] = worst[*c].max(g[i].abs() / hh);
+                }
+            }
+            println!("  defects / h: {worst:?}");
+        }
+    }
 }

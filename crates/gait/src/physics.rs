@@ -220,9 +220,9 @@ mod tests {
 
     #[test]
     fn smooth_max_limits() {
-        assert!((smooth_max(1.0, 1e-6) - 1.0).abs() < 1e-12);
-        assert!(smooth_max(-1.0, 1e-6).abs() < 1e-12);
-        assert!((smooth_max(0.0, 1e-6) - 5e-7).abs() < 1e-18);
+        assert!((smooth_max(1.0f64, 1e-6) - 1.0).abs() < 1e-12);
+        assert!(smooth_max(-1.0f64, 1e-6).abs() < 1e-12);
+        assert!((smooth_max(0.0f64, 1e-6) - 5e-7).abs() < 1e-18);
     }
 
     #[test]

@@ -1015,3 +1015,145 @@ impl Problem for GaitProblem {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn specs() -> Vec<(Model, Transcription)> {
+        let mut v = Vec::new();
+        for model in [Model::Aaslip, Model::Aslip] {
+            for method in [Method::Trapezoid, Method::HermiteSimpson] {
+                for objective in [Objective::Slack, Objective::Smooth] {
+                    // A large ε makes the smoothing's curvature visible to finite differences.
+                    v.push((model, Transcription { knots: 5, method, objective, smoothing_epsilon: 0.05 }));
+                }
+            }
+        }
+        v
+    }
+
+    /// A point near the guess, perturbed so that no derivative vanishes by symmetry.
+    fn test_point(p: &GaitProblem, seed: u64) -> Vec<f64> {
+        let mut x = vec![0.0; p.num_variables()];
+        p.initial_point(&mut x);
+        let mut rng = Lcg(seed);
+        for (i, v) in x.iter_mut().enumerate() {
+            *v += rng.next(-0.05, 0.05);
+            if Some(i % p.lay.nvp) == p.lay.tau && i < p.lay.idx_t {
+                *v = rng.next(-0.02, 0.02);
+            }
+        }
+        x
+    }
+
+    fn dense(n: usize, m: usize, pos: &[(usize, usize)], vals: &[f64]) -> Vec<Vec<f64>> {
+        let mut d = vec![vec![0.0; n]; m];
+        for (&(r, c), v) in pos.iter().zip(vals) {
+            d[r][c] += v;
+        }
+        d
+    }
+
+    fn close(a: f64, b: f64, what: &str) {
+        let tol = 1e-6 * (1.0 + a.abs().max(b.abs()));
+        assert!((a - b).abs() <= tol, "{what}: exact {a} vs finite difference {b}");
+    }
+
+    #[test]
+    fn derivatives_match_central_differences() {
+        let params = ModelParams::default();
+        let targets = GaitTargets { apex_height: 1.05, apex_velocity: 1.1, alpha: 0.4 };
+        for (model, tr) in specs() {
+            let mut p = GaitProblem::new_unchecked(model, &tr, &params, &targets);
+            let (n, m) = (p.num_variables(), p.num_constraints());
+            let x = test_point(&p, 7);
+            let jpos = p.jacobian_structure();
+            let hpos = p.hessian_structure();
+            assert!(hpos.iter().all(|&(r, c)| r >= c && r < n));
+            assert!(jpos.iter().all(|&(r, c)| r < m && c < n));
+            let mut rng = Lcg(99);
+            let lambda: Vec<f64> = (0..m).map(|_| rng.next(-1.0, 1.0)).collect();
+            let sigma = 0.7;
+            let h = 1e-6;
+
+            let mut grad = vec![0.0; n];
+            p.gradient(&x, &mut grad).unwrap();
+            let mut jv = vec![0.0; jpos.len()];
+            p.jacobian_values(&x, &mut jv).unwrap();
+            let jac = dense(n, m, &jpos, &jv);
+            let mut hv = vec![0.0; hpos.len()];
+            p.hessian_values(&x, sigma, &lambda, &mut hv).unwrap();
+            let hess = dense(n, n, &hpos, &hv);
+
+            // ∇ₓL = σ∇f + Jᵀλ, for the Hessian check.
+            let lag_grad = |p: &mut GaitProblem, x: &[f64]| {
+                let mut g = vec![0.0; n];
+                p.gradient(x, &mut g).unwrap();
+                let mut v = vec![0.0; jpos.len()];
+                p.jacobian_values(x, &mut v).unwrap();
+                let mut out: Vec<f64> = g.iter().map(|gi| sigma * gi).collect();
+                for (&(r, c), val) in jpos.iter().zip(&v) {
+                    out[c] += lambda[r] * val;
+                }
+                out
+            };
+            for j in 0..n {
+                let (mut xp, mut xm) = (x.clone(), x.clone());
+                xp[j] += h;
+                xm[j] -= h;
+                let fd = (p.objective(&xp).unwrap() - p.objective(&xm).unwrap()) / (2.0 * h);
+                close(grad[j], fd, &format!("{model:?} {tr:?} gradient {j}"));
+                let (mut gp, mut gm) = (vec![0.0; m], vec![0.0; m]);
+                p.constraints(&xp, &mut gp).unwrap();
+                p.constraints(&xm, &mut gm).unwrap();
+                for i in 0..m {
+                    let fd = (gp[i] - gm[i]) / (2.0 * h);
+                    close(jac[i][j], fd, &format!("{model:?} {tr:?} jacobian ({i}, {j}) {:?}", p.rows.keys[i]));
+                }
+                let (lp, lm) = (lag_grad(&mut p, &xp), lag_grad(&mut p, &xm));
+                for i in j..n {
+                    let fd = (lp[i] - lm[i]) / (2.0 * h);
+                    close(hess[i][j], fd, &format!("{model:?} {tr:?} hessian ({i}, {j})"));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn point_dynamics_are_the_physics_dynamics() {
+        let c = Ctx {
+            params: ModelParams::default(),
+            targets: GaitTargets::default(),
+            objective: Objective::Slack,
+            epsilon: 1e-6,
+        };
+        let s = State { x: -0.2, y: 0.9, vx: 1.0, vy: -0.3, r0: 0.95, r0_dot: 0.1 };
+        let v = PointVars { state: s, u: 0.3, tau: -0.01, s_leg: 0.0, s_ankle: 0.0 };
+        let o = point_outputs(&c, &v);
+        assert_eq!(&o[..6], &physics::dynamics(&c.params, &s, 0.3, -0.01));
+    }
+
+    #[test]
+    fn structure_does_not_depend_on_the_gait() {
+        let tr = Transcription::default();
+        let a = GaitProblem::new_unchecked(Model::Aaslip, &tr, &ModelParams::default(), &GaitTargets::default());
+        let params = ModelParams { damping: 0.0, r_leg: 0.0, ..ModelParams::default() };
+        let targets = GaitTargets { apex_height: 0.7, apex_velocity: 1.5, alpha: 0.0 };
+        let mut b = a.clone();
+        b.set_gait(&params, &targets);
+        let c = GaitProblem::new_unchecked(Model::Aaslip, &tr, &params, &targets);
+        assert_eq!(a.jacobian_structure(), c.jacobian_structure());
+        assert_eq!(a.hessian_structure(), c.hessian_structure());
+        assert_eq!(b.rows.keys, c.rows.keys);
+    }
+
+    #[test]
+    fn aslip_is_smaller() {
+        let tr = Transcription::default();
+        let a = GaitProblem::new_unchecked(Model::Aaslip, &tr, &ModelParams::default(), &GaitTargets::default());
+        let s = GaitProblem::new_unchecked(Model::Aslip, &tr, &ModelParams::default(), &GaitTargets::default());
+        assert_eq!(a.num_variables() - s.num_variables(), 2 * 30);
+        assert!(s.num_constraints() < a.num_constraints());
+    }
+}
