@@ -3,7 +3,8 @@
 //! Variables, per collocation point `p` (knots, plus midpoints for Hermite–Simpson):
 //! `x, y, ẋ, ẏ, r0, ṙ0, u = r̈0, [τ], [s_leg, [s_ankle]]` (τ and the ankle slack only for the
 //! AASLIP, slacks only for the slack objective), then three globals: stance time `T`, energy `E`
-//! and apex-to-apex distance `d`. The objective is `E / (m g d)`.
+//! and apex-to-apex distance `d`. The objective is `(N − 1) E / (m g d)`, the cost of transport
+//! scaled by the number of intervals.
 //!
 //! Every nonlinear function of the program is a weighted sum of the per-point outputs of
 //! [`point_outputs`] (optionally times `T`) plus a linear part. Derivatives of those outputs come
@@ -206,10 +207,19 @@ pub(crate) fn point_outputs<D: Scalar>(c: &Ctx, v: &PointVars<D>) -> [D; out::CO
     ]
 }
 
-/// The objective `E / (m g d)`.
+/// The program's objective, `scale · E / (m g d)`.
 #[inline]
-pub(crate) fn objective_of<D: Scalar>(p: &ModelParams, energy: D, distance: D) -> D {
-    energy / (distance * (p.mass * p.gravity))
+pub(crate) fn objective_of<D: Scalar>(p: &ModelParams, scale: f64, energy: D, distance: D) -> D {
+    energy / (distance * (p.mass * p.gravity / scale))
+}
+
+impl Layout {
+    /// Scale of the objective: the cost of transport times the number of intervals, so that the
+    /// cost's gradient with respect to each point's slack is O(1) (an unscaled CoT of ~0.05
+    /// spread over ~30 points would let the barrier terms dominate early iterations).
+    pub fn objective_scale(&self) -> f64 {
+        (self.transcription.knots - 1) as f64
+    }
 }
 
 impl Layout {
@@ -694,7 +704,7 @@ impl Structure {
             let c = generic_ctx(lay.transcription.objective, &mut rng);
             let e = Dual2SVec64::<2>::from_re(rng.next(0.5, 1.5)).derivative(0);
             let d = Dual2SVec64::<2>::from_re(rng.next(0.5, 1.5)).derivative(1);
-            let f = objective_of(&c.params, e, d);
+            let f = objective_of(&c.params, lay.objective_scale(), e, d);
             let idx = [lay.idx_e, lay.idx_d];
             if let Some(m) = &f.v2.0 {
                 for a in 0..2 {
@@ -913,7 +923,7 @@ impl Problem for GaitProblem {
         if d <= 0.0 || !e.is_finite() || !d.is_finite() {
             return Err(EvalError);
         }
-        Ok(objective_of(&self.ctx.params, e, d))
+        Ok(objective_of(&self.ctx.params, self.lay.objective_scale(), e, d))
     }
 
     fn gradient(&mut self, x: &[f64], grad: &mut [f64]) -> EvalResult {
@@ -923,7 +933,7 @@ impl Problem for GaitProblem {
         }
         let ed = DualSVec64::<2>::from_re(e).derivative(0);
         let dd = DualSVec64::<2>::from_re(d).derivative(1);
-        let f = objective_of(&self.ctx.params, ed, dd);
+        let f = objective_of(&self.ctx.params, self.lay.objective_scale(), ed, dd);
         grad.fill(0.0);
         if let Some(g) = &f.eps.0 {
             grad[self.lay.idx_e] = g[0];
@@ -1002,7 +1012,7 @@ impl Problem for GaitProblem {
             let (e, d) = (x[self.lay.idx_e], x[self.lay.idx_d]);
             let ed = Dual2SVec64::<2>::from_re(e).derivative(0);
             let dd = Dual2SVec64::<2>::from_re(d).derivative(1);
-            let f = objective_of(&self.ctx.params, ed, dd);
+            let f = objective_of(&self.ctx.params, self.lay.objective_scale(), ed, dd);
             if let Some(m) = &f.v2.0 {
                 for &(slot, a, b) in &self.st.hess_obj {
                     values[slot] += obj_factor * m[(a, b)];
