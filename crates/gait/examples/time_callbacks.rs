@@ -5,7 +5,10 @@ use std::time::Instant;
 
 fn main() -> Result<(), gait::GaitError> {
     for model in [Model::Aslip, Model::Aaslip] {
-        let mut p = GaitProblem::new(&GaitSpec { model, ..GaitSpec::default() })?;
+        let mut p = GaitProblem::new(&GaitSpec {
+            model,
+            ..GaitSpec::default()
+        })?;
         let (n, m) = (p.num_variables(), p.num_constraints());
         let mut x = vec![0.0; n];
         p.initial_point(&mut x);

@@ -7,7 +7,11 @@ fn main() -> Result<(), gait::GaitError> {
     let v = args.get(1).copied().unwrap_or(1.0);
     let alpha = args.get(2).copied().unwrap_or(0.5);
     let log = std::env::var("LOG").is_ok();
-    let targets = GaitTargets { apex_height: h, apex_velocity: v, alpha };
+    let targets = GaitTargets {
+        apex_height: h,
+        apex_velocity: v,
+        alpha,
+    };
     for model in [Model::Aslip, Model::Aaslip] {
         let mut opts = gait::default_solver_options();
         opts.print_log = log;
@@ -26,7 +30,8 @@ fn main() -> Result<(), gait::GaitError> {
             g.iterations,
             g.solve_seconds * 1e3,
             g.max_constraint_violation,
-            g.verification.map(|v| (v.apex_height_error, v.apex_velocity_error, v.max_state_deviation))
+            g.verification
+                .map(|v| (v.apex_height_error, v.apex_velocity_error, v.max_state_deviation))
         );
     }
     Ok(())

@@ -72,7 +72,17 @@ impl Arc {
         let y_td = h.min(reach);
         let vy_td = -(2.0 * g * (h - y_td)).max(0.0).sqrt();
         let r_td = (x_td * x_td + y_td * y_td).sqrt();
-        let mut arc = Self { t, x_td, y_td, vy_td, v, dip: 0.0, r_td, b: 0.0, decel };
+        let mut arc = Self {
+            t,
+            x_td,
+            y_td,
+            vy_td,
+            v,
+            dip: 0.0,
+            r_td,
+            b: 0.0,
+            decel,
+        };
         // Leg force zero at liftoff: k b T² + c (2 b T − ṙ_lo) = 0 with r0(t) = r_td + b t².
         let s_lo = arc.state_kin(t);
         let r_dot_lo = (s_lo.0 * s_lo.2 + s_lo.1 * s_lo.3) / r_td;
@@ -112,7 +122,17 @@ impl Arc {
     /// The guessed state and leg acceleration at time `s`.
     fn at(&self, s: f64) -> (State<f64>, f64) {
         let (x, y, vx, vy, _) = self.state_kin(s);
-        (State { x, y, vx, vy, r0: self.r_td + self.b * s * s, r0_dot: 2.0 * self.b * s }, 2.0 * self.b)
+        (
+            State {
+                x,
+                y,
+                vx,
+                vy,
+                r0: self.r_td + self.b * s * s,
+                r0_dot: 2.0 * self.b * s,
+            },
+            2.0 * self.b,
+        )
     }
 
     fn force(&self, ctx: &Ctx, s: f64) -> f64 {
@@ -132,7 +152,9 @@ impl Arc {
     }
 
     fn peak_force(&self, ctx: &Ctx) -> f64 {
-        (0..=SAMPLES).map(|i| self.force(ctx, i as f64 / SAMPLES as f64 * self.t)).fold(f64::MIN, f64::max)
+        (0..=SAMPLES)
+            .map(|i| self.force(ctx, i as f64 / SAMPLES as f64 * self.t))
+            .fold(f64::MIN, f64::max)
     }
 
     fn shortest_leg(&self) -> f64 {
@@ -174,7 +196,9 @@ pub(crate) fn stance_time(ctx: &Ctx) -> Arc {
         if arc.peak_force(ctx) < best.peak_force(ctx) {
             best = arc;
         }
-        if arc.acceptable(ctx) && best_ok.map_or(true, |b: Arc| (arc.t - natural).abs() < (b.t - natural).abs()) {
+        if arc.acceptable(ctx)
+            && !matches!(best_ok, Some(b) if (b.t - natural).abs() <= (arc.t - natural).abs())
+        {
             best_ok = Some(arc);
         }
     }
@@ -255,8 +279,18 @@ mod tests {
             for vel in [0.6, 1.0, 1.6] {
                 for c in [0.1, 0.4, 0.8] {
                     for alpha in [0.0, 1.0] {
-                        let p = ModelParams { damping: c, ..ModelParams::default() };
-                        v.push((p, GaitTargets { apex_height: h, apex_velocity: vel, alpha }));
+                        let p = ModelParams {
+                            damping: c,
+                            ..ModelParams::default()
+                        };
+                        v.push((
+                            p,
+                            GaitTargets {
+                                apex_height: h,
+                                apex_velocity: vel,
+                                alpha,
+                            },
+                        ));
                     }
                 }
             }
@@ -269,20 +303,28 @@ mod tests {
     #[test]
     fn guess_meets_boundary_conditions_and_roughly_the_dynamics() {
         for method in [Method::Trapezoid, Method::HermiteSimpson] {
-            let tr = Transcription { method, ..Transcription::default() };
+            let tr = Transcription {
+                method,
+                ..Transcription::default()
+            };
             for model in [Model::Aaslip, Model::Aslip] {
                 for (params, targets) in grid() {
                     let mut p = GaitProblem::new_unchecked(model, &tr, &params, &targets);
                     let (n, m) = (p.num_variables(), p.num_constraints());
                     let mut x = vec![0.0; n];
                     p.initial_point(&mut x);
-                    let (mut xl, mut xu, mut gl, mut gu) = (vec![0.0; n], vec![0.0; n], vec![0.0; m], vec![0.0; m]);
+                    let (mut xl, mut xu, mut gl, mut gu) =
+                        (vec![0.0; n], vec![0.0; n], vec![0.0; m], vec![0.0; m]);
                     p.bounds(&mut xl, &mut xu, &mut gl, &mut gu);
                     let mut g = vec![0.0; m];
                     p.constraints(&x, &mut g).unwrap();
                     let what = format!("{model:?} {method:?} {params:?} {targets:?}");
                     for i in 0..n {
-                        assert!(xl[i] <= x[i] && x[i] <= xu[i], "{what}: variable {i} = {} out of bounds", x[i]);
+                        assert!(
+                            xl[i] <= x[i] && x[i] <= xu[i],
+                            "{what}: variable {i} = {} out of bounds",
+                            x[i]
+                        );
                     }
                     let h = x[p.lay.idx_t] / (tr.knots - 1) as f64;
                     let mut worst_defect = 0.0f64;
@@ -309,7 +351,11 @@ mod tests {
     fn touchdown_at_apex_when_the_leg_reaches() {
         let ctx = Ctx {
             params: ModelParams::default(),
-            targets: GaitTargets { apex_height: 0.7, apex_velocity: 1.0, alpha: 0.5 },
+            targets: GaitTargets {
+                apex_height: 0.7,
+                apex_velocity: 1.0,
+                alpha: 0.5,
+            },
             objective: Objective::Slack,
             epsilon: 1e-6,
         };
@@ -328,7 +374,11 @@ mod tests {
     fn aerial_running_touches_down_below_the_apex() {
         let ctx = Ctx {
             params: ModelParams::default(),
-            targets: GaitTargets { apex_height: 1.1, apex_velocity: 1.0, alpha: 0.5 },
+            targets: GaitTargets {
+                apex_height: 1.1,
+                apex_velocity: 1.0,
+                alpha: 0.5,
+            },
             objective: Objective::Slack,
             epsilon: 1e-6,
         };
@@ -348,13 +398,29 @@ mod debug {
     #[test]
     #[ignore]
     fn print_guess() {
-        for (h, v, c) in [(0.95, 1.6, 0.1), (1.0, 1.0, 0.4), (0.6, 0.6, 0.4), (1.2, 1.6, 0.8)] {
-            let params = ModelParams { damping: c, ..ModelParams::default() };
-            let targets = GaitTargets { apex_height: h, apex_velocity: v, alpha: 0.5 };
+        for (h, v, c) in [
+            (0.95, 1.6, 0.1),
+            (1.0, 1.0, 0.4),
+            (0.6, 0.6, 0.4),
+            (1.2, 1.6, 0.8),
+        ] {
+            let params = ModelParams {
+                damping: c,
+                ..ModelParams::default()
+            };
+            let targets = GaitTargets {
+                apex_height: h,
+                apex_velocity: v,
+                alpha: 0.5,
+            };
             let tr = Transcription::default();
             let mut p = GaitProblem::new_unchecked(Model::Aslip, &tr, &params, &targets);
             let arc = stance_time(&p.ctx);
-            println!("h {h} v {v} c {c}: {arc:?} peak {} shortest {}", arc.peak_force(&p.ctx), arc.shortest_leg());
+            println!(
+                "h {h} v {v} c {c}: {arc:?} peak {} shortest {}",
+                arc.peak_force(&p.ctx),
+                arc.shortest_leg()
+            );
             let mut x = vec![0.0; p.num_variables()];
             p.initial_point(&mut x);
             let mut g = vec![0.0; p.num_constraints()];

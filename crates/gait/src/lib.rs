@@ -18,6 +18,8 @@
 //! # Ok::<(), gait::GaitError>(())
 //! ```
 #![warn(missing_docs)]
+// Index loops over small fixed-size derivative blocks read more clearly than iterator chains.
+#![allow(clippy::needless_range_loop)]
 
 mod error;
 mod guess;

@@ -1036,7 +1036,15 @@ mod tests {
             for method in [Method::Trapezoid, Method::HermiteSimpson] {
                 for objective in [Objective::Slack, Objective::Smooth] {
                     // A large ε makes the smoothing's curvature visible to finite differences.
-                    v.push((model, Transcription { knots: 5, method, objective, smoothing_epsilon: 0.05 }));
+                    v.push((
+                        model,
+                        Transcription {
+                            knots: 5,
+                            method,
+                            objective,
+                            smoothing_epsilon: 0.05,
+                        },
+                    ));
                 }
             }
         }
@@ -1073,7 +1081,11 @@ mod tests {
     #[test]
     fn derivatives_match_central_differences() {
         let params = ModelParams::default();
-        let targets = GaitTargets { apex_height: 1.05, apex_velocity: 1.1, alpha: 0.4 };
+        let targets = GaitTargets {
+            apex_height: 1.05,
+            apex_velocity: 1.1,
+            alpha: 0.4,
+        };
         for (model, tr) in specs() {
             let mut p = GaitProblem::new_unchecked(model, &tr, &params, &targets);
             let (n, m) = (p.num_variables(), p.num_constraints());
@@ -1119,7 +1131,11 @@ mod tests {
                 p.constraints(&xm, &mut gm).unwrap();
                 for i in 0..m {
                     let fd = (gp[i] - gm[i]) / (2.0 * h);
-                    close(jac[i][j], fd, &format!("{model:?} {tr:?} jacobian ({i}, {j}) {:?}", p.rows.keys[i]));
+                    close(
+                        jac[i][j],
+                        fd,
+                        &format!("{model:?} {tr:?} jacobian ({i}, {j}) {:?}", p.rows.keys[i]),
+                    );
                 }
                 let (lp, lm) = (lag_grad(&mut p, &xp), lag_grad(&mut p, &xm));
                 for i in j..n {
@@ -1138,8 +1154,21 @@ mod tests {
             objective: Objective::Slack,
             epsilon: 1e-6,
         };
-        let s = State { x: -0.2, y: 0.9, vx: 1.0, vy: -0.3, r0: 0.95, r0_dot: 0.1 };
-        let v = PointVars { state: s, u: 0.3, tau: -0.01, s_leg: 0.0, s_ankle: 0.0 };
+        let s = State {
+            x: -0.2,
+            y: 0.9,
+            vx: 1.0,
+            vy: -0.3,
+            r0: 0.95,
+            r0_dot: 0.1,
+        };
+        let v = PointVars {
+            state: s,
+            u: 0.3,
+            tau: -0.01,
+            s_leg: 0.0,
+            s_ankle: 0.0,
+        };
         let o = point_outputs(&c, &v);
         assert_eq!(&o[..6], &physics::dynamics(&c.params, &s, 0.3, -0.01));
     }
@@ -1147,9 +1176,22 @@ mod tests {
     #[test]
     fn structure_does_not_depend_on_the_gait() {
         let tr = Transcription::default();
-        let a = GaitProblem::new_unchecked(Model::Aaslip, &tr, &ModelParams::default(), &GaitTargets::default());
-        let params = ModelParams { damping: 0.0, r_leg: 0.0, ..ModelParams::default() };
-        let targets = GaitTargets { apex_height: 0.7, apex_velocity: 1.5, alpha: 0.0 };
+        let a = GaitProblem::new_unchecked(
+            Model::Aaslip,
+            &tr,
+            &ModelParams::default(),
+            &GaitTargets::default(),
+        );
+        let params = ModelParams {
+            damping: 0.0,
+            r_leg: 0.0,
+            ..ModelParams::default()
+        };
+        let targets = GaitTargets {
+            apex_height: 0.7,
+            apex_velocity: 1.5,
+            alpha: 0.0,
+        };
         let mut b = a.clone();
         b.set_gait(&params, &targets);
         let c = GaitProblem::new_unchecked(Model::Aaslip, &tr, &params, &targets);
@@ -1161,8 +1203,18 @@ mod tests {
     #[test]
     fn aslip_is_smaller() {
         let tr = Transcription::default();
-        let a = GaitProblem::new_unchecked(Model::Aaslip, &tr, &ModelParams::default(), &GaitTargets::default());
-        let s = GaitProblem::new_unchecked(Model::Aslip, &tr, &ModelParams::default(), &GaitTargets::default());
+        let a = GaitProblem::new_unchecked(
+            Model::Aaslip,
+            &tr,
+            &ModelParams::default(),
+            &GaitTargets::default(),
+        );
+        let s = GaitProblem::new_unchecked(
+            Model::Aslip,
+            &tr,
+            &ModelParams::default(),
+            &GaitTargets::default(),
+        );
         assert_eq!(a.num_variables() - s.num_variables(), 2 * 30);
         assert!(s.num_constraints() < a.num_constraints());
     }

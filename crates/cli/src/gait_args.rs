@@ -1,0 +1,191 @@
+//! The gait, model and transcription flags shared by every command that solves gaits.
+
+use clap::{Args, ValueEnum};
+use gait::{GaitError, GaitTargets, Method, Model, ModelParams, Objective, Transcription};
+
+use crate::error::CliError;
+
+/// `--model`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
+pub enum ModelArg {
+    /// Ankle-actuated SLIP.
+    #[default]
+    Aaslip,
+    /// Actuated SLIP without ankle torque.
+    Aslip,
+}
+
+impl From<ModelArg> for Model {
+    fn from(m: ModelArg) -> Self {
+        match m {
+            ModelArg::Aaslip => Model::Aaslip,
+            ModelArg::Aslip => Model::Aslip,
+        }
+    }
+}
+
+/// `--method`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
+pub enum MethodArg {
+    /// Trapezoidal collocation.
+    #[default]
+    Trapezoid,
+    /// Hermite–Simpson collocation.
+    HermiteSimpson,
+}
+
+/// `--objective`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
+pub enum ObjectiveArg {
+    /// Exact `max(0, ·)` with slack variables.
+    #[default]
+    Slack,
+    /// The paper's smoothing of `max(0, ·)`.
+    Smooth,
+}
+
+fn finite(s: &str, allowed: &str, ok: impl Fn(f64) -> bool) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && ok(v) => Ok(v),
+        Ok(v) if v.is_finite() => Err(format!("out of range, allowed: {allowed}")),
+        Ok(_) => Err(format!("not a finite number, allowed: {allowed}")),
+        Err(_) => Err(format!("not a number, allowed: {allowed}")),
+    }
+}
+
+/// A finite number `> 0`.
+pub fn positive(s: &str) -> Result<f64, String> {
+    finite(s, "a finite number > 0", |v| v > 0.0)
+}
+
+/// A finite number `≥ 0`.
+pub fn nonnegative(s: &str) -> Result<f64, String> {
+    finite(s, "a finite number >= 0", |v| v >= 0.0)
+}
+
+/// A number in `[0, 1]`.
+pub fn unit_interval(s: &str) -> Result<f64, String> {
+    finite(s, "a number in [0, 1]", |v| (0.0..=1.0).contains(&v))
+}
+
+/// A knot count in `[3, MAX_KNOTS]`.
+pub fn knot_count(s: &str) -> Result<usize, String> {
+    let allowed = format!("an integer in [3, {}]", gait::MAX_KNOTS);
+    match s.trim().parse::<usize>() {
+        Ok(n) if (3..=gait::MAX_KNOTS).contains(&n) => Ok(n),
+        Ok(_) => Err(format!("out of range, allowed: {allowed}")),
+        Err(_) => Err(format!("not an integer, allowed: {allowed}")),
+    }
+}
+
+/// Gait targets, model parameters and transcription settings. Defaults are the nominal values of
+/// the formulation.
+#[derive(Debug, Clone, Args)]
+pub struct GaitArgs {
+    /// Apex height h (> 0)
+    #[arg(long, value_name = "H", default_value_t = 1.0, value_parser = positive, allow_hyphen_values = true)]
+    pub apex_height: f64,
+    /// Horizontal velocity at the apex v (> 0)
+    #[arg(long, value_name = "V", default_value_t = 1.0, value_parser = positive, allow_hyphen_values = true)]
+    pub apex_velocity: f64,
+    /// Cost weight α in [0, 1] (0: positive mechanical work, 1: thermal losses)
+    #[arg(long, value_name = "A", default_value_t = 0.5, value_parser = unit_interval, allow_hyphen_values = true)]
+    pub alpha: f64,
+    /// Leg damping c (>= 0)
+    #[arg(long, value_name = "C", default_value_t = 0.4, value_parser = nonnegative, allow_hyphen_values = true)]
+    pub damping: f64,
+    /// Leg stiffness k (> 0)
+    #[arg(long, value_name = "K", default_value_t = 20.0, value_parser = positive, allow_hyphen_values = true)]
+    pub stiffness: f64,
+    /// Body mass m (> 0)
+    #[arg(long, value_name = "M", default_value_t = 1.0, value_parser = positive, allow_hyphen_values = true)]
+    pub mass: f64,
+    /// Gravitational acceleration g (> 0)
+    #[arg(long, value_name = "G", default_value_t = 1.0, value_parser = positive, allow_hyphen_values = true)]
+    pub gravity: f64,
+    /// Nominal leg length l0 (> 0)
+    #[arg(long, value_name = "L0", default_value_t = 1.0, value_parser = positive, allow_hyphen_values = true)]
+    pub leg_length: f64,
+    /// Foot length lf (>= 0)
+    #[arg(long, value_name = "LF", default_value_t = 0.15, value_parser = nonnegative, allow_hyphen_values = true)]
+    pub foot_length: f64,
+    /// Thermal loss coefficient of the leg actuator (>= 0)
+    #[arg(long, value_name = "R", default_value_t = 0.028, value_parser = nonnegative, allow_hyphen_values = true)]
+    pub r_leg: f64,
+    /// Thermal loss coefficient of the ankle actuator (>= 0)
+    #[arg(long, value_name = "R", default_value_t = 0.50, value_parser = nonnegative, allow_hyphen_values = true)]
+    pub r_ankle: f64,
+    /// Number of knots N (3 to 2000)
+    #[arg(long, value_name = "N", default_value_t = 30, value_parser = knot_count, allow_hyphen_values = true)]
+    pub knots: usize,
+    /// Collocation method
+    #[arg(long, value_enum, default_value_t = MethodArg::Trapezoid)]
+    pub method: MethodArg,
+    /// Treatment of max(0, ·) in the cost: exact with slacks, or the paper's smoothing
+    #[arg(long, value_enum, default_value_t = ObjectiveArg::Slack)]
+    pub objective: ObjectiveArg,
+}
+
+impl GaitArgs {
+    /// The model parameters.
+    pub fn params(&self) -> ModelParams {
+        ModelParams {
+            mass: self.mass,
+            gravity: self.gravity,
+            stiffness: self.stiffness,
+            damping: self.damping,
+            leg_length: self.leg_length,
+            foot_length: self.foot_length,
+            r_leg: self.r_leg,
+            r_ankle: self.r_ankle,
+        }
+    }
+
+    /// The gait targets.
+    pub fn targets(&self) -> GaitTargets {
+        GaitTargets {
+            apex_height: self.apex_height,
+            apex_velocity: self.apex_velocity,
+            alpha: self.alpha,
+        }
+    }
+
+    /// The transcription settings.
+    pub fn transcription(&self) -> Transcription {
+        Transcription {
+            knots: self.knots,
+            method: match self.method {
+                MethodArg::Trapezoid => Method::Trapezoid,
+                MethodArg::HermiteSimpson => Method::HermiteSimpson,
+            },
+            objective: match self.objective {
+                ObjectiveArg::Slack => Objective::Slack,
+                ObjectiveArg::Smooth => Objective::Smooth,
+            },
+            ..Transcription::default()
+        }
+    }
+
+    /// Check everything with the library's own rules.
+    pub fn validate(&self) -> Result<(), CliError> {
+        self.params().validate().map_err(gait_error)?;
+        self.targets().validate().map_err(gait_error)?;
+        self.transcription().validate().map_err(gait_error)
+    }
+}
+
+/// The flag that sets a library parameter.
+pub fn flag_of(parameter: &str) -> String {
+    format!("--{}", parameter.replace('_', "-"))
+}
+
+/// A library error as a one-line bad-input error naming the flag.
+pub fn gait_error(e: GaitError) -> CliError {
+    match e {
+        GaitError::InvalidParameter { name, value, allowed } => CliError::bad_input(format!(
+            "invalid value '{value}' for '{}': out of range, allowed: {allowed}",
+            flag_of(name)
+        )),
+        other => CliError::bad_input(other.to_string()),
+    }
+}

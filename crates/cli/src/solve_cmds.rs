@@ -1,0 +1,279 @@
+//! `aaslip solve` and `aaslip utility`.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+use gait::{GaitSolver, SolvedGait, UtilityResult, UtilitySolver};
+use serde_json::{json, Value};
+
+use crate::error::{CliError, EXIT_OK, EXIT_SOLVE_FAILED};
+use crate::gait_args::{gait_error, GaitArgs, ModelArg};
+
+/// Solver flags shared by the solving commands.
+#[derive(Debug, Clone, Args)]
+pub struct SolverArgs {
+    /// Print the interior-point solver's iteration log to stderr
+    #[arg(long)]
+    pub solver_log: bool,
+}
+
+impl SolverArgs {
+    /// Solver settings.
+    pub fn options(&self) -> nlp::Options {
+        let mut o = gait::default_solver_options();
+        o.print_log = self.solver_log;
+        o
+    }
+}
+
+/// `aaslip solve`: one minimum cost-of-transport gait.
+#[derive(Debug, Clone, Args)]
+pub struct SolveArgs {
+    /// Model: with ankle torque (aaslip) or without (aslip)
+    #[arg(long, value_enum, default_value_t = ModelArg::Aaslip)]
+    pub model: ModelArg,
+    #[command(flatten)]
+    pub gait: GaitArgs,
+    #[command(flatten)]
+    pub solver: SolverArgs,
+    /// Print the result as one JSON object instead of a summary
+    #[arg(long)]
+    pub json: bool,
+    /// Also write the result to FILE.json (the JSON object) or FILE.csv (one row per knot)
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+}
+
+/// `aaslip utility`: ASLIP and AASLIP optima and the ankle utility.
+#[derive(Debug, Clone, Args)]
+pub struct UtilityArgs {
+    #[command(flatten)]
+    pub gait: GaitArgs,
+    #[command(flatten)]
+    pub solver: SolverArgs,
+    /// Print the result as one JSON object instead of a summary
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The settings block recorded in every output.
+pub fn settings_json(
+    command: &str,
+    gait: &GaitArgs,
+    model: Option<gait::Model>,
+    options: &nlp::Options,
+) -> Value {
+    let mut s = json!({
+        "command": command,
+        "params": gait.params(),
+        "targets": gait.targets(),
+        "transcription": gait.transcription(),
+        "solver": options,
+    });
+    if let Some(m) = model {
+        s["model"] = json!(m);
+    }
+    s
+}
+
+/// A solved gait as JSON, without the raw optimizer point.
+pub fn gait_json(g: &SolvedGait) -> Value {
+    let mut v = serde_json::to_value(g).unwrap_or(Value::Null);
+    if let Value::Object(map) = &mut v {
+        map.remove("raw");
+    }
+    v
+}
+
+fn tool_fields(v: &mut Value, settings: Value) {
+    if let Value::Object(map) = v {
+        map.insert("tool".into(), json!("aaslip"));
+        map.insert("version".into(), json!(gait::VERSION));
+        map.insert("settings".into(), settings);
+    }
+}
+
+/// The knots of a gait as CSV, after `#` comment lines recording the tool, version and settings.
+pub fn gait_csv(g: &SolvedGait, settings: &Value) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "# aaslip {} solve", gait::VERSION);
+    let _ = writeln!(s, "# settings: {}", settings);
+    let _ = writeln!(
+        s,
+        "# status: {}, cot: {}, energy: {}, distance: {}, stance_time: {}",
+        g.status, g.cot, g.energy, g.distance, g.stance_time
+    );
+    s.push_str("t,x,y,vx,vy,r0,r0_dot,r0_ddot,tau,leg_force,cop\n");
+    for k in &g.knots {
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{},{},{},{}",
+            k.t, k.x, k.y, k.vx, k.vy, k.r0, k.r0_dot, k.r0_ddot, k.tau, k.leg_force, k.cop
+        );
+    }
+    s
+}
+
+fn write_file(path: &Path, contents: &str) -> Result<(), CliError> {
+    std::fs::write(path, contents).map_err(|e| {
+        CliError::bad_input(format!(
+            "invalid value '{}' for '--out': cannot write: {e}",
+            path.display()
+        ))
+    })
+}
+
+enum OutKind {
+    Json,
+    Csv,
+}
+
+fn out_kind(path: &Path) -> Result<OutKind, CliError> {
+    match path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase())
+    {
+        Some(e) if e == "json" => Ok(OutKind::Json),
+        Some(e) if e == "csv" => Ok(OutKind::Csv),
+        _ => Err(CliError::bad_input(format!(
+            "invalid value '{}' for '--out <FILE>': allowed: a file name ending in .json or .csv",
+            path.display()
+        ))),
+    }
+}
+
+fn fmt_opt(v: Option<f64>, digits: usize) -> String {
+    v.map_or("-".into(), |v| format!("{v:.digits$}"))
+}
+
+/// The human summary of one gait.
+pub fn gait_summary(g: &SolvedGait) -> String {
+    let mut s = String::new();
+    let tr = &g.transcription;
+    let _ = writeln!(
+        s,
+        "{} gait: apex height {}, apex velocity {}, alpha {} ({} knots, {}, {} objective)",
+        g.model.as_str().to_uppercase(),
+        g.apex_height,
+        g.apex_velocity,
+        g.alpha,
+        tr.knots,
+        tr.method.as_str(),
+        tr.objective.as_str()
+    );
+    let _ = writeln!(s, "  status             {}", g.status);
+    let _ = writeln!(s, "  cost of transport  {:.6}", g.cot);
+    let _ = writeln!(s, "  energy             {:.6}", g.energy);
+    let _ = writeln!(s, "  distance           {:.6}", g.distance);
+    let _ = writeln!(s, "  stance time        {:.6}", g.stance_time);
+    let _ = writeln!(s, "  iterations         {}", g.iterations);
+    let _ = writeln!(s, "  solve time         {:.2} ms", g.solve_seconds * 1e3);
+    let _ = writeln!(s, "  max violation      {:.1e}", g.max_constraint_violation);
+    match &g.verification {
+        Some(v) => {
+            let _ = writeln!(
+                s,
+                "  simulation check   apex height error {:.1e}, apex velocity error {:.1e}, max state deviation {:.1e}",
+                v.apex_height_error, v.apex_velocity_error, v.max_state_deviation
+            );
+        }
+        None => {
+            let _ = writeln!(s, "  simulation check   failed");
+        }
+    }
+    s
+}
+
+/// Run `aaslip solve`; returns the exit code.
+pub fn run_solve(args: &SolveArgs) -> Result<u8, CliError> {
+    args.gait.validate()?;
+    let kind = args.out.as_deref().map(out_kind).transpose()?;
+    let options = args.solver.options();
+    let model: gait::Model = args.model.into();
+    let settings = settings_json("solve", &args.gait, Some(model), &options);
+    let mut solver = GaitSolver::new(model, &args.gait.transcription(), options).map_err(gait_error)?;
+    let g = solver
+        .solve(&args.gait.params(), &args.gait.targets())
+        .map_err(gait_error)?;
+    let mut v = gait_json(&g);
+    tool_fields(&mut v, settings.clone());
+    let text = serde_json::to_string_pretty(&v).unwrap_or_default();
+    if let (Some(path), Some(kind)) = (&args.out, kind) {
+        match kind {
+            OutKind::Json => write_file(path, &(text.clone() + "\n"))?,
+            OutKind::Csv => write_file(path, &gait_csv(&g, &settings))?,
+        }
+    }
+    if args.json {
+        println!("{text}");
+    } else {
+        print!("{}", gait_summary(&g));
+    }
+    if g.is_optimal() {
+        Ok(EXIT_OK)
+    } else {
+        eprintln!("error: the solver did not converge: {}", g.status);
+        Ok(EXIT_SOLVE_FAILED)
+    }
+}
+
+/// The utility result as JSON (gaits without raw points).
+pub fn utility_json(u: &UtilityResult) -> Value {
+    json!({
+        "aslip": gait_json(&u.aslip),
+        "aaslip": gait_json(&u.aaslip),
+        "utility_percent": u.utility_percent,
+        "aaslip_start": u.aaslip_start,
+        "aaslip_cold_cot": u.aaslip_cold_cot,
+        "aaslip_warm_cot": u.aaslip_warm_cot,
+        "aaslip_neighbour_cot": u.aaslip_neighbour_cot,
+        "attempts": u.attempts,
+    })
+}
+
+/// Run `aaslip utility`; returns the exit code.
+pub fn run_utility(args: &UtilityArgs) -> Result<u8, CliError> {
+    args.gait.validate()?;
+    let options = args.solver.options();
+    let settings = settings_json("utility", &args.gait, None, &options);
+    let mut solver = UtilitySolver::new(&args.gait.transcription(), options).map_err(gait_error)?;
+    let u = solver
+        .compute(&args.gait.params(), &args.gait.targets(), None)
+        .map_err(gait_error)?;
+    if args.json {
+        let mut v = utility_json(&u);
+        tool_fields(&mut v, settings);
+        println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+    } else {
+        print!("{}", gait_summary(&u.aslip));
+        print!("{}", gait_summary(&u.aaslip));
+        let start = serde_json::to_value(u.aaslip_start)
+            .ok()
+            .and_then(|v| v.as_str().map(String::from));
+        println!(
+            "ankle utility: {} % (AASLIP kept from the {} start; cold CoT {}, warm-from-ASLIP CoT {})",
+            fmt_opt(u.utility_percent, 3),
+            start.unwrap_or_default(),
+            fmt_opt(u.aaslip_cold_cot, 6),
+            fmt_opt(u.aaslip_warm_cot, 6)
+        );
+    }
+    if let Some(util) = u.utility_percent {
+        if util < -1e-6 {
+            eprintln!(
+                "warning: negative ankle utility {util} % (the AASLIP optimum is worse than the ASLIP's)"
+            );
+        }
+    }
+    if u.is_optimal() {
+        Ok(EXIT_OK)
+    } else {
+        eprintln!(
+            "error: the solver did not converge: aslip {}, aaslip {}",
+            u.aslip.status, u.aaslip.status
+        );
+        Ok(EXIT_SOLVE_FAILED)
+    }
+}

@@ -1,0 +1,308 @@
+//! The `aaslip` binary run as a user would.
+
+use std::process::{Command, Output};
+
+fn aaslip(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_aaslip"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn json(o: &Output) -> serde_json::Value {
+    serde_json::from_slice(&o.stdout).expect("stdout is one JSON object")
+}
+
+/// Every invalid value: exit code 2, one line on stderr naming the flag and the allowed range,
+/// nothing on stdout.
+#[test]
+fn bad_input_is_one_line_naming_flag_and_range() {
+    let cases: &[(&[&str], &str, &str)] = &[
+        (&["solve", "--mass", "abc"], "--mass", "> 0"),
+        (&["solve", "--mass", "inf"], "--mass", "> 0"),
+        (&["solve", "--mass", "-1"], "--mass", "> 0"),
+        (&["solve", "--mass", "0"], "--mass", "> 0"),
+        (&["solve", "--stiffness", "-20"], "--stiffness", "> 0"),
+        (&["solve", "--damping", "-0.1"], "--damping", ">= 0"),
+        (&["solve", "--damping", "NaN"], "--damping", ">= 0"),
+        (&["solve", "--foot-length", "-0.15"], "--foot-length", ">= 0"),
+        (&["solve", "--gravity", "-inf"], "--gravity", "> 0"),
+        (&["solve", "--leg-length", "0"], "--leg-length", "> 0"),
+        (&["solve", "--r-leg", "-1"], "--r-leg", ">= 0"),
+        (&["solve", "--r-ankle", "x"], "--r-ankle", ">= 0"),
+        (&["solve", "--alpha", "1.5"], "--alpha", "[0, 1]"),
+        (&["solve", "--alpha", "-0.5"], "--alpha", "[0, 1]"),
+        (&["solve", "--apex-height", "0"], "--apex-height", "> 0"),
+        (&["solve", "--apex-height", "-1"], "--apex-height", "> 0"),
+        (&["solve", "--apex-velocity", "0"], "--apex-velocity", "> 0"),
+        (&["solve", "--apex-velocity", "fast"], "--apex-velocity", "> 0"),
+        (&["solve", "--knots", "2"], "--knots", "[3, 2000]"),
+        (&["solve", "--knots", "many"], "--knots", "[3, 2000]"),
+        (&["solve", "--knots", "-5"], "--knots", "[3, 2000]"),
+        (&["solve", "--model", "slip"], "--model", "aaslip, aslip"),
+        (
+            &["solve", "--method", "euler"],
+            "--method",
+            "trapezoid, hermite-simpson",
+        ),
+        (&["solve", "--objective", "max"], "--objective", "slack, smooth"),
+        (&["solve", "--out", "gait.txt"], "--out", ".json or .csv"),
+        (&["utility", "--damping", "-1"], "--damping", ">= 0"),
+        (&["utility", "--alpha", "2"], "--alpha", "[0, 1]"),
+        (&["utility", "--knots", "1"], "--knots", "[3, 2000]"),
+        (
+            &["utility", "--method", "rk4"],
+            "--method",
+            "trapezoid, hermite-simpson",
+        ),
+    ];
+    for (args, flag, range) in cases {
+        let o = aaslip(args);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+        assert!(err.starts_with("error: "), "{args:?}: {err}");
+        assert!(err.contains(flag), "{args:?} should name {flag}: {err}");
+        assert!(
+            err.contains(range),
+            "{args:?} should give the range {range}: {err}"
+        );
+        assert!(o.stdout.is_empty(), "{args:?}: nothing on stdout");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn unknown_flag_and_subcommand_exit_2() {
+    for args in [
+        &["solve", "--bogus"][..],
+        &["frobnicate"][..],
+        &["solve", "--mass"][..],
+    ] {
+        let o = aaslip(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert_eq!(stderr(&o).lines().count(), 1, "{args:?}: {}", stderr(&o));
+    }
+}
+
+#[test]
+fn help_and_version() {
+    let o = aaslip(&["--help"]);
+    assert_eq!(o.status.code(), Some(0));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("solve") && text.contains("utility"));
+    let o = aaslip(&["solve", "--help"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    for flag in [
+        "--model",
+        "--apex-height",
+        "--apex-velocity",
+        "--alpha",
+        "--damping",
+        "--stiffness",
+        "--mass",
+        "--gravity",
+        "--leg-length",
+        "--foot-length",
+        "--r-leg",
+        "--r-ankle",
+        "--knots",
+        "--method",
+        "--objective",
+        "--json",
+        "--out",
+    ] {
+        assert!(text.contains(flag), "solve --help lists {flag}");
+    }
+    let o = aaslip(&["--version"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&o.stdout).contains(env!("CARGO_PKG_VERSION")));
+}
+
+const KNOT_FIELDS: [&str; 11] = [
+    "t",
+    "x",
+    "y",
+    "vx",
+    "vy",
+    "r0",
+    "r0_dot",
+    "r0_ddot",
+    "tau",
+    "leg_force",
+    "cop",
+];
+
+#[test]
+fn solve_json_has_every_field() {
+    let o = aaslip(&["solve", "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v = json(&o);
+    for key in [
+        "model",
+        "status",
+        "cot",
+        "energy",
+        "distance",
+        "stance_time",
+        "apex_height",
+        "apex_velocity",
+        "alpha",
+        "params",
+        "iterations",
+        "solve_seconds",
+        "max_constraint_violation",
+        "verification",
+        "knots",
+        "version",
+        "settings",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    assert_eq!(v["model"], "aaslip");
+    assert_eq!(v["status"], "optimal");
+    assert_eq!(v["version"], env!("CARGO_PKG_VERSION"));
+    for p in [
+        "mass",
+        "gravity",
+        "stiffness",
+        "damping",
+        "leg_length",
+        "foot_length",
+        "r_leg",
+        "r_ankle",
+    ] {
+        assert!(v["params"][p].is_number(), "params.{p}");
+    }
+    for key in ["apex_height_error", "apex_velocity_error", "max_state_deviation"] {
+        assert!(v["verification"][key].is_number(), "verification.{key}");
+    }
+    let knots = v["knots"].as_array().expect("knots array");
+    assert_eq!(knots.len(), 30);
+    for k in knots {
+        for f in KNOT_FIELDS {
+            assert!(k[f].is_number(), "knot field {f}");
+        }
+    }
+    assert_eq!(v["settings"]["transcription"]["knots"], 30);
+    assert!(v["cot"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn solve_summary_and_csv() {
+    let dir = std::env::temp_dir().join(format!("aaslip-cli-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("gait.csv");
+    let json_path = dir.join("gait.json");
+    let o = aaslip(&[
+        "solve",
+        "--model",
+        "aslip",
+        "--knots",
+        "20",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    for word in [
+        "status",
+        "cost of transport",
+        "distance",
+        "stance time",
+        "iterations",
+        "solve time",
+    ] {
+        assert!(text.contains(word), "summary has {word}: {text}");
+    }
+    let content = std::fs::read_to_string(&csv).unwrap();
+    let mut rows = content.lines().filter(|l| !l.starts_with('#'));
+    assert_eq!(rows.next().unwrap(), KNOT_FIELDS.join(","));
+    let rows: Vec<&str> = rows.collect();
+    assert_eq!(rows.len(), 20);
+    for r in rows {
+        assert_eq!(
+            r.split(',').filter(|c| c.parse::<f64>().is_ok()).count(),
+            11,
+            "{r}"
+        );
+    }
+    assert!(content.starts_with(&format!("# aaslip {}", env!("CARGO_PKG_VERSION"))));
+    assert!(content.contains("\"knots\":20"), "the settings are recorded");
+
+    let o = aaslip(&[
+        "solve",
+        "--model",
+        "aslip",
+        "--knots",
+        "20",
+        "--json",
+        "--out",
+        json_path.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0));
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json_path).unwrap()).unwrap();
+    assert_eq!(file, json(&o));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn unwritable_output_is_bad_input() {
+    let o = aaslip(&[
+        "solve",
+        "--model",
+        "aslip",
+        "--knots",
+        "5",
+        "--out",
+        "/nonexistent-dir/x/gait.json",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(err.contains("--out") && err.lines().count() == 1, "{err}");
+}
+
+/// Targets no gait reaches within the force bound: the status is printed, the JSON written with
+/// it, exit code 1.
+#[test]
+fn unreachable_gait_exits_1_with_status() {
+    let o = aaslip(&[
+        "solve",
+        "--model",
+        "aslip",
+        "--apex-velocity",
+        "10",
+        "--knots",
+        "10",
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let v = json(&o);
+    assert_ne!(v["status"], "optimal");
+    assert!(v["status"].is_string());
+    assert!(stderr(&o).contains(v["status"].as_str().unwrap()));
+}
+
+#[test]
+fn utility_json() {
+    let o = aaslip(&["utility", "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v = json(&o);
+    assert_eq!(v["aslip"]["model"], "aslip");
+    assert_eq!(v["aaslip"]["model"], "aaslip");
+    let u = v["utility_percent"].as_f64().unwrap();
+    let (a, b) = (
+        v["aslip"]["cot"].as_f64().unwrap(),
+        v["aaslip"]["cot"].as_f64().unwrap(),
+    );
+    assert!((u - 100.0 * (a - b) / a).abs() < 1e-9);
+    assert!(u >= -1e-6);
+    assert_eq!(v["version"], env!("CARGO_PKG_VERSION"));
+    assert!(v["settings"]["params"].is_object());
+    assert!(v["aaslip_start"].is_string());
+}
