@@ -33,6 +33,20 @@ fn main() -> Result<(), gait::GaitError> {
             g.verification
                 .map(|v| (v.apex_height_error, v.apex_velocity_error, v.max_state_deviation))
         );
+        let st = &g.solver_stats;
+        println!(
+            "   evals {:.2} ms (obj {} con {} jac {} hess {}), assembly {:.2} ms, factor {:.2} ms ({}), solves {:.2} ms, total {:.2} ms",
+            st.eval_seconds * 1e3,
+            st.objective_evals,
+            st.constraint_evals,
+            st.jacobian_evals,
+            st.hessian_evals,
+            st.assembly_seconds * 1e3,
+            st.factor_seconds * 1e3,
+            st.factorizations,
+            st.solve_seconds * 1e3,
+            st.total_seconds * 1e3
+        );
     }
     Ok(())
 }

@@ -23,6 +23,7 @@
 
 mod error;
 mod guess;
+pub mod hd;
 mod params;
 pub mod physics;
 pub mod simulate;

@@ -4,13 +4,46 @@
 //! (exact Jacobians and Hessians of the transcription). Frame: foot (ankle pin) at the origin,
 //! body at `(x, y)` travelling toward `+x`; negative ankle torque pushes the body forward.
 
+use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
+
 use num_dual::DualNum;
 
 use crate::ModelParams;
 
-/// A scalar the physics can be evaluated with: `f64` or any `num-dual` number over `f64`.
-pub trait Scalar: DualNum<Primitive = f64> + Copy {}
-impl<T: DualNum<Primitive = f64> + Copy> Scalar for T {}
+/// A scalar the physics can be evaluated with: `f64`, any `num-dual` number over `f64`, or the
+/// crate's lean second-order number. Only the operations the physics uses are required.
+pub trait Scalar:
+    Copy
+    + From<f64>
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + Add<f64, Output = Self>
+    + Sub<f64, Output = Self>
+    + Mul<f64, Output = Self>
+    + Div<f64, Output = Self>
+    + AddAssign
+    + SubAssign
+    + MulAssign
+{
+    /// Square root.
+    fn sqrt(&self) -> Self;
+    /// Reciprocal `1 / x`.
+    fn recip(&self) -> Self;
+}
+
+impl<T: DualNum<Primitive = f64> + Copy> Scalar for T {
+    #[inline]
+    fn sqrt(&self) -> Self {
+        DualNum::sqrt(self)
+    }
+    #[inline]
+    fn recip(&self) -> Self {
+        DualNum::recip(self)
+    }
+}
 
 /// The stance state: body position and velocity, leg-spring set point and its rate.
 #[derive(Debug, Clone, Copy, PartialEq)]

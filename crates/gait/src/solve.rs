@@ -149,6 +149,8 @@ pub struct SolvedGait {
     pub verification: Option<Verification>,
     /// One record per knot.
     pub knots: Vec<KnotRecord>,
+    /// The solver's counters and timings (evaluations, factorizations, time per phase).
+    pub solver_stats: nlp::Statistics,
     /// The optimizer's point and multipliers.
     pub raw: RawPoint,
 }
@@ -314,6 +316,7 @@ impl GaitSolver {
             start,
             verification,
             knots,
+            solver_stats: sol.stats.clone(),
             raw: RawPoint {
                 x: sol.x.clone(),
                 lambda: sol.lambda.clone(),

@@ -17,6 +17,7 @@ use std::collections::HashMap;
 use nlp::{EvalError, EvalResult, Problem};
 use num_dual::{Dual2SVec64, DualSVec64};
 
+use crate::hd::Hd;
 use crate::params::limits;
 use crate::physics::{self, Scalar, State};
 use crate::{GaitTargets, Method, Model, ModelParams, Objective, Transcription};
@@ -526,9 +527,35 @@ fn jacobian_pass(
     }
 }
 
-/// Second-order pass: Hessian (over the nonlinear variables) of `Σ_j w_j output_j`.
+/// Second-order pass: Hessian (lower triangle, over the nonlinear variables) of
+/// `Σ_j w_j output_j`, with the crate's lean second-order number.
 #[inline]
 fn hessian_pass<const NH: usize>(
+    lay: &Layout,
+    c: &Ctx,
+    xp: &[f64],
+    w: &[f64; out::COUNT],
+    h: &mut [[f64; NH]; NH],
+) {
+    let nl = &lay.nonlinear;
+    let v: PointVars<Hd<NH>> = lay.point_vars(xp, |x, l| match nl.iter().position(|&k| k == l) {
+        Some(i) => Hd::<NH>::variable(x, i),
+        None => Hd::<NH>::constant(x),
+    });
+    let o = point_outputs(c, &v);
+    let mut acc = Hd::<NH>::constant(0.0);
+    for j in 0..out::COUNT {
+        if w[j] != 0.0 {
+            acc += o[j] * w[j];
+        }
+    }
+    *h = acc.h;
+}
+
+/// The same Hessian with `num-dual`'s `Dual2Vec` (the reference the lean number is checked
+/// against).
+#[cfg(test)]
+fn hessian_pass_num_dual<const NH: usize>(
     lay: &Layout,
     c: &Ctx,
     xp: &[f64],
@@ -1141,6 +1168,41 @@ mod tests {
                 for i in j..n {
                     let fd = (lp[i] - lm[i]) / (2.0 * h);
                     close(hess[i][j], fd, &format!("{model:?} {tr:?} hessian ({i}, {j})"));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn lean_hessian_equals_num_dual_hessian() {
+        let mut rng = Lcg(3);
+        for model in [Model::Aaslip, Model::Aslip] {
+            for objective in [Objective::Slack, Objective::Smooth] {
+                let lay = Layout::new(
+                    model,
+                    &Transcription {
+                        objective,
+                        ..Transcription::default()
+                    },
+                );
+                for _ in 0..20 {
+                    let c = generic_ctx(objective, &mut rng);
+                    let xp = random_point(&lay, &mut rng);
+                    let mut w = [0.0; out::COUNT];
+                    for wj in w.iter_mut() {
+                        *wj = rng.next(-2.0, 2.0);
+                    }
+                    let (mut a, mut b) = ([[0.0; 7]; 7], [[0.0; 7]; 7]);
+                    hessian_pass::<7>(&lay, &c, &xp, &w, &mut a);
+                    hessian_pass_num_dual::<7>(&lay, &c, &xp, &w, &mut b);
+                    for i in 0..7 {
+                        for j in 0..=i {
+                            assert!(
+                                (a[i][j] - b[i][j]).abs() <= 1e-12 * (1.0 + b[i][j].abs()),
+                                "{model:?} ({i},{j})"
+                            );
+                        }
+                    }
                 }
             }
         }
