@@ -7,7 +7,11 @@ fn main() -> Result<(), gait::GaitError> {
     let mut total = 0;
     let mut iters = 0;
     for model in [Model::Aslip, Model::Aaslip] {
-        let mut s = GaitSolver::new(model, &tr, gait::default_solver_options())?;
+        let mut o = gait::default_solver_options();
+        if let Some(t) = std::env::var("TOL").ok().and_then(|t| t.parse().ok()) {
+            o.tol = t;
+        }
+        let mut s = GaitSolver::new(model, &tr, o)?;
         for h in [0.6, 0.7, 0.8, 0.9, 0.95, 1.0, 1.1, 1.2] {
             for v in [0.6, 1.0, 1.3, 1.6] {
                 for alpha in [0.0, 0.5, 1.0] {

@@ -911,6 +911,20 @@ impl GaitProblem {
         worst
     }
 
+    /// Indices of the ankle-torque variables (empty for the ASLIP).
+    pub fn torque_variables(&self) -> Vec<usize> {
+        match self.lay.tau {
+            Some(t) => (0..self.lay.points).map(|p| self.lay.var(p, t)).collect(),
+            None => Vec::new(),
+        }
+    }
+
+    /// Cost of transport `E / (m g d)` of a point `x` of this program.
+    pub fn cost_of_transport(&self, x: &[f64]) -> f64 {
+        let p = &self.ctx.params;
+        x[self.lay.idx_e] / (p.mass * p.gravity * x[self.lay.idx_d])
+    }
+
     /// The outputs of every point at `x` (for reports).
     pub(crate) fn outputs_at(&mut self, x: &[f64]) -> Option<Vec<[f64; out::COUNT]>> {
         self.ensure_values(x).ok()?;

@@ -1,0 +1,354 @@
+//! Solved gaits against the reference figures of the formulation and against each other.
+//! Run with `--release`: each solve takes milliseconds there.
+
+use gait::{
+    GaitProblem, GaitSolver, GaitSpec, GaitTargets, Method, Model, ModelParams, Objective, SolvedGait,
+    Transcription, UtilitySolver,
+};
+use nlp::Problem;
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+fn targets(apex_height: f64, apex_velocity: f64, alpha: f64) -> GaitTargets {
+    GaitTargets {
+        apex_height,
+        apex_velocity,
+        alpha,
+    }
+}
+
+fn solver(model: Model, tr: &Transcription) -> GaitSolver {
+    GaitSolver::new(model, tr, gait::default_solver_options()).unwrap()
+}
+
+/// The reference rows of the formulation (nominal parameters, N = 30): both CoTs to 1e-5
+/// relative, the utility to the table's two decimals.
+#[test]
+fn reference_rows() {
+    let rows = [
+        (1.00, 1.0, 0.5, 0.055513, 0.054580, 1.68),
+        (0.95, 1.0, 0.0, 0.033088, 0.031774, 3.97),
+        (0.80, 1.0, 0.5, 0.029508, 0.029508, 0.00),
+    ];
+    let mut u = UtilitySolver::new(&Transcription::default(), gait::default_solver_options()).unwrap();
+    for (h, v, alpha, cot_aslip, cot_aaslip, util) in rows {
+        let r = u
+            .compute(&ModelParams::default(), &targets(h, v, alpha), None)
+            .unwrap();
+        assert!(
+            r.is_optimal(),
+            "h = {h}: {} / {}",
+            r.aslip.status,
+            r.aaslip.status
+        );
+        // The table's CoTs are rounded to six decimals: half a unit of the last place on top of
+        // the 1e-5 relative agreement.
+        let tol = |c: f64| 1e-5 * c + 5e-7;
+        assert!(
+            (r.aslip.cot - cot_aslip).abs() <= tol(cot_aslip),
+            "h = {h}: ASLIP CoT {}",
+            r.aslip.cot
+        );
+        assert!(
+            (r.aaslip.cot - cot_aaslip).abs() <= tol(cot_aaslip),
+            "h = {h}: AASLIP CoT {}",
+            r.aaslip.cot
+        );
+        let got = r.utility_percent.unwrap();
+        assert!((got - util).abs() <= 0.005 + 1e-9, "h = {h}: U = {got}");
+    }
+}
+
+/// The exact (slack) and smoothed objectives give the same optimum.
+#[test]
+fn slack_and_smooth_agree() {
+    let slack = Transcription::default();
+    let smooth = Transcription {
+        objective: Objective::Smooth,
+        ..Transcription::default()
+    };
+    for model in [Model::Aslip, Model::Aaslip] {
+        let (mut a, mut b) = (solver(model, &slack), solver(model, &smooth));
+        for t in [
+            targets(1.0, 1.0, 0.5),
+            targets(0.9, 1.2, 0.0),
+            targets(1.1, 0.8, 1.0),
+        ] {
+            let ga = a.solve(&ModelParams::default(), &t).unwrap();
+            let gb = b.solve(&ModelParams::default(), &t).unwrap();
+            assert!(
+                ga.is_optimal() && gb.is_optimal(),
+                "{model} {t:?}: {} / {}",
+                ga.status,
+                gb.status
+            );
+            assert!(
+                rel(gb.cot, ga.cot) < 1e-5,
+                "{model} {t:?}: slack {} smooth {}",
+                ga.cot,
+                gb.cot
+            );
+        }
+    }
+}
+
+/// The AASLIP program with every torque fixed at zero.
+struct ZeroTorque {
+    inner: GaitProblem,
+    torque: Vec<usize>,
+}
+
+impl Problem for ZeroTorque {
+    fn num_variables(&self) -> usize {
+        self.inner.num_variables()
+    }
+    fn num_constraints(&self) -> usize {
+        self.inner.num_constraints()
+    }
+    fn bounds(&self, xl: &mut [f64], xu: &mut [f64], gl: &mut [f64], gu: &mut [f64]) {
+        self.inner.bounds(xl, xu, gl, gu);
+        for &i in &self.torque {
+            xl[i] = 0.0;
+            xu[i] = 0.0;
+        }
+    }
+    fn initial_point(&self, x: &mut [f64]) {
+        self.inner.initial_point(x)
+    }
+    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+        self.inner.jacobian_structure()
+    }
+    fn hessian_structure(&self) -> Vec<(usize, usize)> {
+        self.inner.hessian_structure()
+    }
+    fn objective(&mut self, x: &[f64]) -> nlp::EvalResult<f64> {
+        self.inner.objective(x)
+    }
+    fn gradient(&mut self, x: &[f64], g: &mut [f64]) -> nlp::EvalResult {
+        self.inner.gradient(x, g)
+    }
+    fn constraints(&mut self, x: &[f64], g: &mut [f64]) -> nlp::EvalResult {
+        self.inner.constraints(x, g)
+    }
+    fn jacobian_values(&mut self, x: &[f64], v: &mut [f64]) -> nlp::EvalResult {
+        self.inner.jacobian_values(x, v)
+    }
+    fn hessian_values(&mut self, x: &[f64], s: f64, l: &[f64], v: &mut [f64]) -> nlp::EvalResult {
+        self.inner.hessian_values(x, s, l, v)
+    }
+}
+
+/// The AASLIP with τ forced to zero is the ASLIP.
+#[test]
+fn aaslip_with_zero_torque_is_aslip() {
+    for objective in [Objective::Slack, Objective::Smooth] {
+        let tr = Transcription {
+            objective,
+            ..Transcription::default()
+        };
+        for t in [targets(1.0, 1.0, 0.5), targets(0.95, 1.0, 0.0)] {
+            let spec = GaitSpec {
+                model: Model::Aaslip,
+                targets: t,
+                transcription: tr,
+                ..GaitSpec::default()
+            };
+            let inner = GaitProblem::new(&spec).unwrap();
+            let torque = inner.torque_variables();
+            assert_eq!(torque.len(), 30);
+            let mut p = ZeroTorque { inner, torque };
+            let sol = nlp::solve(&mut p, &gait::default_solver_options());
+            assert!(sol.status.is_optimal(), "{objective:?} {t:?}: {}", sol.status);
+            assert!(p.torque.iter().all(|&i| sol.x[i] == 0.0));
+            let zero_torque = p.inner.cost_of_transport(&sol.x);
+            let aslip = solver(Model::Aslip, &tr)
+                .solve(&ModelParams::default(), &t)
+                .unwrap();
+            assert!(aslip.is_optimal());
+            assert!(
+                rel(zero_torque, aslip.cot) < 1e-7,
+                "{objective:?} {t:?}: {zero_torque} vs {}",
+                aslip.cot
+            );
+        }
+    }
+}
+
+/// The ankle never hurts: U ≥ −1e-6 % across apex heights (α = 0 and 0.5).
+#[test]
+fn utility_is_nonnegative_across_apex_heights() {
+    let mut u = UtilitySolver::new(&Transcription::default(), gait::default_solver_options()).unwrap();
+    for alpha in [0.0, 0.5] {
+        for i in 0..=12 {
+            let h = 0.6 + 0.05 * i as f64;
+            let r = u
+                .compute(&ModelParams::default(), &targets(h, 1.0, alpha), None)
+                .unwrap();
+            assert!(
+                r.is_optimal(),
+                "h = {h}, α = {alpha}: {} / {}",
+                r.aslip.status,
+                r.aaslip.status
+            );
+            let util = r.utility_percent.unwrap();
+            assert!(util >= -1e-6, "h = {h}, α = {alpha}: U = {util}");
+        }
+    }
+}
+
+/// Simulating the optimized controls reproduces the gait better and better as knots are added.
+#[test]
+fn verification_errors_shrink_with_knots() {
+    for method in [Method::Trapezoid, Method::HermiteSimpson] {
+        let mut last: Option<(f64, f64, f64)> = None;
+        for knots in [15, 30, 60] {
+            let tr = Transcription {
+                knots,
+                method,
+                ..Transcription::default()
+            };
+            let g = solver(Model::Aaslip, &tr)
+                .solve(&ModelParams::default(), &GaitTargets::default())
+                .unwrap();
+            assert!(g.is_optimal(), "{method:?} N = {knots}: {}", g.status);
+            let v = g.verification.unwrap();
+            let now = (
+                v.apex_height_error.abs(),
+                v.apex_velocity_error.abs(),
+                v.max_state_deviation,
+            );
+            if let Some(prev) = last {
+                assert!(
+                    now.0 < prev.0 && now.1 < prev.1 && now.2 < prev.2,
+                    "{method:?} N = {knots}: {now:?} vs {prev:?}"
+                );
+            }
+            last = Some(now);
+        }
+    }
+}
+
+/// Hermite–Simpson is more accurate than the trapezoid at the same mesh, and both agree on the
+/// optimum to the trapezoid's accuracy.
+#[test]
+fn hermite_simpson_agrees_and_is_more_accurate() {
+    let trap = solver(Model::Aslip, &Transcription::default())
+        .solve(&ModelParams::default(), &GaitTargets::default())
+        .unwrap();
+    let hs_tr = Transcription {
+        method: Method::HermiteSimpson,
+        ..Transcription::default()
+    };
+    let hs = solver(Model::Aslip, &hs_tr)
+        .solve(&ModelParams::default(), &GaitTargets::default())
+        .unwrap();
+    assert!(trap.is_optimal() && hs.is_optimal());
+    assert!(rel(hs.cot, trap.cot) < 1e-2, "{} vs {}", hs.cot, trap.cot);
+    let (vt, vh) = (trap.verification.unwrap(), hs.verification.unwrap());
+    assert!(vh.max_state_deviation < vt.max_state_deviation);
+    assert_eq!(hs.knots.len(), 30);
+}
+
+/// Cold solves converge over the paper's ranges (apex height 0.6–1.2, velocity 0.6–1.6, α 0–1,
+/// damping 0.1–0.8), except where no gait exists within the force bound (apex height 1.2 at the
+/// highest speeds).
+#[test]
+fn cold_solves_converge_across_the_paper_ranges() {
+    let tr = Transcription::default();
+    for model in [Model::Aslip, Model::Aaslip] {
+        let mut s = solver(model, &tr);
+        for h in [0.6, 0.8, 0.95, 1.1, 1.2] {
+            for v in [0.6, 1.0, 1.6] {
+                if h > 1.15 && v > 1.5 {
+                    continue;
+                }
+                for alpha in [0.0, 0.5, 1.0] {
+                    for c in [0.1, 0.8] {
+                        let p = ModelParams {
+                            damping: c,
+                            ..ModelParams::default()
+                        };
+                        let g = s.solve(&p, &targets(h, v, alpha)).unwrap();
+                        assert!(
+                            g.is_optimal(),
+                            "{model} h {h} v {v} α {alpha} c {c}: {}",
+                            g.status
+                        );
+                        assert!(g.max_constraint_violation < 1e-8);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Targets no gait reaches (far beyond the force bound) end with a failure status, not an error.
+#[test]
+fn unreachable_targets_report_a_status() {
+    let tr = Transcription {
+        knots: 10,
+        ..Transcription::default()
+    };
+    let g = solver(Model::Aslip, &tr)
+        .solve(&ModelParams::default(), &targets(1.0, 10.0, 0.5))
+        .unwrap();
+    assert!(!g.is_optimal());
+}
+
+/// A warm start from a gait's own optimum returns it at once; from a neighbour, it converges
+/// to the neighbour's cold optimum.
+#[test]
+fn warm_starts() {
+    let tr = Transcription::default();
+    let mut s = solver(Model::Aaslip, &tr);
+    let p = ModelParams::default();
+    let a = s.solve(&p, &GaitTargets::default()).unwrap();
+    let again = s.solve_warm(&p, &GaitTargets::default(), &a).unwrap();
+    assert!(again.is_optimal());
+    assert!(rel(again.cot, a.cot) < 1e-8);
+    assert!(again.iterations < a.iterations);
+    let next = targets(1.02, 1.0, 0.5);
+    let warm = s.solve_warm(&p, &next, &a).unwrap();
+    let cold = s.solve(&p, &next).unwrap();
+    assert!(warm.is_optimal() && cold.is_optimal());
+    assert!(rel(warm.cot, cold.cot) < 1e-6);
+    assert!(warm.iterations < cold.iterations);
+    // A mesh mismatch is an error, not a bad start.
+    let mut other = solver(Model::Aaslip, &Transcription { knots: 20, ..tr });
+    assert!(other.solve_warm(&p, &next, &a).is_err());
+}
+
+/// The solved-gait record survives a JSON round trip.
+#[test]
+fn solved_gait_json_round_trip() {
+    let tr = Transcription {
+        knots: 10,
+        ..Transcription::default()
+    };
+    let g = solver(Model::Aslip, &tr)
+        .solve(&ModelParams::default(), &GaitTargets::default())
+        .unwrap();
+    let text = serde_json::to_string(&g).unwrap();
+    let back: SolvedGait = serde_json::from_str(&text).unwrap();
+    assert_eq!(back.status, g.status);
+    assert_eq!(back.knots, g.knots);
+    assert_eq!(back.raw, g.raw);
+    assert!(text.contains("\"status\":\"optimal\""));
+}
+
+/// Grounded running below the transition: touchdown at the apex.
+#[test]
+fn low_apex_is_grounded_running() {
+    let g = solver(Model::Aslip, &Transcription::default())
+        .solve(&ModelParams::default(), &targets(0.8, 1.0, 0.5))
+        .unwrap();
+    assert!(g.is_optimal());
+    let td = g.knots[0];
+    assert!(
+        td.vy.abs() < 1e-6 && (td.y - 0.8).abs() < 1e-6,
+        "touchdown {td:?}"
+    );
+    assert!(td.x < 0.0 && g.knots[29].x > 0.0);
+}
