@@ -3,7 +3,8 @@
 //! Variables, per collocation point `p` (knots, plus midpoints for Hermite–Simpson):
 //! `x, y, ẋ, ẏ, r0, ṙ0, u = r̈0, [τ], [s_leg, [s_ankle]]` (τ and the ankle slack only for the
 //! AASLIP, slacks only for the slack objective), then three globals: stance time `T`, energy `E`
-//! and apex-to-apex distance `d`. The objective is `E / (m g d)`.
+//! and apex-to-apex distance `d`. The objective is `(N − 1) E / (m g d)`, the cost of transport
+//! scaled by the number of intervals.
 //!
 //! Every nonlinear function of the program is a weighted sum of the per-point outputs of
 //! [`point_outputs`] (optionally times `T`) plus a linear part. Derivatives of those outputs come
@@ -16,6 +17,7 @@ use std::collections::HashMap;
 use nlp::{EvalError, EvalResult, Problem};
 use num_dual::{Dual2SVec64, DualSVec64};
 
+use crate::hd::Hd;
 use crate::params::limits;
 use crate::physics::{self, Scalar, State};
 use crate::{GaitTargets, Method, Model, ModelParams, Objective, Transcription};
@@ -206,10 +208,19 @@ pub(crate) fn point_outputs<D: Scalar>(c: &Ctx, v: &PointVars<D>) -> [D; out::CO
     ]
 }
 
-/// The objective `E / (m g d)`.
+/// The program's objective, `scale · E / (m g d)`.
 #[inline]
-pub(crate) fn objective_of<D: Scalar>(p: &ModelParams, energy: D, distance: D) -> D {
-    energy / (distance * (p.mass * p.gravity))
+pub(crate) fn objective_of<D: Scalar>(p: &ModelParams, scale: f64, energy: D, distance: D) -> D {
+    energy / (distance * (p.mass * p.gravity / scale))
+}
+
+impl Layout {
+    /// Scale of the objective: the cost of transport times the number of intervals, so that the
+    /// cost's gradient with respect to each point's slack is O(1) (an unscaled CoT of ~0.05
+    /// spread over ~30 points would let the barrier terms dominate early iterations).
+    pub fn objective_scale(&self) -> f64 {
+        (self.transcription.knots - 1) as f64
+    }
 }
 
 impl Layout {
@@ -516,9 +527,35 @@ fn jacobian_pass(
     }
 }
 
-/// Second-order pass: Hessian (over the nonlinear variables) of `Σ_j w_j output_j`.
+/// Second-order pass: Hessian (lower triangle, over the nonlinear variables) of
+/// `Σ_j w_j output_j`, with the crate's lean second-order number.
 #[inline]
 fn hessian_pass<const NH: usize>(
+    lay: &Layout,
+    c: &Ctx,
+    xp: &[f64],
+    w: &[f64; out::COUNT],
+    h: &mut [[f64; NH]; NH],
+) {
+    let nl = &lay.nonlinear;
+    let v: PointVars<Hd<NH>> = lay.point_vars(xp, |x, l| match nl.iter().position(|&k| k == l) {
+        Some(i) => Hd::<NH>::variable(x, i),
+        None => Hd::<NH>::constant(x),
+    });
+    let o = point_outputs(c, &v);
+    let mut acc = Hd::<NH>::constant(0.0);
+    for j in 0..out::COUNT {
+        if w[j] != 0.0 {
+            acc += o[j] * w[j];
+        }
+    }
+    *h = acc.h;
+}
+
+/// The same Hessian with `num-dual`'s `Dual2Vec` (the reference the lean number is checked
+/// against).
+#[cfg(test)]
+fn hessian_pass_num_dual<const NH: usize>(
     lay: &Layout,
     c: &Ctx,
     xp: &[f64],
@@ -694,7 +731,7 @@ impl Structure {
             let c = generic_ctx(lay.transcription.objective, &mut rng);
             let e = Dual2SVec64::<2>::from_re(rng.next(0.5, 1.5)).derivative(0);
             let d = Dual2SVec64::<2>::from_re(rng.next(0.5, 1.5)).derivative(1);
-            let f = objective_of(&c.params, e, d);
+            let f = objective_of(&c.params, lay.objective_scale(), e, d);
             let idx = [lay.idx_e, lay.idx_d];
             if let Some(m) = &f.v2.0 {
                 for a in 0..2 {
@@ -874,6 +911,20 @@ impl GaitProblem {
         worst
     }
 
+    /// Indices of the ankle-torque variables (empty for the ASLIP).
+    pub fn torque_variables(&self) -> Vec<usize> {
+        match self.lay.tau {
+            Some(t) => (0..self.lay.points).map(|p| self.lay.var(p, t)).collect(),
+            None => Vec::new(),
+        }
+    }
+
+    /// Cost of transport `E / (m g d)` of a point `x` of this program.
+    pub fn cost_of_transport(&self, x: &[f64]) -> f64 {
+        let p = &self.ctx.params;
+        x[self.lay.idx_e] / (p.mass * p.gravity * x[self.lay.idx_d])
+    }
+
     /// The outputs of every point at `x` (for reports).
     pub(crate) fn outputs_at(&mut self, x: &[f64]) -> Option<Vec<[f64; out::COUNT]>> {
         self.ensure_values(x).ok()?;
@@ -913,7 +964,7 @@ impl Problem for GaitProblem {
         if d <= 0.0 || !e.is_finite() || !d.is_finite() {
             return Err(EvalError);
         }
-        Ok(objective_of(&self.ctx.params, e, d))
+        Ok(objective_of(&self.ctx.params, self.lay.objective_scale(), e, d))
     }
 
     fn gradient(&mut self, x: &[f64], grad: &mut [f64]) -> EvalResult {
@@ -923,7 +974,7 @@ impl Problem for GaitProblem {
         }
         let ed = DualSVec64::<2>::from_re(e).derivative(0);
         let dd = DualSVec64::<2>::from_re(d).derivative(1);
-        let f = objective_of(&self.ctx.params, ed, dd);
+        let f = objective_of(&self.ctx.params, self.lay.objective_scale(), ed, dd);
         grad.fill(0.0);
         if let Some(g) = &f.eps.0 {
             grad[self.lay.idx_e] = g[0];
@@ -1002,7 +1053,7 @@ impl Problem for GaitProblem {
             let (e, d) = (x[self.lay.idx_e], x[self.lay.idx_d]);
             let ed = Dual2SVec64::<2>::from_re(e).derivative(0);
             let dd = Dual2SVec64::<2>::from_re(d).derivative(1);
-            let f = objective_of(&self.ctx.params, ed, dd);
+            let f = objective_of(&self.ctx.params, self.lay.objective_scale(), ed, dd);
             if let Some(m) = &f.v2.0 {
                 for &(slot, a, b) in &self.st.hess_obj {
                     values[slot] += obj_factor * m[(a, b)];
@@ -1013,5 +1064,234 @@ impl Problem for GaitProblem {
             return Err(EvalError);
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn specs() -> Vec<(Model, Transcription)> {
+        let mut v = Vec::new();
+        for model in [Model::Aaslip, Model::Aslip] {
+            for method in [Method::Trapezoid, Method::HermiteSimpson] {
+                for objective in [Objective::Slack, Objective::Smooth] {
+                    // A large ε makes the smoothing's curvature visible to finite differences.
+                    v.push((
+                        model,
+                        Transcription {
+                            knots: 5,
+                            method,
+                            objective,
+                            smoothing_epsilon: 0.05,
+                        },
+                    ));
+                }
+            }
+        }
+        v
+    }
+
+    /// A point near the guess, perturbed so that no derivative vanishes by symmetry.
+    fn test_point(p: &GaitProblem, seed: u64) -> Vec<f64> {
+        let mut x = vec![0.0; p.num_variables()];
+        p.initial_point(&mut x);
+        let mut rng = Lcg(seed);
+        for (i, v) in x.iter_mut().enumerate() {
+            *v += rng.next(-0.05, 0.05);
+            if Some(i % p.lay.nvp) == p.lay.tau && i < p.lay.idx_t {
+                *v = rng.next(-0.02, 0.02);
+            }
+        }
+        x
+    }
+
+    fn dense(n: usize, m: usize, pos: &[(usize, usize)], vals: &[f64]) -> Vec<Vec<f64>> {
+        let mut d = vec![vec![0.0; n]; m];
+        for (&(r, c), v) in pos.iter().zip(vals) {
+            d[r][c] += v;
+        }
+        d
+    }
+
+    fn close(a: f64, b: f64, what: &str) {
+        let tol = 1e-6 * (1.0 + a.abs().max(b.abs()));
+        assert!((a - b).abs() <= tol, "{what}: exact {a} vs finite difference {b}");
+    }
+
+    #[test]
+    fn derivatives_match_central_differences() {
+        let params = ModelParams::default();
+        let targets = GaitTargets {
+            apex_height: 1.05,
+            apex_velocity: 1.1,
+            alpha: 0.4,
+        };
+        for (model, tr) in specs() {
+            let mut p = GaitProblem::new_unchecked(model, &tr, &params, &targets);
+            let (n, m) = (p.num_variables(), p.num_constraints());
+            let x = test_point(&p, 7);
+            let jpos = p.jacobian_structure();
+            let hpos = p.hessian_structure();
+            assert!(hpos.iter().all(|&(r, c)| r >= c && r < n));
+            assert!(jpos.iter().all(|&(r, c)| r < m && c < n));
+            let mut rng = Lcg(99);
+            let lambda: Vec<f64> = (0..m).map(|_| rng.next(-1.0, 1.0)).collect();
+            let sigma = 0.7;
+            let h = 1e-6;
+
+            let mut grad = vec![0.0; n];
+            p.gradient(&x, &mut grad).unwrap();
+            let mut jv = vec![0.0; jpos.len()];
+            p.jacobian_values(&x, &mut jv).unwrap();
+            let jac = dense(n, m, &jpos, &jv);
+            let mut hv = vec![0.0; hpos.len()];
+            p.hessian_values(&x, sigma, &lambda, &mut hv).unwrap();
+            let hess = dense(n, n, &hpos, &hv);
+
+            // ∇ₓL = σ∇f + Jᵀλ, for the Hessian check.
+            let lag_grad = |p: &mut GaitProblem, x: &[f64]| {
+                let mut g = vec![0.0; n];
+                p.gradient(x, &mut g).unwrap();
+                let mut v = vec![0.0; jpos.len()];
+                p.jacobian_values(x, &mut v).unwrap();
+                let mut out: Vec<f64> = g.iter().map(|gi| sigma * gi).collect();
+                for (&(r, c), val) in jpos.iter().zip(&v) {
+                    out[c] += lambda[r] * val;
+                }
+                out
+            };
+            for j in 0..n {
+                let (mut xp, mut xm) = (x.clone(), x.clone());
+                xp[j] += h;
+                xm[j] -= h;
+                let fd = (p.objective(&xp).unwrap() - p.objective(&xm).unwrap()) / (2.0 * h);
+                close(grad[j], fd, &format!("{model:?} {tr:?} gradient {j}"));
+                let (mut gp, mut gm) = (vec![0.0; m], vec![0.0; m]);
+                p.constraints(&xp, &mut gp).unwrap();
+                p.constraints(&xm, &mut gm).unwrap();
+                for i in 0..m {
+                    let fd = (gp[i] - gm[i]) / (2.0 * h);
+                    close(
+                        jac[i][j],
+                        fd,
+                        &format!("{model:?} {tr:?} jacobian ({i}, {j}) {:?}", p.rows.keys[i]),
+                    );
+                }
+                let (lp, lm) = (lag_grad(&mut p, &xp), lag_grad(&mut p, &xm));
+                for i in j..n {
+                    let fd = (lp[i] - lm[i]) / (2.0 * h);
+                    close(hess[i][j], fd, &format!("{model:?} {tr:?} hessian ({i}, {j})"));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn lean_hessian_equals_num_dual_hessian() {
+        let mut rng = Lcg(3);
+        for model in [Model::Aaslip, Model::Aslip] {
+            for objective in [Objective::Slack, Objective::Smooth] {
+                let lay = Layout::new(
+                    model,
+                    &Transcription {
+                        objective,
+                        ..Transcription::default()
+                    },
+                );
+                for _ in 0..20 {
+                    let c = generic_ctx(objective, &mut rng);
+                    let xp = random_point(&lay, &mut rng);
+                    let mut w = [0.0; out::COUNT];
+                    for wj in w.iter_mut() {
+                        *wj = rng.next(-2.0, 2.0);
+                    }
+                    let (mut a, mut b) = ([[0.0; 7]; 7], [[0.0; 7]; 7]);
+                    hessian_pass::<7>(&lay, &c, &xp, &w, &mut a);
+                    hessian_pass_num_dual::<7>(&lay, &c, &xp, &w, &mut b);
+                    for i in 0..7 {
+                        for j in 0..=i {
+                            assert!(
+                                (a[i][j] - b[i][j]).abs() <= 1e-12 * (1.0 + b[i][j].abs()),
+                                "{model:?} ({i},{j})"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn point_dynamics_are_the_physics_dynamics() {
+        let c = Ctx {
+            params: ModelParams::default(),
+            targets: GaitTargets::default(),
+            objective: Objective::Slack,
+            epsilon: 1e-6,
+        };
+        let s = State {
+            x: -0.2,
+            y: 0.9,
+            vx: 1.0,
+            vy: -0.3,
+            r0: 0.95,
+            r0_dot: 0.1,
+        };
+        let v = PointVars {
+            state: s,
+            u: 0.3,
+            tau: -0.01,
+            s_leg: 0.0,
+            s_ankle: 0.0,
+        };
+        let o = point_outputs(&c, &v);
+        assert_eq!(&o[..6], &physics::dynamics(&c.params, &s, 0.3, -0.01));
+    }
+
+    #[test]
+    fn structure_does_not_depend_on_the_gait() {
+        let tr = Transcription::default();
+        let a = GaitProblem::new_unchecked(
+            Model::Aaslip,
+            &tr,
+            &ModelParams::default(),
+            &GaitTargets::default(),
+        );
+        let params = ModelParams {
+            damping: 0.0,
+            r_leg: 0.0,
+            ..ModelParams::default()
+        };
+        let targets = GaitTargets {
+            apex_height: 0.7,
+            apex_velocity: 1.5,
+            alpha: 0.0,
+        };
+        let mut b = a.clone();
+        b.set_gait(&params, &targets);
+        let c = GaitProblem::new_unchecked(Model::Aaslip, &tr, &params, &targets);
+        assert_eq!(a.jacobian_structure(), c.jacobian_structure());
+        assert_eq!(a.hessian_structure(), c.hessian_structure());
+        assert_eq!(b.rows.keys, c.rows.keys);
+    }
+
+    #[test]
+    fn aslip_is_smaller() {
+        let tr = Transcription::default();
+        let a = GaitProblem::new_unchecked(
+            Model::Aaslip,
+            &tr,
+            &ModelParams::default(),
+            &GaitTargets::default(),
+        );
+        let s = GaitProblem::new_unchecked(
+            Model::Aslip,
+            &tr,
+            &ModelParams::default(),
+            &GaitTargets::default(),
+        );
+        assert_eq!(a.num_variables() - s.num_variables(), 2 * 30);
+        assert!(s.num_constraints() < a.num_constraints());
     }
 }
