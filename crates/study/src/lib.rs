@@ -1,1 +1,5 @@
-//! aaslip study (work in progress).
+//! Parameter sweeps of the ankle utility, a resumable SQLite store, the paper's figures and the
+//! one-command reproduction.
+#![warn(missing_docs)]
+
+pub mod grid;
