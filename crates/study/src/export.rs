@@ -1,0 +1,116 @@
+//! CSV export of stored sweeps: one row per finished grid point.
+
+use crate::grid::ParamName;
+use crate::store::{PointRecord, Store, StoreError, SweepInfo};
+use std::io::Write;
+
+/// What can go wrong exporting.
+#[derive(Debug, thiserror::Error)]
+pub enum ExportError {
+    /// The store failed.
+    #[error(transparent)]
+    Store(#[from] StoreError),
+    /// Writing failed.
+    #[error("writing CSV: {0}")]
+    Io(#[from] std::io::Error),
+    /// The requested sweep is not in the store.
+    #[error("no sweep {0} in the store (`aaslip export --list` shows them)")]
+    NoSuchSweep(i64),
+}
+
+/// Which columns to write besides the always-present ones.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Columns {
+    /// Add the solve times (`seconds_aslip`, `seconds_aaslip`), which differ from run to run.
+    pub times: bool,
+}
+
+/// The header row.
+pub fn header(columns: Columns) -> Vec<String> {
+    let mut h: Vec<String> = vec!["sweep_id".into(), "sweep_label".into(), "grid_index".into()];
+    h.extend(ParamName::ALL.iter().map(|p| p.column().to_string()));
+    h.extend(
+        [
+            "cot_aslip",
+            "cot_aaslip",
+            "status_aslip",
+            "status_aaslip",
+            "utility_percent",
+            "iterations_aslip",
+            "iterations_aaslip",
+            "start_aslip",
+            "start_aaslip",
+            "cot_aslip_cold",
+            "cot_aslip_neighbour",
+            "cot_aaslip_cold",
+            "cot_aaslip_neighbour",
+            "disagree",
+            "neighbour_index",
+        ]
+        .map(String::from),
+    );
+    if columns.times {
+        h.extend(["seconds_aslip", "seconds_aaslip"].map(String::from));
+    }
+    h
+}
+
+/// Shortest text that reads back as the same double; empty for missing or non-finite values.
+fn num(v: Option<f64>) -> String {
+    v.filter(|v| v.is_finite()).map(|v| v.to_string()).unwrap_or_default()
+}
+
+/// Quotes a field if it needs it.
+fn field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// One CSV row for a point of `sweep`.
+pub fn row(sweep: &SweepInfo, p: &PointRecord, columns: Columns) -> Vec<String> {
+    let mut r = vec![sweep.id.to_string(), field(&sweep.def.label), p.index.to_string()];
+    r.extend(ParamName::ALL.iter().map(|n| num(sweep.def.value_at(*n, &p.values))));
+    r.extend([
+        num(p.aslip.cot),
+        num(p.aaslip.cot),
+        field(&p.aslip.status),
+        field(&p.aaslip.status),
+        num(p.utility_percent),
+        p.aslip.iterations.to_string(),
+        p.aaslip.iterations.to_string(),
+        p.aslip.start.as_str().to_string(),
+        p.aaslip.start.as_str().to_string(),
+        num(p.aslip.cot_cold),
+        num(p.aslip.cot_neighbour),
+        num(p.aaslip.cot_cold),
+        num(p.aaslip.cot_neighbour),
+        u8::from(p.disagree()).to_string(),
+        p.neighbour.map(|n| n.to_string()).unwrap_or_default(),
+    ]);
+    if columns.times {
+        r.extend([num(Some(p.aslip.seconds)), num(Some(p.aaslip.seconds))]);
+    }
+    r
+}
+
+/// Writes the finished points of the chosen sweep (or of every sweep) as CSV, returning the
+/// number of rows written.
+pub fn write_csv(store: &Store, sweep: Option<i64>, columns: Columns, out: &mut dyn Write) -> Result<usize, ExportError> {
+    let sweeps: Vec<SweepInfo> = match sweep {
+        Some(id) => vec![store.sweeps()?.into_iter().find(|s| s.id == id).ok_or(ExportError::NoSuchSweep(id))?],
+        None => store.sweeps()?,
+    };
+    writeln!(out, "{}", header(columns).join(","))?;
+    let mut rows = 0;
+    for s in &sweeps {
+        for p in store.points(s.id, false)? {
+            writeln!(out, "{}", row(s, &p, columns).join(","))?;
+            rows += 1;
+        }
+    }
+    out.flush()?;
+    Ok(rows)
+}

@@ -1,0 +1,444 @@
+//! Running a sweep: the ankle utility at every grid point, in parallel, resumable.
+//!
+//! Every point is solved in two stages, so that results depend only on the sweep definition —
+//! not on the number of jobs, the order points finish in, or whether the run was interrupted:
+//!
+//! 1. **Cold stage** (all points, in parallel): [`gait::UtilitySolver::compute`] without a
+//!    neighbour — the ASLIP from its cold guess, the AASLIP from its cold guess and from the
+//!    ASLIP optimum. The result is stored as the point's *seed*.
+//! 2. **Neighbour stage** (all points, in parallel): each point is solved again warm-started
+//!    from the seed of its nearest neighbour whose seed converged for both models (nearest in
+//!    grid steps, in the fixed order of [`Grid::neighbours_by_distance`]). For each model the
+//!    better optimum of the two stages is kept; when both converged but their CoTs differ by more
+//!    than [`DISAGREEMENT`] (relative), the point is flagged: a sign of several local optima.
+//!
+//! Seeds are deterministic, so a seed recomputed after a crash equals the lost one. Each
+//! finished point is committed in its own transaction; a killed run loses only points in flight.
+
+use crate::grid::{Grid, GridPoint, ParamName};
+use crate::progress::Progress;
+use crate::store::{ModelOutcome, PointRecord, Start, Store, StoreError, SweepDef};
+use gait::{AaslipStart, GaitError, GaitTargets, ModelParams, SolvedGait, Transcription, UtilityResult, UtilitySolver};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+/// Relative CoT difference above which the cold and neighbour starts are said to disagree.
+pub const DISAGREEMENT: f64 = 1e-4;
+
+/// Name of the multi-start strategy, recorded in every sweep definition.
+pub const STRATEGY: &str = "cold-stage, then warm from nearest converged neighbour's cold stage; keep best (v1)";
+
+/// What can go wrong running a sweep.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// The store failed.
+    #[error(transparent)]
+    Store(#[from] StoreError),
+    /// A grid point's settings are invalid, or a solve could not be set up.
+    #[error("at {at}: {source}")]
+    Gait {
+        /// The grid point, described by its varied values.
+        at: String,
+        /// What gait said.
+        source: GaitError,
+    },
+    /// A thread pool could not be built.
+    #[error("cannot start {jobs} worker threads: {message}")]
+    Threads {
+        /// Jobs asked for.
+        jobs: usize,
+        /// What rayon said.
+        message: String,
+    },
+    /// JSON (de)serialization of a stored result failed.
+    #[error("stored result: {0}")]
+    Json(#[from] serde_json::Error),
+}
+
+/// A sweep as the user asks for it: a grid over fixed settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepSpec {
+    /// A short name (part of the sweep's identity in the store).
+    pub label: String,
+    /// The varied parameters.
+    pub grid: Grid,
+    /// Model parameters (the varied ones are overridden at each point).
+    pub params: ModelParams,
+    /// Gait targets (the varied ones are overridden at each point).
+    pub targets: GaitTargets,
+    /// Transcription.
+    pub transcription: Transcription,
+    /// Solver settings.
+    pub solver: nlp::Options,
+}
+
+/// Value of parameter `name` in `params` / `targets`.
+pub fn param_value(params: &ModelParams, targets: &GaitTargets, name: ParamName) -> f64 {
+    match name {
+        ParamName::ApexHeight => targets.apex_height,
+        ParamName::ApexVelocity => targets.apex_velocity,
+        ParamName::Alpha => targets.alpha,
+        ParamName::Damping => params.damping,
+        ParamName::Stiffness => params.stiffness,
+        ParamName::Mass => params.mass,
+        ParamName::Gravity => params.gravity,
+        ParamName::LegLength => params.leg_length,
+        ParamName::FootLength => params.foot_length,
+        ParamName::RLeg => params.r_leg,
+        ParamName::RAnkle => params.r_ankle,
+    }
+}
+
+/// Sets parameter `name` in `params` / `targets`.
+pub fn set_param(params: &mut ModelParams, targets: &mut GaitTargets, name: ParamName, value: f64) {
+    let slot = match name {
+        ParamName::ApexHeight => &mut targets.apex_height,
+        ParamName::ApexVelocity => &mut targets.apex_velocity,
+        ParamName::Alpha => &mut targets.alpha,
+        ParamName::Damping => &mut params.damping,
+        ParamName::Stiffness => &mut params.stiffness,
+        ParamName::Mass => &mut params.mass,
+        ParamName::Gravity => &mut params.gravity,
+        ParamName::LegLength => &mut params.leg_length,
+        ParamName::FootLength => &mut params.foot_length,
+        ParamName::RLeg => &mut params.r_leg,
+        ParamName::RAnkle => &mut params.r_ankle,
+    };
+    *slot = value;
+}
+
+/// `apex-height=0.95, alpha=0` for messages.
+pub fn describe_point(values: &[(ParamName, f64)]) -> String {
+    if values.is_empty() {
+        return "the single point".into();
+    }
+    values.iter().map(|(n, v)| format!("{n}={v}")).collect::<Vec<_>>().join(", ")
+}
+
+impl SweepSpec {
+    /// A sweep over `grid` with default (nominal) settings.
+    pub fn new(label: impl Into<String>, grid: Grid) -> Self {
+        Self {
+            label: label.into(),
+            grid,
+            params: ModelParams::default(),
+            targets: GaitTargets::default(),
+            transcription: Transcription::default(),
+            solver: gait::default_solver_options(),
+        }
+    }
+
+    /// The settings at a grid point.
+    pub fn at(&self, point: &GridPoint) -> (ModelParams, GaitTargets) {
+        let (mut p, mut t) = (self.params, self.targets);
+        for (name, value) in &point.values {
+            set_param(&mut p, &mut t, *name, *value);
+        }
+        (p, t)
+    }
+
+    /// The definition stored with the results (and used as their key).
+    pub fn definition(&self) -> Result<SweepDef, SweepError> {
+        let fixed = ParamName::ALL
+            .into_iter()
+            .filter(|n| !self.grid.varies(*n))
+            .map(|n| (n, param_value(&self.params, &self.targets, n)))
+            .collect();
+        let settings = serde_json::json!({
+            "transcription": serde_json::to_value(self.transcription)?,
+            "solver": serde_json::to_value(&self.solver)?,
+        });
+        Ok(SweepDef {
+            tool: format!("aaslip-study {} (gait {})", env!("CARGO_PKG_VERSION"), gait::VERSION),
+            label: self.label.clone(),
+            grid: self.grid.clone(),
+            fixed,
+            settings,
+            strategy: STRATEGY.to_string(),
+        })
+    }
+
+    /// Checks every grid point's settings before any solve starts.
+    pub fn validate(&self) -> Result<(), SweepError> {
+        self.transcription.validate().map_err(|source| SweepError::Gait { at: "the transcription".into(), source })?;
+        for point in self.grid.points() {
+            let (p, t) = self.at(&point);
+            p.validate()
+                .and_then(|_| t.validate())
+                .map_err(|source| SweepError::Gait { at: describe_point(&point.values), source })?;
+        }
+        Ok(())
+    }
+}
+
+/// What a run did.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunSummary {
+    /// The sweep's id in the store.
+    pub sweep_id: i64,
+    /// Grid points in the sweep.
+    pub total: usize,
+    /// Points already finished before this run.
+    pub already_done: usize,
+    /// Points finished by this run.
+    pub computed: usize,
+    /// Finished points where either model did not converge.
+    pub failed: usize,
+    /// Finished points where the cold and neighbour starts disagreed.
+    pub disagreements: usize,
+    /// Wall-clock seconds of this run.
+    pub seconds: f64,
+}
+
+/// A seed as stored: the cold-stage result, or `None` if it cannot be stored faithfully
+/// (JSON has no NaN; a failed solve's record may hold some), in which case it is recomputed
+/// when needed — it is deterministic.
+type Seed = Option<Arc<UtilityResult>>;
+
+fn encode_seed(result: &UtilityResult) -> Result<String, serde_json::Error> {
+    let text = serde_json::to_string(result)?;
+    match serde_json::from_str::<UtilityResult>(&text) {
+        Ok(back) if &back == result => Ok(text),
+        _ => Ok("null".to_string()),
+    }
+}
+
+fn usable(seed: &Seed) -> bool {
+    seed.as_ref().is_some_and(|s| s.is_optimal())
+}
+
+/// Runs (or resumes) a sweep into `store` with `jobs` worker threads.
+pub fn run(store: &mut Store, spec: &SweepSpec, jobs: usize, progress: &dyn Progress) -> Result<RunSummary, SweepError> {
+    let clock = Instant::now();
+    spec.validate()?;
+    let def = spec.definition()?;
+    let id = store.sweep_id(&def)?;
+    let total = spec.grid.len();
+    let finished = store.finished_indices(id)?;
+    let already_done = finished.len();
+    let todo: Vec<usize> = (0..total).filter(|i| !finished.contains(i)).collect();
+    progress.note(&format!(
+        "sweep {id} `{}`: {total} points, {already_done} already done, {} to do",
+        spec.label,
+        todo.len()
+    ));
+    if todo.is_empty() {
+        store.clear_seeds(id)?;
+        return summarize(store, id, total, already_done, 0, clock);
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.max(1))
+        .build()
+        .map_err(|e| SweepError::Threads { jobs, message: e.to_string() })?;
+
+    // Stage 1: seeds. Load the stored ones; compute the missing ones.
+    let mut seeds: Vec<Seed> = vec![None; total];
+    let stored = store.seed_indices(id)?;
+    for &i in &stored {
+        if let Some(text) = store.seed(id, i)? {
+            seeds[i] = serde_json::from_str::<Option<UtilityResult>>(&text)?.map(Arc::new);
+        }
+    }
+    let missing: Vec<usize> = (0..total).filter(|i| !stored.contains(i)).collect();
+    let shared = Mutex::new(&mut *store);
+    let point_of = |i: usize| spec.grid.point(i).ok_or(StoreError::NoSuchSweep(id));
+    if !missing.is_empty() {
+        progress.begin("cold starts", missing.len() as u64);
+        let computed: Vec<(usize, Option<UtilityResult>)> = pool.install(|| {
+            missing
+                .par_iter()
+                .map_init(
+                    || UtilitySolver::new(&spec.transcription, spec.solver.clone()),
+                    |solver, &i| -> Result<(usize, Option<UtilityResult>), SweepError> {
+                        let point = point_of(i)?;
+                        let at = || describe_point(&point.values);
+                        let solver = solver.as_mut().map_err(|e| SweepError::Gait { at: at(), source: e.clone() })?;
+                        let (p, t) = spec.at(&point);
+                        let result =
+                            solver.compute(&p, &t, None).map_err(|source| SweepError::Gait { at: at(), source })?;
+                        let text = encode_seed(&result)?;
+                        shared.lock().map_err(|_| poisoned())?.put_seed(id, i, &text)?;
+                        progress.advance(1);
+                        // Keep exactly what a resumed run would read back.
+                        Ok((i, (text != "null").then_some(result)))
+                    },
+                )
+                .collect::<Result<Vec<_>, SweepError>>()
+        })?;
+        progress.end();
+        for (i, r) in computed {
+            seeds[i] = r.map(Arc::new);
+        }
+    }
+
+    // Stage 2: neighbour warm starts and the finished points.
+    progress.begin("neighbour starts", todo.len() as u64);
+    let seeds = &seeds;
+    pool.install(|| {
+        todo.par_iter().try_for_each_init(
+            || UtilitySolver::new(&spec.transcription, spec.solver.clone()),
+            |solver, &i| -> Result<(), SweepError> {
+                let point = point_of(i)?;
+                let at = || describe_point(&point.values);
+                let solver = solver.as_mut().map_err(|e| SweepError::Gait { at: at(), source: e.clone() })?;
+                let (p, t) = spec.at(&point);
+                // A seed that could not be stored is recomputed (identically).
+                let own = match &seeds[i] {
+                    Some(s) => s.clone(),
+                    None => Arc::new(solver.compute(&p, &t, None).map_err(|source| SweepError::Gait { at: at(), source })?),
+                };
+                let neighbour = spec.grid.neighbours_by_distance(i).into_iter().find(|&j| usable(&seeds[j]));
+                let warm = match neighbour.and_then(|j| seeds[j].as_ref()) {
+                    Some(n) => Some(solver.compute(&p, &t, Some(n)).map_err(|source| SweepError::Gait { at: at(), source })?),
+                    None => None,
+                };
+                let record = combine(&point, &own, warm.as_ref(), neighbour);
+                shared.lock().map_err(|_| poisoned())?.put_point(id, &record)?;
+                progress.advance(1);
+                Ok(())
+            },
+        )
+    })?;
+    progress.end();
+    drop(shared);
+    if store.finished_indices(id)?.len() == total {
+        store.clear_seeds(id)?;
+    }
+    summarize(store, id, total, already_done, todo.len(), clock)
+}
+
+fn poisoned() -> SweepError {
+    SweepError::Store(StoreError::Sqlite(rusqlite::Error::InvalidQuery))
+}
+
+fn summarize(
+    store: &Store,
+    id: i64,
+    total: usize,
+    already_done: usize,
+    computed: usize,
+    clock: Instant,
+) -> Result<RunSummary, SweepError> {
+    let points = store.points(id, false)?;
+    Ok(RunSummary {
+        sweep_id: id,
+        total,
+        already_done,
+        computed,
+        failed: points.iter().filter(|p| p.utility_percent.is_none()).count(),
+        disagreements: points.iter().filter(|p| p.disagree()).count(),
+        seconds: clock.elapsed().as_secs_f64(),
+    })
+}
+
+/// The kept solution's record for the store: its trajectory, without the raw optimizer point.
+fn solution_json(g: &SolvedGait) -> Option<String> {
+    let mut light = g.clone();
+    light.raw = gait::RawPoint::default();
+    serde_json::to_string(&light).ok()
+}
+
+fn finite(v: f64) -> Option<f64> {
+    v.is_finite().then_some(v)
+}
+
+fn optimal_cot(g: &SolvedGait) -> Option<f64> {
+    if g.is_optimal() {
+        finite(g.cot)
+    } else {
+        None
+    }
+}
+
+fn disagree(a: Option<f64>, b: Option<f64>) -> bool {
+    match (a, b) {
+        (Some(a), Some(b)) => (a - b).abs() > DISAGREEMENT * a.abs().min(b.abs()),
+        _ => false,
+    }
+}
+
+/// Of candidates in order of preference, the converged one of least CoT (the first on ties), or
+/// the first if none converged.
+fn pick<'a>(candidates: &[(Start, &'a SolvedGait)]) -> (Start, &'a SolvedGait) {
+    let mut best: Option<(Start, &SolvedGait)> = None;
+    for &(s, g) in candidates {
+        if let Some(c) = optimal_cot(g) {
+            let better = match best {
+                Some((_, b)) => c < b.cot,
+                None => true,
+            };
+            if better {
+                best = Some((s, g));
+            }
+        }
+    }
+    best.unwrap_or(candidates[0])
+}
+
+fn outcome(kept: (Start, &SolvedGait), seconds: f64, cot_cold: Option<f64>, cot_neighbour: Option<f64>) -> ModelOutcome {
+    let (start, g) = kept;
+    ModelOutcome {
+        status: g.status.as_str().to_string(),
+        cot: finite(g.cot),
+        iterations: g.iterations as u64,
+        seconds,
+        start: if g.is_optimal() { start } else { Start::None },
+        cot_cold,
+        cot_neighbour,
+        disagree: disagree(cot_cold, cot_neighbour),
+        solution_json: solution_json(g),
+    }
+}
+
+fn aaslip_start(stage_is_neighbour: bool, s: AaslipStart) -> Start {
+    match (stage_is_neighbour, s) {
+        (_, AaslipStart::Cold) => Start::Cold,
+        (false, AaslipStart::FromAslip) => Start::Aslip,
+        (true, AaslipStart::FromAslip) => Start::NeighbourAslip,
+        (_, AaslipStart::FromNeighbour) => Start::Neighbour,
+    }
+}
+
+fn aaslip_seconds(r: &UtilityResult) -> f64 {
+    r.attempts.iter().map(|a| a.solve_seconds).sum()
+}
+
+/// Merges the cold stage and the (optional) neighbour stage of one point.
+fn combine(point: &GridPoint, cold: &UtilityResult, warm: Option<&UtilityResult>, neighbour: Option<usize>) -> PointRecord {
+    let mut aslip_c: Vec<(Start, &SolvedGait)> = vec![(Start::Cold, &cold.aslip)];
+    let mut aaslip_c: Vec<(Start, &SolvedGait)> = vec![(aaslip_start(false, cold.aaslip_start), &cold.aaslip)];
+    let (mut aslip_secs, mut aaslip_secs) = (cold.aslip.solve_seconds, aaslip_seconds(cold));
+    if let Some(w) = warm {
+        let s = if w.aslip.start == gait::Start::Warm { Start::Neighbour } else { Start::Cold };
+        aslip_c.push((s, &w.aslip));
+        aaslip_c.push((aaslip_start(true, w.aaslip_start), &w.aaslip));
+        aslip_secs += w.aslip.solve_seconds;
+        aaslip_secs += aaslip_seconds(w);
+    }
+    let aslip = outcome(
+        pick(&aslip_c),
+        aslip_secs,
+        optimal_cot(&cold.aslip),
+        warm.and_then(|w| optimal_cot(&w.aslip)),
+    );
+    let aaslip = outcome(
+        pick(&aaslip_c),
+        aaslip_secs,
+        optimal_cot(&cold.aaslip),
+        warm.and_then(|w| optimal_cot(&w.aaslip)),
+    );
+    let utility_percent = match (aslip.is_optimal(), aaslip.is_optimal(), aslip.cot, aaslip.cot) {
+        (true, true, Some(a), Some(b)) => Some(100.0 * (a - b) / a),
+        _ => None,
+    };
+    PointRecord {
+        index: point.index,
+        values: point.values.clone(),
+        aslip,
+        aaslip,
+        utility_percent,
+        neighbour: warm.and(neighbour),
+    }
+}
