@@ -4,4 +4,7 @@
 
 pub mod grid;
 pub mod store;
+pub mod export;
 pub mod plot;
+pub mod progress;
+pub mod sweep;
