@@ -297,7 +297,7 @@ impl fmt::Display for Axis {
 /// step of the last point. Values are computed as `start + k·step` (not accumulated) and
 /// tidied, so `0.6:1.2:0.01` gives exactly the doubles nearest to 0.6, 0.61, …, 1.2.
 fn range_values(name: ParamName, start: f64, stop: f64, step: f64) -> Result<Vec<f64>, GridError> {
-    if !(step > 0.0) {
+    if step.is_nan() || step <= 0.0 {
         return Err(GridError::BadStep { name, step });
     }
     if stop == start {
@@ -307,7 +307,7 @@ fn range_values(name: ParamName, start: f64, stop: f64, step: f64) -> Result<Vec
         return Err(GridError::ReversedRange { name, start, stop });
     }
     let count = ((stop - start) / step + 1e-9).floor();
-    if !(count < MAX_AXIS_POINTS as f64) {
+    if count.is_nan() || count >= MAX_AXIS_POINTS as f64 {
         return Err(GridError::TooManyPoints { name, count: count + 1.0 });
     }
     let n = count as usize;

@@ -302,7 +302,6 @@ pub fn run(store: &mut Store, spec: &SweepSpec, jobs: usize, progress: &dyn Prog
         )
     })?;
     progress.end();
-    drop(shared);
     if store.finished_indices(id)?.len() == total {
         store.clear_seeds(id)?;
     }

@@ -27,13 +27,16 @@ pub struct ContourMap {
     pub isolines: Vec<f64>,
 }
 
+/// Polylines or rings in data coordinates.
+type Paths = Vec<Vec<(f64, f64)>>;
+
 /// What a map draws, computed once for both backends.
 struct Prepared {
     levels: Vec<f64>,
     /// For each band above the lowest: polygons (keyholed rings) of the region `z ≥ level`.
-    fills: Vec<Vec<Vec<(f64, f64)>>>,
+    fills: Vec<Paths>,
     /// For each drawn isoline level: its polylines.
-    lines: Vec<(f64, Vec<Vec<(f64, f64)>>)>,
+    lines: Vec<(f64, Paths)>,
     failed: Vec<(f64, f64)>,
 }
 

@@ -5,10 +5,12 @@
 
 mod contour_map;
 mod curve;
+mod gait_figs;
 
 
 pub use contour_map::ContourMap;
 pub use curve::UtilityCurve;
+pub use gait_figs::{body_path, GaitCycle, StanceTrajectories};
 
 
 use plotters::coord::Shift;
@@ -137,7 +139,7 @@ pub fn viridis(t: f64) -> RGBColor {
 
 /// A "nice" step (1, 2, 2.5 or 5 times a power of ten) giving about `target` steps over `span`.
 pub fn nice_step(span: f64, target: usize) -> f64 {
-    if !(span > 0.0) || !span.is_finite() {
+    if span.is_nan() || span <= 0.0 || !span.is_finite() {
         return 1.0;
     }
     let raw = span / target.max(1) as f64;
