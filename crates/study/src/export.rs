@@ -57,7 +57,9 @@ pub fn header(columns: Columns) -> Vec<String> {
 
 /// Shortest text that reads back as the same double; empty for missing or non-finite values.
 fn num(v: Option<f64>) -> String {
-    v.filter(|v| v.is_finite()).map(|v| v.to_string()).unwrap_or_default()
+    v.filter(|v| v.is_finite())
+        .map(|v| v.to_string())
+        .unwrap_or_default()
 }
 
 /// Quotes a field if it needs it.
@@ -72,7 +74,11 @@ fn field(s: &str) -> String {
 /// One CSV row for a point of `sweep`.
 pub fn row(sweep: &SweepInfo, p: &PointRecord, columns: Columns) -> Vec<String> {
     let mut r = vec![sweep.id.to_string(), field(&sweep.def.label), p.index.to_string()];
-    r.extend(ParamName::ALL.iter().map(|n| num(sweep.def.value_at(*n, &p.values))));
+    r.extend(
+        ParamName::ALL
+            .iter()
+            .map(|n| num(sweep.def.value_at(*n, &p.values))),
+    );
     r.extend([
         num(p.aslip.cot),
         num(p.aaslip.cot),
@@ -98,9 +104,18 @@ pub fn row(sweep: &SweepInfo, p: &PointRecord, columns: Columns) -> Vec<String> 
 
 /// Writes the finished points of the chosen sweep (or of every sweep) as CSV, returning the
 /// number of rows written.
-pub fn write_csv(store: &Store, sweep: Option<i64>, columns: Columns, out: &mut dyn Write) -> Result<usize, ExportError> {
+pub fn write_csv(
+    store: &Store,
+    sweep: Option<i64>,
+    columns: Columns,
+    out: &mut dyn Write,
+) -> Result<usize, ExportError> {
     let sweeps: Vec<SweepInfo> = match sweep {
-        Some(id) => vec![store.sweeps()?.into_iter().find(|s| s.id == id).ok_or(ExportError::NoSuchSweep(id))?],
+        Some(id) => vec![store
+            .sweeps()?
+            .into_iter()
+            .find(|s| s.id == id)
+            .ok_or(ExportError::NoSuchSweep(id))?],
         None => store.sweeps()?,
     };
     writeln!(out, "{}", header(columns).join(","))?;

@@ -109,7 +109,9 @@ impl ParamName {
 
     /// The parameter whose flag (or column) name is `name`.
     pub fn from_flag(name: &str) -> Option<ParamName> {
-        ParamName::ALL.into_iter().find(|p| p.flag() == name || p.column() == name)
+        ParamName::ALL
+            .into_iter()
+            .find(|p| p.flag() == name || p.column() == name)
     }
 }
 
@@ -192,7 +194,11 @@ pub enum GridError {
 }
 
 fn valid_names() -> String {
-    ParamName::ALL.iter().map(|p| p.flag()).collect::<Vec<_>>().join(", ")
+    ParamName::ALL
+        .iter()
+        .map(|p| p.flag())
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// One varied parameter and its values, strictly increasing.
@@ -235,7 +241,9 @@ impl Axis {
             return true;
         }
         let h0 = self.values[1] - self.values[0];
-        self.values.windows(2).all(|w| ((w[1] - w[0]) - h0).abs() <= 1e-6 * h0.abs())
+        self.values
+            .windows(2)
+            .all(|w| ((w[1] - w[0]) - h0).abs() <= 1e-6 * h0.abs())
     }
 
     /// The smallest spacing between consecutive values (`None` for fewer than two values).
@@ -249,9 +257,13 @@ impl FromStr for Axis {
 
     /// Parses `NAME=SPEC[,SPEC…]`.
     fn from_str(text: &str) -> Result<Self, GridError> {
-        let (name, specs) = text.split_once('=').ok_or_else(|| GridError::MissingEquals(text.to_string()))?;
+        let (name, specs) = text
+            .split_once('=')
+            .ok_or_else(|| GridError::MissingEquals(text.to_string()))?;
         let name = name.trim();
-        let param = ParamName::from_flag(name).ok_or_else(|| GridError::UnknownName { name: name.to_string() })?;
+        let param = ParamName::from_flag(name).ok_or_else(|| GridError::UnknownName {
+            name: name.to_string(),
+        })?;
         let mut values = Vec::new();
         for segment in specs.split(',') {
             let segment = segment.trim();
@@ -261,19 +273,30 @@ impl FromStr for Axis {
                     .parse::<f64>()
                     .ok()
                     .filter(|v| v.is_finite())
-                    .ok_or_else(|| GridError::BadNumber { name: param, text: t.to_string() })
+                    .ok_or_else(|| GridError::BadNumber {
+                        name: param,
+                        text: t.to_string(),
+                    })
             };
             match fields.as_slice() {
                 [single] => values.push(number(single)?),
                 [start, stop, step] => {
                     values.extend(range_values(param, number(start)?, number(stop)?, number(step)?)?)
                 }
-                _ => return Err(GridError::BadSegment { name: param, text: segment.to_string() }),
+                _ => {
+                    return Err(GridError::BadSegment {
+                        name: param,
+                        text: segment.to_string(),
+                    })
+                }
             }
         }
         let axis = Axis::new(param, values);
         if axis.len() > MAX_AXIS_POINTS {
-            return Err(GridError::TooManyPoints { name: param, count: axis.len() as f64 });
+            return Err(GridError::TooManyPoints {
+                name: param,
+                count: axis.len() as f64,
+            });
         }
         Ok(axis)
     }
@@ -308,7 +331,10 @@ fn range_values(name: ParamName, start: f64, stop: f64, step: f64) -> Result<Vec
     }
     let count = ((stop - start) / step + 1e-9).floor();
     if count.is_nan() || count >= MAX_AXIS_POINTS as f64 {
-        return Err(GridError::TooManyPoints { name, count: count + 1.0 });
+        return Err(GridError::TooManyPoints {
+            name,
+            count: count + 1.0,
+        });
     }
     let n = count as usize;
     let mut values: Vec<f64> = (0..=n).map(|k| tidy(start + k as f64 * step)).collect();
@@ -392,7 +418,10 @@ impl Grid {
 
     /// Stable index of the point at `coords`.
     pub fn index_of(&self, coords: &[usize]) -> usize {
-        coords.iter().zip(&self.axes).fold(0, |acc, (&c, a)| acc * a.len() + c)
+        coords
+            .iter()
+            .zip(&self.axes)
+            .fold(0, |acc, (&c, a)| acc * a.len() + c)
     }
 
     /// The point with stable index `index` (`None` past the end).
@@ -401,8 +430,16 @@ impl Grid {
             return None;
         }
         let coords = self.coords(index);
-        let values = coords.iter().zip(&self.axes).map(|(&c, a)| (a.name, a.values[c])).collect();
-        Some(GridPoint { index, coords, values })
+        let values = coords
+            .iter()
+            .zip(&self.axes)
+            .map(|(&c, a)| (a.name, a.values[c]))
+            .collect();
+        Some(GridPoint {
+            index,
+            coords,
+            values,
+        })
     }
 
     /// All points in index order.
@@ -419,10 +456,18 @@ impl Grid {
             .filter(|&j| j != index)
             .map(|j| {
                 let there = self.coords(j);
-                let dist = here.iter().zip(&there).map(|(a, b)| a.abs_diff(*b)).sum::<usize>();
+                let dist = here
+                    .iter()
+                    .zip(&there)
+                    .map(|(a, b)| a.abs_diff(*b))
+                    .sum::<usize>();
                 // Per axis: 0 below, 1 above, 2 level; compared lexicographically, so a move
                 // along the first axis comes first and the lower neighbour before the upper.
-                let key = here.iter().zip(&there).map(|(a, b)| 2 - 2 * u8::from(a != b) + u8::from(b > a)).collect();
+                let key = here
+                    .iter()
+                    .zip(&there)
+                    .map(|(a, b)| 2 - 2 * u8::from(a != b) + u8::from(b > a))
+                    .collect();
                 (dist, key, j)
             })
             .collect();
@@ -454,7 +499,9 @@ mod tests {
 
     #[test]
     fn segments_merge_into_a_refined_axis() {
-        let a: Axis = "apex-height=0.6:0.9:0.1,0.9:1.0:0.05,1.0:1.2:0.1, 0.97".parse().unwrap();
+        let a: Axis = "apex-height=0.6:0.9:0.1,0.9:1.0:0.05,1.0:1.2:0.1, 0.97"
+            .parse()
+            .unwrap();
         assert_eq!(a.values, vec![0.6, 0.7, 0.8, 0.9, 0.95, 0.97, 1.0, 1.1, 1.2]);
         assert!(!a.is_uniform());
         assert_eq!(a.finest_step().map(|s| (s * 100.0).round()), Some(2.0));
@@ -494,7 +541,10 @@ mod tests {
         let a: Axis = "alpha=0:1:0.5".parse().unwrap();
         let h: Axis = "apex-height=0.9:1:0.05".parse().unwrap();
         let v: Axis = "apex-velocity=0.9:1:0.05".parse().unwrap();
-        assert!(matches!(Grid::new(vec![a.clone(), a.clone()]), Err(GridError::DuplicateAxis(_))));
+        assert!(matches!(
+            Grid::new(vec![a.clone(), a.clone()]),
+            Err(GridError::DuplicateAxis(_))
+        ));
         assert!(matches!(Grid::new(vec![a, h, v]), Err(GridError::TooManyAxes(3))));
     }
 
@@ -509,7 +559,10 @@ mod tests {
         }
         let p = g.point(5).unwrap();
         assert_eq!(p.coords, vec![1, 2]);
-        assert_eq!(p.values, vec![(ParamName::ApexHeight, 0.95), (ParamName::Alpha, 1.0)]);
+        assert_eq!(
+            p.values,
+            vec![(ParamName::ApexHeight, 0.95), (ParamName::Alpha, 1.0)]
+        );
         assert!(g.point(9).is_none());
         let empty = Grid::new(vec![]).unwrap();
         assert_eq!(empty.len(), 1);

@@ -2,9 +2,12 @@
 //! one-command reproduction.
 #![warn(missing_docs)]
 
-pub mod grid;
-pub mod store;
+pub mod analysis;
 pub mod export;
+pub mod figures;
+pub mod grid;
 pub mod plot;
 pub mod progress;
+pub mod reproduce;
+pub mod store;
 pub mod sweep;

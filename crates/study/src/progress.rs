@@ -99,14 +99,21 @@ pub struct Lines {
 impl Lines {
     /// Lines at most every `every`.
     pub fn new(every: Duration) -> Self {
-        Self { every, state: Mutex::new(None) }
+        Self {
+            every,
+            state: Mutex::new(None),
+        }
     }
 }
 
 /// `12/46 (26%), 1.3/s, ETA 27 s` for a stage that has done `done` of `total` in `elapsed`.
 pub fn describe(done: u64, total: u64, elapsed: Duration) -> String {
     let secs = elapsed.as_secs_f64();
-    let pct = if total > 0 { 100.0 * done as f64 / total as f64 } else { 100.0 };
+    let pct = if total > 0 {
+        100.0 * done as f64 / total as f64
+    } else {
+        100.0
+    };
     let rate = if secs > 0.0 { done as f64 / secs } else { 0.0 };
     let eta = if done > 0 && done < total {
         format!(", ETA {:.0} s", secs / done as f64 * (total - done) as f64)
@@ -120,7 +127,13 @@ impl Progress for Lines {
     fn begin(&self, stage: &str, total: u64) {
         let now = Instant::now();
         if let Ok(mut s) = self.state.lock() {
-            *s = Some(LineState { stage: stage.to_string(), total, done: 0, started: now, last: now });
+            *s = Some(LineState {
+                stage: stage.to_string(),
+                total,
+                done: 0,
+                started: now,
+                last: now,
+            });
         }
         eprintln!("{stage}: {total} to do");
     }
@@ -132,7 +145,11 @@ impl Progress for Lines {
         let now = Instant::now();
         if now.duration_since(s.last) >= self.every && s.done < s.total {
             s.last = now;
-            eprintln!("{}: {}", s.stage, describe(s.done, s.total, now.duration_since(s.started)));
+            eprintln!(
+                "{}: {}",
+                s.stage,
+                describe(s.done, s.total, now.duration_since(s.started))
+            );
             let _ = std::io::stderr().flush();
         }
     }
@@ -140,7 +157,11 @@ impl Progress for Lines {
     fn end(&self) {
         let Ok(mut guard) = self.state.lock() else { return };
         if let Some(s) = guard.take() {
-            eprintln!("{}: done, {}", s.stage, describe(s.done, s.total, s.started.elapsed()));
+            eprintln!(
+                "{}: done, {}",
+                s.stage,
+                describe(s.done, s.total, s.started.elapsed())
+            );
         }
     }
 
@@ -163,7 +184,10 @@ mod tests {
 
     #[test]
     fn reporters_survive_any_call_order() {
-        for p in [Box::new(Lines::new(Duration::ZERO)) as Box<dyn Progress>, Box::new(Silent)] {
+        for p in [
+            Box::new(Lines::new(Duration::ZERO)) as Box<dyn Progress>,
+            Box::new(Silent),
+        ] {
             p.advance(1);
             p.end();
             p.begin("x", 2);

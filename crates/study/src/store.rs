@@ -70,7 +70,11 @@ impl SweepDef {
 
     /// Value of `name` at a grid point with varied `values`.
     pub fn value_at(&self, name: ParamName, values: &[(ParamName, f64)]) -> Option<f64> {
-        values.iter().find(|(n, _)| *n == name).map(|(_, v)| *v).or_else(|| self.fixed.get(&name).copied())
+        values
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, v)| *v)
+            .or_else(|| self.fixed.get(&name).copied())
     }
 }
 
@@ -267,9 +271,11 @@ impl Store {
         conn.pragma_update(None, "synchronous", "NORMAL")?;
         conn.pragma_update(None, "foreign_keys", true)?;
         let version: i64 = conn.pragma_query_value(None, "user_version", |r| r.get(0))?;
-        let has_tables: bool = conn
-            .query_row("SELECT count(*) FROM sqlite_master WHERE type = 'table'", [], |r| r.get::<_, i64>(0))?
-            > 0;
+        let has_tables: bool = conn.query_row(
+            "SELECT count(*) FROM sqlite_master WHERE type = 'table'",
+            [],
+            |r| r.get::<_, i64>(0),
+        )? > 0;
         if has_tables && version != SCHEMA_VERSION {
             return Err(StoreError::SchemaVersion { found: version });
         }
@@ -285,13 +291,22 @@ impl Store {
             "INSERT INTO sweeps (definition, label) VALUES (?1, ?2) ON CONFLICT (definition) DO NOTHING",
             params![json, def.label],
         )?;
-        Ok(self.conn.query_row("SELECT id FROM sweeps WHERE definition = ?1", [json], |r| r.get(0))?)
+        Ok(self
+            .conn
+            .query_row("SELECT id FROM sweeps WHERE definition = ?1", [json], |r| {
+                r.get(0)
+            })?)
     }
 
     /// The id of the sweep with this definition, if the store has it.
     pub fn find_sweep(&self, def: &SweepDef) -> Result<Option<i64>, StoreError> {
         let json = def.canonical_json()?;
-        Ok(self.conn.query_row("SELECT id FROM sweeps WHERE definition = ?1", [json], |r| r.get(0)).optional()?)
+        Ok(self
+            .conn
+            .query_row("SELECT id FROM sweeps WHERE definition = ?1", [json], |r| {
+                r.get(0)
+            })
+            .optional()?)
     }
 
     /// Every sweep in the store, oldest first.
@@ -301,19 +316,32 @@ impl Store {
              FROM sweeps s ORDER BY s.id",
         )?;
         let rows = stmt.query_map([], |r| {
-            Ok((r.get::<_, i64>(0)?, r.get::<_, String>(1)?, r.get::<_, String>(2)?, r.get::<_, i64>(3)?))
+            Ok((
+                r.get::<_, i64>(0)?,
+                r.get::<_, String>(1)?,
+                r.get::<_, String>(2)?,
+                r.get::<_, i64>(3)?,
+            ))
         })?;
         let mut out = Vec::new();
         for row in rows {
             let (id, json, created, finished) = row?;
-            out.push(SweepInfo { id, def: serde_json::from_str(&json)?, created, finished: finished as usize });
+            out.push(SweepInfo {
+                id,
+                def: serde_json::from_str(&json)?,
+                created,
+                finished: finished as usize,
+            });
         }
         Ok(out)
     }
 
     /// One sweep by id.
     pub fn sweep(&self, id: i64) -> Result<SweepInfo, StoreError> {
-        self.sweeps()?.into_iter().find(|s| s.id == id).ok_or(StoreError::NoSuchSweep(id))
+        self.sweeps()?
+            .into_iter()
+            .find(|s| s.id == id)
+            .ok_or(StoreError::NoSuchSweep(id))
     }
 
     /// Grid indices of the finished points of a sweep.
@@ -357,13 +385,16 @@ impl Store {
 
     /// Drops the seeds of a sweep (once every point is finished they are no longer needed).
     pub fn clear_seeds(&self, sweep: i64) -> Result<usize, StoreError> {
-        Ok(self.conn.execute("DELETE FROM seeds WHERE sweep_id = ?1", [sweep])?)
+        Ok(self
+            .conn
+            .execute("DELETE FROM seeds WHERE sweep_id = ?1", [sweep])?)
     }
 
     /// Stores a finished point in its own transaction. A point already there is kept (results
     /// are deterministic, so another process's copy is the same).
     pub fn put_point(&mut self, sweep: i64, p: &PointRecord) -> Result<(), StoreError> {
-        let params_json = serde_json::to_string(&p.values.iter().map(|(n, v)| (*n, *v)).collect::<BTreeMap<_, _>>())?;
+        let params_json =
+            serde_json::to_string(&p.values.iter().map(|(n, v)| (*n, *v)).collect::<BTreeMap<_, _>>())?;
         let tx = self.conn.transaction()?;
         tx.execute(
             "INSERT INTO points (
@@ -425,7 +456,11 @@ impl Store {
         index: Option<usize>,
         with_solutions: bool,
     ) -> Result<Vec<PointRecord>, StoreError> {
-        let traj = if with_solutions { "trajectory_aslip, trajectory_aaslip" } else { "NULL, NULL" };
+        let traj = if with_solutions {
+            "trajectory_aslip, trajectory_aaslip"
+        } else {
+            "NULL, NULL"
+        };
         let sql = format!(
             "SELECT grid_index, params, utility_percent, neighbour_index,
                 status_aslip, cot_aslip, iterations_aslip, seconds_aslip, start_aslip,
@@ -464,8 +499,20 @@ impl Store {
             let (index, params_json, utility_percent, neighbour, aslip, aaslip) = row?;
             let stored: BTreeMap<ParamName, f64> = serde_json::from_str(&params_json)?;
             // Axis order comes from the definition; the JSON map is only sorted by name.
-            let values = def.grid.axes.iter().filter_map(|a| stored.get(&a.name).map(|v| (a.name, *v))).collect();
-            out.push(PointRecord { index, values, aslip, aaslip, utility_percent, neighbour });
+            let values = def
+                .grid
+                .axes
+                .iter()
+                .filter_map(|a| stored.get(&a.name).map(|v| (a.name, *v)))
+                .collect();
+            out.push(PointRecord {
+                index,
+                values,
+                aslip,
+                aaslip,
+                utility_percent,
+                neighbour,
+            });
         }
         Ok(out)
     }
@@ -479,7 +526,11 @@ mod tests {
     fn def(label: &str, spec: &str) -> SweepDef {
         let axis: Axis = spec.parse().unwrap();
         let grid = Grid::new(vec![axis]).unwrap();
-        let fixed = ParamName::ALL.iter().filter(|p| !grid.varies(**p)).map(|p| (*p, 1.0)).collect();
+        let fixed = ParamName::ALL
+            .iter()
+            .filter(|p| !grid.varies(**p))
+            .map(|p| (*p, 1.0))
+            .collect();
         SweepDef {
             tool: "aaslip test".into(),
             label: label.into(),
@@ -581,7 +632,10 @@ mod tests {
         let mut again = record(0, 0.9);
         again.utility_percent = Some(-1.0);
         s.put_point(ia, &again).unwrap();
-        assert_eq!(s.points(ia, false).unwrap()[0].utility_percent, record(0, 0.9).utility_percent);
+        assert_eq!(
+            s.points(ia, false).unwrap()[0].utility_percent,
+            record(0, 0.9).utility_percent
+        );
         assert_eq!(s.sweeps().unwrap().len(), 3);
     }
 
@@ -604,10 +658,16 @@ mod tests {
         let path = dir.path().join("r.sqlite");
         {
             let s = Store::open(&path).unwrap();
-            let mode: String = s.conn.pragma_query_value(None, "journal_mode", |r| r.get(0)).unwrap();
+            let mode: String = s
+                .conn
+                .pragma_query_value(None, "journal_mode", |r| r.get(0))
+                .unwrap();
             assert_eq!(mode, "wal");
             s.conn.pragma_update(None, "user_version", 99).unwrap();
         }
-        assert!(matches!(Store::open(&path), Err(StoreError::SchemaVersion { found: 99 })));
+        assert!(matches!(
+            Store::open(&path),
+            Err(StoreError::SchemaVersion { found: 99 })
+        ));
     }
 }

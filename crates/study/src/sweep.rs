@@ -18,7 +18,9 @@
 use crate::grid::{Grid, GridPoint, ParamName};
 use crate::progress::Progress;
 use crate::store::{ModelOutcome, PointRecord, Start, Store, StoreError, SweepDef};
-use gait::{AaslipStart, GaitError, GaitTargets, ModelParams, SolvedGait, Transcription, UtilityResult, UtilitySolver};
+use gait::{
+    AaslipStart, GaitError, GaitTargets, ModelParams, SolvedGait, Transcription, UtilityResult, UtilitySolver,
+};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::sync::{Arc, Mutex};
@@ -28,7 +30,8 @@ use std::time::Instant;
 pub const DISAGREEMENT: f64 = 1e-4;
 
 /// Name of the multi-start strategy, recorded in every sweep definition.
-pub const STRATEGY: &str = "cold-stage, then warm from nearest converged neighbour's cold stage; keep best (v1)";
+pub const STRATEGY: &str =
+    "cold-stage, then warm from nearest converged neighbour's cold stage; keep best (v1)";
 
 /// What can go wrong running a sweep.
 #[derive(Debug, thiserror::Error)]
@@ -114,7 +117,11 @@ pub fn describe_point(values: &[(ParamName, f64)]) -> String {
     if values.is_empty() {
         return "the single point".into();
     }
-    values.iter().map(|(n, v)| format!("{n}={v}")).collect::<Vec<_>>().join(", ")
+    values
+        .iter()
+        .map(|(n, v)| format!("{n}={v}"))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 impl SweepSpec {
@@ -151,7 +158,11 @@ impl SweepSpec {
             "solver": serde_json::to_value(&self.solver)?,
         });
         Ok(SweepDef {
-            tool: format!("aaslip-study {} (gait {})", env!("CARGO_PKG_VERSION"), gait::VERSION),
+            tool: format!(
+                "aaslip-study {} (gait {})",
+                env!("CARGO_PKG_VERSION"),
+                gait::VERSION
+            ),
             label: self.label.clone(),
             grid: self.grid.clone(),
             fixed,
@@ -162,12 +173,18 @@ impl SweepSpec {
 
     /// Checks every grid point's settings before any solve starts.
     pub fn validate(&self) -> Result<(), SweepError> {
-        self.transcription.validate().map_err(|source| SweepError::Gait { at: "the transcription".into(), source })?;
+        self.transcription.validate().map_err(|source| SweepError::Gait {
+            at: "the transcription".into(),
+            source,
+        })?;
         for point in self.grid.points() {
             let (p, t) = self.at(&point);
             p.validate()
                 .and_then(|_| t.validate())
-                .map_err(|source| SweepError::Gait { at: describe_point(&point.values), source })?;
+                .map_err(|source| SweepError::Gait {
+                    at: describe_point(&point.values),
+                    source,
+                })?;
         }
         Ok(())
     }
@@ -210,7 +227,12 @@ fn usable(seed: &Seed) -> bool {
 }
 
 /// Runs (or resumes) a sweep into `store` with `jobs` worker threads.
-pub fn run(store: &mut Store, spec: &SweepSpec, jobs: usize, progress: &dyn Progress) -> Result<RunSummary, SweepError> {
+pub fn run(
+    store: &mut Store,
+    spec: &SweepSpec,
+    jobs: usize,
+    progress: &dyn Progress,
+) -> Result<RunSummary, SweepError> {
     let clock = Instant::now();
     spec.validate()?;
     let def = spec.definition()?;
@@ -231,7 +253,10 @@ pub fn run(store: &mut Store, spec: &SweepSpec, jobs: usize, progress: &dyn Prog
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.max(1))
         .build()
-        .map_err(|e| SweepError::Threads { jobs, message: e.to_string() })?;
+        .map_err(|e| SweepError::Threads {
+            jobs,
+            message: e.to_string(),
+        })?;
 
     // Stage 1: seeds. Load the stored ones; compute the missing ones.
     let mut seeds: Vec<Seed> = vec![None; total];
@@ -254,10 +279,14 @@ pub fn run(store: &mut Store, spec: &SweepSpec, jobs: usize, progress: &dyn Prog
                     |solver, &i| -> Result<(usize, Option<UtilityResult>), SweepError> {
                         let point = point_of(i)?;
                         let at = || describe_point(&point.values);
-                        let solver = solver.as_mut().map_err(|e| SweepError::Gait { at: at(), source: e.clone() })?;
+                        let solver = solver.as_mut().map_err(|e| SweepError::Gait {
+                            at: at(),
+                            source: e.clone(),
+                        })?;
                         let (p, t) = spec.at(&point);
-                        let result =
-                            solver.compute(&p, &t, None).map_err(|source| SweepError::Gait { at: at(), source })?;
+                        let result = solver
+                            .compute(&p, &t, None)
+                            .map_err(|source| SweepError::Gait { at: at(), source })?;
                         let text = encode_seed(&result)?;
                         shared.lock().map_err(|_| poisoned())?.put_seed(id, i, &text)?;
                         progress.advance(1);
@@ -282,16 +311,31 @@ pub fn run(store: &mut Store, spec: &SweepSpec, jobs: usize, progress: &dyn Prog
             |solver, &i| -> Result<(), SweepError> {
                 let point = point_of(i)?;
                 let at = || describe_point(&point.values);
-                let solver = solver.as_mut().map_err(|e| SweepError::Gait { at: at(), source: e.clone() })?;
+                let solver = solver.as_mut().map_err(|e| SweepError::Gait {
+                    at: at(),
+                    source: e.clone(),
+                })?;
                 let (p, t) = spec.at(&point);
                 // A seed that could not be stored is recomputed (identically).
                 let own = match &seeds[i] {
                     Some(s) => s.clone(),
-                    None => Arc::new(solver.compute(&p, &t, None).map_err(|source| SweepError::Gait { at: at(), source })?),
+                    None => Arc::new(
+                        solver
+                            .compute(&p, &t, None)
+                            .map_err(|source| SweepError::Gait { at: at(), source })?,
+                    ),
                 };
-                let neighbour = spec.grid.neighbours_by_distance(i).into_iter().find(|&j| usable(&seeds[j]));
+                let neighbour = spec
+                    .grid
+                    .neighbours_by_distance(i)
+                    .into_iter()
+                    .find(|&j| usable(&seeds[j]));
                 let warm = match neighbour.and_then(|j| seeds[j].as_ref()) {
-                    Some(n) => Some(solver.compute(&p, &t, Some(n)).map_err(|source| SweepError::Gait { at: at(), source })?),
+                    Some(n) => Some(
+                        solver
+                            .compute(&p, &t, Some(n))
+                            .map_err(|source| SweepError::Gait { at: at(), source })?,
+                    ),
                     None => None,
                 };
                 let record = combine(&point, &own, warm.as_ref(), neighbour);
@@ -376,7 +420,12 @@ fn pick<'a>(candidates: &[(Start, &'a SolvedGait)]) -> (Start, &'a SolvedGait) {
     best.unwrap_or(candidates[0])
 }
 
-fn outcome(kept: (Start, &SolvedGait), seconds: f64, cot_cold: Option<f64>, cot_neighbour: Option<f64>) -> ModelOutcome {
+fn outcome(
+    kept: (Start, &SolvedGait),
+    seconds: f64,
+    cot_cold: Option<f64>,
+    cot_neighbour: Option<f64>,
+) -> ModelOutcome {
     let (start, g) = kept;
     ModelOutcome {
         status: g.status.as_str().to_string(),
@@ -405,12 +454,22 @@ fn aaslip_seconds(r: &UtilityResult) -> f64 {
 }
 
 /// Merges the cold stage and the (optional) neighbour stage of one point.
-fn combine(point: &GridPoint, cold: &UtilityResult, warm: Option<&UtilityResult>, neighbour: Option<usize>) -> PointRecord {
+fn combine(
+    point: &GridPoint,
+    cold: &UtilityResult,
+    warm: Option<&UtilityResult>,
+    neighbour: Option<usize>,
+) -> PointRecord {
     let mut aslip_c: Vec<(Start, &SolvedGait)> = vec![(Start::Cold, &cold.aslip)];
-    let mut aaslip_c: Vec<(Start, &SolvedGait)> = vec![(aaslip_start(false, cold.aaslip_start), &cold.aaslip)];
+    let mut aaslip_c: Vec<(Start, &SolvedGait)> =
+        vec![(aaslip_start(false, cold.aaslip_start), &cold.aaslip)];
     let (mut aslip_secs, mut aaslip_secs) = (cold.aslip.solve_seconds, aaslip_seconds(cold));
     if let Some(w) = warm {
-        let s = if w.aslip.start == gait::Start::Warm { Start::Neighbour } else { Start::Cold };
+        let s = if w.aslip.start == gait::Start::Warm {
+            Start::Neighbour
+        } else {
+            Start::Cold
+        };
         aslip_c.push((s, &w.aslip));
         aaslip_c.push((aaslip_start(true, w.aaslip_start), &w.aaslip));
         aslip_secs += w.aslip.solve_seconds;

@@ -49,7 +49,13 @@ impl ContourMap {
                 self.z.len()
             )));
         }
-        let present: Vec<f64> = self.z.iter().flatten().copied().filter(|v| v.is_finite()).collect();
+        let present: Vec<f64> = self
+            .z
+            .iter()
+            .flatten()
+            .copied()
+            .filter(|v| v.is_finite())
+            .collect();
         if present.is_empty() {
             return Err(PlotError::NoData(format!("{}: no point succeeded", self.title)));
         }
@@ -66,7 +72,9 @@ impl ContourMap {
         let levels = band_levels(lo, hi);
         let builder = ContourBuilder::new(nx, ny, true);
         let to_data = |ring: &[Pt]| -> Vec<(f64, f64)> {
-            ring.iter().map(|p| (map_axis(&self.x, p.x), map_axis(&self.y, p.y))).collect()
+            ring.iter()
+                .map(|p| (map_axis(&self.x, p.x), map_axis(&self.y, p.y)))
+                .collect()
         };
         let err = |e: contour::Error| PlotError::NoData(format!("contouring {}: {e:?}", self.title));
         let mut fills = Vec::new();
@@ -75,13 +83,19 @@ impl ContourMap {
             let mut rings = Vec::new();
             for region in &regions {
                 for poly in &region.geometry().0 {
-                    let holes: Vec<Vec<(f64, f64)>> = poly.interiors().iter().map(|h| to_data(&h.0)).collect();
+                    let holes: Vec<Vec<(f64, f64)>> =
+                        poly.interiors().iter().map(|h| to_data(&h.0)).collect();
                     rings.push(keyhole(to_data(&poly.exterior().0), &holes));
                 }
             }
             fills.push(rings);
         }
-        let wanted: Vec<f64> = self.isolines.iter().copied().filter(|l| *l > lo && *l < hi).collect();
+        let wanted: Vec<f64> = self
+            .isolines
+            .iter()
+            .copied()
+            .filter(|l| *l > lo && *l < hi)
+            .collect();
         let mut lines = Vec::new();
         for line in builder.lines(&values, &wanted).map_err(err)? {
             let polylines = line
@@ -97,7 +111,12 @@ impl ContourMap {
             .filter(|&i| !self.z[i].is_some_and(f64::is_finite))
             .map(|i| (self.x[i / ny], self.y[i % ny]))
             .collect();
-        Ok(Prepared { levels, fills, lines, failed })
+        Ok(Prepared {
+            levels,
+            fills,
+            lines,
+            failed,
+        })
     }
 }
 
@@ -126,18 +145,30 @@ impl Figure for ContourMap {
             .build_cartesian_2d(x0..x1, y0..y1)?;
         let n_bands = prepared.levels.len() - 1;
         let colour = |band: usize| viridis((band as f64 + 0.5) / n_bands as f64);
-        chart.draw_series(std::iter::once(Rectangle::new([(x0, y0), (x1, y1)], colour(0).filled())))?;
+        chart.draw_series(std::iter::once(Rectangle::new(
+            [(x0, y0), (x1, y1)],
+            colour(0).filled(),
+        )))?;
         for (k, rings) in prepared.fills.iter().enumerate() {
             let c = colour(k + 1);
             chart.draw_series(rings.iter().map(|ring| Polygon::new(ring.clone(), c.filled())))?;
         }
         for (_, polylines) in &prepared.lines {
-            chart.draw_series(polylines.iter().map(|pl| PathElement::new(pl.clone(), BLACK.stroke_width(2))))?;
+            chart.draw_series(
+                polylines
+                    .iter()
+                    .map(|pl| PathElement::new(pl.clone(), BLACK.stroke_width(2))),
+            )?;
         }
         // Grid points as small dots, failed ones as crosses.
         let dots = self.x.iter().flat_map(|x| self.y.iter().map(move |y| (*x, *y)));
         chart.draw_series(dots.map(|p| Circle::new(p, 2, RGBColor(255, 255, 255).mix(0.5).filled())))?;
-        chart.draw_series(prepared.failed.iter().map(|p| Cross::new(*p, 7, RGBColor(255, 80, 80).stroke_width(3))))?;
+        chart.draw_series(
+            prepared
+                .failed
+                .iter()
+                .map(|p| Cross::new(*p, 7, RGBColor(255, 80, 80).stroke_width(3))),
+        )?;
         chart
             .configure_mesh()
             .disable_mesh()
@@ -162,7 +193,10 @@ impl Figure for ContourMap {
                     ));
                     let (tw, th) = main.estimate_text_size(&text, &style)?;
                     let (tw, th) = (tw as i32 / 2 + 4, th as i32 / 2 + 2);
-                    let bg = Rectangle::new([(at.0 - tw, at.1 - th), (at.0 + tw, at.1 + th)], WHITE.mix(0.85).filled());
+                    let bg = Rectangle::new(
+                        [(at.0 - tw, at.1 - th), (at.0 + tw, at.1 + th)],
+                        WHITE.mix(0.85).filled(),
+                    );
                     root.draw(&bg)?;
                     root.draw(&Text::new(text.clone(), at, style))?;
                 }
@@ -178,10 +212,21 @@ impl Figure for ContourMap {
             .right_y_label_area_size(110)
             .build_cartesian_2d(0.0..1.0, lo..hi)?;
         cb.draw_series((0..n_bands).map(|k| {
-            Rectangle::new([(0.0, prepared.levels[k]), (1.0, prepared.levels[k + 1])], colour(k).filled())
+            Rectangle::new(
+                [(0.0, prepared.levels[k]), (1.0, prepared.levels[k + 1])],
+                colour(k).filled(),
+            )
         }))?;
-        cb.draw_series(prepared.lines.iter().map(|(l, _)| PathElement::new(vec![(0.0, *l), (1.0, *l)], BLACK.stroke_width(2))))?;
-        cb.draw_series(std::iter::once(Rectangle::new([(0.0, lo), (1.0, hi)], BLACK.stroke_width(1))))?;
+        cb.draw_series(
+            prepared
+                .lines
+                .iter()
+                .map(|(l, _)| PathElement::new(vec![(0.0, *l), (1.0, *l)], BLACK.stroke_width(2))),
+        )?;
+        cb.draw_series(std::iter::once(Rectangle::new(
+            [(0.0, lo), (1.0, hi)],
+            BLACK.stroke_width(1),
+        )))?;
         cb.configure_mesh()
             .disable_mesh()
             .disable_x_axis()
@@ -263,7 +308,9 @@ fn keyhole(exterior: Vec<(f64, f64)>, holes: &[Vec<(f64, f64)>]) -> Vec<(f64, f6
             continue;
         }
         let d2 = |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).powi(2) + (a.1 - b.1).powi(2);
-        let k = (0..ring.len()).min_by(|&i, &j| d2(ring[i], hole[0]).total_cmp(&d2(ring[j], hole[0]))).unwrap_or(0);
+        let k = (0..ring.len())
+            .min_by(|&i, &j| d2(ring[i], hole[0]).total_cmp(&d2(ring[j], hole[0])))
+            .unwrap_or(0);
         let mut spliced = Vec::with_capacity(ring.len() + hole.len() + 3);
         spliced.extend_from_slice(&ring[..=k]);
         spliced.extend_from_slice(&hole);
@@ -337,7 +384,10 @@ fn label_anchor(pixels: &[(i32, i32)], placed: &[(i32, i32)], gap: f64) -> Optio
         }
         pixels[pixels.len() - 1]
     };
-    [0.5, 0.3, 0.7, 0.15, 0.85].into_iter().map(at).find(|p| placed.iter().all(|q| dist(*p, *q) >= gap))
+    [0.5, 0.3, 0.7, 0.15, 0.85]
+        .into_iter()
+        .map(at)
+        .find(|p| placed.iter().all(|q| dist(*p, *q) >= gap))
 }
 
 #[cfg(test)]
@@ -410,7 +460,11 @@ mod tests {
         let runs = interior_runs(ring, 3, 3);
         assert_eq!(runs.len(), 2, "{runs:?}");
         for run in &runs {
-            assert!(run.iter().all(|p| (p.x - 1.0).abs() < 1e-12 || (p.x - 2.0).abs() < 1e-12), "{run:?}");
+            assert!(
+                run.iter()
+                    .all(|p| (p.x - 1.0).abs() < 1e-12 || (p.x - 2.0).abs() < 1e-12),
+                "{run:?}"
+            );
             assert_eq!(run.len(), 3);
         }
         // A ring wholly inside stays one closed run.

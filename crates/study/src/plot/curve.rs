@@ -1,7 +1,8 @@
 //! Ankle utility against one parameter, with both models' cost of transport (the paper's Fig. 4).
 
 use super::{
-    label_font, padded_range, runs, tick, tick_font, title_font, DrawError, Figure, AASLIP_COLOUR, ASLIP_COLOUR,
+    label_font, padded_range, runs, tick, tick_font, title_font, DrawError, Figure, AASLIP_COLOUR,
+    ASLIP_COLOUR,
 };
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -34,10 +35,20 @@ impl Figure for UtilityCurve {
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError<DB>> {
         let Some((x0, x1)) = padded_range(self.x.iter().copied(), 0.0) else {
-            root.draw(&Text::new(format!("{}: no points", self.title), (40, 40), label_font()))?;
+            root.draw(&Text::new(
+                format!("{}: no points", self.title),
+                (40, 40),
+                label_font(),
+            ))?;
             return Ok(());
         };
-        let u_values = self.utility.iter().flatten().copied().chain([0.0]).chain(self.reference_levels.clone());
+        let u_values = self
+            .utility
+            .iter()
+            .flatten()
+            .copied()
+            .chain([0.0])
+            .chain(self.reference_levels.clone());
         let (u0, u1) = padded_range(u_values, 0.08).unwrap_or((0.0, 1.0));
         let cots = self.cot_aslip.iter().chain(&self.cot_aaslip).flatten().copied();
         let (c0, c1) = padded_range(cots, 0.08).unwrap_or((0.0, 1.0));
@@ -78,24 +89,30 @@ impl Figure for UtilityCurve {
         for (i, run) in runs(&self.x, &self.cot_aslip).into_iter().enumerate() {
             let s = chart.draw_secondary_series(LineSeries::new(run, ASLIP_COLOUR.stroke_width(3)))?;
             if i == 0 {
-                s.label("CoT ASLIP (right)")
-                    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 30, y)], ASLIP_COLOUR.stroke_width(3)));
+                s.label("CoT ASLIP (right)").legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 30, y)], ASLIP_COLOUR.stroke_width(3))
+                });
             }
         }
         for (i, run) in runs(&self.x, &self.cot_aaslip).into_iter().enumerate() {
-            let s = chart.draw_secondary_series(DashedLineSeries::new(run, 12, 6, AASLIP_COLOUR.stroke_width(3)))?;
+            let s = chart.draw_secondary_series(DashedLineSeries::new(
+                run,
+                12,
+                6,
+                AASLIP_COLOUR.stroke_width(3),
+            ))?;
             if i == 0 {
-                s.label("CoT AASLIP (right)")
-                    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 30, y)], AASLIP_COLOUR.stroke_width(3)));
+                s.label("CoT AASLIP (right)").legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 30, y)], AASLIP_COLOUR.stroke_width(3))
+                });
             }
         }
         for (i, run) in runs(&self.x, &self.utility).into_iter().enumerate() {
             chart.draw_series(LineSeries::new(run.clone(), BLACK.stroke_width(3)))?;
             let s = chart.draw_series(run.into_iter().map(|p| Circle::new(p, 4, BLACK.filled())))?;
             if i == 0 {
-                s.label("ankle utility U (left)").legend(|(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 30, y)], BLACK.stroke_width(3))
-                });
+                s.label("ankle utility U (left)")
+                    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 30, y)], BLACK.stroke_width(3)));
             }
         }
         let marks: Vec<(f64, f64)> = self
@@ -108,7 +125,11 @@ impl Figure for UtilityCurve {
             .collect();
         if !marks.is_empty() {
             chart
-                .draw_series(marks.into_iter().map(|p| Circle::new(p, 9, RGBColor(230, 140, 0).stroke_width(3))))?
+                .draw_series(
+                    marks
+                        .into_iter()
+                        .map(|p| Circle::new(p, 9, RGBColor(230, 140, 0).stroke_width(3))),
+                )?
                 .label("starts disagreed")
                 .legend(|(x, y)| Circle::new((x + 15, y), 8, RGBColor(230, 140, 0).stroke_width(3)));
         }
@@ -132,9 +153,15 @@ mod tests {
     fn writes_png_and_svg_with_content() {
         let x: Vec<f64> = (0..61).map(|i| 0.6 + 0.01 * i as f64).collect();
         let cot_a: Vec<Option<f64>> = x.iter().map(|h| Some(0.03 + 0.05 * (h - 0.6))).collect();
-        let u: Vec<Option<f64>> = x.iter().map(|h| Some(6.0 * (-((h - 0.95) / 0.02f64).powi(2)).exp())).collect();
-        let mut cot_b: Vec<Option<f64>> =
-            cot_a.iter().zip(&u).map(|(a, u)| Some(a.unwrap() * (1.0 - u.unwrap() / 100.0))).collect();
+        let u: Vec<Option<f64>> = x
+            .iter()
+            .map(|h| Some(6.0 * (-((h - 0.95) / 0.02f64).powi(2)).exp()))
+            .collect();
+        let mut cot_b: Vec<Option<f64>> = cot_a
+            .iter()
+            .zip(&u)
+            .map(|(a, u)| Some(a.unwrap() * (1.0 - u.unwrap() / 100.0)))
+            .collect();
         cot_b[10] = None;
         let curve = UtilityCurve {
             title: "test".into(),

@@ -1,7 +1,9 @@
 //! Figures of single gaits: the cycle drawn in space (Fig. 1) and the stance trajectories
 //! against time (Fig. 3).
 
-use super::{label_font, padded_range, tick, tick_font, title_font, DrawError, Figure, AASLIP_COLOUR, ASLIP_COLOUR};
+use super::{
+    label_font, padded_range, tick, tick_font, title_font, DrawError, Figure, AASLIP_COLOUR, ASLIP_COLOUR,
+};
 use gait::SolvedGait;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -31,7 +33,10 @@ pub fn body_path(g: &SolvedGait) -> Vec<(f64, f64)> {
     let fall = (-first.vy / grav).max(0.0);
     for i in 0..steps {
         let s = fall * (1.0 - i as f64 / steps as f64);
-        path.push((first.x - first.vx * s, first.y - first.vy * s - 0.5 * grav * s * s));
+        path.push((
+            first.x - first.vx * s,
+            first.y - first.vy * s - 0.5 * grav * s * s,
+        ));
     }
     path.extend(g.knots.iter().map(|k| (k.x, k.y)));
     let rise = (last.vy / grav).max(0.0);
@@ -48,7 +53,9 @@ fn instants(knots: usize, n: usize) -> Vec<usize> {
         return Vec::new();
     }
     let n = n.clamp(2, knots.max(2));
-    let mut v: Vec<usize> = (0..n).map(|i| ((knots - 1) as f64 * i as f64 / (n - 1) as f64).round() as usize).collect();
+    let mut v: Vec<usize> = (0..n)
+        .map(|i| ((knots - 1) as f64 * i as f64 / (n - 1) as f64).round() as usize)
+        .collect();
     v.dedup();
     v
 }
@@ -81,7 +88,11 @@ impl Figure for GaitCycle {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError<DB>> {
         let g = &self.gait;
         if g.knots.is_empty() {
-            root.draw(&Text::new(format!("{}: no trajectory", self.title), (40, 40), label_font()))?;
+            root.draw(&Text::new(
+                format!("{}: no trajectory", self.title),
+                (40, 40),
+                label_font(),
+            ))?;
             return Ok(());
         }
         let ((x0, x1), (y0, y1)) = self.ranges();
@@ -103,13 +114,24 @@ impl Figure for GaitCycle {
             .y_label_formatter(&|v| tick(*v))
             .draw()?;
         // Ground and foot.
-        chart.draw_series(std::iter::once(Rectangle::new([(x0, y0), (x1, 0.0)], RGBColor(225, 215, 195).filled())))?;
+        chart.draw_series(std::iter::once(Rectangle::new(
+            [(x0, y0), (x1, 0.0)],
+            RGBColor(225, 215, 195).filled(),
+        )))?;
         let lf = g.params.foot_length;
-        chart.draw_series(std::iter::once(PathElement::new(vec![(-lf / 2.0, 0.0), (lf / 2.0, 0.0)], BLACK.stroke_width(9))))?;
+        chart.draw_series(std::iter::once(PathElement::new(
+            vec![(-lf / 2.0, 0.0), (lf / 2.0, 0.0)],
+            BLACK.stroke_width(9),
+        )))?;
         // Comparison path.
         if let Some(c) = &self.compare {
             chart
-                .draw_series(DashedLineSeries::new(body_path(c), 10, 7, ASLIP_COLOUR.stroke_width(3)))?
+                .draw_series(DashedLineSeries::new(
+                    body_path(c),
+                    10,
+                    7,
+                    ASLIP_COLOUR.stroke_width(3),
+                ))?
                 .label(format!("{} body path", c.model.as_str().to_uppercase()))
                 .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 30, y)], ASLIP_COLOUR.stroke_width(3)));
         }
@@ -117,11 +139,23 @@ impl Figure for GaitCycle {
         let path = body_path(g);
         let steps = 40;
         let stance_end = steps + g.knots.len();
-        chart.draw_series(LineSeries::new(path[..=steps].to_vec(), AASLIP_COLOUR.stroke_width(2)))?;
-        chart.draw_series(LineSeries::new(path[stance_end - 1..].to_vec(), AASLIP_COLOUR.stroke_width(2)))?;
+        chart.draw_series(LineSeries::new(
+            path[..=steps].to_vec(),
+            AASLIP_COLOUR.stroke_width(2),
+        ))?;
+        chart.draw_series(LineSeries::new(
+            path[stance_end - 1..].to_vec(),
+            AASLIP_COLOUR.stroke_width(2),
+        ))?;
         chart
-            .draw_series(LineSeries::new(path[steps..stance_end].to_vec(), AASLIP_COLOUR.stroke_width(5)))?
-            .label(format!("{} body path (thick: stance)", g.model.as_str().to_uppercase()))
+            .draw_series(LineSeries::new(
+                path[steps..stance_end].to_vec(),
+                AASLIP_COLOUR.stroke_width(5),
+            ))?
+            .label(format!(
+                "{} body path (thick: stance)",
+                g.model.as_str().to_uppercase()
+            ))
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 30, y)], AASLIP_COLOUR.stroke_width(5)));
         // Legs at several instants, darker later in stance; the centre of pressure under each.
         let picks = instants(g.knots.len(), self.instants);
@@ -129,12 +163,27 @@ impl Figure for GaitCycle {
             let knot = &g.knots[k];
             let shade = 0.35 + 0.65 * n as f64 / (picks.len().max(2) - 1) as f64;
             let colour = BLACK.mix(shade);
-            chart.draw_series(std::iter::once(PathElement::new(vec![(0.0, 0.0), (knot.x, knot.y)], colour.stroke_width(4))))?;
-            chart.draw_series(std::iter::once(Circle::new((knot.x, knot.y), 11, colour.filled())))?;
-            chart.draw_series(std::iter::once(TriangleMarker::new((knot.cop, -0.025), 9, RGBColor(0, 140, 70).mix(shade).filled())))?;
+            chart.draw_series(std::iter::once(PathElement::new(
+                vec![(0.0, 0.0), (knot.x, knot.y)],
+                colour.stroke_width(4),
+            )))?;
+            chart.draw_series(std::iter::once(Circle::new(
+                (knot.x, knot.y),
+                11,
+                colour.filled(),
+            )))?;
+            chart.draw_series(std::iter::once(TriangleMarker::new(
+                (knot.cop, -0.025),
+                9,
+                RGBColor(0, 140, 70).mix(shade).filled(),
+            )))?;
         }
         chart
-            .draw_series(g.knots.iter().map(|k| Circle::new((k.cop, -0.05), 3, RGBColor(0, 140, 70).filled())))?
+            .draw_series(
+                g.knots
+                    .iter()
+                    .map(|k| Circle::new((k.cop, -0.05), 3, RGBColor(0, 140, 70).filled())),
+            )?
             .label("centre of pressure (markers: leg instants; dots: every knot)")
             .legend(|(x, y)| TriangleMarker::new((x + 15, y), 9, RGBColor(0, 140, 70).filled()));
         chart.draw_series(std::iter::once(Circle::new((0.0, 0.0), 7, WHITE.filled())))?;
@@ -143,9 +192,18 @@ impl Figure for GaitCycle {
         let (first, last) = (path[0], path[path.len() - 1]);
         let td = g.knots[0];
         let lo = g.knots[g.knots.len() - 1];
-        for (p, name) in [(first, "apex"), (last, "apex"), ((td.x, td.y), "touchdown"), ((lo.x, lo.y), "liftoff")] {
+        for (p, name) in [
+            (first, "apex"),
+            (last, "apex"),
+            ((td.x, td.y), "touchdown"),
+            ((lo.x, lo.y), "liftoff"),
+        ] {
             chart.draw_series(std::iter::once(Circle::new(p, 6, BLACK.filled())))?;
-            chart.draw_series(std::iter::once(Text::new(name.to_string(), (p.0, p.1 + 0.04 * (y1 - y0)), tick_font())))?;
+            chart.draw_series(std::iter::once(Text::new(
+                name.to_string(),
+                (p.0, p.1 + 0.04 * (y1 - y0)),
+                tick_font(),
+            )))?;
         }
         chart
             .configure_series_labels()
@@ -178,11 +236,7 @@ impl Figure for StanceTrajectories {
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError<DB>> {
         let (top, rest) = root.split_vertically(60);
-        top.draw(&Text::new(
-            self.title.clone(),
-            (30, 15),
-            title_font(),
-        ))?;
+        top.draw(&Text::new(self.title.clone(), (30, 15), title_font()))?;
         let panels: [(&str, Pick); 5] = [
             ("leg set point r0", |k| k.r0),
             ("leg actuator r0''", |k| k.r0_ddot),
@@ -202,7 +256,13 @@ impl Figure for StanceTrajectories {
         let half_foot = self.aaslip.params.foot_length / 2.0;
         for (n, ((name, pick), area)) in panels.iter().zip(&areas).enumerate() {
             let last = n + 1 == panels.len();
-            let mut values: Vec<f64> = self.aslip.knots.iter().chain(&self.aaslip.knots).map(pick).collect();
+            let mut values: Vec<f64> = self
+                .aslip
+                .knots
+                .iter()
+                .chain(&self.aaslip.knots)
+                .map(pick)
+                .collect();
             if last {
                 values.extend([-half_foot, half_foot]);
             }
@@ -242,7 +302,9 @@ impl Figure for StanceTrajectories {
                 let s = chart.draw_series(LineSeries::new(pts.clone(), colour.stroke_width(3)))?;
                 if n == 0 {
                     let label = format!("{} (CoT {:.5})", g.model.as_str().to_uppercase(), g.cot);
-                    s.label(label).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 30, y)], colour.stroke_width(3)));
+                    s.label(label).legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 30, y)], colour.stroke_width(3))
+                    });
                 }
                 chart.draw_series(pts.into_iter().map(|p| Circle::new(p, 3, colour.filled())))?;
             }
@@ -276,7 +338,11 @@ mod tests {
                 let t = t_total * s;
                 let x = -0.35 + 0.7 * s;
                 let y = 0.93 - 0.08 * (std::f64::consts::PI * s).sin();
-                let tau = if model == Model::Aaslip { -0.02 * (std::f64::consts::PI * s).sin() } else { 0.0 };
+                let tau = if model == Model::Aaslip {
+                    -0.02 * (std::f64::consts::PI * s).sin()
+                } else {
+                    0.0
+                };
                 let f = 2.5 * (std::f64::consts::PI * s).sin();
                 KnotRecord {
                     t,

@@ -7,11 +7,9 @@ mod contour_map;
 mod curve;
 mod gait_figs;
 
-
 pub use contour_map::ContourMap;
 pub use curve::UtilityCurve;
 pub use gait_figs::{body_path, GaitCycle, StanceTrajectories};
-
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -46,9 +44,14 @@ static FONT_BYTES: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 pub fn register_font() -> Result<(), PlotError> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     let ok = *REGISTERED.get_or_init(|| {
-        [FontStyle::Normal, FontStyle::Bold, FontStyle::Italic, FontStyle::Oblique]
-            .into_iter()
-            .all(|style| plotters::style::register_font(FONT_FAMILY, style, FONT_BYTES).is_ok())
+        [
+            FontStyle::Normal,
+            FontStyle::Bold,
+            FontStyle::Italic,
+            FontStyle::Oblique,
+        ]
+        .into_iter()
+        .all(|style| plotters::style::register_font(FONT_FAMILY, style, FONT_BYTES).is_ok())
     });
     if ok {
         Ok(())
@@ -76,7 +79,10 @@ pub fn save(figure: &impl Figure, stem: &Path) -> Result<[PathBuf; 2], PlotError
     let svg = stem.with_extension("svg");
     let fail = |path: &Path| {
         let path = path.display().to_string();
-        move |e: &dyn std::fmt::Display| PlotError::Draw { path: path.clone(), message: e.to_string() }
+        move |e: &dyn std::fmt::Display| PlotError::Draw {
+            path: path.clone(),
+            message: e.to_string(),
+        }
     };
     {
         let root = BitMapBackend::new(&png, figure.size()).into_drawing_area();
@@ -164,7 +170,9 @@ pub(crate) fn padded_range(values: impl IntoIterator<Item = f64>, pad: f64) -> O
     let (lo, hi) = values
         .into_iter()
         .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
     if !lo.is_finite() {
         return None;
     }
@@ -242,11 +250,16 @@ pub(crate) mod testing {
     pub fn assert_real_figure(stem: &Path, min_colours: usize) {
         let (w, h, colours) = png_colours(&stem.with_extension("png"));
         assert!(w > 100 && h > 100, "{w}x{h}");
-        assert!(colours >= min_colours, "{} has only {colours} colours", stem.display());
+        assert!(
+            colours >= min_colours,
+            "{} has only {colours} colours",
+            stem.display()
+        );
         let svg = std::fs::read_to_string(stem.with_extension("svg")).unwrap();
         assert!(svg.starts_with("<svg") || svg.contains("<svg "), "not an svg");
         assert!(svg.trim_end().ends_with("</svg>"));
-        let shapes = svg.matches("<polyline").count() + svg.matches("<polygon").count() + svg.matches("<path").count();
+        let shapes =
+            svg.matches("<polyline").count() + svg.matches("<polygon").count() + svg.matches("<path").count();
         assert!(shapes >= 3, "{} has {shapes} shapes", stem.display());
         assert!(svg.contains("<text"), "svg without text");
     }
@@ -270,7 +283,10 @@ mod tests {
     fn runs_split_at_gaps() {
         let x = [0.0, 1.0, 2.0, 3.0, 4.0];
         let y = [Some(1.0), None, Some(2.0), Some(f64::NAN), Some(3.0)];
-        assert_eq!(runs(&x, &y), vec![vec![(0.0, 1.0)], vec![(2.0, 2.0)], vec![(4.0, 3.0)]]);
+        assert_eq!(
+            runs(&x, &y),
+            vec![vec![(0.0, 1.0)], vec![(2.0, 2.0)], vec![(4.0, 3.0)]]
+        );
     }
 
     #[test]

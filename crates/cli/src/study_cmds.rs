@@ -1,0 +1,282 @@
+//! The study subcommands: `sweep`, `export`, `plot`, `reproduce`.
+
+use clap::{Args, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use study::grid::{Axis, Grid, ParamName};
+use study::store::Store;
+use study::sweep::{set_param, SweepSpec};
+
+/// The study subcommands, flattened into the binary's command list.
+#[derive(Debug, Subcommand)]
+pub enum StudyCommand {
+    /// Compute the ankle utility over a 1-D or 2-D grid of parameters into a resumable store.
+    Sweep(SweepArgs),
+    /// Write a store's finished points as CSV, one row per grid point.
+    Export(ExportArgs),
+    /// Draw the figures of every sweep in a store (PNG and SVG).
+    Plot(PlotArgs),
+    /// Recompute every sweep and figure of the paper and write REPORT.md beside them.
+    Reproduce(ReproduceArgs),
+}
+
+/// Parses `NAME=START:STOP:STEP[,…]` for clap (a bad spec is a usage error, exit 2).
+fn parse_axis(text: &str) -> Result<Axis, String> {
+    text.parse::<Axis>().map_err(|e| e.to_string())
+}
+
+/// Values of the fixed gait and model parameters (defaults: the paper's nominal values).
+#[derive(Debug, Clone, Args)]
+pub struct FixedArgs {
+    /// Apex height h.
+    #[arg(long, value_name = "H")]
+    pub apex_height: Option<f64>,
+    /// Apex horizontal velocity v.
+    #[arg(long, value_name = "V")]
+    pub apex_velocity: Option<f64>,
+    /// Cost weight α in [0, 1].
+    #[arg(long, value_name = "A")]
+    pub alpha: Option<f64>,
+    /// Leg damping c.
+    #[arg(long, value_name = "C")]
+    pub damping: Option<f64>,
+    /// Leg stiffness k.
+    #[arg(long, value_name = "K")]
+    pub stiffness: Option<f64>,
+    /// Body mass m.
+    #[arg(long, value_name = "M")]
+    pub mass: Option<f64>,
+    /// Gravity g.
+    #[arg(long, value_name = "G")]
+    pub gravity: Option<f64>,
+    /// Leg length l0.
+    #[arg(long, value_name = "L0")]
+    pub leg_length: Option<f64>,
+    /// Foot length lf.
+    #[arg(long, value_name = "LF")]
+    pub foot_length: Option<f64>,
+    /// Thermal loss coefficient of the leg actuator.
+    #[arg(long, value_name = "R")]
+    pub r_leg: Option<f64>,
+    /// Thermal loss coefficient of the ankle actuator.
+    #[arg(long, value_name = "R")]
+    pub r_ankle: Option<f64>,
+    /// Collocation knots N.
+    #[arg(long, value_name = "N")]
+    pub knots: Option<usize>,
+}
+
+impl FixedArgs {
+    fn given(&self) -> Vec<(ParamName, f64)> {
+        let all = [
+            (ParamName::ApexHeight, self.apex_height),
+            (ParamName::ApexVelocity, self.apex_velocity),
+            (ParamName::Alpha, self.alpha),
+            (ParamName::Damping, self.damping),
+            (ParamName::Stiffness, self.stiffness),
+            (ParamName::Mass, self.mass),
+            (ParamName::Gravity, self.gravity),
+            (ParamName::LegLength, self.leg_length),
+            (ParamName::FootLength, self.foot_length),
+            (ParamName::RLeg, self.r_leg),
+            (ParamName::RAnkle, self.r_ankle),
+        ];
+        all.into_iter().filter_map(|(n, v)| v.map(|v| (n, v))).collect()
+    }
+}
+
+/// `aaslip sweep`.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// A varied parameter: NAME=START:STOP:STEP (STOP included), or several comma-separated
+    /// ranges and values to refine part of the axis. Give once or twice.
+    #[arg(long = "vary", value_name = "NAME=START:STOP:STEP", value_parser = parse_axis, required = true)]
+    pub vary: Vec<Axis>,
+    /// Results file (SQLite); rerunning the same sweep resumes it.
+    #[arg(long, value_name = "FILE", default_value = "sweep.sqlite")]
+    pub db: PathBuf,
+    /// Worker threads (default: all cores).
+    #[arg(long, value_name = "J")]
+    pub jobs: Option<usize>,
+    /// A name for the sweep (part of its identity in the store).
+    #[arg(long, default_value = "sweep")]
+    pub label: String,
+    #[command(flatten)]
+    pub fixed: FixedArgs,
+}
+
+/// `aaslip export`.
+#[derive(Debug, Args)]
+pub struct ExportArgs {
+    /// Results file.
+    #[arg(long, value_name = "FILE")]
+    pub db: PathBuf,
+    /// Output CSV file (`-` for standard output).
+    #[arg(long, value_name = "OUT")]
+    pub csv: PathBuf,
+    /// Only this sweep (default: every sweep in the file).
+    #[arg(long, value_name = "ID")]
+    pub sweep: Option<i64>,
+    /// Also write solve times (which differ from run to run).
+    #[arg(long)]
+    pub times: bool,
+}
+
+/// `aaslip plot`.
+#[derive(Debug, Args)]
+pub struct PlotArgs {
+    /// Results file.
+    #[arg(long, value_name = "FILE")]
+    pub db: PathBuf,
+    /// Directory for the figures.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// `aaslip reproduce`.
+#[derive(Debug, Args)]
+pub struct ReproduceArgs {
+    /// Output directory (figures, REPORT.md, results.sqlite; reused on a second run).
+    #[arg(long, value_name = "DIR", default_value = "reproduction")]
+    pub out: PathBuf,
+    /// Coarse grids for a quick check (CI).
+    #[arg(long)]
+    pub quick: bool,
+    /// Worker threads (default: all cores).
+    #[arg(long, value_name = "J")]
+    pub jobs: Option<usize>,
+}
+
+fn default_jobs(jobs: Option<usize>) -> usize {
+    jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1)
+}
+
+fn fail(message: impl std::fmt::Display) -> ExitCode {
+    eprintln!("error: {message}");
+    ExitCode::FAILURE
+}
+
+/// Runs a study subcommand.
+pub fn run(command: StudyCommand) -> ExitCode {
+    match command {
+        StudyCommand::Sweep(a) => sweep(a),
+        StudyCommand::Export(a) => export(a),
+        StudyCommand::Plot(a) => plot(a),
+        StudyCommand::Reproduce(a) => reproduce(a),
+    }
+}
+
+fn usage(message: impl std::fmt::Display) -> ExitCode {
+    eprintln!("error: {message}");
+    ExitCode::from(2)
+}
+
+fn sweep(a: SweepArgs) -> ExitCode {
+    let grid = match Grid::new(a.vary) {
+        Ok(g) => g,
+        Err(e) => return usage(e),
+    };
+    let mut spec = SweepSpec::new(a.label, grid);
+    for (name, value) in a.fixed.given() {
+        if spec.grid.varies(name) {
+            return usage(format!("--{name} is both varied and fixed"));
+        }
+        set_param(&mut spec.params, &mut spec.targets, name, value);
+    }
+    if let Some(k) = a.fixed.knots {
+        spec.transcription.knots = k;
+    }
+    if let Err(e) = spec.validate() {
+        return usage(e);
+    }
+    let mut store = match Store::open(&a.db) {
+        Ok(s) => s,
+        Err(e) => return fail(format!("{}: {e}", a.db.display())),
+    };
+    let progress = study::progress::auto();
+    match study::sweep::run(&mut store, &spec, default_jobs(a.jobs), progress.as_ref()) {
+        Ok(s) => {
+            println!(
+                "sweep {} in {}: {} points ({} computed now, {} reused), {} failed, {} with disagreeing starts, {:.1} s",
+                s.sweep_id,
+                a.db.display(),
+                s.total,
+                s.computed,
+                s.already_done,
+                s.failed,
+                s.disagreements,
+                s.seconds
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => fail(e),
+    }
+}
+
+fn open_existing(db: &std::path::Path) -> Result<Store, ExitCode> {
+    if !db.exists() {
+        return Err(fail(format!("{}: no such results file", db.display())));
+    }
+    Store::open(db).map_err(|e| fail(format!("{}: {e}", db.display())))
+}
+
+fn export(a: ExportArgs) -> ExitCode {
+    let store = match open_existing(&a.db) {
+        Ok(s) => s,
+        Err(code) => return code,
+    };
+    let columns = study::export::Columns { times: a.times };
+    let result = if a.csv.as_os_str() == "-" {
+        study::export::write_csv(&store, a.sweep, columns, &mut std::io::stdout().lock())
+    } else {
+        match std::fs::File::create(&a.csv) {
+            Ok(f) => study::export::write_csv(&store, a.sweep, columns, &mut std::io::BufWriter::new(f)),
+            Err(e) => return fail(format!("{}: {e}", a.csv.display())),
+        }
+    };
+    match result {
+        Ok(rows) => {
+            if a.csv.as_os_str() != "-" {
+                eprintln!("wrote {rows} rows to {}", a.csv.display());
+            }
+            ExitCode::SUCCESS
+        }
+        // A closed pipe (`| head`) is the reader's choice, not a failure.
+        Err(study::export::ExportError::Io(e)) if e.kind() == std::io::ErrorKind::BrokenPipe => {
+            ExitCode::SUCCESS
+        }
+        Err(e) => fail(e),
+    }
+}
+
+fn plot(a: PlotArgs) -> ExitCode {
+    let store = match open_existing(&a.db) {
+        Ok(s) => s,
+        Err(code) => return code,
+    };
+    match study::figures::all_figures(&store, &a.out) {
+        Ok((files, skipped)) => {
+            for s in &skipped {
+                eprintln!("skipped: {s}");
+            }
+            for f in &files {
+                println!("{}", f.display());
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => fail(e),
+    }
+}
+
+fn reproduce(a: ReproduceArgs) -> ExitCode {
+    let progress = study::progress::auto();
+    match study::reproduce::reproduce(&a.out, a.quick, default_jobs(a.jobs), progress.as_ref()) {
+        Ok(o) => {
+            println!("report: {}", o.report.display());
+            println!("figures: {}", o.figures.len());
+            ExitCode::SUCCESS
+        }
+        Err(e) => fail(e),
+    }
+}
