@@ -11,3 +11,6 @@ pub mod progress;
 pub mod reproduce;
 pub mod store;
 pub mod sweep;
+
+#[cfg(test)]
+pub(crate) mod testutil;

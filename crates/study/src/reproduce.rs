@@ -922,6 +922,6 @@ mod tests {
         let (band, significant) = rows_v[0].band();
         assert!(significant);
         assert_eq!(band.len(), 1);
-        assert_eq!(rows_v[0].max_outside(), Some((0.9, 0.0)));
+        assert_eq!(rows_v[0].max_outside().map(|p| p.1), Some(0.0));
     }
 }

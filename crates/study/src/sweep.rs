@@ -500,3 +500,197 @@ fn combine(
         neighbour: warm.and(neighbour),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::Axis;
+    use crate::testutil::synthetic;
+    use gait::{Attempt, Model};
+
+    fn grid(spec: &str) -> Grid {
+        Grid::new(vec![spec.parse::<Axis>().unwrap()]).unwrap()
+    }
+
+    fn gait_with(model: Model, cot: f64, optimal: bool, warm: bool) -> SolvedGait {
+        let mut g = synthetic(model);
+        g.cot = cot;
+        g.status = if optimal {
+            nlp::Status::Optimal
+        } else {
+            nlp::Status::IterationLimit
+        };
+        g.start = if warm {
+            gait::Start::Warm
+        } else {
+            gait::Start::Cold
+        };
+        g.solve_seconds = 0.5;
+        g
+    }
+
+    fn result(aslip: SolvedGait, aaslip: SolvedGait, start: AaslipStart) -> UtilityResult {
+        let attempt = Attempt {
+            start,
+            status: aaslip.status,
+            cot: aaslip.cot,
+            iterations: aaslip.iterations,
+            solve_seconds: aaslip.solve_seconds,
+        };
+        let u =
+            (aslip.is_optimal() && aaslip.is_optimal()).then(|| 100.0 * (aslip.cot - aaslip.cot) / aslip.cot);
+        UtilityResult {
+            aslip,
+            aaslip,
+            utility_percent: u,
+            aaslip_start: start,
+            aaslip_cold_cot: None,
+            aaslip_warm_cot: None,
+            aaslip_neighbour_cot: None,
+            attempts: vec![attempt],
+        }
+    }
+
+    #[test]
+    fn definition_names_fixed_values_and_omits_varied_ones() {
+        let mut spec = SweepSpec::new("t", grid("alpha=0:1:0.5"));
+        spec.params.damping = 0.3;
+        let def = spec.definition().unwrap();
+        assert!(!def.fixed.contains_key(&ParamName::Alpha));
+        assert_eq!(def.fixed[&ParamName::Damping], 0.3);
+        assert_eq!(def.fixed.len(), ParamName::ALL.len() - 1);
+        // The value of a varied parameter in the fixed settings does not matter.
+        let mut other = spec.clone();
+        other.targets.alpha = 0.9;
+        assert_eq!(
+            other.definition().unwrap().canonical_json().unwrap(),
+            def.canonical_json().unwrap()
+        );
+        // Anything else does.
+        other.transcription.knots = 20;
+        assert_ne!(
+            other.definition().unwrap().canonical_json().unwrap(),
+            def.canonical_json().unwrap()
+        );
+        let p = spec.grid.point(2).unwrap();
+        assert_eq!(spec.at(&p).1.alpha, 1.0);
+    }
+
+    #[test]
+    fn invalid_points_are_refused_before_solving() {
+        let spec = SweepSpec::new("t", grid("alpha=0.5:1.5:0.5"));
+        let err = spec.validate().unwrap_err().to_string();
+        assert!(err.contains("alpha=1.5") && err.contains("[0, 1]"), "{err}");
+        let mut store = Store::in_memory().unwrap();
+        assert!(run(&mut store, &spec, 1, &crate::progress::Silent).is_err());
+        assert!(
+            store.sweeps().unwrap().is_empty(),
+            "nothing stored for an invalid sweep"
+        );
+    }
+
+    #[test]
+    fn combine_keeps_the_better_start_and_flags_disagreement() {
+        let point = grid("alpha=0:1:0.5").point(1).unwrap();
+        let cold = result(
+            gait_with(Model::Aslip, 0.050, true, false),
+            gait_with(Model::Aaslip, 0.049, true, false),
+            AaslipStart::FromAslip,
+        );
+        let warm = result(
+            gait_with(Model::Aslip, 0.048, true, true),
+            gait_with(Model::Aaslip, 0.0490000001, true, true),
+            AaslipStart::FromNeighbour,
+        );
+        let r = combine(&point, &cold, Some(&warm), Some(0));
+        assert_eq!(r.aslip.start, Start::Neighbour);
+        assert_eq!(r.aslip.cot, Some(0.048));
+        assert!(r.aslip.disagree, "0.050 vs 0.048 is beyond the threshold");
+        assert_eq!(
+            r.aaslip.start,
+            Start::Aslip,
+            "cold stage wins, ties within threshold do not flag"
+        );
+        assert!(!r.aaslip.disagree);
+        assert_eq!(r.neighbour, Some(0));
+        assert!((r.utility_percent.unwrap() - 100.0 * (0.048 - 0.049) / 0.048).abs() < 1e-12);
+        assert_eq!(r.aslip.seconds, 1.0);
+        // The stored solution carries the trajectory but not the optimizer's raw point.
+        let g: SolvedGait = serde_json::from_str(r.aaslip.solution_json.as_deref().unwrap()).unwrap();
+        assert_eq!(g.knots.len(), 30);
+        assert!(g.raw.x.is_empty());
+    }
+
+    #[test]
+    fn combine_without_neighbour_or_convergence() {
+        let point = grid("alpha=0:1:0.5").point(0).unwrap();
+        let cold = result(
+            gait_with(Model::Aslip, 0.05, false, false),
+            gait_with(Model::Aaslip, 0.04, true, false),
+            AaslipStart::Cold,
+        );
+        let r = combine(&point, &cold, None, Some(3));
+        assert_eq!(r.neighbour, None);
+        assert_eq!(r.aslip.status, "iteration_limit");
+        assert_eq!(r.aslip.start, Start::None);
+        assert_eq!(r.utility_percent, None);
+        assert_eq!(r.aaslip.start, Start::Cold);
+        assert_eq!(r.aaslip.cot_neighbour, None);
+    }
+
+    #[test]
+    fn seeds_with_nan_are_marked_for_recomputation() {
+        let ok = result(
+            gait_with(Model::Aslip, 0.05, true, false),
+            gait_with(Model::Aaslip, 0.04, true, false),
+            AaslipStart::Cold,
+        );
+        let text = encode_seed(&ok).unwrap();
+        assert_eq!(
+            serde_json::from_str::<Option<UtilityResult>>(&text)
+                .unwrap()
+                .as_ref(),
+            Some(&ok)
+        );
+        let mut bad = ok.clone();
+        bad.aslip.cot = f64::NAN;
+        assert_eq!(encode_seed(&bad).unwrap(), "null");
+    }
+
+    #[test]
+    fn run_resumes_and_does_not_depend_on_jobs() {
+        let spec = SweepSpec::new("t", grid("apex-height=0.95:1.0:0.05"));
+        let strip = |mut p: PointRecord| {
+            for m in [&mut p.aslip, &mut p.aaslip] {
+                m.seconds = 0.0;
+                m.solution_json = None;
+            }
+            p
+        };
+        let mut one = Store::in_memory().unwrap();
+        let s1 = run(&mut one, &spec, 1, &crate::progress::Silent).unwrap();
+        assert_eq!((s1.total, s1.computed, s1.already_done), (2, 2, 0));
+        let again = run(&mut one, &spec, 1, &crate::progress::Silent).unwrap();
+        assert_eq!((again.computed, again.already_done), (0, 2));
+        let mut two = Store::in_memory().unwrap();
+        run(&mut two, &spec, 2, &crate::progress::Silent).unwrap();
+        let a: Vec<PointRecord> = one
+            .points(s1.sweep_id, true)
+            .unwrap()
+            .into_iter()
+            .map(strip)
+            .collect();
+        let b: Vec<PointRecord> = two
+            .points(s1.sweep_id, true)
+            .unwrap()
+            .into_iter()
+            .map(strip)
+            .collect();
+        assert_eq!(a, b);
+        assert_eq!(
+            one.seed_indices(s1.sweep_id).unwrap().len(),
+            0,
+            "seeds dropped when done"
+        );
+    }
+}
