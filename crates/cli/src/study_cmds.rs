@@ -11,7 +11,7 @@ use study::sweep::{set_param, SweepSpec};
 #[derive(Debug, Subcommand)]
 pub enum StudyCommand {
     /// Compute the ankle utility over a 1-D or 2-D grid of parameters into a resumable store.
-    Sweep(SweepArgs),
+    Sweep(Box<SweepArgs>),
     /// Write a store's finished points as CSV, one row per grid point.
     Export(ExportArgs),
     /// Draw the figures of every sweep in a store (PNG and SVG).
@@ -160,7 +160,7 @@ fn fail(message: impl std::fmt::Display) -> ExitCode {
 /// Runs a study subcommand.
 pub fn run(command: StudyCommand) -> ExitCode {
     match command {
-        StudyCommand::Sweep(a) => sweep(a),
+        StudyCommand::Sweep(a) => sweep(*a),
         StudyCommand::Export(a) => export(a),
         StudyCommand::Plot(a) => plot(a),
         StudyCommand::Reproduce(a) => reproduce(a),
