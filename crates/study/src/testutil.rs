@@ -37,6 +37,7 @@ pub fn synthetic(model: Model) -> SolvedGait {
     SolvedGait {
         model,
         status: nlp::Status::Optimal,
+        solver_stats: nlp::Statistics::default(),
         cot: 0.05,
         energy: 0.05,
         distance: 1.0,
