@@ -183,7 +183,10 @@ impl SolvedGait {
 
 /// Default solver settings for gait problems.
 pub fn default_solver_options() -> nlp::Options {
-    nlp::Options::default()
+    nlp::Options {
+        tol: 1e-9,
+        ..nlp::Options::default()
+    }
 }
 
 /// Solves gaits of one shape (model and transcription) again and again, reusing the problem
