@@ -230,6 +230,7 @@ pub fn utility_json(u: &UtilityResult) -> Value {
         "aaslip_warm_cot": u.aaslip_warm_cot,
         "aaslip_neighbour_cot": u.aaslip_neighbour_cot,
         "attempts": u.attempts,
+        "polish_tol": u.polish_tol,
     })
 }
 

@@ -35,10 +35,10 @@ pub use error::GaitError;
 pub use params::{GaitSpec, GaitTargets, Method, Model, ModelParams, Objective, Transcription, MAX_KNOTS};
 pub use solve::{
     default_solver_options, solve, solve_warm, status_word, GaitSolver, KnotRecord, RawPoint, SolvedGait,
-    Start, Verification,
+    Start, Verification, POLISH_MAX_ITER,
 };
 pub use transcription::GaitProblem;
-pub use utility::{ankle_utility, AaslipStart, Attempt, UtilityResult, UtilitySolver};
+pub use utility::{ankle_utility, AaslipStart, Attempt, UtilityResult, UtilitySolver, POLISH_TOLS};
 
 /// The version of this library, recorded in every output.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

@@ -145,6 +145,10 @@ pub struct SolvedGait {
     pub max_constraint_violation: f64,
     /// How the solve was started.
     pub start: Start,
+    /// Whether the result was polished by a warm re-solve at a tighter tolerance (see
+    /// [`GaitSolver::polish`]); iterations and seconds then include both solves.
+    #[serde(default)]
+    pub polished: bool,
     /// Simulation check of the result (absent if the simulation failed).
     pub verification: Option<Verification>,
     /// One record per knot.
@@ -180,6 +184,9 @@ impl SolvedGait {
         }
     }
 }
+
+/// Iteration limit of [`GaitSolver::polish`].
+pub const POLISH_MAX_ITER: usize = 15;
 
 /// Default solver settings for gait problems.
 pub fn default_solver_options() -> nlp::Options {
@@ -266,6 +273,35 @@ impl GaitSolver {
         Ok(self.record(&sol, secs, Start::Warm))
     }
 
+    /// Re-solve a converged gait warm-started from itself with the tolerance tightened to `tol`
+    /// (at most [`POLISH_MAX_ITER`] iterations). An interior-point optimum carries an error of
+    /// about the number of active inequalities times the final barrier parameter; polishing cuts
+    /// it, typically in one or two iterations, which matters when two optima are compared (the
+    /// ankle utility). Returns the polished gait (iterations and seconds include both solves)
+    /// if that solve converged, `None` otherwise or if `gait` had not converged.
+    pub fn polish(&mut self, gait: &SolvedGait, tol: f64) -> Result<Option<SolvedGait>, GaitError> {
+        if !gait.is_optimal() {
+            return Ok(None);
+        }
+        let saved = self.solver.options().clone();
+        {
+            let o = self.solver.options_mut();
+            o.tol = tol;
+            o.max_iter = POLISH_MAX_ITER;
+        }
+        let result = self.solve_warm(&gait.params, &gait.targets(), gait);
+        *self.solver.options_mut() = saved;
+        let mut q = result?;
+        if !q.is_optimal() {
+            return Ok(None);
+        }
+        q.iterations += gait.iterations;
+        q.solve_seconds += gait.solve_seconds;
+        q.start = gait.start;
+        q.polished = true;
+        Ok(Some(q))
+    }
+
     /// The cold-start guess for a gait, as a record (status `invalid_problem`, zero iterations),
     /// to inspect or plot.
     pub fn guess(&mut self, params: &ModelParams, targets: &GaitTargets) -> Result<SolvedGait, GaitError> {
@@ -314,6 +350,7 @@ impl GaitSolver {
             solve_seconds: secs,
             max_constraint_violation,
             start,
+            polished: false,
             verification,
             knots,
             solver_stats: sol.stats.clone(),

@@ -1,6 +1,8 @@
 //! The ankle utility `U = 100 (CoT_ASLIP − CoT_AASLIP) / CoT_ASLIP`, computed honestly: the
 //! ASLIP first, then the AASLIP from several starts (cold, and warm from the ASLIP optimum, where
-//! `τ ≡ 0` is feasible), keeping the best.
+//! `τ ≡ 0` is feasible), keeping the best. The converged solves are polished (see
+//! [`GaitSolver::polish`]) to a common tolerance, so that the CoTs are compared at the same,
+//! tight accuracy.
 
 use serde::{Deserialize, Serialize};
 
@@ -55,7 +57,13 @@ pub struct UtilityResult {
     pub aaslip_neighbour_cot: Option<f64>,
     /// Every AASLIP solve made, in order.
     pub attempts: Vec<Attempt>,
+    /// Tolerance all the compared solves were polished to (absent if polishing failed and the
+    /// solver's own tolerance applies).
+    pub polish_tol: Option<f64>,
 }
+
+/// Tolerances tried, tightest first, to polish the compared solves to a common accuracy.
+pub const POLISH_TOLS: [f64; 2] = [1e-10, 1e-9];
 
 impl UtilityResult {
     /// Whether both the ASLIP and the kept AASLIP solve converged.
@@ -125,6 +133,35 @@ impl UtilitySolver {
             results.push((AaslipStart::Cold, self.aaslip.solve(params, targets)?));
         }
 
+        // Compare at a common accuracy: polish the ASLIP and every converged AASLIP at the
+        // tightest tolerance all of them reach.
+        let mut polish_tol = None;
+        for tol in POLISH_TOLS {
+            let Some(a) = self.aslip.polish(&aslip, tol)? else {
+                continue;
+            };
+            let mut polished = Vec::with_capacity(results.len());
+            let mut all = true;
+            for (s, g) in &results {
+                if g.is_optimal() {
+                    match self.aaslip.polish(g, tol)? {
+                        Some(q) => polished.push((*s, q)),
+                        None => {
+                            all = false;
+                            break;
+                        }
+                    }
+                } else {
+                    polished.push((*s, g.clone()));
+                }
+            }
+            if all {
+                aslip = a;
+                results = polished;
+                polish_tol = Some(tol);
+                break;
+            }
+        }
         let attempts: Vec<Attempt> = results
             .iter()
             .map(|(s, g)| Attempt {
@@ -165,6 +202,7 @@ impl UtilitySolver {
             aaslip_warm_cot,
             aaslip_neighbour_cot,
             attempts,
+            polish_tol,
         })
     }
 }
