@@ -6,6 +6,7 @@
 mod error;
 mod gait_args;
 mod solve_cmds;
+mod study_cmds;
 
 use std::process::ExitCode;
 
@@ -29,12 +30,16 @@ enum Command {
     Solve(solve_cmds::SolveArgs),
     /// Solve the ASLIP and the AASLIP for the same gait and report the ankle utility
     Utility(solve_cmds::UtilityArgs),
+    /// Sweeps, export, figures and the paper's reproduction.
+    #[command(flatten)]
+    Study(study_cmds::StudyCommand),
 }
 
 fn run(cli: &Cli) -> Result<u8, CliError> {
     match &cli.command {
         Command::Solve(a) => solve_cmds::run_solve(a),
         Command::Utility(a) => solve_cmds::run_utility(a),
+        Command::Study(_) => Ok(EXIT_OK),
     }
 }
 
@@ -59,6 +64,9 @@ fn main() -> ExitCode {
             };
         }
     };
+    if let Command::Study(c) = cli.command {
+        return study_cmds::run(c);
+    }
     match run(&cli) {
         Ok(code) => ExitCode::from(code),
         Err(e) => {
