@@ -25,7 +25,7 @@ const FORCE_MARGIN: f64 = 0.8;
 /// Shortest leg the guess aims to stay above, as a fraction of `l0`.
 const SHORTEST_LEG: f64 = 0.55;
 /// Samples of the impulse quadrature.
-const SAMPLES: usize = 100;
+const SAMPLES: usize = 64;
 
 /// The guessed stance of a given duration.
 #[derive(Debug, Clone, Copy)]
@@ -90,15 +90,11 @@ impl Arc {
         // Dip so that ∫ F y/r dt = m (g T − 2 ẏ_td); the impulse grows with the dip.
         let need = p.mass * (g * t - 2.0 * vy_td);
         let plain = -vy_td * t / PI;
-        let (mut lo, mut hi) = (-0.9 * plain, (y_td - plain - SHORTEST_LEG * l0).max(-0.9 * plain));
-        for _ in 0..50 {
-            arc.dip = 0.5 * (lo + hi);
-            if arc.impulse(ctx) < need {
-                lo = arc.dip;
-            } else {
-                hi = arc.dip;
-            }
-        }
+        let (lo, hi) = (-0.9 * plain, (y_td - plain - SHORTEST_LEG * l0).max(-0.9 * plain));
+        arc.dip = root_in(lo, hi, |dip| {
+            arc.dip = dip;
+            arc.impulse(ctx) - need
+        });
         arc
     }
 
@@ -174,6 +170,42 @@ impl Arc {
     }
 }
 
+/// A root of the increasing function `f` in `[lo, hi]` by the Illinois variant of regula falsi
+/// (the nearer end if `f` does not change sign there).
+fn root_in(mut lo: f64, mut hi: f64, mut f: impl FnMut(f64) -> f64) -> f64 {
+    let (mut flo, mut fhi) = (f(lo), f(hi));
+    if flo >= 0.0 {
+        return lo;
+    }
+    if fhi <= 0.0 {
+        return hi;
+    }
+    let mut side = 0;
+    for _ in 0..60 {
+        let x = (lo * fhi - hi * flo) / (fhi - flo);
+        let fx = f(x);
+        if fx.abs() <= 1e-12 || (hi - lo) <= 1e-12 * (1.0 + x.abs()) {
+            return x;
+        }
+        if fx < 0.0 {
+            lo = x;
+            flo = fx;
+            if side == -1 {
+                fhi *= 0.5;
+            }
+            side = -1;
+        } else {
+            hi = x;
+            fhi = fx;
+            if side == 1 {
+                flo *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
 /// The guessed stance.
 pub(crate) fn stance_time(ctx: &Ctx) -> Arc {
     let p = &ctx.params;
@@ -189,7 +221,7 @@ pub(crate) fn stance_time(ctx: &Ctx) -> Arc {
     let shortest = (0.5 * natural).max(t_min);
     let mut best = nominal;
     let mut best_ok: Option<Arc> = None;
-    let steps = 40;
+    let steps = 24;
     for i in 0..=steps {
         let t = shortest + (longest - shortest) * i as f64 / steps as f64;
         let arc = Arc::new(ctx, t);
