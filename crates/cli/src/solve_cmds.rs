@@ -148,6 +148,31 @@ fn fmt_opt(v: Option<f64>, digits: usize) -> String {
     v.map_or("-".into(), |v| format!("{v:.digits$}"))
 }
 
+/// The first line of every summary: the tool, its version and every setting.
+pub fn settings_line(command: &str, gait: &GaitArgs) -> String {
+    let (p, t, tr) = (gait.params(), gait.targets(), gait.transcription());
+    format!(
+        "aaslip {} {command}: m = {}, g = {}, k = {}, c = {}, l0 = {}, lf = {}, R_leg = {}, R_ankle = {}; \
+         h = {}, v = {}, alpha = {}; {} knots, {}, {} objective (epsilon {})\n",
+        gait::VERSION,
+        p.mass,
+        p.gravity,
+        p.stiffness,
+        p.damping,
+        p.leg_length,
+        p.foot_length,
+        p.r_leg,
+        p.r_ankle,
+        t.apex_height,
+        t.apex_velocity,
+        t.alpha,
+        tr.knots,
+        tr.method.as_str(),
+        tr.objective.as_str(),
+        tr.smoothing_epsilon
+    )
+}
+
 /// The human summary of one gait.
 pub fn gait_summary(g: &SolvedGait) -> String {
     let mut s = String::new();
@@ -209,6 +234,7 @@ pub fn run_solve(args: &SolveArgs) -> Result<u8, CliError> {
     if args.json {
         println!("{text}");
     } else {
+        print!("{}", settings_line("solve", &args.gait));
         print!("{}", gait_summary(&g));
     }
     if g.is_optimal() {
@@ -248,6 +274,7 @@ pub fn run_utility(args: &UtilityArgs) -> Result<u8, CliError> {
         tool_fields(&mut v, settings);
         println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
     } else {
+        print!("{}", settings_line("utility", &args.gait));
         print!("{}", gait_summary(&u.aslip));
         print!("{}", gait_summary(&u.aaslip));
         let start = serde_json::to_value(u.aaslip_start)
