@@ -548,6 +548,7 @@ mod tests {
             aaslip_warm_cot: None,
             aaslip_neighbour_cot: None,
             attempts: vec![attempt],
+            polish_tol: None,
         }
     }
 

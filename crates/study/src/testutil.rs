@@ -38,6 +38,7 @@ pub fn synthetic(model: Model) -> SolvedGait {
         model,
         status: nlp::Status::Optimal,
         solver_stats: nlp::Statistics::default(),
+        polished: false,
         cot: 0.05,
         energy: 0.05,
         distance: 1.0,
