@@ -84,7 +84,8 @@ fn quick_reproduction_writes_figures_and_a_checked_report() {
         "utility is never negative: {smallest}"
     );
 
-    // The second run computes nothing and writes the same report apart from timings.
+    // The second run computes nothing and writes the same report apart from timings and the
+    // computed/reused counts.
     let (_, second_log) = reproduce(&out);
     assert!(!second_log.contains("cold starts:"), "{second_log}");
     assert_eq!(
@@ -96,7 +97,7 @@ fn quick_reproduction_writes_figures_and_a_checked_report() {
     let strip = |r: &str| -> Vec<String> {
         r.lines()
             .filter(|l| !l.contains("Total time"))
-            .map(|l| l.split("computed in this run").next().unwrap().to_string())
+            .map(|l| l.split(" points (").next().unwrap().to_string())
             .collect()
     };
     assert_eq!(strip(&report), strip(&again));

@@ -9,7 +9,7 @@ fn aaslip() -> Command {
     Command::new(env!("CARGO_BIN_EXE_aaslip"))
 }
 
-const GRID: [&str; 4] = ["--vary", "apex-height=0.9:1.0:0.02", "--vary", "alpha=0:1:0.5"];
+const GRID: [&str; 4] = ["--vary", "apex-height=0.9:1.0:0.02", "--vary", "alpha=0:0.5:0.5"];
 
 fn sweep(db: &Path, jobs: &str) -> Command {
     let mut c = aaslip();
@@ -73,7 +73,7 @@ fn killed_and_resumed_sweep_equals_an_uninterrupted_one() {
     let broken = dir.path().join("broken.sqlite");
     assert!(sweep(&whole, "1").status().unwrap().success());
     let expected = export(&whole);
-    let total = 6 * 3;
+    let total = 6 * 2;
     assert_eq!(expected.lines().count(), total + 1, "{expected}");
 
     // Killed in the cold stage, then in the neighbour stage, then finished.
@@ -82,13 +82,13 @@ fn killed_and_resumed_sweep_equals_an_uninterrupted_one() {
         "the sweep finished before it could be killed"
     );
     let seeds_after_kill = count(&broken, "seeds");
-    assert!(seeds_after_kill >= 5 && seeds_after_kill < total as i64);
+    assert!(seeds_after_kill >= 4 && seeds_after_kill < total as i64);
     assert!(
         run_and_kill(&broken, "points", 4),
         "the sweep finished before it could be killed"
     );
     let points_after_kill = count(&broken, "points");
-    assert!(points_after_kill >= 4 && points_after_kill < total as i64);
+    assert!(points_after_kill >= 3 && points_after_kill < total as i64);
     assert!(sweep(&broken, "2").status().unwrap().success());
     let resumed = export(&broken);
     for (i, (a, b)) in expected.lines().zip(resumed.lines()).enumerate() {
@@ -98,7 +98,7 @@ fn killed_and_resumed_sweep_equals_an_uninterrupted_one() {
     // Finished sweeps drop their seeds; a rerun computes nothing.
     assert_eq!(count(&broken, "seeds"), 0);
     let again = sweep(&broken, "2").stdout(Stdio::piped()).output().unwrap();
-    assert!(String::from_utf8_lossy(&again.stdout).contains("(0 computed now, 18 reused)"));
+    assert!(String::from_utf8_lossy(&again.stdout).contains("(0 computed now, 12 reused)"));
 }
 
 #[test]

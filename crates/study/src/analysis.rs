@@ -48,7 +48,8 @@ pub fn intervals_above(x: &[f64], u: &[Option<f64>], level: f64) -> Vec<(f64, f6
 
 /// Total length of intervals.
 pub fn total_width(intervals: &[(f64, f64)]) -> f64 {
-    intervals.iter().map(|(a, b)| b - a).sum()
+    // A fold from +0.0: an empty float sum is −0.0.
+    intervals.iter().fold(0.0, |acc, (a, b)| acc + (b - a))
 }
 
 /// The largest present value at points outside every interval (and where it is).

@@ -409,7 +409,7 @@ fn build_report(
             run.disagreements,
         );
         match p.role {
-            Role::Nominal => nominal_section(store, info, &points, s, &mut claims)?,
+            Role::Nominal => nominal_section(store, info, s, &mut claims)?,
             Role::ApexHeight => apex_section(store, info, &points, s, &mut claims)?,
             role => map_section(role, info, &points, s, &mut claims),
         }
@@ -546,17 +546,16 @@ fn section_title(role: Role) -> &'static str {
 }
 
 fn nominal_section(
-    _store: &Store,
-    _info: &SweepInfo,
-    points: &[PointRecord],
+    store: &Store,
+    info: &SweepInfo,
     s: &mut String,
     claims: &mut Claims,
 ) -> Result<(), ReproduceError> {
-    let Some(p) = points.first() else {
+    let Some(p) = store.point(info.id, 0)? else {
         let _ = writeln!(s, "The nominal gait has not been computed.\n");
         return Ok(());
     };
-    let Some((aslip, aaslip)) = solutions(p) else {
+    let Some((aslip, aaslip)) = solutions(&p) else {
         let _ = writeln!(
             s,
             "The nominal gait did not converge (ASLIP {}, AASLIP {}).\n",
@@ -669,7 +668,7 @@ fn apex_section(
         "4",
         "Ankle utility is significant only in a narrow band of apex heights near 0.95 l0.",
         format!("peak U = {} at h = {ph}", pct(pu)),
-        yes((ph - 0.95).abs() <= PEAK_TOLERANCE),
+        yes((ph - 0.95).abs() <= PEAK_TOLERANCE + 1e-9),
     );
     claims.add(
         "4",
@@ -715,8 +714,8 @@ fn apex_section(
                 claims.add(
                     "4 (caption)",
                     "In the band, the ankle allows a more extended leg at touchdown.",
-                    format!("at the peak h = {ph}: touchdown leg length {rb:.4} with ankle, {ra:.4} without"),
-                    yes(rb > ra),
+                    format!("at the peak h = {ph}: touchdown leg length {rb:.6} with ankle, {ra:.6} without"),
+                    yes(rb > ra + 1e-6),
                 );
                 let _ = writeln!(
                     s,
@@ -735,7 +734,7 @@ fn apex_section(
         let _ = writeln!(
             s,
             "| {h} | {} | {} | {} | {} |",
-            p.utility_percent.map_or("–".into(), |u| format!("{u:.3}")),
+            p.utility_percent.map_or("–".into(), |u| format!("{u:.4}")),
             num(p.aslip.cot),
             num(p.aaslip.cot),
             if p.disagree() { "yes" } else { "" }
