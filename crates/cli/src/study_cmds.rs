@@ -3,9 +3,11 @@
 use clap::{Args, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use study::grid::{Axis, Grid, ParamName};
+use study::grid::{Axis, Grid};
 use study::store::Store;
-use study::sweep::{set_param, SweepSpec};
+use study::sweep::SweepSpec;
+
+use crate::gait_args::GaitArgs;
 
 /// The study subcommands, flattened into the binary's command list.
 #[derive(Debug, Subcommand)]
@@ -25,66 +27,6 @@ fn parse_axis(text: &str) -> Result<Axis, String> {
     text.parse::<Axis>().map_err(|e| e.to_string())
 }
 
-/// Values of the fixed gait and model parameters (defaults: the paper's nominal values).
-#[derive(Debug, Clone, Args)]
-pub struct FixedArgs {
-    /// Apex height h.
-    #[arg(long, value_name = "H")]
-    pub apex_height: Option<f64>,
-    /// Apex horizontal velocity v.
-    #[arg(long, value_name = "V")]
-    pub apex_velocity: Option<f64>,
-    /// Cost weight α in [0, 1].
-    #[arg(long, value_name = "A")]
-    pub alpha: Option<f64>,
-    /// Leg damping c.
-    #[arg(long, value_name = "C")]
-    pub damping: Option<f64>,
-    /// Leg stiffness k.
-    #[arg(long, value_name = "K")]
-    pub stiffness: Option<f64>,
-    /// Body mass m.
-    #[arg(long, value_name = "M")]
-    pub mass: Option<f64>,
-    /// Gravity g.
-    #[arg(long, value_name = "G")]
-    pub gravity: Option<f64>,
-    /// Leg length l0.
-    #[arg(long, value_name = "L0")]
-    pub leg_length: Option<f64>,
-    /// Foot length lf.
-    #[arg(long, value_name = "LF")]
-    pub foot_length: Option<f64>,
-    /// Thermal loss coefficient of the leg actuator.
-    #[arg(long, value_name = "R")]
-    pub r_leg: Option<f64>,
-    /// Thermal loss coefficient of the ankle actuator.
-    #[arg(long, value_name = "R")]
-    pub r_ankle: Option<f64>,
-    /// Collocation knots N.
-    #[arg(long, value_name = "N")]
-    pub knots: Option<usize>,
-}
-
-impl FixedArgs {
-    fn given(&self) -> Vec<(ParamName, f64)> {
-        let all = [
-            (ParamName::ApexHeight, self.apex_height),
-            (ParamName::ApexVelocity, self.apex_velocity),
-            (ParamName::Alpha, self.alpha),
-            (ParamName::Damping, self.damping),
-            (ParamName::Stiffness, self.stiffness),
-            (ParamName::Mass, self.mass),
-            (ParamName::Gravity, self.gravity),
-            (ParamName::LegLength, self.leg_length),
-            (ParamName::FootLength, self.foot_length),
-            (ParamName::RLeg, self.r_leg),
-            (ParamName::RAnkle, self.r_ankle),
-        ];
-        all.into_iter().filter_map(|(n, v)| v.map(|v| (n, v))).collect()
-    }
-}
-
 /// `aaslip sweep`.
 #[derive(Debug, Args)]
 pub struct SweepArgs {
@@ -101,8 +43,9 @@ pub struct SweepArgs {
     /// A name for the sweep (part of its identity in the store).
     #[arg(long, default_value = "sweep")]
     pub label: String,
+    /// The fixed settings; a varied parameter's flag is overridden by the grid.
     #[command(flatten)]
-    pub fixed: FixedArgs,
+    pub gait: GaitArgs,
 }
 
 /// `aaslip export`.
@@ -178,15 +121,9 @@ fn sweep(a: SweepArgs) -> ExitCode {
         Err(e) => return usage(e),
     };
     let mut spec = SweepSpec::new(a.label, grid);
-    for (name, value) in a.fixed.given() {
-        if spec.grid.varies(name) {
-            return usage(format!("--{name} is both varied and fixed"));
-        }
-        set_param(&mut spec.params, &mut spec.targets, name, value);
-    }
-    if let Some(k) = a.fixed.knots {
-        spec.transcription.knots = k;
-    }
+    spec.params = a.gait.params();
+    spec.targets = a.gait.targets();
+    spec.transcription = a.gait.transcription();
     if let Err(e) = spec.validate() {
         return usage(e);
     }

@@ -9,7 +9,7 @@ fn aaslip() -> Command {
     Command::new(env!("CARGO_BIN_EXE_aaslip"))
 }
 
-const GRID: [&str; 4] = ["--vary", "apex-height=0.9:1.0:0.02", "--vary", "alpha=0:0.5:0.5"];
+const GRID: [&str; 4] = ["--vary", "apex-height=0.9:1.0:0.01", "--vary", "alpha=0:1:0.5"];
 
 fn sweep(db: &Path, jobs: &str) -> Command {
     let mut c = aaslip();
@@ -73,22 +73,22 @@ fn killed_and_resumed_sweep_equals_an_uninterrupted_one() {
     let broken = dir.path().join("broken.sqlite");
     assert!(sweep(&whole, "1").status().unwrap().success());
     let expected = export(&whole);
-    let total = 6 * 2;
+    let total = 11 * 3;
     assert_eq!(expected.lines().count(), total + 1, "{expected}");
 
     // Killed in the cold stage, then in the neighbour stage, then finished.
     assert!(
-        run_and_kill(&broken, "seeds", 5),
+        run_and_kill(&broken, "seeds", 6),
         "the sweep finished before it could be killed"
     );
     let seeds_after_kill = count(&broken, "seeds");
-    assert!(seeds_after_kill >= 4 && seeds_after_kill < total as i64);
+    assert!(seeds_after_kill >= 6 && seeds_after_kill < total as i64);
     assert!(
-        run_and_kill(&broken, "points", 4),
+        run_and_kill(&broken, "points", 6),
         "the sweep finished before it could be killed"
     );
     let points_after_kill = count(&broken, "points");
-    assert!(points_after_kill >= 3 && points_after_kill < total as i64);
+    assert!(points_after_kill >= 6 && points_after_kill < total as i64);
     assert!(sweep(&broken, "2").status().unwrap().success());
     let resumed = export(&broken);
     for (i, (a, b)) in expected.lines().zip(resumed.lines()).enumerate() {
@@ -98,7 +98,7 @@ fn killed_and_resumed_sweep_equals_an_uninterrupted_one() {
     // Finished sweeps drop their seeds; a rerun computes nothing.
     assert_eq!(count(&broken, "seeds"), 0);
     let again = sweep(&broken, "2").stdout(Stdio::piped()).output().unwrap();
-    assert!(String::from_utf8_lossy(&again.stdout).contains("(0 computed now, 12 reused)"));
+    assert!(String::from_utf8_lossy(&again.stdout).contains("(0 computed now, 33 reused)"));
 }
 
 #[test]
@@ -124,6 +124,27 @@ fn another_sweep_in_the_same_file_is_kept_apart() {
         .collect();
     assert_eq!(ids.iter().filter(|i| **i == "1").count(), 3);
     assert_eq!(ids.iter().filter(|i| **i == "2").count(), 5);
+
+    // Each sweep gets its own figure.
+    let figs = dir.path().join("figs");
+    let out = aaslip()
+        .arg("plot")
+        .arg("--db")
+        .arg(&db)
+        .arg("--out")
+        .arg(&figs)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for stem in ["sweep1-sweep-utility", "sweep2-sweep-utility"] {
+        let png = std::fs::read(figs.join(format!("{stem}.png"))).unwrap();
+        assert!(png.starts_with(b"\x89PNG"), "{stem}.png");
+        let svg = std::fs::read_to_string(figs.join(format!("{stem}.svg"))).unwrap();
+        assert!(
+            svg.contains("<polyline") || svg.contains("<path"),
+            "{stem}.svg has lines"
+        );
+    }
 }
 
 #[test]
@@ -144,7 +165,7 @@ fn bad_grids_are_usage_errors() {
             "mass=1:2:1",
         ],
         vec!["--vary", "alpha=0:1.5:0.5"],
-        vec!["--vary", "alpha=0:1:0.5", "--alpha", "0.2"],
+        vec!["--vary", "alpha=0:1:0.5", "--damping", "-1"],
         vec![],
     ] {
         let dir = tempfile::tempdir().unwrap();
