@@ -692,16 +692,17 @@ fn apex_section(
         "4",
         "Outside that band the ankle utility is negligible.",
         match outside {
-            Some((x, v)) => format!(
-                "largest utility outside the band ({}, {}) is {} at h = {x}",
-                intervals_text(&band),
-                if is_significant {
-                    "U > 5 %"
-                } else {
-                    "U > half the peak"
-                },
-                pct(v)
-            ),
+            Some((x, v)) => {
+                let far = row.x.iter().zip(&row.u).filter(|(h, _)| (**h - ph).abs() > 0.05 + 1e-9);
+                let far = far.filter_map(|(_, u)| *u).fold(f64::NEG_INFINITY, f64::max);
+                format!(
+                    "largest utility outside the band ({}, {}) is {} at h = {x}; farther than 0.05 from the peak: {}",
+                    intervals_text(&band),
+                    if is_significant { "U > 5 %" } else { "U > half the peak" },
+                    pct(v),
+                    if far.is_finite() { pct(far) } else { "n/a".into() }
+                )
+            }
             None => "no converged point outside the band".into(),
         },
         outside.map_or("n/a", |(_, v)| yes(v < 1.0)),

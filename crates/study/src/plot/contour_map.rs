@@ -67,8 +67,15 @@ impl ContourMap {
                 values[iy * nx + ix] = filled[ix * ny + iy];
             }
         }
-        let lo = present.iter().copied().fold(f64::INFINITY, f64::min).min(0.0);
+        let min = present.iter().copied().fold(f64::INFINITY, f64::min);
         let hi = present.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        // Start the colour scale at zero unless values go clearly below it (solver noise of
+        // −1e-5 % must not add a band of its own).
+        let lo = if min < -1e-3 * (hi - min).abs().max(1e-12) {
+            min
+        } else {
+            0.0
+        };
         let levels = band_levels(lo, hi);
         let builder = ContourBuilder::new(nx, ny, true);
         let to_data = |ring: &[Pt]| -> Vec<(f64, f64)> {
@@ -512,6 +519,15 @@ mod tests {
         let stem = dir.join("test-map");
         crate::plot::save(&bump_map(), &stem).unwrap();
         assert_real_figure(&stem, 50);
+    }
+
+    #[test]
+    fn noise_below_zero_adds_no_band() {
+        let mut m = bump_map();
+        m.z[0] = Some(-1e-5);
+        assert_eq!(m.prepare().unwrap().levels[0], 0.0);
+        m.z[0] = Some(-2.0);
+        assert!(m.prepare().unwrap().levels[0] <= -2.0);
     }
 
     #[test]
