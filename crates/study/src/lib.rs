@@ -1,5 +1,26 @@
 //! Parameter sweeps of the ankle utility, a resumable SQLite store, the paper's figures and the
 //! one-command reproduction.
+//!
+//! - [`grid`]: `--vary NAME=START:STOP:STEP` axes and grids with stable point indices.
+//! - [`sweep`]: runs a grid in parallel, two-stage multi-start (cold, then warm from the nearest
+//!   converged neighbour), deterministic for any number of jobs and across interruptions.
+//! - [`store`]: the SQLite results file (WAL, one transaction per finished point).
+//! - [`export`], [`figures`], [`plot`]: CSV and PNG/SVG figures of stored sweeps.
+//! - [`reproduce`]: every sweep and figure of the paper plus a report computed from the data.
+//!
+//! ```no_run
+//! use study::{grid::{Axis, Grid}, progress::Silent, store::Store, sweep::{self, SweepSpec}};
+//!
+//! let axis: Axis = "apex-height=0.9:1.0:0.01".parse()?;
+//! let mut spec = SweepSpec::new("band", Grid::new(vec![axis])?);
+//! spec.targets.alpha = 0.0;
+//! let mut store = Store::open("band.sqlite")?;
+//! let summary = sweep::run(&mut store, &spec, 2, &Silent)?;
+//! for p in store.points(summary.sweep_id, false)? {
+//!     println!("{:?}: U = {:?} %", p.values, p.utility_percent);
+//! }
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 #![warn(missing_docs)]
 
 pub mod analysis;
