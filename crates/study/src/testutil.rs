@@ -54,7 +54,6 @@ pub fn synthetic(model: Model) -> SolvedGait {
         start: gait::Start::Cold,
         verification: None,
         knots,
-        solver_stats: nlp::Statistics::default(),
         raw: gait::RawPoint::default(),
     }
 }
