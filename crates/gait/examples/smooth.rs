@@ -9,13 +9,20 @@ fn main() -> Result<(), gait::GaitError> {
             .solve(&p, &t)?;
         let mut prev = None;
         let mut total = 0;
-        for eps in [1e-2, 1e-3, 1e-4, 1e-5, 1e-6] {
+        for eps in std::env::var("EPS")
+            .map(|e| e.split(',').filter_map(|x| x.parse().ok()).collect::<Vec<f64>>())
+            .unwrap_or(vec![1e-2, 1e-3, 1e-4, 1e-5, 1e-6])
+        {
             let tr = Transcription {
                 objective: Objective::Smooth,
                 smoothing_epsilon: eps,
                 ..Transcription::default()
             };
-            let mut s = GaitSolver::new(model, &tr, gait::default_solver_options())?;
+            let mut o = gait::default_solver_options();
+            if std::env::var("ADAPTIVE").is_ok() {
+                o.mu_strategy = nlp::MuStrategy::Adaptive;
+            }
+            let mut s = GaitSolver::new(model, &tr, o)?;
             let g = match &prev {
                 None => s.solve(&p, &t)?,
                 Some(g) => s.solve_warm(&p, &t, g)?,

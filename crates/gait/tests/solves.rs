@@ -421,3 +421,21 @@ fn dimensional_scaling_leaves_the_cot_unchanged() {
         assert!(rel(scaled.distance, nominal.distance * l0) < 1e-5);
     }
 }
+
+/// The utility warm-started from a neighbouring gait's result agrees with the cold computation.
+#[test]
+fn utility_from_a_neighbour() {
+    let mut u = UtilitySolver::new(&Transcription::default(), gait::default_solver_options()).unwrap();
+    let p = ModelParams::default();
+    let first = u.compute(&p, &targets(1.0, 1.0, 0.5), None).unwrap();
+    let next = targets(1.02, 1.0, 0.5);
+    let warm = u.compute(&p, &next, Some(&first)).unwrap();
+    let cold = u.compute(&p, &next, None).unwrap();
+    assert!(warm.is_optimal() && cold.is_optimal());
+    assert!(warm.aaslip_neighbour_cot.is_some() && warm.aaslip_cold_cot.is_none());
+    assert!(cold.aaslip_cold_cot.is_some() && cold.aaslip_warm_cot.is_some());
+    assert!(rel(warm.aslip.cot, cold.aslip.cot) < 1e-7);
+    assert!(rel(warm.aaslip.cot, cold.aaslip.cot) < 1e-7);
+    assert!((warm.utility_percent.unwrap() - cold.utility_percent.unwrap()).abs() < 1e-4);
+    assert!(warm.polish_tol.is_some());
+}
