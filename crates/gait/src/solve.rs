@@ -190,7 +190,10 @@ pub const POLISH_MAX_ITER: usize = 15;
 
 /// Default solver settings for gait problems.
 pub fn default_solver_options() -> nlp::Options {
-    nlp::Options::default()
+    nlp::Options {
+        tol: 1e-9,
+        ..nlp::Options::default()
+    }
 }
 
 /// Solves gaits of one shape (model and transcription) again and again, reusing the problem
