@@ -2,13 +2,20 @@
 use gait::{GaitSolver, GaitTargets, Model, ModelParams, Transcription};
 
 fn main() -> Result<(), gait::GaitError> {
-    let model = if std::env::args().any(|a| a == "aaslip") { Model::Aaslip } else { Model::Aslip };
+    let model = if std::env::args().any(|a| a == "aaslip") {
+        Model::Aaslip
+    } else {
+        Model::Aslip
+    };
     let mut s = GaitSolver::new(model, &Transcription::default(), gait::default_solver_options())?;
     let clock = std::time::Instant::now();
     let reps = 300;
     for _ in 0..reps {
         s.solve(&ModelParams::default(), &GaitTargets::default())?;
     }
-    println!("{model}: {:.3} ms per cold solve", clock.elapsed().as_secs_f64() / reps as f64 * 1e3);
+    println!(
+        "{model}: {:.3} ms per cold solve",
+        clock.elapsed().as_secs_f64() / reps as f64 * 1e3
+    );
     Ok(())
 }

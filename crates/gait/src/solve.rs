@@ -8,7 +8,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::physics::{self, State};
 use crate::simulate::{self, Tolerances};
-use crate::transcription::{build_rows, local, out, Ctx, GaitProblem, Layout, RowKey, Rows};
+use crate::transcription::{
+    build_rows, local, out, point_outputs, Ctx, GaitProblem, Layout, PointVars, RowKey, Rows,
+};
 use crate::{GaitError, GaitSpec, GaitTargets, Method, Model, ModelParams, Transcription};
 
 /// Serialize a solver status as its lowercase word (`"optimal"`, `"infeasible"`, …).
@@ -259,9 +261,10 @@ impl GaitSolver {
         Ok(self.record(&sol, secs, Start::Cold))
     }
 
-    /// Solve warm-started from `from`, a gait of the same transcription; of the same model, or an
-    /// ASLIP gait for an AASLIP solve (the torque starts at zero), or vice versa (the torque is
-    /// dropped).
+    /// Solve warm-started from `from`, a gait on the same mesh (knots and method): of the same
+    /// model, or an ASLIP gait for an AASLIP solve (the torque starts at zero) or vice versa (the
+    /// torque is dropped), and with either objective (slacks are dropped, or started just above
+    /// their terms).
     pub fn solve_warm(
         &mut self,
         params: &ModelParams,
@@ -488,19 +491,23 @@ impl GaitProblem {
         ))
     }
 
+    /// A warm start from `from`, mapped into this program's layout (see
+    /// [`GaitSolver::solve_warm`] for what may differ).
+    pub fn warm_start_from(&self, from: &SolvedGait) -> Result<WarmStart, GaitError> {
+        self.map_warm_start(from)
+    }
+
     /// The starting point of a warm start from `from`, mapped into this program's layout.
     pub(crate) fn map_warm_start(&self, from: &SolvedGait) -> Result<WarmStart, GaitError> {
         let (a, b) = (&from.transcription, &self.lay.transcription);
-        if a.knots != b.knots || a.method != b.method || a.objective != b.objective {
+        if a.knots != b.knots || a.method != b.method {
             return Err(GaitError::WarmStartMismatch {
                 reason: format!(
-                    "it has {} knots, {} collocation, {} objective; this solve has {} knots, {} collocation, {} objective",
+                    "it has {} knots and {} collocation; this solve has {} knots and {} collocation",
                     a.knots,
                     a.method.as_str(),
-                    a.objective.as_str(),
                     b.knots,
-                    b.method.as_str(),
-                    b.objective.as_str()
+                    b.method.as_str()
                 ),
             });
         }
@@ -542,8 +549,8 @@ impl GaitProblem {
         let mut x = vec![0.0; lay.n];
         let mut zl = vec![0.0; lay.n];
         let mut zu = vec![0.0; lay.n];
-        // Variables: shared ones copied; τ starts at zero; a new ankle slack starts slightly
-        // positive with the bound multiplier that makes its dual residual vanish.
+        // Variables: shared ones copied; τ starts at zero; a slack the source lacks starts just
+        // above its term, with the bound multiplier that makes its dual residual vanish.
         let map_local = |l: usize| -> Option<usize> {
             if l <= local::U {
                 Some(l)
@@ -563,24 +570,30 @@ impl GaitProblem {
             .iter()
             .position(|k| *k == RowKey::Energy)
             .map_or(0.0, |r| raw.lambda[r]);
-        let mut extra_energy = 0.0;
         for pt in 0..lay.points {
             for l in 0..lay.nvp {
-                let dst = lay.var(pt, l);
-                match map_local(l) {
-                    Some(sl) => {
-                        let s = src.var(pt, sl);
-                        x[dst] = raw.x[s];
-                        zl[dst] = raw.z_lower[s];
-                        zu[dst] = raw.z_upper[s];
-                    }
-                    None if Some(l) == lay.s_ankle => {
-                        let s0 = 1e-6;
-                        x[dst] = s0;
-                        zl[dst] = (-lambda_e * src_t * lay.cost_weight(pt)).max(1e-8);
-                        extra_energy += lay.cost_weight(pt) * s0;
-                    }
-                    None => {}
+                if let Some(sl) = map_local(l) {
+                    let (dst, s) = (lay.var(pt, l), src.var(pt, sl));
+                    x[dst] = raw.x[s];
+                    zl[dst] = raw.z_lower[s];
+                    zu[dst] = raw.z_upper[s];
+                }
+            }
+            let new_slacks: Vec<(usize, usize)> = [(lay.s_leg, out::GAP_LEG), (lay.s_ankle, out::GAP_ANKLE)]
+                .into_iter()
+                .filter_map(|(l, o)| l.filter(|&l| map_local(l).is_none()).map(|l| (l, o)))
+                .collect();
+            if !new_slacks.is_empty() {
+                let base = pt * lay.nvp;
+                for &(l, _) in &new_slacks {
+                    x[base + l] = 0.0;
+                }
+                let v: PointVars<f64> = lay.point_vars(&x[base..base + lay.nvp], |x, _| x);
+                let o = point_outputs(&self.ctx, &v);
+                for (l, gap) in new_slacks {
+                    // With the slack at zero the gap row is −term.
+                    x[base + l] = (-o[gap]).max(0.0) + 1e-6;
+                    zl[base + l] = (-lambda_e * src_t * lay.cost_weight(pt)).max(1e-8);
                 }
             }
         }
@@ -593,7 +606,16 @@ impl GaitProblem {
             zl[d] = raw.z_lower[s];
             zu[d] = raw.z_upper[s];
         }
-        x[lay.idx_e] += src_t * extra_energy;
+        if src != *lay {
+            // Another layout: restate the energy so that its defining row holds at the start.
+            let mut energy = 0.0;
+            for pt in 0..lay.points {
+                let base = pt * lay.nvp;
+                let v: PointVars<f64> = lay.point_vars(&x[base..base + lay.nvp], |x, _| x);
+                energy += lay.cost_weight(pt) * point_outputs(&self.ctx, &v)[out::RHO];
+            }
+            x[lay.idx_e] = src_t * energy;
+        }
         let index: HashMap<RowKey, usize> = src_rows.keys.iter().enumerate().map(|(i, k)| (*k, i)).collect();
         let lambda = self
             .rows
