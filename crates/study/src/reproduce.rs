@@ -409,7 +409,7 @@ fn build_report(
             run.disagreements,
         );
         match p.role {
-            Role::Nominal => nominal_section(store, info, &points, s, &mut claims)?,
+            Role::Nominal => nominal_section(store, info, s, &mut claims)?,
             Role::ApexHeight => apex_section(store, info, &points, s, &mut claims)?,
             role => map_section(role, info, &points, s, &mut claims),
         }
@@ -546,17 +546,16 @@ fn section_title(role: Role) -> &'static str {
 }
 
 fn nominal_section(
-    _store: &Store,
-    _info: &SweepInfo,
-    points: &[PointRecord],
+    store: &Store,
+    info: &SweepInfo,
     s: &mut String,
     claims: &mut Claims,
 ) -> Result<(), ReproduceError> {
-    let Some(p) = points.first() else {
+    let Some(p) = store.point(info.id, 0)? else {
         let _ = writeln!(s, "The nominal gait has not been computed.\n");
         return Ok(());
     };
-    let Some((aslip, aaslip)) = solutions(p) else {
+    let Some((aslip, aaslip)) = solutions(&p) else {
         let _ = writeln!(
             s,
             "The nominal gait did not converge (ASLIP {}, AASLIP {}).\n",
@@ -669,7 +668,7 @@ fn apex_section(
         "4",
         "Ankle utility is significant only in a narrow band of apex heights near 0.95 l0.",
         format!("peak U = {} at h = {ph}", pct(pu)),
-        yes((ph - 0.95).abs() <= PEAK_TOLERANCE),
+        yes((ph - 0.95).abs() <= PEAK_TOLERANCE + 1e-9),
     );
     claims.add(
         "4",
@@ -693,16 +692,17 @@ fn apex_section(
         "4",
         "Outside that band the ankle utility is negligible.",
         match outside {
-            Some((x, v)) => format!(
-                "largest utility outside the band ({}, {}) is {} at h = {x}",
-                intervals_text(&band),
-                if is_significant {
-                    "U > 5 %"
-                } else {
-                    "U > half the peak"
-                },
-                pct(v)
-            ),
+            Some((x, v)) => {
+                let far = row.x.iter().zip(&row.u).filter(|(h, _)| (**h - ph).abs() > 0.05 + 1e-9);
+                let far = far.filter_map(|(_, u)| *u).fold(f64::NEG_INFINITY, f64::max);
+                format!(
+                    "largest utility outside the band ({}, {}) is {} at h = {x}; farther than 0.05 from the peak: {}",
+                    intervals_text(&band),
+                    if is_significant { "U > 5 %" } else { "U > half the peak" },
+                    pct(v),
+                    if far.is_finite() { pct(far) } else { "n/a".into() }
+                )
+            }
             None => "no converged point outside the band".into(),
         },
         outside.map_or("n/a", |(_, v)| yes(v < 1.0)),
@@ -715,8 +715,8 @@ fn apex_section(
                 claims.add(
                     "4 (caption)",
                     "In the band, the ankle allows a more extended leg at touchdown.",
-                    format!("at the peak h = {ph}: touchdown leg length {rb:.4} with ankle, {ra:.4} without"),
-                    yes(rb > ra),
+                    format!("at the peak h = {ph}: touchdown leg length {rb:.6} with ankle, {ra:.6} without"),
+                    yes(rb > ra + 1e-6),
                 );
                 let _ = writeln!(
                     s,
@@ -735,7 +735,7 @@ fn apex_section(
         let _ = writeln!(
             s,
             "| {h} | {} | {} | {} | {} |",
-            p.utility_percent.map_or("–".into(), |u| format!("{u:.3}")),
+            p.utility_percent.map_or("–".into(), |u| format!("{u:.4}")),
             num(p.aslip.cot),
             num(p.aaslip.cot),
             if p.disagree() { "yes" } else { "" }
