@@ -603,9 +603,6 @@ fn hessian_dyn(lay: &Layout, c: &Ctx, xp: &[f64], w: &[f64; out::COUNT], h: &mut
 /// The sparsity structure and the plans that scatter per-point blocks into it.
 #[derive(Debug, Clone)]
 pub(crate) struct Structure {
-    /// Local variables each output depends on.
-    #[allow(dead_code)]
-    pub out_pattern: Vec<Vec<usize>>,
     pub jac_positions: Vec<(usize, usize)>,
     /// `(slot, lin index)`.
     jac_lin: Vec<(usize, usize)>,
@@ -744,7 +741,6 @@ impl Structure {
             }
         }
         Self {
-            out_pattern,
             jac_positions: js.positions,
             jac_lin,
             jac_grad,
