@@ -11,7 +11,7 @@ use crate::simulate::{self, Tolerances};
 use crate::transcription::{
     build_rows, local, out, point_outputs, Ctx, GaitProblem, Layout, PointVars, RowKey, Rows,
 };
-use crate::{GaitError, GaitSpec, GaitTargets, Method, Model, ModelParams, Transcription};
+use crate::{GaitError, GaitSpec, GaitTargets, Method, Model, ModelParams, Objective, Transcription};
 
 /// Serialize a solver status as its lowercase word (`"optimal"`, `"infeasible"`, …).
 pub mod status_word {
@@ -203,6 +203,9 @@ pub fn default_solver_options() -> nlp::Options {
 pub struct GaitSolver {
     problem: GaitProblem,
     solver: nlp::Solver,
+    /// For the smoothed objective: the exact (slack) program on the same mesh, whose optimum
+    /// starts the smoothed solve.
+    exact: Option<Box<GaitSolver>>,
 }
 
 impl GaitSolver {
@@ -219,9 +222,20 @@ impl GaitSolver {
             &ModelParams::default(),
             &GaitTargets::default(),
         );
+        let exact = match transcription.objective {
+            Objective::Smooth => {
+                let slack = Transcription {
+                    objective: Objective::Slack,
+                    ..*transcription
+                };
+                Some(Box::new(Self::new(model, &slack, options.clone())?))
+            }
+            Objective::Slack => None,
+        };
         Ok(Self {
             problem,
             solver: nlp::Solver::new(options),
+            exact,
         })
     }
 
@@ -253,7 +267,23 @@ impl GaitSolver {
     }
 
     /// Solve from the cold-start guess.
+    ///
+    /// With the smoothed objective, the exact (slack) program is solved first from the guess and
+    /// the smoothed one from its optimum: a direct interior-point solve of the `ε = 1e-6`
+    /// smoothing from the guess stalls in the near-kinks of the smoothed `max`. Iterations and
+    /// seconds then count both solves; a failed exact solve falls back to the direct one.
     pub fn solve(&mut self, params: &ModelParams, targets: &GaitTargets) -> Result<SolvedGait, GaitError> {
+        if let Some(exact) = self.exact.as_mut() {
+            *exact.solver.options_mut() = self.solver.options().clone();
+            let first = exact.solve(params, targets)?;
+            if first.is_optimal() {
+                let mut g = self.solve_warm(params, targets, &first)?;
+                g.start = Start::Cold;
+                g.iterations += first.iterations;
+                g.solve_seconds += first.solve_seconds;
+                return Ok(g);
+            }
+        }
         self.set(params, targets)?;
         let clock = Instant::now();
         let sol = self.solver.solve(&mut self.problem);

@@ -101,10 +101,8 @@ fn slack_and_smooth_agree() {
     }
 }
 
-/// Cold solves with the paper's smoothing (`ε = 1e-6`).
+/// Cold solves with the paper's smoothing (`ε = 1e-6`), through the exact program's optimum.
 #[test]
-#[ignore = "the interior-point solver does not yet converge on the ε = 1e-6 smoothing from the cold \
-            guess (iteration limit; reported to the solver's maintainer)"]
 fn smooth_cold_solves_converge() {
     let smooth = Transcription {
         objective: Objective::Smooth,
