@@ -338,6 +338,8 @@ pub(crate) struct Core<'a, K: KktSolver + ?Sized> {
     delta_w: f64,
     delta_c: f64,
     delta_c_sticky: bool,
+    /// Dual infeasibility of the current iterate, once computed.
+    dual_cache: Option<f64>,
     /// Adaptive barrier: free (probing) mode, its bound and the recent optimality errors.
     free_mode: bool,
     mu_max: f64,
@@ -442,6 +444,7 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
             delta_w: 0.0,
             delta_c: 0.0,
             delta_c_sticky: false,
+            dual_cache: None,
             free_mode: true,
             mu_max: 1e5,
             kkt_refs: [0.0; 4],
@@ -547,10 +550,18 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
 
     /// Dual infeasibility, constraint violation and complementarity (max norms) at `mu`.
     fn errors(&mut self, mu: f64) -> (f64, f64, f64) {
-        let mut lg = std::mem::take(&mut self.res);
-        self.lagrangian_gradient(&mut lg[..self.nw]);
-        let dual = lg[..self.nw].iter().fold(0.0f64, |a, v| a.max(v.abs()));
-        self.res = lg;
+        // The dual infeasibility is the costly part; it is asked for several times per iterate.
+        let dual = match self.dual_cache {
+            Some(d) => d,
+            None => {
+                let mut lg = std::mem::take(&mut self.res);
+                self.lagrangian_gradient(&mut lg[..self.nw]);
+                let d = lg[..self.nw].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+                self.res = lg;
+                self.dual_cache = Some(d);
+                d
+            }
+        };
         let primal = self.cres.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         let b = &self.bounds;
         let mut compl = 0.0f64;
@@ -664,6 +675,7 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
             Some(l) => self.lam.copy_from_slice(l),
             None => self.least_squares_multipliers(),
         }
+        self.dual_cache = None;
         self.mu_max = MU_MAX
             .min(MU_MAX_FACTOR * self.average_complementarity().unwrap_or(1.0))
             .max(self.mu);
@@ -681,11 +693,13 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
             None => return false,
         }
         Self::residual(self.lay, &self.w, &self.g, &mut self.cres);
+        self.dual_cache = None;
         self.eval_derivatives(p)
     }
 
     /// IPOPT's least-squares estimate of `λ` from `[I Ãᵀ; Ã 0]`, dropped if too large.
     fn least_squares_multipliers(&mut self) {
+        self.dual_cache = None;
         self.lam.fill(0.0);
         if self.lay.m == 0 {
             return;
@@ -1444,6 +1458,7 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
             }
         }
         Self::residual(self.lay, &self.w, &self.g, &mut self.cres);
+        self.dual_cache = None;
         if !self.eval_derivatives(p) {
             return None;
         }
