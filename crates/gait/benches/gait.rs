@@ -37,6 +37,43 @@ fn cold(c: &mut Criterion) {
     group.finish();
 }
 
+/// Cold solves at N = 30 over the paper's range: apex heights 0.6–1.2 (with the band at 0.95),
+/// velocities 0.6–1.6, α 0–1 and damping 0.1–0.8; the README reports their median.
+fn range(c: &mut Criterion) {
+    let mut group = c.benchmark_group("range");
+    group.sample_size(10);
+    let points = [
+        (0.6, 1.0, 0.5, 0.4),
+        (0.8, 0.6, 0.0, 0.1),
+        (0.9, 1.6, 1.0, 0.8),
+        (0.95, 1.0, 0.0, 0.4),
+        (0.97, 1.2, 0.5, 0.8),
+        (1.0, 1.0, 0.5, 0.4),
+        (1.05, 0.8, 1.0, 0.1),
+        (1.1, 1.2, 0.0, 0.4),
+        (1.2, 1.0, 0.5, 0.4),
+    ];
+    for model in [Model::Aslip, Model::Aaslip] {
+        let mut s = solver(model, 30);
+        for (h, v, alpha, damping) in points {
+            let targets = GaitTargets {
+                apex_height: h,
+                apex_velocity: v,
+                alpha,
+            };
+            let params = ModelParams {
+                damping,
+                ..ModelParams::default()
+            };
+            let id = format!("{model:?}/h{h}_v{v}_a{alpha}_c{damping}");
+            group.bench_function(id, |b| {
+                b.iter(|| black_box(s.solve(&params, &targets).map(|g| g.cot)))
+            });
+        }
+    }
+    group.finish();
+}
+
 /// Warm start from the optimum of a neighbour 0.005 lower in apex height, as in a sweep.
 fn warm(c: &mut Criterion) {
     let mut group = c.benchmark_group("warm");
@@ -120,5 +157,5 @@ fn phases(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, cold, warm, phases);
+criterion_group!(benches, cold, range, warm, phases);
 criterion_main!(benches);
