@@ -182,6 +182,37 @@ impl Layout {
         self.n + self.ineq.len()
     }
 
+    /// `c̃(w)` from `g(x)` and the slacks.
+    pub(crate) fn residual(&self, w: &[f64], g: &[f64], c: &mut [f64]) {
+        for j in 0..self.m {
+            let k = self.slack_of[j];
+            c[j] = if k == usize::MAX {
+                g[j] - self.g_lower[j]
+            } else {
+                g[j] - w[self.n + k]
+            };
+        }
+    }
+
+    /// The same layout with constraint `j` (and its bounds) multiplied by `con_scale[j] > 0`.
+    pub(crate) fn scaled(&self, con_scale: &[f64]) -> Self {
+        let scale = |b: &[f64]| b.iter().zip(con_scale).map(|(v, s)| v * s).collect();
+        Self {
+            ineq: self.ineq.clone(),
+            slack_of: self.slack_of.clone(),
+            fixed: self.fixed.clone(),
+            jac_rows: self.jac_rows.clone(),
+            jac_cols: self.jac_cols.clone(),
+            hess_rows: self.hess_rows.clone(),
+            hess_cols: self.hess_cols.clone(),
+            x_lower: self.x_lower.clone(),
+            x_upper: self.x_upper.clone(),
+            g_lower: scale(&self.g_lower),
+            g_upper: scale(&self.g_upper),
+            ..*self
+        }
+    }
+
     /// Reads and checks the problem's dimensions, bounds and structures.
     pub(crate) fn new<P: Problem + ?Sized>(p: &P) -> Result<Self, String> {
         let n = p.num_variables();
@@ -289,7 +320,6 @@ pub(crate) struct RunResult {
     pub lambda: Vec<f64>,
     pub z_lower: Vec<f64>,
     pub z_upper: Vec<f64>,
-    pub mu: f64,
     pub iterations: usize,
 }
 
@@ -487,18 +517,6 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
         })
     }
 
-    /// `c̃(w)` from `g(x)` and the slacks.
-    fn residual(lay: &Layout, w: &[f64], g: &[f64], c: &mut [f64]) {
-        for j in 0..lay.m {
-            let k = lay.slack_of[j];
-            c[j] = if k == usize::MAX {
-                g[j] - lay.g_lower[j]
-            } else {
-                g[j] - w[lay.n + k]
-            };
-        }
-    }
-
     /// Gradient and Jacobian at the current iterate (after `f`, `g` are known).
     fn eval_derivatives<P: Problem + ?Sized>(&mut self, p: &mut P) -> bool {
         let n = self.lay.n;
@@ -692,7 +710,7 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
             Some(f) => self.f = f,
             None => return false,
         }
-        Self::residual(self.lay, &self.w, &self.g, &mut self.cres);
+        self.lay.residual(&self.w, &self.g, &mut self.cres);
         self.dual_cache = None;
         self.eval_derivatives(p)
     }
@@ -1351,7 +1369,7 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
                 return None;
             }
         };
-        Self::residual(self.lay, &self.w_t, &self.g_t, &mut self.c_t);
+        self.lay.residual(&self.w_t, &self.g_t, &mut self.c_t);
         let theta_t = Self::theta(&self.c_t);
         let phi_t = self.bounds.barrier(f_t, &self.w_t, self.mu);
         self.acceptable(alpha, theta, phi, gd, theta_t, phi_t)
@@ -1405,7 +1423,7 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
                 self.w_t[i] = self.w[i] + a_soc * self.sol[i];
             }
             let f_t = Self::eval_fg(p, self.stats, &self.w_t, n, &mut self.g_t)?;
-            Self::residual(self.lay, &self.w_t, &self.g_t, &mut self.c_t);
+            self.lay.residual(&self.w_t, &self.g_t, &mut self.c_t);
             let theta_t = Self::theta(&self.c_t);
             let phi_t = self.bounds.barrier(f_t, &self.w_t, self.mu);
             if let Some(f_type) = self.acceptable(alpha, theta, phi, gd, theta_t, phi_t) {
@@ -1457,7 +1475,7 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
                 self.zu[i] = z.min(KAPPA_SIGMA * mu / s).max(mu / (KAPPA_SIGMA * s));
             }
         }
-        Self::residual(self.lay, &self.w, &self.g, &mut self.cres);
+        self.lay.residual(&self.w, &self.g, &mut self.cres);
         self.dual_cache = None;
         if !self.eval_derivatives(p) {
             return None;
@@ -1477,7 +1495,6 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
             lambda: self.lam,
             z_lower: self.zl,
             z_upper: self.zu,
-            mu: self.mu,
             iterations,
         }
     }

@@ -112,10 +112,8 @@ impl Solver {
             opts.nlp_scaling_max_gradient,
             1e-8,
         );
-        let lay = match Layout::new(&scaled) {
-            Ok(l) => l,
-            Err(_) => return fail(Status::InvalidProblem, stats),
-        };
+        // The scaled problem's layout: the same structure, with the constraint bounds scaled.
+        let lay = layout.scaled(&scaled.con_scale);
         let (dim, rows, cols) = lay.kkt_structure();
         let reuse = matches!(&self.kkt, Some((r, c, _)) if *r == rows && *c == cols);
         if !reuse {
@@ -226,7 +224,6 @@ impl Solver {
             .collect();
         let z_lower = (0..n).map(|i| result.z_lower[i] / obj_scale).collect();
         let z_upper = (0..n).map(|i| result.z_upper[i] / obj_scale).collect();
-        let _ = result.mu;
         Solution {
             status,
             x,

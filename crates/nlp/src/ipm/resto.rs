@@ -137,16 +137,8 @@ impl Acceptance<'_> {
 impl<P: Problem + ?Sized> Monitor<RestorationProblem<'_, P>> for Acceptance<'_> {
     fn accept(&mut self, problem: &mut RestorationProblem<'_, P>, w_r: &[f64], g_r: &[f64]) -> bool {
         self.map(w_r, g_r);
-        let c = &mut self.c;
-        for j in 0..self.layout.m {
-            let k = self.layout.slack_of[j];
-            c[j] = if k == usize::MAX {
-                self.g[j] - self.layout.g_lower[j]
-            } else {
-                self.g[j] - self.w[self.layout.n + k]
-            };
-        }
-        let theta: f64 = c.iter().map(|v| v.abs()).sum();
+        self.layout.residual(&self.w, &self.g, &mut self.c);
+        let theta: f64 = self.c.iter().map(|v| v.abs()).sum();
         if theta > KAPPA_RESTO * self.theta_ref {
             return false;
         }
