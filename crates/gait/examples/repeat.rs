@@ -9,7 +9,7 @@ fn main() -> Result<(), gait::GaitError> {
     };
     let mut s = GaitSolver::new(model, &Transcription::default(), gait::default_solver_options())?;
     let clock = std::time::Instant::now();
-    let reps = 300;
+    let reps: usize = std::env::var("REPS").ok().and_then(|s| s.parse().ok()).unwrap_or(300);
     for _ in 0..reps {
         s.solve(&ModelParams::default(), &GaitTargets::default())?;
     }
