@@ -78,6 +78,17 @@ impl UpLooking {
                 next[i] += 1;
             }
         }
+        // What the unchecked factorization relies on (true of any valid factor structure).
+        for k in 0..n {
+            for q in row_ptr[k] as usize..row_ptr[k + 1] as usize {
+                let (j, p) = (row_col[q] as usize, row_pos[q] as usize);
+                if j >= k || p <= col_ptr[j] || p >= col_ptr[j + 1] {
+                    return Err(LinearSolverError::InvalidStructure(
+                        "inconsistent row patterns of the symbolic factor".into(),
+                    ));
+                }
+            }
+        }
         Ok(Self {
             n,
             col_ptr: col_ptr.iter().map(|&p| p as u32).collect(),
@@ -120,18 +131,26 @@ impl UpLooking {
             let (r0, r1) = (self.row_ptr[k] as usize, self.row_ptr[k + 1] as usize);
             for (&j, &p) in self.row_col[r0..r1].iter().zip(&self.row_pos[r0..r1]) {
                 let (j, p) = (j as usize, p as usize);
-                let xj = x[j];
-                x[j] = 0.0;
-                // Entries of column j above row k (they precede L_kj in storage).
-                let c0 = self.col_ptr[j] as usize + 1;
-                for (&i, &l) in self.row_idx[c0..p].iter().zip(&self.values[c0..p]) {
-                    x[i as usize] -= l * xj;
+                // SAFETY: `new` checked every `j < k < n`, `col_ptr[j] < p < values.len()` and
+                // every row of `L` below `n`; `x`, `d_inv` have `n` entries and `col_ptr` `n + 1`.
+                // (Per entry of `L` these checks cost as much as the short updates themselves.)
+                unsafe {
+                    let xj = *x.get_unchecked(j);
+                    *x.get_unchecked_mut(j) = 0.0;
+                    // Entries of column j above row k (they precede L_kj in storage).
+                    let c0 = *self.col_ptr.get_unchecked(j) as usize + 1;
+                    axpy_scatter(
+                        x,
+                        self.row_idx.get_unchecked(c0..p),
+                        self.values.get_unchecked(c0..p),
+                        -xj,
+                    );
+                    let lkj = xj * *self.d_inv.get_unchecked(j);
+                    let t = lkj * xj;
+                    d -= t;
+                    mag += t.abs();
+                    *self.values.get_unchecked_mut(p) = lkj;
                 }
-                let lkj = xj * self.d_inv[j];
-                let t = lkj * xj;
-                d -= t;
-                mag += t.abs();
-                self.values[p] = lkj;
             }
             if d == 0.0 || !d.is_finite() {
                 return Err(ZeroPivot);
@@ -151,13 +170,14 @@ impl UpLooking {
     /// Solve `L D Lᵀ x = b` in place.
     pub(super) fn solve(&self, x: &mut [f64]) {
         let n = self.n;
+        // The kernels below rely on `x` having exactly `n` entries.
+        let x = &mut x[..n];
         for j in 0..n {
             let xj = x[j];
             if xj != 0.0 {
                 let (c0, c1) = (self.col_ptr[j] as usize + 1, self.col_ptr[j + 1] as usize);
-                for (&i, &l) in self.row_idx[c0..c1].iter().zip(&self.values[c0..c1]) {
-                    x[i as usize] -= l * xj;
-                }
+                // SAFETY: as in `factorize`.
+                unsafe { axpy_scatter(x, &self.row_idx[c0..c1], &self.values[c0..c1], -xj) };
             }
         }
         for (xj, &d) in x.iter_mut().zip(&self.d_inv) {
@@ -165,13 +185,42 @@ impl UpLooking {
         }
         for j in (0..n).rev() {
             let (c0, c1) = (self.col_ptr[j] as usize + 1, self.col_ptr[j + 1] as usize);
-            let mut s = x[j];
-            for (&i, &l) in self.row_idx[c0..c1].iter().zip(&self.values[c0..c1]) {
-                s -= l * x[i as usize];
-            }
-            x[j] = s;
+            // SAFETY: as in `factorize`.
+            x[j] -= unsafe { dot_gather(x, &self.row_idx[c0..c1], &self.values[c0..c1]) };
         }
     }
+}
+
+/// `x[idx[t]] += a · val[t]` for every `t`. Skipping the per-entry bounds check matters: this
+/// loop is most of the factorization.
+///
+/// # Safety
+/// Every `idx[t]` must be below `x.len()`. The callers pass rows of `L`, checked in
+/// [`UpLooking::new`] to be below `n`, and an `x` of length `n`.
+#[inline(always)]
+unsafe fn axpy_scatter(x: &mut [f64], idx: &[u32], val: &[f64], a: f64) {
+    debug_assert!(idx.iter().all(|&i| (i as usize) < x.len()));
+    for (&i, &l) in idx.iter().zip(val) {
+        // SAFETY: the caller guarantees the index is in range.
+        unsafe {
+            *x.get_unchecked_mut(i as usize) += a * l;
+        }
+    }
+}
+
+/// `Σ_t val[t] · x[idx[t]]`.
+///
+/// # Safety
+/// As for [`axpy_scatter`]: every `idx[t]` must be below `x.len()`.
+#[inline(always)]
+unsafe fn dot_gather(x: &[f64], idx: &[u32], val: &[f64]) -> f64 {
+    debug_assert!(idx.iter().all(|&i| (i as usize) < x.len()));
+    let mut s = 0.0;
+    for (&i, &l) in idx.iter().zip(val) {
+        // SAFETY: the caller guarantees the index is in range.
+        s += l * unsafe { *x.get_unchecked(i as usize) };
+    }
+    s
 }
 
 #[cfg(test)]
