@@ -190,14 +190,21 @@ impl SolvedGait {
 /// Iteration limit of [`GaitSolver::polish`].
 pub const POLISH_MAX_ITER: usize = 15;
 
-/// Default solver settings for gait problems: IPOPT's defaults, except a tolerance of 1e-9
-/// (so the CoTs of the two models are resolved finely enough to compare) and an initial barrier
-/// parameter of 1e-2 (the guess is close to the optimum's scale: over the paper's ranges this
-/// takes 10–15 % fewer iterations than 0.1, with the same solves converging).
+/// Default solver settings for gait problems: IPOPT's defaults, except
+/// - a tolerance of 1e-9, so the CoTs of the two models are resolved finely enough to compare;
+/// - an initial barrier parameter of 1e-2: the guess is close to the optimum's scale, and over
+///   the paper's ranges this takes 10–15 % fewer iterations than 0.1;
+/// - a looser solve of each barrier problem (`barrier_tol_factor` 300 instead of 10) and a
+///   faster superlinear decrease of `μ` (power 1.7 instead of 1.5): the barrier problems'
+///   optima lie close together along the central path here, so solving each tightly only costs
+///   iterations. Over 18 cold solves spanning the paper's ranges (both models) this takes 15 %
+///   fewer iterations at 30 knots and 17 % fewer at 300, reaching the same optima.
 pub fn default_solver_options() -> nlp::Options {
     nlp::Options {
         tol: 1e-9,
         mu_init: 1e-2,
+        barrier_tol_factor: 300.0,
+        mu_superlinear_decrease_power: 1.7,
         ..nlp::Options::default()
     }
 }

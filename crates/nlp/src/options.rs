@@ -47,6 +47,16 @@ pub struct Options {
     pub mu_strategy: MuStrategy,
     /// Smallest barrier parameter.
     pub mu_min: f64,
+    /// Monotone strategy: a barrier problem counts as solved when its error is below this
+    /// factor times `μ` (IPOPT `barrier_tol_factor`, `κ_ε`).
+    pub barrier_tol_factor: f64,
+    /// Monotone strategy: linear factor of the `μ` decrease (IPOPT `mu_linear_decrease_factor`,
+    /// `κ_μ`), in `(0, 1)`.
+    pub mu_linear_decrease_factor: f64,
+    /// Monotone strategy: superlinear power of the `μ` decrease (IPOPT
+    /// `mu_superlinear_decrease_power`, `θ_μ`), in `(1, 2)`; the new `μ` is
+    /// `min(κ_μ μ, μ^θ_μ)`.
+    pub mu_superlinear_decrease_power: f64,
     /// Relative relaxation of the bounds (IPOPT `bound_relax_factor`).
     pub bound_relax_factor: f64,
     /// Gradient-based scaling: scale any function whose gradient at the start exceeds this norm.
@@ -78,6 +88,9 @@ impl Default for Options {
             mu_init: 0.1,
             mu_strategy: MuStrategy::Monotone,
             mu_min: 1e-11,
+            barrier_tol_factor: 10.0,
+            mu_linear_decrease_factor: 0.2,
+            mu_superlinear_decrease_power: 1.5,
             bound_relax_factor: 1e-8,
             nlp_scaling_max_gradient: 100.0,
             bound_push: 1e-2,

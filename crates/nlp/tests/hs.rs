@@ -158,3 +158,30 @@ fn readme_shows_the_hs071_example() {
         "README.md and examples/hs071.rs differ"
     );
 }
+
+/// The barrier-update options take effect and keep the solver sound: with a loose solve of
+/// each barrier problem and a fast superlinear `μ` decrease (the gait crate's settings), every
+/// problem of the suite still reaches its published optimum, and the iteration counts change.
+#[test]
+fn faster_barrier_update_reaches_the_same_optima() {
+    // Other local minimizers or a cusp from the standard start (see hs_exceptions.rs).
+    let exceptions = ["hs013", "hs016", "hs108"];
+    let fast = nlp::Options {
+        barrier_tol_factor: 300.0,
+        mu_superlinear_decrease_power: 1.7,
+        ..nlp::Options::default()
+    };
+    let (mut failures, mut changed) = (Vec::new(), 0);
+    for def in hs::all().iter().filter(|d| !exceptions.contains(&d.name)) {
+        let base = nlp::Solver::new(nlp::Options::default()).solve(&mut DefProblem::new(def));
+        let sol = nlp::Solver::new(fast.clone()).solve(&mut DefProblem::new(def));
+        if let Err(e) = common::verify_solution(def, &sol) {
+            failures.push(format!("{}: {e}", def.name));
+        }
+        if sol.stats.iterations != base.stats.iterations {
+            changed += 1;
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    assert!(changed > 0, "the barrier options changed no iteration count");
+}

@@ -17,9 +17,6 @@ use crate::{MuStrategy, Options, Problem, Statistics, Status};
 pub(crate) const INF_BOUND: f64 = 1e19;
 
 // Constants of the algorithm, named as in the paper and in IPOPT's options.
-const KAPPA_EPS: f64 = 10.0;
-const KAPPA_MU: f64 = 0.2;
-const THETA_MU: f64 = 1.5;
 const TAU_MIN: f64 = 0.99;
 const KAPPA_SIGMA: f64 = 1e10;
 const GAMMA_THETA: f64 = 1e-5;
@@ -1174,12 +1171,17 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
                 // Monotone barrier update, possibly several times in one iteration.
                 let mut forced = self.tiny_steps >= 2;
                 let mut decreased = false;
-                while self.mu > mu_floor && (forced || self.optimality_error(self.mu) <= KAPPA_EPS * self.mu)
+                let (kappa_eps, kappa_mu, theta_mu) = (
+                    o.barrier_tol_factor,
+                    o.mu_linear_decrease_factor,
+                    o.mu_superlinear_decrease_power,
+                );
+                while self.mu > mu_floor && (forced || self.optimality_error(self.mu) <= kappa_eps * self.mu)
                 {
                     forced = false;
                     decreased = true;
                     self.tiny_steps = 0;
-                    self.mu = mu_floor.max((KAPPA_MU * self.mu).min(self.mu.powf(THETA_MU)));
+                    self.mu = mu_floor.max((kappa_mu * self.mu).min(self.mu.powf(theta_mu)));
                     self.tau = TAU_MIN.max(1.0 - self.mu);
                     self.filter.clear();
                 }
