@@ -185,3 +185,32 @@ fn faster_barrier_update_reaches_the_same_optima() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
     assert!(changed > 0, "the barrier options changed no iteration count");
 }
+
+/// A solver reused on the same structure remembers that its KKT matrix needs the `δc`
+/// regularization: the second solve takes the same path (iterations, optimum) with no more
+/// factorizations, and one fewer wherever the first had to discover it.
+#[test]
+fn reused_solver_remembers_the_constraint_regularization() {
+    let mut saved = 0;
+    for def in hs::all() {
+        let mut solver = nlp::Solver::new(nlp::Options::default());
+        let first = solver.solve(&mut DefProblem::new(&def));
+        let second = solver.solve(&mut DefProblem::new(&def));
+        assert_eq!(first.status, second.status, "{}", def.name);
+        assert_eq!(first.stats.iterations, second.stats.iterations, "{}", def.name);
+        assert!(
+            (first.objective - second.objective).abs() <= 1e-12 * first.objective.abs().max(1.0),
+            "{}: {} vs {}",
+            def.name,
+            first.objective,
+            second.objective
+        );
+        assert!(
+            second.stats.factorizations <= first.stats.factorizations,
+            "{}",
+            def.name
+        );
+        saved += first.stats.factorizations - second.stats.factorizations;
+    }
+    assert!(saved > 0, "no problem of the suite needed the regularization");
+}

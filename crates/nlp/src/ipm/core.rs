@@ -95,6 +95,8 @@ pub(crate) struct RunSettings<'o> {
     pub is_restoration: bool,
     pub start_time: Instant,
     pub iteration_offset: usize,
+    /// Start with the `δc` regularization (a previous solve of this structure needed it).
+    pub needs_delta_c: bool,
 }
 
 /// The filter: pairs `(θ, φ)` that a trial point must improve on.
@@ -318,6 +320,8 @@ pub(crate) struct RunResult {
     pub z_lower: Vec<f64>,
     pub z_upper: Vec<f64>,
     pub iterations: usize,
+    /// Whether the KKT matrix needed the `δc` regularization.
+    pub needs_delta_c: bool,
 }
 
 /// The state and work space of one run of the algorithm. Everything is allocated in
@@ -391,6 +395,7 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
         let n = lay.n;
         let m = lay.m;
         let o = settings.options;
+        let needs_delta_c = settings.needs_delta_c;
         let mut lower = vec![f64::NEG_INFINITY; nw];
         let mut upper = vec![f64::INFINITY; nw];
         let mut has_lower = vec![false; nw];
@@ -470,7 +475,7 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
             delta_w_last: 0.0,
             delta_w: 0.0,
             delta_c: 0.0,
-            delta_c_sticky: false,
+            delta_c_sticky: needs_delta_c,
             dual_cache: None,
             free_mode: true,
             mu_max: 1e5,
@@ -1498,6 +1503,7 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
             z_lower: self.zl,
             z_upper: self.zu,
             iterations,
+            needs_delta_c: self.delta_c_sticky,
         }
     }
 }

@@ -13,7 +13,18 @@ use crate::kkt::{DenseBunchKaufman, KktSolver, SparseLdlt};
 use crate::{LinearSolverKind, Options, Problem, Solution, Statistics, Status, WarmStart};
 
 /// A KKT solver with the structure it analysed.
-pub(crate) type CachedKkt = Option<(Vec<usize>, Vec<usize>, Box<dyn KktSolver + Send>)>;
+pub(crate) struct Analysis {
+    pub rows: Vec<usize>,
+    pub cols: Vec<usize>,
+    pub solver: Box<dyn KktSolver + Send>,
+    /// The matrix was found structurally singular without the `δc` regularization (a constraint
+    /// ordered before its variables), so later solves start with it instead of rediscovering it
+    /// by a failed factorization.
+    pub needs_delta_c: bool,
+}
+
+/// The analysis kept between solves, if any.
+pub(crate) type CachedKkt = Option<Analysis>;
 
 /// An interior-point solver. Keep one per problem shape: it reuses the symbolic analysis of the
 /// KKT matrix (and of the restoration phase's) across solves of problems with the same structure.
@@ -115,7 +126,7 @@ impl Solver {
         // The scaled problem's layout: the same structure, with the constraint bounds scaled.
         let lay = layout.scaled(&scaled.con_scale);
         let (dim, rows, cols) = lay.kkt_structure();
-        let reuse = matches!(&self.kkt, Some((r, c, _)) if *r == rows && *c == cols);
+        let reuse = matches!(&self.kkt, Some(a) if a.rows == rows && a.cols == cols);
         if !reuse {
             let t = Instant::now();
             let mut solver = Self::make_kkt(opts.linear_solver);
@@ -125,7 +136,12 @@ impl Solver {
                 self.kkt = None;
                 return fail(Status::NumericalFailure, stats);
             }
-            self.kkt = Some((rows, cols, solver));
+            self.kkt = Some(Analysis {
+                rows,
+                cols,
+                solver,
+                needs_delta_c: false,
+            });
         }
         let obj_scale = scaled.obj_scale;
         let con_scale = scaled.con_scale.clone();
@@ -158,7 +174,7 @@ impl Solver {
                 opts.bound_push
             },
         };
-        let Some((_, _, kkt)) = self.kkt.as_mut() else {
+        let Some(analysis) = self.kkt.as_mut() else {
             return fail(Status::NumericalFailure, stats);
         };
         let settings = RunSettings {
@@ -168,6 +184,7 @@ impl Solver {
             is_restoration: false,
             start_time,
             iteration_offset: 0,
+            needs_delta_c: analysis.needs_delta_c,
         };
         let kind = opts.linear_solver;
         let make = move || Self::make_kkt(kind);
@@ -178,12 +195,13 @@ impl Solver {
             make_kkt: &make,
             start_time,
         };
-        let result = Core::new(&lay, kkt.as_mut(), settings, &mut stats).run(
+        let result = Core::new(&lay, analysis.solver.as_mut(), settings, &mut stats).run(
             &mut scaled,
             &start,
             &mut NoMonitor,
             &mut |req| restoration.run(req),
         );
+        analysis.needs_delta_c = result.needs_delta_c;
         drop(scaled);
         let mut status = match result.outcome {
             Outcome::Status(s) => s,

@@ -228,7 +228,7 @@ impl Restoration<'_> {
             bound_push: 1e-12,
         };
         let (dim, rows, cols) = lay_r.kkt_structure();
-        let reuse = matches!(self.kkt, Some((r, c, _)) if *r == rows && *c == cols);
+        let reuse = matches!(self.kkt, Some(a) if a.rows == rows && a.cols == cols);
         if !reuse {
             let mut solver = (self.make_kkt)();
             if solver.analyze(dim, &rows, &cols).is_err() {
@@ -237,9 +237,14 @@ impl Restoration<'_> {
                     iterations: 0,
                 };
             }
-            *self.kkt = Some((rows, cols, solver));
+            *self.kkt = Some(super::Analysis {
+                rows,
+                cols,
+                solver,
+                needs_delta_c: false,
+            });
         }
-        let Some((_, _, kkt)) = self.kkt.as_mut() else {
+        let Some(analysis) = self.kkt.as_mut() else {
             return RestorationReply::Failed {
                 status: Status::NumericalFailure,
                 iterations: 0,
@@ -252,6 +257,7 @@ impl Restoration<'_> {
             is_restoration: true,
             start_time: self.start_time,
             iteration_offset: req.iteration,
+            needs_delta_c: analysis.needs_delta_c,
         };
         let mut acc = Acceptance {
             layout: lay,
@@ -263,7 +269,7 @@ impl Restoration<'_> {
             g: vec![0.0; m],
             c: vec![0.0; m],
         };
-        let core = Core::new(&lay_r, kkt.as_mut(), settings, &mut *req.stats);
+        let core = Core::new(&lay_r, analysis.solver.as_mut(), settings, &mut *req.stats);
         let mut no_nested =
             |_: &mut RestorationRequest<'_, RestorationProblem<'_, P>>| RestorationReply::Failed {
                 status: Status::RestorationFailed,
