@@ -576,13 +576,13 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
             None => {
                 let mut lg = std::mem::take(&mut self.res);
                 self.lagrangian_gradient(&mut lg[..self.nw]);
-                let d = lg[..self.nw].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+                let d = max_abs(&lg[..self.nw]);
                 self.res = lg;
                 self.dual_cache = Some(d);
                 d
             }
         };
-        let primal = self.cres.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let primal = max_abs(&self.cres);
         let b = &self.bounds;
         let mut compl = 0.0f64;
         for i in 0..self.nw {
@@ -744,7 +744,7 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
         if self.solve_refined().is_err() {
             return;
         }
-        let big = self.sol[self.nw..].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let big = max_abs(&self.sol[self.nw..]);
         if big.is_finite() && big <= self.settings.options.constr_mult_init_max {
             self.lam.copy_from_slice(&self.sol[self.nw..]);
         }
@@ -808,13 +808,19 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
 
     /// `res = rhs − K sol` over the assembled triplets.
     fn kkt_residual(&mut self) {
-        self.res.copy_from_slice(&self.rhs);
-        for k in 0..self.kkt_vals.len() {
-            let (r, c, v) = (self.kkt_rows[k], self.kkt_cols[k], self.kkt_vals[k]);
-            self.res[r] -= v * self.sol[c];
+        let (res, sol) = (&mut self.res, &self.sol);
+        res.copy_from_slice(&self.rhs);
+        // The structure ends with the whole diagonal (see `Layout::kkt_structure`).
+        let d0 = self.kkt_vals.len() - res.len();
+        let (rows, cols, vals) = (&self.kkt_rows[..d0], &self.kkt_cols[..d0], &self.kkt_vals[..d0]);
+        for ((&r, &c), &v) in rows.iter().zip(cols).zip(vals) {
+            res[r] -= v * sol[c];
             if r != c {
-                self.res[c] -= v * self.sol[r];
+                res[c] -= v * sol[r];
             }
+        }
+        for ((ri, &v), &x) in res.iter_mut().zip(&self.kkt_vals[d0..]).zip(sol.iter()) {
+            *ri -= v * x;
         }
     }
 
@@ -830,13 +836,13 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
     fn solve_refined_inner(&mut self) -> Result<(), LinearSolverError> {
         self.sol.copy_from_slice(&self.rhs);
         self.kkt.solve(&mut self.sol)?;
-        let norm_k = self.kkt_vals.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-        let norm_b = self.rhs.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let norm_k = max_abs(&self.kkt_vals);
+        let norm_b = max_abs(&self.rhs);
         let mut last = f64::INFINITY;
         for step in 0..=MAX_REFINEMENT {
             self.kkt_residual();
-            let r = self.res.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-            let norm_x = self.sol.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            let r = max_abs(&self.res);
+            let norm_x = max_abs(&self.sol);
             let ratio = r / (norm_k * norm_x + norm_b).max(f64::MIN_POSITIVE);
             if !ratio.is_finite() {
                 return Err(LinearSolverError::Singular);
@@ -1221,7 +1227,7 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
             let phi = self.bounds.barrier(self.f, &self.w, self.mu);
             let step = if have_direction {
                 self.unpack_direction();
-                dnorm = self.dw.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+                dnorm = max_abs(&self.dw);
                 self.line_search(p, theta, phi)
             } else {
                 None
@@ -1506,6 +1512,13 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
             needs_delta_c: self.delta_c_sticky,
         }
     }
+}
+
+/// Largest absolute value of `v` (0 when empty; NaN entries are skipped, as by `f64::max`).
+#[inline]
+pub(crate) fn max_abs(v: &[f64]) -> f64 {
+    v.iter()
+        .fold(0.0f64, |a, x| if x.abs() > a { x.abs() } else { a })
 }
 
 /// Unscaled constraint violation (max norm, bounds included) of the original problem at `x`

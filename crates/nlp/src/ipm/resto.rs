@@ -168,7 +168,7 @@ impl Restoration<'_> {
         let lay = req.layout;
         let (n, m) = (lay.n, lay.m);
         let ni = lay.ineq.len();
-        let mu = req.mu.max(req.cres.iter().fold(0.0f64, |a, v| a.max(v.abs())));
+        let mu = req.mu.max(super::core::max_abs(req.cres));
         let x_ref = req.w[..n].to_vec();
         let d_ref = x_ref.iter().map(|v| 1.0f64.min(1.0 / v.abs())).collect();
         let nh = lay.hess_rows.len();
