@@ -7,9 +7,20 @@ fn main() -> Result<(), gait::GaitError> {
     } else {
         Model::Aslip
     };
-    let mut s = GaitSolver::new(model, &Transcription::default(), gait::default_solver_options())?;
+    let knots = std::env::var("KNOTS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(30);
+    let transcription = Transcription {
+        knots,
+        ..Transcription::default()
+    };
+    let mut s = GaitSolver::new(model, &transcription, gait::default_solver_options())?;
     let clock = std::time::Instant::now();
-    let reps: usize = std::env::var("REPS").ok().and_then(|s| s.parse().ok()).unwrap_or(300);
+    let reps: usize = std::env::var("REPS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(300);
     for _ in 0..reps {
         s.solve(&ModelParams::default(), &GaitTargets::default())?;
     }

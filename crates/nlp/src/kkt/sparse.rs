@@ -357,11 +357,13 @@ impl Analysis {
                 self.n_entries
             )));
         }
-        self.a_values.fill(0.0);
-        for (&s, &v) in self.slot.iter().zip(values) {
-            self.a_values[s] += v;
+        // Local slices: writing through `self` makes the compiler reload the pointers per entry.
+        let (a, slot) = (&mut self.a_values[..], &self.slot[..]);
+        a.fill(0.0);
+        for (&s, &v) in slot.iter().zip(values) {
+            a[s] += v;
         }
-        if !self.a_values.iter().all(|v| v.is_finite()) {
+        if !a.iter().fold(true, |ok, v| ok & v.is_finite()) {
             return Err(LinearSolverError::Singular);
         }
         let mut inertia = Inertia::default();
