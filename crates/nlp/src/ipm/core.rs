@@ -371,6 +371,10 @@ pub(crate) struct Core<'a, K: KktSolver + ?Sized> {
     delta_c_sticky: bool,
     /// Dual infeasibility of the current iterate, once computed.
     dual_cache: Option<f64>,
+    /// `Jᵀλ` over the variables (zero at fixed ones) and `−λ` over the slacks, at the current
+    /// iterate: both the dual infeasibility and the Newton right-hand side need it.
+    jtl: Vec<f64>,
+    jtl_ok: bool,
     /// Adaptive barrier: free (probing) mode, its bound and the recent optimality errors.
     free_mode: bool,
     mu_max: f64,
@@ -477,6 +481,8 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
             delta_c: 0.0,
             delta_c_sticky: needs_delta_c,
             dual_cache: None,
+            jtl: vec![0.0; nw],
+            jtl_ok: false,
             free_mode: true,
             mu_max: 1e5,
             kkt_refs: [0.0; 4],
@@ -548,18 +554,41 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
     }
 
     /// `∇f + Ãᵀλ − z_L + z_U` into `out` (fixed variables zeroed).
-    fn lagrangian_gradient(&self, out: &mut [f64]) {
+    /// The iterate or its multipliers changed: drop what was computed from them.
+    fn invalidate_duals(&mut self) {
+        self.dual_cache = None;
+        self.jtl_ok = false;
+    }
+
+    /// Fill [`Core::jtl`] if stale.
+    fn ensure_jtl(&mut self) {
+        if self.jtl_ok {
+            return;
+        }
+        let lay = self.lay;
+        let (jtl, lam) = (&mut self.jtl, &self.lam);
+        jtl.fill(0.0);
+        for ((&r, &c), &v) in lay.jac_rows.iter().zip(&lay.jac_cols).zip(&self.jac) {
+            jtl[c] += v * lam[r];
+        }
+        for i in 0..lay.n {
+            if lay.fixed[i] {
+                jtl[i] = 0.0;
+            }
+        }
+        for (k, &j) in lay.ineq.iter().enumerate() {
+            jtl[lay.n + k] = -lam[j];
+        }
+        self.jtl_ok = true;
+    }
+
+    fn lagrangian_gradient(&mut self, out: &mut [f64]) {
+        self.ensure_jtl();
         let lay = self.lay;
         out[..lay.n].copy_from_slice(&self.grad);
         out[lay.n..].fill(0.0);
-        for k in 0..self.jac.len() {
-            out[lay.jac_cols[k]] += self.jac[k] * self.lam[lay.jac_rows[k]];
-        }
-        for (k, &j) in lay.ineq.iter().enumerate() {
-            out[lay.n + k] -= self.lam[j];
-        }
         for i in 0..self.nw {
-            out[i] += self.zu[i] - self.zl[i];
+            out[i] += self.jtl[i] + self.zu[i] - self.zl[i];
         }
         for i in 0..lay.n {
             if lay.fixed[i] {
@@ -695,7 +724,7 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
             Some(l) => self.lam.copy_from_slice(l),
             None => self.least_squares_multipliers(),
         }
-        self.dual_cache = None;
+        self.invalidate_duals();
         self.mu_max = MU_MAX
             .min(MU_MAX_FACTOR * self.average_complementarity().unwrap_or(1.0))
             .max(self.mu);
@@ -713,13 +742,13 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
             None => return false,
         }
         self.lay.residual(&self.w, &self.g, &mut self.cres);
-        self.dual_cache = None;
+        self.invalidate_duals();
         self.eval_derivatives(p)
     }
 
     /// IPOPT's least-squares estimate of `λ` from `[I Ãᵀ; Ã 0]`, dropped if too large.
     fn least_squares_multipliers(&mut self) {
-        self.dual_cache = None;
+        self.invalidate_duals();
         self.lam.fill(0.0);
         if self.lay.m == 0 {
             return;
@@ -955,23 +984,14 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
 
     /// Right-hand side `−(∇φ + Ãᵀλ; c)` for the constraint part `c`.
     fn set_rhs(&mut self, use_soc: bool) {
-        let lay = self.lay;
-        let n = lay.n;
-        for i in 0..self.nw {
-            self.rhs[i] = -self.grad_phi[i];
-        }
-        for k in 0..self.jac.len() {
-            let c = lay.jac_cols[k];
-            if !lay.fixed[c] {
-                self.rhs[c] -= self.jac[k] * self.lam[lay.jac_rows[k]];
-            }
-        }
-        for (k, &j) in lay.ineq.iter().enumerate() {
-            self.rhs[n + k] += self.lam[j];
+        self.ensure_jtl();
+        let (top, bottom) = self.rhs.split_at_mut(self.nw);
+        for ((r, &g), &j) in top.iter_mut().zip(&self.grad_phi).zip(&self.jtl) {
+            *r = -g - j;
         }
         let c = if use_soc { &self.c_soc } else { &self.cres };
-        for j in 0..lay.m {
-            self.rhs[self.nw + j] = -c[j];
+        for (r, &cj) in bottom.iter_mut().zip(c) {
+            *r = -cj;
         }
     }
 
@@ -1489,7 +1509,7 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
             }
         }
         self.lay.residual(&self.w, &self.g, &mut self.cres);
-        self.dual_cache = None;
+        self.invalidate_duals();
         if !self.eval_derivatives(p) {
             return None;
         }
