@@ -375,6 +375,8 @@ pub(crate) struct Core<'a, K: KktSolver + ?Sized> {
     /// iterate: both the dual infeasibility and the Newton right-hand side need it.
     jtl: Vec<f64>,
     jtl_ok: bool,
+    /// Some variable is fixed by equal bounds (its rows and columns are masked in the KKT).
+    any_fixed: bool,
     /// Adaptive barrier: free (probing) mode, its bound and the recent optimality errors.
     free_mode: bool,
     mu_max: f64,
@@ -483,6 +485,7 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
             dual_cache: None,
             jtl: vec![0.0; nw],
             jtl_ok: false,
+            any_fixed: lay.fixed.iter().any(|&f| f),
             free_mode: true,
             mu_max: 1e5,
             kkt_refs: [0.0; 4],
@@ -790,20 +793,23 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
         let nh = self.hess.len();
         let nj = self.jac.len();
         let v = &mut self.kkt_vals;
-        for k in 0..nh {
-            let (r, c) = (lay.hess_rows[k], lay.hess_cols[k]);
-            v[k] = if identity_block || lay.fixed[r] || lay.fixed[c] {
-                0.0
-            } else {
-                self.hess[k]
-            };
+        if identity_block {
+            v[..nh].fill(0.0);
+        } else {
+            v[..nh].copy_from_slice(&self.hess);
         }
-        for k in 0..nj {
-            v[nh + k] = if lay.fixed[lay.jac_cols[k]] {
-                0.0
-            } else {
-                self.jac[k]
-            };
+        v[nh..nh + nj].copy_from_slice(&self.jac);
+        if self.any_fixed {
+            for k in 0..nh {
+                if lay.fixed[lay.hess_rows[k]] || lay.fixed[lay.hess_cols[k]] {
+                    v[k] = 0.0;
+                }
+            }
+            for k in 0..nj {
+                if lay.fixed[lay.jac_cols[k]] {
+                    v[nh + k] = 0.0;
+                }
+            }
         }
         let ns = lay.ineq.len();
         v[nh + nj..nh + nj + ns].fill(-1.0);
