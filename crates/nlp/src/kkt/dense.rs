@@ -206,6 +206,9 @@ impl KktSolver for DenseBunchKaufman {
             }
             self.diag[j] = self.a[(j, j)];
         }
+        // faer writes the sub-diagonal of `B` only where it places a 2×2 block: entries left
+        // from an earlier factorization would be read as blocks.
+        self.subdiag.fill(0.0);
         let stack = MemStack::new(&mut self.mem);
         lblt::factor::cholesky_in_place(
             self.a.as_mut(),
@@ -420,6 +423,41 @@ mod tests {
             let (found, residual) = refactor_and_solve(&mut solver, &t, &mut rng);
             assert_eq!(found, reference, "round {round}");
             assert!(residual < 1e-13, "round {round}: {residual:e}");
+        }
+    }
+
+    /// A factorization does not inherit the 2×2 blocks of the previous one: this sequence (the
+    /// least-squares multiplier system, then two Newton systems of a problem with a fixed
+    /// variable) once solved the last system wrongly.
+    #[test]
+    fn decoupled_row_after_other_factorizations() {
+        let rows = [0, 1, 1, 3, 3, 3, 0, 1, 2, 3];
+        let cols = [0, 0, 1, 0, 1, 2, 0, 1, 2, 3];
+        let vals = [2.0, 0.0, 0.0, 1.0, 0.0, -1.0, 0.0, 1.0, 72.4637801860599, -0.0];
+        let rhs = [
+            0.497362033259531,
+            -0.0,
+            0.6275270554930918,
+            -2.220446049250313e-16,
+        ];
+        let mut solver = DenseBunchKaufman::new();
+        solver.analyze(4, &rows, &cols).unwrap();
+        let identity = [0.0, 0.0, 0.0, 1.0, 0.0, -1.0, 1.0, 1.0, 1.0, -0.0];
+        let other = [2.0, 0.0, 0.0, 1.0, 0.0, -1.0, 0.0, 1.0, 0.5555555555246914, -0.0];
+        for first in [vals, identity, other] {
+            solver.factorize(&identity).unwrap();
+            solver.factorize(&first).unwrap();
+            solver.factorize(&vals).unwrap();
+            let mut x = rhs;
+            solver.solve(&mut x).unwrap();
+            let mut r = rhs;
+            for ((&i, &j), &v) in rows.iter().zip(&cols).zip(&vals) {
+                r[i] -= v * x[j];
+                if i != j {
+                    r[j] -= v * x[i];
+                }
+            }
+            assert!(r.iter().all(|v| v.abs() < 1e-14), "residual {r:?} for x = {x:?}");
         }
     }
 
