@@ -1,121 +1,205 @@
-//! A lean second-order forward-mode number for the Hessian hot path.
+//! A lean second-order forward-mode number for the derivative hot path.
 //!
 //! `num-dual`'s `Dual2Vec` computes the same value, gradient and Hessian (and is used to check
 //! this type in the tests), but its derivative parts are `Option`-wrapped matrices that the
-//! compiler does not keep in registers; this plain-array version with only the lower triangle
-//! computed is several times faster for the 6–7 variables of a collocation point, which makes
-//! the Hessian callback cheap enough for millisecond solves.
+//! compiler does not keep in registers, and it always works on every variable. This number
+//! carries a gradient over all `NG` variables of a collocation point and the lower triangle of
+//! the Hessian over the first `NH` of them (the ones the outputs depend on nonlinearly; the
+//! Hessian block of the others is zero), and it tracks how many leading variables it depends
+//! on: the leg geometry depends on the first two to four variables only, and for the ASLIP the
+//! torque is a constant, so most operations touch a small corner of the arrays.
 
 use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
 
 use crate::physics::Scalar;
 
-/// Value, gradient and (lower triangle of the) Hessian with respect to `N` variables.
+/// Number of gradient entries (every variable of a point).
+pub(crate) const NG: usize = 10;
+/// Size of the Hessian block (the leading, nonlinear, variables).
+pub(crate) const NH: usize = 7;
+/// Entries of the packed lower triangle of an `NH × NH` block.
+pub(crate) const NT: usize = NH * (NH + 1) / 2;
+
+/// Position of Hessian entry `(a, b)`, `b ≤ a`, in a packed lower triangle.
+#[inline(always)]
+pub(crate) const fn packed(a: usize, b: usize) -> usize {
+    a * (a + 1) / 2 + b
+}
+
+/// Value, gradient and packed lower triangle of the leading Hessian block.
+///
+/// Invariant: every gradient entry `k ≥ n` and every Hessian entry in a row `a ≥ n` is zero,
+/// so the operations only work on the first `n` variables (rounded up to a width class, for
+/// straight-line kernels).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Hd<const N: usize> {
+pub struct Hd {
     /// Value.
     pub re: f64,
     /// Gradient.
-    pub g: [f64; N],
-    /// Hessian; only entries `h[a][b]` with `b ≤ a` are meaningful.
-    pub h: [[f64; N]; N],
+    pub g: [f64; NG],
+    /// Hessian, lower triangle packed by [`packed`].
+    pub h: [f64; NT],
+    /// The number depends on variables `0..n` only.
+    n: usize,
 }
 
-impl<const N: usize> Hd<N> {
+/// Run `$kernel::<K>(args)` with `K` the smallest width class holding `$n` variables: the
+/// kernels' loops then have constant trip counts and unroll into straight-line code.
+macro_rules! by_width {
+    ($n:expr, $kernel:ident($($arg:expr),*)) => {
+        match $n {
+            0..=2 => $kernel::<2>($($arg),*),
+            3..=4 => $kernel::<4>($($arg),*),
+            5..=6 => $kernel::<6>($($arg),*),
+            7 => $kernel::<7>($($arg),*),
+            _ => $kernel::<NG>($($arg),*),
+        }
+    };
+}
+
+/// Hessian rows of a width class.
+#[inline(always)]
+const fn rows(k: usize) -> usize {
+    if k < NH {
+        k
+    } else {
+        NH
+    }
+}
+
+/// `out = s · o` on the first `K` variables (`out` holds zeros beyond them).
+#[inline(always)]
+fn mul_k<const K: usize>(s: &Hd, o: &Hd, out: &mut Hd) {
+    for a in 0..K {
+        out.g[a] = s.g[a] * o.re + o.g[a] * s.re;
+    }
+    for a in 0..rows(K) {
+        for b in 0..=a {
+            let k = packed(a, b);
+            out.h[k] = s.h[k] * o.re + o.h[k] * s.re + s.g[a] * o.g[b] + o.g[a] * s.g[b];
+        }
+    }
+}
+
+/// `x ← x + s o` on the first `K` variables.
+#[inline(always)]
+fn add_scaled_k<const K: usize>(x: &mut Hd, o: &Hd, s: f64) {
+    for a in 0..K {
+        x.g[a] += s * o.g[a];
+    }
+    for k in 0..packed(rows(K), 0) {
+        x.h[k] += s * o.h[k];
+    }
+}
+
+/// `x ← s x` on the first `K` variables.
+#[inline(always)]
+fn scale_k<const K: usize>(x: &mut Hd, s: f64) {
+    for a in 0..K {
+        x.g[a] *= s;
+    }
+    for k in 0..packed(rows(K), 0) {
+        x.h[k] *= s;
+    }
+}
+
+/// `x ← f(x)` given `f'` and `f''`, on the first `K` variables (the value is set by the caller).
+#[inline(always)]
+fn chain_k<const K: usize>(x: &mut Hd, f1: f64, f2: f64) {
+    for a in 0..rows(K) {
+        let ga = f2 * x.g[a];
+        for b in 0..=a {
+            let k = packed(a, b);
+            x.h[k] = f1 * x.h[k] + ga * x.g[b];
+        }
+    }
+    for a in 0..K {
+        x.g[a] *= f1;
+    }
+}
+
+impl Hd {
     /// A constant.
     #[inline(always)]
     pub fn constant(re: f64) -> Self {
         Self {
             re,
-            g: [0.0; N],
-            h: [[0.0; N]; N],
+            g: [0.0; NG],
+            h: [0.0; NT],
+            n: 0,
         }
     }
 
-    /// Variable number `i` with value `re`.
+    /// Variable number `i < NG` with value `re`.
     #[inline(always)]
     pub fn variable(re: f64, i: usize) -> Self {
         let mut v = Self::constant(re);
         v.g[i] = 1.0;
+        v.n = i + 1;
         v
     }
 
     /// `f(self)` given `f`, `f'` and `f''` at `self.re`.
     #[inline(always)]
-    fn chain(&self, f0: f64, f1: f64, f2: f64) -> Self {
-        let mut out = Self::constant(f0);
-        for a in 0..N {
-            out.g[a] = f1 * self.g[a];
-            let ga = f2 * self.g[a];
-            for b in 0..=a {
-                out.h[a][b] = f1 * self.h[a][b] + ga * self.g[b];
-            }
-        }
-        out
+    fn chain(mut self, f0: f64, f1: f64, f2: f64) -> Self {
+        self.re = f0;
+        by_width!(self.n, chain_k(&mut self, f1, f2));
+        self
     }
 
     /// Scale every part by `s`.
     #[inline(always)]
-    fn scaled(&self, s: f64) -> Self {
-        let mut out = *self;
-        out.re *= s;
-        for a in 0..N {
-            out.g[a] *= s;
-            for b in 0..=a {
-                out.h[a][b] *= s;
-            }
-        }
-        out
+    fn scaled(mut self, s: f64) -> Self {
+        self.re *= s;
+        by_width!(self.n, scale_k(&mut self, s));
+        self
     }
-}
 
-impl<const N: usize> Add for Hd<N> {
-    type Output = Self;
+    /// `self + s o`.
     #[inline(always)]
-    fn add(mut self, o: Self) -> Self {
-        self.re += o.re;
-        for a in 0..N {
-            self.g[a] += o.g[a];
-            for b in 0..=a {
-                self.h[a][b] += o.h[a][b];
-            }
-        }
+    fn add_scaled(mut self, o: &Self, s: f64) -> Self {
+        self.re += s * o.re;
+        by_width!(o.n, add_scaled_k(&mut self, o, s));
+        self.n = self.n.max(o.n);
         self
     }
 }
 
-impl<const N: usize> Sub for Hd<N> {
+impl Add for Hd {
     type Output = Self;
     #[inline(always)]
-    fn sub(mut self, o: Self) -> Self {
-        self.re -= o.re;
-        for a in 0..N {
-            self.g[a] -= o.g[a];
-            for b in 0..=a {
-                self.h[a][b] -= o.h[a][b];
-            }
-        }
-        self
+    fn add(self, o: Self) -> Self {
+        self.add_scaled(&o, 1.0)
     }
 }
 
-impl<const N: usize> Mul for Hd<N> {
+impl Sub for Hd {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        self.add_scaled(&o, -1.0)
+    }
+}
+
+impl Mul for Hd {
     type Output = Self;
     #[inline(always)]
     fn mul(self, o: Self) -> Self {
-        let mut out = Self::constant(self.re * o.re);
-        for a in 0..N {
-            out.g[a] = self.g[a] * o.re + o.g[a] * self.re;
-            for b in 0..=a {
-                out.h[a][b] =
-                    self.h[a][b] * o.re + o.h[a][b] * self.re + self.g[a] * o.g[b] + o.g[a] * self.g[b];
-            }
+        // A constant factor scales; an exact zero one (the ASLIP's torque) ends the chain.
+        if o.n == 0 {
+            return if o.re == 0.0 { o } else { self.scaled(o.re) };
         }
+        if self.n == 0 {
+            return if self.re == 0.0 { self } else { o.scaled(self.re) };
+        }
+        let mut out = Self::constant(self.re * o.re);
+        out.n = self.n.max(o.n);
+        by_width!(out.n, mul_k(&self, &o, &mut out));
         out
     }
 }
 
-impl<const N: usize> Div for Hd<N> {
+impl Div for Hd {
     type Output = Self;
     // a / b = a · (1/b): the reciprocal carries the quotient's derivatives.
     #[allow(clippy::suspicious_arithmetic_impl)]
@@ -125,7 +209,7 @@ impl<const N: usize> Div for Hd<N> {
     }
 }
 
-impl<const N: usize> Neg for Hd<N> {
+impl Neg for Hd {
     type Output = Self;
     #[inline(always)]
     fn neg(self) -> Self {
@@ -133,7 +217,7 @@ impl<const N: usize> Neg for Hd<N> {
     }
 }
 
-impl<const N: usize> Add<f64> for Hd<N> {
+impl Add<f64> for Hd {
     type Output = Self;
     #[inline(always)]
     fn add(mut self, o: f64) -> Self {
@@ -142,7 +226,7 @@ impl<const N: usize> Add<f64> for Hd<N> {
     }
 }
 
-impl<const N: usize> Sub<f64> for Hd<N> {
+impl Sub<f64> for Hd {
     type Output = Self;
     #[inline(always)]
     fn sub(mut self, o: f64) -> Self {
@@ -151,7 +235,7 @@ impl<const N: usize> Sub<f64> for Hd<N> {
     }
 }
 
-impl<const N: usize> Mul<f64> for Hd<N> {
+impl Mul<f64> for Hd {
     type Output = Self;
     #[inline(always)]
     fn mul(self, o: f64) -> Self {
@@ -159,7 +243,7 @@ impl<const N: usize> Mul<f64> for Hd<N> {
     }
 }
 
-impl<const N: usize> Div<f64> for Hd<N> {
+impl Div<f64> for Hd {
     type Output = Self;
     #[inline(always)]
     fn div(self, o: f64) -> Self {
@@ -167,35 +251,35 @@ impl<const N: usize> Div<f64> for Hd<N> {
     }
 }
 
-impl<const N: usize> AddAssign for Hd<N> {
+impl AddAssign for Hd {
     #[inline(always)]
     fn add_assign(&mut self, o: Self) {
         *self = *self + o;
     }
 }
 
-impl<const N: usize> SubAssign for Hd<N> {
+impl SubAssign for Hd {
     #[inline(always)]
     fn sub_assign(&mut self, o: Self) {
         *self = *self - o;
     }
 }
 
-impl<const N: usize> MulAssign for Hd<N> {
+impl MulAssign for Hd {
     #[inline(always)]
     fn mul_assign(&mut self, o: Self) {
         *self = *self * o;
     }
 }
 
-impl<const N: usize> From<f64> for Hd<N> {
+impl From<f64> for Hd {
     #[inline(always)]
     fn from(re: f64) -> Self {
         Self::constant(re)
     }
 }
 
-impl<const N: usize> Scalar for Hd<N> {
+impl Scalar for Hd {
     #[inline(always)]
     fn sqrt(&self) -> Self {
         let s = self.re.sqrt();
@@ -206,5 +290,76 @@ impl<const N: usize> Scalar for Hd<N> {
     fn recip(&self) -> Self {
         let r = 1.0 / self.re;
         self.chain(r, -r * r, 2.0 * r * r * r)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use num_dual::Dual2SVec64;
+
+    /// Deterministic pseudo-random numbers in `[lo, hi)`.
+    struct Lcg(u64);
+
+    impl Lcg {
+        fn next(&mut self, lo: f64, hi: f64) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
+        }
+    }
+
+    /// A function using every operation, with some arguments constant and some reused, so that
+    /// operands of every width meet.
+    fn f<D: Scalar>(v: &[D; NG], c: f64) -> D {
+        let a = v[0] * v[1] + v[2] / v[3] - v[4] * c;
+        let b = (v[5] * v[5] + v[0] * v[0] + 1.0).sqrt() * v[6] - D::from(c) * v[1];
+        let k = D::from(c) * D::from(2.0) + v[7];
+        let mut e = (a * b + k).recip() * v[8] + -(v[9] * a) - v[2] / 3.0;
+        e += b * b;
+        e -= a;
+        e *= v[1] - 0.5;
+        let z = D::from(c) - v[8] * v[9] * b;
+        e * z + k * a - v[0] * v[6] / (v[6] + 4.0)
+    }
+
+    #[test]
+    fn matches_num_dual_on_random_points() {
+        let mut rng = Lcg(11);
+        for _ in 0..50 {
+            let x: Vec<f64> = (0..NG).map(|_| rng.next(0.3, 1.5)).collect();
+            let c = rng.next(-2.0, 2.0);
+            // Some variables held constant, to exercise the constant shortcuts.
+            let fixed: Vec<bool> = (0..NG).map(|_| rng.next(0.0, 1.0) < 0.25).collect();
+            let hv: [Hd; NG] = std::array::from_fn(|i| {
+                if fixed[i] {
+                    Hd::constant(x[i])
+                } else {
+                    Hd::variable(x[i], i)
+                }
+            });
+            let dv: [Dual2SVec64<NG>; NG] = std::array::from_fn(|i| {
+                if fixed[i] {
+                    Dual2SVec64::from_re(x[i])
+                } else {
+                    Dual2SVec64::from_re(x[i]).derivative(i)
+                }
+            });
+            let (a, b) = (f(&hv, c), f(&dv, c));
+            let close = |p: f64, q: f64| assert!((p - q).abs() <= 1e-12 * (1.0 + q.abs()), "{p} vs {q}");
+            close(a.re, b.re);
+            let g = |i: usize| b.v1.0.as_ref().map_or(0.0, |m| m[i]);
+            let h = |i: usize, j: usize| b.v2.0.as_ref().map_or(0.0, |m| m[(i, j)]);
+            for i in 0..NG {
+                close(a.g[i], g(i));
+            }
+            for i in 0..NH {
+                for j in 0..=i {
+                    close(a.h[packed(i, j)], h(i, j));
+                }
+            }
+        }
     }
 }

@@ -7,23 +7,25 @@
 //! scaled by the number of intervals.
 //!
 //! Every nonlinear function of the program is a weighted sum of the per-point outputs of
-//! [`point_outputs`] (optionally times `T`) plus a linear part. Derivatives of those outputs come
-//! from `num-dual`: a first-order pass per point gives values and gradients (Jacobian), and a
-//! second-order pass per point gives the Hessian of the multiplier-weighted sum of outputs. The
-//! `T ×` factor contributes the cross terms `∂²/∂T∂z`, which are gradients of the outputs.
+//! [`point_outputs`] (optionally times `T`) plus a linear part. One second-order pass per point
+//! with the crate's lean forward-mode number ([`Hd`]) gives every output's value, gradient and
+//! Hessian block when the Jacobian is evaluated; the Hessian of the Lagrangian is then only the
+//! multiplier-weighted sum of the cached blocks (the solver always asks for the Jacobian at a
+//! point before the Hessian there). The `T ×` factor contributes the cross terms `∂²/∂T∂z`,
+//! which are gradients of the outputs. `num-dual` is the reference the tests check against.
 
 use std::collections::HashMap;
 
 use nlp::{EvalError, EvalResult, Problem};
 use num_dual::{Dual2SVec64, DualSVec64};
 
-use crate::hd::Hd;
+use crate::hd::{self, Hd, NT};
 use crate::params::limits;
 use crate::physics::{self, Scalar, State};
 use crate::{GaitTargets, Method, Model, ModelParams, Objective, Transcription};
 
 /// Largest number of variables of one point (AASLIP with slacks).
-pub(crate) const NJ: usize = 10;
+pub(crate) const NJ: usize = hd::NG;
 
 /// Local variable indices within a point (the first seven are always present).
 pub(crate) mod local {
@@ -70,6 +72,9 @@ pub(crate) struct Layout {
     pub n: usize,
     /// Local indices of the variables the outputs depend on nonlinearly (the Hessian pass).
     pub nonlinear: Vec<usize>,
+    /// Derivative slot of each local variable: the nonlinear ones first, in `nonlinear`'s order
+    /// (the Hessian block of [`Hd`]), then the others.
+    pub slot: [usize; NJ],
 }
 
 impl Layout {
@@ -94,6 +99,18 @@ impl Layout {
         if let Some(t) = tau {
             nonlinear.push(t);
         }
+        debug_assert!(nonlinear.len() <= hd::NH && nvp <= NJ);
+        let mut slot = [0; NJ];
+        let mut next = nonlinear.len();
+        for (l, s) in slot.iter_mut().enumerate().take(nvp) {
+            *s = match nonlinear.iter().position(|&k| k == l) {
+                Some(i) => i,
+                None => {
+                    next += 1;
+                    next - 1
+                }
+            };
+        }
         Self {
             model,
             transcription: *transcription,
@@ -107,6 +124,7 @@ impl Layout {
             idx_d: idx_t + 2,
             n: idx_t + 3,
             nonlinear,
+            slot,
         }
     }
 
@@ -503,9 +521,30 @@ fn random_point(lay: &Layout, rng: &mut Lcg) -> [f64; NJ] {
     xp
 }
 
-/// First-order pass: outputs and their gradients over the point's variables.
+/// The derivative pass: every output's value, gradient over the point's variables (by
+/// derivative slot, `lay.slot`) and packed Hessian block over the nonlinear variables (by
+/// position in `lay.nonlinear`).
 #[inline]
-fn jacobian_pass(
+fn derivative_pass(
+    lay: &Layout,
+    c: &Ctx,
+    xp: &[f64],
+    vals: &mut [f64; out::COUNT],
+    grads: &mut [[f64; NJ]; out::COUNT],
+    hess: &mut [[f64; NT]; out::COUNT],
+) {
+    let v: PointVars<Hd> = lay.point_vars(xp, |x, l| Hd::variable(x, lay.slot[l]));
+    let o = point_outputs(c, &v);
+    for j in 0..out::COUNT {
+        vals[j] = o[j].re;
+        grads[j] = o[j].g;
+        hess[j] = o[j].h;
+    }
+}
+
+/// First-order pass with `num-dual` (the reference for the derivative pass's gradients).
+#[cfg(test)]
+fn jacobian_pass_num_dual(
     lay: &Layout,
     c: &Ctx,
     xp: &[f64],
@@ -527,33 +566,8 @@ fn jacobian_pass(
     }
 }
 
-/// Second-order pass: Hessian (lower triangle, over the nonlinear variables) of
-/// `Σ_j w_j output_j`, with the crate's lean second-order number.
-#[inline]
-fn hessian_pass<const NH: usize>(
-    lay: &Layout,
-    c: &Ctx,
-    xp: &[f64],
-    w: &[f64; out::COUNT],
-    h: &mut [[f64; NH]; NH],
-) {
-    let nl = &lay.nonlinear;
-    let v: PointVars<Hd<NH>> = lay.point_vars(xp, |x, l| match nl.iter().position(|&k| k == l) {
-        Some(i) => Hd::<NH>::variable(x, i),
-        None => Hd::<NH>::constant(x),
-    });
-    let o = point_outputs(c, &v);
-    let mut acc = Hd::<NH>::constant(0.0);
-    for j in 0..out::COUNT {
-        if w[j] != 0.0 {
-            acc += o[j] * w[j];
-        }
-    }
-    *h = acc.h;
-}
-
-/// The same Hessian with `num-dual`'s `Dual2Vec` (the reference the lean number is checked
-/// against).
+/// Hessian (over the nonlinear variables) of `Σ_j w_j output_j` with `num-dual`'s `Dual2Vec`
+/// (the reference for the derivative pass's Hessian blocks).
 #[cfg(test)]
 fn hessian_pass_num_dual<const NH: usize>(
     lay: &Layout,
@@ -586,35 +600,25 @@ fn hessian_pass_num_dual<const NH: usize>(
     }
 }
 
-/// Dispatch of the second-order pass on the number of nonlinear variables.
-fn hessian_dyn(lay: &Layout, c: &Ctx, xp: &[f64], w: &[f64; out::COUNT], h: &mut [[f64; 7]; 7]) {
-    match lay.nonlinear.len() {
-        7 => hessian_pass::<7>(lay, c, xp, w, h),
-        _ => {
-            let mut h6 = [[0.0; 6]; 6];
-            hessian_pass::<6>(lay, c, xp, w, &mut h6);
-            for a in 0..6 {
-                h[a][..6].copy_from_slice(&h6[a]);
-            }
-        }
-    }
-}
-
 /// The sparsity structure and the plans that scatter per-point blocks into it.
 #[derive(Debug, Clone)]
 pub(crate) struct Structure {
     pub jac_positions: Vec<(usize, usize)>,
     /// `(slot, lin index)`.
     jac_lin: Vec<(usize, usize)>,
-    /// `(slot, term index, local variable)`: `coef (T?) ∂out/∂z_l`.
+    /// `(slot, term index, derivative slot of z_l)`: `coef (T?) ∂out/∂z_l`.
     jac_grad: Vec<(usize, usize, usize)>,
     /// `(slot, term index)`: `coef out` in the `T` column.
     jac_tcol: Vec<(usize, usize)>,
     pub hess_positions: Vec<(usize, usize)>,
-    /// Per point: `(slot, a, b)` with nonlinear indices `a ≥ b`.
-    hess_block: Vec<Vec<(usize, usize, usize)>>,
-    /// Per point: `(slot, local variable)` of the `(T, z_l)` cross terms.
+    /// Per point: `(slot, k)` with `k` the packed index of nonlinear indices `a ≥ b`.
+    hess_block: Vec<Vec<(usize, usize)>>,
+    /// Outputs whose Hessian block can be nonzero.
+    hess_outs: Vec<usize>,
+    /// Per point: `(slot, derivative slot of z_l)` of the `(T, z_l)` cross terms.
     hess_tcross: Vec<Vec<(usize, usize)>>,
+    /// Outputs that appear multiplied by `T`.
+    tcross_outs: Vec<usize>,
     /// `(slot, a, b)` over `(E, d)` of the objective Hessian.
     hess_obj: Vec<(usize, usize, usize)>,
 }
@@ -646,34 +650,34 @@ impl Structure {
         // Which outputs depend on which variables, and the union Hessian pattern of a point.
         let mut out_pattern = vec![Vec::new(); out::COUNT];
         let nh = lay.nonlinear.len();
-        let mut hess_nz = [[false; 7]; 7];
+        let mut hess_nz = [false; NT];
+        let mut hess_outs = Vec::new();
         for _ in 0..4 {
             let c = generic_ctx(lay.transcription.objective, &mut rng);
             let xp = random_point(lay, &mut rng);
             let mut vals = [0.0; out::COUNT];
             let mut grads = [[0.0; NJ]; out::COUNT];
-            jacobian_pass(lay, &c, &xp, &mut vals, &mut grads);
+            let mut hess = [[0.0; NT]; out::COUNT];
+            derivative_pass(lay, &c, &xp, &mut vals, &mut grads, &mut hess);
             for j in 0..out::COUNT {
                 for l in 0..lay.nvp {
-                    if grads[j][l] != 0.0 && !out_pattern[j].contains(&l) {
+                    if grads[j][lay.slot[l]] != 0.0 && !out_pattern[j].contains(&l) {
                         out_pattern[j].push(l);
                     }
                 }
-            }
-            let mut w = [0.0; out::COUNT];
-            for wj in w.iter_mut() {
-                *wj = rng.next(0.5, 1.5);
-            }
-            let mut h = [[0.0; 7]; 7];
-            hessian_dyn(lay, &c, &xp, &w, &mut h);
-            for a in 0..nh {
-                for b in 0..=a {
-                    if h[a][b] != 0.0 {
-                        hess_nz[a][b] = true;
+                for a in 0..nh {
+                    for b in 0..=a {
+                        if hess[j][hd::packed(a, b)] != 0.0 {
+                            hess_nz[hd::packed(a, b)] = true;
+                            if !hess_outs.contains(&j) {
+                                hess_outs.push(j);
+                            }
+                        }
                     }
                 }
             }
         }
+        hess_outs.sort_unstable();
         for p in out_pattern.iter_mut() {
             p.sort_unstable();
         }
@@ -688,7 +692,7 @@ impl Structure {
         let mut jac_tcol = Vec::new();
         for (i, t) in rows.terms.iter().enumerate() {
             for &l in &out_pattern[t.out] {
-                jac_grad.push((js.slot(t.row, lay.var(t.point, l)), i, l));
+                jac_grad.push((js.slot(t.row, lay.var(t.point, l)), i, lay.slot[l]));
             }
             if t.times_t {
                 jac_tcol.push((js.slot(t.row, lay.idx_t), i));
@@ -701,7 +705,11 @@ impl Structure {
         let mut hess_block = vec![Vec::new(); lay.points];
         let mut hess_tcross = vec![Vec::new(); lay.points];
         let mut tcross_locals = vec![Vec::<usize>::new(); lay.points];
+        let mut tcross_outs = Vec::new();
         for t in rows.terms.iter().filter(|t| t.times_t) {
+            if !tcross_outs.contains(&t.out) {
+                tcross_outs.push(t.out);
+            }
             for &l in &out_pattern[t.out] {
                 if !tcross_locals[t.point].contains(&l) {
                     tcross_locals[t.point].push(l);
@@ -711,15 +719,15 @@ impl Structure {
         for pt in 0..lay.points {
             for a in 0..nh {
                 for b in 0..=a {
-                    if hess_nz[a][b] {
+                    if hess_nz[hd::packed(a, b)] {
                         let (va, vb) = (lay.var(pt, lay.nonlinear[a]), lay.var(pt, lay.nonlinear[b]));
-                        hess_block[pt].push((lower(va, vb, &mut hs), a, b));
+                        hess_block[pt].push((lower(va, vb, &mut hs), hd::packed(a, b)));
                     }
                 }
             }
             tcross_locals[pt].sort_unstable();
             for &l in &tcross_locals[pt] {
-                hess_tcross[pt].push((lower(lay.idx_t, lay.var(pt, l), &mut hs), l));
+                hess_tcross[pt].push((lower(lay.idx_t, lay.var(pt, l), &mut hs), lay.slot[l]));
             }
         }
         // Objective over (E, d): detect its pattern the same way.
@@ -747,7 +755,9 @@ impl Structure {
             jac_tcol,
             hess_positions: hs.positions,
             hess_block,
+            hess_outs,
             hess_tcross,
+            tcross_outs,
             hess_obj,
         }
     }
@@ -769,6 +779,8 @@ pub struct GaitProblem {
     jac_x: Vec<f64>,
     jac_ok: bool,
     grads: Vec<[[f64; NJ]; out::COUNT]>,
+    /// Packed Hessian blocks of every output of every point (from the derivative pass).
+    hess: Vec<[[f64; NT]; out::COUNT]>,
     mu: Vec<[f64; out::COUNT]>,
     nu: Vec<[f64; out::COUNT]>,
 }
@@ -806,6 +818,7 @@ impl GaitProblem {
             jac_x: vec![0.0; n],
             jac_ok: false,
             grads: vec![[[0.0; NJ]; out::COUNT]; pts],
+            hess: vec![[[0.0; NT]; out::COUNT]; pts],
             mu: vec![[0.0; out::COUNT]; pts],
             nu: vec![[0.0; out::COUNT]; pts],
         };
@@ -860,8 +873,8 @@ impl GaitProblem {
         }
         for p in 0..self.lay.points {
             let xp = &x[p * self.lay.nvp..(p + 1) * self.lay.nvp];
-            let (vals, grads) = (&mut self.vals[p], &mut self.grads[p]);
-            jacobian_pass(&self.lay, &self.ctx, xp, vals, grads);
+            let (vals, grads, hess) = (&mut self.vals[p], &mut self.grads[p], &mut self.hess[p]);
+            derivative_pass(&self.lay, &self.ctx, xp, vals, grads, hess);
             if vals.iter().any(|v| !v.is_finite()) || grads.iter().flatten().any(|v| !v.is_finite()) {
                 self.jac_ok = false;
                 self.val_ok = false;
@@ -1027,20 +1040,24 @@ impl Problem for GaitProblem {
                 self.mu[e.point][e.out] += w;
             }
         }
-        let mut h = [[0.0; 7]; 7];
         for p in 0..self.lay.points {
-            let xp = &x[p * self.lay.nvp..(p + 1) * self.lay.nvp];
-            hessian_dyn(&self.lay, &self.ctx, xp, &self.mu[p], &mut h);
-            for &(slot, a, b) in &self.st.hess_block[p] {
-                values[slot] += h[a][b];
+            let (mu, hess) = (&self.mu[p], &self.hess[p]);
+            let mut h = [0.0; NT];
+            for &j in &self.st.hess_outs {
+                if mu[j] != 0.0 {
+                    for (hk, bk) in h.iter_mut().zip(&hess[j]) {
+                        *hk += mu[j] * bk;
+                    }
+                }
+            }
+            for &(slot, k) in &self.st.hess_block[p] {
+                values[slot] += h[k];
             }
             let (nu, grads) = (&self.nu[p], &self.grads[p]);
             for &(slot, l) in &self.st.hess_tcross[p] {
                 let mut s = 0.0;
-                for j in 0..out::COUNT {
-                    if nu[j] != 0.0 {
-                        s += nu[j] * grads[j][l];
-                    }
+                for &j in &self.st.tcross_outs {
+                    s += nu[j] * grads[j][l];
                 }
                 values[slot] += s;
             }
@@ -1183,9 +1200,15 @@ mod tests {
         }
     }
 
+    /// The derivative pass against `num-dual`, entry by entry: values and gradients against a
+    /// first-order pass, the multiplier-weighted sum of the Hessian blocks against a second-order
+    /// pass, on random points of both models and both objectives.
     #[test]
-    fn lean_hessian_equals_num_dual_hessian() {
+    fn derivative_pass_equals_num_dual() {
         let mut rng = Lcg(3);
+        let close = |a: f64, b: f64, what: &str| {
+            assert!((a - b).abs() <= 1e-12 * (1.0 + b.abs()), "{what}: {a} vs num-dual {b}")
+        };
         for model in [Model::Aaslip, Model::Aslip] {
             for objective in [Objective::Slack, Objective::Smooth] {
                 let lay = Layout::new(
@@ -1195,22 +1218,36 @@ mod tests {
                         ..Transcription::default()
                     },
                 );
+                let nh = lay.nonlinear.len();
                 for _ in 0..20 {
                     let c = generic_ctx(objective, &mut rng);
                     let xp = random_point(&lay, &mut rng);
+                    let (mut vals, mut grads, mut hess) =
+                        ([0.0; out::COUNT], [[0.0; NJ]; out::COUNT], [[0.0; NT]; out::COUNT]);
+                    derivative_pass(&lay, &c, &xp, &mut vals, &mut grads, &mut hess);
+                    let (mut rv, mut rg) = ([0.0; out::COUNT], [[0.0; NJ]; out::COUNT]);
+                    jacobian_pass_num_dual(&lay, &c, &xp, &mut rv, &mut rg);
+                    for j in 0..out::COUNT {
+                        close(vals[j], rv[j], &format!("{model:?} {objective:?} value {j}"));
+                        for l in 0..NJ {
+                            let g = if l < lay.nvp { grads[j][lay.slot[l]] } else { 0.0 };
+                            close(g, rg[j][l], &format!("{model:?} {objective:?} d{j}/d{l}"));
+                        }
+                    }
                     let mut w = [0.0; out::COUNT];
                     for wj in w.iter_mut() {
                         *wj = rng.next(-2.0, 2.0);
                     }
-                    let (mut a, mut b) = ([[0.0; 7]; 7], [[0.0; 7]; 7]);
-                    hessian_pass::<7>(&lay, &c, &xp, &w, &mut a);
+                    let mut b = [[0.0; 7]; 7];
                     hessian_pass_num_dual::<7>(&lay, &c, &xp, &w, &mut b);
                     for i in 0..7 {
-                        for j in 0..=i {
-                            assert!(
-                                (a[i][j] - b[i][j]).abs() <= 1e-12 * (1.0 + b[i][j].abs()),
-                                "{model:?} ({i},{j})"
-                            );
+                        for k in 0..=i {
+                            let a: f64 = if i < nh {
+                                (0..out::COUNT).map(|j| w[j] * hess[j][hd::packed(i, k)]).sum()
+                            } else {
+                                0.0
+                            };
+                            close(a, b[i][k], &format!("{model:?} {objective:?} hessian ({i},{k})"));
                         }
                     }
                 }
