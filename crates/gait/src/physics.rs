@@ -93,7 +93,7 @@ pub struct Leg<D> {
 }
 
 /// Leg length and rate of a state.
-#[inline]
+#[inline(always)]
 pub fn leg<D: Scalar>(s: &State<D>) -> Leg<D> {
     let r = (s.x * s.x + s.y * s.y).sqrt();
     let inv_r = r.recip();
@@ -102,14 +102,14 @@ pub fn leg<D: Scalar>(s: &State<D>) -> Leg<D> {
 }
 
 /// Leg force along the leg, `F = k (r0 − r) + c (ṙ0 − ṙ)`.
-#[inline]
+#[inline(always)]
 pub fn leg_force<D: Scalar>(p: &ModelParams, s: &State<D>, leg: &Leg<D>) -> D {
     (s.r0 - leg.r) * p.stiffness + (s.r0_dot - leg.r_dot) * p.damping
 }
 
 /// Body accelerations `(ẍ, ÿ)` under leg force `f_leg` and ankle torque `tau`:
 /// `m ẍ = F x/r + Fa y/r`, `m ÿ = F y/r − Fa x/r − m g` with `Fa = −τ/r`.
-#[inline]
+#[inline(always)]
 pub fn accelerations<D: Scalar>(p: &ModelParams, s: &State<D>, leg: &Leg<D>, f_leg: D, tau: D) -> (D, D) {
     let fa = -(tau * leg.inv_r);
     let scale = leg.inv_r * (1.0 / p.mass);
@@ -119,7 +119,7 @@ pub fn accelerations<D: Scalar>(p: &ModelParams, s: &State<D>, leg: &Leg<D>, f_l
 }
 
 /// Time derivative of the state under controls `u = r̈0` and `tau`.
-#[inline]
+#[inline(always)]
 pub fn dynamics<D: Scalar>(p: &ModelParams, s: &State<D>, u: D, tau: D) -> [D; 6] {
     let l = leg(s);
     let f = leg_force(p, s, &l);
@@ -128,39 +128,39 @@ pub fn dynamics<D: Scalar>(p: &ModelParams, s: &State<D>, u: D, tau: D) -> [D; 6
 }
 
 /// Mechanical power of the leg actuator, `P_leg = F ṙ0`.
-#[inline]
+#[inline(always)]
 pub fn leg_power<D: Scalar>(f_leg: D, r0_dot: D) -> D {
     f_leg * r0_dot
 }
 
 /// Mechanical power of the ankle, `P_ankle = −τ (ẋ y − x ẏ) / r²` (the ankle force times the
 /// body's velocity across the leg).
-#[inline]
+#[inline(always)]
 pub fn ankle_power<D: Scalar>(s: &State<D>, leg: &Leg<D>, tau: D) -> D {
     -(tau * (s.vx * s.y - s.x * s.vy) * leg.inv_r * leg.inv_r)
 }
 
 /// The leg's cost integrand before `max(0, ·)`: `(1−α) P_leg + α R_leg F²`.
-#[inline]
+#[inline(always)]
 pub fn leg_cost_term<D: Scalar>(p: &ModelParams, alpha: f64, f_leg: D, r0_dot: D) -> D {
     leg_power(f_leg, r0_dot) * (1.0 - alpha) + f_leg * f_leg * (alpha * p.r_leg)
 }
 
 /// The ankle's cost integrand before `max(0, ·)`: `(1−α) P_ankle + α R_ankle τ²`.
-#[inline]
+#[inline(always)]
 pub fn ankle_cost_term<D: Scalar>(p: &ModelParams, alpha: f64, s: &State<D>, leg: &Leg<D>, tau: D) -> D {
     ankle_power(s, leg, tau) * (1.0 - alpha) + tau * tau * (alpha * p.r_ankle)
 }
 
 /// The paper's smooth `max(0, z) ≈ (z + sqrt(z² + ε²)) / 2`.
-#[inline]
+#[inline(always)]
 pub fn smooth_max<D: Scalar>(z: D, epsilon: f64) -> D {
     (z + (z * z + epsilon * epsilon).sqrt()) * 0.5
 }
 
 /// Centre-of-pressure margins `(lf/2) F y/r + τ` and `(lf/2) F y/r − τ`, both `≥ 0` when
 /// `|x_cop| ≤ lf/2` (the paper's `x_cop = −τ / (F sin θ)` without the division).
-#[inline]
+#[inline(always)]
 pub fn cop_margins<D: Scalar>(p: &ModelParams, s: &State<D>, leg: &Leg<D>, f_leg: D, tau: D) -> (D, D) {
     let reach = f_leg * s.y * leg.inv_r * (0.5 * p.foot_length);
     (reach + tau, reach - tau)
@@ -180,7 +180,7 @@ pub fn centre_of_pressure(s: &State<f64>, f_leg: f64, tau: f64) -> f64 {
 
 /// Residual of the ballistic apex condition `ẏ² − 2 g (h − y)`: zero when a flight from (or to)
 /// an apex at height `h` passes through this state.
-#[inline]
+#[inline(always)]
 pub fn apex_residual<D: Scalar>(p: &ModelParams, apex_height: f64, s: &State<D>) -> D {
     s.vy * s.vy - (-s.y + apex_height) * (2.0 * p.gravity)
 }

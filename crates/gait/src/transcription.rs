@@ -191,7 +191,7 @@ pub(crate) struct PointVars<D> {
 }
 
 /// All nonlinear (and some linear) functions of one point that the program uses.
-#[inline]
+#[inline(always)]
 pub(crate) fn point_outputs<D: Scalar>(c: &Ctx, v: &PointVars<D>) -> [D; out::COUNT] {
     let p = &c.params;
     let s = &v.state;
