@@ -600,14 +600,22 @@ fn hessian_pass_num_dual<const NH: usize>(
     }
 }
 
+/// Position of `∂ output[out] / ∂ (derivative slot s)` of `point` in the flattened gradient cache.
+fn grad_index(point: usize, out: usize, s: usize) -> usize {
+    (point * out::COUNT + out) * NJ + s
+}
+
 /// The sparsity structure and the plans that scatter per-point blocks into it.
 #[derive(Debug, Clone)]
 pub(crate) struct Structure {
     pub jac_positions: Vec<(usize, usize)>,
     /// `(slot, lin index)`.
     jac_lin: Vec<(usize, usize)>,
-    /// `(slot, term index, derivative slot of z_l)`: `coef (T?) ∂out/∂z_l`.
+    /// `(slot, term index, g)`: `coef ∂out/∂z_l` for the terms without the `T` factor, with `g`
+    /// the position of `∂out/∂z_l` in the flattened gradient cache (see [`grad_index`]).
     jac_grad: Vec<(usize, usize, usize)>,
+    /// The same for the terms with the `T` factor: `coef T ∂out/∂z_l`.
+    jac_grad_t: Vec<(usize, usize, usize)>,
     /// `(slot, term index)`: `coef out` in the `T` column.
     jac_tcol: Vec<(usize, usize)>,
     pub hess_positions: Vec<(usize, usize)>,
@@ -688,11 +696,20 @@ impl Structure {
         for (i, e) in rows.lin.iter().enumerate() {
             jac_lin.push((js.slot(e.row, e.var), i));
         }
-        let mut jac_grad = Vec::new();
+        let (mut jac_grad, mut jac_grad_t) = (Vec::new(), Vec::new());
         let mut jac_tcol = Vec::new();
         for (i, t) in rows.terms.iter().enumerate() {
             for &l in &out_pattern[t.out] {
-                jac_grad.push((js.slot(t.row, lay.var(t.point, l)), i, lay.slot[l]));
+                let e = (
+                    js.slot(t.row, lay.var(t.point, l)),
+                    i,
+                    grad_index(t.point, t.out, lay.slot[l]),
+                );
+                if t.times_t {
+                    jac_grad_t.push(e);
+                } else {
+                    jac_grad.push(e);
+                }
             }
             if t.times_t {
                 jac_tcol.push((js.slot(t.row, lay.idx_t), i));
@@ -752,6 +769,7 @@ impl Structure {
             jac_positions: js.positions,
             jac_lin,
             jac_grad,
+            jac_grad_t,
             jac_tcol,
             hess_positions: hs.positions,
             hess_block,
@@ -875,7 +893,12 @@ impl GaitProblem {
             let xp = &x[p * self.lay.nvp..(p + 1) * self.lay.nvp];
             let (vals, grads, hess) = (&mut self.vals[p], &mut self.grads[p], &mut self.hess[p]);
             derivative_pass(&self.lay, &self.ctx, xp, vals, grads, hess);
-            if vals.iter().any(|v| !v.is_finite()) || grads.iter().flatten().any(|v| !v.is_finite()) {
+            // `v · 0` is NaN exactly for a non-finite `v`; one sum checks all without branches.
+            let nan = vals
+                .iter()
+                .chain(grads.as_flattened())
+                .fold(0.0, |acc, v| acc + v * 0.0);
+            if nan.is_nan() {
                 self.jac_ok = false;
                 self.val_ok = false;
                 return Err(EvalError);
@@ -1005,10 +1028,12 @@ impl Problem for GaitProblem {
         for &(slot, i) in &self.st.jac_lin {
             values[slot] += self.rows.lin[i].coef;
         }
-        for &(slot, i, l) in &self.st.jac_grad {
-            let e = &self.rows.terms[i];
-            let v = e.coef * self.grads[e.point][e.out][l];
-            values[slot] += if e.times_t { v * t } else { v };
+        let grads = self.grads.as_flattened().as_flattened();
+        for &(slot, i, g) in &self.st.jac_grad {
+            values[slot] += self.rows.terms[i].coef * grads[g];
+        }
+        for &(slot, i, g) in &self.st.jac_grad_t {
+            values[slot] += self.rows.terms[i].coef * t * grads[g];
         }
         for &(slot, i) in &self.st.jac_tcol {
             let e = &self.rows.terms[i];
@@ -1040,12 +1065,14 @@ impl Problem for GaitProblem {
                 self.mu[e.point][e.out] += w;
             }
         }
+        // Only the triangle of the nonlinear variables can be nonzero.
+        let nt = hd::packed(self.lay.nonlinear.len(), 0);
         for p in 0..self.lay.points {
             let (mu, hess) = (&self.mu[p], &self.hess[p]);
             let mut h = [0.0; NT];
             for &j in &self.st.hess_outs {
                 if mu[j] != 0.0 {
-                    for (hk, bk) in h.iter_mut().zip(&hess[j]) {
+                    for (hk, bk) in h[..nt].iter_mut().zip(&hess[j][..nt]) {
                         *hk += mu[j] * bk;
                     }
                 }
@@ -1053,13 +1080,16 @@ impl Problem for GaitProblem {
             for &(slot, k) in &self.st.hess_block[p] {
                 values[slot] += h[k];
             }
+            // The (T, z) cross terms: the ν-weighted gradient of the T-multiplied outputs.
             let (nu, grads) = (&self.nu[p], &self.grads[p]);
-            for &(slot, l) in &self.st.hess_tcross[p] {
-                let mut s = 0.0;
-                for &j in &self.st.tcross_outs {
-                    s += nu[j] * grads[j][l];
+            let mut gt = [0.0; NJ];
+            for &j in &self.st.tcross_outs {
+                for (gs, gj) in gt.iter_mut().zip(&grads[j]) {
+                    *gs += nu[j] * gj;
                 }
-                values[slot] += s;
+            }
+            for &(slot, s) in &self.st.hess_tcross[p] {
+                values[slot] += gt[s];
             }
         }
         if obj_factor != 0.0 {
@@ -1207,7 +1237,10 @@ mod tests {
     fn derivative_pass_equals_num_dual() {
         let mut rng = Lcg(3);
         let close = |a: f64, b: f64, what: &str| {
-            assert!((a - b).abs() <= 1e-12 * (1.0 + b.abs()), "{what}: {a} vs num-dual {b}")
+            assert!(
+                (a - b).abs() <= 1e-12 * (1.0 + b.abs()),
+                "{what}: {a} vs num-dual {b}"
+            )
         };
         for model in [Model::Aaslip, Model::Aslip] {
             for objective in [Objective::Slack, Objective::Smooth] {
@@ -1222,8 +1255,11 @@ mod tests {
                 for _ in 0..20 {
                     let c = generic_ctx(objective, &mut rng);
                     let xp = random_point(&lay, &mut rng);
-                    let (mut vals, mut grads, mut hess) =
-                        ([0.0; out::COUNT], [[0.0; NJ]; out::COUNT], [[0.0; NT]; out::COUNT]);
+                    let (mut vals, mut grads, mut hess) = (
+                        [0.0; out::COUNT],
+                        [[0.0; NJ]; out::COUNT],
+                        [[0.0; NT]; out::COUNT],
+                    );
                     derivative_pass(&lay, &c, &xp, &mut vals, &mut grads, &mut hess);
                     let (mut rv, mut rg) = ([0.0; out::COUNT], [[0.0; NJ]; out::COUNT]);
                     jacobian_pass_num_dual(&lay, &c, &xp, &mut rv, &mut rg);
