@@ -88,6 +88,8 @@ pub struct Leg<D> {
     pub r: D,
     /// `1 / r`.
     pub inv_r: D,
+    /// `1 / r²`.
+    pub inv_r2: D,
     /// `ṙ = (x ẋ + y ẏ) / r`.
     pub r_dot: D,
 }
@@ -98,7 +100,12 @@ pub fn leg<D: Scalar>(s: &State<D>) -> Leg<D> {
     let r = (s.x * s.x + s.y * s.y).sqrt();
     let inv_r = r.recip();
     let r_dot = (s.x * s.vx + s.y * s.vy) * inv_r;
-    Leg { r, inv_r, r_dot }
+    Leg {
+        r,
+        inv_r,
+        inv_r2: inv_r * inv_r,
+        r_dot,
+    }
 }
 
 /// Leg force along the leg, `F = k (r0 − r) + c (ṙ0 − ṙ)`.
@@ -111,10 +118,12 @@ pub fn leg_force<D: Scalar>(p: &ModelParams, s: &State<D>, leg: &Leg<D>) -> D {
 /// `m ẍ = F x/r + Fa y/r`, `m ÿ = F y/r − Fa x/r − m g` with `Fa = −τ/r`.
 #[inline(always)]
 pub fn accelerations<D: Scalar>(p: &ModelParams, s: &State<D>, leg: &Leg<D>, f_leg: D, tau: D) -> (D, D) {
-    let fa = -(tau * leg.inv_r);
-    let scale = leg.inv_r * (1.0 / p.mass);
-    let ax = (f_leg * s.x + fa * s.y) * scale;
-    let ay = (f_leg * s.y - fa * s.x) * scale - p.gravity;
+    // Grouped as (F/r) x − (τ/r²) y: fewer products of two nonlinear factors (the cost of the
+    // derivative pass) than F x/r + Fa y/r.
+    let f_r = f_leg * leg.inv_r;
+    let tau_r2 = tau * leg.inv_r2;
+    let ax = (f_r * s.x - tau_r2 * s.y) * (1.0 / p.mass);
+    let ay = (f_r * s.y + tau_r2 * s.x) * (1.0 / p.mass) - p.gravity;
     (ax, ay)
 }
 
@@ -137,19 +146,27 @@ pub fn leg_power<D: Scalar>(f_leg: D, r0_dot: D) -> D {
 /// body's velocity across the leg).
 #[inline(always)]
 pub fn ankle_power<D: Scalar>(s: &State<D>, leg: &Leg<D>, tau: D) -> D {
-    -(tau * (s.vx * s.y - s.x * s.vy) * leg.inv_r * leg.inv_r)
+    -(tau * cross_rate(s, leg))
+}
+
+/// `(ẋ y − x ẏ) / r²`, the leg's angular rate (clockwise).
+#[inline(always)]
+fn cross_rate<D: Scalar>(s: &State<D>, leg: &Leg<D>) -> D {
+    (s.vx * s.y - s.x * s.vy) * leg.inv_r2
 }
 
 /// The leg's cost integrand before `max(0, ·)`: `(1−α) P_leg + α R_leg F²`.
 #[inline(always)]
 pub fn leg_cost_term<D: Scalar>(p: &ModelParams, alpha: f64, f_leg: D, r0_dot: D) -> D {
-    leg_power(f_leg, r0_dot) * (1.0 - alpha) + f_leg * f_leg * (alpha * p.r_leg)
+    // F ((1−α) ṙ0 + α R F): one product of two nonlinear factors instead of two.
+    f_leg * (r0_dot * (1.0 - alpha) + f_leg * (alpha * p.r_leg))
 }
 
 /// The ankle's cost integrand before `max(0, ·)`: `(1−α) P_ankle + α R_ankle τ²`.
 #[inline(always)]
 pub fn ankle_cost_term<D: Scalar>(p: &ModelParams, alpha: f64, s: &State<D>, leg: &Leg<D>, tau: D) -> D {
-    ankle_power(s, leg, tau) * (1.0 - alpha) + tau * tau * (alpha * p.r_ankle)
+    // τ (α R τ − (1−α) ω) with ω the cross rate: P_ankle = −τ ω, grouped for one product.
+    tau * (tau * (alpha * p.r_ankle) - cross_rate(s, leg) * (1.0 - alpha))
 }
 
 /// The paper's smooth `max(0, z) ≈ (z + sqrt(z² + ε²)) / 2`.
@@ -162,7 +179,8 @@ pub fn smooth_max<D: Scalar>(z: D, epsilon: f64) -> D {
 /// `|x_cop| ≤ lf/2` (the paper's `x_cop = −τ / (F sin θ)` without the division).
 #[inline(always)]
 pub fn cop_margins<D: Scalar>(p: &ModelParams, s: &State<D>, leg: &Leg<D>, f_leg: D, tau: D) -> (D, D) {
-    let reach = f_leg * s.y * leg.inv_r * (0.5 * p.foot_length);
+    // (F/r) y, as in `accelerations` (the same products, for the compiler to share).
+    let reach = f_leg * leg.inv_r * s.y * (0.5 * p.foot_length);
     (reach + tau, reach - tau)
 }
 
@@ -249,6 +267,19 @@ mod tests {
             0.0,
         );
         assert!((dr - leg(&s).r_dot).abs() < 1e-14);
+    }
+
+    #[test]
+    fn cost_terms_are_the_weighted_powers() {
+        let p = ModelParams::default();
+        let s = state();
+        let l = leg(&s);
+        let (alpha, f, tau) = (0.3, 1.7, -0.06);
+        let leg_plain = (1.0 - alpha) * leg_power(f, s.r0_dot) + alpha * p.r_leg * f * f;
+        assert!((leg_cost_term(&p, alpha, f, s.r0_dot) - leg_plain).abs() < 1e-14);
+        let ankle_plain = (1.0 - alpha) * ankle_power(&s, &l, tau) + alpha * p.r_ankle * tau * tau;
+        assert!((ankle_cost_term(&p, alpha, &s, &l, tau) - ankle_plain).abs() < 1e-14);
+        assert!((l.inv_r2 * l.r * l.r - 1.0).abs() < 1e-14);
     }
 
     #[test]

@@ -795,6 +795,9 @@ pub struct GaitProblem {
     val_ok: bool,
     vals: Vec<[f64; out::COUNT]>,
     jac_x: Vec<f64>,
+    /// Outputs at `jac_x` (kept apart from `vals`, which the line search overwrites at trial
+    /// points while the Jacobian at the iterate stays valid).
+    jac_vals: Vec<[f64; out::COUNT]>,
     jac_ok: bool,
     grads: Vec<[[f64; NJ]; out::COUNT]>,
     /// Packed Hessian blocks of every output of every point (from the derivative pass).
@@ -834,6 +837,7 @@ impl GaitProblem {
             val_ok: false,
             vals: vec![[0.0; out::COUNT]; pts],
             jac_x: vec![0.0; n],
+            jac_vals: vec![[0.0; out::COUNT]; pts],
             jac_ok: false,
             grads: vec![[[0.0; NJ]; out::COUNT]; pts],
             hess: vec![[[0.0; NT]; out::COUNT]; pts],
@@ -864,7 +868,8 @@ impl GaitProblem {
             return Ok(());
         }
         if self.jac_ok && self.jac_x == x {
-            // The first-order pass already has the values.
+            // The derivative pass already has the values.
+            self.vals.copy_from_slice(&self.jac_vals);
             self.val_x.copy_from_slice(x);
             self.val_ok = true;
             return Ok(());
@@ -891,7 +896,7 @@ impl GaitProblem {
         }
         for p in 0..self.lay.points {
             let xp = &x[p * self.lay.nvp..(p + 1) * self.lay.nvp];
-            let (vals, grads, hess) = (&mut self.vals[p], &mut self.grads[p], &mut self.hess[p]);
+            let (vals, grads, hess) = (&mut self.jac_vals[p], &mut self.grads[p], &mut self.hess[p]);
             derivative_pass(&self.lay, &self.ctx, xp, vals, grads, hess);
             // `v · 0` is NaN exactly for a non-finite `v`; one sum checks all without branches.
             let nan = vals
@@ -906,6 +911,7 @@ impl GaitProblem {
         }
         self.jac_x.copy_from_slice(x);
         self.jac_ok = true;
+        self.vals.copy_from_slice(&self.jac_vals);
         self.val_x.copy_from_slice(x);
         self.val_ok = true;
         Ok(())
@@ -1037,7 +1043,7 @@ impl Problem for GaitProblem {
         }
         for &(slot, i) in &self.st.jac_tcol {
             let e = &self.rows.terms[i];
-            values[slot] += e.coef * self.vals[e.point][e.out];
+            values[slot] += e.coef * self.jac_vals[e.point][e.out];
         }
         Ok(())
     }
