@@ -605,19 +605,29 @@ fn grad_index(point: usize, out: usize, s: usize) -> usize {
     (point * out::COUNT + out) * NJ + s
 }
 
+/// One Jacobian entry fed by a term: `values[slot] += coef (T?) · cache[src]`, with `coef` the
+/// term's coefficient (copied from the rows, see [`Structure::copy_coefs`]).
+#[derive(Debug, Clone, Copy)]
+struct JacTerm {
+    slot: u32,
+    src: u32,
+    term: u32,
+    coef: f64,
+}
+
 /// The sparsity structure and the plans that scatter per-point blocks into it.
 #[derive(Debug, Clone)]
 pub(crate) struct Structure {
     pub jac_positions: Vec<(usize, usize)>,
     /// `(slot, lin index)`.
     jac_lin: Vec<(usize, usize)>,
-    /// `(slot, term index, g)`: `coef ∂out/∂z_l` for the terms without the `T` factor, with `g`
-    /// the position of `∂out/∂z_l` in the flattened gradient cache (see [`grad_index`]).
-    jac_grad: Vec<(usize, usize, usize)>,
+    /// `coef ∂out/∂z_l` for the terms without the `T` factor, from the flattened gradient cache
+    /// (see [`grad_index`]).
+    jac_grad: Vec<JacTerm>,
     /// The same for the terms with the `T` factor: `coef T ∂out/∂z_l`.
-    jac_grad_t: Vec<(usize, usize, usize)>,
-    /// `(slot, term index)`: `coef out` in the `T` column.
-    jac_tcol: Vec<(usize, usize)>,
+    jac_grad_t: Vec<JacTerm>,
+    /// `coef out` in the `T` column, from the flattened value cache.
+    jac_tcol: Vec<JacTerm>,
     pub hess_positions: Vec<(usize, usize)>,
     /// Per point: `(slot, k)` with `k` the packed index of nonlinear indices `a ≥ b`.
     hess_block: Vec<Vec<(usize, usize)>>,
@@ -653,6 +663,13 @@ impl Slots {
 }
 
 impl Structure {
+    /// Copy the terms' coefficients into the Jacobian plans (after the rows were rebuilt).
+    fn copy_coefs(&mut self, rows: &Rows) {
+        for e in self.jac_grad.iter_mut().chain(&mut self.jac_grad_t).chain(&mut self.jac_tcol) {
+            e.coef = rows.terms[e.term as usize].coef;
+        }
+    }
+
     pub fn new(lay: &Layout, rows: &Rows) -> Self {
         let mut rng = Lcg(0x5eed_1234_abcd_0042);
         // Which outputs depend on which variables, and the union Hessian pattern of a point.
@@ -699,10 +716,15 @@ impl Structure {
         let (mut jac_grad, mut jac_grad_t) = (Vec::new(), Vec::new());
         let mut jac_tcol = Vec::new();
         for (i, t) in rows.terms.iter().enumerate() {
+            let entry = |slot: usize, src: usize| JacTerm {
+                slot: slot as u32,
+                src: src as u32,
+                term: i as u32,
+                coef: t.coef,
+            };
             for &l in &out_pattern[t.out] {
-                let e = (
+                let e = entry(
                     js.slot(t.row, lay.var(t.point, l)),
-                    i,
                     grad_index(t.point, t.out, lay.slot[l]),
                 );
                 if t.times_t {
@@ -712,7 +734,7 @@ impl Structure {
                 }
             }
             if t.times_t {
-                jac_tcol.push((js.slot(t.row, lay.idx_t), i));
+                jac_tcol.push(entry(js.slot(t.row, lay.idx_t), t.point * out::COUNT + t.out));
             }
         }
 
@@ -790,6 +812,9 @@ pub struct GaitProblem {
     pub(crate) rows: Rows,
     pub(crate) st: Structure,
     pub(crate) start: Vec<f64>,
+    /// The Jacobian's constant part (the linear entries; zero elsewhere), the starting values
+    /// of every Jacobian evaluation.
+    jac_base: Vec<f64>,
     // Caches keyed on the point they were computed at.
     val_x: Vec<f64>,
     val_ok: bool,
@@ -833,6 +858,7 @@ impl GaitProblem {
             rows,
             st,
             start: vec![0.0; n],
+            jac_base: Vec::new(),
             val_x: vec![0.0; n],
             val_ok: false,
             vals: vec![[0.0; out::COUNT]; pts],
@@ -845,6 +871,7 @@ impl GaitProblem {
             nu: vec![[0.0; out::COUNT]; pts],
         };
         me.start = crate::guess::initial_point(&me.lay, &me.ctx);
+        me.set_jac_base();
         me
     }
 
@@ -853,9 +880,20 @@ impl GaitProblem {
         self.ctx.params = *params;
         self.ctx.targets = *targets;
         build_rows(&self.lay, &self.ctx, &mut self.rows);
+        self.st.copy_coefs(&self.rows);
+        self.set_jac_base();
         self.start = crate::guess::initial_point(&self.lay, &self.ctx);
         self.val_ok = false;
         self.jac_ok = false;
+    }
+
+    /// The Jacobian's linear entries, from the rows.
+    fn set_jac_base(&mut self) {
+        self.jac_base.clear();
+        self.jac_base.resize(self.st.jac_positions.len(), 0.0);
+        for &(slot, i) in &self.st.jac_lin {
+            self.jac_base[slot] += self.rows.lin[i].coef;
+        }
     }
 
     fn point_slice<'a>(&self, x: &'a [f64], p: usize) -> &'a [f64] {
@@ -1029,21 +1067,18 @@ impl Problem for GaitProblem {
 
     fn jacobian_values(&mut self, x: &[f64], values: &mut [f64]) -> EvalResult {
         self.ensure_jacobian(x)?;
-        values.fill(0.0);
+        values.copy_from_slice(&self.jac_base);
         let t = x[self.lay.idx_t];
-        for &(slot, i) in &self.st.jac_lin {
-            values[slot] += self.rows.lin[i].coef;
-        }
         let grads = self.grads.as_flattened().as_flattened();
-        for &(slot, i, g) in &self.st.jac_grad {
-            values[slot] += self.rows.terms[i].coef * grads[g];
+        for e in &self.st.jac_grad {
+            values[e.slot as usize] += e.coef * grads[e.src as usize];
         }
-        for &(slot, i, g) in &self.st.jac_grad_t {
-            values[slot] += self.rows.terms[i].coef * t * grads[g];
+        for e in &self.st.jac_grad_t {
+            values[e.slot as usize] += e.coef * t * grads[e.src as usize];
         }
-        for &(slot, i) in &self.st.jac_tcol {
-            let e = &self.rows.terms[i];
-            values[slot] += e.coef * self.jac_vals[e.point][e.out];
+        let vals = self.jac_vals.as_flattened();
+        for e in &self.st.jac_tcol {
+            values[e.slot as usize] += e.coef * vals[e.src as usize];
         }
         Ok(())
     }
