@@ -52,6 +52,20 @@ pub(crate) mod out {
     pub const APEX: usize = 13;
     pub const UNLOAD: usize = 14;
     pub const COUNT: usize = 15;
+    /// The outputs that can have a nonzero Hessian (the others are variables).
+    pub const CURVED: [usize; 11] = [
+        F0 + 2,
+        F0 + 3,
+        R,
+        FORCE,
+        COP_LO,
+        COP_HI,
+        GAP_LEG,
+        GAP_ANKLE,
+        RHO,
+        APEX,
+        UNLOAD,
+    ];
 }
 
 /// Where each quantity of the program lives.
@@ -523,7 +537,7 @@ fn random_point(lay: &Layout, rng: &mut Lcg) -> [f64; NJ] {
 
 /// The derivative pass: every output's value, gradient over the point's variables (by
 /// derivative slot, `lay.slot`) and packed Hessian block over the nonlinear variables (by
-/// position in `lay.nonlinear`).
+/// position in `lay.nonlinear`; only for the outputs in `out::CURVED`, the others' are zero).
 #[inline]
 fn derivative_pass(
     lay: &Layout,
@@ -538,6 +552,8 @@ fn derivative_pass(
     for j in 0..out::COUNT {
         vals[j] = o[j].re;
         grads[j] = o[j].g;
+    }
+    for j in out::CURVED {
         hess[j] = o[j].h;
     }
 }
@@ -703,6 +719,7 @@ impl Structure {
             }
         }
         hess_outs.sort_unstable();
+        debug_assert!(hess_outs.iter().all(|j| out::CURVED.contains(j)));
         for p in out_pattern.iter_mut() {
             p.sort_unstable();
         }
