@@ -681,7 +681,12 @@ impl Slots {
 impl Structure {
     /// Copy the terms' coefficients into the Jacobian plans (after the rows were rebuilt).
     fn copy_coefs(&mut self, rows: &Rows) {
-        for e in self.jac_grad.iter_mut().chain(&mut self.jac_grad_t).chain(&mut self.jac_tcol) {
+        for e in self
+            .jac_grad
+            .iter_mut()
+            .chain(&mut self.jac_grad_t)
+            .chain(&mut self.jac_tcol)
+        {
             e.coef = rows.terms[e.term as usize].coef;
         }
     }
