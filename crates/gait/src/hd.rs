@@ -322,7 +322,9 @@ mod tests {
         e -= a;
         e *= v[1] - 0.5;
         let z = D::from(c) - v[8] * v[9] * b;
-        e * z + k * a - v[0] * v[6] / (v[6] + 4.0)
+        // An exact zero factor (the ASLIP's torque) on either side.
+        let zero = D::from(0.0) * b + a * D::from(0.0);
+        e * z + k * a - v[0] * v[6] / (v[6] + 4.0) + zero * e
     }
 
     #[test]
