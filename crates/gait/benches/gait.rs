@@ -115,11 +115,13 @@ fn phases(c: &mut Criterion) {
         let mut grad = vec![0.0; n];
         let mut jac = vec![0.0; jac_s.len()];
         let mut hess = vec![0.0; hess_s.len()];
+        let mut y = x.clone();
+        let mut flip = false;
         group.bench_function(format!("{model:?}/evaluate"), |b| {
             b.iter(|| {
-                // A new point each time, so no callback can reuse a cached result.
-                let mut y = x.clone();
-                y[0] += 1e-12;
+                // Alternate between two points, so no callback can reuse a cached result.
+                flip = !flip;
+                y[0] = x[0] + if flip { 1e-12 } else { -1e-12 };
                 let f = p.objective(&y);
                 let _ = p.constraints(&y, &mut g);
                 let _ = p.gradient(&y, &mut grad);
