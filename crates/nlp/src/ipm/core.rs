@@ -375,6 +375,8 @@ pub(crate) struct Core<'a, K: KktSolver + ?Sized> {
     /// iterate: both the dual infeasibility and the Newton right-hand side need it.
     jtl: Vec<f64>,
     jtl_ok: bool,
+    /// `‖K‖∞` of the assembled matrix, once a solve needed it.
+    kkt_norm: Option<f64>,
     /// Some variable is fixed by equal bounds (its rows and columns are masked in the KKT).
     any_fixed: bool,
     /// Adaptive barrier: free (probing) mode, its bound and the recent optimality errors.
@@ -486,6 +488,7 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
             jtl: vec![0.0; nw],
             jtl_ok: false,
             any_fixed: lay.fixed.iter().any(|&f| f),
+            kkt_norm: None,
             free_mode: true,
             mu_max: 1e5,
             kkt_refs: [0.0; 4],
@@ -792,6 +795,7 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
         let n = lay.n;
         let nh = self.hess.len();
         let nj = self.jac.len();
+        self.kkt_norm = None;
         let v = &mut self.kkt_vals;
         if identity_block {
             v[..nh].fill(0.0);
@@ -871,7 +875,7 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
     fn solve_refined_inner(&mut self) -> Result<(), LinearSolverError> {
         self.sol.copy_from_slice(&self.rhs);
         self.kkt.solve(&mut self.sol)?;
-        let norm_k = max_abs(&self.kkt_vals);
+        let norm_k = *self.kkt_norm.get_or_insert_with(|| max_abs(&self.kkt_vals));
         let norm_b = max_abs(&self.rhs);
         let mut last = f64::INFINITY;
         for step in 0..=MAX_REFINEMENT {
@@ -1543,8 +1547,23 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
 /// Largest absolute value of `v` (0 when empty; NaN entries are skipped, as by `f64::max`).
 #[inline]
 pub(crate) fn max_abs(v: &[f64]) -> f64 {
-    v.iter()
-        .fold(0.0f64, |a, x| if x.abs() > a { x.abs() } else { a })
+    // Four running maxima: with one, every comparison waits for the previous one.
+    let mut m = [0.0f64; 4];
+    let chunks = v.chunks_exact(4);
+    let tail = chunks.remainder();
+    for c in chunks {
+        for (mi, &x) in m.iter_mut().zip(c) {
+            if x.abs() > *mi {
+                *mi = x.abs();
+            }
+        }
+    }
+    for &x in tail {
+        if x.abs() > m[0] {
+            m[0] = x.abs();
+        }
+    }
+    m.into_iter().fold(0.0, |a, x| if x > a { x } else { a })
 }
 
 /// Unscaled constraint violation (max norm, bounds included) of the original problem at `x`
@@ -1591,4 +1610,24 @@ pub(crate) enum RestorationReply {
         status: Status,
         iterations: usize,
     },
+}
+
+#[cfg(test)]
+mod tests {
+    use super::max_abs;
+
+    #[test]
+    fn max_abs_is_the_largest_magnitude() {
+        assert_eq!(max_abs(&[]), 0.0);
+        for len in 1..12 {
+            for at in 0..len {
+                let mut v: Vec<f64> = (0..len).map(|i| (i as f64 - 3.5) * 0.1).collect();
+                v[at] = -7.0;
+                assert_eq!(max_abs(&v), 7.0, "len {len}, at {at}");
+                v[(at + 1) % len] = f64::NAN;
+                let expect = if len == 1 { 0.0 } else { 7.0 };
+                assert_eq!(max_abs(&v), expect, "NaN skipped: len {len}, at {at}");
+            }
+        }
+    }
 }
