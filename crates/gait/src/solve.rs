@@ -18,8 +18,9 @@ pub mod status_word {
     use nlp::Status;
     use serde::{Deserialize, Deserializer, Serializer};
 
-    const ALL: [Status; 8] = [
+    const ALL: [Status; 9] = [
         Status::Optimal,
+        Status::Acceptable,
         Status::LocallyInfeasible,
         Status::RestorationFailed,
         Status::IterationLimit,

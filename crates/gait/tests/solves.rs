@@ -101,6 +101,50 @@ fn slack_and_smooth_agree() {
     }
 }
 
+/// At the band's centre the smoothed ASLIP problem is badly conditioned: its solve used to reach
+/// the optimum to about 1e-8, stall in the line search and wander through 3000 restoration
+/// iterations from a feasible point. It now stops at that point as `acceptable` (or converges),
+/// quickly, within the smoothing's bias of the exact optimum.
+#[test]
+fn stalled_smooth_solve_stops_at_the_acceptable_point() {
+    let smooth = Transcription {
+        objective: Objective::Smooth,
+        ..Transcription::default()
+    };
+    let p = ModelParams::default();
+    let (mut a, mut b) = (
+        solver(Model::Aslip, &Transcription::default()),
+        solver(Model::Aslip, &smooth),
+    );
+    for alpha in [0.0, 0.5, 1.0] {
+        let t = targets(0.95, 1.0, alpha);
+        let ga = a.solve(&p, &t).unwrap();
+        let gb = b.solve(&p, &t).unwrap();
+        assert!(ga.is_optimal(), "slack α = {alpha}: {}", ga.status);
+        assert!(
+            matches!(gb.status, nlp::Status::Optimal | nlp::Status::Acceptable),
+            "smooth α = {alpha}: {} after {} iterations",
+            gb.status,
+            gb.iterations
+        );
+        assert!(gb.iterations < 200, "α = {alpha}: {} iterations", gb.iterations);
+        assert!(
+            gb.max_constraint_violation <= 1e-9,
+            "α = {alpha}: {}",
+            gb.max_constraint_violation
+        );
+        let bias = smooth.smoothing_epsilon * ga.stance_time / (p.mass * p.gravity * ga.distance);
+        let diff = gb.cot - ga.cot;
+        let solver_tol = 1e-6 * ga.cot;
+        assert!(
+            -solver_tol <= diff && diff <= bias + solver_tol,
+            "α = {alpha}: slack {} smooth {} (bias bound {bias})",
+            ga.cot,
+            gb.cot
+        );
+    }
+}
+
 /// Cold solves with the paper's smoothing (`ε = 1e-6`), through the exact program's optimum.
 #[test]
 fn smooth_cold_solves_converge() {

@@ -47,6 +47,21 @@ pub struct Options {
     pub mu_strategy: MuStrategy,
     /// Smallest barrier parameter.
     pub mu_min: f64,
+    /// Scaled optimality error below which a point is acceptable (IPOPT `acceptable_tol`): a
+    /// solve whose line search stalls at such a point ends with [`crate::Status::Acceptable`].
+    pub acceptable_tol: f64,
+    /// Stop with [`crate::Status::Acceptable`] after this many consecutive acceptable iterates
+    /// (IPOPT `acceptable_iter`; 0 never stops early).
+    pub acceptable_iter: usize,
+    /// Unscaled constraint violation an acceptable point may have (IPOPT
+    /// `acceptable_constr_viol_tol`).
+    pub acceptable_constr_viol_tol: f64,
+    /// Unscaled dual infeasibility an acceptable point may have (IPOPT
+    /// `acceptable_dual_inf_tol`).
+    pub acceptable_dual_inf_tol: f64,
+    /// Unscaled complementarity an acceptable point may have (IPOPT
+    /// `acceptable_compl_inf_tol`).
+    pub acceptable_compl_inf_tol: f64,
     /// Monotone strategy: a barrier problem counts as solved when its error is below this
     /// factor times `μ` (IPOPT `barrier_tol_factor`, `κ_ε`).
     pub barrier_tol_factor: f64,
@@ -88,6 +103,11 @@ impl Default for Options {
             mu_init: 0.1,
             mu_strategy: MuStrategy::Monotone,
             mu_min: 1e-11,
+            acceptable_tol: 1e-6,
+            acceptable_iter: 15,
+            acceptable_constr_viol_tol: 1e-2,
+            acceptable_dual_inf_tol: 1e10,
+            acceptable_compl_inf_tol: 1e-2,
             barrier_tol_factor: 10.0,
             mu_linear_decrease_factor: 0.2,
             mu_superlinear_decrease_power: 1.5,

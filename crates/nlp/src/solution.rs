@@ -7,6 +7,10 @@ use serde::{Deserialize, Serialize};
 pub enum Status {
     /// Converged to a point satisfying the scaled and unscaled optimality tolerances.
     Optimal,
+    /// Stopped at a point that meets the looser acceptable tolerances
+    /// ([`crate::Options::acceptable_tol`] and its unscaled companions) because no step made
+    /// progress from it (IPOPT's "solved to acceptable level").
+    Acceptable,
     /// The restoration phase converged to a (local) minimizer of the constraint violation that
     /// is not feasible: the problem is locally infeasible.
     LocallyInfeasible,
@@ -34,6 +38,7 @@ impl Status {
     pub fn as_str(self) -> &'static str {
         match self {
             Status::Optimal => "optimal",
+            Status::Acceptable => "acceptable",
             Status::LocallyInfeasible => "infeasible",
             Status::RestorationFailed => "restoration_failed",
             Status::IterationLimit => "iteration_limit",

@@ -1151,10 +1151,25 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
     /// Whether the unscaled tolerances hold at the current iterate.
     fn unscaled_ok(&mut self) -> bool {
         let o = self.settings.options;
+        self.unscaled_within(o.constr_viol_tol, o.dual_inf_tol, o.compl_inf_tol)
+    }
+
+    fn unscaled_within(&mut self, viol_tol: f64, dual_tol: f64, compl_tol: f64) -> bool {
         let (dual, _, compl) = self.errors(0.0);
         let os = self.settings.obj_scale;
         let viol = unscaled_violation(self.lay, self.settings.con_scale, &self.w, &self.g);
-        viol <= o.constr_viol_tol && dual / os <= o.dual_inf_tol && compl / os <= o.compl_inf_tol
+        viol <= viol_tol && dual / os <= dual_tol && compl / os <= compl_tol
+    }
+
+    /// The current point meets the acceptable tolerances (`e0` is its scaled error at `μ = 0`).
+    fn acceptable_point(&mut self, e0: f64) -> bool {
+        let o = self.settings.options;
+        e0 <= o.acceptable_tol
+            && self.unscaled_within(
+                o.acceptable_constr_viol_tol,
+                o.acceptable_dual_inf_tol,
+                o.acceptable_compl_inf_tol,
+            )
     }
 
     /// Runs the algorithm from `start`.
@@ -1173,12 +1188,23 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
         let mut iter = 0usize;
         let (mut a_du, mut a_pr, mut ls) = (0.0, 0.0, 0usize);
         let mut dnorm = 0.0;
+        let mut acceptable_run = 0usize;
         loop {
             // Convergence test at μ = 0 (scaled and unscaled).
             let e0 = self.optimality_error(0.0);
             self.log_line(self.settings.iteration_offset + iter, a_du, a_pr, ls, dnorm);
             if e0 <= o.tol && self.unscaled_ok() {
                 return self.finish(Outcome::Status(Status::Optimal), iter);
+            }
+            if !self.settings.is_restoration && o.acceptable_iter > 0 {
+                acceptable_run = if self.acceptable_point(e0) {
+                    acceptable_run + 1
+                } else {
+                    0
+                };
+                if acceptable_run >= o.acceptable_iter {
+                    return self.finish(Outcome::Status(Status::Acceptable), iter);
+                }
             }
             if self.w.iter().any(|v| v.abs() > DIVERGING) {
                 return self.finish(Outcome::Status(Status::Diverging), iter);
@@ -1269,6 +1295,11 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
                     ls = trials;
                 }
                 None => {
+                    // No progress from a point that meets the looser tolerances: stop there
+                    // (IPOPT's acceptable point) rather than restore feasibility it has.
+                    if !self.settings.is_restoration && self.acceptable_point(e0) {
+                        return self.finish(Outcome::Status(Status::Acceptable), iter);
+                    }
                     // Feasibility restoration.
                     if self.settings.is_restoration || self.lay.m == 0 {
                         let s = if self.settings.is_restoration {

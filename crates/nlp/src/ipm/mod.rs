@@ -233,8 +233,11 @@ impl Solver {
         stats.iterations = result.iterations;
         stats.primal_infeasibility = violation;
         stats.total_seconds = start_time.elapsed().as_secs_f64();
-        if status == Status::Optimal && violation > opts.constr_viol_tol {
-            // Never call a point optimal that violates the constraints beyond tolerance.
+        if (status == Status::Optimal && violation > opts.constr_viol_tol)
+            || (status == Status::Acceptable && violation > opts.acceptable_constr_viol_tol)
+        {
+            // Never call a point optimal (or acceptable) that violates the constraints beyond
+            // its tolerance.
             status = Status::NumericalFailure;
         }
         let lambda = (0..m)
