@@ -296,20 +296,8 @@ impl Scalar for Hd {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::transcription::Lcg;
     use num_dual::Dual2SVec64;
-
-    /// Deterministic pseudo-random numbers in `[lo, hi)`.
-    struct Lcg(u64);
-
-    impl Lcg {
-        fn next(&mut self, lo: f64, hi: f64) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
-        }
-    }
 
     /// A function using every operation, with some arguments constant and some reused, so that
     /// operands of every width meet.

@@ -487,11 +487,12 @@ pub(crate) fn variable_bounds(lay: &Layout, c: &Ctx, lower: &mut [f64], upper: &
     lower[lay.idx_d] = limits::D_MIN * p.leg_length;
 }
 
-/// Deterministic pseudo-random numbers for structure detection.
-struct Lcg(u64);
+/// Deterministic pseudo-random numbers for structure detection (and the crate's tests).
+pub(crate) struct Lcg(pub(crate) u64);
 
 impl Lcg {
-    fn next(&mut self, lo: f64, hi: f64) -> f64 {
+    /// The next number, uniform in `[lo, hi)`.
+    pub(crate) fn next(&mut self, lo: f64, hi: f64) -> f64 {
         self.0 = self
             .0
             .wrapping_mul(6364136223846793005)

@@ -61,6 +61,27 @@ fn reference_rows() {
     }
 }
 
+/// `smooth`'s CoT lies above `exact`'s by at most the smoothing's bias bound (below), give or
+/// take `rel_tol` of the CoT for the solvers' own errors.
+fn within_smoothing_bias(
+    exact: &SolvedGait,
+    smooth: &SolvedGait,
+    tr: &Transcription,
+    rel_tol: f64,
+    what: &str,
+) {
+    let p = &exact.params;
+    let bias = tr.smoothing_epsilon * exact.stance_time / (p.mass * p.gravity * exact.distance);
+    let diff = smooth.cot - exact.cot;
+    let solver_tol = rel_tol * exact.cot;
+    assert!(
+        -solver_tol <= diff && diff <= bias + solver_tol,
+        "{what}: slack {} smooth {} (bias bound {bias})",
+        exact.cot,
+        smooth.cot
+    );
+}
+
 /// The smoothed objective's optimum is the exact one's, up to the smoothing's own bias: for any
 /// trajectory `(z + sqrt(z² + ε²))/2 − max(0, z) ∈ (0, ε/2]`, so with two terms the smoothed
 /// CoT exceeds the exact one by at most `ε T / (m g d)`. The smooth solves start from the slack
@@ -88,15 +109,7 @@ fn slack_and_smooth_agree() {
                 ga.status,
                 gb.status
             );
-            let bias = smooth.smoothing_epsilon * ga.stance_time / (p.mass * p.gravity * ga.distance);
-            let diff = gb.cot - ga.cot;
-            let solver_tol = 1e-7 * ga.cot;
-            assert!(
-                -solver_tol <= diff && diff <= bias + solver_tol,
-                "{model} {t:?}: slack {} smooth {} (bias bound {bias})",
-                ga.cot,
-                gb.cot
-            );
+            within_smoothing_bias(&ga, &gb, &smooth, 1e-7, &format!("{model} {t:?}"));
         }
     }
 }
@@ -133,15 +146,8 @@ fn stalled_smooth_solve_stops_at_the_acceptable_point() {
             "α = {alpha}: {}",
             gb.max_constraint_violation
         );
-        let bias = smooth.smoothing_epsilon * ga.stance_time / (p.mass * p.gravity * ga.distance);
-        let diff = gb.cot - ga.cot;
-        let solver_tol = 1e-6 * ga.cot;
-        assert!(
-            -solver_tol <= diff && diff <= bias + solver_tol,
-            "α = {alpha}: slack {} smooth {} (bias bound {bias})",
-            ga.cot,
-            gb.cot
-        );
+        // An acceptable point carries the looser tolerance's error.
+        within_smoothing_bias(&ga, &gb, &smooth, 1e-6, &format!("α = {alpha}"));
     }
 }
 
