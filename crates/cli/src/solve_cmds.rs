@@ -240,7 +240,14 @@ pub fn run_solve(args: &SolveArgs) -> Result<u8, CliError> {
     if g.is_optimal() {
         Ok(EXIT_OK)
     } else {
-        eprintln!("error: the solver did not converge: {}", g.status);
+        if g.status == nlp::Status::Acceptable {
+            eprintln!(
+                "error: the solver stalled at a point that meets only its looser acceptable \
+                 tolerances, not the requested ones (status acceptable)"
+            );
+        } else {
+            eprintln!("error: the solver did not converge: {}", g.status);
+        }
         Ok(EXIT_SOLVE_FAILED)
     }
 }
