@@ -51,7 +51,8 @@ pub struct Options {
     /// solve whose line search stalls at such a point ends with [`crate::Status::Acceptable`].
     pub acceptable_tol: f64,
     /// Stop with [`crate::Status::Acceptable`] after this many consecutive acceptable iterates
-    /// (IPOPT `acceptable_iter`; 0 never stops early).
+    /// (IPOPT `acceptable_iter`; 0: never after a run of them, though a line search that fails
+    /// at an acceptable point still stops there).
     pub acceptable_iter: usize,
     /// Unscaled constraint violation an acceptable point may have (IPOPT
     /// `acceptable_constr_viol_tol`).

@@ -187,8 +187,9 @@ fn faster_barrier_update_reaches_the_same_optima() {
 }
 
 /// A solver reused on the same structure remembers that its KKT matrix needs the `δc`
-/// regularization: the second solve takes the same path (iterations, optimum) with no more
-/// factorizations, and one fewer wherever the first had to discover it.
+/// regularization: the second solve takes the same path (iterations, optimum; rounding can
+/// differ in the last bit) with no more factorizations, and one fewer wherever the first had
+/// to discover it.
 #[test]
 fn reused_solver_remembers_the_constraint_regularization() {
     let mut saved = 0;

@@ -369,6 +369,14 @@ pub(crate) struct Core<'a, K: KktSolver + ?Sized> {
     delta_w: f64,
     delta_c: f64,
     delta_c_sticky: bool,
+    /// The run's first Newton matrix needed `δc` (structurally singular without it), or a
+    /// previous run's did. Only this is handed on to later solves, so that they take the path
+    /// this one took whatever was solved before.
+    delta_c_structural: bool,
+    /// A Newton matrix has been factorized in this run.
+    factorized_once: bool,
+    /// The last accepted step moved the iterate but its derivatives failed to evaluate.
+    moved_without_derivatives: bool,
     /// Dual infeasibility of the current iterate, once computed.
     dual_cache: Option<f64>,
     /// `Jᵀλ` over the variables (zero at fixed ones) and `−λ` over the slacks, at the current
@@ -484,6 +492,9 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
             delta_w: 0.0,
             delta_c: 0.0,
             delta_c_sticky: needs_delta_c,
+            delta_c_structural: needs_delta_c,
+            factorized_once: false,
+            moved_without_derivatives: false,
             dual_cache: None,
             jtl: vec![0.0; nw],
             jtl_ok: false,
@@ -559,7 +570,6 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
         c.iter().map(|v| v.abs()).sum()
     }
 
-    /// `∇f + Ãᵀλ − z_L + z_U` into `out` (fixed variables zeroed).
     /// The iterate or its multipliers changed: drop what was computed from them.
     fn invalidate_duals(&mut self) {
         self.dual_cache = None;
@@ -588,6 +598,7 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
         self.jtl_ok = true;
     }
 
+    /// `∇f + Ãᵀλ − z_L + z_U` into `out` (fixed variables zeroed).
     fn lagrangian_gradient(&mut self, out: &mut [f64]) {
         self.ensure_jtl();
         let lay = self.lay;
@@ -940,9 +951,13 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
                 if delta_c > 0.0 && delta_w == 0.0 {
                     self.delta_c_sticky = true;
                 }
+                self.factorized_once = true;
                 return true;
             }
             if singular && delta_c == 0.0 && want_neg > 0 {
+                if !self.factorized_once {
+                    self.delta_c_structural = true;
+                }
                 delta_c = delta_c_value;
                 continue;
             }
@@ -1196,15 +1211,10 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
             if e0 <= o.tol && self.unscaled_ok() {
                 return self.finish(Outcome::Status(Status::Optimal), iter);
             }
-            if !self.settings.is_restoration && o.acceptable_iter > 0 {
-                acceptable_run = if self.acceptable_point(e0) {
-                    acceptable_run + 1
-                } else {
-                    0
-                };
-                if acceptable_run >= o.acceptable_iter {
-                    return self.finish(Outcome::Status(Status::Acceptable), iter);
-                }
+            let acceptable = !self.settings.is_restoration && self.acceptable_point(e0);
+            acceptable_run = if acceptable { acceptable_run + 1 } else { 0 };
+            if o.acceptable_iter > 0 && acceptable_run >= o.acceptable_iter {
+                return self.finish(Outcome::Status(Status::Acceptable), iter);
             }
             if self.w.iter().any(|v| v.abs() > DIVERGING) {
                 return self.finish(Outcome::Status(Status::Diverging), iter);
@@ -1297,7 +1307,7 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
                 None => {
                     // No progress from a point that meets the looser tolerances: stop there
                     // (IPOPT's acceptable point) rather than restore feasibility it has.
-                    if !self.settings.is_restoration && self.acceptable_point(e0) {
+                    if acceptable && !self.moved_without_derivatives {
                         return self.finish(Outcome::Status(Status::Acceptable), iter);
                     }
                     // Feasibility restoration.
@@ -1529,6 +1539,7 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
         _soc: bool,
     ) -> Option<(f64, f64, usize)> {
         let alpha_du = self.max_dual_step();
+        self.moved_without_derivatives = false;
         std::mem::swap(&mut self.w, &mut self.w_t);
         std::mem::swap(&mut self.g, &mut self.g_t);
         self.f = f_t;
@@ -1552,6 +1563,7 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
         self.lay.residual(&self.w, &self.g, &mut self.cres);
         self.invalidate_duals();
         if !self.eval_derivatives(p) {
+            self.moved_without_derivatives = true;
             return None;
         }
         Some((alpha, alpha_du, 1))
@@ -1570,7 +1582,7 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
             z_lower: self.zl,
             z_upper: self.zu,
             iterations,
-            needs_delta_c: self.delta_c_sticky,
+            needs_delta_c: self.delta_c_structural,
         }
     }
 }

@@ -27,7 +27,9 @@ pub(crate) struct Analysis {
 pub(crate) type CachedKkt = Option<Analysis>;
 
 /// An interior-point solver. Keep one per problem shape: it reuses the symbolic analysis of the
-/// KKT matrix (and of the restoration phase's) across solves of problems with the same structure.
+/// KKT matrix (and of the restoration phase's) across solves of problems with the same structure,
+/// and whether that structure needs the `δc` regularization from the start (known from the
+/// first matrix of a solve, so it does not depend on which problems were solved before).
 pub struct Solver {
     options: Options,
     kkt: CachedKkt,

@@ -276,6 +276,7 @@ impl Restoration<'_> {
                 iterations: 0,
             };
         let result = core.run(&mut rp, &start, &mut acc, &mut no_nested);
+        analysis.needs_delta_c = result.needs_delta_c;
         req.stats.restoration_iterations += result.iterations;
         let iterations = result.iterations;
         let mut g_r = vec![0.0; m];
