@@ -92,6 +92,36 @@ pub struct Options {
     pub print_log: bool,
 }
 
+impl Options {
+    /// Check the settings that would make the barrier update stall or the tests meaningless:
+    /// `Err` names the first bad one. [`crate::Solver`] reports such settings as
+    /// [`crate::Status::InvalidProblem`].
+    pub fn check(&self) -> Result<(), String> {
+        let positive = [
+            ("tol", self.tol),
+            ("mu_init", self.mu_init),
+            ("mu_min", self.mu_min),
+            ("barrier_tol_factor", self.barrier_tol_factor),
+        ];
+        for (name, v) in positive {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(format!("{name} must be positive and finite, not {v}"));
+            }
+        }
+        let k = self.mu_linear_decrease_factor;
+        if !(k > 0.0 && k < 1.0) {
+            return Err(format!("mu_linear_decrease_factor must lie in (0, 1), not {k}"));
+        }
+        let t = self.mu_superlinear_decrease_power;
+        if !(t > 1.0 && t < 2.0) {
+            return Err(format!(
+                "mu_superlinear_decrease_power must lie in (1, 2), not {t}"
+            ));
+        }
+        Ok(())
+    }
+}
+
 impl Default for Options {
     fn default() -> Self {
         Self {

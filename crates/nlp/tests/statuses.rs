@@ -136,3 +136,28 @@ fn inconsistent_bounds_are_an_invalid_problem() {
     let s = Solver::new(Options::default()).solve(&mut p);
     assert_eq!(s.status, Status::InvalidProblem);
 }
+
+/// Barrier settings that could never decrease `μ` are refused before any iteration.
+#[test]
+fn bad_barrier_settings_are_invalid() {
+    for o in [
+        Options {
+            mu_linear_decrease_factor: 1.0,
+            ..Options::default()
+        },
+        Options {
+            mu_superlinear_decrease_power: 1.0,
+            ..Options::default()
+        },
+        Options {
+            tol: 0.0,
+            ..Options::default()
+        },
+    ] {
+        assert!(o.check().is_err());
+        let s = Solver::new(o).solve(&mut bounded());
+        assert_eq!(s.status, Status::InvalidProblem);
+        assert_eq!(s.stats.iterations, 0);
+    }
+    assert!(Options::default().check().is_ok());
+}

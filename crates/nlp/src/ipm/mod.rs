@@ -89,6 +89,12 @@ impl Solver {
             z_upper: vec![0.0; n],
             stats,
         };
+        if let Err(e) = self.options.check() {
+            if self.options.print_log {
+                eprintln!("invalid options: {e}");
+            }
+            return fail(Status::InvalidProblem, stats);
+        }
         let layout = match Layout::new(&*problem) {
             Ok(l) => l,
             Err(e) => {
