@@ -587,9 +587,11 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
         for ((&r, &c), &v) in lay.jac_rows.iter().zip(&lay.jac_cols).zip(&self.jac) {
             jtl[c] += v * lam[r];
         }
-        for i in 0..lay.n {
-            if lay.fixed[i] {
-                jtl[i] = 0.0;
+        if self.any_fixed {
+            for i in 0..lay.n {
+                if lay.fixed[i] {
+                    jtl[i] = 0.0;
+                }
             }
         }
         for (k, &j) in lay.ineq.iter().enumerate() {
@@ -607,9 +609,11 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
         for i in 0..self.nw {
             out[i] += self.jtl[i] + self.zu[i] - self.zl[i];
         }
-        for i in 0..lay.n {
-            if lay.fixed[i] {
-                out[i] = 0.0;
+        if self.any_fixed {
+            for i in 0..lay.n {
+                if lay.fixed[i] {
+                    out[i] = 0.0;
+                }
             }
         }
     }
