@@ -16,6 +16,13 @@ pub struct SolverArgs {
     /// Print the interior-point solver's iteration log to stderr
     #[arg(long)]
     pub solver_log: bool,
+    /// Start the solve from the optimum on a coarser mesh of this many knots (mesh
+    /// continuation; default: a fifth of the knots from 150 knots on)
+    #[arg(long, value_name = "N", conflicts_with = "no_continuation")]
+    pub coarse_knots: Option<usize>,
+    /// Solve directly from the guess, also on fine meshes
+    #[arg(long)]
+    pub no_continuation: bool,
 }
 
 impl SolverArgs {
@@ -24,6 +31,15 @@ impl SolverArgs {
         let mut o = gait::default_solver_options();
         o.print_log = self.solver_log;
         o
+    }
+
+    /// The coarse mesh of the mesh continuation for a mesh of `knots` (`None`: none).
+    pub fn continuation(&self, knots: usize) -> Option<usize> {
+        if self.no_continuation {
+            None
+        } else {
+            self.coarse_knots.or_else(|| gait::default_coarse_knots(knots))
+        }
     }
 }
 
@@ -193,7 +209,18 @@ pub fn gait_summary(g: &SolvedGait) -> String {
     let _ = writeln!(s, "  energy             {:.6}", g.energy);
     let _ = writeln!(s, "  distance           {:.6}", g.distance);
     let _ = writeln!(s, "  stance time        {:.6}", g.stance_time);
-    let _ = writeln!(s, "  iterations         {}", g.iterations);
+    match g.continued_from {
+        Some(c) => {
+            let _ = writeln!(
+                s,
+                "  iterations         {} (with the {c}-knot solve that started it)",
+                g.iterations
+            );
+        }
+        None => {
+            let _ = writeln!(s, "  iterations         {}", g.iterations);
+        }
+    }
     let _ = writeln!(s, "  solve time         {:.2} ms", g.solve_seconds * 1e3);
     let _ = writeln!(s, "  max violation      {:.1e}", g.max_constraint_violation);
     match &g.verification {
@@ -217,8 +244,12 @@ pub fn run_solve(args: &SolveArgs) -> Result<u8, CliError> {
     let kind = args.out.as_deref().map(out_kind).transpose()?;
     let options = args.solver.options();
     let model: gait::Model = args.model.into();
-    let settings = settings_json("solve", &args.gait, Some(model), &options);
+    let mut settings = settings_json("solve", &args.gait, Some(model), &options);
+    settings["coarse_knots"] = json!(args.solver.continuation(args.gait.knots));
     let mut solver = GaitSolver::new(model, &args.gait.transcription(), options).map_err(gait_error)?;
+    solver
+        .set_continuation(args.solver.continuation(args.gait.knots))
+        .map_err(gait_error)?;
     let g = solver
         .solve(&args.gait.params(), &args.gait.targets())
         .map_err(gait_error)?;
@@ -271,8 +302,12 @@ pub fn utility_json(u: &UtilityResult) -> Value {
 pub fn run_utility(args: &UtilityArgs) -> Result<u8, CliError> {
     args.gait.validate()?;
     let options = args.solver.options();
-    let settings = settings_json("utility", &args.gait, None, &options);
+    let mut settings = settings_json("utility", &args.gait, None, &options);
+    settings["coarse_knots"] = json!(args.solver.continuation(args.gait.knots));
     let mut solver = UtilitySolver::new(&args.gait.transcription(), options).map_err(gait_error)?;
+    solver
+        .set_continuation(args.solver.continuation(args.gait.knots))
+        .map_err(gait_error)?;
     let u = solver
         .compute(&args.gait.params(), &args.gait.targets(), None)
         .map_err(gait_error)?;

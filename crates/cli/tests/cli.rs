@@ -43,6 +43,17 @@ fn bad_input_is_one_line_naming_flag_and_range() {
         (&["solve", "--knots", "2"], "--knots", "[3, 2000]"),
         (&["solve", "--knots", "many"], "--knots", "[3, 2000]"),
         (&["solve", "--knots", "-5"], "--knots", "[3, 2000]"),
+        (&["solve", "--coarse-knots", "2"], "--coarse-knots", "3 or more"),
+        (
+            &["solve", "--coarse-knots", "30"],
+            "--coarse-knots",
+            "fewer than the mesh's knots",
+        ),
+        (
+            &["utility", "--knots", "40", "--coarse-knots", "40"],
+            "--coarse-knots",
+            "fewer than",
+        ),
         (&["solve", "--model", "slip"], "--model", "aaslip, aslip"),
         (
             &["solve", "--method", "euler"],
@@ -305,4 +316,31 @@ fn utility_json() {
     assert_eq!(v["version"], env!("CARGO_PKG_VERSION"));
     assert!(v["settings"]["params"].is_object());
     assert!(v["aaslip_start"].is_string());
+}
+
+/// Fine meshes are solved by continuation from a coarse one unless told otherwise, and the
+/// record says so.
+#[test]
+fn fine_meshes_continue_from_a_coarse_one() {
+    let run = |extra: &[&str]| {
+        let mut args = vec!["solve", "--model", "aslip", "--knots", "160", "--json"];
+        args.extend_from_slice(extra);
+        let o = aaslip(&args);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        json(&o)
+    };
+    let default = run(&[]);
+    assert_eq!(default["continued_from"], 32);
+    assert_eq!(default["settings"]["coarse_knots"], 32);
+    let chosen = run(&["--coarse-knots", "40"]);
+    assert_eq!(chosen["continued_from"], 40);
+    let direct = run(&["--no-continuation"]);
+    assert!(direct["continued_from"].is_null());
+    assert!(direct["settings"]["coarse_knots"].is_null());
+    let cot = |v: &serde_json::Value| v["cot"].as_f64().unwrap();
+    for v in [&default, &chosen] {
+        assert!((cot(v) - cot(&direct)).abs() < 1e-7 * cot(&direct));
+    }
+    let o = aaslip(&["solve", "--knots", "160", "--model", "aslip"]);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("with the 32-knot solve that started it"));
 }

@@ -20,15 +20,35 @@ fn solver(model: Model, knots: usize) -> GaitSolver {
     }
 }
 
-/// Cold solves from the default guess, at the nominal gait and at the paper's band.
+fn direct_solver(model: Model, knots: usize) -> GaitSolver {
+    let mut s = solver(model, knots);
+    if let Err(e) = s.set_continuation(None) {
+        panic!("cannot turn the continuation off: {e}");
+    }
+    s
+}
+
+/// Cold solves of the nominal gait from the default guess, with the default mesh continuation
+/// (from 150 knots on) and, in `direct`, without it.
 fn cold(c: &mut Criterion) {
     let mut group = c.benchmark_group("cold");
     group.sample_size(10);
     let params = ModelParams::default();
+    let targets = GaitTargets::default();
     for model in [Model::Aslip, Model::Aaslip] {
-        for knots in [30, 100, 300] {
+        for knots in [30, 100, 150, 300] {
             let mut s = solver(model, knots);
-            let targets = GaitTargets::default();
+            group.bench_with_input(BenchmarkId::new(format!("{model:?}"), knots), &knots, |b, _| {
+                b.iter(|| black_box(s.solve(&params, &targets).map(|g| g.cot)))
+            });
+        }
+    }
+    group.finish();
+    let mut group = c.benchmark_group("direct");
+    group.sample_size(10);
+    for model in [Model::Aslip, Model::Aaslip] {
+        for knots in [150, 300] {
+            let mut s = direct_solver(model, knots);
             group.bench_with_input(BenchmarkId::new(format!("{model:?}"), knots), &knots, |b, _| {
                 b.iter(|| black_box(s.solve(&params, &targets).map(|g| g.cot)))
             });
@@ -37,10 +57,22 @@ fn cold(c: &mut Criterion) {
     group.finish();
 }
 
-/// Cold solves at N = 30 over the paper's range: apex heights 0.6–1.2 (with the band at 0.95),
-/// velocities 0.6–1.6, α 0–1 and damping 0.1–0.8; the README reports their median.
+/// Cold solves over the paper's range: apex heights 0.6–1.2 (with the band at 0.95),
+/// velocities 0.6–1.6, α 0–1 and damping 0.1–0.8, at N = 30 (`range`) and at N = 300 with
+/// (`range300`) and without (`range300direct`) the mesh continuation; the README reports
+/// their medians.
 fn range(c: &mut Criterion) {
-    let mut group = c.benchmark_group("range");
+    for (name, knots, continued) in [
+        ("range", 30, true),
+        ("range300", 300, true),
+        ("range300direct", 300, false),
+    ] {
+        range_at(c, name, knots, continued);
+    }
+}
+
+fn range_at(c: &mut Criterion, name: &str, knots: usize, continued: bool) {
+    let mut group = c.benchmark_group(name);
     group.sample_size(10);
     let points = [
         (0.6, 1.0, 0.5, 0.4),
@@ -54,7 +86,11 @@ fn range(c: &mut Criterion) {
         (1.2, 1.0, 0.5, 0.4),
     ];
     for model in [Model::Aslip, Model::Aaslip] {
-        let mut s = solver(model, 30);
+        let mut s = if continued {
+            solver(model, knots)
+        } else {
+            direct_solver(model, knots)
+        };
         for (h, v, alpha, damping) in points {
             let targets = GaitTargets {
                 apex_height: h,

@@ -152,6 +152,10 @@ pub struct SolvedGait {
     /// [`GaitSolver::polish`]); iterations and seconds then include both solves.
     #[serde(default)]
     pub polished: bool,
+    /// Knots of the coarser mesh whose optimum started this cold solve (mesh continuation,
+    /// see [`GaitSolver::set_continuation`]); iterations and seconds then include that solve.
+    #[serde(default)]
+    pub continued_from: Option<usize>,
     /// Simulation check of the result (absent if the simulation failed).
     pub verification: Option<Verification>,
     /// One record per knot.
@@ -210,6 +214,17 @@ pub fn default_solver_options() -> nlp::Options {
     }
 }
 
+/// Meshes of at least this many knots are solved cold by mesh continuation by default (see
+/// [`GaitSolver::set_continuation`]).
+pub const CONTINUATION_MIN_KNOTS: usize = 150;
+
+/// The coarse mesh of a default mesh continuation: a fifth of the knots, at least 30. (From a
+/// tenth, the fine solve is as fast in the median but some gaits with bang-bang leg
+/// acceleration take twice as long as a direct solve.)
+pub fn default_coarse_knots(knots: usize) -> Option<usize> {
+    (knots >= CONTINUATION_MIN_KNOTS).then(|| (knots / 5).max(30))
+}
+
 /// Solves gaits of one shape (model and transcription) again and again, reusing the problem
 /// structure and the solver's symbolic analysis. Keep one per thread in sweeps.
 pub struct GaitSolver {
@@ -218,6 +233,9 @@ pub struct GaitSolver {
     /// For the smoothed objective: the exact (slack) program on the same mesh, whose optimum
     /// starts the smoothed solve.
     exact: Option<Box<GaitSolver>>,
+    /// For mesh continuation: the same program on a coarser mesh, whose optimum starts the
+    /// cold solve.
+    coarse: Option<Box<GaitSolver>>,
 }
 
 impl GaitSolver {
@@ -244,11 +262,62 @@ impl GaitSolver {
             }
             Objective::Slack => None,
         };
-        Ok(Self {
+        let mut me = Self {
             problem,
             solver: nlp::Solver::new(options),
             exact,
-        })
+            coarse: None,
+        };
+        me.set_continuation(default_coarse_knots(transcription.knots))?;
+        Ok(me)
+    }
+
+    /// Solve cold gaits by mesh continuation from a mesh of `coarse_knots` (`None`: directly).
+    ///
+    /// On fine meshes the interior-point iterations grow with the mesh: where the optimum's
+    /// positive power starts or stops, the slacks of `max(0, ·)` reach their bound one point
+    /// per iteration. Solving on a coarse mesh first and starting the fine solve from its
+    /// optimum, interpolated, places those switches within a coarse interval and saves about a
+    /// quarter of the time at 300 knots. The coarse mesh is itself solved by continuation if it
+    /// is fine enough for the default to apply. The coarse solve's iterations and seconds are
+    /// included in the result; if it or the fine solve does not converge, the fine mesh is
+    /// solved directly from the guess instead. With the smoothed objective the continuation
+    /// applies to its exact (slack) first solve.
+    ///
+    /// The default is [`default_coarse_knots`]. `coarse_knots` must be at least 3 and fewer
+    /// than this mesh's knots.
+    pub fn set_continuation(&mut self, coarse_knots: Option<usize>) -> Result<(), GaitError> {
+        let tr = *self.transcription();
+        if let Some(exact) = self.exact.as_mut() {
+            return exact.set_continuation(coarse_knots);
+        }
+        self.coarse = match coarse_knots {
+            None => None,
+            Some(c) if c < 3 || c >= tr.knots => {
+                return Err(GaitError::InvalidParameter {
+                    name: "coarse_knots",
+                    value: c as f64,
+                    allowed: "3 or more, and fewer than the mesh's knots",
+                })
+            }
+            Some(c) => {
+                let coarse = Transcription { knots: c, ..tr };
+                Some(Box::new(Self::new(
+                    self.model(),
+                    &coarse,
+                    self.solver.options().clone(),
+                )?))
+            }
+        };
+        Ok(())
+    }
+
+    /// Knots of the coarse mesh that starts cold solves (`None`: they start from the guess).
+    pub fn continuation(&self) -> Option<usize> {
+        match &self.exact {
+            Some(exact) => exact.continuation(),
+            None => self.coarse.as_ref().map(|c| c.transcription().knots),
+        }
     }
 
     /// The model solved.
@@ -296,17 +365,38 @@ impl GaitSolver {
                 return Ok(g);
             }
         }
+        let mut spent = (0, 0.0);
+        if let Some(coarse) = self.coarse.as_mut() {
+            *coarse.solver.options_mut() = self.solver.options().clone();
+            let first = coarse.solve(params, targets)?;
+            spent = (first.iterations, first.solve_seconds);
+            if first.is_optimal() {
+                let mut g = self.solve_warm(params, targets, &first)?;
+                g.iterations += spent.0;
+                g.solve_seconds += spent.1;
+                if g.is_optimal() {
+                    g.start = Start::Cold;
+                    g.continued_from = Some(first.transcription.knots);
+                    return Ok(g);
+                }
+                spent = (g.iterations, g.solve_seconds);
+            }
+        }
         self.set(params, targets)?;
         let clock = Instant::now();
         let sol = self.solver.solve(&mut self.problem);
         let secs = clock.elapsed().as_secs_f64();
-        Ok(self.record(&sol, secs, Start::Cold))
+        let mut g = self.record(&sol, secs, Start::Cold);
+        g.iterations += spent.0;
+        g.solve_seconds += spent.1;
+        Ok(g)
     }
 
-    /// Solve warm-started from `from`, a gait on the same mesh (knots and method): of the same
+    /// Solve warm-started from `from`, a gait with the same collocation method: of the same
     /// model, or an ASLIP gait for an AASLIP solve (the torque starts at zero) or vice versa (the
     /// torque is dropped), and with either objective (slacks are dropped, or started just above
-    /// their terms).
+    /// their terms). A gait on another mesh is interpolated onto this one in time, its
+    /// multipliers rescaled to this mesh.
     pub fn solve_warm(
         &mut self,
         params: &ModelParams,
@@ -399,6 +489,7 @@ impl GaitSolver {
             max_constraint_violation,
             start,
             polished: false,
+            continued_from: None,
             verification,
             knots,
             solver_stats: sol.stats.clone(),
@@ -542,13 +633,11 @@ impl GaitProblem {
     /// The starting point of a warm start from `from`, mapped into this program's layout.
     pub(crate) fn map_warm_start(&self, from: &SolvedGait) -> Result<WarmStart, GaitError> {
         let (a, b) = (&from.transcription, &self.lay.transcription);
-        if a.knots != b.knots || a.method != b.method {
+        if a.method != b.method {
             return Err(GaitError::WarmStartMismatch {
                 reason: format!(
-                    "it has {} knots and {} collocation; this solve has {} knots and {} collocation",
-                    a.knots,
+                    "it uses {} collocation; this solve uses {} collocation",
                     a.method.as_str(),
-                    b.knots,
                     b.method.as_str()
                 ),
             });
@@ -607,18 +696,18 @@ impl GaitProblem {
             }
         };
         let src_t = raw.x[src.idx_t];
-        let lambda_e = src_rows
-            .keys
-            .iter()
-            .position(|k| *k == RowKey::Energy)
-            .map_or(0.0, |r| raw.lambda[r]);
+        let index: HashMap<RowKey, usize> = src_rows.keys.iter().enumerate().map(|(i, k)| (*k, i)).collect();
+        let mesh = MeshMap::new(&src, lay);
+        let lambda_e = index.get(&RowKey::Energy).map_or(0.0, |&r| raw.lambda[r]) * mesh.ratio;
         for pt in 0..lay.points {
+            let (s0, s1, w) = mesh.point(pt);
+            let mix = |v: &[f64], sl: usize| (1.0 - w) * v[src.var(s0, sl)] + w * v[src.var(s1, sl)];
             for l in 0..lay.nvp {
                 if let Some(sl) = map_local(l) {
-                    let (dst, s) = (lay.var(pt, l), src.var(pt, sl));
-                    x[dst] = raw.x[s];
-                    zl[dst] = raw.z_lower[s];
-                    zu[dst] = raw.z_upper[s];
+                    let dst = lay.var(pt, l);
+                    x[dst] = mix(&raw.x, sl);
+                    zl[dst] = mesh.bound(pt, l, sl, &raw.z_lower);
+                    zu[dst] = mesh.bound(pt, l, sl, &raw.z_upper);
                 }
             }
             let new_slacks: Vec<(usize, usize)> = [(lay.s_leg, out::GAP_LEG), (lay.s_ankle, out::GAP_ANKLE)]
@@ -645,8 +734,8 @@ impl GaitProblem {
             (lay.idx_d, src.idx_d),
         ] {
             x[d] = raw.x[s];
-            zl[d] = raw.z_lower[s];
-            zu[d] = raw.z_upper[s];
+            zl[d] = raw.z_lower[s] * mesh.ratio;
+            zu[d] = raw.z_upper[s] * mesh.ratio;
         }
         if src != *lay {
             // Another layout: restate the energy so that its defining row holds at the start.
@@ -658,12 +747,11 @@ impl GaitProblem {
             }
             x[lay.idx_e] = src_t * energy;
         }
-        let index: HashMap<RowKey, usize> = src_rows.keys.iter().enumerate().map(|(i, k)| (*k, i)).collect();
         let lambda = self
             .rows
             .keys
             .iter()
-            .map(|k| index.get(k).map_or(0.0, |&i| raw.lambda[i]))
+            .map(|k| mesh.multiplier(*k, &|k| index.get(&k).map(|&i| raw.lambda[i])))
             .collect();
         Ok(WarmStart {
             x,
@@ -672,5 +760,168 @@ impl GaitProblem {
             z_upper: zu,
             mu: None,
         })
+    }
+}
+
+/// How a gait on one mesh maps onto another of the same collocation method: points by their
+/// time fraction, linearly interpolated, and multipliers by the kind of row.
+///
+/// The objective is scaled by the number of intervals, so the multipliers of conditions stated
+/// once per program (boundary conditions and bounds, energy, distance) and of the dynamics
+/// defects (the discrete costate) grow with it and are rescaled. Those of conditions at every
+/// point (path bounds, slack gaps, control bounds) carry that point's share of the quadrature:
+/// they are interpolated as densities, divided by the source point's weight and multiplied by
+/// the destination point's.
+struct MeshMap<'a> {
+    src: &'a Layout,
+    dst: &'a Layout,
+    /// Ratio of the destination's intervals to the source's.
+    ratio: f64,
+}
+
+impl<'a> MeshMap<'a> {
+    fn new(src: &'a Layout, dst: &'a Layout) -> Self {
+        let (si, di) = (src.transcription.knots - 1, dst.transcription.knots - 1);
+        Self {
+            src,
+            dst,
+            ratio: di as f64 / si as f64,
+        }
+    }
+
+    fn same(&self) -> bool {
+        self.src.points == self.dst.points
+    }
+
+    /// The source points around destination point `p`, and the weight of the second.
+    fn point(&self, p: usize) -> (usize, usize, f64) {
+        let (nd, ns) = (self.dst.points, self.src.points);
+        if self.same() {
+            return (p, p, 0.0);
+        }
+        let s = p as f64 / (nd - 1) as f64 * (ns - 1) as f64;
+        let j = (s.floor() as usize).min(ns - 2);
+        (j, j + 1, (s - j as f64).clamp(0.0, 1.0))
+    }
+
+    /// The source intervals around destination interval `k` (by their midpoints).
+    fn interval(&self, k: usize) -> (usize, usize, f64) {
+        let (di, si) = (self.dst.transcription.knots - 1, self.src.transcription.knots - 1);
+        if di == si || si < 2 {
+            return (k.min(si - 1), k.min(si - 1), 0.0);
+        }
+        let s = ((k as f64 + 0.5) / di as f64 * si as f64 - 0.5).clamp(0.0, (si - 1) as f64);
+        let j = (s.floor() as usize).min(si - 2);
+        (j, j + 1, s - j as f64)
+    }
+
+    /// Point `p`'s quadrature weight relative to an interior trapezoid point.
+    fn weight(lay: &Layout, p: usize) -> f64 {
+        lay.cost_weight(p) * (lay.transcription.knots - 1) as f64
+    }
+
+    /// A per-point multiplier at destination point `p`, from the source's `of(point)` (`None`
+    /// where the source has no such condition).
+    fn density(&self, p: usize, of: impl Fn(usize) -> Option<f64>) -> f64 {
+        let (a, b, w) = self.point(p);
+        if self.same() {
+            return of(a).unwrap_or(0.0);
+        }
+        let d = |q: usize| of(q).map(|v| v / Self::weight(self.src, q));
+        let v = match (d(a), d(b)) {
+            (Some(x), Some(y)) => (1.0 - w) * x + w * y,
+            (Some(x), None) => x,
+            (None, Some(y)) => y,
+            (None, None) => 0.0,
+        };
+        v * Self::weight(self.dst, p)
+    }
+
+    /// The bound multiplier of destination variable `l` (a source variable `sl`) at point `p`.
+    fn bound(&self, p: usize, l: usize, sl: usize, z: &[f64]) -> f64 {
+        let (last_d, last_s) = (self.dst.points - 1, self.src.points - 1);
+        // The bounds on the touchdown and liftoff states are boundary conditions.
+        if !self.same() && (l == local::X || l == local::VY) && (p == 0 || p == last_d) {
+            let q = if p == 0 { 0 } else { last_s };
+            return z[self.src.var(q, sl)] * self.ratio;
+        }
+        let boundary = |q: usize| (sl == local::X || sl == local::VY) && (q == 0 || q == last_s);
+        self.density(p, |q| {
+            (!boundary(q) || self.same()).then(|| z[self.src.var(q, sl)])
+        })
+    }
+
+    /// The multiplier of destination row `key`, from the source's multipliers `of` (zero for a
+    /// row the source lacks).
+    fn multiplier(&self, key: RowKey, of: &dyn Fn(RowKey) -> Option<f64>) -> f64 {
+        let (last_d, last_s) = (self.dst.points - 1, self.src.points - 1);
+        if self.same() {
+            return of(key).unwrap_or(0.0);
+        }
+        match key {
+            RowKey::Radius(p) => self.density(p, |q| of(RowKey::Radius(q))),
+            // The last force row is the liftoff condition.
+            RowKey::Force(p) if p == last_d => of(RowKey::Force(last_s)).unwrap_or(0.0) * self.ratio,
+            RowKey::Force(p) => self.density(p, |q| (q != last_s).then(|| of(RowKey::Force(q))).flatten()),
+            RowKey::CopLo(p) => self.density(p, |q| of(RowKey::CopLo(q))),
+            RowKey::CopHi(p) => self.density(p, |q| of(RowKey::CopHi(q))),
+            RowKey::TauZero(_) => of(RowKey::TauZero(last_s)).unwrap_or(0.0) * self.ratio,
+            RowKey::GapLeg(p) => self.density(p, |q| of(RowKey::GapLeg(q))),
+            RowKey::GapAnkle(p) => self.density(p, |q| of(RowKey::GapAnkle(q))),
+            RowKey::Defect(k, i, part) => {
+                let (a, b, w) = self.interval(k);
+                let x = of(RowKey::Defect(a, i, part)).unwrap_or(0.0);
+                let y = of(RowKey::Defect(b, i, part)).unwrap_or(0.0);
+                ((1.0 - w) * x + w * y) * self.ratio
+            }
+            other => of(other).unwrap_or(0.0) * self.ratio,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Multipliers mapped from a coarse mesh are near the fine mesh's own, kind by kind: the
+    /// once-per-program and defect rows rescaled by the ratio of intervals, the per-point rows
+    /// as densities.
+    #[test]
+    fn mapped_multipliers_match_the_fine_optimum() {
+        let p = ModelParams::default();
+        let t = GaitTargets::default();
+        let tr = |knots| Transcription {
+            knots,
+            ..Transcription::default()
+        };
+        let coarse = GaitSolver::new(Model::Aslip, &tr(25), default_solver_options())
+            .and_then(|mut s| s.solve(&p, &t))
+            .unwrap();
+        let mut fine = GaitSolver::new(Model::Aslip, &tr(73), default_solver_options()).unwrap();
+        let direct = fine.solve(&p, &t).unwrap();
+        assert!(coarse.is_optimal() && direct.is_optimal());
+        let problem = fine.problem();
+        let warm = problem.map_warm_start(&coarse).unwrap();
+        let keys = problem.rows.keys.clone();
+        let lam = &direct.raw.lambda;
+        let mut once = Vec::new();
+        let mut defects = Vec::new();
+        let mut gaps = Vec::new();
+        for (i, k) in keys.iter().enumerate() {
+            let err = (warm.lambda[i] - lam[i]).abs() / lam[i].abs().max(1e-3);
+            match k {
+                RowKey::Energy | RowKey::Distance | RowKey::TouchdownVx | RowKey::LiftoffVx => once.push(err),
+                RowKey::Defect(..) if lam[i].abs() > 1.0 => defects.push(err),
+                RowKey::GapLeg(pt) if *pt > 0 && *pt < 72 && lam[i].abs() > 0.5 => gaps.push(err),
+                _ => {}
+            }
+        }
+        let median = |v: &mut Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v[v.len() / 2]
+        };
+        assert!(once.iter().all(|&e| e < 0.05), "{once:?}");
+        assert!(defects.len() > 100 && median(&mut defects) < 0.05, "{defects:?}");
+        assert!(gaps.len() > 20 && median(&mut gaps) < 0.05, "{gaps:?}");
     }
 }

@@ -87,6 +87,13 @@ impl UtilitySolver {
         })
     }
 
+    /// Solve both models' cold gaits by mesh continuation from `coarse_knots` (see
+    /// [`GaitSolver::set_continuation`]).
+    pub fn set_continuation(&mut self, coarse_knots: Option<usize>) -> Result<(), GaitError> {
+        self.aslip.set_continuation(coarse_knots)?;
+        self.aaslip.set_continuation(coarse_knots)
+    }
+
     /// The ASLIP solver.
     pub fn aslip_solver(&mut self) -> &mut GaitSolver {
         &mut self.aslip

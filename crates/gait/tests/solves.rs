@@ -415,9 +415,146 @@ fn warm_starts() {
     assert!(warm.is_optimal() && cold.is_optimal());
     assert!(rel(warm.cot, cold.cot) < 1e-6);
     assert!(warm.iterations < cold.iterations);
-    // A mesh mismatch is an error, not a bad start.
-    let mut other = solver(Model::Aaslip, &Transcription { knots: 20, ..tr });
-    assert!(other.solve_warm(&p, &next, &a).is_err());
+    // Another collocation method is an error, not a bad start.
+    let mut other = solver(
+        Model::Aaslip,
+        &Transcription {
+            method: Method::HermiteSimpson,
+            ..tr
+        },
+    );
+    assert!(matches!(
+        other.solve_warm(&p, &next, &a),
+        Err(gait::GaitError::WarmStartMismatch { .. })
+    ));
+}
+
+/// A gait on a coarse mesh, interpolated onto a finer one, starts near the fine optimum (much
+/// nearer than the guess) and converges to the fine mesh's cold optimum, for both methods and
+/// from either model.
+#[test]
+fn warm_starts_from_another_mesh() {
+    let p = ModelParams::default();
+    let t = targets(1.0, 1.2, 0.5);
+    for method in [Method::Trapezoid, Method::HermiteSimpson] {
+        let coarse_tr = Transcription {
+            knots: 20,
+            method,
+            ..Transcription::default()
+        };
+        let fine_tr = Transcription {
+            knots: 47,
+            ..coarse_tr
+        };
+        for (from_model, model) in [(Model::Aaslip, Model::Aaslip), (Model::Aslip, Model::Aaslip)] {
+            let from = solver(from_model, &coarse_tr).solve(&p, &t).unwrap();
+            let mut fine = solver(model, &fine_tr);
+            fine.set_continuation(None).unwrap();
+            let cold = fine.solve(&p, &t).unwrap();
+            assert!(from.is_optimal() && cold.is_optimal());
+            // The mapped start against the guess, state by state at the knots.
+            let problem = GaitProblem::new(&GaitSpec {
+                model,
+                params: p,
+                targets: t,
+                transcription: fine_tr,
+            })
+            .unwrap();
+            let warm_start = problem.warm_start_from(&from).unwrap();
+            let mut guess = vec![0.0; cold.raw.x.len()];
+            problem.initial_point(&mut guess);
+            let points = fine_tr.points();
+            let nvp = (cold.raw.x.len() - 3) / points;
+            // The six states of every point (controls may switch between knots).
+            let dist = |x: &[f64]| {
+                (0..points * nvp)
+                    .filter(|i| i % nvp < 6)
+                    .map(|i| (x[i] - cold.raw.x[i]).abs())
+                    .fold(0.0, f64::max)
+            };
+            let stance = |x: &[f64]| x[x.len() - 3];
+            // The models' optima differ: only a gait of the same model must start near.
+            let same = from_model == model;
+            assert!(
+                !same || (stance(&warm_start.x) - cold.stance_time).abs() < 0.02 * cold.stance_time,
+                "{method:?} {from_model}: T {} vs {}",
+                stance(&warm_start.x),
+                cold.stance_time
+            );
+            let (d_warm, d_guess) = (dist(&warm_start.x), dist(&guess));
+            assert!(
+                !same || d_warm < 0.15 * d_guess,
+                "{method:?} {from_model}: mapped start {d_warm} from the optimum, guess {d_guess}"
+            );
+            let warm = fine.solve_warm(&p, &t, &from).unwrap();
+            assert!(warm.is_optimal(), "{method:?} {from_model}: {}", warm.status);
+            assert!(rel(warm.cot, cold.cot) < 1e-7, "{} vs {}", warm.cot, cold.cot);
+            assert_eq!(warm.knots.len(), 47);
+        }
+    }
+}
+
+/// Cold solves on a fine mesh go through a coarse one by default and reach the direct
+/// solve's optimum.
+#[test]
+fn mesh_continuation_reaches_the_direct_optimum() {
+    let tr = Transcription {
+        knots: 160,
+        ..Transcription::default()
+    };
+    assert_eq!(gait::default_coarse_knots(160), Some(32));
+    assert_eq!(gait::default_coarse_knots(100), None);
+    for model in [Model::Aslip, Model::Aaslip] {
+        let mut cont = solver(model, &tr);
+        assert_eq!(cont.continuation(), Some(32));
+        let mut direct = solver(model, &tr);
+        direct.set_continuation(None).unwrap();
+        assert_eq!(direct.continuation(), None);
+        for (h, v, alpha, c) in [(0.6, 1.0, 0.5, 0.4), (0.95, 1.0, 0.0, 0.4), (1.1, 1.2, 1.0, 0.8)] {
+            let p = ModelParams {
+                damping: c,
+                ..ModelParams::default()
+            };
+            let a = cont.solve(&p, &targets(h, v, alpha)).unwrap();
+            let b = direct.solve(&p, &targets(h, v, alpha)).unwrap();
+            assert!(
+                a.is_optimal() && b.is_optimal(),
+                "{model} h {h}: {} / {}",
+                a.status,
+                b.status
+            );
+            assert_eq!(a.continued_from, Some(32));
+            assert_eq!(b.continued_from, None);
+            assert_eq!(a.start, gait::Start::Cold);
+            assert!(rel(a.cot, b.cot) < 1e-7, "{model} h {h}: {} vs {}", a.cot, b.cot);
+            // The iterations include the coarse solve's.
+            assert!(a.iterations > a.solver_stats.iterations);
+        }
+    }
+    // The smoothed objective continues its exact first solve.
+    let smooth = Transcription {
+        objective: Objective::Smooth,
+        ..tr
+    };
+    let mut s = solver(Model::Aslip, &smooth);
+    assert_eq!(s.continuation(), Some(32));
+    let g = s.solve(&ModelParams::default(), &GaitTargets::default()).unwrap();
+    assert!(g.is_optimal(), "{}", g.status);
+}
+
+/// A continuation from a mesh that is not coarser, or too coarse to hold a gait, is refused.
+#[test]
+fn bad_coarse_meshes_are_refused() {
+    let mut s = solver(Model::Aslip, &Transcription::default());
+    for c in [0, 2, 30, 31] {
+        let e = s.set_continuation(Some(c)).unwrap_err();
+        assert_eq!(e.parameter(), Some("coarse_knots"), "{c}");
+    }
+    s.set_continuation(Some(10)).unwrap();
+    assert_eq!(s.continuation(), Some(10));
+    let g = s.solve(&ModelParams::default(), &GaitTargets::default()).unwrap();
+    assert!(g.is_optimal());
+    assert_eq!(g.continued_from, Some(10));
 }
 
 /// The solved-gait record survives a JSON round trip.

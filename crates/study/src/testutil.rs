@@ -39,6 +39,7 @@ pub fn synthetic(model: Model) -> SolvedGait {
         status: nlp::Status::Optimal,
         solver_stats: nlp::Statistics::default(),
         polished: false,
+        continued_from: None,
         cot: 0.05,
         energy: 0.05,
         distance: 1.0,
