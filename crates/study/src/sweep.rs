@@ -23,7 +23,7 @@ use gait::{
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::sync::{Arc, Mutex};
+use std::sync::Mutex;
 use std::time::Instant;
 
 /// Relative CoT difference above which the cold and neighbour starts are said to disagree.
@@ -209,11 +209,6 @@ pub struct RunSummary {
     pub seconds: f64,
 }
 
-/// A seed as stored: the cold-stage result, or `None` if it cannot be stored faithfully
-/// (JSON has no NaN; a failed solve's record may hold some), in which case it is recomputed
-/// when needed — it is deterministic.
-type Seed = Option<Arc<UtilityResult>>;
-
 fn encode_seed(result: &UtilityResult) -> Result<String, serde_json::Error> {
     let text = serde_json::to_string(result)?;
     match serde_json::from_str::<UtilityResult>(&text) {
@@ -222,8 +217,29 @@ fn encode_seed(result: &UtilityResult) -> Result<String, serde_json::Error> {
     }
 }
 
-fn usable(seed: &Seed) -> bool {
-    seed.as_ref().is_some_and(|s| s.is_optimal())
+/// What is known of a point's seed (its cold-stage result) without holding it: seeds stay in
+/// the store and are read back when a point or its neighbour needs them, so a sweep's memory
+/// does not grow with its grid.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+enum SeedState {
+    /// Not stored faithfully (JSON has no NaN; a failed solve's record may hold some): it is
+    /// recomputed when needed — it is deterministic.
+    #[default]
+    Missing,
+    /// Stored, not converged: no neighbour starts from it.
+    Stored,
+    /// Stored and converged: neighbours may start from it.
+    Usable,
+}
+
+impl SeedState {
+    fn of(result: Option<&UtilityResult>) -> Self {
+        match result {
+            None => SeedState::Missing,
+            Some(r) if r.is_optimal() => SeedState::Usable,
+            Some(_) => SeedState::Stored,
+        }
+    }
 }
 
 /// Runs (or resumes) a sweep into `store` with `jobs` worker threads.
@@ -258,12 +274,12 @@ pub fn run(
             message: e.to_string(),
         })?;
 
-    // Stage 1: seeds. Load the stored ones; compute the missing ones.
-    let mut seeds: Vec<Seed> = vec![None; total];
+    // Stage 1: seeds. Note the stored ones; compute the missing ones.
+    let mut seeds = vec![SeedState::Missing; total];
     let stored = store.seed_indices(id)?;
     for &i in &stored {
         if let Some(text) = store.seed(id, i)? {
-            seeds[i] = serde_json::from_str::<Option<UtilityResult>>(&text)?.map(Arc::new);
+            seeds[i] = SeedState::of(serde_json::from_str::<Option<UtilityResult>>(&text)?.as_ref());
         }
     }
     let missing: Vec<usize> = (0..total).filter(|i| !stored.contains(i)).collect();
@@ -271,12 +287,12 @@ pub fn run(
     let point_of = |i: usize| spec.grid.point(i).ok_or(StoreError::NoSuchSweep(id));
     if !missing.is_empty() {
         progress.begin("cold starts", missing.len() as u64);
-        let computed: Vec<(usize, Option<UtilityResult>)> = pool.install(|| {
+        let computed: Vec<(usize, SeedState)> = pool.install(|| {
             missing
                 .par_iter()
                 .map_init(
                     || UtilitySolver::new(&spec.transcription, spec.solver.clone()),
-                    |solver, &i| -> Result<(usize, Option<UtilityResult>), SweepError> {
+                    |solver, &i| -> Result<(usize, SeedState), SweepError> {
                         let point = point_of(i)?;
                         let at = || describe_point(&point.values);
                         let solver = solver.as_mut().map_err(|e| SweepError::Gait {
@@ -290,21 +306,28 @@ pub fn run(
                         let text = encode_seed(&result)?;
                         shared.lock().map_err(|_| poisoned())?.put_seed(id, i, &text)?;
                         progress.advance(1);
-                        // Keep exactly what a resumed run would read back.
-                        Ok((i, (text != "null").then_some(result)))
+                        Ok((i, SeedState::of((text != "null").then_some(&result))))
                     },
                 )
                 .collect::<Result<Vec<_>, SweepError>>()
         })?;
         progress.end();
-        for (i, r) in computed {
-            seeds[i] = r.map(Arc::new);
+        for (i, state) in computed {
+            seeds[i] = state;
         }
     }
 
     // Stage 2: neighbour warm starts and the finished points.
     progress.begin("neighbour starts", todo.len() as u64);
     let seeds = &seeds;
+    // Exactly what a resumed run reads back: the stored seed.
+    let read_seed = |i: usize| -> Result<Option<UtilityResult>, SweepError> {
+        let text = shared.lock().map_err(|_| poisoned())?.seed(id, i)?;
+        Ok(match text {
+            Some(text) => serde_json::from_str::<Option<UtilityResult>>(&text)?,
+            None => None,
+        })
+    };
     pool.install(|| {
         todo.par_iter().try_for_each_init(
             || UtilitySolver::new(&spec.transcription, spec.solver.clone()),
@@ -317,20 +340,26 @@ pub fn run(
                 })?;
                 let (p, t) = spec.at(&point);
                 // A seed that could not be stored is recomputed (identically).
-                let own = match &seeds[i] {
-                    Some(s) => s.clone(),
-                    None => Arc::new(
-                        solver
-                            .compute(&p, &t, None)
-                            .map_err(|source| SweepError::Gait { at: at(), source })?,
-                    ),
+                let own = match seeds[i] {
+                    SeedState::Missing => None,
+                    _ => read_seed(i)?,
+                };
+                let own = match own {
+                    Some(s) => s,
+                    None => solver
+                        .compute(&p, &t, None)
+                        .map_err(|source| SweepError::Gait { at: at(), source })?,
                 };
                 let neighbour = spec
                     .grid
                     .neighbours_by_distance(i)
                     .into_iter()
-                    .find(|&j| usable(&seeds[j]));
-                let warm = match neighbour.and_then(|j| seeds[j].as_ref()) {
+                    .find(|&j| seeds[j] == SeedState::Usable);
+                let from = match neighbour {
+                    Some(j) => read_seed(j)?,
+                    None => None,
+                };
+                let warm = match &from {
                     Some(n) => Some(
                         solver
                             .compute(&p, &t, Some(n))
@@ -338,6 +367,7 @@ pub fn run(
                     ),
                     None => None,
                 };
+                let neighbour = neighbour.filter(|_| from.is_some());
                 let record = combine(&point, &own, warm.as_ref(), neighbour);
                 shared.lock().map_err(|_| poisoned())?.put_point(id, &record)?;
                 progress.advance(1);
