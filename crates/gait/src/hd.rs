@@ -185,12 +185,21 @@ impl Mul for Hd {
     type Output = Self;
     #[inline(always)]
     fn mul(self, o: Self) -> Self {
-        // A constant factor scales; an exact zero one (the ASLIP's torque) ends the chain.
+        // A constant factor scales; an exact zero one (the ASLIP's torque) ends the chain,
+        // unless the other value is not finite: then the product must not be (as in `f64`).
         if o.n == 0 {
-            return if o.re == 0.0 { o } else { self.scaled(o.re) };
+            return if o.re == 0.0 && self.re.is_finite() {
+                o
+            } else {
+                self.scaled(o.re)
+            };
         }
         if self.n == 0 {
-            return if self.re == 0.0 { self } else { o.scaled(self.re) };
+            return if self.re == 0.0 && o.re.is_finite() {
+                self
+            } else {
+                o.scaled(self.re)
+            };
         }
         let mut out = Self::constant(self.re * o.re);
         out.n = self.n.max(o.n);
@@ -350,6 +359,23 @@ mod tests {
                     close(a.h[packed(i, j)], h(i, j));
                 }
             }
+        }
+    }
+
+    /// A product with an exact zero constant is zero, without touching the derivatives, but
+    /// stays non-finite when the other factor's value is, as an `f64` product would.
+    #[test]
+    fn zero_constant_products_keep_non_finite_values() {
+        let zero = Hd::constant(0.0);
+        let x = Hd::variable(2.0, 1);
+        let z = x * zero;
+        assert_eq!(z.re, 0.0);
+        assert!(z.g.iter().chain(&z.h).all(|&v| v == 0.0));
+        for bad in [f64::NAN, f64::INFINITY] {
+            let b = Hd::variable(bad, 1);
+            assert!(!(b * zero).re.is_finite(), "{bad} · 0");
+            assert!(!(zero * b).re.is_finite(), "0 · {bad}");
+            assert!(!(Hd::constant(bad) * zero).re.is_finite());
         }
     }
 }

@@ -3,54 +3,38 @@
 //! acceptable iterates in a row, or at once when the line search fails there (instead of a
 //! futile restoration phase from a feasible point; tested with the gait problems).
 
-use nlp::{EvalResult, Options, Problem, Solver, Status};
+mod common;
+
+use common::{Def, DefProblem, INF};
+use nlp::{Options, Solver, Status};
 
 /// `min (x₀ − 1)² + (x₁ − 2)²` over `x₀ + x₁ ≥ 0`, with the objective rounded to multiples of
 /// 1e-9 (as a simulation-based objective might be) while the gradient is exact: near the
 /// minimizer `(1, 2)` the objective stops changing and the iterates stall.
-struct Noisy;
-
-impl Problem for Noisy {
-    fn num_variables(&self) -> usize {
-        2
-    }
-    fn num_constraints(&self) -> usize {
-        1
-    }
-    fn bounds(&self, xl: &mut [f64], xu: &mut [f64], gl: &mut [f64], gu: &mut [f64]) {
-        xl.fill(f64::NEG_INFINITY);
-        xu.fill(f64::INFINITY);
-        gl[0] = 0.0;
-        gu[0] = f64::INFINITY;
-    }
-    fn initial_point(&self, x: &mut [f64]) {
-        x.copy_from_slice(&[3.0, -1.0]);
-    }
-    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
-        vec![(0, 0), (0, 1)]
-    }
-    fn hessian_structure(&self) -> Vec<(usize, usize)> {
-        vec![(0, 0), (1, 1)]
-    }
-    fn objective(&mut self, x: &[f64]) -> EvalResult<f64> {
-        Ok((((x[0] - 1.0).powi(2) + (x[1] - 2.0).powi(2)) * 1e9).round() * 1e-9)
-    }
-    fn gradient(&mut self, x: &[f64], g: &mut [f64]) -> EvalResult {
-        g[0] = 2.0 * (x[0] - 1.0);
-        g[1] = 2.0 * (x[1] - 2.0);
-        Ok(())
-    }
-    fn constraints(&mut self, x: &[f64], g: &mut [f64]) -> EvalResult {
-        g[0] = x[0] + x[1];
-        Ok(())
-    }
-    fn jacobian_values(&mut self, _x: &[f64], v: &mut [f64]) -> EvalResult {
-        v.fill(1.0);
-        Ok(())
-    }
-    fn hessian_values(&mut self, _x: &[f64], s: f64, _l: &[f64], v: &mut [f64]) -> EvalResult {
-        v.fill(2.0 * s);
-        Ok(())
+fn noisy() -> Def {
+    Def {
+        name: "noisy",
+        x0: vec![3.0, -1.0],
+        xl: vec![-INF; 2],
+        xu: vec![INF; 2],
+        gl: vec![0.0],
+        gu: vec![INF],
+        f: |x| (((x[0] - 1.0).powi(2) + (x[1] - 2.0).powi(2)) * 1e9).round() * 1e-9,
+        grad: |x, g| {
+            g[0] = 2.0 * (x[0] - 1.0);
+            g[1] = 2.0 * (x[1] - 2.0);
+        },
+        c: |x, c| c[0] = x[0] + x[1],
+        jac: |_, j| {
+            j.add(0, 0, 1.0);
+            j.add(0, 1, 1.0);
+        },
+        hess: |_, s, _, h| {
+            h.add(0, 0, 2.0 * s);
+            h.add(1, 1, 2.0 * s);
+        },
+        optima: vec![],
+        note: "objective rounded to 1e-9",
     }
 }
 
@@ -60,7 +44,7 @@ fn stalled_solve_at_an_acceptable_point_is_acceptable() {
         tol: 1e-14,
         ..Options::default()
     };
-    let s = Solver::new(options.clone()).solve(&mut Noisy);
+    let s = Solver::new(options.clone()).solve(&mut DefProblem::new(&noisy()));
     assert_eq!(s.status, Status::Acceptable, "{s:?}");
     assert!(!s.status.is_optimal());
     assert!(
@@ -76,7 +60,7 @@ fn stalled_solve_at_an_acceptable_point_is_acceptable() {
         ..options
     };
     assert_eq!(
-        Solver::new(never).solve(&mut Noisy).status,
+        Solver::new(never).solve(&mut DefProblem::new(&noisy())).status,
         Status::IterationLimit
     );
 }

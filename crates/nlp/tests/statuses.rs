@@ -68,6 +68,25 @@ fn bounded() -> Linear {
     }
 }
 
+/// A tolerance looser than `compl_inf_tol` still converges: the barrier parameter may fall
+/// far enough for the unscaled complementarity test (it used to stop at `tol / 10` and stall
+/// into the iteration limit).
+#[test]
+fn loose_tolerance_still_meets_the_complementarity_test() {
+    for tol in [1e-2, 1e-3] {
+        let options = Options {
+            tol,
+            max_iter: 200,
+            ..Options::default()
+        };
+        let s = Solver::new(options.clone()).solve(&mut bounded());
+        assert_eq!(s.status, Status::Optimal, "tol {tol}: {s:?}");
+        assert!(s.stats.iterations < 50, "tol {tol}: {} iterations", s.stats.iterations);
+        // The active bound's complementarity meets the unscaled tolerance.
+        assert!(s.x[1] * s.z_lower[1] <= options.compl_inf_tol, "tol {tol}: {s:?}");
+    }
+}
+
 #[test]
 fn bounded_problem_is_optimal() {
     let s = Solver::new(Options::default()).solve(&mut bounded());

@@ -1229,7 +1229,10 @@ impl<'a, K: KktSolver + ?Sized> Core<'a, K> {
             if self.time_up() {
                 return self.finish(Outcome::Status(Status::TimeLimit), iter);
             }
-            let mu_floor = o.mu_min.max(o.tol / 10.0);
+            // Low enough for both the scaled and the unscaled complementarity tests: with `tol`
+            // above `compl_inf_tol`, a floor of `tol / 10` would hold the complementarity above
+            // what the termination test accepts (IPOPT's floor also uses the smaller one).
+            let mu_floor = o.mu_min.max(o.tol.min(o.compl_inf_tol) / 10.0);
             let adaptive = o.mu_strategy == MuStrategy::Adaptive && !self.settings.is_restoration;
             if adaptive && self.free_mode {
                 // Globalization of the free mode (IPOPT's kkt-error): the optimality error must
