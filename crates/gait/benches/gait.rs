@@ -29,14 +29,14 @@ fn direct_solver(model: Model, knots: usize) -> GaitSolver {
 }
 
 /// Cold solves of the nominal gait from the default guess, with the default mesh continuation
-/// (from 150 knots on) and, in `direct`, without it.
+/// (from 100 knots on) and, in `direct`, without it.
 fn cold(c: &mut Criterion) {
     let mut group = c.benchmark_group("cold");
     group.sample_size(10);
     let params = ModelParams::default();
     let targets = GaitTargets::default();
     for model in [Model::Aslip, Model::Aaslip] {
-        for knots in [30, 100, 150, 300] {
+        for knots in [30, 100, 300] {
             let mut s = solver(model, knots);
             group.bench_with_input(BenchmarkId::new(format!("{model:?}"), knots), &knots, |b, _| {
                 b.iter(|| black_box(s.solve(&params, &targets).map(|g| g.cot)))
@@ -47,7 +47,7 @@ fn cold(c: &mut Criterion) {
     let mut group = c.benchmark_group("direct");
     group.sample_size(10);
     for model in [Model::Aslip, Model::Aaslip] {
-        for knots in [150, 300] {
+        for knots in [100, 300] {
             let mut s = direct_solver(model, knots);
             group.bench_with_input(BenchmarkId::new(format!("{model:?}"), knots), &knots, |b, _| {
                 b.iter(|| black_box(s.solve(&params, &targets).map(|g| g.cot)))

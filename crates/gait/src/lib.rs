@@ -35,7 +35,8 @@ pub use error::GaitError;
 pub use params::{GaitSpec, GaitTargets, Method, Model, ModelParams, Objective, Transcription, MAX_KNOTS};
 pub use solve::{
     default_coarse_knots, default_solver_options, solve, solve_warm, status_word, GaitSolver, KnotRecord,
-    RawPoint, SolvedGait, Start, Verification, CONTINUATION_MIN_KNOTS, POLISH_MAX_ITER,
+    RawPoint, SolvedGait, Start, Verification, CONTINUATION_COARSE_TOL, CONTINUATION_MAX_ITER,
+    CONTINUATION_MIN_KNOTS, POLISH_MAX_ITER,
 };
 pub use transcription::GaitProblem;
 pub use utility::{ankle_utility, AaslipStart, Attempt, UtilityResult, UtilitySolver, POLISH_TOLS};

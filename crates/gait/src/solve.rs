@@ -216,7 +216,16 @@ pub fn default_solver_options() -> nlp::Options {
 
 /// Meshes of at least this many knots are solved cold by mesh continuation by default (see
 /// [`GaitSolver::set_continuation`]).
-pub const CONTINUATION_MIN_KNOTS: usize = 150;
+pub const CONTINUATION_MIN_KNOTS: usize = 100;
+
+/// Tolerance of the coarse solve of a mesh continuation (or the fine solve's, if looser): its
+/// optimum only starts the fine solve, which differs from it by the discretization anyway, and
+/// over the paper's range this saves about 10 % against solving it to the fine tolerance.
+pub const CONTINUATION_COARSE_TOL: f64 = 1e-5;
+
+/// Iteration limit of the fine solve of a mesh continuation: beyond it the interpolated start
+/// is taken to be poor, and the fine mesh is solved directly from the guess instead.
+pub const CONTINUATION_MAX_ITER: usize = 100;
 
 /// The coarse mesh of a default mesh continuation: a fifth of the knots, at least 30. (From a
 /// tenth, the fine solve is as fast in the median but some gaits with bang-bang leg
@@ -278,10 +287,11 @@ impl GaitSolver {
     /// positive power starts or stops, the slacks of `max(0, ·)` reach their bound one point
     /// per iteration. Solving on a coarse mesh first and starting the fine solve from its
     /// optimum, interpolated, places those switches within a coarse interval and saves about a
-    /// quarter of the time at 300 knots. The coarse mesh is itself solved by continuation if it
-    /// is fine enough for the default to apply. The coarse solve's iterations and seconds are
-    /// included in the result; if it or the fine solve does not converge, the fine mesh is
-    /// solved directly from the guess instead. With the smoothed objective the continuation
+    /// third of the time at 300 knots. The coarse mesh is solved to the looser
+    /// [`CONTINUATION_COARSE_TOL`], itself by continuation if it is fine enough for the default
+    /// to apply. The coarse solve's iterations and seconds are included in the result; if it
+    /// fails, or the fine solve does not converge within [`CONTINUATION_MAX_ITER`] iterations,
+    /// the fine mesh is solved directly from the guess instead. With the smoothed objective the continuation
     /// applies to its exact (slack) first solve.
     ///
     /// The default is [`default_coarse_knots`]. `coarse_knots` must be at least 3 and fewer
@@ -367,11 +377,19 @@ impl GaitSolver {
         }
         let mut spent = (0, 0.0);
         if let Some(coarse) = self.coarse.as_mut() {
-            *coarse.solver.options_mut() = self.solver.options().clone();
+            let fine = self.solver.options().clone();
+            {
+                let o = coarse.solver.options_mut();
+                *o = fine.clone();
+                o.tol = o.tol.max(CONTINUATION_COARSE_TOL);
+            }
             let first = coarse.solve(params, targets)?;
             spent = (first.iterations, first.solve_seconds);
-            if first.is_optimal() {
-                let mut g = self.solve_warm(params, targets, &first)?;
+            if matches!(first.status, Status::Optimal | Status::Acceptable) {
+                self.solver.options_mut().max_iter = fine.max_iter.min(CONTINUATION_MAX_ITER);
+                let result = self.solve_warm(params, targets, &first);
+                *self.solver.options_mut() = fine;
+                let mut g = result?;
                 g.iterations += spent.0;
                 g.solve_seconds += spent.1;
                 if g.is_optimal() {
