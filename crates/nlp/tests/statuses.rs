@@ -81,7 +81,11 @@ fn loose_tolerance_still_meets_the_complementarity_test() {
         };
         let s = Solver::new(options.clone()).solve(&mut bounded());
         assert_eq!(s.status, Status::Optimal, "tol {tol}: {s:?}");
-        assert!(s.stats.iterations < 50, "tol {tol}: {} iterations", s.stats.iterations);
+        assert!(
+            s.stats.iterations < 50,
+            "tol {tol}: {} iterations",
+            s.stats.iterations
+        );
         // The active bound's complementarity meets the unscaled tolerance.
         assert!(s.x[1] * s.z_lower[1] <= options.compl_inf_tol, "tol {tol}: {s:?}");
     }
