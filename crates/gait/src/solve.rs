@@ -277,7 +277,10 @@ impl GaitSolver {
             exact,
             coarse: None,
         };
-        me.set_continuation(default_coarse_knots(transcription.knots))?;
+        // (The exact program of a smoothed one has its own default already.)
+        if me.exact.is_none() {
+            me.set_continuation(default_coarse_knots(transcription.knots))?;
+        }
         Ok(me)
     }
 
@@ -291,8 +294,8 @@ impl GaitSolver {
     /// [`CONTINUATION_COARSE_TOL`], itself by continuation if it is fine enough for the default
     /// to apply. The coarse solve's iterations and seconds are included in the result; if it
     /// fails, or the fine solve does not converge within [`CONTINUATION_MAX_ITER`] iterations,
-    /// the fine mesh is solved directly from the guess instead. With the smoothed objective the continuation
-    /// applies to its exact (slack) first solve.
+    /// the fine mesh is solved directly from the guess instead. With the smoothed objective
+    /// the continuation applies to its exact (slack) first solve.
     ///
     /// The default is [`default_coarse_knots`]. `coarse_knots` must be at least 3 and fewer
     /// than this mesh's knots.
