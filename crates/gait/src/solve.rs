@@ -820,9 +820,10 @@ impl<'a> MeshMap<'a> {
         if self.same() {
             return (p, p, 0.0);
         }
-        let s = p as f64 / (nd - 1) as f64 * (ns - 1) as f64;
-        let j = (s.floor() as usize).min(ns - 2);
-        (j, j + 1, (s - j as f64).clamp(0.0, 1.0))
+        // In integers, so that points the meshes share map exactly.
+        let (num, den) = (p * (ns - 1), nd - 1);
+        let j = (num / den).min(ns - 2);
+        (j, j + 1, (num - j * den) as f64 / den as f64)
     }
 
     /// The source intervals around destination interval `k` (by their midpoints).
@@ -831,9 +832,10 @@ impl<'a> MeshMap<'a> {
         if di == si || si < 2 {
             return (k.min(si - 1), k.min(si - 1), 0.0);
         }
-        let s = ((k as f64 + 0.5) / di as f64 * si as f64 - 0.5).clamp(0.0, (si - 1) as f64);
-        let j = (s.floor() as usize).min(si - 2);
-        (j, j + 1, s - j as f64)
+        // Midpoint positions: destination `(k + ½) / di` is source interval `(2k + 1) si / (2 di) − ½`.
+        let (num, den) = (((2 * k + 1) * si).saturating_sub(di), 2 * di);
+        let j = (num / den).min(si - 2);
+        (j, j + 1, ((num - j * den) as f64 / den as f64).min(1.0))
     }
 
     /// Point `p`'s quadrature weight relative to an interior trapezoid point.
@@ -944,5 +946,52 @@ mod tests {
         assert!(once.iter().all(|&e| e < 0.05), "{once:?}");
         assert!(defects.len() > 100 && median(&mut defects) < 0.05, "{defects:?}");
         assert!(gaps.len() > 20 && median(&mut gaps) < 0.05, "{gaps:?}");
+    }
+
+    /// Onto a mesh with every interval halved, the source points land on every other point:
+    /// their states are copied, and the points between get the mean of their neighbours. A
+    /// gait mapped onto its own mesh is copied unchanged.
+    #[test]
+    fn refined_mesh_copies_the_shared_points() {
+        let p = ModelParams::default();
+        let t = GaitTargets::default();
+        for method in [Method::Trapezoid, Method::HermiteSimpson] {
+            let tr = |knots| Transcription {
+                knots,
+                method,
+                ..Transcription::default()
+            };
+            let coarse = GaitSolver::new(Model::Aaslip, &tr(12), default_solver_options())
+                .and_then(|mut s| s.solve(&p, &t))
+                .unwrap();
+            assert!(coarse.is_optimal());
+            let (src, dst) = (
+                Layout::new(Model::Aaslip, &tr(12)),
+                Layout::new(Model::Aaslip, &tr(23)),
+            );
+            let mut fine = GaitSolver::new(Model::Aaslip, &tr(23), default_solver_options()).unwrap();
+            fine.set(&p, &t).unwrap();
+            let w = fine.problem().map_warm_start(&coarse).unwrap();
+            let x = &coarse.raw.x;
+            for q in 0..src.points {
+                for l in 0..6 {
+                    assert_eq!(w.x[dst.var(2 * q, l)], x[src.var(q, l)], "{method:?} point {q}");
+                    if q + 1 < src.points {
+                        let mid = 0.5 * (x[src.var(q, l)] + x[src.var(q + 1, l)]);
+                        assert!((w.x[dst.var(2 * q + 1, l)] - mid).abs() <= 1e-15 * (1.0 + mid.abs()));
+                    }
+                }
+            }
+            assert_eq!(w.x[dst.idx_t], x[src.idx_t]);
+            let mut same = GaitSolver::new(Model::Aaslip, &tr(12), default_solver_options()).unwrap();
+            same.set(&p, &t).unwrap();
+            let own = same.problem().map_warm_start(&coarse).unwrap();
+            assert_eq!(own.x, coarse.raw.x);
+            assert_eq!(own.lambda, coarse.raw.lambda);
+            assert_eq!(
+                (own.z_lower, own.z_upper),
+                (coarse.raw.z_lower.clone(), coarse.raw.z_upper.clone())
+            );
+        }
     }
 }
