@@ -1,8 +1,8 @@
 //! Mesh continuation against direct solves over random gaits of the paper's range
-//! (development aid): `target/release/examples/continuation [KNOTS] [GAITS]` prints, per
+//! (development aid): `target/release/examples/continuation [KNOTS] [GAITS] [hs]` prints, per
 //! model, the total iterations and seconds of both, the fallbacks to a direct solve, and every
 //! gait where the two end differently (status, or CoT by more than 1e-6 relative).
-use gait::{GaitError, GaitSolver, GaitTargets, Model, ModelParams, Transcription};
+use gait::{GaitError, GaitSolver, GaitTargets, Method, Model, ModelParams, Transcription};
 
 fn main() -> Result<(), GaitError> {
     let arg = |i: usize, default: usize| {
@@ -29,8 +29,14 @@ fn main() -> Result<(), GaitError> {
             ]
         })
         .collect();
+    let method = if std::env::args().any(|a| a == "hs") {
+        Method::HermiteSimpson
+    } else {
+        Method::Trapezoid
+    };
     let transcription = Transcription {
         knots,
+        method,
         ..Transcription::default()
     };
     for model in [Model::Aslip, Model::Aaslip] {
