@@ -9,6 +9,9 @@ use nlp::kkt::{KktSolver, SparseLdlt};
 use nlp::Problem;
 use std::hint::black_box;
 
+mod common;
+use common::{gait, RANGE_GAITS};
+
 fn solver(model: Model, knots: usize) -> GaitSolver {
     let transcription = Transcription {
         knots,
@@ -74,33 +77,14 @@ fn range(c: &mut Criterion) {
 fn range_at(c: &mut Criterion, name: &str, knots: usize, continued: bool) {
     let mut group = c.benchmark_group(name);
     group.sample_size(10);
-    let points = [
-        (0.6, 1.0, 0.5, 0.4),
-        (0.8, 0.6, 0.0, 0.1),
-        (0.9, 1.6, 1.0, 0.8),
-        (0.95, 1.0, 0.0, 0.4),
-        (0.97, 1.2, 0.5, 0.8),
-        (1.0, 1.0, 0.5, 0.4),
-        (1.05, 0.8, 1.0, 0.1),
-        (1.1, 1.2, 0.0, 0.4),
-        (1.2, 1.0, 0.5, 0.4),
-    ];
     for model in [Model::Aslip, Model::Aaslip] {
         let mut s = if continued {
             solver(model, knots)
         } else {
             direct_solver(model, knots)
         };
-        for (h, v, alpha, damping) in points {
-            let targets = GaitTargets {
-                apex_height: h,
-                apex_velocity: v,
-                alpha,
-            };
-            let params = ModelParams {
-                damping,
-                ..ModelParams::default()
-            };
+        for (h, v, alpha, damping) in RANGE_GAITS {
+            let (params, targets) = gait(h, v, alpha, damping);
             let id = format!("{model:?}/h{h}_v{v}_a{alpha}_c{damping}");
             group.bench_function(id, |b| {
                 b.iter(|| black_box(s.solve(&params, &targets).map(|g| g.cot)))

@@ -2,7 +2,11 @@
 //! (development aid): `target/release/examples/continuation [KNOTS] [GAITS] [hs]` prints, per
 //! model, the total iterations and seconds of both, the fallbacks to a direct solve, and every
 //! gait where the two end differently (status, or CoT by more than 1e-6 relative).
-use gait::{GaitError, GaitSolver, GaitTargets, Method, Model, ModelParams, Transcription};
+use gait::{GaitError, GaitSolver, Method, Model, Transcription};
+
+#[path = "../benches/common/mod.rs"]
+mod common;
+use common::gait;
 
 fn main() -> Result<(), GaitError> {
     let arg = |i: usize, default: usize| {
@@ -45,15 +49,7 @@ fn main() -> Result<(), GaitError> {
         direct.set_continuation(None)?;
         let (mut iterations, mut seconds, mut fallbacks, mut differing) = ([0; 2], [0.0; 2], 0, 0);
         for &[h, v, alpha, damping] in &points {
-            let t = GaitTargets {
-                apex_height: h,
-                apex_velocity: v,
-                alpha,
-            };
-            let p = ModelParams {
-                damping,
-                ..ModelParams::default()
-            };
+            let (p, t) = gait(h, v, alpha, damping);
             let a = continued.solve(&p, &t)?;
             let b = direct.solve(&p, &t)?;
             iterations[0] += a.iterations;

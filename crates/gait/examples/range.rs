@@ -5,18 +5,9 @@
 //! (`COARSE=0`: a direct solve; unset: the default mesh continuation).
 use gait::{GaitError, GaitSolver, GaitTargets, Model, ModelParams, Transcription};
 
-/// Apex height, apex velocity, α and damping of each gait (as in the `range` benchmark).
-const POINTS: [(f64, f64, f64, f64); 9] = [
-    (0.6, 1.0, 0.5, 0.4),
-    (0.8, 0.6, 0.0, 0.1),
-    (0.9, 1.6, 1.0, 0.8),
-    (0.95, 1.0, 0.0, 0.4),
-    (0.97, 1.2, 0.5, 0.8),
-    (1.0, 1.0, 0.5, 0.4),
-    (1.05, 0.8, 1.0, 0.1),
-    (1.1, 1.2, 0.0, 0.4),
-    (1.2, 1.0, 0.5, 0.4),
-];
+#[path = "../benches/common/mod.rs"]
+mod common;
+use common::{gait, RANGE_GAITS};
 
 #[inline(never)]
 fn measured_solve(s: &mut GaitSolver, p: &ModelParams, t: &GaitTargets) -> Result<usize, GaitError> {
@@ -40,16 +31,8 @@ fn main() -> Result<(), GaitError> {
     }
     // Outside the measured calls: the structures and symbolic analyses.
     s.solve(&ModelParams::default(), &GaitTargets::default())?;
-    for (h, v, alpha, damping) in POINTS {
-        let t = GaitTargets {
-            apex_height: h,
-            apex_velocity: v,
-            alpha,
-        };
-        let p = ModelParams {
-            damping,
-            ..ModelParams::default()
-        };
+    for (h, v, alpha, damping) in RANGE_GAITS {
+        let (p, t) = gait(h, v, alpha, damping);
         println!(
             "h {h} v {v} α {alpha} c {damping}: {} iterations",
             measured_solve(&mut s, &p, &t)?

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{Def, DefProblem, INF};
+use common::{sum_c, sum_jac, Def, DefProblem, INF};
 use nlp::{Options, Solver, Status};
 
 /// `min (x₀ − 1)² + (x₁ − 2)²` over `x₀ + x₁ ≥ 0`, with the objective rounded to multiples of
@@ -24,11 +24,8 @@ fn noisy() -> Def {
             g[0] = 2.0 * (x[0] - 1.0);
             g[1] = 2.0 * (x[1] - 2.0);
         },
-        c: |x, c| c[0] = x[0] + x[1],
-        jac: |_, j| {
-            j.add(0, 0, 1.0);
-            j.add(0, 1, 1.0);
-        },
+        c: sum_c,
+        jac: sum_jac,
         hess: |_, s, _, h| {
             h.add(0, 0, 2.0 * s);
             h.add(1, 1, 2.0 * s);

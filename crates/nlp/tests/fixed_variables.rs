@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::{Def, DefProblem, INF};
+use common::{sum_c, sum_jac, Def, DefProblem, INF};
 use nlp::{LinearSolverKind, Options, Solver, Status};
 
 /// `min (x₀ − 2)² + (x₁ − 2)² + x₀ x₁` subject to `x₀ + x₁ ≤ 1`, with `x₁` fixed at `fix` by
@@ -21,11 +21,8 @@ fn coupled(fix: Option<f64>) -> Def {
             g[0] = 2.0 * (x[0] - 2.0) + x[1];
             g[1] = 2.0 * (x[1] - 2.0) + x[0];
         },
-        c: |x, c| c[0] = x[0] + x[1],
-        jac: |_, j| {
-            j.add(0, 0, 1.0);
-            j.add(0, 1, 1.0);
-        },
+        c: sum_c,
+        jac: sum_jac,
         hess: |_, s, _, h| {
             h.add(0, 0, 2.0 * s);
             h.add(1, 0, s);

@@ -142,6 +142,16 @@ pub fn free(n: usize) -> (Vec<f64>, Vec<f64>) {
     (vec![-INF; n], vec![INF; n])
 }
 
+/// The one constraint `x₀ + x₁` of several two-variable problems.
+pub fn sum_c(x: &[f64], c: &mut [f64]) {
+    c[0] = x[0] + x[1];
+}
+/// Jacobian of [`sum_c`].
+pub fn sum_jac(_: &[f64], j: &mut Sink) {
+    j.add(0, 0, 1.0);
+    j.add(0, 1, 1.0);
+}
+
 /// No constraints.
 pub fn no_c(_: &[f64], _: &mut [f64]) {}
 /// No Jacobian.
