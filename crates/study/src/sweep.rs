@@ -285,6 +285,22 @@ pub fn run(
     let missing: Vec<usize> = (0..total).filter(|i| !stored.contains(i)).collect();
     let shared = Mutex::new(&mut *store);
     let point_of = |i: usize| spec.grid.point(i).ok_or(StoreError::NoSuchSweep(id));
+    // Point `i`'s utility, cold or from `neighbour`, with errors that name the point.
+    let compute = |solver: &mut Result<UtilitySolver, GaitError>,
+                   i: usize,
+                   neighbour: Option<&UtilityResult>|
+     -> Result<UtilityResult, SweepError> {
+        let point = point_of(i)?;
+        let at = || describe_point(&point.values);
+        let solver = solver.as_mut().map_err(|e| SweepError::Gait {
+            at: at(),
+            source: e.clone(),
+        })?;
+        let (p, t) = spec.at(&point);
+        solver
+            .compute(&p, &t, neighbour)
+            .map_err(|source| SweepError::Gait { at: at(), source })
+    };
     if !missing.is_empty() {
         progress.begin("cold starts", missing.len() as u64);
         let computed: Vec<(usize, SeedState)> = pool.install(|| {
@@ -293,16 +309,7 @@ pub fn run(
                 .map_init(
                     || UtilitySolver::new(&spec.transcription, spec.solver.clone()),
                     |solver, &i| -> Result<(usize, SeedState), SweepError> {
-                        let point = point_of(i)?;
-                        let at = || describe_point(&point.values);
-                        let solver = solver.as_mut().map_err(|e| SweepError::Gait {
-                            at: at(),
-                            source: e.clone(),
-                        })?;
-                        let (p, t) = spec.at(&point);
-                        let result = solver
-                            .compute(&p, &t, None)
-                            .map_err(|source| SweepError::Gait { at: at(), source })?;
+                        let result = compute(solver, i, None)?;
                         let text = encode_seed(&result)?;
                         shared.lock().map_err(|_| poisoned())?.put_seed(id, i, &text)?;
                         progress.advance(1);
@@ -333,12 +340,6 @@ pub fn run(
             || UtilitySolver::new(&spec.transcription, spec.solver.clone()),
             |solver, &i| -> Result<(), SweepError> {
                 let point = point_of(i)?;
-                let at = || describe_point(&point.values);
-                let solver = solver.as_mut().map_err(|e| SweepError::Gait {
-                    at: at(),
-                    source: e.clone(),
-                })?;
-                let (p, t) = spec.at(&point);
                 // A seed that could not be stored is recomputed (identically).
                 let own = match seeds[i] {
                     SeedState::Missing => None,
@@ -346,9 +347,7 @@ pub fn run(
                 };
                 let own = match own {
                     Some(s) => s,
-                    None => solver
-                        .compute(&p, &t, None)
-                        .map_err(|source| SweepError::Gait { at: at(), source })?,
+                    None => compute(solver, i, None)?,
                 };
                 let neighbour = spec
                     .grid
@@ -360,11 +359,7 @@ pub fn run(
                     None => None,
                 };
                 let warm = match &from {
-                    Some(n) => Some(
-                        solver
-                            .compute(&p, &t, Some(n))
-                            .map_err(|source| SweepError::Gait { at: at(), source })?,
-                    ),
+                    Some(n) => Some(compute(solver, i, Some(n))?),
                     None => None,
                 };
                 let neighbour = neighbour.filter(|_| from.is_some());
