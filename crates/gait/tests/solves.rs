@@ -694,3 +694,36 @@ fn utility_from_a_neighbour() {
     assert!((warm.utility_percent.unwrap() - cold.utility_percent.unwrap()).abs() < 1e-4);
     assert!(warm.polish_tol.is_some());
 }
+
+/// A solver reused over many gaits returns, bit for bit, what a fresh solver returns for each:
+/// a sweep's results then do not depend on which thread solved which point before. Also with
+/// the mesh continuation, whose coarse solver is reused too.
+#[test]
+fn reused_solvers_match_fresh_ones_bit_for_bit() {
+    let gaits = [
+        (0.62, 1.4, 0.9, 0.2),
+        (0.95, 1.0, 0.0, 0.4),
+        (1.17, 0.7, 0.3, 0.7),
+        (0.85, 1.1, 0.6, 0.1),
+        (1.03, 1.5, 0.1, 0.5),
+    ];
+    for (model, knots) in [(Model::Aslip, 30), (Model::Aaslip, 30), (Model::Aaslip, 120)] {
+        let tr = Transcription {
+            knots,
+            ..Transcription::default()
+        };
+        let mut reused = solver(model, &tr);
+        for (h, v, alpha, c) in gaits {
+            let p = ModelParams {
+                damping: c,
+                ..ModelParams::default()
+            };
+            let t = targets(h, v, alpha);
+            let a = reused.solve(&p, &t).unwrap();
+            let b = solver(model, &tr).solve(&p, &t).unwrap();
+            assert!(a.is_optimal(), "{model} N {knots} h {h}: {}", a.status);
+            assert_eq!(a.raw, b.raw, "{model} N {knots} h {h}");
+            assert_eq!(a.iterations, b.iterations, "{model} N {knots} h {h}");
+        }
+    }
+}
