@@ -247,9 +247,10 @@ pub fn run_solve(args: &SolveArgs) -> Result<u8, CliError> {
     let mut settings = settings_json("solve", &args.gait, Some(model), &options);
     settings["coarse_knots"] = json!(args.solver.continuation(args.gait.knots));
     let mut solver = GaitSolver::new(model, &args.gait.transcription(), options).map_err(gait_error)?;
-    solver
-        .set_continuation(args.solver.continuation(args.gait.knots))
-        .map_err(gait_error)?;
+    let coarse = args.solver.continuation(args.gait.knots);
+    if coarse != gait::default_coarse_knots(args.gait.knots) {
+        solver.set_continuation(coarse).map_err(gait_error)?;
+    }
     let g = solver
         .solve(&args.gait.params(), &args.gait.targets())
         .map_err(gait_error)?;
@@ -305,9 +306,10 @@ pub fn run_utility(args: &UtilityArgs) -> Result<u8, CliError> {
     let mut settings = settings_json("utility", &args.gait, None, &options);
     settings["coarse_knots"] = json!(args.solver.continuation(args.gait.knots));
     let mut solver = UtilitySolver::new(&args.gait.transcription(), options).map_err(gait_error)?;
-    solver
-        .set_continuation(args.solver.continuation(args.gait.knots))
-        .map_err(gait_error)?;
+    let coarse = args.solver.continuation(args.gait.knots);
+    if coarse != gait::default_coarse_knots(args.gait.knots) {
+        solver.set_continuation(coarse).map_err(gait_error)?;
+    }
     let u = solver
         .compute(&args.gait.params(), &args.gait.targets(), None)
         .map_err(gait_error)?;

@@ -367,18 +367,21 @@ impl GaitSolver {
     /// smoothing from the guess stalls in the near-kinks of the smoothed `max`. Iterations and
     /// seconds then count both solves; a failed exact solve falls back to the direct one.
     pub fn solve(&mut self, params: &ModelParams, targets: &GaitTargets) -> Result<SolvedGait, GaitError> {
+        // Iterations and seconds of the attempts before the direct solve.
+        let mut spent = (0, 0.0);
         if let Some(exact) = self.exact.as_mut() {
             *exact.solver.options_mut() = self.solver.options().clone();
             let first = exact.solve(params, targets)?;
+            spent = (first.iterations, first.solve_seconds);
             if first.is_optimal() {
                 let mut g = self.solve_warm(params, targets, &first)?;
                 g.start = Start::Cold;
-                g.iterations += first.iterations;
-                g.solve_seconds += first.solve_seconds;
+                g.iterations += spent.0;
+                g.solve_seconds += spent.1;
+                g.continued_from = first.continued_from;
                 return Ok(g);
             }
         }
-        let mut spent = (0, 0.0);
         if let Some(coarse) = self.coarse.as_mut() {
             let fine = self.solver.options().clone();
             {
@@ -392,15 +395,17 @@ impl GaitSolver {
                 self.solver.options_mut().max_iter = fine.max_iter.min(CONTINUATION_MAX_ITER);
                 let result = self.solve_warm(params, targets, &first);
                 *self.solver.options_mut() = fine;
-                let mut g = result?;
-                g.iterations += spent.0;
-                g.solve_seconds += spent.1;
-                if g.is_optimal() {
-                    g.start = Start::Cold;
-                    g.continued_from = Some(first.transcription.knots);
-                    return Ok(g);
+                // A start that cannot be mapped is a failed attempt like any other.
+                if let Ok(mut g) = result {
+                    g.iterations += spent.0;
+                    g.solve_seconds += spent.1;
+                    if g.is_optimal() {
+                        g.start = Start::Cold;
+                        g.continued_from = Some(first.transcription.knots);
+                        return Ok(g);
+                    }
+                    spent = (g.iterations, g.solve_seconds);
                 }
-                spent = (g.iterations, g.solve_seconds);
             }
         }
         self.set(params, targets)?;
@@ -457,6 +462,7 @@ impl GaitSolver {
         q.iterations += gait.iterations;
         q.solve_seconds += gait.solve_seconds;
         q.start = gait.start;
+        q.continued_from = gait.continued_from;
         q.polished = true;
         Ok(Some(q))
     }
@@ -654,6 +660,8 @@ impl GaitProblem {
     /// The starting point of a warm start from `from`, mapped into this program's layout.
     pub(crate) fn map_warm_start(&self, from: &SolvedGait) -> Result<WarmStart, GaitError> {
         let (a, b) = (&from.transcription, &self.lay.transcription);
+        // A record read from a file may hold any mesh.
+        a.validate()?;
         if a.method != b.method {
             return Err(GaitError::WarmStartMismatch {
                 reason: format!(
@@ -789,7 +797,8 @@ impl GaitProblem {
 ///
 /// The objective is scaled by the number of intervals, so the multipliers of conditions stated
 /// once per program (boundary conditions and bounds, energy, distance) and of the dynamics
-/// defects (the discrete costate) grow with it and are rescaled. Those of conditions at every
+/// defects (the discrete costate) grow with it and are rescaled; those of Hermite–Simpson's
+/// midpoint rows (an interval's length times the costate) do not. Those of conditions at every
 /// point (path bounds, slack gaps, control bounds) carry that point's share of the quadrature:
 /// they are interpolated as densities, divided by the source point's weight and multiplied by
 /// the destination point's.
@@ -895,7 +904,10 @@ impl<'a> MeshMap<'a> {
                 let (a, b, w) = self.interval(k);
                 let x = of(RowKey::Defect(a, i, part)).unwrap_or(0.0);
                 let y = of(RowKey::Defect(b, i, part)).unwrap_or(0.0);
-                ((1.0 - w) * x + w * y) * self.ratio
+                // Hermite–Simpson's midpoint rows weigh the interval's length times a costate
+                // (which grows with the intervals): they do not change with the mesh.
+                let scale = if part == 1 { 1.0 } else { self.ratio };
+                ((1.0 - w) * x + w * y) * scale
             }
             other => of(other).unwrap_or(0.0) * self.ratio,
         }
@@ -907,45 +919,60 @@ mod tests {
     use super::*;
 
     /// Multipliers mapped from a coarse mesh are near the fine mesh's own, kind by kind: the
-    /// once-per-program and defect rows rescaled by the ratio of intervals, the per-point rows
-    /// as densities.
+    /// once-per-program and defect rows rescaled by the ratio of intervals, Hermite–Simpson's
+    /// midpoint rows not, the per-point rows as densities.
     #[test]
     fn mapped_multipliers_match_the_fine_optimum() {
         let p = ModelParams::default();
         let t = GaitTargets::default();
-        let tr = |knots| Transcription {
-            knots,
-            ..Transcription::default()
-        };
-        let coarse = GaitSolver::new(Model::Aslip, &tr(25), default_solver_options())
-            .and_then(|mut s| s.solve(&p, &t))
-            .unwrap();
-        let mut fine = GaitSolver::new(Model::Aslip, &tr(73), default_solver_options()).unwrap();
-        let direct = fine.solve(&p, &t).unwrap();
-        assert!(coarse.is_optimal() && direct.is_optimal());
-        let problem = fine.problem();
-        let warm = problem.map_warm_start(&coarse).unwrap();
-        let keys = problem.rows.keys.clone();
-        let lam = &direct.raw.lambda;
-        let mut once = Vec::new();
-        let mut defects = Vec::new();
-        let mut gaps = Vec::new();
-        for (i, k) in keys.iter().enumerate() {
-            let err = (warm.lambda[i] - lam[i]).abs() / lam[i].abs().max(1e-3);
-            match k {
-                RowKey::Energy | RowKey::Distance | RowKey::TouchdownVx | RowKey::LiftoffVx => once.push(err),
-                RowKey::Defect(..) if lam[i].abs() > 1.0 => defects.push(err),
-                RowKey::GapLeg(pt) if *pt > 0 && *pt < 72 && lam[i].abs() > 0.5 => gaps.push(err),
-                _ => {}
+        for method in [Method::Trapezoid, Method::HermiteSimpson] {
+            let tr = |knots| Transcription {
+                knots,
+                method,
+                ..Transcription::default()
+            };
+            let coarse = GaitSolver::new(Model::Aslip, &tr(25), default_solver_options())
+                .and_then(|mut s| s.solve(&p, &t))
+                .unwrap();
+            let mut fine = GaitSolver::new(Model::Aslip, &tr(73), default_solver_options()).unwrap();
+            fine.set_continuation(None).unwrap();
+            let direct = fine.solve(&p, &t).unwrap();
+            assert!(coarse.is_optimal() && direct.is_optimal());
+            let problem = fine.problem();
+            let last = problem.lay.points - 1;
+            let warm = problem.map_warm_start(&coarse).unwrap();
+            let keys = problem.rows.keys.clone();
+            let lam = &direct.raw.lambda;
+            let (mut once, mut defects, mut midpoints, mut gaps) = (vec![], vec![], vec![], vec![]);
+            for (i, k) in keys.iter().enumerate() {
+                let err = (warm.lambda[i] - lam[i]).abs() / lam[i].abs().max(1e-3);
+                match k {
+                    RowKey::Energy | RowKey::Distance | RowKey::TouchdownVx | RowKey::LiftoffVx => {
+                        once.push(err)
+                    }
+                    RowKey::Defect(_, _, 0) if lam[i].abs() > 1.0 => defects.push(err),
+                    RowKey::Defect(_, _, _) if lam[i].abs() > 0.1 => midpoints.push(err),
+                    RowKey::GapLeg(pt) if *pt > 0 && *pt < last && lam[i].abs() > 0.1 => gaps.push(err),
+                    _ => {}
+                }
+            }
+            let median = |v: &mut Vec<f64>| {
+                v.sort_by(f64::total_cmp);
+                v[v.len() / 2]
+            };
+            assert!(once.iter().all(|&e| e < 0.05), "{method:?} {once:?}");
+            assert!(
+                defects.len() > 100 && median(&mut defects) < 0.05,
+                "{method:?} {defects:?}"
+            );
+            assert!(gaps.len() > 20 && median(&mut gaps) < 0.05, "{method:?} {gaps:?}");
+            if method == Method::HermiteSimpson {
+                assert!(
+                    midpoints.len() > 50 && median(&mut midpoints) < 0.1,
+                    "{midpoints:?}"
+                );
             }
         }
-        let median = |v: &mut Vec<f64>| {
-            v.sort_by(f64::total_cmp);
-            v[v.len() / 2]
-        };
-        assert!(once.iter().all(|&e| e < 0.05), "{once:?}");
-        assert!(defects.len() > 100 && median(&mut defects) < 0.05, "{defects:?}");
-        assert!(gaps.len() > 20 && median(&mut gaps) < 0.05, "{gaps:?}");
     }
 
     /// Onto a mesh with every interval halved, the source points land on every other point:

@@ -415,6 +415,13 @@ fn warm_starts() {
     assert!(warm.is_optimal() && cold.is_optimal());
     assert!(rel(warm.cot, cold.cot) < 1e-6);
     assert!(warm.iterations < cold.iterations);
+    // A record with an impossible mesh (say, edited by hand) is an error, not a panic.
+    let mut broken = a.clone();
+    broken.transcription.knots = 1;
+    assert_eq!(
+        s.solve_warm(&p, &next, &broken).unwrap_err().parameter(),
+        Some("knots")
+    );
     // Another collocation method is an error, not a bad start.
     let mut other = solver(
         Model::Aaslip,
@@ -542,6 +549,14 @@ fn mesh_continuation_reaches_the_direct_optimum() {
     assert_eq!(s.continuation(), Some(32));
     let g = s.solve(&ModelParams::default(), &GaitTargets::default()).unwrap();
     assert!(g.is_optimal(), "{}", g.status);
+    assert_eq!(g.continued_from, Some(32));
+    // The utility's polished gaits keep the record of it (the ASLIP has only the cold start).
+    let mut u = UtilitySolver::new(&tr, gait::default_solver_options()).unwrap();
+    let r = u
+        .compute(&ModelParams::default(), &GaitTargets::default(), None)
+        .unwrap();
+    assert!(r.aslip.polished);
+    assert_eq!(r.aslip.continued_from, Some(32));
 }
 
 /// When the fine solve from the coarse optimum does not converge within its iteration limit,

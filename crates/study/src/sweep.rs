@@ -153,10 +153,15 @@ impl SweepSpec {
             .filter(|n| !self.grid.varies(*n))
             .map(|n| (n, param_value(&self.params, &self.targets, n)))
             .collect();
-        let settings = serde_json::json!({
+        let mut settings = serde_json::json!({
             "transcription": serde_json::to_value(self.transcription)?,
             "solver": serde_json::to_value(&self.solver)?,
         });
+        // Fine meshes are solved by the default mesh continuation; it is part of what a sweep
+        // computed (and absent below its threshold, so those sweeps' identity is unchanged).
+        if let Some(c) = gait::default_coarse_knots(self.transcription.knots) {
+            settings["coarse_knots"] = serde_json::json!(c);
+        }
         Ok(SweepDef {
             tool: format!(
                 "aaslip-study {} (gait {})",
@@ -600,6 +605,10 @@ mod tests {
         );
         let p = spec.grid.point(2).unwrap();
         assert_eq!(spec.at(&p).1.alpha, 1.0);
+        // The mesh continuation of fine meshes is part of the definition, absent below it.
+        assert!(def.settings.get("coarse_knots").is_none());
+        other.transcription.knots = 150;
+        assert_eq!(other.definition().unwrap().settings["coarse_knots"], 30);
     }
 
     #[test]
