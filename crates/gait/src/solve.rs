@@ -360,20 +360,35 @@ impl GaitSolver {
         Ok(())
     }
 
-    /// Solve from the cold-start guess.
+    /// Solve from the cold-start guess. The solver's `max_iter` and `max_wall_time` bound all
+    /// the stages of the solve together (mesh continuation, smoothed objective).
     ///
     /// With the smoothed objective, the exact (slack) program is solved first from the guess and
     /// the smoothed one from its optimum: a direct interior-point solve of the `ε = 1e-6`
     /// smoothing from the guess stalls in the near-kinks of the smoothed `max`. Iterations and
     /// seconds then count both solves; a failed exact solve falls back to the direct one.
     pub fn solve(&mut self, params: &ModelParams, targets: &GaitTargets) -> Result<SolvedGait, GaitError> {
+        let budget = self.solver.options().clone();
+        let result = self.solve_within(&budget, params, targets);
+        *self.solver.options_mut() = budget;
+        result
+    }
+
+    /// The stages of a cold solve, which share `budget`'s iteration and time limits.
+    fn solve_within(
+        &mut self,
+        budget: &nlp::Options,
+        params: &ModelParams,
+        targets: &GaitTargets,
+    ) -> Result<SolvedGait, GaitError> {
         // Iterations and seconds of the attempts before the direct solve.
         let mut spent = (0, 0.0);
         if let Some(exact) = self.exact.as_mut() {
-            *exact.solver.options_mut() = self.solver.options().clone();
+            *exact.solver.options_mut() = budget.clone();
             let first = exact.solve(params, targets)?;
             spent = (first.iterations, first.solve_seconds);
             if first.is_optimal() {
+                self.limit(budget, spent, usize::MAX);
                 let mut g = self.solve_warm(params, targets, &first)?;
                 g.start = Start::Cold;
                 g.iterations += spent.0;
@@ -383,20 +398,17 @@ impl GaitSolver {
             }
         }
         if let Some(coarse) = self.coarse.as_mut() {
-            let fine = self.solver.options().clone();
             {
                 let o = coarse.solver.options_mut();
-                *o = fine.clone();
+                *o = budget.clone();
                 o.tol = o.tol.max(CONTINUATION_COARSE_TOL);
             }
             let first = coarse.solve(params, targets)?;
             spent = (first.iterations, first.solve_seconds);
             if matches!(first.status, Status::Optimal | Status::Acceptable) {
-                self.solver.options_mut().max_iter = fine.max_iter.min(CONTINUATION_MAX_ITER);
-                let result = self.solve_warm(params, targets, &first);
-                *self.solver.options_mut() = fine;
+                self.limit(budget, spent, CONTINUATION_MAX_ITER);
                 // A start that cannot be mapped is a failed attempt like any other.
-                if let Ok(mut g) = result {
+                if let Ok(mut g) = self.solve_warm(params, targets, &first) {
                     g.iterations += spent.0;
                     g.solve_seconds += spent.1;
                     if g.is_optimal() {
@@ -408,6 +420,7 @@ impl GaitSolver {
                 }
             }
         }
+        self.limit(budget, spent, usize::MAX);
         self.set(params, targets)?;
         let clock = Instant::now();
         let sol = self.solver.solve(&mut self.problem);
@@ -416,6 +429,14 @@ impl GaitSolver {
         g.iterations += spent.0;
         g.solve_seconds += spent.1;
         Ok(g)
+    }
+
+    /// Set the solver to what is left of `budget`'s limits after `spent` (iterations,
+    /// seconds), with at most `cap` iterations.
+    fn limit(&mut self, budget: &nlp::Options, spent: (usize, f64), cap: usize) {
+        let o = self.solver.options_mut();
+        o.max_iter = budget.max_iter.saturating_sub(spent.0).min(cap);
+        o.max_wall_time = (budget.max_wall_time - spent.1).max(0.0);
     }
 
     /// Solve warm-started from `from`, a gait with the same collocation method: of the same

@@ -587,6 +587,35 @@ fn a_failed_continuation_falls_back_to_the_direct_solve() {
     assert_eq!(g.cot, d.cot);
 }
 
+/// The iteration limit bounds all the stages of a cold solve together.
+#[test]
+fn the_iteration_limit_covers_every_stage() {
+    let tr = Transcription {
+        knots: 160,
+        ..Transcription::default()
+    };
+    for (model, objective) in [
+        (Model::Aslip, Objective::Slack),
+        (Model::Aaslip, Objective::Smooth),
+    ] {
+        let tr = Transcription { objective, ..tr };
+        let options = nlp::Options {
+            max_iter: 12,
+            ..gait::default_solver_options()
+        };
+        let mut s = GaitSolver::new(model, &tr, options).unwrap();
+        let g = s.solve(&ModelParams::default(), &GaitTargets::default()).unwrap();
+        assert!(
+            g.iterations <= 12,
+            "{model} {objective:?}: {} iterations",
+            g.iterations
+        );
+        assert_eq!(g.status, nlp::Status::IterationLimit, "{model} {objective:?}");
+        // The limit is the solver's again afterwards.
+        assert_eq!(s.options_mut().max_iter, 12);
+    }
+}
+
 /// A continuation from a mesh that is not coarser, or too coarse to hold a gait, is refused.
 #[test]
 fn bad_coarse_meshes_are_refused() {
