@@ -1,7 +1,7 @@
 //! Ankle utility against one parameter, with both models' cost of transport (the paper's Fig. 4).
 
 use super::{
-    label_font, padded_range, runs, tick, tick_font, title_font, DrawError, Figure, AASLIP_COLOUR,
+    label_font, legend, padded_range, runs, tick, tick_font, title_font, DrawError, Figure, AASLIP_COLOUR,
     ASLIP_COLOUR,
 };
 use plotters::coord::Shift;
@@ -133,13 +133,7 @@ impl Figure for UtilityCurve {
                 .label("starts disagreed")
                 .legend(|(x, y)| Circle::new((x + 15, y), 8, RGBColor(230, 140, 0).stroke_width(3)));
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .label_font(label_font())
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()?;
+        legend(&mut chart, SeriesLabelPosition::UpperLeft, label_font())?;
         Ok(())
     }
 }

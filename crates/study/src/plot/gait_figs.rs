@@ -2,7 +2,8 @@
 //! against time (Fig. 3).
 
 use super::{
-    label_font, padded_range, tick, tick_font, title_font, DrawError, Figure, AASLIP_COLOUR, ASLIP_COLOUR,
+    label_font, legend, padded_range, tick, tick_font, title_font, DrawError, Figure, AASLIP_COLOUR,
+    ASLIP_COLOUR,
 };
 use gait::SolvedGait;
 use plotters::coord::Shift;
@@ -205,13 +206,7 @@ impl Figure for GaitCycle {
                 tick_font(),
             )))?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperMiddle)
-            .label_font(tick_font())
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()?;
+        legend(&mut chart, SeriesLabelPosition::UpperMiddle, tick_font())?;
         Ok(())
     }
 }
@@ -309,13 +304,7 @@ impl Figure for StanceTrajectories {
                 chart.draw_series(pts.into_iter().map(|p| Circle::new(p, 3, colour.filled())))?;
             }
             if n == 0 {
-                chart
-                    .configure_series_labels()
-                    .position(SeriesLabelPosition::LowerRight)
-                    .label_font(tick_font())
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(BLACK)
-                    .draw()?;
+                legend(&mut chart, SeriesLabelPosition::LowerRight, tick_font())?;
             }
         }
         Ok(())

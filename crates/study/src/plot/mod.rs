@@ -102,6 +102,25 @@ pub fn save(figure: &impl Figure, stem: &Path) -> Result<[PathBuf; 2], PlotError
 }
 
 /// Font of tick labels.
+/// Draw the chart's series legend at `position` in `font`, on a white, framed box.
+pub(crate) fn legend<'a, DB, CT>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+    font: TextStyle<'static>,
+) -> Result<(), DrawError<DB>>
+where
+    DB: DrawingBackend + 'a,
+    CT: CoordTranslate,
+{
+    chart
+        .configure_series_labels()
+        .position(position)
+        .label_font(font)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+}
+
 pub(crate) fn tick_font() -> TextStyle<'static> {
     (FONT_FAMILY, 24).into_font().color(&BLACK)
 }
