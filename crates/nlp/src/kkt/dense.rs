@@ -278,7 +278,7 @@ impl KktSolver for DenseBunchKaufman {
 #[cfg(test)]
 mod tests {
     use super::super::test_support::{
-        eigen_inertia, factor_and_solve, inertia, random_kkt, refactor_and_solve, Kind, Rng,
+        check_misuse, eigen_inertia, factor_and_solve, inertia, random_kkt, refactor_and_solve, Kind, Rng,
     };
     use super::*;
 
@@ -463,31 +463,6 @@ mod tests {
 
     #[test]
     fn misuse_is_an_error() {
-        let mut solver = DenseBunchKaufman::new();
-        assert!(matches!(
-            solver.factorize(&[]),
-            Err(LinearSolverError::NotReady(_))
-        ));
-        assert!(matches!(
-            solver.solve(&mut []),
-            Err(LinearSolverError::NotReady(_))
-        ));
-        assert!(matches!(
-            solver.analyze(2, &[0], &[1]),
-            Err(LinearSolverError::InvalidStructure(_))
-        ));
-        solver.analyze(2, &[0, 1], &[0, 1]).unwrap();
-        assert!(matches!(
-            solver.factorize(&[1.0]),
-            Err(LinearSolverError::InvalidStructure(_))
-        ));
-        solver.factorize(&[1.0, -1.0]).unwrap();
-        assert!(matches!(
-            solver.solve(&mut [1.0]),
-            Err(LinearSolverError::InvalidStructure(_))
-        ));
-        solver.analyze(0, &[], &[]).unwrap();
-        assert_eq!(solver.factorize(&[]).unwrap(), Inertia::default());
-        solver.solve(&mut []).unwrap();
+        check_misuse(&mut DenseBunchKaufman::new());
     }
 }

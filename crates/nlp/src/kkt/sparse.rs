@@ -511,7 +511,7 @@ impl KktSolver for SparseLdlt {
 #[cfg(test)]
 mod tests {
     use super::super::test_support::{
-        eigen_inertia, factor_and_solve, inertia, random_kkt, refactor_and_solve, Kind, Rng,
+        check_misuse, eigen_inertia, factor_and_solve, inertia, random_kkt, refactor_and_solve, Kind, Rng,
     };
     use super::super::DenseBunchKaufman;
     use super::*;
@@ -743,18 +743,9 @@ mod tests {
     #[test]
     fn misuse_is_an_error() {
         let mut solver = SparseLdlt::new();
-        assert!(matches!(
-            solver.factorize(&[]),
-            Err(LinearSolverError::NotReady(_))
-        ));
-        assert!(matches!(
-            solver.solve(&mut []),
-            Err(LinearSolverError::NotReady(_))
-        ));
-        assert!(matches!(
-            solver.analyze(2, &[0], &[1]),
-            Err(LinearSolverError::InvalidStructure(_))
-        ));
+        check_misuse(&mut solver);
+        // Beyond the shared checks: a row index outside the matrix, index arrays of unequal
+        // lengths, and a solve before the factorization of a new structure.
         assert!(matches!(
             solver.analyze(2, &[2], &[0]),
             Err(LinearSolverError::InvalidStructure(_))
@@ -768,25 +759,5 @@ mod tests {
             solver.solve(&mut [1.0, 1.0]),
             Err(LinearSolverError::NotReady(_))
         ));
-        assert!(matches!(
-            solver.factorize(&[1.0]),
-            Err(LinearSolverError::InvalidStructure(_))
-        ));
-        solver.factorize(&[1.0, -1.0]).unwrap();
-        assert!(matches!(
-            solver.solve(&mut [1.0]),
-            Err(LinearSolverError::InvalidStructure(_))
-        ));
-        let mut x = [2.0, 3.0];
-        solver.solve(&mut x).unwrap();
-        assert_eq!(x, [2.0, -3.0]);
-    }
-
-    #[test]
-    fn empty_matrix() {
-        let mut solver = SparseLdlt::new();
-        solver.analyze(0, &[], &[]).unwrap();
-        assert_eq!(solver.factorize(&[]).unwrap(), Inertia::default());
-        solver.solve(&mut []).unwrap();
     }
 }

@@ -2,7 +2,7 @@
 
 use faer::{Mat, Side};
 
-use super::{Inertia, KktSolver};
+use super::{Inertia, KktSolver, LinearSolverError};
 
 /// Shorthand for an [`Inertia`].
 pub(crate) fn inertia(positive: usize, negative: usize, zero: usize) -> Inertia {
@@ -233,4 +233,38 @@ pub(crate) fn refactor_and_solve<S: KktSolver>(
     let mut x = b.clone();
     solver.solve(&mut x).unwrap();
     (inertia, relative_residual(&t.dense(), &x, &b))
+}
+
+/// The misuses every linear solver refuses with an error (not a panic): factorizing or solving
+/// before an analysis, a structure entry outside the matrix, values or a right-hand side of the
+/// wrong length; and the empty matrix works.
+pub(crate) fn check_misuse(solver: &mut impl KktSolver) {
+    assert!(matches!(
+        solver.factorize(&[]),
+        Err(LinearSolverError::NotReady(_))
+    ));
+    assert!(matches!(
+        solver.solve(&mut []),
+        Err(LinearSolverError::NotReady(_))
+    ));
+    assert!(matches!(
+        solver.analyze(2, &[0], &[1]),
+        Err(LinearSolverError::InvalidStructure(_))
+    ));
+    solver.analyze(2, &[0, 1], &[0, 1]).unwrap();
+    assert!(matches!(
+        solver.factorize(&[1.0]),
+        Err(LinearSolverError::InvalidStructure(_))
+    ));
+    solver.factorize(&[1.0, -1.0]).unwrap();
+    assert!(matches!(
+        solver.solve(&mut [1.0]),
+        Err(LinearSolverError::InvalidStructure(_))
+    ));
+    let mut x = [2.0, 3.0];
+    solver.solve(&mut x).unwrap();
+    assert_eq!(x, [2.0, -3.0]);
+    solver.analyze(0, &[], &[]).unwrap();
+    assert_eq!(solver.factorize(&[]).unwrap(), Inertia::default());
+    solver.solve(&mut []).unwrap();
 }
