@@ -939,6 +939,23 @@ impl<'a> MeshMap<'a> {
 mod tests {
     use super::*;
 
+    fn mesh(knots: usize, method: Method) -> Transcription {
+        Transcription {
+            knots,
+            method,
+            ..Transcription::default()
+        }
+    }
+
+    /// The nominal gait of `model`, solved cold on `tr`.
+    fn nominal(model: Model, tr: &Transcription) -> SolvedGait {
+        let g = GaitSolver::new(model, tr, default_solver_options())
+            .and_then(|mut s| s.solve(&ModelParams::default(), &GaitTargets::default()))
+            .unwrap();
+        assert!(g.is_optimal());
+        g
+    }
+
     /// Multipliers mapped from a coarse mesh are near the fine mesh's own, kind by kind: the
     /// once-per-program and defect rows rescaled by the ratio of intervals, Hermite–Simpson's
     /// midpoint rows not, the per-point rows as densities.
@@ -947,18 +964,12 @@ mod tests {
         let p = ModelParams::default();
         let t = GaitTargets::default();
         for method in [Method::Trapezoid, Method::HermiteSimpson] {
-            let tr = |knots| Transcription {
-                knots,
-                method,
-                ..Transcription::default()
-            };
-            let coarse = GaitSolver::new(Model::Aslip, &tr(25), default_solver_options())
-                .and_then(|mut s| s.solve(&p, &t))
-                .unwrap();
+            let tr = |knots| mesh(knots, method);
+            let coarse = nominal(Model::Aslip, &tr(25));
             let mut fine = GaitSolver::new(Model::Aslip, &tr(73), default_solver_options()).unwrap();
             fine.set_continuation(None).unwrap();
             let direct = fine.solve(&p, &t).unwrap();
-            assert!(coarse.is_optimal() && direct.is_optimal());
+            assert!(direct.is_optimal());
             let problem = fine.problem();
             let last = problem.lay.points - 1;
             let warm = problem.map_warm_start(&coarse).unwrap();
@@ -1004,15 +1015,8 @@ mod tests {
         let p = ModelParams::default();
         let t = GaitTargets::default();
         for method in [Method::Trapezoid, Method::HermiteSimpson] {
-            let tr = |knots| Transcription {
-                knots,
-                method,
-                ..Transcription::default()
-            };
-            let coarse = GaitSolver::new(Model::Aaslip, &tr(12), default_solver_options())
-                .and_then(|mut s| s.solve(&p, &t))
-                .unwrap();
-            assert!(coarse.is_optimal());
+            let tr = |knots| mesh(knots, method);
+            let coarse = nominal(Model::Aaslip, &tr(12));
             let (src, dst) = (
                 Layout::new(Model::Aaslip, &tr(12)),
                 Layout::new(Model::Aaslip, &tr(23)),
