@@ -53,7 +53,7 @@ pub mod status_word {
 pub enum Start {
     /// From the guess built from the targets.
     Cold,
-    /// From another solved gait (same mesh; the same model, or the ASLIP for an AASLIP).
+    /// From another solved gait (of either model, on this or another mesh).
     Warm,
 }
 
