@@ -847,10 +847,7 @@ impl<'a> MeshMap<'a> {
     /// The source points around destination point `p`, and the weight of the second.
     fn point(&self, p: usize) -> (usize, usize, f64) {
         let (nd, ns) = (self.dst.points, self.src.points);
-        if self.same() {
-            return (p, p, 0.0);
-        }
-        // In integers, so that points the meshes share map exactly.
+        // In integers, so that points the meshes share (all, on the same mesh) map exactly.
         let (num, den) = (p * (ns - 1), nd - 1);
         let j = (num / den).min(ns - 2);
         (j, j + 1, (num - j * den) as f64 / den as f64)
@@ -877,9 +874,6 @@ impl<'a> MeshMap<'a> {
     /// where the source has no such condition).
     fn density(&self, p: usize, of: impl Fn(usize) -> Option<f64>) -> f64 {
         let (a, b, w) = self.point(p);
-        if self.same() {
-            return of(a).unwrap_or(0.0);
-        }
         let d = |q: usize| of(q).map(|v| v / Self::weight(self.src, q));
         let v = match (d(a), d(b)) {
             (Some(x), Some(y)) => (1.0 - w) * x + w * y,
@@ -892,16 +886,18 @@ impl<'a> MeshMap<'a> {
 
     /// The bound multiplier of destination variable `l` (a source variable `sl`) at point `p`.
     fn bound(&self, p: usize, l: usize, sl: usize, z: &[f64]) -> f64 {
+        if self.same() {
+            return z[self.src.var(p, sl)];
+        }
         let (last_d, last_s) = (self.dst.points - 1, self.src.points - 1);
         // The bounds on the touchdown and liftoff states are boundary conditions.
-        if !self.same() && (l == local::X || l == local::VY) && (p == 0 || p == last_d) {
+        let boundary =
+            |l: usize, q: usize, last: usize| (l == local::X || l == local::VY) && (q == 0 || q == last);
+        if boundary(l, p, last_d) {
             let q = if p == 0 { 0 } else { last_s };
             return z[self.src.var(q, sl)] * self.ratio;
         }
-        let boundary = |q: usize| (sl == local::X || sl == local::VY) && (q == 0 || q == last_s);
-        self.density(p, |q| {
-            (!boundary(q) || self.same()).then(|| z[self.src.var(q, sl)])
-        })
+        self.density(p, |q| (!boundary(sl, q, last_s)).then(|| z[self.src.var(q, sl)]))
     }
 
     /// The multiplier of destination row `key`, from the source's multipliers `of` (zero for a
