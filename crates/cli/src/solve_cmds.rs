@@ -244,10 +244,10 @@ pub fn run_solve(args: &SolveArgs) -> Result<u8, CliError> {
     let kind = args.out.as_deref().map(out_kind).transpose()?;
     let options = args.solver.options();
     let model: gait::Model = args.model.into();
-    let mut settings = settings_json("solve", &args.gait, Some(model), &options);
-    settings["coarse_knots"] = json!(args.solver.continuation(args.gait.knots));
-    let mut solver = GaitSolver::new(model, &args.gait.transcription(), options).map_err(gait_error)?;
     let coarse = args.solver.continuation(args.gait.knots);
+    let mut settings = settings_json("solve", &args.gait, Some(model), &options);
+    settings["coarse_knots"] = json!(coarse);
+    let mut solver = GaitSolver::new(model, &args.gait.transcription(), options).map_err(gait_error)?;
     if coarse != gait::default_coarse_knots(args.gait.knots) {
         solver.set_continuation(coarse).map_err(gait_error)?;
     }
@@ -303,10 +303,10 @@ pub fn utility_json(u: &UtilityResult) -> Value {
 pub fn run_utility(args: &UtilityArgs) -> Result<u8, CliError> {
     args.gait.validate()?;
     let options = args.solver.options();
-    let mut settings = settings_json("utility", &args.gait, None, &options);
-    settings["coarse_knots"] = json!(args.solver.continuation(args.gait.knots));
-    let mut solver = UtilitySolver::new(&args.gait.transcription(), options).map_err(gait_error)?;
     let coarse = args.solver.continuation(args.gait.knots);
+    let mut settings = settings_json("utility", &args.gait, None, &options);
+    settings["coarse_knots"] = json!(coarse);
+    let mut solver = UtilitySolver::new(&args.gait.transcription(), options).map_err(gait_error)?;
     if coarse != gait::default_coarse_knots(args.gait.knots) {
         solver.set_continuation(coarse).map_err(gait_error)?;
     }

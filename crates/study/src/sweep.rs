@@ -225,11 +225,10 @@ fn encode_seed(result: &UtilityResult) -> Result<String, serde_json::Error> {
 /// What is known of a point's seed (its cold-stage result) without holding it: seeds stay in
 /// the store and are read back when a point or its neighbour needs them, so a sweep's memory
 /// does not grow with its grid.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum SeedState {
     /// Not stored faithfully (JSON has no NaN; a failed solve's record may hold some): it is
     /// recomputed when needed — it is deterministic.
-    #[default]
     Missing,
     /// Stored, not converged: no neighbour starts from it.
     Stored,
