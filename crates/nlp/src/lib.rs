@@ -14,4 +14,4 @@ mod solution;
 pub use ipm::{solve, Solver};
 pub use options::{LinearSolverKind, MuStrategy, Options};
 pub use problem::{EvalError, EvalResult, Problem};
-pub use solution::{Solution, Statistics, Status, WarmStart};
+pub use solution::{Solution, Statistics, Status, UnknownStatus, WarmStart};

@@ -1,9 +1,12 @@
 //! What a solve returns.
 
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 /// How a solve ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+///
+/// Written and read (serde, [`Display`](std::fmt::Display), [`FromStr`](std::str::FromStr)) as
+/// the lowercase words of [`Status::as_str`]: `"optimal"`, `"acceptable"`, `"infeasible"`, ….
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Status {
     /// Converged to a point satisfying the scaled and unscaled optimality tolerances.
     Optimal,
@@ -29,6 +32,19 @@ pub enum Status {
 }
 
 impl Status {
+    /// Every status, in declaration order.
+    pub const ALL: [Status; 9] = [
+        Status::Optimal,
+        Status::Acceptable,
+        Status::LocallyInfeasible,
+        Status::RestorationFailed,
+        Status::IterationLimit,
+        Status::TimeLimit,
+        Status::Diverging,
+        Status::NumericalFailure,
+        Status::InvalidProblem,
+    ];
+
     /// `true` only for [`Status::Optimal`].
     pub fn is_optimal(self) -> bool {
         matches!(self, Status::Optimal)
@@ -53,6 +69,47 @@ impl Status {
 impl std::fmt::Display for Status {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.as_str())
+    }
+}
+
+/// A word that is not the name of any [`Status`] (it holds the word).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct UnknownStatus(pub String);
+
+impl std::fmt::Display for UnknownStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "unknown solver status {:?} (known:", self.0)?;
+        for s in Status::ALL {
+            write!(f, " {s}")?;
+        }
+        f.write_str(")")
+    }
+}
+
+impl std::error::Error for UnknownStatus {}
+
+impl std::str::FromStr for Status {
+    type Err = UnknownStatus;
+
+    /// The status whose [`Status::as_str`] is `word`.
+    fn from_str(word: &str) -> Result<Self, Self::Err> {
+        Status::ALL
+            .into_iter()
+            .find(|s| s.as_str() == word)
+            .ok_or_else(|| UnknownStatus(word.to_owned()))
+    }
+}
+
+impl Serialize for Status {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.as_str())
+    }
+}
+
+impl<'de> Deserialize<'de> for Status {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let word = String::deserialize(d)?;
+        word.parse().map_err(serde::de::Error::custom)
     }
 }
 
@@ -141,5 +198,62 @@ impl WarmStart {
             z_upper: solution.z_upper.clone(),
             mu: None,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn all_has_every_status_once_in_declaration_order() {
+        // No wildcard: a new variant does not compile until it gets its place here, which is
+        // its place in `Status::ALL`.
+        let place = |s: Status| match s {
+            Status::Optimal => 0,
+            Status::Acceptable => 1,
+            Status::LocallyInfeasible => 2,
+            Status::RestorationFailed => 3,
+            Status::IterationLimit => 4,
+            Status::TimeLimit => 5,
+            Status::Diverging => 6,
+            Status::NumericalFailure => 7,
+            Status::InvalidProblem => 8,
+        };
+        for (i, &s) in Status::ALL.iter().enumerate() {
+            assert_eq!(place(s), i, "{s:?}");
+            assert_eq!(s as usize, i, "{s:?} out of declaration order");
+        }
+        assert_eq!(Status::ALL.len(), place(Status::InvalidProblem) + 1);
+        let mut words: Vec<&str> = Status::ALL.iter().map(|s| s.as_str()).collect();
+        words.sort_unstable();
+        words.dedup();
+        assert_eq!(words.len(), Status::ALL.len(), "two statuses share a word");
+    }
+
+    #[test]
+    fn every_status_round_trips_through_its_word() {
+        for s in Status::ALL {
+            let json = serde_json::to_string(&s).unwrap();
+            assert_eq!(json, format!("\"{}\"", s.as_str()));
+            assert_eq!(serde_json::from_str::<Status>(&json).unwrap(), s);
+            assert_eq!(s.as_str().parse::<Status>(), Ok(s));
+            assert_eq!(s.to_string().parse::<Status>(), Ok(s));
+        }
+        assert_eq!(Status::LocallyInfeasible.as_str(), "infeasible");
+    }
+
+    #[test]
+    fn unknown_words_are_refused_by_name() {
+        let e = "Optimal".parse::<Status>().unwrap_err();
+        assert_eq!(e, UnknownStatus("Optimal".into()));
+        assert!(
+            e.to_string().starts_with("unknown solver status \"Optimal\""),
+            "{e}"
+        );
+        assert!(e.to_string().contains(" optimal "), "{e}");
+        let e = serde_json::from_str::<Status>("\"converged\"").unwrap_err();
+        assert!(e.to_string().contains("\"converged\""), "{e}");
+        assert!(serde_json::from_str::<Status>("3").is_err());
     }
 }
