@@ -334,13 +334,19 @@ pub fn check_derivatives<P: Problem + ?Sized>(
     let n = problem.num_variables();
     let m = problem.num_constraints();
     if x.len() != n {
-        return Err(EvalError);
+        return Err(EvalError::new(
+            "the point's length is not the number of variables",
+        ));
     }
     let mut rng = SplitMix64(settings.seed);
     let obj_factor = settings.obj_factor.unwrap_or_else(|| 0.5 + rng.next_unit());
     let lambda = match &settings.lambda {
         Some(l) if l.len() == m => l.clone(),
-        Some(_) => return Err(EvalError),
+        Some(_) => {
+            return Err(EvalError::new(
+                "the multipliers' length is not the number of constraints",
+            ))
+        }
         None => (0..m).map(|_| 2.0 * rng.next_unit() - 1.0).collect(),
     };
 
@@ -940,15 +946,14 @@ mod tests {
     #[test]
     fn wrong_dimensions_are_errors() {
         let mut p = Hs071::default();
-        assert_eq!(
-            check_derivatives(&mut p, &[1.0; 3], &CheckSettings::default()),
-            Err(EvalError)
-        );
+        let e = check_derivatives(&mut p, &[1.0; 3], &CheckSettings::default()).unwrap_err();
+        assert!(e.reason().contains("number of variables"), "{e}");
         let settings = CheckSettings {
             lambda: Some(vec![1.0]),
             ..Default::default()
         };
-        assert_eq!(check_derivatives(&mut p, &[1.0; 4], &settings), Err(EvalError));
+        let e = check_derivatives(&mut p, &[1.0; 4], &settings).unwrap_err();
+        assert!(e.reason().contains("number of constraints"), "{e}");
     }
 
     #[test]

@@ -2,9 +2,26 @@
 
 /// An evaluation could not be carried out at the given point (for example a square root of a
 /// negative number). The solver reacts by shortening its step, as IPOPT does.
+///
+/// It carries a reason, a static string so that failing allocates nothing (the solver's
+/// iteration loop does not allocate).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
-#[error("the problem could not be evaluated at this point")]
-pub struct EvalError;
+#[error("the problem could not be evaluated at this point: {reason}")]
+pub struct EvalError {
+    reason: &'static str,
+}
+
+impl EvalError {
+    /// An evaluation failure, with what went wrong (e.g. `"negative argument of a square root"`).
+    pub const fn new(reason: &'static str) -> Self {
+        Self { reason }
+    }
+
+    /// What went wrong.
+    pub const fn reason(self) -> &'static str {
+        self.reason
+    }
+}
 
 /// Result of one evaluation callback.
 pub type EvalResult<T = ()> = Result<T, EvalError>;

@@ -35,7 +35,7 @@ impl Problem for Linear {
     }
     fn objective(&mut self, x: &[f64]) -> EvalResult<f64> {
         if self.fail_objective {
-            return Err(EvalError);
+            return Err(EvalError::new("the objective is made to fail"));
         }
         Ok(self.cost[0] * x[0] + self.cost[1] * x[1] + 0.5 * self.curvature * (x[0] * x[0] + x[1] * x[1]))
     }

@@ -236,7 +236,7 @@ fn finite(values: &[f64]) -> EvalResult {
     if values.iter().all(|v| v.is_finite()) {
         Ok(())
     } else {
-        Err(EvalError)
+        Err(EvalError::new("a value is not finite"))
     }
 }
 
