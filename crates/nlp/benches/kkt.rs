@@ -1,12 +1,14 @@
 //! Factorize + solve of KKT matrices shaped like the gait collocation problem.
 //!
-//! `gait_kkt(30)` has 851 rows (the 30-knot default), `gait_kkt(300)` 8501.
+//! `gait_kkt(30)` has 837 rows (the 30-knot default), `gait_kkt(300)` 8 397.
+//!
+//! The solvers are internal: run with `cargo bench -p aaslip-nlp --bench kkt --features bench-internals`.
 
 use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use nlp::kkt::{DenseBunchKaufman, KktSolver, SparseLdlt, SparseLdltMethod};
+use nlp::bench_internals::{DenseBunchKaufman, KktSolver, SparseLdlt, SparseLdltMethod};
 
 /// Lower-triangle triplets of a regularized KKT matrix `[W + Σ + δw I, Jᵀ; J, −δc I]` laid out
 /// like a trapezoidal collocation with `knots` knots: per knot 8 state/control variables with a

@@ -3,8 +3,8 @@
 //! The matrix is assembled densely (`dim²` numbers) and factorized as `P K Pᵀ = L B Lᵀ` with
 //! `B` block diagonal (1×1 and 2×2 blocks), using `faer`'s blocked Bunch–Kaufman with partial
 //! pivoting on the column and the remaining diagonal. The pivoting makes it robust for any
-//! symmetric matrix, at `O(dim³)` cost: meant for small problems, as a fallback, and as a
-//! reference in tests.
+//! symmetric matrix, at `O(dim³)` cost: meant for small problems and as the reference of the
+//! tests (chosen by `LinearSolverKind::DenseBunchKaufman`; no solve falls back to it).
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::lblt;
@@ -80,17 +80,6 @@ impl DenseBunchKaufman {
             analyzed: false,
             factorized: false,
         }
-    }
-
-    /// Set the relative threshold under which an eigenvalue of a pivot block counts as zero
-    /// (see [`DEFAULT_ZERO_PIVOT_TOLERANCE`]).
-    pub fn set_zero_pivot_tolerance(&mut self, tol: f64) {
-        self.zero_pivot_tol = tol.max(0.0);
-    }
-
-    /// The relative zero-pivot threshold in use.
-    pub fn zero_pivot_tolerance(&self) -> f64 {
-        self.zero_pivot_tol
     }
 }
 

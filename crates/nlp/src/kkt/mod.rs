@@ -1,17 +1,37 @@
 //! Linear solvers for the symmetric indefinite KKT systems of the interior-point method.
 //!
-//! The solver core talks only to [`KktSolver`], so the factorization can be swapped: a sparse
-//! LDLᵀ from `faer` ([`SparseLdlt`]) by default, and a dense Bunch–Kaufman factorization
-//! ([`DenseBunchKaufman`]) as a fallback and for tests.
+//! The solver core talks to [`KktSolver`] (analyse a structure once, factorize values and
+//! report the inertia, solve). Two implementations, chosen by
+//! [`Options::linear_solver`](crate::Options::linear_solver); both are internal, not a plug-in
+//! point:
+//!
+//! * [`SparseLdlt`] (the default): LDLᵀ **without pivoting** in the order of an AMD
+//!   fill-reducing permutation. `faer` supplies the ordering and the symbolic analysis; the
+//!   numeric factorization is this crate's up-looking kernel (`uplooking.rs`) for very sparse
+//!   factors such as the gait problems', or `faer`'s supernodal one where `faer`'s heuristic
+//!   finds dense blocks.
+//! * [`DenseBunchKaufman`]: `faer`'s dense LBLᵀ with Bunch–Kaufman pivoting, `O(dim³)`: for
+//!   small problems and as the reference of the tests. Nothing falls back to it.
+//!
+//! They do not only differ in speed. Without pivoting, a constraint eliminated before its
+//! variables gives an exactly zero pivot, the matrix is reported singular and the core adds
+//! `δc > 0` (and keeps it); Bunch–Kaufman pivots past such a zero and factorizes the matrix
+//! with `δc = 0`. Zero pivots and inertia are judged differently too, so the inertia
+//! corrections differ and a solve takes another path: other steps and iteration counts,
+//! usually to the same optimum.
 
 mod dense;
 mod sparse;
 #[cfg(test)]
 mod test_support;
+#[cfg(test)]
+mod tests_alloc;
 mod uplooking;
 
 pub use dense::DenseBunchKaufman;
-pub use sparse::{SparseLdlt, SparseLdltMethod};
+pub use sparse::SparseLdlt;
+#[cfg(any(test, feature = "bench-internals"))]
+pub use sparse::SparseLdltMethod;
 
 /// Default relative threshold under which a pivot counts as zero.
 ///

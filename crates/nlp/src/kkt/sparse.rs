@@ -57,7 +57,8 @@ pub enum SparseLdltMethod {
     Supernodal,
 }
 
-/// Sparse LDLᵀ solver (AMD ordering, no pivoting).
+/// Sparse LDLᵀ solver (AMD ordering, no pivoting): `faer`'s ordering and symbolic analysis,
+/// this crate's up-looking numeric kernel or `faer`'s supernodal one (see the module docs).
 ///
 /// The inertia is read from the signs of `D`. A pivot lost to cancellation (see
 /// [`DEFAULT_ZERO_PIVOT_TOLERANCE`]) is counted as zero; an exactly zero or non-finite pivot,
@@ -156,13 +157,9 @@ impl SparseLdlt {
     /// Set the relative threshold under which a pivot counts as zero (see
     /// [`DEFAULT_ZERO_PIVOT_TOLERANCE`]). `0` leaves only exact zeros, which are reported as
     /// [`LinearSolverError::Singular`].
+    #[cfg(test)]
     pub fn set_zero_pivot_tolerance(&mut self, tol: f64) {
         self.zero_pivot_tol = tol.max(0.0);
-    }
-
-    /// The relative zero-pivot threshold in use.
-    pub fn zero_pivot_tolerance(&self) -> f64 {
-        self.zero_pivot_tol
     }
 
     /// The method the last analysis chose ([`SparseLdltMethod::Simplicial`] or

@@ -1,9 +1,13 @@
 //! `factorize` and `solve` must not touch the heap once `analyze` and one warm-up call are done.
+//!
+//! A unit test because the solvers are internal; the counting allocator is the global one of
+//! the crate's unit-test binary only, and counts only on threads that ask.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use nlp::kkt::{DenseBunchKaufman, KktSolver, SparseLdlt, SparseLdltMethod};
+use super::test_support::Rng;
+use super::{DenseBunchKaufman, KktSolver, SparseLdlt, SparseLdltMethod};
 
 /// Counts the allocations made by threads that asked to be counted (per thread, so that tests
 /// running in parallel do not see each other's).
@@ -48,17 +52,14 @@ fn allocations_in(f: impl FnOnce()) -> usize {
 /// A KKT matrix shaped like a collocation problem: `knots` blocks of `nv` variables with a dense
 /// Hessian block each, one variable coupled to everything (a free final time), `nd` defect
 /// constraints between consecutive knots and `np` path constraints per knot.
-fn collocation_kkt(knots: usize, seed: f64) -> (usize, Vec<usize>, Vec<usize>, Vec<f64>) {
+fn collocation_kkt(knots: usize, seed: u64) -> (usize, Vec<usize>, Vec<usize>, Vec<f64>) {
     let (nv, nd, np) = (8, 6, 4);
     let n = knots * nv + 1;
     let t_var = n - 1;
     let m = (knots - 1) * nd + knots * np;
     let (mut rows, mut cols, mut vals) = (Vec::new(), Vec::new(), Vec::new());
-    let mut v = seed;
-    let mut next = move || {
-        v = (v * 7.31 + 0.123).fract();
-        v - 0.5
-    };
+    let mut rng = Rng::new(seed);
+    let mut next = move || rng.range(-0.5, 0.5);
     let mut push = |r: usize, c: usize, x: f64| {
         rows.push(r.max(c));
         cols.push(r.min(c));
@@ -100,8 +101,8 @@ fn collocation_kkt(knots: usize, seed: f64) -> (usize, Vec<usize>, Vec<usize>, V
 /// Analyse, optionally warm up (the dense kernels of `faer` set up a per-thread buffer on first
 /// use), then count the allocations of two factorize + solve rounds.
 fn check<S: KktSolver>(name: &str, mut solver: S, knots: usize, warm_up: bool) {
-    let (dim, rows, cols, vals) = collocation_kkt(knots, 0.3);
-    let (_, _, _, vals2) = collocation_kkt(knots, 0.7);
+    let (dim, rows, cols, vals) = collocation_kkt(knots, 3);
+    let (_, _, _, vals2) = collocation_kkt(knots, 7);
     solver.analyze(dim, &rows, &cols).unwrap();
     let mut rhs = vec![1.0; dim];
     if warm_up {
