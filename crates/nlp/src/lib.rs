@@ -16,6 +16,7 @@ mod ipm;
 mod kkt;
 mod options;
 mod problem;
+mod rng;
 mod solution;
 
 pub use ipm::{solve, Solver};
