@@ -1,7 +1,9 @@
 //! A sparse primal-dual interior-point solver for nonlinear programs.
 //!
 //! The algorithm is the filter line-search barrier method of Wächter & Biegler (2006), as
-//! IPOPT implements it. See the crate's README for an example.
+//! IPOPT implements it. A problem implements [`Problem`]; [`Triplets`] writes its sparse
+//! derivatives so that their positions and values come from one piece of code. See the
+//! crate's README for an example.
 //!
 //! The KKT systems are factorized by a sparse LDLᵀ without pivoting (this crate's up-looking
 //! kernel, or `faer`'s supernodal one for factors with dense blocks, both on `faer`'s AMD
@@ -18,11 +20,13 @@ mod options;
 mod problem;
 mod rng;
 mod solution;
+mod triplets;
 
 pub use ipm::{solve, Solver};
 pub use options::{LinearSolverKind, MuStrategy, Options};
 pub use problem::{EvalError, EvalResult, Problem};
 pub use solution::{Solution, Statistics, Status, UnknownStatus, WarmStart};
+pub use triplets::{Entries, Triplets};
 
 /// The KKT linear solvers, for the crate's benchmarks only (feature `bench-internals`): not a
 /// stable interface.

@@ -39,7 +39,15 @@ pub type EvalResult<T = ()> = Result<T, EvalError>;
 /// [`Problem::jacobian_structure`] lists the `(row, column)` positions of the constraint Jacobian
 /// and [`Problem::hessian_structure`] the positions of the **lower triangle** (`row ≥ column`) of
 /// the Hessian of the Lagrangian. The value callbacks then fill slices in exactly that order.
-/// A position may appear more than once; its values are summed.
+/// A position may appear more than once; its values are summed. To write the positions and
+/// the values in one piece of code, so that they cannot disagree, record them with
+/// [`Triplets`](crate::Triplets).
+///
+/// **Output slices do not arrive zeroed.** The gradient, constraint, Jacobian and Hessian
+/// callbacks write into buffers the solver reuses from call to call, so they hold earlier
+/// values: write every entry (code that accumulates must clear the slice first, as
+/// [`Triplets::fill`](crate::Triplets::fill) does). `bounds` and `initial_point` happen to get
+/// fresh zeroed slices, but write every entry there too.
 ///
 /// Callbacks take `&mut self` so that a problem may cache work shared between callbacks at the
 /// same point (the `x` slice changes exactly when the solver moves to a new point).

@@ -11,7 +11,8 @@
 #![allow(clippy::excessive_precision, clippy::needless_range_loop)]
 
 use super::Published::{Digits, Exact};
-use super::{free, no_c, no_jac, Def, Sink, INF};
+use super::{free, no_c, no_jac, Def, INF};
+use nlp::Entries;
 
 /// Every problem of the suite.
 pub fn all() -> Vec<Def> {
@@ -98,7 +99,7 @@ fn rosen_grad(x: &[f64], g: &mut [f64]) {
     g[1] = 200.0 * (x[1] - x[0] * x[0]);
 }
 
-fn rosen_hess(x: &[f64], s: f64, h: &mut Sink) {
+fn rosen_hess(x: &[f64], s: f64, h: &mut Entries<'_>) {
     h.add(0, 0, s * (1200.0 * x[0] * x[0] - 400.0 * x[1] + 2.0));
     h.add(1, 0, s * (-400.0 * x[0]));
     h.add(1, 1, s * 200.0);
@@ -121,7 +122,7 @@ fn prod_grad(x: &[f64], scale: f64, g: &mut [f64]) {
 }
 
 /// Lower triangle of `scale · ∇²(Π x)`, all off-diagonal entries.
-fn prod_hess(x: &[f64], scale: f64, h: &mut Sink) {
+fn prod_hess(x: &[f64], scale: f64, h: &mut Entries<'_>) {
     for i in 0..x.len() {
         for j in 0..i {
             h.add(i, j, scale * prod_except(x, &[i, j]));
@@ -130,13 +131,13 @@ fn prod_hess(x: &[f64], scale: f64, h: &mut Sink) {
 }
 
 /// Add `w · (−(x_i − x_j)²)` to a constraint: Jacobian row `row`, Hessian scaled by `w`.
-fn neg_sq_diff_jac(x: &[f64], row: usize, i: usize, j: usize, jac: &mut Sink) {
+fn neg_sq_diff_jac(x: &[f64], row: usize, i: usize, j: usize, jac: &mut Entries<'_>) {
     let d = x[i] - x[j];
     jac.add(row, i, -2.0 * d);
     jac.add(row, j, 2.0 * d);
 }
 
-fn neg_sq_diff_hess(w: f64, i: usize, j: usize, h: &mut Sink) {
+fn neg_sq_diff_hess(w: f64, i: usize, j: usize, h: &mut Entries<'_>) {
     h.add(i, i, -2.0 * w);
     h.add(i.max(j), i.min(j), 2.0 * w);
     h.add(j, j, -2.0 * w);
@@ -624,7 +625,7 @@ pub fn hs042() -> Def {
     }
 }
 
-fn hs046_like_hess(x: &[f64], s: f64, l: &[f64], h: &mut Sink, first_term: bool) {
+fn hs046_like_hess(x: &[f64], s: f64, l: &[f64], h: &mut Entries<'_>, first_term: bool) {
     // Objective (x1 − x2)² [+ (x1 − 1)²] + (x3 − 1)² + (x4 − 1)⁴ + (x5 − 1)⁶.
     h.add(0, 0, s * if first_term { 4.0 } else { 2.0 });
     h.add(1, 0, -2.0 * s);
@@ -645,7 +646,7 @@ fn hs046_like_hess(x: &[f64], s: f64, l: &[f64], h: &mut Sink, first_term: bool)
     h.add(3, 3, 2.0 * x[2].powi(4) * l[1]);
 }
 
-fn hs046_like_jac(x: &[f64], j: &mut Sink) {
+fn hs046_like_jac(x: &[f64], j: &mut Entries<'_>) {
     let cs = (x[3] - x[4]).cos();
     j.add(0, 0, 2.0 * x[0] * x[3]);
     j.add(0, 3, x[0] * x[0] + cs);
@@ -717,7 +718,7 @@ pub fn hs077() -> Def {
     }
 }
 
-fn hs047_like_jac(x: &[f64], j: &mut Sink) {
+fn hs047_like_jac(x: &[f64], j: &mut Entries<'_>) {
     j.add(0, 0, 1.0);
     j.add(0, 1, 2.0 * x[1]);
     j.add(0, 2, 3.0 * x[2] * x[2]);
@@ -728,7 +729,7 @@ fn hs047_like_jac(x: &[f64], j: &mut Sink) {
     j.add(2, 4, x[0]);
 }
 
-fn hs047_like_con_hess(x: &[f64], l: &[f64], h: &mut Sink) {
+fn hs047_like_con_hess(x: &[f64], l: &[f64], h: &mut Entries<'_>) {
     h.add(1, 1, 2.0 * l[0]);
     h.add(2, 2, 6.0 * x[2] * l[0] - 2.0 * l[1]);
     h.add(4, 0, l[2]);
@@ -969,7 +970,7 @@ fn hs051_grad(x: &[f64], g: &mut [f64]) {
     g[4] = 2.0 * (x[4] - 1.0);
 }
 
-fn hs051_hess(s: f64, h: &mut Sink) {
+fn hs051_hess(s: f64, h: &mut Entries<'_>) {
     h.add(0, 0, 2.0 * s);
     h.add(1, 0, -2.0 * s);
     h.add(1, 1, 4.0 * s);
@@ -986,7 +987,7 @@ fn hs051_c(x: &[f64], c: &mut [f64]) {
     c[2] = x[1] - x[4];
 }
 
-fn hs051_jac(_: &[f64], j: &mut Sink) {
+fn hs051_jac(_: &[f64], j: &mut Entries<'_>) {
     j.add(0, 0, 1.0);
     j.add(0, 1, 3.0);
     j.add(1, 2, 1.0);
@@ -1163,7 +1164,7 @@ fn hs078_c(x: &[f64], c: &mut [f64]) {
     c[2] = x[0].powi(3) + x[1].powi(3);
 }
 
-fn hs078_jac(x: &[f64], j: &mut Sink) {
+fn hs078_jac(x: &[f64], j: &mut Entries<'_>) {
     for i in 0..5 {
         j.add(0, i, 2.0 * x[i]);
     }
@@ -1175,7 +1176,7 @@ fn hs078_jac(x: &[f64], j: &mut Sink) {
     j.add(2, 1, 3.0 * x[1] * x[1]);
 }
 
-fn hs078_con_hess(x: &[f64], l: &[f64], h: &mut Sink) {
+fn hs078_con_hess(x: &[f64], l: &[f64], h: &mut Entries<'_>) {
     for i in 0..5 {
         h.add(i, i, 2.0 * l[0]);
     }
@@ -1297,7 +1298,7 @@ pub fn hs080() -> Def {
 }
 
 /// `s · ∇² exp(Π x)`, dense lower triangle.
-fn hs080_exp_hess(x: &[f64], s: f64, h: &mut Sink) {
+fn hs080_exp_hess(x: &[f64], s: f64, h: &mut Entries<'_>) {
     let e = x.iter().product::<f64>().exp();
     for i in 0..5 {
         let pi = prod_except(x, &[i]);
@@ -2175,14 +2176,14 @@ fn hs034_c(x: &[f64], c: &mut [f64]) {
     c[1] = x[2] - x[1].exp();
 }
 
-fn hs034_jac(x: &[f64], j: &mut Sink) {
+fn hs034_jac(x: &[f64], j: &mut Entries<'_>) {
     j.add(0, 0, -x[0].exp());
     j.add(0, 1, 1.0);
     j.add(1, 1, -x[1].exp());
     j.add(1, 2, 1.0);
 }
 
-fn hs034_hess(x: &[f64], _: f64, l: &[f64], h: &mut Sink) {
+fn hs034_hess(x: &[f64], _: f64, l: &[f64], h: &mut Entries<'_>) {
     h.add(0, 0, -x[0].exp() * l[0]);
     h.add(1, 1, -x[1].exp() * l[1]);
 }
@@ -2253,7 +2254,7 @@ fn neg_prod3_grad(x: &[f64], g: &mut [f64]) {
     g[2] = -x[0] * x[1];
 }
 
-fn neg_prod3_hess(x: &[f64], s: f64, _: &[f64], h: &mut Sink) {
+fn neg_prod3_hess(x: &[f64], s: f64, _: &[f64], h: &mut Entries<'_>) {
     h.add(1, 0, -s * x[2]);
     h.add(2, 0, -s * x[1]);
     h.add(2, 1, -s * x[0]);
@@ -2690,7 +2691,7 @@ fn hs104_f_grad(x: &[f64], w: f64, g: &mut [f64]) {
     g[7] += w * 0.4 * b[1];
 }
 
-fn hs104_f_hess(x: &[f64], w: f64, h: &mut Sink) {
+fn hs104_f_hess(x: &[f64], w: f64, h: &mut Entries<'_>) {
     for (p, q) in [(0, 6), (1, 7)] {
         let (_, _, d) = pow2(x[p], x[q], 0.67, -0.67);
         h.add(p, p, w * 0.4 * d[0]);

@@ -1,54 +1,19 @@
 //! Shared helpers of the integration tests: a compact way to write small test problems with
-//! exact hand derivatives ([`Def`]), an adapter implementing [`nlp::Problem`] for them, and the
-//! checks every Hock–Schittkowski test runs.
+//! exact hand derivatives ([`Def`], their sparse derivatives written once with
+//! [`nlp::Triplets`]), an adapter implementing [`nlp::Problem`] for them, and the checks every
+//! Hock–Schittkowski test runs.
 #![allow(dead_code, clippy::needless_range_loop)]
 
 pub mod hs_problems;
 pub mod ocp;
 
 use nlp::check::{check_derivatives, CheckSettings};
-use nlp::{EvalError, EvalResult, LinearSolverKind, Options, Problem, Solution, Solver, Status};
+use nlp::{
+    Entries, EvalError, EvalResult, LinearSolverKind, Options, Problem, Solution, Solver, Status, Triplets,
+};
 
 /// No bound.
 pub const INF: f64 = f64::INFINITY;
-
-/// Collects `(row, column, value)` triplets of a Jacobian or of a Hessian lower triangle.
-///
-/// A problem's derivative code calls [`Sink::add`] for every structural entry, with the same
-/// sequence of positions at every point (no branching on `x`); the first call fixes the
-/// structure. Hessian positions given above the diagonal are mirrored below it.
-#[derive(Debug, Default)]
-pub struct Sink {
-    lower: bool,
-    pos: Vec<(usize, usize)>,
-    vals: Vec<f64>,
-}
-
-impl Sink {
-    fn new(lower: bool) -> Self {
-        Self {
-            lower,
-            pos: Vec::new(),
-            vals: Vec::new(),
-        }
-    }
-
-    /// Add `value` at `(row, col)`; repeated positions are summed.
-    pub fn add(&mut self, row: usize, col: usize, value: f64) {
-        let (r, c) = if self.lower && row < col {
-            (col, row)
-        } else {
-            (row, col)
-        };
-        self.pos.push((r, c));
-        self.vals.push(value);
-    }
-
-    fn clear(&mut self) {
-        self.pos.clear();
-        self.vals.clear();
-    }
-}
 
 /// A published optimal objective value.
 #[derive(Debug, Clone, Copy)]
@@ -90,10 +55,11 @@ pub type ObjFn = fn(&[f64]) -> f64;
 pub type GradFn = fn(&[f64], &mut [f64]);
 /// Constraint values.
 pub type ConFn = fn(&[f64], &mut [f64]);
-/// Jacobian triplets.
-pub type JacFn = fn(&[f64], &mut Sink);
-/// Hessian of the Lagrangian `σ ∇²f + Σ λᵢ ∇²gᵢ` (lower triangle), given `(x, σ, λ)`.
-pub type HessFn = fn(&[f64], f64, &[f64], &mut Sink);
+/// Jacobian entries, the same positions at every `x`.
+pub type JacFn = fn(&[f64], &mut Entries<'_>);
+/// Hessian of the Lagrangian `σ ∇²f + Σ λᵢ ∇²gᵢ`, given `(x, σ, λ)`: entries of either
+/// triangle (mirrored into the lower one), the same positions at every point.
+pub type HessFn = fn(&[f64], f64, &[f64], &mut Entries<'_>);
 
 /// A small test problem with exact hand derivatives.
 pub struct Def {
@@ -147,7 +113,7 @@ pub fn sum_c(x: &[f64], c: &mut [f64]) {
     c[0] = x[0] + x[1];
 }
 /// Jacobian of [`sum_c`].
-pub fn sum_jac(_: &[f64], j: &mut Sink) {
+pub fn sum_jac(_: &[f64], j: &mut Entries<'_>) {
     j.add(0, 0, 1.0);
     j.add(0, 1, 1.0);
 }
@@ -155,57 +121,13 @@ pub fn sum_jac(_: &[f64], j: &mut Sink) {
 /// No constraints.
 pub fn no_c(_: &[f64], _: &mut [f64]) {}
 /// No Jacobian.
-pub fn no_jac(_: &[f64], _: &mut Sink) {}
+pub fn no_jac(_: &[f64], _: &mut Entries<'_>) {}
 
 /// Adapter from a [`Def`] to [`nlp::Problem`].
 pub struct DefProblem<'a> {
     pub def: &'a Def,
-    jac: Layout,
-    hess: Layout,
-    sink: Sink,
-}
-
-/// Structure of one derivative: the positions as the definition pushes them, and how they map
-/// onto the declared structure (merged duplicates, or kept as they are).
-struct Layout {
-    raw: Vec<(usize, usize)>,
-    declared: Vec<(usize, usize)>,
-    slot: Vec<usize>,
-}
-
-impl Layout {
-    fn new(raw: Vec<(usize, usize)>, merge: bool) -> Self {
-        if !merge {
-            return Self {
-                declared: raw.clone(),
-                slot: (0..raw.len()).collect(),
-                raw,
-            };
-        }
-        let mut declared: Vec<(usize, usize)> = Vec::new();
-        let mut slot = Vec::with_capacity(raw.len());
-        for p in &raw {
-            match declared.iter().position(|q| q == p) {
-                Some(k) => slot.push(k),
-                None => {
-                    slot.push(declared.len());
-                    declared.push(*p);
-                }
-            }
-        }
-        Self { raw, declared, slot }
-    }
-
-    fn scatter(&self, name: &str, what: &str, sink: &Sink, out: &mut [f64]) {
-        assert_eq!(
-            sink.pos, self.raw,
-            "{name}: {what} positions must not depend on x"
-        );
-        out.fill(0.0);
-        for (k, v) in self.slot.iter().zip(&sink.vals) {
-            out[*k] += v;
-        }
-    }
+    jac: Triplets,
+    hess: Triplets,
 }
 
 impl<'a> DefProblem<'a> {
@@ -217,18 +139,19 @@ impl<'a> DefProblem<'a> {
     /// Adapter that keeps repeated positions as separate structure entries when `merge` is
     /// false (the solver must then sum them).
     pub fn with_merging(def: &'a Def, merge: bool) -> Self {
-        let mut sink = Sink::new(false);
-        (def.jac)(&def.x0, &mut sink);
-        let jac = Layout::new(sink.pos.clone(), merge);
-        let mut sink = Sink::new(true);
-        (def.hess)(&def.x0, 1.0, &vec![1.0; def.m()], &mut sink);
-        let hess = Layout::new(sink.pos.clone(), merge);
-        Self { def, jac, hess, sink }
+        let jac = Triplets::general(|j| (def.jac)(&def.x0, j));
+        let hess = Triplets::lower_triangle(|h| (def.hess)(&def.x0, 1.0, &vec![1.0; def.m()], h));
+        let (jac, hess) = if merge {
+            (jac, hess)
+        } else {
+            (jac.keep_repeats(), hess.keep_repeats())
+        };
+        Self { def, jac, hess }
     }
 
     /// Number of declared Jacobian and Hessian entries.
     pub fn nnz(&self) -> (usize, usize) {
-        (self.jac.declared.len(), self.hess.declared.len())
+        (self.jac.len(), self.hess.len())
     }
 }
 
@@ -237,6 +160,14 @@ fn finite(values: &[f64]) -> EvalResult {
         Ok(())
     } else {
         Err(EvalError::new("a value is not finite"))
+    }
+}
+
+/// A definition whose positions depend on `x` is a bug of the test suite, not an evaluation
+/// failure: stop there.
+fn same_positions(name: &str, what: &str, filled: EvalResult) {
+    if let Err(e) = filled {
+        panic!("{name}: {what}: {e} (positions must not depend on x)");
     }
 }
 
@@ -257,10 +188,10 @@ impl Problem for DefProblem<'_> {
         x.copy_from_slice(&self.def.x0);
     }
     fn jacobian_structure(&self) -> Vec<(usize, usize)> {
-        self.jac.declared.clone()
+        self.jac.structure().to_vec()
     }
     fn hessian_structure(&self) -> Vec<(usize, usize)> {
-        self.hess.declared.clone()
+        self.hess.structure().to_vec()
     }
     fn objective(&mut self, x: &[f64]) -> EvalResult<f64> {
         let f = (self.def.f)(x);
@@ -277,10 +208,8 @@ impl Problem for DefProblem<'_> {
         finite(g)
     }
     fn jacobian_values(&mut self, x: &[f64], values: &mut [f64]) -> EvalResult {
-        self.sink.lower = false;
-        self.sink.clear();
-        (self.def.jac)(x, &mut self.sink);
-        self.jac.scatter(self.def.name, "jacobian", &self.sink, values);
+        let filled = self.jac.fill(values, |j| (self.def.jac)(x, j));
+        same_positions(self.def.name, "jacobian", filled);
         finite(values)
     }
     fn hessian_values(
@@ -290,10 +219,10 @@ impl Problem for DefProblem<'_> {
         lambda: &[f64],
         values: &mut [f64],
     ) -> EvalResult {
-        self.sink.lower = true;
-        self.sink.clear();
-        (self.def.hess)(x, obj_factor, lambda, &mut self.sink);
-        self.hess.scatter(self.def.name, "hessian", &self.sink, values);
+        let filled = self
+            .hess
+            .fill(values, |h| (self.def.hess)(x, obj_factor, lambda, h));
+        same_positions(self.def.name, "hessian", filled);
         finite(values)
     }
 }
