@@ -2,9 +2,26 @@
 
 /// An evaluation could not be carried out at the given point (for example a square root of a
 /// negative number). The solver reacts by shortening its step, as IPOPT does.
+///
+/// It carries a reason, a static string so that failing allocates nothing (the solver's
+/// iteration loop does not allocate).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
-#[error("the problem could not be evaluated at this point")]
-pub struct EvalError;
+#[error("the problem could not be evaluated at this point: {reason}")]
+pub struct EvalError {
+    reason: &'static str,
+}
+
+impl EvalError {
+    /// An evaluation failure, with what went wrong (e.g. `"negative argument of a square root"`).
+    pub const fn new(reason: &'static str) -> Self {
+        Self { reason }
+    }
+
+    /// What went wrong.
+    pub const fn reason(self) -> &'static str {
+        self.reason
+    }
+}
 
 /// Result of one evaluation callback.
 pub type EvalResult<T = ()> = Result<T, EvalError>;
@@ -22,7 +39,15 @@ pub type EvalResult<T = ()> = Result<T, EvalError>;
 /// [`Problem::jacobian_structure`] lists the `(row, column)` positions of the constraint Jacobian
 /// and [`Problem::hessian_structure`] the positions of the **lower triangle** (`row ≥ column`) of
 /// the Hessian of the Lagrangian. The value callbacks then fill slices in exactly that order.
-/// A position may appear more than once; its values are summed.
+/// A position may appear more than once; its values are summed. To write the positions and
+/// the values in one piece of code, so that they cannot disagree, record them with
+/// [`Triplets`](crate::Triplets).
+///
+/// **Output slices do not arrive zeroed.** The gradient, constraint, Jacobian and Hessian
+/// callbacks write into buffers the solver reuses from call to call, so they hold earlier
+/// values: write every entry (code that accumulates must clear the slice first, as
+/// [`Triplets::fill`](crate::Triplets::fill) does). `bounds` and `initial_point` happen to get
+/// fresh zeroed slices, but write every entry there too.
 ///
 /// Callbacks take `&mut self` so that a problem may cache work shared between callbacks at the
 /// same point (the `x` slice changes exactly when the solver moves to a new point).
