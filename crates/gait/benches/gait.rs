@@ -5,7 +5,7 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use gait::{default_solver_options, GaitSolver, GaitTargets, Model, ModelParams, Transcription};
-use nlp::kkt::{KktSolver, SparseLdlt};
+use nlp::bench_internals::{KktSolver, SparseLdlt};
 use nlp::Problem;
 use std::hint::black_box;
 

@@ -941,7 +941,7 @@ impl GaitProblem {
             let o = point_outputs(&self.ctx, &v);
             if o.iter().any(|v| !v.is_finite()) {
                 self.val_ok = false;
-                return Err(EvalError);
+                return Err(EvalError::new("a point's model outputs are not finite"));
             }
             self.vals[p] = o;
         }
@@ -967,7 +967,7 @@ impl GaitProblem {
             if nan.is_nan() {
                 self.jac_ok = false;
                 self.val_ok = false;
-                return Err(EvalError);
+                return Err(EvalError::new("a point's derivatives are not finite"));
             }
         }
         self.jac_x.copy_from_slice(x);
@@ -1061,7 +1061,9 @@ impl Problem for GaitProblem {
     fn objective(&mut self, x: &[f64]) -> EvalResult<f64> {
         let (e, d) = (x[self.lay.idx_e], x[self.lay.idx_d]);
         if d <= 0.0 || !e.is_finite() || !d.is_finite() {
-            return Err(EvalError);
+            return Err(EvalError::new(
+                "the distance is not positive or the energy is not finite",
+            ));
         }
         Ok(objective_of(&self.ctx.params, self.lay.objective_scale(), e, d))
     }
@@ -1069,7 +1071,9 @@ impl Problem for GaitProblem {
     fn gradient(&mut self, x: &[f64], grad: &mut [f64]) -> EvalResult {
         let (e, d) = (x[self.lay.idx_e], x[self.lay.idx_d]);
         if d <= 0.0 || !e.is_finite() || !d.is_finite() {
-            return Err(EvalError);
+            return Err(EvalError::new(
+                "the distance is not positive or the energy is not finite",
+            ));
         }
         let ed = DualSVec64::<2>::from_re(e).derivative(0);
         let dd = DualSVec64::<2>::from_re(d).derivative(1);
@@ -1168,7 +1172,7 @@ impl Problem for GaitProblem {
             }
         }
         if values.iter().any(|v| !v.is_finite()) {
-            return Err(EvalError);
+            return Err(EvalError::new("a Hessian value is not finite"));
         }
         Ok(())
     }
