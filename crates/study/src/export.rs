@@ -1,7 +1,7 @@
 //! CSV export of stored sweeps: one row per finished grid point.
 
 use crate::grid::ParamName;
-use crate::store::{PointRecord, Store, StoreError, SweepInfo};
+use crate::store::{start_word, PointRecord, Store, StoreError, SweepInfo};
 use std::io::Write;
 
 /// What can go wrong exporting.
@@ -82,13 +82,13 @@ pub fn row(sweep: &SweepInfo, p: &PointRecord, columns: Columns) -> Vec<String> 
     r.extend([
         num(p.aslip.cot),
         num(p.aaslip.cot),
-        field(&p.aslip.status),
-        field(&p.aaslip.status),
+        field(p.aslip.status.as_str()),
+        field(p.aaslip.status.as_str()),
         num(p.utility_percent),
         p.aslip.iterations.to_string(),
         p.aaslip.iterations.to_string(),
-        p.aslip.start.as_str().to_string(),
-        p.aaslip.start.as_str().to_string(),
+        start_word(p.aslip.start).to_string(),
+        start_word(p.aaslip.start).to_string(),
         num(p.aslip.cot_cold),
         num(p.aslip.cot_neighbour),
         num(p.aaslip.cot_cold),

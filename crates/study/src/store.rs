@@ -11,7 +11,8 @@
 //! corrupts the file. A busy timeout lets several processes share one file.
 
 use crate::grid::{Grid, ParamName};
-use rusqlite::{params, Connection, OptionalExtension};
+use rusqlite::types::{FromSql, FromSqlError, FromSqlResult, ValueRef};
+use rusqlite::{named_params, params, Connection, OptionalExtension, ToSql};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
@@ -91,10 +92,11 @@ fn canonical(value: serde_json::Value) -> serde_json::Value {
     }
 }
 
-/// Which start produced the kept solution of one model at one point.
+/// Which start produced the kept optimum of one model at one point (a model none of whose
+/// starts converged has none: `Option<KeptStart>`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum Start {
+pub enum KeptStart {
     /// The model's cold guess.
     Cold,
     /// (AASLIP only) warm-started from the same point's ASLIP optimum.
@@ -103,46 +105,50 @@ pub enum Start {
     Neighbour,
     /// (AASLIP only) warm-started from this point's ASLIP optimum that came from the neighbour.
     NeighbourAslip,
-    /// No start produced a solution.
-    None,
 }
 
-impl Start {
+impl KeptStart {
+    /// Every kept start.
+    pub const ALL: [KeptStart; 4] = [
+        KeptStart::Cold,
+        KeptStart::Aslip,
+        KeptStart::Neighbour,
+        KeptStart::NeighbourAslip,
+    ];
+
     /// The name stored in the file.
     pub fn as_str(self) -> &'static str {
         match self {
-            Start::Cold => "cold",
-            Start::Aslip => "aslip",
-            Start::Neighbour => "neighbour",
-            Start::NeighbourAslip => "neighbour_aslip",
-            Start::None => "none",
-        }
-    }
-
-    fn parse(text: &str) -> Start {
-        match text {
-            "cold" => Start::Cold,
-            "aslip" => Start::Aslip,
-            "neighbour" => Start::Neighbour,
-            "neighbour_aslip" => Start::NeighbourAslip,
-            _ => Start::None,
+            KeptStart::Cold => "cold",
+            KeptStart::Aslip => "aslip",
+            KeptStart::Neighbour => "neighbour",
+            KeptStart::NeighbourAslip => "neighbour_aslip",
         }
     }
 }
+
+/// The word stored (and exported) for a model's kept start: its name, or `none`.
+pub fn start_word(start: Option<KeptStart>) -> &'static str {
+    start.map_or(NO_START, KeptStart::as_str)
+}
+
+/// The stored word of a model no start of which converged.
+const NO_START: &str = "none";
 
 /// The outcome for one model (ASLIP or AASLIP) at one grid point.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ModelOutcome {
-    /// Solver status of the kept solution (`optimal`, `infeasible`, …, or `error`).
-    pub status: String,
+    /// Solver status of the kept solution.
+    #[serde(with = "gait::status_word")]
+    pub status: nlp::Status,
     /// Cost of transport of the kept solution (`None` if no start produced one).
     pub cot: Option<f64>,
     /// Iterations of the kept solve.
     pub iterations: u64,
     /// Seconds spent on this model over all starts.
     pub seconds: f64,
-    /// Which start was kept.
-    pub start: Start,
+    /// Which start was kept (`None` unless the kept solution is an optimum).
+    pub start: Option<KeptStart>,
     /// Best CoT among the cold-stage starts (`None` if none was optimal).
     pub cot_cold: Option<f64>,
     /// Best CoT among the neighbour-stage starts (`None` if none ran or none was optimal).
@@ -156,7 +162,7 @@ pub struct ModelOutcome {
 impl ModelOutcome {
     /// `true` if the kept solution is an optimum.
     pub fn is_optimal(&self) -> bool {
-        self.status == "optimal" && self.cot.is_some()
+        self.status.is_optimal() && self.cot.is_some()
     }
 }
 
@@ -395,46 +401,36 @@ impl Store {
     pub fn put_point(&mut self, sweep: i64, p: &PointRecord) -> Result<(), StoreError> {
         let params_json =
             serde_json::to_string(&p.values.iter().map(|(n, v)| (*n, *v)).collect::<BTreeMap<_, _>>())?;
+        let mut columns: Vec<Column<'_>> = vec![
+            ("sweep_id", Box::new(sweep)),
+            ("grid_index", Box::new(p.index as i64)),
+            ("params", Box::new(params_json)),
+            ("value0", Box::new(p.values.first().map(|v| v.1))),
+            ("value1", Box::new(p.values.get(1).map(|v| v.1))),
+            ("utility_percent", Box::new(p.utility_percent)),
+            ("neighbour_index", Box::new(p.neighbour.map(|n| n as i64))),
+            ("disagree", Box::new(p.disagree())),
+        ];
+        columns.extend(ModelColumns::ASLIP.values(&p.aslip));
+        columns.extend(ModelColumns::AASLIP.values(&p.aaslip));
+        // Each value's parameter is named after its column, from the one list above.
+        let names: Vec<String> = columns.iter().map(|(name, _)| format!(":{name}")).collect();
+        let sql = format!(
+            "INSERT INTO points ({}) VALUES ({}) ON CONFLICT (sweep_id, grid_index) DO NOTHING",
+            columns
+                .iter()
+                .map(|(name, _)| *name)
+                .collect::<Vec<_>>()
+                .join(", "),
+            names.join(", ")
+        );
+        let named: Vec<(&str, &dyn ToSql)> = names
+            .iter()
+            .zip(&columns)
+            .map(|(name, (_, value))| (name.as_str(), value.as_ref()))
+            .collect();
         let tx = self.conn.transaction()?;
-        tx.execute(
-            "INSERT INTO points (
-                sweep_id, grid_index, params, value0, value1, utility_percent, neighbour_index, disagree,
-                status_aslip, cot_aslip, iterations_aslip, seconds_aslip, start_aslip,
-                cot_aslip_cold, cot_aslip_neighbour, disagree_aslip, trajectory_aslip,
-                status_aaslip, cot_aaslip, iterations_aaslip, seconds_aaslip, start_aaslip,
-                cot_aaslip_cold, cot_aaslip_neighbour, disagree_aaslip, trajectory_aaslip)
-             VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17,
-                     ?18, ?19, ?20, ?21, ?22, ?23, ?24, ?25, ?26)
-             ON CONFLICT (sweep_id, grid_index) DO NOTHING",
-            params![
-                sweep,
-                p.index as i64,
-                params_json,
-                p.values.first().map(|v| v.1),
-                p.values.get(1).map(|v| v.1),
-                p.utility_percent,
-                p.neighbour.map(|n| n as i64),
-                p.disagree(),
-                p.aslip.status,
-                p.aslip.cot,
-                p.aslip.iterations as i64,
-                p.aslip.seconds,
-                p.aslip.start.as_str(),
-                p.aslip.cot_cold,
-                p.aslip.cot_neighbour,
-                p.aslip.disagree,
-                p.aslip.solution_json,
-                p.aaslip.status,
-                p.aaslip.cot,
-                p.aaslip.iterations as i64,
-                p.aaslip.seconds,
-                p.aaslip.start.as_str(),
-                p.aaslip.cot_cold,
-                p.aaslip.cot_neighbour,
-                p.aaslip.disagree,
-                p.aaslip.solution_json,
-            ],
-        )?;
+        tx.execute(&sql, named.as_slice())?;
         tx.commit()?;
         Ok(())
     }
@@ -456,44 +452,28 @@ impl Store {
         index: Option<usize>,
         with_solutions: bool,
     ) -> Result<Vec<PointRecord>, StoreError> {
-        let traj = if with_solutions {
-            "trajectory_aslip, trajectory_aaslip"
-        } else {
-            "NULL, NULL"
-        };
         let sql = format!(
-            "SELECT grid_index, params, utility_percent, neighbour_index,
-                status_aslip, cot_aslip, iterations_aslip, seconds_aslip, start_aslip,
-                cot_aslip_cold, cot_aslip_neighbour, disagree_aslip,
-                status_aaslip, cot_aaslip, iterations_aaslip, seconds_aaslip, start_aaslip,
-                cot_aaslip_cold, cot_aaslip_neighbour, disagree_aaslip, {traj}
-             FROM points WHERE sweep_id = ?1 AND (?2 IS NULL OR grid_index = ?2) ORDER BY grid_index"
+            "SELECT grid_index, params, utility_percent, neighbour_index, {}, {}
+             FROM points WHERE sweep_id = :sweep AND (:index IS NULL OR grid_index = :index)
+             ORDER BY grid_index",
+            ModelColumns::ASLIP.select(with_solutions),
+            ModelColumns::AASLIP.select(with_solutions),
         );
         let def = self.sweep(sweep)?.def;
         let mut stmt = self.conn.prepare(&sql)?;
-        let rows = stmt.query_map(params![sweep, index.map(|i| i as i64)], |r| {
-            let model = |base: usize, traj: usize| -> rusqlite::Result<ModelOutcome> {
-                Ok(ModelOutcome {
-                    status: r.get(base)?,
-                    cot: r.get(base + 1)?,
-                    iterations: r.get::<_, i64>(base + 2)? as u64,
-                    seconds: r.get(base + 3)?,
-                    start: Start::parse(&r.get::<_, String>(base + 4)?),
-                    cot_cold: r.get(base + 5)?,
-                    cot_neighbour: r.get(base + 6)?,
-                    disagree: r.get(base + 7)?,
-                    solution_json: r.get(traj)?,
-                })
-            };
-            Ok((
-                r.get::<_, i64>(0)? as usize,
-                r.get::<_, String>(1)?,
-                r.get::<_, Option<f64>>(2)?,
-                r.get::<_, Option<i64>>(3)?.map(|n| n as usize),
-                model(4, 20)?,
-                model(12, 21)?,
-            ))
-        })?;
+        let rows = stmt.query_map(
+            named_params! { ":sweep": sweep, ":index": index.map(|i| i as i64) },
+            |r| {
+                Ok((
+                    r.get::<_, i64>("grid_index")? as usize,
+                    r.get::<_, String>("params")?,
+                    r.get::<_, Option<f64>>("utility_percent")?,
+                    r.get::<_, Option<i64>>("neighbour_index")?.map(|n| n as usize),
+                    ModelColumns::ASLIP.read(r)?,
+                    ModelColumns::AASLIP.read(r)?,
+                ))
+            },
+        )?;
         let mut out = Vec::new();
         for row in rows {
             let (index, params_json, utility_percent, neighbour, aslip, aaslip) = row?;
@@ -515,6 +495,144 @@ impl Store {
             });
         }
         Ok(out)
+    }
+}
+
+/// A column of `points` and the value written to it.
+type Column<'a> = (&'static str, Box<dyn ToSql + 'a>);
+
+/// The columns of one model's outcome in `points` (the schema above has the same names).
+struct ModelColumns {
+    status: &'static str,
+    cot: &'static str,
+    iterations: &'static str,
+    seconds: &'static str,
+    start: &'static str,
+    cot_cold: &'static str,
+    cot_neighbour: &'static str,
+    disagree: &'static str,
+    trajectory: &'static str,
+}
+
+impl ModelColumns {
+    const ASLIP: Self = Self {
+        status: "status_aslip",
+        cot: "cot_aslip",
+        iterations: "iterations_aslip",
+        seconds: "seconds_aslip",
+        start: "start_aslip",
+        cot_cold: "cot_aslip_cold",
+        cot_neighbour: "cot_aslip_neighbour",
+        disagree: "disagree_aslip",
+        trajectory: "trajectory_aslip",
+    };
+
+    const AASLIP: Self = Self {
+        status: "status_aaslip",
+        cot: "cot_aaslip",
+        iterations: "iterations_aaslip",
+        seconds: "seconds_aaslip",
+        start: "start_aaslip",
+        cot_cold: "cot_aaslip_cold",
+        cot_neighbour: "cot_aaslip_neighbour",
+        disagree: "disagree_aaslip",
+        trajectory: "trajectory_aaslip",
+    };
+
+    /// The columns of `m` with the values written for it.
+    fn values<'a>(&self, m: &'a ModelOutcome) -> [Column<'a>; 9] {
+        [
+            (self.status, Box::new(m.status.as_str())),
+            (self.cot, Box::new(m.cot)),
+            (self.iterations, Box::new(m.iterations as i64)),
+            (self.seconds, Box::new(m.seconds)),
+            (self.start, Box::new(start_word(m.start))),
+            (self.cot_cold, Box::new(m.cot_cold)),
+            (self.cot_neighbour, Box::new(m.cot_neighbour)),
+            (self.disagree, Box::new(m.disagree)),
+            (self.trajectory, Box::new(m.solution_json.as_deref())),
+        ]
+    }
+
+    /// The select list of these columns; the (large) trajectory reads as NULL unless
+    /// `with_solution`.
+    fn select(&self, with_solution: bool) -> String {
+        let trajectory = if with_solution {
+            self.trajectory.to_string()
+        } else {
+            format!("NULL AS {}", self.trajectory)
+        };
+        [
+            self.status,
+            self.cot,
+            self.iterations,
+            self.seconds,
+            self.start,
+            self.cot_cold,
+            self.cot_neighbour,
+            self.disagree,
+            &trajectory,
+        ]
+        .join(", ")
+    }
+
+    /// The outcome in a row selected with [`Self::select`].
+    fn read(&self, r: &rusqlite::Row<'_>) -> rusqlite::Result<ModelOutcome> {
+        Ok(ModelOutcome {
+            status: r.get::<_, StatusWord>(self.status)?.0,
+            cot: r.get(self.cot)?,
+            iterations: r.get::<_, i64>(self.iterations)? as u64,
+            seconds: r.get(self.seconds)?,
+            start: r.get::<_, StartWord>(self.start)?.0,
+            cot_cold: r.get(self.cot_cold)?,
+            cot_neighbour: r.get(self.cot_neighbour)?,
+            disagree: r.get(self.disagree)?,
+            solution_json: r.get(self.trajectory)?,
+        })
+    }
+}
+
+/// A stored word this tool does not know (the file was written by something else).
+#[derive(Debug, thiserror::Error)]
+#[error("unknown {what} {word:?}")]
+struct UnknownWord {
+    what: &'static str,
+    word: String,
+}
+
+fn unknown(what: &'static str, word: &str) -> FromSqlError {
+    FromSqlError::Other(Box::new(UnknownWord {
+        what,
+        word: word.to_string(),
+    }))
+}
+
+/// A status as stored: its word (`optimal`, `iteration_limit`, …).
+struct StatusWord(nlp::Status);
+
+impl FromSql for StatusWord {
+    fn column_result(value: ValueRef<'_>) -> FromSqlResult<Self> {
+        let word = value.as_str()?;
+        gait::status_word::parse(word)
+            .map(StatusWord)
+            .ok_or_else(|| unknown("status", word))
+    }
+}
+
+/// A kept start as stored: [`start_word`].
+struct StartWord(Option<KeptStart>);
+
+impl FromSql for StartWord {
+    fn column_result(value: ValueRef<'_>) -> FromSqlResult<Self> {
+        let word = value.as_str()?;
+        if word == NO_START {
+            return Ok(StartWord(None));
+        }
+        KeptStart::ALL
+            .into_iter()
+            .find(|s| s.as_str() == word)
+            .map(|s| StartWord(Some(s)))
+            .ok_or_else(|| unknown("start", word))
     }
 }
 
@@ -543,11 +661,11 @@ mod tests {
 
     fn outcome(cot: f64, seed: u64) -> ModelOutcome {
         ModelOutcome {
-            status: "optimal".into(),
+            status: nlp::Status::Optimal,
             cot: Some(cot),
             iterations: 17 + seed,
             seconds: 0.25,
-            start: Start::Neighbour,
+            start: Some(KeptStart::Neighbour),
             cot_cold: Some(cot * (1.0 + 1e-3)),
             cot_neighbour: Some(cot),
             disagree: true,
@@ -558,7 +676,7 @@ mod tests {
     fn record(index: usize, value: f64) -> PointRecord {
         let a = outcome(0.05 + value / 7.0, index as u64);
         let mut b = outcome(0.049 + value / 7.0, 2);
-        b.start = Start::Cold;
+        b.start = Some(KeptStart::Cold);
         b.disagree = false;
         b.cot_neighbour = None;
         b.solution_json = None;
@@ -571,6 +689,16 @@ mod tests {
             utility_percent: Some(utility),
             neighbour: index.checked_sub(1),
         }
+    }
+
+    /// A point whose AASLIP did not converge: no kept start, no utility.
+    fn failed(index: usize, value: f64) -> PointRecord {
+        let mut r = record(index, value);
+        r.aaslip.status = nlp::Status::IterationLimit;
+        r.aaslip.start = None;
+        r.aaslip.cot_cold = None;
+        r.utility_percent = None;
+        r
     }
 
     #[test]
@@ -593,7 +721,8 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("r.sqlite");
         let d = def("a", "apex-height=0.9:1:0.05");
-        let records: Vec<PointRecord> = (0..3).map(|i| record(i, 0.9 + 0.05 * i as f64)).collect();
+        let mut records: Vec<PointRecord> = (0..3).map(|i| record(i, 0.9 + 0.05 * i as f64)).collect();
+        records.push(failed(3, 1.05));
         {
             let mut s = Store::open(&path).unwrap();
             let id = s.sweep_id(&d).unwrap();
@@ -606,11 +735,63 @@ mod tests {
         assert_eq!(s.points(id, true).unwrap(), records);
         assert_eq!(s.point(id, 1).unwrap().unwrap(), records[1]);
         assert_eq!(s.point(id, 7).unwrap(), None);
-        assert_eq!(s.finished_indices(id).unwrap(), [0, 1, 2].into_iter().collect());
+        assert_eq!(
+            s.finished_indices(id).unwrap(),
+            [0, 1, 2, 3].into_iter().collect()
+        );
         let light = s.points(id, false).unwrap();
         assert!(light.iter().all(|p| p.aslip.solution_json.is_none()));
         let info = s.sweep(id).unwrap();
-        assert_eq!((info.def, info.finished), (d, 3));
+        assert_eq!((info.def, info.finished), (d, 4));
+    }
+
+    /// Statuses and kept starts are stored as the words the file has always held, and a word
+    /// the tool does not know is an error naming it, not a guess.
+    #[test]
+    fn statuses_and_starts_are_stored_as_words() {
+        let mut s = Store::in_memory().unwrap();
+        let id = s.sweep_id(&def("a", "apex-height=0.9:1:0.05")).unwrap();
+        s.put_point(id, &record(0, 0.9)).unwrap();
+        s.put_point(id, &failed(1, 0.95)).unwrap();
+        let words = |index: i64| -> [String; 4] {
+            s.conn
+                .query_row(
+                    "SELECT status_aslip, start_aslip, status_aaslip, start_aaslip FROM points
+                     WHERE sweep_id = ?1 AND grid_index = ?2",
+                    params![id, index],
+                    |r| Ok([r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?]),
+                )
+                .unwrap()
+        };
+        assert_eq!(words(0), ["optimal", "neighbour", "optimal", "cold"]);
+        assert_eq!(words(1), ["optimal", "neighbour", "iteration_limit", "none"]);
+        for start in KeptStart::ALL {
+            assert_eq!(start_word(Some(start)), start.as_str());
+        }
+        for (column, word, what) in [
+            ("status_aaslip", "error", "unknown status \"error\""),
+            ("start_aslip", "warm", "unknown start \"warm\""),
+        ] {
+            s.conn
+                .execute(
+                    &format!("UPDATE points SET {column} = ?1 WHERE grid_index = 0"),
+                    [word],
+                )
+                .unwrap();
+            let err = s.points(id, false).unwrap_err().to_string();
+            assert!(err.contains(what), "{err}");
+            s.conn
+                .execute(
+                    &format!("UPDATE points SET {column} = ?1 WHERE grid_index = 0"),
+                    [if column == "start_aslip" {
+                        "neighbour"
+                    } else {
+                        "optimal"
+                    }],
+                )
+                .unwrap();
+        }
+        assert_eq!(s.points(id, false).unwrap().len(), 2);
     }
 
     #[test]

@@ -17,7 +17,7 @@
 
 use crate::grid::{Grid, GridPoint, ParamName};
 use crate::progress::Progress;
-use crate::store::{ModelOutcome, PointRecord, Start, Store, StoreError, SweepDef};
+use crate::store::{KeptStart, ModelOutcome, PointRecord, Store, StoreError, SweepDef};
 use gait::{
     AaslipStart, GaitError, GaitTargets, ModelParams, SolvedGait, Transcription, UtilityResult, UtilitySolver,
 };
@@ -433,8 +433,8 @@ fn disagree(a: Option<f64>, b: Option<f64>) -> bool {
 
 /// Of candidates in order of preference, the converged one of least CoT (the first on ties), or
 /// the first if none converged.
-fn pick<'a>(candidates: &[(Start, &'a SolvedGait)]) -> (Start, &'a SolvedGait) {
-    let mut best: Option<(Start, &SolvedGait)> = None;
+fn pick<'a>(candidates: &[(KeptStart, &'a SolvedGait)]) -> (KeptStart, &'a SolvedGait) {
+    let mut best: Option<(KeptStart, &SolvedGait)> = None;
     for &(s, g) in candidates {
         if let Some(c) = optimal_cot(g) {
             let better = match best {
@@ -450,18 +450,18 @@ fn pick<'a>(candidates: &[(Start, &'a SolvedGait)]) -> (Start, &'a SolvedGait) {
 }
 
 fn outcome(
-    kept: (Start, &SolvedGait),
+    kept: (KeptStart, &SolvedGait),
     seconds: f64,
     cot_cold: Option<f64>,
     cot_neighbour: Option<f64>,
 ) -> ModelOutcome {
     let (start, g) = kept;
     ModelOutcome {
-        status: g.status.as_str().to_string(),
+        status: g.status,
         cot: finite(g.cot),
         iterations: g.iterations as u64,
         seconds,
-        start: if g.is_optimal() { start } else { Start::None },
+        start: g.is_optimal().then_some(start),
         cot_cold,
         cot_neighbour,
         disagree: disagree(cot_cold, cot_neighbour),
@@ -469,12 +469,12 @@ fn outcome(
     }
 }
 
-fn aaslip_start(stage_is_neighbour: bool, s: AaslipStart) -> Start {
+fn aaslip_start(stage_is_neighbour: bool, s: AaslipStart) -> KeptStart {
     match (stage_is_neighbour, s) {
-        (_, AaslipStart::Cold) => Start::Cold,
-        (false, AaslipStart::FromAslip) => Start::Aslip,
-        (true, AaslipStart::FromAslip) => Start::NeighbourAslip,
-        (_, AaslipStart::FromNeighbour) => Start::Neighbour,
+        (_, AaslipStart::Cold) => KeptStart::Cold,
+        (false, AaslipStart::FromAslip) => KeptStart::Aslip,
+        (true, AaslipStart::FromAslip) => KeptStart::NeighbourAslip,
+        (_, AaslipStart::FromNeighbour) => KeptStart::Neighbour,
     }
 }
 
@@ -489,15 +489,15 @@ fn combine(
     warm: Option<&UtilityResult>,
     neighbour: Option<usize>,
 ) -> PointRecord {
-    let mut aslip_c: Vec<(Start, &SolvedGait)> = vec![(Start::Cold, &cold.aslip)];
-    let mut aaslip_c: Vec<(Start, &SolvedGait)> =
+    let mut aslip_c: Vec<(KeptStart, &SolvedGait)> = vec![(KeptStart::Cold, &cold.aslip)];
+    let mut aaslip_c: Vec<(KeptStart, &SolvedGait)> =
         vec![(aaslip_start(false, cold.aaslip_start), &cold.aaslip)];
     let (mut aslip_secs, mut aaslip_secs) = (cold.aslip.solve_seconds, aaslip_seconds(cold));
     if let Some(w) = warm {
         let s = if w.aslip.start == gait::Start::Warm {
-            Start::Neighbour
+            KeptStart::Neighbour
         } else {
-            Start::Cold
+            KeptStart::Cold
         };
         aslip_c.push((s, &w.aslip));
         aaslip_c.push((aaslip_start(true, w.aaslip_start), &w.aaslip));
@@ -637,12 +637,12 @@ mod tests {
             AaslipStart::FromNeighbour,
         );
         let r = combine(&point, &cold, Some(&warm), Some(0));
-        assert_eq!(r.aslip.start, Start::Neighbour);
+        assert_eq!(r.aslip.start, Some(KeptStart::Neighbour));
         assert_eq!(r.aslip.cot, Some(0.048));
         assert!(r.aslip.disagree, "0.050 vs 0.048 is beyond the threshold");
         assert_eq!(
             r.aaslip.start,
-            Start::Aslip,
+            Some(KeptStart::Aslip),
             "cold stage wins, ties within threshold do not flag"
         );
         assert!(!r.aaslip.disagree);
@@ -665,10 +665,10 @@ mod tests {
         );
         let r = combine(&point, &cold, None, Some(3));
         assert_eq!(r.neighbour, None);
-        assert_eq!(r.aslip.status, "iteration_limit");
-        assert_eq!(r.aslip.start, Start::None);
+        assert_eq!(r.aslip.status, nlp::Status::IterationLimit);
+        assert_eq!(r.aslip.start, None);
         assert_eq!(r.utility_percent, None);
-        assert_eq!(r.aaslip.start, Start::Cold);
+        assert_eq!(r.aaslip.start, Some(KeptStart::Cold));
         assert_eq!(r.aaslip.cot_neighbour, None);
     }
 
