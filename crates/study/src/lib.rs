@@ -27,6 +27,7 @@ pub mod analysis;
 pub mod export;
 pub mod figures;
 pub mod grid;
+mod markdown;
 pub mod plot;
 pub mod progress;
 pub mod reproduce;
