@@ -8,6 +8,8 @@ pub const EXIT_OK: u8 = 0;
 pub const EXIT_SOLVE_FAILED: u8 = 1;
 /// Exit code of invalid input (a bad flag value, an unwritable output file).
 pub const EXIT_BAD_INPUT: u8 = 2;
+/// Exit code of a study command that failed (a store or file it could not use, a failed sweep).
+pub const EXIT_FAILED: u8 = 1;
 
 /// A failed command: printed as `error: <message>` on one line of stderr.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -24,6 +26,14 @@ impl CliError {
         Self {
             code: EXIT_BAD_INPUT,
             message: one_line(&message.into()),
+        }
+    }
+
+    /// A study command that failed (exit code 1), its message as given.
+    pub fn failed(message: impl Into<String>) -> Self {
+        Self {
+            code: EXIT_FAILED,
+            message: message.into(),
         }
     }
 }

@@ -1,7 +1,8 @@
 //! `aaslip`: minimum cost-of-transport gaits of the ankle-actuated SLIP and the ankle utility.
 //!
 //! Exit codes: 0 success, 1 the solver did not converge (output still written, with its
-//! status), 2 invalid input (one line on stderr naming the flag and the allowed range).
+//! status) or a study command failed, 2 invalid input (one line on stderr naming the flag and
+//! the allowed range).
 
 mod error;
 mod gait_args;
@@ -30,16 +31,24 @@ enum Command {
     Solve(solve_cmds::SolveArgs),
     /// Solve the ASLIP and the AASLIP for the same gait and report the ankle utility
     Utility(solve_cmds::UtilityArgs),
-    /// Sweeps, export, figures and the paper's reproduction.
-    #[command(flatten)]
-    Study(study_cmds::StudyCommand),
+    /// Compute the ankle utility over a 1-D or 2-D grid of parameters into a resumable store.
+    Sweep(Box<study_cmds::SweepArgs>),
+    /// Write a store's finished points as CSV, one row per grid point.
+    Export(study_cmds::ExportArgs),
+    /// Draw the figures of every sweep in a store (PNG and SVG).
+    Plot(study_cmds::PlotArgs),
+    /// Recompute every sweep and figure of the paper and write REPORT.md beside them.
+    Reproduce(study_cmds::ReproduceArgs),
 }
 
-fn run(cli: &Cli) -> Result<u8, CliError> {
-    match &cli.command {
-        Command::Solve(a) => solve_cmds::run_solve(a),
-        Command::Utility(a) => solve_cmds::run_utility(a),
-        Command::Study(_) => Ok(EXIT_OK),
+fn run(command: Command) -> Result<u8, CliError> {
+    match command {
+        Command::Solve(a) => solve_cmds::run_solve(&a),
+        Command::Utility(a) => solve_cmds::run_utility(&a),
+        Command::Sweep(a) => study_cmds::sweep(*a),
+        Command::Export(a) => study_cmds::export(a),
+        Command::Plot(a) => study_cmds::plot(a),
+        Command::Reproduce(a) => study_cmds::reproduce(a),
     }
 }
 
@@ -64,10 +73,7 @@ fn main() -> ExitCode {
             };
         }
     };
-    if let Command::Study(c) = cli.command {
-        return study_cmds::run(c);
-    }
-    match run(&cli) {
+    match run(cli.command) {
         Ok(code) => ExitCode::from(code),
         Err(e) => {
             eprintln!("{e}");

@@ -1,26 +1,13 @@
 //! The study subcommands: `sweep`, `export`, `plot`, `reproduce`.
 
-use clap::{Args, Subcommand};
+use clap::Args;
 use std::path::PathBuf;
-use std::process::ExitCode;
 use study::grid::{Axis, Grid};
 use study::store::Store;
 use study::sweep::SweepSpec;
 
+use crate::error::{CliError, EXIT_OK};
 use crate::gait_args::GaitArgs;
-
-/// The study subcommands, flattened into the binary's command list.
-#[derive(Debug, Subcommand)]
-pub enum StudyCommand {
-    /// Compute the ankle utility over a 1-D or 2-D grid of parameters into a resumable store.
-    Sweep(Box<SweepArgs>),
-    /// Write a store's finished points as CSV, one row per grid point.
-    Export(ExportArgs),
-    /// Draw the figures of every sweep in a store (PNG and SVG).
-    Plot(PlotArgs),
-    /// Recompute every sweep and figure of the paper and write REPORT.md beside them.
-    Reproduce(ReproduceArgs),
-}
 
 /// Parses `NAME=START:STOP:STEP[,…]` for clap (a bad spec is a usage error, exit 2).
 fn parse_axis(text: &str) -> Result<Axis, String> {
@@ -95,42 +82,23 @@ fn default_jobs(jobs: Option<usize>) -> usize {
         .max(1)
 }
 
-fn fail(message: impl std::fmt::Display) -> ExitCode {
-    eprintln!("error: {message}");
-    ExitCode::FAILURE
+fn fail(message: impl std::fmt::Display) -> CliError {
+    CliError::failed(message.to_string())
 }
 
-/// Runs a study subcommand.
-pub fn run(command: StudyCommand) -> ExitCode {
-    match command {
-        StudyCommand::Sweep(a) => sweep(*a),
-        StudyCommand::Export(a) => export(a),
-        StudyCommand::Plot(a) => plot(a),
-        StudyCommand::Reproduce(a) => reproduce(a),
-    }
+fn usage(message: impl std::fmt::Display) -> CliError {
+    CliError::bad_input(message.to_string())
 }
 
-fn usage(message: impl std::fmt::Display) -> ExitCode {
-    eprintln!("error: {message}");
-    ExitCode::from(2)
-}
-
-fn sweep(a: SweepArgs) -> ExitCode {
-    let grid = match Grid::new(a.vary) {
-        Ok(g) => g,
-        Err(e) => return usage(e),
-    };
+/// `aaslip sweep`.
+pub fn sweep(a: SweepArgs) -> Result<u8, CliError> {
+    let grid = Grid::new(a.vary).map_err(usage)?;
     let mut spec = SweepSpec::new(a.label, grid);
     spec.params = a.gait.params();
     spec.targets = a.gait.targets();
     spec.transcription = a.gait.transcription();
-    if let Err(e) = spec.validate() {
-        return usage(e);
-    }
-    let mut store = match Store::open(&a.db) {
-        Ok(s) => s,
-        Err(e) => return fail(format!("{}: {e}", a.db.display())),
-    };
+    spec.validate().map_err(usage)?;
+    let mut store = Store::open(&a.db).map_err(|e| fail(format!("{}: {e}", a.db.display())))?;
     let progress = study::progress::auto();
     match study::sweep::run(&mut store, &spec, default_jobs(a.jobs), progress.as_ref()) {
         Ok(s) => {
@@ -145,31 +113,29 @@ fn sweep(a: SweepArgs) -> ExitCode {
                 s.disagreements,
                 s.seconds
             );
-            ExitCode::SUCCESS
+            Ok(EXIT_OK)
         }
-        Err(e) => fail(e),
+        Err(e) => Err(fail(e)),
     }
 }
 
-fn open_existing(db: &std::path::Path) -> Result<Store, ExitCode> {
+fn open_existing(db: &std::path::Path) -> Result<Store, CliError> {
     if !db.exists() {
         return Err(fail(format!("{}: no such results file", db.display())));
     }
     Store::open(db).map_err(|e| fail(format!("{}: {e}", db.display())))
 }
 
-fn export(a: ExportArgs) -> ExitCode {
-    let store = match open_existing(&a.db) {
-        Ok(s) => s,
-        Err(code) => return code,
-    };
+/// `aaslip export`.
+pub fn export(a: ExportArgs) -> Result<u8, CliError> {
+    let store = open_existing(&a.db)?;
     let columns = study::export::Columns { times: a.times };
     let result = if a.csv.as_os_str() == "-" {
         study::export::write_csv(&store, a.sweep, columns, &mut std::io::stdout().lock())
     } else {
         match std::fs::File::create(&a.csv) {
             Ok(f) => study::export::write_csv(&store, a.sweep, columns, &mut std::io::BufWriter::new(f)),
-            Err(e) => return fail(format!("{}: {e}", a.csv.display())),
+            Err(e) => return Err(fail(format!("{}: {e}", a.csv.display()))),
         }
     };
     match result {
@@ -177,21 +143,17 @@ fn export(a: ExportArgs) -> ExitCode {
             if a.csv.as_os_str() != "-" {
                 eprintln!("wrote {rows} rows to {}", a.csv.display());
             }
-            ExitCode::SUCCESS
+            Ok(EXIT_OK)
         }
         // A closed pipe (`| head`) is the reader's choice, not a failure.
-        Err(study::export::ExportError::Io(e)) if e.kind() == std::io::ErrorKind::BrokenPipe => {
-            ExitCode::SUCCESS
-        }
-        Err(e) => fail(e),
+        Err(study::export::ExportError::Io(e)) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(EXIT_OK),
+        Err(e) => Err(fail(e)),
     }
 }
 
-fn plot(a: PlotArgs) -> ExitCode {
-    let store = match open_existing(&a.db) {
-        Ok(s) => s,
-        Err(code) => return code,
-    };
+/// `aaslip plot`.
+pub fn plot(a: PlotArgs) -> Result<u8, CliError> {
+    let store = open_existing(&a.db)?;
     match study::figures::all_figures(&store, &a.out) {
         Ok((files, skipped)) => {
             for s in &skipped {
@@ -200,20 +162,21 @@ fn plot(a: PlotArgs) -> ExitCode {
             for f in &files {
                 println!("{}", f.display());
             }
-            ExitCode::SUCCESS
+            Ok(EXIT_OK)
         }
-        Err(e) => fail(e),
+        Err(e) => Err(fail(e)),
     }
 }
 
-fn reproduce(a: ReproduceArgs) -> ExitCode {
+/// `aaslip reproduce`.
+pub fn reproduce(a: ReproduceArgs) -> Result<u8, CliError> {
     let progress = study::progress::auto();
     match study::reproduce::reproduce(&a.out, a.quick, default_jobs(a.jobs), progress.as_ref()) {
         Ok(o) => {
             println!("report: {}", o.report.display());
             println!("figures: {}", o.figures.len());
-            ExitCode::SUCCESS
+            Ok(EXIT_OK)
         }
-        Err(e) => fail(e),
+        Err(e) => Err(fail(e)),
     }
 }
