@@ -79,24 +79,18 @@ pub struct SweepSpec {
 
 /// Value of parameter `name` in `params` / `targets`.
 pub fn param_value(params: &ModelParams, targets: &GaitTargets, name: ParamName) -> f64 {
-    match name {
-        ParamName::ApexHeight => targets.apex_height,
-        ParamName::ApexVelocity => targets.apex_velocity,
-        ParamName::Alpha => targets.alpha,
-        ParamName::Damping => params.damping,
-        ParamName::Stiffness => params.stiffness,
-        ParamName::Mass => params.mass,
-        ParamName::Gravity => params.gravity,
-        ParamName::LegLength => params.leg_length,
-        ParamName::FootLength => params.foot_length,
-        ParamName::RLeg => params.r_leg,
-        ParamName::RAnkle => params.r_ankle,
-    }
+    let (mut p, mut t) = (*params, *targets);
+    *param_slot(&mut p, &mut t, name)
 }
 
 /// Sets parameter `name` in `params` / `targets`.
 pub fn set_param(params: &mut ModelParams, targets: &mut GaitTargets, name: ParamName, value: f64) {
-    let slot = match name {
+    *param_slot(params, targets, name) = value;
+}
+
+/// Where parameter `name` lives: the one map from names to fields.
+fn param_slot<'a>(params: &'a mut ModelParams, targets: &'a mut GaitTargets, name: ParamName) -> &'a mut f64 {
+    match name {
         ParamName::ApexHeight => &mut targets.apex_height,
         ParamName::ApexVelocity => &mut targets.apex_velocity,
         ParamName::Alpha => &mut targets.alpha,
@@ -108,8 +102,7 @@ pub fn set_param(params: &mut ModelParams, targets: &mut GaitTargets, name: Para
         ParamName::FootLength => &mut params.foot_length,
         ParamName::RLeg => &mut params.r_leg,
         ParamName::RAnkle => &mut params.r_ankle,
-    };
-    *slot = value;
+    }
 }
 
 /// `apex-height=0.95, alpha=0` for messages.
@@ -214,12 +207,18 @@ pub struct RunSummary {
     pub seconds: f64,
 }
 
+/// A seed as stored: its JSON, or `null` if it would not read back as the same result.
 fn encode_seed(result: &UtilityResult) -> Result<String, serde_json::Error> {
     let text = serde_json::to_string(result)?;
     match serde_json::from_str::<UtilityResult>(&text) {
         Ok(back) if &back == result => Ok(text),
         _ => Ok("null".to_string()),
     }
+}
+
+/// A stored seed (`None` for `null`).
+fn decode_seed(text: &str) -> Result<Option<UtilityResult>, serde_json::Error> {
+    serde_json::from_str(text)
 }
 
 /// What is known of a point's seed (its cold-stage result) without holding it: seeds stay in
@@ -283,12 +282,14 @@ pub fn run(
     let stored = store.seed_indices(id)?;
     for &i in &stored {
         if let Some(text) = store.seed(id, i)? {
-            seeds[i] = SeedState::of(serde_json::from_str::<Option<UtilityResult>>(&text)?.as_ref());
+            seeds[i] = SeedState::of(decode_seed(&text)?.as_ref());
         }
     }
     let missing: Vec<usize> = (0..total).filter(|i| !stored.contains(i)).collect();
     let shared = Mutex::new(&mut *store);
     let point_of = |i: usize| spec.grid.point(i).ok_or(StoreError::NoSuchSweep(id));
+    // One solver per worker thread, reused for its points.
+    let new_solver = || UtilitySolver::new(&spec.transcription, spec.solver.clone());
     // Point `i`'s utility, cold or from `neighbour`, with errors that name the point.
     let compute = |solver: &mut Result<UtilitySolver, GaitError>,
                    i: usize,
@@ -311,7 +312,7 @@ pub fn run(
             missing
                 .par_iter()
                 .map_init(
-                    || UtilitySolver::new(&spec.transcription, spec.solver.clone()),
+                    new_solver,
                     |solver, &i| -> Result<(usize, SeedState), SweepError> {
                         let result = compute(solver, i, None)?;
                         let text = encode_seed(&result)?;
@@ -335,14 +336,13 @@ pub fn run(
     let read_seed = |i: usize| -> Result<Option<UtilityResult>, SweepError> {
         let text = shared.lock().map_err(|_| poisoned())?.seed(id, i)?;
         Ok(match text {
-            Some(text) => serde_json::from_str::<Option<UtilityResult>>(&text)?,
+            Some(text) => decode_seed(&text)?,
             None => None,
         })
     };
     pool.install(|| {
-        todo.par_iter().try_for_each_init(
-            || UtilitySolver::new(&spec.transcription, spec.solver.clone()),
-            |solver, &i| -> Result<(), SweepError> {
+        todo.par_iter()
+            .try_for_each_init(new_solver, |solver, &i| -> Result<(), SweepError> {
                 let point = point_of(i)?;
                 // A seed that could not be stored is recomputed (identically).
                 let own = match seeds[i] {
@@ -371,8 +371,7 @@ pub fn run(
                 shared.lock().map_err(|_| poisoned())?.put_point(id, &record)?;
                 progress.advance(1);
                 Ok(())
-            },
-        )
+            })
     })?;
     progress.end();
     if store.finished_indices(id)?.len() == total {
@@ -582,6 +581,19 @@ mod tests {
     }
 
     #[test]
+    fn every_parameter_reads_and_writes_its_own_field() {
+        for name in ParamName::ALL {
+            let (mut p, mut t) = (ModelParams::default(), GaitTargets::default());
+            let before: Vec<f64> = ParamName::ALL.iter().map(|n| param_value(&p, &t, *n)).collect();
+            set_param(&mut p, &mut t, name, 1234.5);
+            for (other, was) in ParamName::ALL.into_iter().zip(before) {
+                let expected = if other == name { 1234.5 } else { was };
+                assert_eq!(param_value(&p, &t, other), expected, "set {name}, read {other}");
+            }
+        }
+    }
+
+    #[test]
     fn definition_names_fixed_values_and_omits_varied_ones() {
         let mut spec = SweepSpec::new("t", grid("alpha=0:1:0.5"));
         spec.params.damping = 0.3;
@@ -680,12 +692,7 @@ mod tests {
             AaslipStart::Cold,
         );
         let text = encode_seed(&ok).unwrap();
-        assert_eq!(
-            serde_json::from_str::<Option<UtilityResult>>(&text)
-                .unwrap()
-                .as_ref(),
-            Some(&ok)
-        );
+        assert_eq!(decode_seed(&text).unwrap().as_ref(), Some(&ok));
         let mut bad = ok.clone();
         bad.aslip.cot = f64::NAN;
         assert_eq!(encode_seed(&bad).unwrap(), "null");
