@@ -1,17 +1,9 @@
 //! The `aaslip` binary run as a user would.
 
-use std::process::{Command, Output};
+mod common;
 
-fn aaslip(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_aaslip"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::{run, stderr};
+use std::process::Output;
 
 fn json(o: &Output) -> serde_json::Value {
     serde_json::from_slice(&o.stdout).expect("stdout is one JSON object")
@@ -21,58 +13,58 @@ fn json(o: &Output) -> serde_json::Value {
 /// nothing on stdout.
 #[test]
 fn bad_input_is_one_line_naming_flag_and_range() {
-    let cases: &[(&[&str], &str, &str)] = &[
-        (&["solve", "--mass", "abc"], "--mass", "> 0"),
-        (&["solve", "--mass", "inf"], "--mass", "> 0"),
-        (&["solve", "--mass", "-1"], "--mass", "> 0"),
-        (&["solve", "--mass", "0"], "--mass", "> 0"),
-        (&["solve", "--stiffness", "-20"], "--stiffness", "> 0"),
-        (&["solve", "--damping", "-0.1"], "--damping", ">= 0"),
-        (&["solve", "--damping", "NaN"], "--damping", ">= 0"),
-        (&["solve", "--foot-length", "-0.15"], "--foot-length", ">= 0"),
-        (&["solve", "--gravity", "-inf"], "--gravity", "> 0"),
-        (&["solve", "--leg-length", "0"], "--leg-length", "> 0"),
-        (&["solve", "--r-leg", "-1"], "--r-leg", ">= 0"),
-        (&["solve", "--r-ankle", "x"], "--r-ankle", ">= 0"),
-        (&["solve", "--alpha", "1.5"], "--alpha", "[0, 1]"),
-        (&["solve", "--alpha", "-0.5"], "--alpha", "[0, 1]"),
-        (&["solve", "--apex-height", "0"], "--apex-height", "> 0"),
-        (&["solve", "--apex-height", "-1"], "--apex-height", "> 0"),
-        (&["solve", "--apex-velocity", "0"], "--apex-velocity", "> 0"),
-        (&["solve", "--apex-velocity", "fast"], "--apex-velocity", "> 0"),
-        (&["solve", "--knots", "2"], "--knots", "[3, 2000]"),
-        (&["solve", "--knots", "many"], "--knots", "[3, 2000]"),
-        (&["solve", "--knots", "-5"], "--knots", "[3, 2000]"),
-        (&["solve", "--coarse-knots", "2"], "--coarse-knots", "3 or more"),
+    // The gait, transcription and solver flags, which both solving commands take.
+    let shared: &[(&[&str], &str, &str)] = &[
+        (&["--mass", "abc"], "--mass", "> 0"),
+        (&["--mass", "inf"], "--mass", "> 0"),
+        (&["--mass", "-1"], "--mass", "> 0"),
+        (&["--mass", "0"], "--mass", "> 0"),
+        (&["--stiffness", "-20"], "--stiffness", "> 0"),
+        (&["--damping", "-0.1"], "--damping", ">= 0"),
+        (&["--damping", "-1"], "--damping", ">= 0"),
+        (&["--damping", "NaN"], "--damping", ">= 0"),
+        (&["--foot-length", "-0.15"], "--foot-length", ">= 0"),
+        (&["--gravity", "-inf"], "--gravity", "> 0"),
+        (&["--leg-length", "0"], "--leg-length", "> 0"),
+        (&["--r-leg", "-1"], "--r-leg", ">= 0"),
+        (&["--r-ankle", "x"], "--r-ankle", ">= 0"),
+        (&["--alpha", "1.5"], "--alpha", "[0, 1]"),
+        (&["--alpha", "2"], "--alpha", "[0, 1]"),
+        (&["--alpha", "-0.5"], "--alpha", "[0, 1]"),
+        (&["--apex-height", "0"], "--apex-height", "> 0"),
+        (&["--apex-height", "-1"], "--apex-height", "> 0"),
+        (&["--apex-velocity", "0"], "--apex-velocity", "> 0"),
+        (&["--apex-velocity", "fast"], "--apex-velocity", "> 0"),
+        (&["--knots", "1"], "--knots", "[3, 2000]"),
+        (&["--knots", "2"], "--knots", "[3, 2000]"),
+        (&["--knots", "many"], "--knots", "[3, 2000]"),
+        (&["--knots", "-5"], "--knots", "[3, 2000]"),
+        (&["--coarse-knots", "2"], "--coarse-knots", "3 or more"),
         (
-            &["solve", "--coarse-knots", "30"],
+            &["--coarse-knots", "30"],
             "--coarse-knots",
             "fewer than the mesh's knots",
         ),
         (
-            &["utility", "--knots", "40", "--coarse-knots", "40"],
+            &["--knots", "40", "--coarse-knots", "40"],
             "--coarse-knots",
             "fewer than",
         ),
-        (&["solve", "--model", "slip"], "--model", "aaslip, aslip"),
-        (
-            &["solve", "--method", "euler"],
-            "--method",
-            "trapezoid, hermite-simpson",
-        ),
-        (&["solve", "--objective", "max"], "--objective", "slack, smooth"),
-        (&["solve", "--out", "gait.txt"], "--out", ".json or .csv"),
-        (&["utility", "--damping", "-1"], "--damping", ">= 0"),
-        (&["utility", "--alpha", "2"], "--alpha", "[0, 1]"),
-        (&["utility", "--knots", "1"], "--knots", "[3, 2000]"),
-        (
-            &["utility", "--method", "rk4"],
-            "--method",
-            "trapezoid, hermite-simpson",
-        ),
+        (&["--method", "euler"], "--method", "trapezoid, hermite-simpson"),
+        (&["--method", "rk4"], "--method", "trapezoid, hermite-simpson"),
+        (&["--objective", "max"], "--objective", "slack, smooth"),
     ];
-    for (args, flag, range) in cases {
-        let o = aaslip(args);
+    let solve_only: &[(&[&str], &str, &str)] = &[
+        (&["--model", "slip"], "--model", "aaslip, aslip"),
+        (&["--out", "gait.txt"], "--out", ".json or .csv"),
+    ];
+    let cases = ["solve", "utility"]
+        .into_iter()
+        .flat_map(|command| shared.iter().map(move |case| (command, case)))
+        .chain(solve_only.iter().map(|case| ("solve", case)));
+    for (command, (flags, flag, range)) in cases {
+        let args: Vec<&str> = std::iter::once(command).chain(flags.iter().copied()).collect();
+        let o = run(&args);
         let err = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
         assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
@@ -94,19 +86,51 @@ fn unknown_flag_and_subcommand_exit_2() {
         &["frobnicate"][..],
         &["solve", "--mass"][..],
     ] {
-        let o = aaslip(args);
+        let o = run(args);
         assert_eq!(o.status.code(), Some(2), "{args:?}");
         assert_eq!(stderr(&o).lines().count(), 1, "{args:?}: {}", stderr(&o));
     }
 }
 
+/// A study command whose store cannot be used: exit code 1, one line on stderr naming the file.
+#[test]
+fn study_commands_without_a_usable_store_exit_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let missing = dir.path().join("missing.sqlite");
+    let missing = missing.to_str().unwrap();
+    let unopenable = dir.path().join("no-such-dir").join("x.sqlite");
+    let unopenable = unopenable.to_str().unwrap();
+    for (args, says) in [
+        (
+            vec!["export", "--db", missing, "--csv", "-"],
+            "no such results file",
+        ),
+        (
+            vec!["plot", "--db", missing, "--out", "figures"],
+            "no such results file",
+        ),
+        (
+            vec!["sweep", "--vary", "alpha=0:1:0.5", "--db", unopenable],
+            "results store",
+        ),
+    ] {
+        let o = run(&args);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
+        assert!(err.starts_with("error: "), "{args:?}: {err}");
+        let db = args[args.iter().position(|a| *a == "--db").unwrap() + 1];
+        assert!(err.contains(db) && err.contains(says), "{args:?}: {err}");
+    }
+}
+
 #[test]
 fn help_and_version() {
-    let o = aaslip(&["--help"]);
+    let o = run(&["--help"]);
     assert_eq!(o.status.code(), Some(0));
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains("solve") && text.contains("utility"));
-    let o = aaslip(&["solve", "--help"]);
+    let o = run(&["solve", "--help"]);
     let text = String::from_utf8_lossy(&o.stdout);
     for flag in [
         "--model",
@@ -129,7 +153,7 @@ fn help_and_version() {
     ] {
         assert!(text.contains(flag), "solve --help lists {flag}");
     }
-    let o = aaslip(&["--version"]);
+    let o = run(&["--version"]);
     assert_eq!(o.status.code(), Some(0));
     assert!(String::from_utf8_lossy(&o.stdout).contains(env!("CARGO_PKG_VERSION")));
 }
@@ -150,7 +174,7 @@ const KNOT_FIELDS: [&str; 11] = [
 
 #[test]
 fn solve_json_has_every_field() {
-    let o = aaslip(&["solve", "--json"]);
+    let o = run(&["solve", "--json"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let v = json(&o);
     for key in [
@@ -209,7 +233,7 @@ fn solve_summary_and_csv() {
     std::fs::create_dir_all(&dir).unwrap();
     let csv = dir.join("gait.csv");
     let json_path = dir.join("gait.json");
-    let o = aaslip(&[
+    let o = run(&[
         "solve",
         "--model",
         "aslip",
@@ -245,7 +269,7 @@ fn solve_summary_and_csv() {
     assert!(content.starts_with(&format!("# aaslip {}", env!("CARGO_PKG_VERSION"))));
     assert!(content.contains("\"knots\":20"), "the settings are recorded");
 
-    let o = aaslip(&[
+    let o = run(&[
         "solve",
         "--model",
         "aslip",
@@ -264,7 +288,7 @@ fn solve_summary_and_csv() {
 
 #[test]
 fn unwritable_output_is_bad_input() {
-    let o = aaslip(&[
+    let o = run(&[
         "solve",
         "--model",
         "aslip",
@@ -282,7 +306,7 @@ fn unwritable_output_is_bad_input() {
 /// it, exit code 1.
 #[test]
 fn unreachable_gait_exits_1_with_status() {
-    let o = aaslip(&[
+    let o = run(&[
         "solve",
         "--model",
         "aslip",
@@ -301,7 +325,7 @@ fn unreachable_gait_exits_1_with_status() {
 
 #[test]
 fn utility_json() {
-    let o = aaslip(&["utility", "--json"]);
+    let o = run(&["utility", "--json"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let v = json(&o);
     assert_eq!(v["aslip"]["model"], "aslip");
@@ -322,25 +346,25 @@ fn utility_json() {
 /// record says so.
 #[test]
 fn fine_meshes_continue_from_a_coarse_one() {
-    let run = |extra: &[&str]| {
+    let solve_with = |extra: &[&str]| {
         let mut args = vec!["solve", "--model", "aslip", "--knots", "160", "--json"];
         args.extend_from_slice(extra);
-        let o = aaslip(&args);
+        let o = run(&args);
         assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
         json(&o)
     };
-    let default = run(&[]);
+    let default = solve_with(&[]);
     assert_eq!(default["continued_from"], 32);
     assert_eq!(default["settings"]["coarse_knots"], 32);
-    let chosen = run(&["--coarse-knots", "40"]);
+    let chosen = solve_with(&["--coarse-knots", "40"]);
     assert_eq!(chosen["continued_from"], 40);
-    let direct = run(&["--no-continuation"]);
+    let direct = solve_with(&["--no-continuation"]);
     assert!(direct["continued_from"].is_null());
     assert!(direct["settings"]["coarse_knots"].is_null());
     let cot = |v: &serde_json::Value| v["cot"].as_f64().unwrap();
     for v in [&default, &chosen] {
         assert!((cot(v) - cot(&direct)).abs() < 1e-7 * cot(&direct));
     }
-    let o = aaslip(&["solve", "--knots", "160", "--model", "aslip"]);
+    let o = run(&["solve", "--knots", "160", "--model", "aslip"]);
     assert!(String::from_utf8_lossy(&o.stdout).contains("with the 32-knot solve that started it"));
 }

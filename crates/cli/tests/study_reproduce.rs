@@ -2,10 +2,11 @@
 //! and a second run that reuses the stored results.
 
 use std::path::Path;
-use std::process::Command;
+
+mod common;
 
 fn reproduce(out: &Path) -> (String, String) {
-    let o = Command::new(env!("CARGO_BIN_EXE_aaslip"))
+    let o = common::aaslip()
         .args(["reproduce", "--quick", "--jobs", "2", "--out"])
         .arg(out)
         .output()

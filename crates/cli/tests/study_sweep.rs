@@ -1,13 +1,12 @@
 //! The sweep command as a user runs it: bad grids, and a sweep killed with SIGKILL mid-way and
 //! resumed equals an uninterrupted one, row for row.
 
+mod common;
+
+use common::aaslip;
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-fn aaslip() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_aaslip"))
-}
 
 const GRID: [&str; 4] = ["--vary", "apex-height=0.9:1.0:0.01", "--vary", "alpha=0:1:0.5"];
 
