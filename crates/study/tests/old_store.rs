@@ -74,7 +74,7 @@ fn an_old_store_reads_and_rewrites_identically() {
     }
     drop((store, fresh));
     let old_points = rows(&old, POINTS);
-    assert_eq!(old_points.len(), 7);
+    assert_eq!(old_points.len(), 8);
     assert_eq!(rows(&new, POINTS), old_points);
     for sql in [
         "SELECT id, definition, label FROM sweeps ORDER BY id",
@@ -110,7 +110,7 @@ fn an_old_store_killed_mid_sweep_resumes_to_the_uninterrupted_result() {
             summary.computed,
             summary.failed
         ),
-        (3, 1, 2, 2)
+        (3, 2, 1, 2)
     );
     assert!(store.seed_indices(2).unwrap().is_empty());
     assert_eq!(
