@@ -17,7 +17,7 @@
 
 use crate::grid::{Grid, GridPoint, ParamName};
 use crate::progress::Progress;
-use crate::store::{ModelOutcome, PointRecord, Start, Store, StoreError, SweepDef};
+use crate::store::{KeptStart, ModelOutcome, PointRecord, Store, StoreError, SweepDef};
 use gait::{
     AaslipStart, GaitError, GaitTargets, ModelParams, SolvedGait, Transcription, UtilityResult, UtilitySolver,
 };
@@ -79,24 +79,18 @@ pub struct SweepSpec {
 
 /// Value of parameter `name` in `params` / `targets`.
 pub fn param_value(params: &ModelParams, targets: &GaitTargets, name: ParamName) -> f64 {
-    match name {
-        ParamName::ApexHeight => targets.apex_height,
-        ParamName::ApexVelocity => targets.apex_velocity,
-        ParamName::Alpha => targets.alpha,
-        ParamName::Damping => params.damping,
-        ParamName::Stiffness => params.stiffness,
-        ParamName::Mass => params.mass,
-        ParamName::Gravity => params.gravity,
-        ParamName::LegLength => params.leg_length,
-        ParamName::FootLength => params.foot_length,
-        ParamName::RLeg => params.r_leg,
-        ParamName::RAnkle => params.r_ankle,
-    }
+    let (mut p, mut t) = (*params, *targets);
+    *param_slot(&mut p, &mut t, name)
 }
 
 /// Sets parameter `name` in `params` / `targets`.
 pub fn set_param(params: &mut ModelParams, targets: &mut GaitTargets, name: ParamName, value: f64) {
-    let slot = match name {
+    *param_slot(params, targets, name) = value;
+}
+
+/// Where parameter `name` lives: the one map from names to fields.
+fn param_slot<'a>(params: &'a mut ModelParams, targets: &'a mut GaitTargets, name: ParamName) -> &'a mut f64 {
+    match name {
         ParamName::ApexHeight => &mut targets.apex_height,
         ParamName::ApexVelocity => &mut targets.apex_velocity,
         ParamName::Alpha => &mut targets.alpha,
@@ -108,8 +102,7 @@ pub fn set_param(params: &mut ModelParams, targets: &mut GaitTargets, name: Para
         ParamName::FootLength => &mut params.foot_length,
         ParamName::RLeg => &mut params.r_leg,
         ParamName::RAnkle => &mut params.r_ankle,
-    };
-    *slot = value;
+    }
 }
 
 /// `apex-height=0.95, alpha=0` for messages.
@@ -214,12 +207,18 @@ pub struct RunSummary {
     pub seconds: f64,
 }
 
+/// A seed as stored: its JSON, or `null` if it would not read back as the same result.
 fn encode_seed(result: &UtilityResult) -> Result<String, serde_json::Error> {
     let text = serde_json::to_string(result)?;
     match serde_json::from_str::<UtilityResult>(&text) {
         Ok(back) if &back == result => Ok(text),
         _ => Ok("null".to_string()),
     }
+}
+
+/// A stored seed (`None` for `null`).
+fn decode_seed(text: &str) -> Result<Option<UtilityResult>, serde_json::Error> {
+    serde_json::from_str(text)
 }
 
 /// What is known of a point's seed (its cold-stage result) without holding it: seeds stay in
@@ -283,12 +282,14 @@ pub fn run(
     let stored = store.seed_indices(id)?;
     for &i in &stored {
         if let Some(text) = store.seed(id, i)? {
-            seeds[i] = SeedState::of(serde_json::from_str::<Option<UtilityResult>>(&text)?.as_ref());
+            seeds[i] = SeedState::of(decode_seed(&text)?.as_ref());
         }
     }
     let missing: Vec<usize> = (0..total).filter(|i| !stored.contains(i)).collect();
     let shared = Mutex::new(&mut *store);
     let point_of = |i: usize| spec.grid.point(i).ok_or(StoreError::NoSuchSweep(id));
+    // One solver per worker thread, reused for its points.
+    let new_solver = || UtilitySolver::new(&spec.transcription, spec.solver.clone());
     // Point `i`'s utility, cold or from `neighbour`, with errors that name the point.
     let compute = |solver: &mut Result<UtilitySolver, GaitError>,
                    i: usize,
@@ -311,7 +312,7 @@ pub fn run(
             missing
                 .par_iter()
                 .map_init(
-                    || UtilitySolver::new(&spec.transcription, spec.solver.clone()),
+                    new_solver,
                     |solver, &i| -> Result<(usize, SeedState), SweepError> {
                         let result = compute(solver, i, None)?;
                         let text = encode_seed(&result)?;
@@ -335,14 +336,13 @@ pub fn run(
     let read_seed = |i: usize| -> Result<Option<UtilityResult>, SweepError> {
         let text = shared.lock().map_err(|_| poisoned())?.seed(id, i)?;
         Ok(match text {
-            Some(text) => serde_json::from_str::<Option<UtilityResult>>(&text)?,
+            Some(text) => decode_seed(&text)?,
             None => None,
         })
     };
     pool.install(|| {
-        todo.par_iter().try_for_each_init(
-            || UtilitySolver::new(&spec.transcription, spec.solver.clone()),
-            |solver, &i| -> Result<(), SweepError> {
+        todo.par_iter()
+            .try_for_each_init(new_solver, |solver, &i| -> Result<(), SweepError> {
                 let point = point_of(i)?;
                 // A seed that could not be stored is recomputed (identically).
                 let own = match seeds[i] {
@@ -371,8 +371,7 @@ pub fn run(
                 shared.lock().map_err(|_| poisoned())?.put_point(id, &record)?;
                 progress.advance(1);
                 Ok(())
-            },
-        )
+            })
     })?;
     progress.end();
     if store.finished_indices(id)?.len() == total {
@@ -433,8 +432,8 @@ fn disagree(a: Option<f64>, b: Option<f64>) -> bool {
 
 /// Of candidates in order of preference, the converged one of least CoT (the first on ties), or
 /// the first if none converged.
-fn pick<'a>(candidates: &[(Start, &'a SolvedGait)]) -> (Start, &'a SolvedGait) {
-    let mut best: Option<(Start, &SolvedGait)> = None;
+fn pick<'a>(candidates: &[(KeptStart, &'a SolvedGait)]) -> (KeptStart, &'a SolvedGait) {
+    let mut best: Option<(KeptStart, &SolvedGait)> = None;
     for &(s, g) in candidates {
         if let Some(c) = optimal_cot(g) {
             let better = match best {
@@ -450,18 +449,18 @@ fn pick<'a>(candidates: &[(Start, &'a SolvedGait)]) -> (Start, &'a SolvedGait) {
 }
 
 fn outcome(
-    kept: (Start, &SolvedGait),
+    kept: (KeptStart, &SolvedGait),
     seconds: f64,
     cot_cold: Option<f64>,
     cot_neighbour: Option<f64>,
 ) -> ModelOutcome {
     let (start, g) = kept;
     ModelOutcome {
-        status: g.status.as_str().to_string(),
+        status: g.status,
         cot: finite(g.cot),
         iterations: g.iterations as u64,
         seconds,
-        start: if g.is_optimal() { start } else { Start::None },
+        start: g.is_optimal().then_some(start),
         cot_cold,
         cot_neighbour,
         disagree: disagree(cot_cold, cot_neighbour),
@@ -469,12 +468,12 @@ fn outcome(
     }
 }
 
-fn aaslip_start(stage_is_neighbour: bool, s: AaslipStart) -> Start {
+fn aaslip_start(stage_is_neighbour: bool, s: AaslipStart) -> KeptStart {
     match (stage_is_neighbour, s) {
-        (_, AaslipStart::Cold) => Start::Cold,
-        (false, AaslipStart::FromAslip) => Start::Aslip,
-        (true, AaslipStart::FromAslip) => Start::NeighbourAslip,
-        (_, AaslipStart::FromNeighbour) => Start::Neighbour,
+        (_, AaslipStart::Cold) => KeptStart::Cold,
+        (false, AaslipStart::FromAslip) => KeptStart::Aslip,
+        (true, AaslipStart::FromAslip) => KeptStart::NeighbourAslip,
+        (_, AaslipStart::FromNeighbour) => KeptStart::Neighbour,
     }
 }
 
@@ -489,15 +488,15 @@ fn combine(
     warm: Option<&UtilityResult>,
     neighbour: Option<usize>,
 ) -> PointRecord {
-    let mut aslip_c: Vec<(Start, &SolvedGait)> = vec![(Start::Cold, &cold.aslip)];
-    let mut aaslip_c: Vec<(Start, &SolvedGait)> =
+    let mut aslip_c: Vec<(KeptStart, &SolvedGait)> = vec![(KeptStart::Cold, &cold.aslip)];
+    let mut aaslip_c: Vec<(KeptStart, &SolvedGait)> =
         vec![(aaslip_start(false, cold.aaslip_start), &cold.aaslip)];
     let (mut aslip_secs, mut aaslip_secs) = (cold.aslip.solve_seconds, aaslip_seconds(cold));
     if let Some(w) = warm {
         let s = if w.aslip.start == gait::Start::Warm {
-            Start::Neighbour
+            KeptStart::Neighbour
         } else {
-            Start::Cold
+            KeptStart::Cold
         };
         aslip_c.push((s, &w.aslip));
         aaslip_c.push((aaslip_start(true, w.aaslip_start), &w.aaslip));
@@ -582,6 +581,19 @@ mod tests {
     }
 
     #[test]
+    fn every_parameter_reads_and_writes_its_own_field() {
+        for name in ParamName::ALL {
+            let (mut p, mut t) = (ModelParams::default(), GaitTargets::default());
+            let before: Vec<f64> = ParamName::ALL.iter().map(|n| param_value(&p, &t, *n)).collect();
+            set_param(&mut p, &mut t, name, 1234.5);
+            for (other, was) in ParamName::ALL.into_iter().zip(before) {
+                let expected = if other == name { 1234.5 } else { was };
+                assert_eq!(param_value(&p, &t, other), expected, "set {name}, read {other}");
+            }
+        }
+    }
+
+    #[test]
     fn definition_names_fixed_values_and_omits_varied_ones() {
         let mut spec = SweepSpec::new("t", grid("alpha=0:1:0.5"));
         spec.params.damping = 0.3;
@@ -637,12 +649,12 @@ mod tests {
             AaslipStart::FromNeighbour,
         );
         let r = combine(&point, &cold, Some(&warm), Some(0));
-        assert_eq!(r.aslip.start, Start::Neighbour);
+        assert_eq!(r.aslip.start, Some(KeptStart::Neighbour));
         assert_eq!(r.aslip.cot, Some(0.048));
         assert!(r.aslip.disagree, "0.050 vs 0.048 is beyond the threshold");
         assert_eq!(
             r.aaslip.start,
-            Start::Aslip,
+            Some(KeptStart::Aslip),
             "cold stage wins, ties within threshold do not flag"
         );
         assert!(!r.aaslip.disagree);
@@ -665,10 +677,10 @@ mod tests {
         );
         let r = combine(&point, &cold, None, Some(3));
         assert_eq!(r.neighbour, None);
-        assert_eq!(r.aslip.status, "iteration_limit");
-        assert_eq!(r.aslip.start, Start::None);
+        assert_eq!(r.aslip.status, nlp::Status::IterationLimit);
+        assert_eq!(r.aslip.start, None);
         assert_eq!(r.utility_percent, None);
-        assert_eq!(r.aaslip.start, Start::Cold);
+        assert_eq!(r.aaslip.start, Some(KeptStart::Cold));
         assert_eq!(r.aaslip.cot_neighbour, None);
     }
 
@@ -680,12 +692,7 @@ mod tests {
             AaslipStart::Cold,
         );
         let text = encode_seed(&ok).unwrap();
-        assert_eq!(
-            serde_json::from_str::<Option<UtilityResult>>(&text)
-                .unwrap()
-                .as_ref(),
-            Some(&ok)
-        );
+        assert_eq!(decode_seed(&text).unwrap().as_ref(), Some(&ok));
         let mut bad = ok.clone();
         bad.aslip.cot = f64::NAN;
         assert_eq!(encode_seed(&bad).unwrap(), "null");
