@@ -7,11 +7,13 @@
 pub mod check;
 mod ipm;
 pub mod kkt;
+mod limits;
 mod options;
 mod problem;
 mod solution;
 
 pub use ipm::{solve, Solver};
+pub use limits::Limits;
 pub use options::{LinearSolverKind, MuStrategy, Options};
 pub use problem::{EvalError, EvalResult, Problem};
 pub use solution::{Solution, Statistics, Status, WarmStart};

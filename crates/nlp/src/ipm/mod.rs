@@ -1,21 +1,34 @@
 //! The interior-point solver: set-up, scaling, the main run and the mapping of results.
 
-mod core;
+mod algorithm;
+mod barrier;
+mod convergence;
+mod filter;
+mod init;
+mod iterate;
+mod layout;
+mod line_search;
+mod log;
+mod newton;
+mod perturbation;
 mod resto;
 mod scaled;
 
 use std::time::Instant;
 
-use self::core::{unscaled_violation, Core, Layout, NoMonitor, Outcome, RunSettings, Start};
+use self::algorithm::{Algorithm, NoMonitor, Outcome, RunSettings};
+use self::init::InitialIterate;
+use self::layout::{unscaled_violation, Layout};
 use self::resto::Restoration;
 use self::scaled::Scaled;
-use crate::kkt::{DenseBunchKaufman, KktSolver, SparseLdlt};
-use crate::{LinearSolverKind, Options, Problem, Solution, Statistics, Status, WarmStart};
+use crate::kkt::{DenseBunchKaufman, KktSolver, LinearSolverError, SparseLdlt};
+use crate::{Limits, LinearSolverKind, Options, Problem, Solution, Statistics, Status, WarmStart};
 
 /// A KKT solver with the structure it analysed.
 pub(crate) struct Analysis {
-    pub rows: Vec<usize>,
-    pub cols: Vec<usize>,
+    kind: LinearSolverKind,
+    rows: Vec<usize>,
+    cols: Vec<usize>,
     pub solver: Box<dyn KktSolver + Send>,
     /// The matrix was found structurally singular without the `δc` regularization (a constraint
     /// ordered before its variables), so later solves start with it instead of rediscovering it
@@ -23,8 +36,42 @@ pub(crate) struct Analysis {
     pub needs_delta_c: bool,
 }
 
-/// The analysis kept between solves, if any.
-pub(crate) type CachedKkt = Option<Analysis>;
+/// The analysis of a KKT structure kept between solves, if any.
+#[derive(Default)]
+pub(crate) struct KktCache(Option<Analysis>);
+
+impl KktCache {
+    /// A solver of `kind` that has analysed the KKT structure of `lay`: the cached one if it
+    /// did, else a new one (its analysis timed in `stats.factor_seconds`).
+    pub(crate) fn prepare(
+        &mut self,
+        kind: LinearSolverKind,
+        lay: &Layout,
+        stats: &mut Statistics,
+    ) -> Result<&mut Analysis, LinearSolverError> {
+        let (dim, rows, cols) = lay.kkt_structure();
+        let cached = matches!(&self.0, Some(a) if a.kind == kind && a.rows == rows && a.cols == cols);
+        if !cached {
+            self.0 = None;
+            let t = Instant::now();
+            let mut solver: Box<dyn KktSolver + Send> = match kind {
+                LinearSolverKind::SparseLdlt => Box::new(SparseLdlt::default()),
+                LinearSolverKind::DenseBunchKaufman => Box::new(DenseBunchKaufman::default()),
+            };
+            let analysed = solver.analyze(dim, &rows, &cols);
+            stats.factor_seconds += t.elapsed().as_secs_f64();
+            analysed?;
+            self.0 = Some(Analysis {
+                kind,
+                rows,
+                cols,
+                solver,
+                needs_delta_c: false,
+            });
+        }
+        self.0.as_mut().ok_or(LinearSolverError::NotReady("no analysis"))
+    }
+}
 
 /// An interior-point solver. Keep one per problem shape: it reuses the symbolic analysis of the
 /// KKT matrix (and of the restoration phase's) across solves of problems with the same structure,
@@ -32,8 +79,8 @@ pub(crate) type CachedKkt = Option<Analysis>;
 /// first matrix of a solve, so it does not depend on which problems were solved before).
 pub struct Solver {
     options: Options,
-    kkt: CachedKkt,
-    kkt_restoration: CachedKkt,
+    kkt: KktCache,
+    kkt_restoration: KktCache,
 }
 
 impl Solver {
@@ -41,8 +88,8 @@ impl Solver {
     pub fn new(options: Options) -> Self {
         Self {
             options,
-            kkt: None,
-            kkt_restoration: None,
+            kkt: KktCache::default(),
+            kkt_restoration: KktCache::default(),
         }
     }
 
@@ -65,13 +112,6 @@ impl Solver {
     /// solution of a neighbouring problem.
     pub fn solve_warm<P: Problem + ?Sized>(&mut self, problem: &mut P, warm: &WarmStart) -> Solution {
         self.run(problem, Some(warm))
-    }
-
-    fn make_kkt(kind: LinearSolverKind) -> Box<dyn KktSolver + Send> {
-        match kind {
-            LinearSolverKind::SparseLdlt => Box::new(SparseLdlt::default()),
-            LinearSolverKind::DenseBunchKaufman => Box::new(DenseBunchKaufman::default()),
-        }
     }
 
     fn run<P: Problem + ?Sized>(&mut self, problem: &mut P, warm: Option<&WarmStart>) -> Solution {
@@ -124,6 +164,7 @@ impl Solver {
             .map(|i| x0[i].max(layout.x_lower[i]).min(layout.x_upper[i]))
             .collect();
         let opts = self.options.clone();
+        let limits = Limits::of(&opts);
         let mut scaled = Scaled::gradient_based(
             &mut *problem,
             &x_scale,
@@ -133,24 +174,10 @@ impl Solver {
         );
         // The scaled problem's layout: the same structure, with the constraint bounds scaled.
         let lay = layout.scaled(&scaled.con_scale);
-        let (dim, rows, cols) = lay.kkt_structure();
-        let reuse = matches!(&self.kkt, Some(a) if a.rows == rows && a.cols == cols);
-        if !reuse {
-            let t = Instant::now();
-            let mut solver = Self::make_kkt(opts.linear_solver);
-            let ok = solver.analyze(dim, &rows, &cols).is_ok();
-            stats.factor_seconds += t.elapsed().as_secs_f64();
-            if !ok {
-                self.kkt = None;
-                return fail(Status::NumericalFailure, stats);
-            }
-            self.kkt = Some(Analysis {
-                rows,
-                cols,
-                solver,
-                needs_delta_c: false,
-            });
-        }
+        let analysis = match self.kkt.prepare(opts.linear_solver, &lay, &mut stats) {
+            Ok(a) => a,
+            Err(_) => return fail(Status::NumericalFailure, stats),
+        };
         let obj_scale = scaled.obj_scale;
         let con_scale = scaled.con_scale.clone();
         // Warm-start multipliers in internal (scaled) form.
@@ -169,7 +196,7 @@ impl Solver {
             }
             (lambda, zl, zu)
         });
-        let start = Start {
+        let start = InitialIterate {
             x: &x0,
             s: None,
             lambda: ws.as_ref().map(|w| w.0.as_slice()),
@@ -182,11 +209,9 @@ impl Solver {
                 opts.bound_push
             },
         };
-        let Some(analysis) = self.kkt.as_mut() else {
-            return fail(Status::NumericalFailure, stats);
-        };
         let settings = RunSettings {
             options: &opts,
+            limits,
             obj_scale,
             con_scale: &con_scale,
             is_restoration: false,
@@ -194,16 +219,14 @@ impl Solver {
             iteration_offset: 0,
             needs_delta_c: analysis.needs_delta_c,
         };
-        let kind = opts.linear_solver;
-        let make = move || Self::make_kkt(kind);
         let mut restoration = Restoration {
             options: &opts,
+            limits,
             con_scale: &con_scale,
             kkt: &mut self.kkt_restoration,
-            make_kkt: &make,
             start_time,
         };
-        let result = Core::new(&lay, analysis.solver.as_mut(), settings, &mut stats).run(
+        let result = Algorithm::new(&lay, analysis.solver.as_mut(), settings, &mut stats).run(
             &mut scaled,
             &start,
             &mut NoMonitor,
@@ -288,4 +311,46 @@ fn warm_mu(layout: &Layout, w: &WarmStart, o: &Options) -> f64 {
 /// Solve `problem` once with `options` from its initial point.
 pub fn solve<P: Problem + ?Sized>(problem: &mut P, options: &Options) -> Solution {
     Solver::new(options.clone()).solve(problem)
+}
+
+/// Largest absolute value of `v` (0 when empty; NaN entries are skipped, as by `f64::max`).
+#[inline]
+pub(crate) fn max_abs(v: &[f64]) -> f64 {
+    // Four running maxima: with one, every comparison waits for the previous one.
+    let mut m = [0.0f64; 4];
+    let chunks = v.chunks_exact(4);
+    let tail = chunks.remainder();
+    for c in chunks {
+        for (mi, &x) in m.iter_mut().zip(c) {
+            if x.abs() > *mi {
+                *mi = x.abs();
+            }
+        }
+    }
+    for &x in tail {
+        if x.abs() > m[0] {
+            m[0] = x.abs();
+        }
+    }
+    m.into_iter().fold(0.0, |a, x| if x > a { x } else { a })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::max_abs;
+
+    #[test]
+    fn max_abs_is_the_largest_magnitude() {
+        assert_eq!(max_abs(&[]), 0.0);
+        for len in 1..12 {
+            for at in 0..len {
+                let mut v: Vec<f64> = (0..len).map(|i| (i as f64 - 3.5) * 0.1).collect();
+                v[at] = -7.0;
+                assert_eq!(max_abs(&v), 7.0, "len {len}, at {at}");
+                v[(at + 1) % len] = f64::NAN;
+                let expect = if len == 1 { 0.0 } else { 7.0 };
+                assert_eq!(max_abs(&v), expect, "NaN skipped: len {len}, at {at}");
+            }
+        }
+    }
 }

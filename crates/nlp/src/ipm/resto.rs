@@ -11,10 +11,12 @@
 
 #![allow(clippy::needless_range_loop)]
 
-use super::core::{unscaled_violation, Bounds, Core, Filter, Layout, Monitor, Outcome, RunSettings, Start};
-use super::core::{RestorationReply, RestorationRequest};
-use crate::kkt::KktSolver;
-use crate::{EvalResult, Options, Problem, Status};
+use super::algorithm::{Algorithm, Monitor, Outcome, RestorationReply, RestorationRequest, RunSettings};
+use super::filter::{theta, Filter};
+use super::init::InitialIterate;
+use super::layout::{unscaled_violation, Bounds, Layout};
+use super::{max_abs, KktCache};
+use crate::{EvalResult, Limits, Options, Problem, Status};
 
 const RHO: f64 = 1000.0;
 const KAPPA_RESTO: f64 = 0.9;
@@ -110,8 +112,9 @@ impl<P: Problem + ?Sized> Problem for RestorationProblem<'_, P> {
     }
 }
 
-/// Stops the restoration solve once the original problem accepts the iterate.
-struct Acceptance<'r> {
+/// Stops the restoration solve once the original problem's filter takes the iterate with a
+/// sufficient reduction of the violation (IPOPT's `IpRestoFilterConvCheck`).
+struct OriginalFilterCheck<'r> {
     layout: &'r Layout,
     bounds: &'r Bounds,
     filter: &'r Filter,
@@ -122,7 +125,7 @@ struct Acceptance<'r> {
     c: Vec<f64>,
 }
 
-impl Acceptance<'_> {
+impl OriginalFilterCheck<'_> {
     /// Maps the restoration iterate to the original `w = (x, s)` and `g(x)`.
     fn map(&mut self, w_r: &[f64], g_r: &[f64]) {
         let (n, m) = (self.layout.n, self.layout.m);
@@ -134,11 +137,11 @@ impl Acceptance<'_> {
     }
 }
 
-impl<P: Problem + ?Sized> Monitor<RestorationProblem<'_, P>> for Acceptance<'_> {
-    fn accept(&mut self, problem: &mut RestorationProblem<'_, P>, w_r: &[f64], g_r: &[f64]) -> bool {
+impl<P: Problem + ?Sized> Monitor<RestorationProblem<'_, P>> for OriginalFilterCheck<'_> {
+    fn stop_after_step(&mut self, problem: &mut RestorationProblem<'_, P>, w_r: &[f64], g_r: &[f64]) -> bool {
         self.map(w_r, g_r);
         self.layout.residual(&self.w, &self.g, &mut self.c);
-        let theta: f64 = self.c.iter().map(|v| v.abs()).sum();
+        let theta = theta(&self.c);
         if theta > KAPPA_RESTO * self.theta_ref {
             return false;
         }
@@ -153,9 +156,9 @@ impl<P: Problem + ?Sized> Monitor<RestorationProblem<'_, P>> for Acceptance<'_> 
 /// Reusable state of the restoration phase: its KKT solver, kept across calls.
 pub(crate) struct Restoration<'s> {
     pub options: &'s Options,
+    pub limits: Limits,
     pub con_scale: &'s [f64],
-    pub kkt: &'s mut super::CachedKkt,
-    pub make_kkt: &'s dyn Fn() -> Box<dyn KktSolver + Send>,
+    pub kkt: &'s mut KktCache,
     pub start_time: std::time::Instant,
 }
 
@@ -168,7 +171,7 @@ impl Restoration<'_> {
         let lay = req.layout;
         let (n, m) = (lay.n, lay.m);
         let ni = lay.ineq.len();
-        let mu = req.mu.max(super::core::max_abs(req.cres));
+        let mu = req.mu.max(max_abs(req.cres));
         let x_ref = req.w[..n].to_vec();
         let d_ref = x_ref.iter().map(|v| 1.0f64.min(1.0 / v.abs())).collect();
         let nh = lay.hess_rows.len();
@@ -218,7 +221,7 @@ impl Restoration<'_> {
             zu[n + 2 * m + k] = req.z_upper[n + k].min(RHO);
         }
         let lam0 = vec![0.0; m];
-        let start = Start {
+        let start = InitialIterate {
             x: &x0,
             s: Some(&s0),
             lambda: Some(&lam0),
@@ -227,31 +230,18 @@ impl Restoration<'_> {
             mu: Some(mu),
             bound_push: 1e-12,
         };
-        let (dim, rows, cols) = lay_r.kkt_structure();
-        let reuse = matches!(self.kkt, Some(a) if a.rows == rows && a.cols == cols);
-        if !reuse {
-            let mut solver = (self.make_kkt)();
-            if solver.analyze(dim, &rows, &cols).is_err() {
+        let analysis = match self.kkt.prepare(self.options.linear_solver, &lay_r, req.stats) {
+            Ok(a) => a,
+            Err(_) => {
                 return RestorationReply::Failed {
                     status: Status::NumericalFailure,
                     iterations: 0,
-                };
+                }
             }
-            *self.kkt = Some(super::Analysis {
-                rows,
-                cols,
-                solver,
-                needs_delta_c: false,
-            });
-        }
-        let Some(analysis) = self.kkt.as_mut() else {
-            return RestorationReply::Failed {
-                status: Status::NumericalFailure,
-                iterations: 0,
-            };
         };
         let settings = RunSettings {
             options: self.options,
+            limits: self.limits,
             obj_scale: 1.0,
             con_scale: self.con_scale,
             is_restoration: true,
@@ -259,7 +249,7 @@ impl Restoration<'_> {
             iteration_offset: req.iteration,
             needs_delta_c: analysis.needs_delta_c,
         };
-        let mut acc = Acceptance {
+        let mut acc = OriginalFilterCheck {
             layout: lay,
             bounds: req.bounds,
             filter: req.filter,
@@ -269,13 +259,13 @@ impl Restoration<'_> {
             g: vec![0.0; m],
             c: vec![0.0; m],
         };
-        let core = Core::new(&lay_r, analysis.solver.as_mut(), settings, &mut *req.stats);
+        let algorithm = Algorithm::new(&lay_r, analysis.solver.as_mut(), settings, &mut *req.stats);
         let mut no_nested =
             |_: &mut RestorationRequest<'_, RestorationProblem<'_, P>>| RestorationReply::Failed {
                 status: Status::RestorationFailed,
                 iterations: 0,
             };
-        let result = core.run(&mut rp, &start, &mut acc, &mut no_nested);
+        let result = algorithm.run(&mut rp, &start, &mut acc, &mut no_nested);
         analysis.needs_delta_c = result.needs_delta_c;
         req.stats.restoration_iterations += result.iterations;
         let iterations = result.iterations;
@@ -285,7 +275,7 @@ impl Restoration<'_> {
             acc.map(&result.w, &g_r);
             unscaled_violation(lay, self.con_scale, &acc.w[..n], &acc.g) <= self.options.constr_viol_tol
         };
-        let success = |acc: &Acceptance| {
+        let success = |acc: &OriginalFilterCheck| {
             let mut z_lower = vec![0.0; n + ni];
             let mut z_upper = vec![0.0; n + ni];
             z_lower[..n].copy_from_slice(&result.z_lower[..n]);

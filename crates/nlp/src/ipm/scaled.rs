@@ -39,7 +39,7 @@ impl<'a, P: Problem + ?Sized> Scaled<'a, P> {
         let n = s.inner.num_variables();
         let mut grad = vec![0.0; n];
         if s.inner.gradient(x0, &mut grad).is_ok() {
-            let gmax = super::core::max_abs(&grad);
+            let gmax = super::max_abs(&grad);
             if gmax.is_finite() && gmax > max_gradient {
                 s.obj_scale = (max_gradient / gmax).max(min_factor);
             }

@@ -1,0 +1,328 @@
+//! The iterate, the evaluations at it and the quantities computed from them (IPOPT's
+//! `IpIteratesVector`, the evaluation counting of `IpOrigIpoptNLP` and the optimality errors
+//! of `IpIpoptCalculatedQuantities`), and the search direction.
+
+// Index loops over several parallel arrays read more clearly than zipped iterators here.
+#![allow(clippy::needless_range_loop)]
+
+use std::time::Instant;
+
+use super::layout::{Bounds, Layout};
+use super::max_abs;
+use crate::{Problem, Statistics};
+
+/// Scale of the optimality error's multipliers (IPOPT's `s_max`).
+const S_MAX: f64 = 100.0;
+
+/// Runs an evaluation, adding its time to the statistics.
+fn timed<T>(stats: &mut Statistics, f: impl FnOnce(&mut Statistics) -> T) -> T {
+    let t = Instant::now();
+    let r = f(stats);
+    stats.eval_seconds += t.elapsed().as_secs_f64();
+    r
+}
+
+/// Objective and constraints at `w`, into `g`; returns `f` (`None` when a callback failed or
+/// returned a non-finite value).
+pub(crate) fn evaluate_fg<P: Problem + ?Sized>(
+    p: &mut P,
+    stats: &mut Statistics,
+    w: &[f64],
+    n: usize,
+    g: &mut [f64],
+) -> Option<f64> {
+    timed(stats, |stats| {
+        stats.objective_evals += 1;
+        stats.constraint_evals += 1;
+        let f = p.objective(&w[..n]).ok()?;
+        p.constraints(&w[..n], g).ok()?;
+        (f.is_finite() && g.iter().all(|v| v.is_finite())).then_some(f)
+    })
+}
+
+/// The primal-dual iterate `(w, λ, z_L, z_U)` with the function values and derivatives at `w`.
+pub(crate) struct Iterate<'a> {
+    pub lay: &'a Layout,
+    pub bounds: Bounds,
+    pub w: Vec<f64>,
+    pub lam: Vec<f64>,
+    pub zl: Vec<f64>,
+    pub zu: Vec<f64>,
+    pub f: f64,
+    pub grad: Vec<f64>,
+    pub g: Vec<f64>,
+    /// `c̃(w)`.
+    pub cres: Vec<f64>,
+    pub jac: Vec<f64>,
+    pub hess: Vec<f64>,
+    /// `∇φ_μ` at the `μ` of the last [`Iterate::barrier_gradient`].
+    pub grad_phi: Vec<f64>,
+    /// Dual infeasibility of the current iterate, once computed.
+    dual_cache: Option<f64>,
+    /// `Jᵀλ` over the variables (zero at fixed ones) and `−λ` over the slacks, at the current
+    /// iterate once [`Iterate::ensure_jtl`] ran: both the dual infeasibility and the Newton
+    /// right-hand side need it.
+    pub jtl: Vec<f64>,
+    jtl_ok: bool,
+    /// Work space of the Lagrangian gradient.
+    scratch: Vec<f64>,
+}
+
+impl<'a> Iterate<'a> {
+    /// Zeroed work space for `lay`'s iterates within `bounds`.
+    pub(crate) fn new(lay: &'a Layout, bounds: Bounds) -> Self {
+        let (n, m, nw) = (lay.n, lay.m, lay.nw());
+        Self {
+            lay,
+            bounds,
+            w: vec![0.0; nw],
+            lam: vec![0.0; m],
+            zl: vec![0.0; nw],
+            zu: vec![0.0; nw],
+            f: 0.0,
+            grad: vec![0.0; n],
+            g: vec![0.0; m],
+            cres: vec![0.0; m],
+            jac: vec![0.0; lay.jac_rows.len()],
+            hess: vec![0.0; lay.hess_rows.len()],
+            grad_phi: vec![0.0; nw],
+            dual_cache: None,
+            jtl: vec![0.0; nw],
+            jtl_ok: false,
+            scratch: vec![0.0; nw],
+        }
+    }
+
+    pub(crate) fn nw(&self) -> usize {
+        self.w.len()
+    }
+
+    // ----- evaluations -------------------------------------------------------------------
+
+    /// Evaluates `f`, `g`, `c̃`, `∇f` and the Jacobian at `w`.
+    pub(crate) fn evaluate<P: Problem + ?Sized>(&mut self, p: &mut P, stats: &mut Statistics) -> bool {
+        match evaluate_fg(p, stats, &self.w, self.lay.n, &mut self.g) {
+            Some(f) => self.f = f,
+            None => return false,
+        }
+        self.lay.residual(&self.w, &self.g, &mut self.cres);
+        self.invalidate_duals();
+        self.evaluate_derivatives(p, stats)
+    }
+
+    /// Gradient and Jacobian at `w` (after `f`, `g` are known).
+    pub(crate) fn evaluate_derivatives<P: Problem + ?Sized>(
+        &mut self,
+        p: &mut P,
+        stats: &mut Statistics,
+    ) -> bool {
+        let n = self.lay.n;
+        let (w, grad, jac) = (&self.w, &mut self.grad, &mut self.jac);
+        timed(stats, |stats| {
+            stats.gradient_evals += 1;
+            stats.jacobian_evals += 1;
+            p.gradient(&w[..n], grad).is_ok()
+                && p.jacobian_values(&w[..n], jac).is_ok()
+                && grad.iter().chain(jac.iter()).all(|v| v.is_finite())
+        })
+    }
+
+    /// Hessian of the Lagrangian at `(w, λ)`.
+    pub(crate) fn evaluate_hessian<P: Problem + ?Sized>(
+        &mut self,
+        p: &mut P,
+        stats: &mut Statistics,
+    ) -> bool {
+        let n = self.lay.n;
+        let (w, lam, hess) = (&self.w, &self.lam, &mut self.hess);
+        timed(stats, |stats| {
+            stats.hessian_evals += 1;
+            p.hessian_values(&w[..n], 1.0, lam, hess).is_ok() && hess.iter().all(|v| v.is_finite())
+        })
+    }
+
+    // ----- calculated quantities ---------------------------------------------------------
+
+    /// The iterate or its multipliers changed: drop what was computed from them.
+    pub(crate) fn invalidate_duals(&mut self) {
+        self.dual_cache = None;
+        self.jtl_ok = false;
+    }
+
+    /// Fills [`Iterate::jtl`] if stale.
+    pub(crate) fn ensure_jtl(&mut self) {
+        if !self.jtl_ok {
+            let lay = self.lay;
+            let (jtl, lam) = (&mut self.jtl, &self.lam);
+            jtl.fill(0.0);
+            for ((&r, &c), &v) in lay.jac_rows.iter().zip(&lay.jac_cols).zip(&self.jac) {
+                jtl[c] += v * lam[r];
+            }
+            if lay.any_fixed {
+                for i in 0..lay.n {
+                    if lay.fixed[i] {
+                        jtl[i] = 0.0;
+                    }
+                }
+            }
+            for (k, &j) in lay.ineq.iter().enumerate() {
+                jtl[lay.n + k] = -lam[j];
+            }
+            self.jtl_ok = true;
+        }
+    }
+
+    /// `∇f + Ãᵀλ − z_L + z_U` into `out` (fixed variables zeroed).
+    fn lagrangian_gradient(&mut self, out: &mut [f64]) {
+        self.ensure_jtl();
+        let lay = self.lay;
+        out[..lay.n].copy_from_slice(&self.grad);
+        out[lay.n..].fill(0.0);
+        for i in 0..self.nw() {
+            out[i] += self.jtl[i] + self.zu[i] - self.zl[i];
+        }
+        if lay.any_fixed {
+            for i in 0..lay.n {
+                if lay.fixed[i] {
+                    out[i] = 0.0;
+                }
+            }
+        }
+    }
+
+    /// Dual infeasibility, constraint violation and complementarity (max norms) at `mu`.
+    pub(crate) fn errors(&mut self, mu: f64) -> (f64, f64, f64) {
+        // The dual infeasibility is the costly part; it is asked for several times per iterate.
+        let dual = match self.dual_cache {
+            Some(d) => d,
+            None => {
+                let mut lg = std::mem::take(&mut self.scratch);
+                self.lagrangian_gradient(&mut lg);
+                let d = max_abs(&lg);
+                self.scratch = lg;
+                self.dual_cache = Some(d);
+                d
+            }
+        };
+        let primal = max_abs(&self.cres);
+        let b = &self.bounds;
+        let mut compl = 0.0f64;
+        for i in 0..self.w.len() {
+            if b.has_lower[i] {
+                compl = compl.max(((self.w[i] - b.lower[i]) * self.zl[i] - mu).abs());
+            }
+            if b.has_upper[i] {
+                compl = compl.max(((b.upper[i] - self.w[i]) * self.zu[i] - mu).abs());
+            }
+        }
+        (dual, primal, compl)
+    }
+
+    /// IPOPT's scaled optimality error `E_μ`.
+    pub(crate) fn optimality_error(&mut self, mu: f64) -> f64 {
+        let (dual, primal, compl) = self.errors(mu);
+        let (sd, sc) = self.error_scales();
+        (dual / sd).max(primal).max(compl / sc)
+    }
+
+    /// The scales `s_d`, `s_c` of the dual infeasibility and the complementarity in `E_μ`.
+    fn error_scales(&self) -> (f64, f64) {
+        let nw = self.nw();
+        let nb = (0..nw).filter(|&i| self.bounds.has_lower[i]).count()
+            + (0..nw).filter(|&i| self.bounds.has_upper[i]).count();
+        let zsum: f64 = self.zl.iter().chain(&self.zu).map(|v| v.abs()).sum();
+        let lsum: f64 = self.lam.iter().map(|v| v.abs()).sum();
+        let sd = ((lsum + zsum) / ((self.lay.m + nb).max(1) as f64)).max(S_MAX) / S_MAX;
+        let sc = (zsum / (nb.max(1) as f64)).max(S_MAX) / S_MAX;
+        (sd, sc)
+    }
+
+    /// Mean complementarity over the bounds (`None` without bounds).
+    pub(crate) fn average_complementarity(&self) -> Option<f64> {
+        self.bounds.average_complementarity(&self.w, &self.zl, &self.zu)
+    }
+
+    /// `∇φ_μ` over `w` into [`Iterate::grad_phi`].
+    pub(crate) fn barrier_gradient(&mut self, mu: f64) {
+        self.bounds
+            .barrier_gradient(self.lay, &self.grad, &self.w, mu, &mut self.grad_phi);
+    }
+
+    /// The barrier function at the iterate.
+    pub(crate) fn barrier(&self, mu: f64) -> f64 {
+        self.bounds.barrier(self.f, &self.w, mu)
+    }
+}
+
+/// A primal-dual search direction.
+pub(crate) struct Direction {
+    pub dw: Vec<f64>,
+    pub dlam: Vec<f64>,
+    pub dzl: Vec<f64>,
+    pub dzu: Vec<f64>,
+}
+
+impl Direction {
+    pub(crate) fn new(lay: &Layout) -> Self {
+        let (m, nw) = (lay.m, lay.nw());
+        Self {
+            dw: vec![0.0; nw],
+            dlam: vec![0.0; m],
+            dzl: vec![0.0; nw],
+            dzu: vec![0.0; nw],
+        }
+    }
+
+    /// Splits the Newton solution `sol = (dw, dλ)` and recovers `dz` at `mu`.
+    pub(crate) fn unpack(&mut self, sol: &[f64], it: &Iterate, mu: f64) {
+        let nw = self.dw.len();
+        self.dw.copy_from_slice(&sol[..nw]);
+        self.dlam.copy_from_slice(&sol[nw..]);
+        let b = &it.bounds;
+        for i in 0..nw {
+            self.dzl[i] = if b.has_lower[i] {
+                let s = it.w[i] - b.lower[i];
+                (mu - it.zl[i] * (s + self.dw[i])) / s
+            } else {
+                0.0
+            };
+            self.dzu[i] = if b.has_upper[i] {
+                let s = b.upper[i] - it.w[i];
+                (mu - it.zu[i] * (s - self.dw[i])) / s
+            } else {
+                0.0
+            };
+        }
+    }
+
+    /// Largest step in `(0, 1]` along `dw` keeping every bound slack above `(1 − τ)` of its
+    /// value (the fraction to the boundary).
+    pub(crate) fn max_primal_step(dw: &[f64], it: &Iterate, tau: f64) -> f64 {
+        let b = &it.bounds;
+        let mut a = 1.0f64;
+        for i in 0..it.nw() {
+            if b.has_lower[i] && dw[i] < 0.0 {
+                a = a.min(-tau * (it.w[i] - b.lower[i]) / dw[i]);
+            }
+            if b.has_upper[i] && dw[i] > 0.0 {
+                a = a.min(tau * (b.upper[i] - it.w[i]) / dw[i]);
+            }
+        }
+        a
+    }
+
+    /// Largest step in `(0, 1]` along `dz` keeping the bound multipliers above `(1 − τ)` of
+    /// their values.
+    pub(crate) fn max_dual_step(&self, it: &Iterate, tau: f64) -> f64 {
+        let mut a = 1.0f64;
+        for i in 0..it.nw() {
+            if it.bounds.has_lower[i] && self.dzl[i] < 0.0 {
+                a = a.min(-tau * it.zl[i] / self.dzl[i]);
+            }
+            if it.bounds.has_upper[i] && self.dzu[i] < 0.0 {
+                a = a.min(-tau * it.zu[i] / self.dzu[i]);
+            }
+        }
+        a
+    }
+}

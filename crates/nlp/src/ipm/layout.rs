@@ -1,0 +1,316 @@
+//! The problem in internal form and the bounds of its iterate (IPOPT's `IpTNLPAdapter`, which
+//! adds the slacks and holds variables with equal bounds fixed, and the bound relaxation of
+//! `IpOrigIpoptNLP`).
+//!
+//! Each inequality constraint `g_L ≤ g_j(x) ≤ g_U` gets a slack `s`, so that the iterate is
+//! `w = (x, s)` with bounds `w_L ≤ w ≤ w_U` and the constraints are `c̃(w) = 0`, where
+//! `c̃_j = g_j − g_L,j` for equalities and `c̃_j = g_j − s_k` for inequalities. Variables whose
+//! bounds coincide are held fixed (IPOPT's `make_parameter`).
+
+// Index loops over several parallel arrays read more clearly than zipped iterators here.
+#![allow(clippy::needless_range_loop)]
+
+use crate::{Options, Problem};
+
+/// Bounds beyond this magnitude are treated as absent (IPOPT's `nlp_lower_bound_inf`).
+pub(crate) const INF_BOUND: f64 = 1e19;
+
+/// Weight of the linear damping term of one-sided bounds in the barrier function (`κ_d`).
+const KAPPA_D: f64 = 1e-5;
+
+/// Structure of the problem in internal form.
+pub(crate) struct Layout {
+    pub n: usize,
+    pub m: usize,
+    /// Constraint index of each slack.
+    pub ineq: Vec<usize>,
+    /// Slack index of each constraint (`usize::MAX` for equalities).
+    pub slack_of: Vec<usize>,
+    pub fixed: Vec<bool>,
+    /// Some variable is fixed by equal bounds (its rows and columns are masked in the KKT).
+    pub any_fixed: bool,
+    pub jac_rows: Vec<usize>,
+    pub jac_cols: Vec<usize>,
+    pub hess_rows: Vec<usize>,
+    pub hess_cols: Vec<usize>,
+    /// Original (scaled, unrelaxed) bounds.
+    pub x_lower: Vec<f64>,
+    pub x_upper: Vec<f64>,
+    pub g_lower: Vec<f64>,
+    pub g_upper: Vec<f64>,
+}
+
+impl Layout {
+    pub(crate) fn nw(&self) -> usize {
+        self.n + self.ineq.len()
+    }
+
+    /// `c̃(w)` from `g(x)` and the slacks.
+    pub(crate) fn residual(&self, w: &[f64], g: &[f64], c: &mut [f64]) {
+        for j in 0..self.m {
+            let k = self.slack_of[j];
+            c[j] = if k == usize::MAX {
+                g[j] - self.g_lower[j]
+            } else {
+                g[j] - w[self.n + k]
+            };
+        }
+    }
+
+    /// The same layout with constraint `j` (and its bounds) multiplied by `con_scale[j] > 0`.
+    pub(crate) fn scaled(&self, con_scale: &[f64]) -> Self {
+        let scale = |b: &[f64]| b.iter().zip(con_scale).map(|(v, s)| v * s).collect();
+        Self {
+            ineq: self.ineq.clone(),
+            slack_of: self.slack_of.clone(),
+            fixed: self.fixed.clone(),
+            jac_rows: self.jac_rows.clone(),
+            jac_cols: self.jac_cols.clone(),
+            hess_rows: self.hess_rows.clone(),
+            hess_cols: self.hess_cols.clone(),
+            x_lower: self.x_lower.clone(),
+            x_upper: self.x_upper.clone(),
+            g_lower: scale(&self.g_lower),
+            g_upper: scale(&self.g_upper),
+            ..*self
+        }
+    }
+
+    /// Reads and checks the problem's dimensions, bounds and structures.
+    pub(crate) fn new<P: Problem + ?Sized>(p: &P) -> Result<Self, String> {
+        let n = p.num_variables();
+        let m = p.num_constraints();
+        let mut x_lower = vec![0.0; n];
+        let mut x_upper = vec![0.0; n];
+        let mut g_lower = vec![0.0; m];
+        let mut g_upper = vec![0.0; m];
+        p.bounds(&mut x_lower, &mut x_upper, &mut g_lower, &mut g_upper);
+        for v in x_lower.iter_mut().chain(g_lower.iter_mut()) {
+            if *v <= -INF_BOUND {
+                *v = f64::NEG_INFINITY;
+            }
+        }
+        for v in x_upper.iter_mut().chain(g_upper.iter_mut()) {
+            if *v >= INF_BOUND {
+                *v = f64::INFINITY;
+            }
+        }
+        for i in 0..n {
+            if x_lower[i].is_nan() || x_upper[i].is_nan() || x_lower[i] > x_upper[i] {
+                return Err(format!(
+                    "variable {i} has bounds [{}, {}]",
+                    x_lower[i], x_upper[i]
+                ));
+            }
+            if x_lower[i] == f64::INFINITY || x_upper[i] == f64::NEG_INFINITY {
+                return Err(format!("variable {i} has an infinite bound on the wrong side"));
+            }
+        }
+        let mut ineq = Vec::new();
+        let mut slack_of = vec![usize::MAX; m];
+        for j in 0..m {
+            if g_lower[j].is_nan() || g_upper[j].is_nan() || g_lower[j] > g_upper[j] {
+                return Err(format!(
+                    "constraint {j} has bounds [{}, {}]",
+                    g_lower[j], g_upper[j]
+                ));
+            }
+            if g_lower[j] != g_upper[j] {
+                slack_of[j] = ineq.len();
+                ineq.push(j);
+            } else if !g_lower[j].is_finite() {
+                return Err(format!("equality constraint {j} has an infinite right-hand side"));
+            }
+        }
+        let fixed: Vec<bool> = (0..n).map(|i| x_lower[i] == x_upper[i]).collect();
+        let any_fixed = fixed.iter().any(|&f| f);
+        let (jac_rows, jac_cols): (Vec<_>, Vec<_>) = p.jacobian_structure().into_iter().unzip();
+        let (hess_rows, hess_cols): (Vec<_>, Vec<_>) = p.hessian_structure().into_iter().unzip();
+        if let Some(k) = (0..jac_rows.len()).find(|&k| jac_rows[k] >= m || jac_cols[k] >= n) {
+            return Err(format!(
+                "Jacobian entry ({}, {}) out of range",
+                jac_rows[k], jac_cols[k]
+            ));
+        }
+        if let Some(k) = (0..hess_rows.len()).find(|&k| hess_rows[k] >= n || hess_cols[k] > hess_rows[k]) {
+            return Err(format!(
+                "Hessian entry ({}, {}) is out of range or not in the lower triangle",
+                hess_rows[k], hess_cols[k]
+            ));
+        }
+        Ok(Self {
+            n,
+            m,
+            ineq,
+            slack_of,
+            fixed,
+            any_fixed,
+            jac_rows,
+            jac_cols,
+            hess_rows,
+            hess_cols,
+            x_lower,
+            x_upper,
+            g_lower,
+            g_upper,
+        })
+    }
+
+    /// The KKT structure (lower triangle) in the order the Newton system fills its values:
+    /// Hessian, Jacobian, slack columns (−1), then every diagonal.
+    pub(crate) fn kkt_structure(&self) -> (usize, Vec<usize>, Vec<usize>) {
+        let nw = self.nw();
+        let dim = nw + self.m;
+        let cap = self.hess_rows.len() + self.jac_rows.len() + self.ineq.len() + dim;
+        let mut rows = Vec::with_capacity(cap);
+        let mut cols = Vec::with_capacity(cap);
+        rows.extend_from_slice(&self.hess_rows);
+        cols.extend_from_slice(&self.hess_cols);
+        rows.extend(self.jac_rows.iter().map(|r| nw + r));
+        cols.extend_from_slice(&self.jac_cols);
+        for (k, &j) in self.ineq.iter().enumerate() {
+            rows.push(nw + j);
+            cols.push(self.n + k);
+        }
+        rows.extend(0..dim);
+        cols.extend(0..dim);
+        (dim, rows, cols)
+    }
+}
+
+/// Bounds of the internal iterate `w = (x, s)`, relaxed; fixed variables have none.
+pub(crate) struct Bounds {
+    pub lower: Vec<f64>,
+    pub upper: Vec<f64>,
+    pub has_lower: Vec<bool>,
+    pub has_upper: Vec<bool>,
+}
+
+impl Bounds {
+    /// The bounds of `lay`'s iterate, relaxed as IPOPT does (`bound_relax_factor`) but never by
+    /// more than a tenth of the constraint tolerance, so that a point on a relaxed bound still
+    /// satisfies the original one. `con_scale` scales the tolerance of each slack's constraint.
+    pub(crate) fn relaxed(lay: &Layout, o: &Options, con_scale: &[f64]) -> Self {
+        let (n, nw) = (lay.n, lay.nw());
+        let mut lower = vec![f64::NEG_INFINITY; nw];
+        let mut upper = vec![f64::INFINITY; nw];
+        let mut has_lower = vec![false; nw];
+        let mut has_upper = vec![false; nw];
+        let relax = |b: f64, scale: f64| {
+            (o.bound_relax_factor * b.abs().max(1.0)).min(0.1 * o.constr_viol_tol * scale)
+        };
+        for i in 0..n {
+            if lay.fixed[i] {
+                continue;
+            }
+            if lay.x_lower[i].is_finite() {
+                has_lower[i] = true;
+                lower[i] = lay.x_lower[i] - relax(lay.x_lower[i], 1.0);
+            }
+            if lay.x_upper[i].is_finite() {
+                has_upper[i] = true;
+                upper[i] = lay.x_upper[i] + relax(lay.x_upper[i], 1.0);
+            }
+        }
+        for (k, &j) in lay.ineq.iter().enumerate() {
+            let i = n + k;
+            let cs = con_scale.get(j).copied().unwrap_or(1.0);
+            if lay.g_lower[j].is_finite() {
+                has_lower[i] = true;
+                lower[i] = lay.g_lower[j] - relax(lay.g_lower[j], cs);
+            }
+            if lay.g_upper[j].is_finite() {
+                has_upper[i] = true;
+                upper[i] = lay.g_upper[j] + relax(lay.g_upper[j], cs);
+            }
+        }
+        Self {
+            lower,
+            upper,
+            has_lower,
+            has_upper,
+        }
+    }
+
+    /// The barrier function `f − μ Σ ln(slacks) + κ_d μ Σ (one-sided slacks)`.
+    pub(crate) fn barrier(&self, f: f64, w: &[f64], mu: f64) -> f64 {
+        let mut phi = f;
+        for i in 0..w.len() {
+            let (hl, hu) = (self.has_lower[i], self.has_upper[i]);
+            if hl {
+                let d = w[i] - self.lower[i];
+                phi -= mu * d.ln();
+                if !hu {
+                    phi += KAPPA_D * mu * d;
+                }
+            }
+            if hu {
+                let d = self.upper[i] - w[i];
+                phi -= mu * d.ln();
+                if !hl {
+                    phi += KAPPA_D * mu * d;
+                }
+            }
+        }
+        phi
+    }
+
+    /// `∇φ_μ` over `w` into `out`, from the objective gradient `grad` over `x` (zero at fixed
+    /// variables).
+    pub(crate) fn barrier_gradient(&self, lay: &Layout, grad: &[f64], w: &[f64], mu: f64, out: &mut [f64]) {
+        let n = lay.n;
+        for i in 0..out.len() {
+            let mut v = if i < n { grad[i] } else { 0.0 };
+            let (hl, hu) = (self.has_lower[i], self.has_upper[i]);
+            if hl {
+                v -= mu / (w[i] - self.lower[i]);
+                if !hu {
+                    v += KAPPA_D * mu;
+                }
+            }
+            if hu {
+                v += mu / (self.upper[i] - w[i]);
+                if !hl {
+                    v -= KAPPA_D * mu;
+                }
+            }
+            if i < n && lay.fixed[i] {
+                v = 0.0;
+            }
+            out[i] = v;
+        }
+    }
+
+    /// Mean complementarity `(w − w_L)ᵀz_L + (w_U − w)ᵀz_U` over the bounds (`None` without
+    /// bounds).
+    pub(crate) fn average_complementarity(&self, w: &[f64], zl: &[f64], zu: &[f64]) -> Option<f64> {
+        let (mut sum, mut count) = (0.0, 0usize);
+        for i in 0..w.len() {
+            if self.has_lower[i] {
+                sum += (w[i] - self.lower[i]) * zl[i];
+                count += 1;
+            }
+            if self.has_upper[i] {
+                sum += (self.upper[i] - w[i]) * zu[i];
+                count += 1;
+            }
+        }
+        (count > 0).then(|| sum / count as f64)
+    }
+}
+
+/// Unscaled constraint violation (max norm, bounds included) of the original problem at `x`
+/// with the scaled constraint values `g`.
+pub(crate) fn unscaled_violation(lay: &Layout, con_scale: &[f64], x: &[f64], g: &[f64]) -> f64 {
+    let mut v = 0.0f64;
+    for i in 0..lay.n {
+        v = v.max(lay.x_lower[i] - x[i]).max(x[i] - lay.x_upper[i]);
+    }
+    for j in 0..lay.m {
+        let s = con_scale.get(j).copied().unwrap_or(1.0);
+        v = v
+            .max((lay.g_lower[j] - g[j]) / s)
+            .max((g[j] - lay.g_upper[j]) / s);
+    }
+    v.max(0.0)
+}

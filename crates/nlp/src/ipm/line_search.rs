@@ -1,0 +1,265 @@
+//! The backtracking line search with second-order corrections, and the move to the accepted
+//! trial point (IPOPT's `IpBacktrackingLineSearch`, with the dual step and the `κ_Σ` safeguard
+//! of `IpIpoptAlg`'s `AcceptTrialPoint`; Wächter & Biegler 2006, sections 2.3 and 2.4).
+
+// Index loops over several parallel arrays read more clearly than zipped iterators here.
+#![allow(clippy::needless_range_loop)]
+
+use super::filter::{theta, FilterAcceptor, StepKind};
+use super::iterate::{evaluate_fg, Direction, Iterate};
+use super::newton::NewtonSystem;
+use crate::kkt::KktSolver;
+use crate::{Problem, Statistics};
+
+const KAPPA_SIGMA: f64 = 1e10;
+const KAPPA_SOC: f64 = 0.99;
+const MAX_SOC: usize = 4;
+const TINY_STEP_MAX_INFEASIBILITY: f64 = 1e-4;
+/// Backtracking halves the step at most this many times.
+const MAX_TRIALS: usize = 60;
+
+/// Where a line search starts: the iterate, its direction and what the search needs of the
+/// other parts of the algorithm.
+pub(crate) struct SearchFrom<'c, 'a, K: KktSolver + ?Sized> {
+    pub it: &'c mut Iterate<'a>,
+    pub dir: &'c mut Direction,
+    /// For second-order corrections; holds the factorization of the direction's matrix.
+    pub newton: &'c mut NewtonSystem<'a, K>,
+    pub filter: &'c mut FilterAcceptor,
+    pub mu: f64,
+    pub tau: f64,
+    /// `θ` and `φ_μ` at the iterate.
+    pub theta: f64,
+    pub phi: f64,
+}
+
+/// A step taken.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Step {
+    pub alpha_primal: f64,
+    pub alpha_dual: f64,
+    /// Trial points evaluated, second-order corrections included.
+    pub trials: usize,
+}
+
+/// The trial point's work space and the line search's memory between iterations.
+pub(crate) struct LineSearch {
+    w_t: Vec<f64>,
+    g_t: Vec<f64>,
+    c_t: Vec<f64>,
+    c_soc: Vec<f64>,
+    /// Consecutive tiny steps (the monotone barrier update decreases `μ` after two).
+    tiny_steps: usize,
+    /// The last step moved the iterate but its derivatives failed to evaluate.
+    derivatives_failed: bool,
+}
+
+impl LineSearch {
+    pub(crate) fn new(nw: usize, m: usize) -> Self {
+        Self {
+            w_t: vec![0.0; nw],
+            g_t: vec![0.0; m],
+            c_t: vec![0.0; m],
+            c_soc: vec![0.0; m],
+            tiny_steps: 0,
+            derivatives_failed: false,
+        }
+    }
+
+    /// The trial point's constraint values, as work space for the initialization.
+    pub(crate) fn trial_g(&mut self) -> &mut [f64] {
+        &mut self.g_t
+    }
+
+    pub(crate) fn tiny_steps(&self) -> usize {
+        self.tiny_steps
+    }
+
+    /// The barrier parameter decreased: count tiny steps afresh.
+    pub(crate) fn reset_tiny_steps(&mut self) {
+        self.tiny_steps = 0;
+    }
+
+    /// Whether the last step moved to a point where the derivatives failed to evaluate.
+    pub(crate) fn derivatives_failed(&self) -> bool {
+        self.derivatives_failed
+    }
+
+    /// Filter line search with second-order corrections. On success the iterate has moved and
+    /// been re-evaluated; `None` calls for the restoration phase.
+    pub(crate) fn search<P: Problem + ?Sized, K: KktSolver + ?Sized>(
+        &mut self,
+        p: &mut P,
+        stats: &mut Statistics,
+        cx: &mut SearchFrom<'_, '_, K>,
+    ) -> Option<Step> {
+        let it = &*cx.it;
+        let (nw, n, m) = (it.nw(), it.lay.n, it.lay.m);
+        let alpha_max = Direction::max_primal_step(&cx.dir.dw, it, cx.tau);
+        let gd: f64 = it.grad_phi.iter().zip(&cx.dir.dw).map(|(a, b)| a * b).sum();
+        // Tiny steps at a nearly feasible point: accept without search (IPOPT's tiny_step_tol);
+        // at an infeasible one a null step means the linearization is stuck: restore instead.
+        let nearly_feasible = it.cres.iter().all(|c| c.abs() <= TINY_STEP_MAX_INFEASIBILITY);
+        let tiny = nearly_feasible
+            && cx
+                .dir
+                .dw
+                .iter()
+                .zip(&it.w)
+                .all(|(d, w)| d.abs() <= 10.0 * f64::EPSILON * (1.0 + w.abs()));
+        let alpha_min = cx.filter.alpha_min(cx.theta, gd);
+        let mut alpha = alpha_max;
+        let mut trials = 0usize;
+        loop {
+            trials += 1;
+            let it = &*cx.it;
+            for i in 0..nw {
+                self.w_t[i] = it.w[i] + alpha * cx.dir.dw[i];
+            }
+            let passed = if tiny {
+                self.tiny_steps += 1;
+                evaluate_fg(p, stats, &self.w_t, n, &mut self.g_t).map(|f| (f, StepKind::HType))
+            } else {
+                self.try_point(p, stats, cx, alpha, gd)
+            };
+            if let Some((f_t, kind)) = passed {
+                if !tiny {
+                    self.tiny_steps = 0;
+                }
+                cx.filter.taken(kind, cx.theta, cx.phi);
+                // (The log has always shown one trial here.)
+                return self.accept(p, stats, cx, f_t, alpha).map(|alpha_dual| Step {
+                    alpha_primal: alpha,
+                    alpha_dual,
+                    trials: 1,
+                });
+            }
+            if trials == 1 && m > 0 && theta(&self.c_t) >= cx.theta {
+                if let Some(step) = self.second_order_correction(p, stats, cx, alpha, gd) {
+                    return Some(step);
+                }
+            }
+            alpha *= 0.5;
+            if alpha < alpha_min || trials > MAX_TRIALS {
+                return None;
+            }
+        }
+    }
+
+    /// Evaluates the trial point `w_t` and applies the filter test. Returns the objective and
+    /// the kind of step, if it passes.
+    fn try_point<P: Problem + ?Sized, K: KktSolver + ?Sized>(
+        &mut self,
+        p: &mut P,
+        stats: &mut Statistics,
+        cx: &SearchFrom<'_, '_, K>,
+        alpha: f64,
+        gd: f64,
+    ) -> Option<(f64, StepKind)> {
+        let it = &*cx.it;
+        let Some(f_t) = evaluate_fg(p, stats, &self.w_t, it.lay.n, &mut self.g_t) else {
+            self.c_t.fill(f64::INFINITY);
+            return None;
+        };
+        it.lay.residual(&self.w_t, &self.g_t, &mut self.c_t);
+        let theta_t = theta(&self.c_t);
+        let phi_t = it.bounds.barrier(f_t, &self.w_t, cx.mu);
+        cx.filter
+            .test(alpha, cx.theta, cx.phi, gd, theta_t, phi_t)
+            .map(|kind| (f_t, kind))
+    }
+
+    /// Second-order corrections of the first trial step `alpha`, whose violation did not
+    /// decrease.
+    fn second_order_correction<P: Problem + ?Sized, K: KktSolver + ?Sized>(
+        &mut self,
+        p: &mut P,
+        stats: &mut Statistics,
+        cx: &mut SearchFrom<'_, '_, K>,
+        alpha: f64,
+        gd: f64,
+    ) -> Option<Step> {
+        let (nw, n, m) = (cx.it.nw(), cx.it.lay.n, cx.it.lay.m);
+        for j in 0..m {
+            self.c_soc[j] = alpha * cx.it.cres[j] + self.c_t[j];
+        }
+        let mut theta_old = theta(&self.c_t);
+        for k in 0..MAX_SOC {
+            cx.newton.set_rhs(cx.it, Some(&self.c_soc));
+            if cx.newton.solve_refined(stats).is_err() {
+                return None;
+            }
+            let it = &*cx.it;
+            let dw_soc = &cx.newton.sol[..nw];
+            let a_soc = Direction::max_primal_step(dw_soc, it, cx.tau);
+            for i in 0..nw {
+                self.w_t[i] = it.w[i] + a_soc * dw_soc[i];
+            }
+            let f_t = evaluate_fg(p, stats, &self.w_t, n, &mut self.g_t)?;
+            it.lay.residual(&self.w_t, &self.g_t, &mut self.c_t);
+            let theta_t = theta(&self.c_t);
+            let phi_t = it.bounds.barrier(f_t, &self.w_t, cx.mu);
+            if let Some(kind) = cx.filter.test(alpha, cx.theta, cx.phi, gd, theta_t, phi_t) {
+                cx.filter.taken(kind, cx.theta, cx.phi);
+                cx.dir.unpack(&cx.newton.sol, cx.it, cx.mu);
+                // The first trial point and the corrections up to this one.
+                let trials = k + 2;
+                return self.accept(p, stats, cx, f_t, a_soc).map(|alpha_dual| Step {
+                    alpha_primal: a_soc,
+                    alpha_dual,
+                    trials,
+                });
+            }
+            if theta_t > KAPPA_SOC * theta_old {
+                return None;
+            }
+            theta_old = theta_t;
+            for j in 0..m {
+                self.c_soc[j] = a_soc * self.c_soc[j] + self.c_t[j];
+            }
+        }
+        None
+    }
+
+    /// Moves to `w_t` (already evaluated: `f_t`, `g_t`) with primal step `alpha`, updates the
+    /// multipliers with the largest dual step and the `κ_Σ` safeguard, and evaluates the
+    /// derivatives there. Returns the dual step, or `None` if the derivatives failed.
+    fn accept<P: Problem + ?Sized, K: KktSolver + ?Sized>(
+        &mut self,
+        p: &mut P,
+        stats: &mut Statistics,
+        cx: &mut SearchFrom<'_, '_, K>,
+        f_t: f64,
+        alpha: f64,
+    ) -> Option<f64> {
+        let (it, dir, mu) = (&mut *cx.it, &*cx.dir, cx.mu);
+        let alpha_du = dir.max_dual_step(it, cx.tau);
+        self.derivatives_failed = false;
+        std::mem::swap(&mut it.w, &mut self.w_t);
+        std::mem::swap(&mut it.g, &mut self.g_t);
+        it.f = f_t;
+        for j in 0..it.lay.m {
+            it.lam[j] += alpha * dir.dlam[j];
+        }
+        let b = &it.bounds;
+        for i in 0..it.w.len() {
+            if b.has_lower[i] {
+                let s = it.w[i] - b.lower[i];
+                let z = it.zl[i] + alpha_du * dir.dzl[i];
+                it.zl[i] = z.min(KAPPA_SIGMA * mu / s).max(mu / (KAPPA_SIGMA * s));
+            }
+            if b.has_upper[i] {
+                let s = b.upper[i] - it.w[i];
+                let z = it.zu[i] + alpha_du * dir.dzu[i];
+                it.zu[i] = z.min(KAPPA_SIGMA * mu / s).max(mu / (KAPPA_SIGMA * s));
+            }
+        }
+        it.lay.residual(&it.w, &it.g, &mut it.cres);
+        it.invalidate_duals();
+        if !it.evaluate_derivatives(p, stats) {
+            self.derivatives_failed = true;
+            return None;
+        }
+        Some(alpha_du)
+    }
+}

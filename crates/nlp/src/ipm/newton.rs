@@ -1,0 +1,230 @@
+//! The Newton system of the primal-dual equations: assembly of the KKT matrix, its
+//! factorization with inertia correction, and solves with iterative refinement (IPOPT's
+//! `IpPDFullSpaceSolver` with `IpStdAugSystemSolver`).
+
+// Index loops over several parallel arrays read more clearly than zipped iterators here.
+#![allow(clippy::needless_range_loop)]
+
+use std::time::Instant;
+
+use super::iterate::Iterate;
+use super::layout::Layout;
+use super::max_abs;
+use super::perturbation::{Perturbation, PerturbationHandler};
+use crate::kkt::{Inertia, KktSolver, LinearSolverError};
+use crate::Statistics;
+
+const MAX_REFINEMENT: usize = 10;
+const RESIDUAL_RATIO_MAX: f64 = 1e-10;
+const RESIDUAL_RATIO_SINGULAR: f64 = 1e-5;
+
+/// The KKT matrix `[W + Σ + δ_w I, Ãᵀ; Ã, −δ_c I]` (lower triangle, in the order of
+/// [`Layout::kkt_structure`]), its factorization and the right-hand side and solution of one
+/// system. Everything is allocated in [`NewtonSystem::new`].
+pub(crate) struct NewtonSystem<'a, K: KktSolver + ?Sized> {
+    kkt: &'a mut K,
+    rows: Vec<usize>,
+    cols: Vec<usize>,
+    vals: Vec<f64>,
+    /// Right-hand side, set by [`NewtonSystem::set_rhs`] (or directly).
+    pub rhs: Vec<f64>,
+    /// Solution of the last [`NewtonSystem::solve_refined`].
+    pub sol: Vec<f64>,
+    res: Vec<f64>,
+    cor: Vec<f64>,
+    /// `‖K‖∞` of the assembled matrix, once a solve needed it.
+    norm: Option<f64>,
+}
+
+impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
+    /// `kkt` must already have analysed `lay.kkt_structure()`.
+    pub(crate) fn new(kkt: &'a mut K, lay: &Layout) -> Self {
+        let (dim, rows, cols) = lay.kkt_structure();
+        let nnz = rows.len();
+        Self {
+            kkt,
+            rows,
+            cols,
+            vals: vec![0.0; nnz],
+            rhs: vec![0.0; dim],
+            sol: vec![0.0; dim],
+            res: vec![0.0; dim],
+            cor: vec![0.0; dim],
+            norm: None,
+        }
+    }
+
+    /// Fills the KKT values at `it`: `[W + Σ + δ_w I, Ãᵀ; Ã, −δ_c I]`, or `[I, Ãᵀ; Ã, 0]`
+    /// (`identity_block`) for the least-squares multipliers.
+    pub(crate) fn assemble(
+        &mut self,
+        it: &Iterate,
+        d: Perturbation,
+        identity_block: bool,
+        stats: &mut Statistics,
+    ) {
+        let t = Instant::now();
+        let lay = it.lay;
+        let n = lay.n;
+        let nw = it.nw();
+        let nh = it.hess.len();
+        let nj = it.jac.len();
+        self.norm = None;
+        let v = &mut self.vals;
+        if identity_block {
+            v[..nh].fill(0.0);
+        } else {
+            v[..nh].copy_from_slice(&it.hess);
+        }
+        v[nh..nh + nj].copy_from_slice(&it.jac);
+        if lay.any_fixed {
+            for k in 0..nh {
+                if lay.fixed[lay.hess_rows[k]] || lay.fixed[lay.hess_cols[k]] {
+                    v[k] = 0.0;
+                }
+            }
+            for k in 0..nj {
+                if lay.fixed[lay.jac_cols[k]] {
+                    v[nh + k] = 0.0;
+                }
+            }
+        }
+        let ns = lay.ineq.len();
+        v[nh + nj..nh + nj + ns].fill(-1.0);
+        let d0 = nh + nj + ns;
+        let b = &it.bounds;
+        for i in 0..nw {
+            v[d0 + i] = if (i < n && lay.fixed[i]) || identity_block {
+                1.0
+            } else {
+                let mut s = d.delta_w;
+                if b.has_lower[i] {
+                    s += it.zl[i] / (it.w[i] - b.lower[i]);
+                }
+                if b.has_upper[i] {
+                    s += it.zu[i] / (b.upper[i] - it.w[i]);
+                }
+                s
+            };
+        }
+        v[d0 + nw..].fill(-d.delta_c);
+        stats.assembly_seconds += t.elapsed().as_secs_f64();
+    }
+
+    /// Factorizes the assembled matrix.
+    pub(crate) fn factorize(&mut self, stats: &mut Statistics) -> Result<Inertia, LinearSolverError> {
+        let t = Instant::now();
+        stats.factorizations += 1;
+        let r = self.kkt.factorize(&self.vals);
+        stats.factor_seconds += t.elapsed().as_secs_f64();
+        r
+    }
+
+    /// Assembles and factorizes the Newton matrix at `it`, regularized by `handler` until the
+    /// inertia is `(nw, m, 0)`. `false` if no regularization gives it.
+    pub(crate) fn factorize_with_correction(
+        &mut self,
+        it: &Iterate,
+        handler: &mut PerturbationHandler,
+        mu: f64,
+        stats: &mut Statistics,
+    ) -> bool {
+        let (want_pos, want_neg) = (it.nw(), it.lay.m);
+        let mut d = handler.first(mu, want_neg > 0);
+        loop {
+            self.assemble(it, d, false, stats);
+            let (good, singular) = match self.factorize(stats) {
+                Ok(i) => (
+                    i.positive == want_pos && i.negative == want_neg && i.zero == 0,
+                    i.zero > 0,
+                ),
+                Err(_) => (false, true),
+            };
+            if good {
+                handler.succeeded();
+                return true;
+            }
+            match handler.next(singular) {
+                Some(next) => d = next,
+                None => return false,
+            }
+        }
+    }
+
+    /// Right-hand side `−(∇φ + Ãᵀλ; c)` at `it`, with `c = c̃(w)` or a second-order
+    /// correction's `c_soc`.
+    pub(crate) fn set_rhs(&mut self, it: &mut Iterate, c_soc: Option<&[f64]>) {
+        let nw = it.nw();
+        it.ensure_jtl();
+        let (top, bottom) = self.rhs.split_at_mut(nw);
+        for ((r, &g), &j) in top.iter_mut().zip(&it.grad_phi).zip(&it.jtl) {
+            *r = -g - j;
+        }
+        let c = c_soc.unwrap_or(&it.cres);
+        for (r, &cj) in bottom.iter_mut().zip(c) {
+            *r = -cj;
+        }
+    }
+
+    /// `res = rhs − K sol` over the assembled triplets.
+    fn residual(&mut self) {
+        let (res, sol) = (&mut self.res, &self.sol);
+        res.copy_from_slice(&self.rhs);
+        // The structure ends with the whole diagonal (see `Layout::kkt_structure`).
+        let d0 = self.vals.len() - res.len();
+        let (rows, cols, vals) = (&self.rows[..d0], &self.cols[..d0], &self.vals[..d0]);
+        for ((&r, &c), &v) in rows.iter().zip(cols).zip(vals) {
+            res[r] -= v * sol[c];
+            if r != c {
+                res[c] -= v * sol[r];
+            }
+        }
+        for ((ri, &v), &x) in res.iter_mut().zip(&self.vals[d0..]).zip(sol.iter()) {
+            *ri -= v * x;
+        }
+    }
+
+    /// Solves `K sol = rhs` with iterative refinement against the assembled matrix, until the
+    /// residual ratio `‖r‖ / (‖K‖‖sol‖ + ‖rhs‖)` is below IPOPT's `residual_ratio_max`.
+    pub(crate) fn solve_refined(&mut self, stats: &mut Statistics) -> Result<(), LinearSolverError> {
+        let t = Instant::now();
+        let r = self.solve_refined_inner();
+        stats.solve_seconds += t.elapsed().as_secs_f64();
+        r
+    }
+
+    fn solve_refined_inner(&mut self) -> Result<(), LinearSolverError> {
+        self.sol.copy_from_slice(&self.rhs);
+        self.kkt.solve(&mut self.sol)?;
+        let norm_k = *self.norm.get_or_insert_with(|| max_abs(&self.vals));
+        let norm_b = max_abs(&self.rhs);
+        let mut last = f64::INFINITY;
+        for step in 0..=MAX_REFINEMENT {
+            self.residual();
+            let r = max_abs(&self.res);
+            let norm_x = max_abs(&self.sol);
+            let ratio = r / (norm_k * norm_x + norm_b).max(f64::MIN_POSITIVE);
+            if !ratio.is_finite() {
+                return Err(LinearSolverError::Singular);
+            }
+            if ratio <= RESIDUAL_RATIO_MAX {
+                return Ok(());
+            }
+            if step == MAX_REFINEMENT || r > 0.5 * last {
+                // Refinement stalled: accept a reasonable solution, reject a bad one.
+                return if ratio <= RESIDUAL_RATIO_SINGULAR {
+                    Ok(())
+                } else {
+                    Err(LinearSolverError::Singular)
+                };
+            }
+            last = r;
+            self.cor.copy_from_slice(&self.res);
+            self.kkt.solve(&mut self.cor)?;
+            for (s, c) in self.sol.iter_mut().zip(&self.cor) {
+                *s += c;
+            }
+        }
+        Ok(())
+    }
+}
