@@ -14,12 +14,15 @@ fn main() -> Result<(), gait::GaitError> {
         let mut s = GaitSolver::new(model, &Transcription::default(), gait::default_solver_options())?;
         let g = s.solve(&p, &t)?;
         let mu = g.solver_stats.final_mu;
-        s.options_mut().tol = std::env::var("PTOL")
-            .ok()
-            .and_then(|t| t.parse().ok())
-            .unwrap_or(1e-10);
-        s.options_mut().max_iter = 30;
-        s.options_mut().print_log = std::env::var("LOG").is_ok();
+        s.set_options(nlp::Options {
+            tol: std::env::var("PTOL")
+                .ok()
+                .and_then(|t| t.parse().ok())
+                .unwrap_or(1e-10),
+            max_iter: 30,
+            print_log: std::env::var("LOG").is_ok(),
+            ..s.options().clone()
+        })?;
         let q = s.solve_warm(&p, &t, &g)?;
         println!(
             "{model}: {} {:.12} (mu {mu:e}) -> polish {} {:.12} in {} it (mu {:e})",

@@ -21,6 +21,9 @@ pub enum GaitError {
         /// Why the two gaits are incompatible.
         reason: String,
     },
+    /// The interior-point solver refuses its options.
+    #[error("invalid solver options: {0}")]
+    InvalidOptions(#[from] nlp::OptionsError),
 }
 
 impl GaitError {
@@ -29,6 +32,7 @@ impl GaitError {
         match self {
             GaitError::InvalidParameter { name, .. } => Some(name),
             GaitError::WarmStartMismatch { .. } => None,
+            GaitError::InvalidOptions(e) => Some(e.option()),
         }
     }
 }

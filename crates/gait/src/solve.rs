@@ -273,7 +273,7 @@ impl GaitSolver {
         };
         let mut me = Self {
             problem,
-            solver: nlp::Solver::new(options),
+            solver: nlp::Solver::new(options)?,
             exact,
             coarse: None,
         };
@@ -343,9 +343,14 @@ impl GaitSolver {
         &self.problem.lay.transcription
     }
 
-    /// Solver settings, to change between solves.
-    pub fn options_mut(&mut self) -> &mut nlp::Options {
-        self.solver.options_mut()
+    /// Solver settings.
+    pub fn options(&self) -> &nlp::Options {
+        self.solver.options()
+    }
+
+    /// Replace the solver settings between solves.
+    pub fn set_options(&mut self, options: nlp::Options) -> Result<(), GaitError> {
+        Ok(self.solver.set_options(options)?)
     }
 
     /// The program, set to the last gait solved or guessed.
@@ -370,7 +375,7 @@ impl GaitSolver {
     pub fn solve(&mut self, params: &ModelParams, targets: &GaitTargets) -> Result<SolvedGait, GaitError> {
         let budget = self.solver.options().clone();
         let result = self.solve_within(&budget, params, targets);
-        *self.solver.options_mut() = budget;
+        self.solver.set_options(budget)?;
         result
     }
 
@@ -384,11 +389,11 @@ impl GaitSolver {
         // Iterations and seconds of the attempts before the direct solve.
         let mut spent = (0, 0.0);
         if let Some(exact) = self.exact.as_mut() {
-            *exact.solver.options_mut() = budget.clone();
+            exact.solver.set_options(budget.clone())?;
             let first = exact.solve(params, targets)?;
             spent = (first.iterations, first.solve_seconds);
             if first.is_optimal() {
-                self.limit(budget, spent, usize::MAX);
+                self.limit(budget, spent, usize::MAX)?;
                 let mut g = self.solve_warm(params, targets, &first)?;
                 g.start = Start::Cold;
                 g.iterations += spent.0;
@@ -398,15 +403,14 @@ impl GaitSolver {
             }
         }
         if let Some(coarse) = self.coarse.as_mut() {
-            {
-                let o = coarse.solver.options_mut();
-                *o = budget.clone();
-                o.tol = o.tol.max(CONTINUATION_COARSE_TOL);
-            }
+            coarse.solver.set_options(nlp::Options {
+                tol: budget.tol.max(CONTINUATION_COARSE_TOL),
+                ..budget.clone()
+            })?;
             let first = coarse.solve(params, targets)?;
             spent = (first.iterations, first.solve_seconds);
             if matches!(first.status, Status::Optimal | Status::Acceptable) {
-                self.limit(budget, spent, CONTINUATION_MAX_ITER);
+                self.limit(budget, spent, CONTINUATION_MAX_ITER)?;
                 // A start that cannot be mapped is a failed attempt like any other.
                 if let Ok(mut g) = self.solve_warm(params, targets, &first) {
                     g.iterations += spent.0;
@@ -420,7 +424,7 @@ impl GaitSolver {
                 }
             }
         }
-        self.limit(budget, spent, usize::MAX);
+        self.limit(budget, spent, usize::MAX)?;
         self.set(params, targets)?;
         let clock = Instant::now();
         let sol = self.solver.solve(&mut self.problem);
@@ -433,10 +437,12 @@ impl GaitSolver {
 
     /// Set the solver to what is left of `budget`'s limits after `spent` (iterations,
     /// seconds), with at most `cap` iterations.
-    fn limit(&mut self, budget: &nlp::Options, spent: (usize, f64), cap: usize) {
-        let o = self.solver.options_mut();
-        o.max_iter = budget.max_iter.saturating_sub(spent.0).min(cap);
-        o.max_wall_time = (budget.max_wall_time - spent.1).max(0.0);
+    fn limit(&mut self, budget: &nlp::Options, spent: (usize, f64), cap: usize) -> Result<(), GaitError> {
+        Ok(self.solver.set_options(nlp::Options {
+            max_iter: budget.max_iter.saturating_sub(spent.0).min(cap),
+            max_wall_time: (budget.max_wall_time - spent.1).max(0.0),
+            ..self.solver.options().clone()
+        })?)
     }
 
     /// Solve warm-started from `from`, a gait with the same collocation method: of the same
@@ -469,13 +475,13 @@ impl GaitSolver {
             return Ok(None);
         }
         let saved = self.solver.options().clone();
-        {
-            let o = self.solver.options_mut();
-            o.tol = tol;
-            o.max_iter = POLISH_MAX_ITER;
-        }
+        self.solver.set_options(nlp::Options {
+            tol,
+            max_iter: POLISH_MAX_ITER,
+            ..saved.clone()
+        })?;
         let result = self.solve_warm(&gait.params, &gait.targets(), gait);
-        *self.solver.options_mut() = saved;
+        self.solver.set_options(saved)?;
         let mut q = result?;
         if !q.is_optimal() {
             return Ok(None);

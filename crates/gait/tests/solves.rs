@@ -258,7 +258,7 @@ fn zero_torque_equals_aslip(objective: Objective) {
             Objective::Smooth => Some(inner.warm_start_from(&aslip).unwrap()),
         };
         let mut zt = ZeroTorque { inner, torque };
-        let mut s = nlp::Solver::new(gait::default_solver_options());
+        let mut s = nlp::Solver::new(gait::default_solver_options()).unwrap();
         let sol = match &warm {
             None => s.solve(&mut zt),
             Some(w) => s.solve_warm(&mut zt, w),
@@ -612,7 +612,7 @@ fn the_iteration_limit_covers_every_stage() {
         );
         assert_eq!(g.status, nlp::Status::IterationLimit, "{model} {objective:?}");
         // The limit is the solver's again afterwards.
-        assert_eq!(s.options_mut().max_iter, 12);
+        assert_eq!(s.options().max_iter, 12);
     }
 }
 

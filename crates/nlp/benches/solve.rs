@@ -16,7 +16,9 @@ fn cold_solves(c: &mut Criterion) {
     for intervals in [100, 1000] {
         let n = ocp::VanDerPol::new(intervals).num_variables();
         // Say once what is being timed, so a failing solve is not mistaken for a fast one.
-        let sol = Solver::new(Options::default()).solve(&mut ocp::VanDerPol::new(intervals));
+        let sol = Solver::new(Options::default())
+            .expect("valid options")
+            .solve(&mut ocp::VanDerPol::new(intervals));
         eprintln!(
             "van der pol, {n} variables: {:?} after {} iterations, objective {:.8}",
             sol.status, sol.stats.iterations, sol.objective
@@ -24,7 +26,7 @@ fn cold_solves(c: &mut Criterion) {
         group.bench_function(format!("{n}_variables"), |b| {
             b.iter(|| {
                 let mut problem = ocp::VanDerPol::new(intervals);
-                let mut solver = Solver::new(Options::default());
+                let mut solver = Solver::new(Options::default()).expect("valid options");
                 std::hint::black_box(solver.solve(&mut problem))
             })
         });

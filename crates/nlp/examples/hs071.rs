@@ -116,7 +116,13 @@ fn main() {
         print_log: true,
         ..Options::default()
     };
-    let solution = Solver::new(options).solve(&mut problem);
+    let solution = match Solver::new(options) {
+        Ok(mut solver) => solver.solve(&mut problem),
+        Err(e) => {
+            eprintln!("options: {e}");
+            std::process::exit(1);
+        }
+    };
 
     println!("status:     {}", solution.status);
     println!("objective:  {:.10}", solution.objective);

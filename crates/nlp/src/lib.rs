@@ -14,6 +14,6 @@ mod solution;
 
 pub use ipm::{solve, Solver};
 pub use limits::Limits;
-pub use options::{LinearSolverKind, MuStrategy, Options};
+pub use options::{LinearSolverKind, MuStrategy, Options, OptionsError};
 pub use problem::{EvalError, EvalResult, Problem};
 pub use solution::{Solution, Statistics, Status, WarmStart};

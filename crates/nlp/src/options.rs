@@ -92,31 +92,96 @@ pub struct Options {
     pub print_log: bool,
 }
 
+/// A setting the solver refuses: one that would make the barrier update stall or the
+/// termination tests meaningless.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum OptionsError {
+    /// The option must be a positive, finite number.
+    #[error("{option} = {value} is not allowed: it must be positive and finite")]
+    NotPositive {
+        /// The option's field name in [`Options`].
+        option: &'static str,
+        /// The refused value.
+        value: f64,
+    },
+    /// The option must lie strictly between two numbers.
+    #[error("{option} = {value} is not allowed: it must lie in ({lower}, {upper})")]
+    OutsideInterval {
+        /// The option's field name in [`Options`].
+        option: &'static str,
+        /// The refused value.
+        value: f64,
+        /// Lower end of the allowed open interval.
+        lower: f64,
+        /// Upper end of the allowed open interval.
+        upper: f64,
+    },
+    /// The option must not be NaN.
+    #[error("{option} = {value} is not allowed: it must be a number of seconds (infinity for no limit)")]
+    NotANumber {
+        /// The option's field name in [`Options`].
+        option: &'static str,
+        /// The refused value.
+        value: f64,
+    },
+}
+
+impl OptionsError {
+    /// The field name of the refused option (`"tol"`, `"mu_init"`, …).
+    pub fn option(&self) -> &'static str {
+        match *self {
+            OptionsError::NotPositive { option, .. }
+            | OptionsError::OutsideInterval { option, .. }
+            | OptionsError::NotANumber { option, .. } => option,
+        }
+    }
+}
+
 impl Options {
-    /// Check the settings that would make the barrier update stall or the tests meaningless:
-    /// `Err` names the first bad one. [`crate::Solver`] reports such settings as
-    /// [`crate::Status::InvalidProblem`].
-    pub fn check(&self) -> Result<(), String> {
+    /// Checks the settings that would make the barrier update stall or the termination tests
+    /// meaningless; `Err` names the first bad one. [`crate::Solver::new`] and
+    /// [`crate::Solver::set_options`] refuse such settings.
+    pub fn check(&self) -> Result<(), OptionsError> {
         let positive = [
             ("tol", self.tol),
             ("mu_init", self.mu_init),
             ("mu_min", self.mu_min),
             ("barrier_tol_factor", self.barrier_tol_factor),
         ];
-        for (name, v) in positive {
-            if !(v > 0.0 && v.is_finite()) {
-                return Err(format!("{name} must be positive and finite, not {v}"));
+        for (option, value) in positive {
+            if !(value > 0.0 && value.is_finite()) {
+                return Err(OptionsError::NotPositive { option, value });
             }
         }
-        let k = self.mu_linear_decrease_factor;
-        if !(k > 0.0 && k < 1.0) {
-            return Err(format!("mu_linear_decrease_factor must lie in (0, 1), not {k}"));
+        let intervals = [
+            (
+                "mu_linear_decrease_factor",
+                self.mu_linear_decrease_factor,
+                0.0,
+                1.0,
+            ),
+            (
+                "mu_superlinear_decrease_power",
+                self.mu_superlinear_decrease_power,
+                1.0,
+                2.0,
+            ),
+        ];
+        for (option, value, lower, upper) in intervals {
+            if !(value > lower && value < upper) {
+                return Err(OptionsError::OutsideInterval {
+                    option,
+                    value,
+                    lower,
+                    upper,
+                });
+            }
         }
-        let t = self.mu_superlinear_decrease_power;
-        if !(t > 1.0 && t < 2.0) {
-            return Err(format!(
-                "mu_superlinear_decrease_power must lie in (1, 2), not {t}"
-            ));
+        if self.max_wall_time.is_nan() {
+            return Err(OptionsError::NotANumber {
+                option: "max_wall_time",
+                value: self.max_wall_time,
+            });
         }
         Ok(())
     }

@@ -41,7 +41,9 @@ fn stalled_solve_at_an_acceptable_point_is_acceptable() {
         tol: 1e-14,
         ..Options::default()
     };
-    let s = Solver::new(options.clone()).solve(&mut DefProblem::new(&noisy()));
+    let s = Solver::new(options.clone())
+        .unwrap()
+        .solve(&mut DefProblem::new(&noisy()));
     assert_eq!(s.status, Status::Acceptable, "{s:?}");
     assert!(!s.status.is_optimal());
     assert!(
@@ -57,7 +59,10 @@ fn stalled_solve_at_an_acceptable_point_is_acceptable() {
         ..options
     };
     assert_eq!(
-        Solver::new(never).solve(&mut DefProblem::new(&noisy())).status,
+        Solver::new(never)
+            .unwrap()
+            .solve(&mut DefProblem::new(&noisy()))
+            .status,
         Status::IterationLimit
     );
 }

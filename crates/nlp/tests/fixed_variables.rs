@@ -44,12 +44,16 @@ fn a_fixed_variable_stays_at_its_value() {
             linear_solver: kind,
             ..Options::default()
         };
-        let s = Solver::new(options.clone()).solve(&mut DefProblem::new(&coupled(Some(0.2))));
+        let s = Solver::new(options.clone())
+            .unwrap()
+            .solve(&mut DefProblem::new(&coupled(Some(0.2))));
         assert_eq!(s.status, Status::Optimal, "{kind:?}");
         assert_eq!(s.x[1], 0.2, "{kind:?}");
         assert!((s.x[0] - 0.8).abs() < 1e-7, "{kind:?}: {:?}", s.x);
         assert!((s.lambda[0] - 2.2).abs() < 1e-6, "{kind:?}: λ = {}", s.lambda[0]);
-        let free = Solver::new(options).solve(&mut DefProblem::new(&coupled(None)));
+        let free = Solver::new(options)
+            .unwrap()
+            .solve(&mut DefProblem::new(&coupled(None)));
         assert_eq!(free.status, Status::Optimal, "{kind:?}");
         assert!(
             (free.x[0] - 0.5).abs() < 1e-7 && (free.x[1] - 0.5).abs() < 1e-7,

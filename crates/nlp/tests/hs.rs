@@ -93,8 +93,12 @@ fn duplicate_structure_entries() {
             "{}: no repeated Hessian positions",
             def.name
         );
-        let a = nlp::Solver::new(nlp::Options::default()).solve(&mut kept);
-        let b = nlp::Solver::new(nlp::Options::default()).solve(&mut merged);
+        let a = nlp::Solver::new(nlp::Options::default())
+            .unwrap()
+            .solve(&mut kept);
+        let b = nlp::Solver::new(nlp::Options::default())
+            .unwrap()
+            .solve(&mut merged);
         let same_x =
             a.x.iter()
                 .zip(&b.x)
@@ -173,8 +177,12 @@ fn faster_barrier_update_reaches_the_same_optima() {
     };
     let (mut failures, mut changed) = (Vec::new(), 0);
     for def in hs::all().iter().filter(|d| !exceptions.contains(&d.name)) {
-        let base = nlp::Solver::new(nlp::Options::default()).solve(&mut DefProblem::new(def));
-        let sol = nlp::Solver::new(fast.clone()).solve(&mut DefProblem::new(def));
+        let base = nlp::Solver::new(nlp::Options::default())
+            .unwrap()
+            .solve(&mut DefProblem::new(def));
+        let sol = nlp::Solver::new(fast.clone())
+            .unwrap()
+            .solve(&mut DefProblem::new(def));
         if let Err(e) = common::verify_solution(def, &sol) {
             failures.push(format!("{}: {e}", def.name));
         }
@@ -194,7 +202,7 @@ fn faster_barrier_update_reaches_the_same_optima() {
 fn reused_solver_remembers_the_constraint_regularization() {
     let mut saved = 0;
     for def in hs::all() {
-        let mut solver = nlp::Solver::new(nlp::Options::default());
+        let mut solver = nlp::Solver::new(nlp::Options::default()).unwrap();
         let first = solver.solve(&mut DefProblem::new(&def));
         let second = solver.solve(&mut DefProblem::new(&def));
         assert_eq!(first.status, second.status, "{}", def.name);

@@ -218,7 +218,9 @@ fn infeasible_problems_are_never_optimal() {
         boxed_linear_system(),
         disc_and_half_plane(),
     ] {
-        let sol = nlp::Solver::new(nlp::Options::default()).solve(&mut DefProblem::new(&def));
+        let sol = nlp::Solver::new(nlp::Options::default())
+            .unwrap()
+            .solve(&mut DefProblem::new(&def));
         assert_ne!(
             sol.status,
             Status::Optimal,

@@ -171,7 +171,7 @@ fn allocations_for(kind: LinearSolverKind, max_iter: usize) -> (usize, usize) {
         linear_solver: kind,
         ..Options::default()
     };
-    let mut solver = Solver::new(options);
+    let mut solver = Solver::new(options).unwrap();
     let mut problem = Chain { links: 40 };
     let before = allocations();
     let solution = solver.solve(&mut problem);
@@ -206,7 +206,7 @@ fn iterations_allocate_nothing() {
 
 #[test]
 fn chain_converges() {
-    let mut solver = Solver::new(Options::default());
+    let mut solver = Solver::new(Options::default()).unwrap();
     let solution = solver.solve(&mut Chain { links: 40 });
     assert!(solution.status.is_optimal(), "{:?}", solution.status);
     assert!(solution.stats.primal_infeasibility <= 1e-9);

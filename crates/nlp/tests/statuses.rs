@@ -79,7 +79,7 @@ fn loose_tolerance_still_meets_the_complementarity_test() {
             max_iter: 200,
             ..Options::default()
         };
-        let s = Solver::new(options.clone()).solve(&mut bounded());
+        let s = Solver::new(options.clone()).unwrap().solve(&mut bounded());
         assert_eq!(s.status, Status::Optimal, "tol {tol}: {s:?}");
         assert!(
             s.stats.iterations < 50,
@@ -93,7 +93,7 @@ fn loose_tolerance_still_meets_the_complementarity_test() {
 
 #[test]
 fn bounded_problem_is_optimal() {
-    let s = Solver::new(Options::default()).solve(&mut bounded());
+    let s = Solver::new(Options::default()).unwrap().solve(&mut bounded());
     assert_eq!(s.status, Status::Optimal);
     // The cheaper variable carries the whole constraint: x = (1, 0), to within the final
     // barrier parameter's offset from the active bounds.
@@ -111,6 +111,7 @@ fn iteration_limit() {
         max_iter: 2,
         ..Options::default()
     })
+    .unwrap()
     .solve(&mut bounded());
     assert_eq!(s.status, Status::IterationLimit);
     assert_eq!(s.stats.iterations, 2);
@@ -122,6 +123,7 @@ fn time_limit() {
         max_wall_time: 0.0,
         ..Options::default()
     })
+    .unwrap()
     .solve(&mut bounded());
     assert_eq!(s.status, Status::TimeLimit);
 }
@@ -136,7 +138,7 @@ fn unbounded_problem_diverges() {
         upper: f64::INFINITY,
         ..bounded()
     };
-    let s = Solver::new(Options::default()).solve(&mut p);
+    let s = Solver::new(Options::default()).unwrap().solve(&mut p);
     assert_eq!(s.status, Status::Diverging, "{:?}", s.x);
 }
 
@@ -146,7 +148,7 @@ fn failing_evaluations_are_a_numerical_failure() {
         fail_objective: true,
         ..bounded()
     };
-    let s = Solver::new(Options::default()).solve(&mut p);
+    let s = Solver::new(Options::default()).unwrap().solve(&mut p);
     assert_eq!(s.status, Status::NumericalFailure);
 }
 
@@ -156,29 +158,58 @@ fn inconsistent_bounds_are_an_invalid_problem() {
         upper: 0.5,
         ..bounded()
     };
-    let s = Solver::new(Options::default()).solve(&mut p);
+    let s = Solver::new(Options::default()).unwrap().solve(&mut p);
     assert_eq!(s.status, Status::InvalidProblem);
 }
 
-/// Barrier settings that could never decrease `μ` are refused before any iteration.
+/// Settings that could never decrease `μ`, or make the tests meaningless, are refused by
+/// `Solver::new` and `set_options`, naming the option; `nlp::solve` reports them as invalid.
 #[test]
-fn bad_barrier_settings_are_invalid() {
-    for o in [
-        Options {
-            mu_linear_decrease_factor: 1.0,
-            ..Options::default()
-        },
-        Options {
-            mu_superlinear_decrease_power: 1.0,
-            ..Options::default()
-        },
-        Options {
-            tol: 0.0,
-            ..Options::default()
-        },
+fn bad_settings_are_refused_naming_the_option() {
+    for (o, option) in [
+        (
+            Options {
+                mu_linear_decrease_factor: 1.0,
+                ..Options::default()
+            },
+            "mu_linear_decrease_factor",
+        ),
+        (
+            Options {
+                mu_superlinear_decrease_power: 1.0,
+                ..Options::default()
+            },
+            "mu_superlinear_decrease_power",
+        ),
+        (
+            Options {
+                tol: 0.0,
+                ..Options::default()
+            },
+            "tol",
+        ),
+        (
+            Options {
+                max_wall_time: f64::NAN,
+                ..Options::default()
+            },
+            "max_wall_time",
+        ),
     ] {
-        assert!(o.check().is_err());
-        let s = Solver::new(o).solve(&mut bounded());
+        assert_eq!(o.check().map_err(|e| e.option()), Err(option));
+        let e = Solver::new(o.clone()).err().map(|e| (e.option(), e.to_string()));
+        assert!(
+            matches!(&e, Some((name, text)) if *name == option && text.starts_with(option)),
+            "{e:?}"
+        );
+        let mut solver = Solver::new(Options::default()).unwrap();
+        assert_eq!(solver.set_options(o.clone()).map_err(|e| e.option()), Err(option));
+        assert_eq!(
+            solver.options(),
+            &Options::default(),
+            "a refused setting leaves the solver's"
+        );
+        let s = nlp::solve(&mut bounded(), &o);
         assert_eq!(s.status, Status::InvalidProblem);
         assert_eq!(s.stats.iterations, 0);
     }

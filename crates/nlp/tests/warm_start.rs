@@ -43,7 +43,7 @@ fn cold_and_warm<P: Problem>(
     mu_strategy: MuStrategy,
     print_log: bool,
 ) -> (Solution, Solution, Solution) {
-    let mut solver = Solver::new(options(kind, mu_strategy, print_log));
+    let mut solver = Solver::new(options(kind, mu_strategy, print_log)).unwrap();
     let first = solver.solve(base);
     let cold = solver.solve(perturbed);
     let warm = solver.solve_warm(perturbed, &warm_from(&first));

@@ -22,7 +22,9 @@ use self::layout::{unscaled_violation, Layout};
 use self::resto::Restoration;
 use self::scaled::Scaled;
 use crate::kkt::{DenseBunchKaufman, KktSolver, LinearSolverError, SparseLdlt};
-use crate::{Limits, LinearSolverKind, Options, Problem, Solution, Statistics, Status, WarmStart};
+use crate::{
+    Limits, LinearSolverKind, Options, OptionsError, Problem, Solution, Statistics, Status, WarmStart,
+};
 
 /// A KKT solver with the structure it analysed.
 pub(crate) struct Analysis {
@@ -84,13 +86,14 @@ pub struct Solver {
 }
 
 impl Solver {
-    /// A solver with the given settings.
-    pub fn new(options: Options) -> Self {
-        Self {
+    /// A solver with the given settings, if the solver accepts them ([`Options::check`]).
+    pub fn new(options: Options) -> Result<Self, OptionsError> {
+        options.check()?;
+        Ok(Self {
             options,
             kkt: KktCache::default(),
             kkt_restoration: KktCache::default(),
-        }
+        })
     }
 
     /// The settings.
@@ -98,9 +101,11 @@ impl Solver {
         &self.options
     }
 
-    /// The settings, to change between solves.
-    pub fn options_mut(&mut self) -> &mut Options {
-        &mut self.options
+    /// Replaces the settings between solves; refused settings leave the current ones.
+    pub fn set_options(&mut self, options: Options) -> Result<(), OptionsError> {
+        options.check()?;
+        self.options = options;
+        Ok(())
     }
 
     /// Solve from the problem's initial point.
@@ -119,22 +124,7 @@ impl Solver {
         let n = problem.num_variables();
         let m = problem.num_constraints();
         let mut stats = Statistics::default();
-        let fail = |status: Status, stats: Statistics| Solution {
-            status,
-            x: vec![f64::NAN; n],
-            objective: f64::NAN,
-            g: vec![f64::NAN; m],
-            lambda: vec![0.0; m],
-            z_lower: vec![0.0; n],
-            z_upper: vec![0.0; n],
-            stats,
-        };
-        if let Err(e) = self.options.check() {
-            if self.options.print_log {
-                eprintln!("invalid options: {e}");
-            }
-            return fail(Status::InvalidProblem, stats);
-        }
+        let fail = |status: Status, stats: Statistics| failed(status, n, m, stats);
         let layout = match Layout::new(&*problem) {
             Ok(l) => l,
             Err(e) => {
@@ -308,9 +298,33 @@ fn warm_mu(layout: &Layout, w: &WarmStart, o: &Options) -> f64 {
     mean.max(o.mu_min).min(o.mu_init)
 }
 
-/// Solve `problem` once with `options` from its initial point.
+/// The solution of a solve that ended before it could iterate.
+fn failed(status: Status, n: usize, m: usize, stats: Statistics) -> Solution {
+    Solution {
+        status,
+        x: vec![f64::NAN; n],
+        objective: f64::NAN,
+        g: vec![f64::NAN; m],
+        lambda: vec![0.0; m],
+        z_lower: vec![0.0; n],
+        z_upper: vec![0.0; n],
+        stats,
+    }
+}
+
+/// Solve `problem` once with `options` from its initial point. Settings the solver refuses
+/// end with [`Status::InvalidProblem`] (the reason is printed when `print_log` is set).
 pub fn solve<P: Problem + ?Sized>(problem: &mut P, options: &Options) -> Solution {
-    Solver::new(options.clone()).solve(problem)
+    match Solver::new(options.clone()) {
+        Ok(mut solver) => solver.solve(problem),
+        Err(e) => {
+            if options.print_log {
+                eprintln!("invalid options: {e}");
+            }
+            let (n, m) = (problem.num_variables(), problem.num_constraints());
+            failed(Status::InvalidProblem, n, m, Statistics::default())
+        }
+    }
 }
 
 /// Largest absolute value of `v` (0 when empty; NaN entries are skipped, as by `f64::max`).

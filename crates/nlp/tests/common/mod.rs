@@ -344,7 +344,7 @@ pub fn solve(def: &Def, kind: LinearSolverKind, print_log: bool) -> Solution {
         print_log,
         ..Options::default()
     };
-    Solver::new(options).solve(&mut DefProblem::new(def))
+    Solver::new(options).unwrap().solve(&mut DefProblem::new(def))
 }
 
 /// Largest violation of bounds and constraints at `x`, each relative to `max(1, |bound|)`.
