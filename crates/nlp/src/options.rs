@@ -2,6 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::Limits;
+
 /// How the barrier parameter `μ` is driven to zero.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 pub enum MuStrategy {
@@ -142,8 +144,8 @@ impl Options {
     /// meaningless; `Err` names the first bad one. [`crate::Solver::new`] and
     /// [`crate::Solver::set_options`] refuse such settings.
     pub fn check(&self) -> Result<(), OptionsError> {
+        Limits::of(self).check()?;
         let positive = [
-            ("tol", self.tol),
             ("mu_init", self.mu_init),
             ("mu_min", self.mu_min),
             ("barrier_tol_factor", self.barrier_tol_factor),
@@ -176,12 +178,6 @@ impl Options {
                     upper,
                 });
             }
-        }
-        if self.max_wall_time.is_nan() {
-            return Err(OptionsError::NotANumber {
-                option: "max_wall_time",
-                value: self.max_wall_time,
-            });
         }
         Ok(())
     }

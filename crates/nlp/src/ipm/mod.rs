@@ -110,21 +110,38 @@ impl Solver {
 
     /// Solve from the problem's initial point.
     pub fn solve<P: Problem + ?Sized>(&mut self, problem: &mut P) -> Solution {
-        self.run(problem, None)
+        let limits = Limits::of(&self.options);
+        self.solve_with(problem, None, &limits)
     }
 
     /// Solve from a warm start (primal point, multipliers and barrier parameter), typically the
     /// solution of a neighbouring problem.
     pub fn solve_warm<P: Problem + ?Sized>(&mut self, problem: &mut P, warm: &WarmStart) -> Solution {
-        self.run(problem, Some(warm))
+        let limits = Limits::of(&self.options);
+        self.solve_with(problem, Some(warm), &limits)
     }
 
-    fn run<P: Problem + ?Sized>(&mut self, problem: &mut P, warm: Option<&WarmStart>) -> Solution {
+    /// Solve from a warm start or, with `None`, the problem's initial point, with this call's
+    /// tolerance and limits in place of the options' (the restoration phase's too). Limits the
+    /// solver refuses ([`Limits::check`]) end with [`Status::InvalidProblem`].
+    pub fn solve_with<P: Problem + ?Sized>(
+        &mut self,
+        problem: &mut P,
+        warm: Option<&WarmStart>,
+        limits: &Limits,
+    ) -> Solution {
         let start_time = Instant::now();
         let n = problem.num_variables();
         let m = problem.num_constraints();
         let mut stats = Statistics::default();
         let fail = |status: Status, stats: Statistics| failed(status, n, m, stats);
+        if let Err(e) = limits.check() {
+            if self.options.print_log {
+                eprintln!("invalid limits: {e}");
+            }
+            return fail(Status::InvalidProblem, stats);
+        }
+        let limits = *limits;
         let layout = match Layout::new(&*problem) {
             Ok(l) => l,
             Err(e) => {
@@ -154,7 +171,6 @@ impl Solver {
             .map(|i| x0[i].max(layout.x_lower[i]).min(layout.x_upper[i]))
             .collect();
         let opts = self.options.clone();
-        let limits = Limits::of(&opts);
         let mut scaled = Scaled::gradient_based(
             &mut *problem,
             &x_scale,
