@@ -93,6 +93,13 @@ pub struct Statistics {
     pub complementarity: f64,
     /// Final barrier parameter.
     pub final_mu: f64,
+    /// Evaluations that failed (a callback returned [`crate::EvalError`] or a non-finite
+    /// value), each of which made the solver back off: a trial point of the line search
+    /// refused, so that the step is shortened, or, where there is no step to shorten (the
+    /// start, the derivatives after a step, the Hessian), the end of the solve or the
+    /// restoration phase.
+    #[serde(default)]
+    pub eval_error_backoffs: usize,
 }
 
 /// The result of a solve: the final point, its multipliers and how the solve ended.

@@ -22,6 +22,14 @@ fn timed<T>(stats: &mut Statistics, f: impl FnOnce(&mut Statistics) -> T) -> T {
     r
 }
 
+/// Counts a failed evaluation: the caller backs off (a shorter step) or stops.
+fn counted(stats: &mut Statistics, ok: bool) -> bool {
+    if !ok {
+        stats.eval_error_backoffs += 1;
+    }
+    ok
+}
+
 /// Objective and constraints at `w`, into `g`; returns `f` (`None` when a callback failed or
 /// returned a non-finite value).
 pub(crate) fn evaluate_fg<P: Problem + ?Sized>(
@@ -31,13 +39,15 @@ pub(crate) fn evaluate_fg<P: Problem + ?Sized>(
     n: usize,
     g: &mut [f64],
 ) -> Option<f64> {
-    timed(stats, |stats| {
+    let f = timed(stats, |stats| {
         stats.objective_evals += 1;
         stats.constraint_evals += 1;
         let f = p.objective(&w[..n]).ok()?;
         p.constraints(&w[..n], g).ok()?;
         (f.is_finite() && g.iter().all(|v| v.is_finite())).then_some(f)
-    })
+    });
+    counted(stats, f.is_some());
+    f
 }
 
 /// The primal-dual iterate `(w, λ, z_L, z_U)` with the function values and derivatives at `w`.
@@ -118,13 +128,14 @@ impl<'a> Iterate<'a> {
     ) -> bool {
         let n = self.lay.n;
         let (w, grad, jac) = (&self.w, &mut self.grad, &mut self.jac);
-        timed(stats, |stats| {
+        let ok = timed(stats, |stats| {
             stats.gradient_evals += 1;
             stats.jacobian_evals += 1;
             p.gradient(&w[..n], grad).is_ok()
                 && p.jacobian_values(&w[..n], jac).is_ok()
                 && grad.iter().chain(jac.iter()).all(|v| v.is_finite())
-        })
+        });
+        counted(stats, ok)
     }
 
     /// Hessian of the Lagrangian at `(w, λ)`.
@@ -135,10 +146,11 @@ impl<'a> Iterate<'a> {
     ) -> bool {
         let n = self.lay.n;
         let (w, lam, hess) = (&self.w, &self.lam, &mut self.hess);
-        timed(stats, |stats| {
+        let ok = timed(stats, |stats| {
             stats.hessian_evals += 1;
             p.hessian_values(&w[..n], 1.0, lam, hess).is_ok() && hess.iter().all(|v| v.is_finite())
-        })
+        });
+        counted(stats, ok)
     }
 
     // ----- calculated quantities ---------------------------------------------------------
