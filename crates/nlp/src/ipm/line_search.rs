@@ -127,11 +127,10 @@ impl LineSearch {
                     self.tiny_steps = 0;
                 }
                 cx.filter.taken(kind, cx.theta, cx.phi);
-                // (The log has always shown one trial here.)
                 return self.accept(p, stats, cx, f_t, alpha).map(|alpha_dual| Step {
                     alpha_primal: alpha,
                     alpha_dual,
-                    trials: 1,
+                    trials,
                 });
             }
             if trials == 1 && m > 0 && theta(&self.c_t) >= cx.theta {

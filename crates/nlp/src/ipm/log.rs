@@ -49,7 +49,7 @@ impl Log {
                 "     -".into()
             }
         };
-        eprintln!(
+        emit(format!(
             "{:4}{} {:13.7e} {:8.2e} {:8.2e} {:5.1} {:8.2e} {} {:8.2e} {:8.2e} {:3}",
             iter,
             if self.restoration { 'r' } else { ' ' },
@@ -62,6 +62,92 @@ impl Log {
             step.alpha_dual,
             step.alpha_primal,
             step.trials
-        );
+        ));
+    }
+}
+
+#[cfg(test)]
+thread_local! {
+    /// The lines logged on this thread, for the tests.
+    static LINES: std::cell::RefCell<Vec<String>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+fn emit(line: String) {
+    #[cfg(test)]
+    LINES.with(|l| l.borrow_mut().push(line.clone()));
+    eprintln!("{line}");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::LINES;
+    use crate::{EvalError, EvalResult, Options, Problem, Solver};
+
+    /// `min x − 2√x`, undefined for `x < 0`: from `x = 4` the first Newton step goes to
+    /// `x = −4`, which fails, then `x = 0`, which the filter refuses, then `x = 2`.
+    struct SqrtValley;
+
+    fn sqrt(x: f64) -> EvalResult<f64> {
+        if x < 0.0 {
+            Err(EvalError)
+        } else {
+            Ok(x.sqrt())
+        }
+    }
+
+    impl Problem for SqrtValley {
+        fn num_variables(&self) -> usize {
+            1
+        }
+        fn num_constraints(&self) -> usize {
+            0
+        }
+        fn bounds(&self, xl: &mut [f64], xu: &mut [f64], _: &mut [f64], _: &mut [f64]) {
+            xl[0] = f64::NEG_INFINITY;
+            xu[0] = f64::INFINITY;
+        }
+        fn initial_point(&self, x: &mut [f64]) {
+            x[0] = 4.0;
+        }
+        fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+            Vec::new()
+        }
+        fn hessian_structure(&self) -> Vec<(usize, usize)> {
+            vec![(0, 0)]
+        }
+        fn objective(&mut self, x: &[f64]) -> EvalResult<f64> {
+            Ok(x[0] - 2.0 * sqrt(x[0])?)
+        }
+        fn gradient(&mut self, x: &[f64], g: &mut [f64]) -> EvalResult {
+            g[0] = 1.0 - 1.0 / sqrt(x[0])?;
+            Ok(())
+        }
+        fn constraints(&mut self, _: &[f64], _: &mut [f64]) -> EvalResult {
+            Ok(())
+        }
+        fn jacobian_values(&mut self, _: &[f64], _: &mut [f64]) -> EvalResult {
+            Ok(())
+        }
+        fn hessian_values(&mut self, x: &[f64], s: f64, _: &[f64], h: &mut [f64]) -> EvalResult {
+            h[0] = s * 0.5 / (x[0] * sqrt(x[0])?);
+            Ok(())
+        }
+    }
+
+    /// The `ls` column counts the trial points of the line search.
+    #[test]
+    fn the_log_counts_the_trial_points() {
+        LINES.with(|l| l.borrow_mut().clear());
+        let options = Options {
+            print_log: true,
+            ..Options::default()
+        };
+        let s = Solver::new(options).unwrap().solve(&mut SqrtValley);
+        assert!(s.status.is_optimal());
+        let lines = LINES.with(|l| l.borrow().clone());
+        let ls = |line: &str| line.split_whitespace().last().map(str::to_owned);
+        assert_eq!(lines.len(), s.stats.iterations + 1, "{lines:#?}");
+        assert_eq!(ls(&lines[0]).as_deref(), Some("0"), "{lines:#?}");
+        assert_eq!(ls(&lines[1]).as_deref(), Some("3"), "{lines:#?}");
     }
 }
