@@ -1,4 +1,7 @@
-//! The interior-point solver: set-up, scaling, the main run and the mapping of results.
+//! The interior-point solver: its public face, the set-up of a solve (checks, scaling,
+//! warm-start multipliers, the cached KKT analysis) and the mapping of the result back to the
+//! user's problem (IPOPT's `IpIpoptApplication` and `IpTNLPAdapter`'s finalization). The
+//! algorithm itself is [`algorithm::Algorithm`].
 
 mod algorithm;
 mod barrier;

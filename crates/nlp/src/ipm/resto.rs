@@ -1,4 +1,5 @@
-//! The feasibility restoration phase (Wächter & Biegler 2006, section 3.3).
+//! The feasibility restoration phase (IPOPT's `IpRestoMinC_1Nrm` and `IpRestoIpoptNLP`;
+//! Wächter & Biegler 2006, section 3.3).
 //!
 //! The restoration problem
 //!
@@ -6,7 +7,7 @@
 //!   min  ρ Σ (p + n) + ζ/2 ‖D_R (x − x_R)‖²   s.t.  g(x) − p + n ∈ [g_L, g_U],  p, n ≥ 0
 //! ```
 //!
-//! is itself solved by the interior-point core; it stops as soon as the original problem's
+//! is itself solved by the same [`Algorithm`]; it stops as soon as the original problem's
 //! filter accepts the iterate with a sufficient reduction of the constraint violation.
 
 #![allow(clippy::needless_range_loop)]
