@@ -16,7 +16,7 @@
 //!
 //! Run with `cargo run -p aaslip-nlp --example hanging_chain`.
 
-use nlp::{Entries, EvalResult, Options, Problem, Solution, Solver, Status, Triplets};
+use nlp::{Entries, EvalResult, Options, Problem, Solution, Status, Triplets};
 
 /// The chain's shape: `links` links of length `link` between `(0, 0)` and `(span, 0)`.
 #[derive(Debug, Clone, Copy)]
@@ -206,7 +206,7 @@ fn solve(print_log: bool) -> Solution {
         print_log,
         ..Options::default()
     };
-    Solver::new(options).solve(&mut HangingChain::new(CHAIN))
+    nlp::solve(&mut HangingChain::new(CHAIN), &options)
 }
 
 fn main() {

@@ -16,6 +16,7 @@
 pub mod check;
 mod ipm;
 mod kkt;
+mod limits;
 mod options;
 mod problem;
 mod rng;
@@ -23,7 +24,8 @@ mod solution;
 mod triplets;
 
 pub use ipm::{solve, Solver};
-pub use options::{LinearSolverKind, MuStrategy, Options};
+pub use limits::Limits;
+pub use options::{LinearSolverKind, MuStrategy, Options, OptionsError};
 pub use problem::{EvalError, EvalResult, Problem};
 pub use solution::{Solution, Statistics, Status, UnknownStatus, WarmStart};
 pub use triplets::{Entries, Triplets};
