@@ -1,4 +1,5 @@
-//! The cold-start guess, built from the gait targets.
+//! The cold-start guess: a stance in time, built from the gait targets (the program samples it
+//! onto its mesh, see `start.rs`).
 //!
 //! A SLIP-like stance symmetric about mid-stance. The body moves at the apex speed `v`; its
 //! height follows `y(t) = y_td + ẏ_td sin(ωt)/ω − D sin²(ωt)` with `ω = π/T`, so `ẏ` goes from
@@ -14,7 +15,7 @@ use std::f64::consts::PI;
 
 use crate::params::limits;
 use crate::physics::{self, State};
-use crate::transcription::{local, out, point_outputs, Ctx, Layout, PointVars};
+use crate::{GaitTargets, ModelParams};
 
 /// Leg length at touchdown, as a fraction of `l0`.
 const TOUCHDOWN_LEG: f64 = 0.97;
@@ -27,13 +28,19 @@ const SHORTEST_LEG: f64 = 0.55;
 /// Samples of the impulse quadrature.
 const SAMPLES: usize = 64;
 
-/// The guessed stance of a given duration.
+/// The guessed stance of a given duration, a trajectory in time from touchdown (`s = 0`) to
+/// liftoff (`s = t`).
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct Arc {
+pub(crate) struct Stance {
+    /// Stance time.
     pub t: f64,
+    /// Touchdown position relative to the foot.
     pub x_td: f64,
+    /// Touchdown height.
     pub y_td: f64,
+    /// Touchdown vertical velocity.
     pub vy_td: f64,
+    /// Horizontal speed at touchdown and liftoff.
     pub v: f64,
     /// Extra dip at mid-stance.
     pub dip: f64,
@@ -45,26 +52,25 @@ pub(crate) struct Arc {
     pub decel: f64,
 }
 
-impl Arc {
-    fn new(ctx: &Ctx, t: f64) -> Self {
+impl Stance {
+    fn new(p: &ModelParams, targets: &GaitTargets, t: f64) -> Self {
         // The leg slows the body before mid-stance and speeds it up after: fit that once.
-        let plain = Self::with_decel(ctx, t, 0.0);
+        let plain = Self::with_decel(p, targets, t, 0.0);
         let w = PI / t;
         let mut first_half = 0.0;
         for i in 0..SAMPLES {
             let s = (i as f64 + 0.5) / SAMPLES as f64 * 0.5 * t;
             let (st, _) = plain.at(s);
             let l = physics::leg(&st);
-            first_half += physics::leg_force(&ctx.params, &st, &l) * st.x * l.inv_r / ctx.params.mass;
+            first_half += physics::leg_force(p, &st, &l) * st.x * l.inv_r / p.mass;
         }
         first_half *= 0.5 * t / SAMPLES as f64;
-        let decel = (-w * first_half).clamp(0.0, 0.8 * ctx.targets.apex_velocity * w);
-        Self::with_decel(ctx, t, decel)
+        let decel = (-w * first_half).clamp(0.0, 0.8 * targets.apex_velocity * w);
+        Self::with_decel(p, targets, t, decel)
     }
 
-    fn with_decel(ctx: &Ctx, t: f64, decel: f64) -> Self {
-        let p = &ctx.params;
-        let (h, v, g) = (ctx.targets.apex_height, ctx.targets.apex_velocity, p.gravity);
+    fn with_decel(p: &ModelParams, targets: &GaitTargets, t: f64, decel: f64) -> Self {
+        let (h, v, g) = (targets.apex_height, targets.apex_velocity, p.gravity);
         let l0 = p.leg_length;
         let w = PI / t;
         let x_td = -((v - decel / (2.0 * w)) * 0.5 * t).min(MAX_REACH * l0);
@@ -72,7 +78,7 @@ impl Arc {
         let y_td = h.min(reach);
         let vy_td = -(2.0 * g * (h - y_td)).max(0.0).sqrt();
         let r_td = (x_td * x_td + y_td * y_td).sqrt();
-        let mut arc = Self {
+        let mut stance = Self {
             t,
             x_td,
             y_td,
@@ -84,18 +90,18 @@ impl Arc {
             decel,
         };
         // Leg force zero at liftoff: k b T² + c (2 b T − ṙ_lo) = 0 with r0(t) = r_td + b t².
-        let s_lo = arc.state_kin(t);
+        let s_lo = stance.state_kin(t);
         let r_dot_lo = (s_lo.0 * s_lo.2 + s_lo.1 * s_lo.3) / r_td;
-        arc.b = p.damping * r_dot_lo / (p.stiffness * t * t + 2.0 * p.damping * t);
+        stance.b = p.damping * r_dot_lo / (p.stiffness * t * t + 2.0 * p.damping * t);
         // Dip so that ∫ F y/r dt = m (g T − 2 ẏ_td); the impulse grows with the dip.
         let need = p.mass * (g * t - 2.0 * vy_td);
         let plain = -vy_td * t / PI;
         let (lo, hi) = (-0.9 * plain, (y_td - plain - SHORTEST_LEG * l0).max(-0.9 * plain));
-        arc.dip = root_in(lo, hi, |dip| {
-            arc.dip = dip;
-            arc.impulse(ctx) - need
+        stance.dip = root_in(lo, hi, |dip| {
+            stance.dip = dip;
+            stance.impulse(p) - need
         });
-        arc
+        stance
     }
 
     fn omega(&self) -> f64 {
@@ -116,7 +122,7 @@ impl Arc {
     }
 
     /// The guessed state and leg acceleration at time `s`.
-    fn at(&self, s: f64) -> (State<f64>, f64) {
+    pub fn at(&self, s: f64) -> (State<f64>, f64) {
         let (x, y, vx, vy, _) = self.state_kin(s);
         (
             State {
@@ -131,25 +137,26 @@ impl Arc {
         )
     }
 
-    fn force(&self, ctx: &Ctx, s: f64) -> f64 {
+    /// The guessed leg force at time `s`.
+    fn force(&self, p: &ModelParams, s: f64) -> f64 {
         let (st, _) = self.at(s);
-        physics::leg_force(&ctx.params, &st, &physics::leg(&st))
+        physics::leg_force(p, &st, &physics::leg(&st))
     }
 
-    fn impulse(&self, ctx: &Ctx) -> f64 {
+    fn impulse(&self, p: &ModelParams) -> f64 {
         let mut total = 0.0;
         for i in 0..SAMPLES {
             let s = (i as f64 + 0.5) / SAMPLES as f64 * self.t;
             let (st, _) = self.at(s);
             let l = physics::leg(&st);
-            total += physics::leg_force(&ctx.params, &st, &l) * st.y * l.inv_r;
+            total += physics::leg_force(p, &st, &l) * st.y * l.inv_r;
         }
         total * self.t / SAMPLES as f64
     }
 
-    fn peak_force(&self, ctx: &Ctx) -> f64 {
+    fn peak_force(&self, p: &ModelParams) -> f64 {
         (0..=SAMPLES)
-            .map(|i| self.force(ctx, i as f64 / SAMPLES as f64 * self.t))
+            .map(|i| self.force(p, i as f64 / SAMPLES as f64 * self.t))
             .fold(f64::MIN, f64::max)
     }
 
@@ -162,9 +169,8 @@ impl Arc {
             .fold(f64::MAX, f64::min)
     }
 
-    fn acceptable(&self, ctx: &Ctx) -> bool {
-        let p = &ctx.params;
-        self.peak_force(ctx) <= FORCE_MARGIN * limits::F_MAX * p.mass * p.gravity
+    fn acceptable(&self, p: &ModelParams) -> bool {
+        self.peak_force(p) <= FORCE_MARGIN * limits::F_MAX * p.mass * p.gravity
             && self.shortest_leg() >= SHORTEST_LEG * p.leg_length
             && 2.0 * self.b.abs() <= 0.9 * limits::U_MAX * p.gravity
     }
@@ -206,231 +212,68 @@ fn root_in(mut lo: f64, mut hi: f64, mut f: impl FnMut(f64) -> f64) -> f64 {
     0.5 * (lo + hi)
 }
 
-/// The guessed stance.
-pub(crate) fn stance_time(ctx: &Ctx) -> Arc {
-    let p = &ctx.params;
+/// The guessed stance of the gait `targets` of the model `p`.
+pub(crate) fn stance(p: &ModelParams, targets: &GaitTargets) -> Stance {
     let time_unit = (p.leg_length / p.gravity).sqrt();
     let (t_min, t_max) = (limits::T_MIN * time_unit * 4.0, limits::T_MAX * time_unit / 2.0);
     let natural = (PI * (p.mass / p.stiffness).sqrt()).clamp(t_min, t_max);
-    let nominal = Arc::new(ctx, natural);
-    if nominal.acceptable(ctx) {
+    let nominal = Stance::new(p, targets, natural);
+    if nominal.acceptable(p) {
         return nominal;
     }
     // The closest acceptable duration, or else the one needing the least force.
-    let longest = (2.0 * MAX_REACH * p.leg_length / ctx.targets.apex_velocity).clamp(natural, t_max);
+    let longest = (2.0 * MAX_REACH * p.leg_length / targets.apex_velocity).clamp(natural, t_max);
     let shortest = (0.5 * natural).max(t_min);
     let mut best = nominal;
-    let mut best_ok: Option<Arc> = None;
+    let mut best_ok: Option<Stance> = None;
     let steps = 24;
     for i in 0..=steps {
         let t = shortest + (longest - shortest) * i as f64 / steps as f64;
-        let arc = Arc::new(ctx, t);
-        if arc.peak_force(ctx) < best.peak_force(ctx) {
-            best = arc;
+        let candidate = Stance::new(p, targets, t);
+        if candidate.peak_force(p) < best.peak_force(p) {
+            best = candidate;
         }
-        if arc.acceptable(ctx)
-            && !matches!(best_ok, Some(b) if (b.t - natural).abs() <= (arc.t - natural).abs())
+        if candidate.acceptable(p)
+            && !matches!(best_ok, Some(b) if (b.t - natural).abs() <= (candidate.t - natural).abs())
         {
-            best_ok = Some(arc);
+            best_ok = Some(candidate);
         }
     }
     best_ok.unwrap_or(best)
 }
 
-/// The guessed state and controls at time `s` of the stance.
-pub(crate) fn guess_at(_ctx: &Ctx, arc: &Arc, s: f64) -> (State<f64>, f64) {
-    arc.at(s)
-}
-
-/// The full starting point of the program.
-pub(crate) fn initial_point(lay: &Layout, ctx: &Ctx) -> Vec<f64> {
-    let arc = stance_time(ctx);
-    let mut x = vec![0.0; lay.n];
-    let mut energy = 0.0;
-    for pt in 0..lay.points {
-        let s = arc.t * lay.time_fraction(pt);
-        let (st, u) = guess_at(ctx, &arc, s);
-        let base = pt * lay.nvp;
-        let xp = &mut x[base..base + lay.nvp];
-        xp[..6].copy_from_slice(&st.to_array());
-        xp[local::U] = u;
-        // Slacks a little above their terms keep the start inside `s ≥ max(0, term)`.
-        let v = PointVars {
-            state: st,
-            u,
-            tau: 0.0,
-            s_leg: 0.0,
-            s_ankle: 0.0,
-        };
-        let o = point_outputs(ctx, &v);
-        if let Some(i) = lay.s_leg {
-            xp[i] = (-o[out::GAP_LEG]).max(0.0) + 1e-2;
-        }
-        if let Some(i) = lay.s_ankle {
-            xp[i] = (-o[out::GAP_ANKLE]).max(0.0) + 1e-2;
-        }
-        let vp: PointVars<f64> = lay.point_vars(xp, |x, _| x);
-        energy += lay.cost_weight(pt) * point_outputs(ctx, &vp)[out::RHO];
-    }
-    let g = ctx.params.gravity;
-    let v = ctx.targets.apex_velocity;
-    let last = lay.points - 1;
-    // The ends exactly as the boundary conditions want them (no round-off across the bounds).
-    x[lay.var(0, local::X)] = arc.x_td;
-    x[lay.var(0, local::VX)] = v;
-    x[lay.var(last, local::VX)] = v;
-    x[lay.var(0, local::VY)] = arc.vy_td;
-    x[lay.var(last, local::X)] = -arc.x_td;
-    x[lay.var(last, local::VY)] = -arc.vy_td;
-    x[lay.var(last, local::Y)] = arc.y_td;
-    let (x0, vy0) = (x[lay.var(0, local::X)], x[lay.var(0, local::VY)]);
-    let (x1, vy1) = (x[lay.var(last, local::X)], x[lay.var(last, local::VY)]);
-    x[lay.idx_t] = arc.t;
-    x[lay.idx_e] = arc.t * energy;
-    x[lay.idx_d] =
-        (v * (-vy0 / g) + (x1 - x0) + v * vy1 / g).max(2.0 * limits::D_MIN * ctx.params.leg_length);
-    x
-}
-
-/// The guessed leg force at time `s` (for tests).
-#[cfg(test)]
-pub(crate) fn leg_force_at(ctx: &Ctx, arc: &Arc, s: f64) -> f64 {
-    arc.force(ctx, s)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::transcription::{GaitProblem, RowKey};
-    use crate::{GaitTargets, Method, Model, ModelParams, Objective, Transcription};
-    use nlp::Problem;
-
-    fn grid() -> Vec<(ModelParams, GaitTargets)> {
-        let mut v = Vec::new();
-        for h in [0.6, 0.8, 0.95, 1.0, 1.2] {
-            for vel in [0.6, 1.0, 1.6] {
-                if h > 1.1 && vel > 1.5 {
-                    // No gait reaches these targets within the force bound (the solver reports
-                    // them infeasible, also by continuation from feasible neighbours).
-                    continue;
-                }
-                for c in [0.1, 0.4, 0.8] {
-                    for alpha in [0.0, 1.0] {
-                        let p = ModelParams {
-                            damping: c,
-                            ..ModelParams::default()
-                        };
-                        v.push((
-                            p,
-                            GaitTargets {
-                                apex_height: h,
-                                apex_velocity: vel,
-                                alpha,
-                            },
-                        ));
-                    }
-                }
-            }
-        }
-        v
-    }
-
-    /// The guess meets every boundary condition and bound exactly, and roughly the dynamics: the
-    /// root-mean-square of the defects divided by the interval length (the mismatch between the
-    /// guessed and the model's accelerations, averaged over the stance) stays below 1.5 g, where
-    /// stance accelerations reach 5 g. The guess is kinematic, not a solution.
-    #[test]
-    fn guess_meets_boundary_conditions_and_roughly_the_dynamics() {
-        for method in [Method::Trapezoid, Method::HermiteSimpson] {
-            let tr = Transcription {
-                method,
-                ..Transcription::default()
-            };
-            for model in [Model::Aaslip, Model::Aslip] {
-                for (params, targets) in grid() {
-                    let mut p = GaitProblem::new_unchecked(model, &tr, &params, &targets);
-                    let (n, m) = (p.num_variables(), p.num_constraints());
-                    let mut x = vec![0.0; n];
-                    p.initial_point(&mut x);
-                    let (mut xl, mut xu, mut gl, mut gu) =
-                        (vec![0.0; n], vec![0.0; n], vec![0.0; m], vec![0.0; m]);
-                    p.bounds(&mut xl, &mut xu, &mut gl, &mut gu);
-                    let mut g = vec![0.0; m];
-                    p.constraints(&x, &mut g).unwrap();
-                    let what = format!("{model:?} {method:?} {params:?} {targets:?}");
-                    for i in 0..n {
-                        assert!(
-                            xl[i] <= x[i] && x[i] <= xu[i],
-                            "{what}: variable {i} = {} out of bounds",
-                            x[i]
-                        );
-                    }
-                    let h = x[p.lay.idx_t] / (tr.knots - 1) as f64;
-                    let mut worst_defect = 0.0f64;
-                    let (mut sum_sq, mut count) = (0.0, 0usize);
-                    for (i, key) in p.rows.keys.clone().iter().enumerate() {
-                        let viol = (gl[i] - g[i]).max(g[i] - gu[i]).max(0.0);
-                        match key {
-                            RowKey::Defect(..) => {
-                                worst_defect = worst_defect.max(g[i].abs());
-                                sum_sq += (g[i] / h).powi(2);
-                                count += 1;
-                            }
-                            RowKey::Radius(_) | RowKey::Force(_) | RowKey::CopLo(_) | RowKey::CopHi(_) => {
-                                assert!(viol < 1e-9, "{what}: {key:?} violated by {viol}")
-                            }
-                            _ => assert!(viol < 1e-9, "{what}: {key:?} violated by {viol}"),
-                        }
-                    }
-                    let rms = (sum_sq / count as f64).sqrt();
-                    assert!(
-                        rms < 1.5 * params.gravity,
-                        "{what}: RMS acceleration mismatch {rms} (largest defect {worst_defect}, h = {h})"
-                    );
-                    let t = x[p.lay.idx_t];
-                    assert!((0.3..=3.0).contains(&t), "{what}: stance time {t}");
-                }
-            }
-        }
-    }
 
     #[test]
     fn touchdown_at_apex_when_the_leg_reaches() {
-        let ctx = Ctx {
-            params: ModelParams::default(),
-            targets: GaitTargets {
-                apex_height: 0.7,
-                apex_velocity: 1.0,
-                alpha: 0.5,
-            },
-            objective: Objective::Slack,
-            epsilon: 1e-6,
+        let p = ModelParams::default();
+        let targets = GaitTargets {
+            apex_height: 0.7,
+            apex_velocity: 1.0,
+            alpha: 0.5,
         };
-        let arc = stance_time(&ctx);
-        assert_eq!(arc.y_td, 0.7);
-        assert_eq!(arc.vy_td, 0.0);
+        let guess = stance(&p, &targets);
+        assert_eq!(guess.y_td, 0.7);
+        assert_eq!(guess.vy_td, 0.0);
         // Unloaded spring at touchdown: only the damper pushes as the leg shortens; no force at
         // liftoff.
-        let r_dot = arc.x_td * arc.v / arc.r_td;
-        assert!((leg_force_at(&ctx, &arc, 0.0) + ctx.params.damping * r_dot).abs() < 1e-12);
-        assert!(leg_force_at(&ctx, &arc, arc.t).abs() < 1e-9);
-        assert!(leg_force_at(&ctx, &arc, 0.5 * arc.t) > 1.0);
+        let r_dot = guess.x_td * guess.v / guess.r_td;
+        assert!((guess.force(&p, 0.0) + p.damping * r_dot).abs() < 1e-12);
+        assert!(guess.force(&p, guess.t).abs() < 1e-9);
+        assert!(guess.force(&p, 0.5 * guess.t) > 1.0);
     }
 
     #[test]
     fn aerial_running_touches_down_below_the_apex() {
-        let ctx = Ctx {
-            params: ModelParams::default(),
-            targets: GaitTargets {
-                apex_height: 1.1,
-                apex_velocity: 1.0,
-                alpha: 0.5,
-            },
-            objective: Objective::Slack,
-            epsilon: 1e-6,
+        let targets = GaitTargets {
+            apex_height: 1.1,
+            apex_velocity: 1.0,
+            alpha: 0.5,
         };
-        let arc = stance_time(&ctx);
-        assert!(arc.y_td < 1.0 && arc.vy_td < 0.0);
-        assert!((arc.vy_td * arc.vy_td - 2.0 * (1.1 - arc.y_td)).abs() < 1e-12);
+        let guess = stance(&ModelParams::default(), &targets);
+        assert!(guess.y_td < 1.0 && guess.vy_td < 0.0);
+        assert!((guess.vy_td * guess.vy_td - 2.0 * (1.1 - guess.y_td)).abs() < 1e-12);
     }
 }

@@ -305,7 +305,7 @@ impl Scalar for Hd {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::transcription::Lcg;
+    use crate::lcg::Lcg;
     use num_dual::Dual2SVec64;
 
     /// A function using every operation, with some arguments constant and some reused, so that

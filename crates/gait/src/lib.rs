@@ -21,25 +21,36 @@
 // Index loops over small fixed-size derivative blocks read more clearly than iterator chains.
 #![allow(clippy::needless_range_loop)]
 
+mod collocation;
 mod error;
 mod guess;
 pub mod hd;
+mod layout;
+mod lcg;
 mod params;
 pub mod physics;
+mod point;
+mod program;
+mod record;
+mod rows;
 pub mod simulate;
-mod solve;
-mod transcription;
+mod solver;
+mod start;
+mod structure;
 mod utility;
+mod verify;
+mod warm;
 
 pub use error::GaitError;
 pub use params::{GaitSpec, GaitTargets, Method, Model, ModelParams, Objective, Transcription, MAX_KNOTS};
-pub use solve::{
-    default_coarse_knots, default_solver_options, solve, solve_warm, status_word, GaitSolver, KnotRecord,
-    RawPoint, SolvedGait, Start, Verification, CONTINUATION_COARSE_TOL, CONTINUATION_MAX_ITER,
-    CONTINUATION_MIN_KNOTS, POLISH_MAX_ITER,
+pub use program::GaitProblem;
+pub use record::{status_word, KnotRecord, RawPoint, SolvedGait, Start};
+pub use solver::{
+    default_coarse_knots, default_solver_options, solve, solve_warm, GaitSolver, CONTINUATION_COARSE_TOL,
+    CONTINUATION_MAX_ITER, CONTINUATION_MIN_KNOTS, POLISH_MAX_ITER,
 };
-pub use transcription::GaitProblem;
 pub use utility::{ankle_utility, AaslipStart, Attempt, UtilityResult, UtilitySolver, POLISH_TOLS};
+pub use verify::Verification;
 
 /// The version of this library, recorded in every output.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");

@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::collocation::{Collocation, HermiteSimpson, Trapezoid};
 use crate::GaitError;
 
 /// Which model is solved.
@@ -191,6 +192,14 @@ impl Method {
             Method::HermiteSimpson => "hermite-simpson",
         }
     }
+
+    /// The method's weights, defects and control interpolant.
+    pub(crate) fn collocation(self) -> &'static dyn Collocation {
+        match self {
+            Method::Trapezoid => &Trapezoid,
+            Method::HermiteSimpson => &HermiteSimpson,
+        }
+    }
 }
 
 /// How `max(0, ·)` in the cost is treated.
@@ -263,10 +272,7 @@ impl Transcription {
 
     /// Number of collocation points (knots, plus midpoints for Hermite–Simpson).
     pub fn points(&self) -> usize {
-        match self.method {
-            Method::Trapezoid => self.knots,
-            Method::HermiteSimpson => 2 * self.knots - 1,
-        }
+        self.method.collocation().points(self.knots)
     }
 }
 

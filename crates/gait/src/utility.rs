@@ -6,7 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::solve::status_word;
+use crate::record::status_word;
 use crate::{GaitError, GaitSolver, GaitTargets, Model, ModelParams, SolvedGait, Transcription};
 
 /// Where an AASLIP solve started.

@@ -1,0 +1,341 @@
+//! The functions of one collocation point: every output of a point that the program uses (the
+//! dynamics, the path-constraint functions, the cost integrand, …), written once over any
+//! [`Scalar`], and the derivative pass that gives their values, gradients and Hessian blocks in
+//! one second-order pass with the crate's lean forward-mode number ([`Hd`]). `num-dual` is the
+//! reference the tests check that pass against.
+
+#[cfg(test)]
+use num_dual::{Dual2SVec64, DualSVec64};
+
+use crate::hd::{Hd, NT};
+use crate::layout::{local, Layout, NJ};
+use crate::lcg::Lcg;
+use crate::physics::{self, Scalar, State};
+use crate::{GaitTargets, ModelParams, Objective};
+
+/// Outputs of [`point_outputs`].
+pub(crate) mod out {
+    /// The six components of the dynamics `f(z)`.
+    pub const F0: usize = 0;
+    pub const R: usize = 6;
+    pub const FORCE: usize = 7;
+    pub const COP_LO: usize = 8;
+    pub const COP_HI: usize = 9;
+    pub const GAP_LEG: usize = 10;
+    pub const GAP_ANKLE: usize = 11;
+    pub const RHO: usize = 12;
+    pub const APEX: usize = 13;
+    pub const UNLOAD: usize = 14;
+    pub const COUNT: usize = 15;
+    /// The outputs that can have a nonzero Hessian (the others are variables).
+    pub const CURVED: [usize; 11] = [
+        F0 + 2,
+        F0 + 3,
+        R,
+        FORCE,
+        COP_LO,
+        COP_HI,
+        GAP_LEG,
+        GAP_ANKLE,
+        RHO,
+        APEX,
+        UNLOAD,
+    ];
+}
+
+/// The values a point's outputs depend on besides its variables.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Ctx {
+    pub params: ModelParams,
+    pub targets: GaitTargets,
+    pub objective: Objective,
+    pub epsilon: f64,
+}
+
+/// A point's variables as the physics sees them (absent ones are zero).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct PointVars<D> {
+    pub state: State<D>,
+    pub u: D,
+    pub tau: D,
+    pub s_leg: D,
+    pub s_ankle: D,
+}
+
+/// All nonlinear (and some linear) functions of one point that the program uses.
+#[inline(always)]
+pub(crate) fn point_outputs<D: Scalar>(c: &Ctx, v: &PointVars<D>) -> [D; out::COUNT] {
+    let p = &c.params;
+    let s = &v.state;
+    let l = physics::leg(s);
+    let f = physics::leg_force(p, s, &l);
+    let (ax, ay) = physics::accelerations(p, s, &l, f, v.tau);
+    let (cop_lo, cop_hi) = physics::cop_margins(p, s, &l, f, v.tau);
+    let leg_term = physics::leg_cost_term(p, c.targets.alpha, f, s.r0_dot);
+    let ankle_term = physics::ankle_cost_term(p, c.targets.alpha, s, &l, v.tau);
+    let rho = match c.objective {
+        Objective::Slack => v.s_leg + v.s_ankle,
+        Objective::Smooth => {
+            physics::smooth_max(leg_term, c.epsilon) + physics::smooth_max(ankle_term, c.epsilon)
+        }
+    };
+    [
+        s.vx,
+        s.vy,
+        ax,
+        ay,
+        s.r0_dot,
+        v.u,
+        l.r,
+        f,
+        cop_lo,
+        cop_hi,
+        v.s_leg - leg_term,
+        v.s_ankle - ankle_term,
+        rho,
+        physics::apex_residual(p, c.targets.apex_height, s),
+        s.r0 - l.r,
+    ]
+}
+
+/// The program's objective, `scale · E / (m g d)`.
+#[inline]
+pub(crate) fn objective_of<D: Scalar>(p: &ModelParams, scale: f64, energy: D, distance: D) -> D {
+    energy / (distance * (p.mass * p.gravity / scale))
+}
+
+impl<D: Scalar> PointVars<D> {
+    /// A point's variables, with `make(value, local index)` building each present one.
+    #[inline]
+    pub(crate) fn of(lay: &Layout, xp: &[f64], make: impl Fn(f64, usize) -> D) -> Self {
+        let z = D::from(0.0);
+        let get = |l: Option<usize>| l.map_or(z, |l| make(xp[l], l));
+        PointVars {
+            state: State {
+                x: make(xp[local::X], local::X),
+                y: make(xp[local::Y], local::Y),
+                vx: make(xp[local::VX], local::VX),
+                vy: make(xp[local::VY], local::VY),
+                r0: make(xp[local::R0], local::R0),
+                r0_dot: make(xp[local::R0_DOT], local::R0_DOT),
+            },
+            u: make(xp[local::U], local::U),
+            tau: get(lay.tau),
+            s_leg: get(lay.s_leg),
+            s_ankle: get(lay.s_ankle),
+        }
+    }
+}
+
+/// Generic values (no parameter zero) for detecting which derivatives can be nonzero.
+pub(crate) fn generic_ctx(objective: Objective, rng: &mut Lcg) -> Ctx {
+    Ctx {
+        params: ModelParams {
+            mass: rng.next(0.5, 2.0),
+            gravity: rng.next(0.5, 2.0),
+            stiffness: rng.next(5.0, 30.0),
+            damping: rng.next(0.1, 1.0),
+            leg_length: rng.next(0.5, 2.0),
+            foot_length: rng.next(0.1, 0.5),
+            r_leg: rng.next(0.01, 0.5),
+            r_ankle: rng.next(0.01, 0.5),
+        },
+        targets: GaitTargets {
+            apex_height: rng.next(0.5, 1.5),
+            apex_velocity: rng.next(0.5, 1.5),
+            alpha: rng.next(0.2, 0.8),
+        },
+        objective,
+        epsilon: rng.next(0.1, 0.5),
+    }
+}
+
+pub(crate) fn random_point(lay: &Layout, rng: &mut Lcg) -> [f64; NJ] {
+    let mut xp = [0.0; NJ];
+    for (l, v) in xp.iter_mut().enumerate().take(lay.nvp) {
+        *v = match l {
+            local::Y => rng.next(0.6, 1.0),
+            _ => rng.next(-0.8, 0.8),
+        };
+    }
+    xp
+}
+
+/// The derivative pass: every output's value, gradient over the point's variables (by
+/// derivative slot, `lay.slot`) and packed Hessian block over the nonlinear variables (by
+/// position in `lay.nonlinear`; only for the outputs in `out::CURVED`, the others' are zero).
+#[inline]
+pub(crate) fn derivative_pass(
+    lay: &Layout,
+    c: &Ctx,
+    xp: &[f64],
+    vals: &mut [f64; out::COUNT],
+    grads: &mut [[f64; NJ]; out::COUNT],
+    hess: &mut [[f64; NT]; out::COUNT],
+) {
+    let v: PointVars<Hd> = PointVars::of(lay, xp, |x, l| Hd::variable(x, lay.slot[l]));
+    let o = point_outputs(c, &v);
+    for j in 0..out::COUNT {
+        vals[j] = o[j].re;
+        grads[j] = o[j].g;
+    }
+    for j in out::CURVED {
+        hess[j] = o[j].h;
+    }
+}
+
+/// First-order pass with `num-dual` (the reference for the derivative pass's gradients).
+#[cfg(test)]
+fn jacobian_pass_num_dual(
+    lay: &Layout,
+    c: &Ctx,
+    xp: &[f64],
+    vals: &mut [f64; out::COUNT],
+    grads: &mut [[f64; NJ]; out::COUNT],
+) {
+    let v: PointVars<DualSVec64<NJ>> =
+        PointVars::of(lay, xp, |x, l| DualSVec64::<NJ>::from_re(x).derivative(l));
+    let o = point_outputs(c, &v);
+    for j in 0..out::COUNT {
+        vals[j] = o[j].re;
+        match &o[j].eps.0 {
+            Some(e) => {
+                for l in 0..NJ {
+                    grads[j][l] = e[l];
+                }
+            }
+            None => grads[j] = [0.0; NJ],
+        }
+    }
+}
+
+/// Hessian (over the nonlinear variables) of `Σ_j w_j output_j` with `num-dual`'s `Dual2Vec`
+/// (the reference for the derivative pass's Hessian blocks).
+#[cfg(test)]
+fn hessian_pass_num_dual<const NH: usize>(
+    lay: &Layout,
+    c: &Ctx,
+    xp: &[f64],
+    w: &[f64; out::COUNT],
+    h: &mut [[f64; NH]; NH],
+) {
+    let nl = &lay.nonlinear;
+    let v: PointVars<Dual2SVec64<NH>> =
+        PointVars::of(lay, xp, |x, l| match nl.iter().position(|&k| k == l) {
+            Some(i) => Dual2SVec64::<NH>::from_re(x).derivative(i),
+            None => Dual2SVec64::<NH>::from_re(x),
+        });
+    let o = point_outputs(c, &v);
+    let mut acc = Dual2SVec64::<NH>::from_re(0.0);
+    for j in 0..out::COUNT {
+        if w[j] != 0.0 {
+            acc += o[j] * w[j];
+        }
+    }
+    match &acc.v2.0 {
+        Some(m) => {
+            for a in 0..NH {
+                for b in 0..NH {
+                    h[a][b] = m[(a, b)];
+                }
+            }
+        }
+        None => *h = [[0.0; NH]; NH],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hd;
+    use crate::Model;
+    use crate::Transcription;
+
+    /// The derivative pass against `num-dual`, entry by entry: values and gradients against a
+    /// first-order pass, the multiplier-weighted sum of the Hessian blocks against a second-order
+    /// pass, on random points of both models and both objectives.
+    #[test]
+    fn derivative_pass_equals_num_dual() {
+        let mut rng = Lcg(3);
+        let close = |a: f64, b: f64, what: &str| {
+            assert!(
+                (a - b).abs() <= 1e-12 * (1.0 + b.abs()),
+                "{what}: {a} vs num-dual {b}"
+            )
+        };
+        for model in [Model::Aaslip, Model::Aslip] {
+            for objective in [Objective::Slack, Objective::Smooth] {
+                let lay = Layout::new(
+                    model,
+                    &Transcription {
+                        objective,
+                        ..Transcription::default()
+                    },
+                );
+                let nh = lay.nonlinear.len();
+                for _ in 0..20 {
+                    let c = generic_ctx(objective, &mut rng);
+                    let xp = random_point(&lay, &mut rng);
+                    let (mut vals, mut grads, mut hess) = (
+                        [0.0; out::COUNT],
+                        [[0.0; NJ]; out::COUNT],
+                        [[0.0; NT]; out::COUNT],
+                    );
+                    derivative_pass(&lay, &c, &xp, &mut vals, &mut grads, &mut hess);
+                    let (mut rv, mut rg) = ([0.0; out::COUNT], [[0.0; NJ]; out::COUNT]);
+                    jacobian_pass_num_dual(&lay, &c, &xp, &mut rv, &mut rg);
+                    for j in 0..out::COUNT {
+                        close(vals[j], rv[j], &format!("{model:?} {objective:?} value {j}"));
+                        for l in 0..NJ {
+                            let g = if l < lay.nvp { grads[j][lay.slot[l]] } else { 0.0 };
+                            close(g, rg[j][l], &format!("{model:?} {objective:?} d{j}/d{l}"));
+                        }
+                    }
+                    let mut w = [0.0; out::COUNT];
+                    for wj in w.iter_mut() {
+                        *wj = rng.next(-2.0, 2.0);
+                    }
+                    let mut b = [[0.0; 7]; 7];
+                    hessian_pass_num_dual::<7>(&lay, &c, &xp, &w, &mut b);
+                    for i in 0..7 {
+                        for k in 0..=i {
+                            let a: f64 = if i < nh {
+                                (0..out::COUNT).map(|j| w[j] * hess[j][hd::packed(i, k)]).sum()
+                            } else {
+                                0.0
+                            };
+                            close(a, b[i][k], &format!("{model:?} {objective:?} hessian ({i},{k})"));
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn point_dynamics_are_the_physics_dynamics() {
+        let c = Ctx {
+            params: ModelParams::default(),
+            targets: GaitTargets::default(),
+            objective: Objective::Slack,
+            epsilon: 1e-6,
+        };
+        let s = State {
+            x: -0.2,
+            y: 0.9,
+            vx: 1.0,
+            vy: -0.3,
+            r0: 0.95,
+            r0_dot: 0.1,
+        };
+        let v = PointVars {
+            state: s,
+            u: 0.3,
+            tau: -0.01,
+            s_leg: 0.0,
+            s_ankle: 0.0,
+        };
+        let o = point_outputs(&c, &v);
+        assert_eq!(&o[..6], &physics::dynamics(&c.params, &s, 0.3, -0.01));
+    }
+}

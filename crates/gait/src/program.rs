@@ -1,0 +1,557 @@
+//! The gait program for one shape (model and transcription) as an [`nlp::Problem`]:
+//! [`GaitProblem`], its evaluation caches and its callbacks.
+//!
+//! The objective is `(N − 1) E / (m g d)`, the cost of transport scaled by the number of
+//! intervals. Every nonlinear function of the program is a weighted sum of the per-point outputs
+//! (optionally times `T`) plus a linear part (the rows). One derivative pass per point gives
+//! every output's value, gradient and Hessian block when the Jacobian is evaluated; the Hessian
+//! of the Lagrangian is then only the multiplier-weighted sum of the cached blocks (the solver
+//! always asks for the Jacobian at a point before the Hessian there). The `T ×` factor
+//! contributes the cross terms `∂²/∂T∂z`, which are gradients of the outputs.
+
+use nlp::{EvalError, EvalResult, Problem, WarmStart};
+use num_dual::{Dual2SVec64, DualSVec64};
+
+use crate::hd::{self, NT};
+use crate::layout::{Layout, NJ};
+use crate::point::{derivative_pass, objective_of, out, point_outputs, Ctx, PointVars};
+use crate::rows::{build_rows, variable_bounds, Rows};
+use crate::start;
+use crate::structure::Structure;
+use crate::warm;
+use crate::{GaitError, GaitSpec, GaitTargets, Model, ModelParams, SolvedGait, Transcription};
+
+/// The gait program for one shape (model and transcription); the gait (parameters and targets)
+/// can be changed between solves without changing the structure.
+#[derive(Debug, Clone)]
+pub struct GaitProblem {
+    pub(crate) lay: Layout,
+    pub(crate) ctx: Ctx,
+    pub(crate) rows: Rows,
+    pub(crate) st: Structure,
+    pub(crate) start: Vec<f64>,
+    /// The Jacobian's constant part (the linear entries; zero elsewhere), the starting values
+    /// of every Jacobian evaluation.
+    jac_base: Vec<f64>,
+    // Caches keyed on the point they were computed at.
+    val_x: Vec<f64>,
+    val_ok: bool,
+    vals: Vec<[f64; out::COUNT]>,
+    jac_x: Vec<f64>,
+    /// Outputs at `jac_x` (kept apart from `vals`, which the line search overwrites at trial
+    /// points while the Jacobian at the iterate stays valid).
+    jac_vals: Vec<[f64; out::COUNT]>,
+    jac_ok: bool,
+    grads: Vec<[[f64; NJ]; out::COUNT]>,
+    /// Packed Hessian blocks of every output of every point (from the derivative pass).
+    hess: Vec<[[f64; NT]; out::COUNT]>,
+    /// Per point and output, the weight of the output's Hessian block in the Hessian of the
+    /// Lagrangian: `Σ λ_row coef (T if times_t)` over the terms of the output.
+    hess_weights: Vec<[f64; out::COUNT]>,
+    /// Per point and output, the weight of the output's gradient in the `(T, z)` cross terms:
+    /// `Σ λ_row coef` over the terms of the output that are multiplied by `T`.
+    tcross_weights: Vec<[f64; out::COUNT]>,
+}
+
+impl GaitProblem {
+    /// A program for `spec` (validated), for direct use with an [`nlp::Solver`] or the
+    /// derivative checker.
+    pub fn new(spec: &GaitSpec) -> Result<Self, GaitError> {
+        spec.validate()?;
+        Ok(Self::new_unchecked(
+            spec.model,
+            &spec.transcription,
+            &spec.params,
+            &spec.targets,
+        ))
+    }
+
+    /// A warm start from `from`, mapped into this program's layout (see
+    /// [`crate::GaitSolver::solve_warm`] for what may differ).
+    pub fn warm_start_from(&self, from: &SolvedGait) -> Result<WarmStart, GaitError> {
+        warm::map(&self.lay, &self.ctx, &self.rows, from)
+    }
+
+    /// The program for `model` under `transcription`, set to the gait `params`, `targets`.
+    /// Inputs must have been validated.
+    pub(crate) fn new_unchecked(
+        model: Model,
+        transcription: &Transcription,
+        params: &ModelParams,
+        targets: &GaitTargets,
+    ) -> Self {
+        let lay = Layout::new(model, transcription);
+        let ctx = Ctx {
+            params: *params,
+            targets: *targets,
+            objective: transcription.objective,
+            epsilon: transcription.smoothing_epsilon,
+        };
+        let mut rows = Rows::default();
+        build_rows(&lay, &ctx, &mut rows);
+        let st = Structure::new(&lay, &rows);
+        let pts = lay.points;
+        let n = lay.n;
+        let mut me = Self {
+            lay,
+            ctx,
+            rows,
+            st,
+            start: vec![0.0; n],
+            jac_base: Vec::new(),
+            val_x: vec![0.0; n],
+            val_ok: false,
+            vals: vec![[0.0; out::COUNT]; pts],
+            jac_x: vec![0.0; n],
+            jac_vals: vec![[0.0; out::COUNT]; pts],
+            jac_ok: false,
+            grads: vec![[[0.0; NJ]; out::COUNT]; pts],
+            hess: vec![[[0.0; NT]; out::COUNT]; pts],
+            hess_weights: vec![[0.0; out::COUNT]; pts],
+            tcross_weights: vec![[0.0; out::COUNT]; pts],
+        };
+        me.start = start::cold(&me.lay, &me.ctx);
+        me.set_jac_base();
+        me
+    }
+
+    /// Switch to another gait of the same shape (same structure, new values).
+    pub(crate) fn set_gait(&mut self, params: &ModelParams, targets: &GaitTargets) {
+        self.ctx.params = *params;
+        self.ctx.targets = *targets;
+        build_rows(&self.lay, &self.ctx, &mut self.rows);
+        self.st.copy_coefs(&self.rows);
+        self.set_jac_base();
+        self.start = start::cold(&self.lay, &self.ctx);
+        self.val_ok = false;
+        self.jac_ok = false;
+    }
+
+    /// The Jacobian's linear entries, from the rows.
+    fn set_jac_base(&mut self) {
+        self.jac_base.clear();
+        self.jac_base.resize(self.st.jac_positions.len(), 0.0);
+        for &(slot, i) in &self.st.jac_lin {
+            self.jac_base[slot] += self.rows.lin[i].coef;
+        }
+    }
+
+    /// Point outputs at `x` (cached).
+    fn ensure_values(&mut self, x: &[f64]) -> EvalResult {
+        if self.val_ok && self.val_x == x {
+            return Ok(());
+        }
+        if self.jac_ok && self.jac_x == x {
+            // The derivative pass already has the values.
+            self.vals.copy_from_slice(&self.jac_vals);
+            self.val_x.copy_from_slice(x);
+            self.val_ok = true;
+            return Ok(());
+        }
+        for p in 0..self.lay.points {
+            let xp = self.lay.point(x, p);
+            let v: PointVars<f64> = PointVars::of(&self.lay, xp, |x, _| x);
+            let o = point_outputs(&self.ctx, &v);
+            if o.iter().any(|v| !v.is_finite()) {
+                self.val_ok = false;
+                return Err(EvalError);
+            }
+            self.vals[p] = o;
+        }
+        self.val_x.copy_from_slice(x);
+        self.val_ok = true;
+        Ok(())
+    }
+
+    /// Point outputs and gradients at `x` (cached).
+    fn ensure_jacobian(&mut self, x: &[f64]) -> EvalResult {
+        if self.jac_ok && self.jac_x == x {
+            return Ok(());
+        }
+        for p in 0..self.lay.points {
+            let xp = self.lay.point(x, p);
+            let (vals, grads, hess) = (&mut self.jac_vals[p], &mut self.grads[p], &mut self.hess[p]);
+            derivative_pass(&self.lay, &self.ctx, xp, vals, grads, hess);
+            // `v · 0` is NaN exactly for a non-finite `v`; one sum checks all without branches.
+            let nan = vals
+                .iter()
+                .chain(grads.as_flattened())
+                .fold(0.0, |acc, v| acc + v * 0.0);
+            if nan.is_nan() {
+                self.jac_ok = false;
+                self.val_ok = false;
+                return Err(EvalError);
+            }
+        }
+        self.jac_x.copy_from_slice(x);
+        self.jac_ok = true;
+        self.vals.copy_from_slice(&self.jac_vals);
+        self.val_x.copy_from_slice(x);
+        self.val_ok = true;
+        Ok(())
+    }
+
+    /// Constraint values from the cached outputs.
+    fn fill_constraints(&self, x: &[f64], g: &mut [f64]) {
+        g.fill(0.0);
+        let t = x[self.lay.idx_t];
+        for e in &self.rows.lin {
+            g[e.row] += e.coef * x[e.var];
+        }
+        for e in &self.rows.terms {
+            let v = self.vals[e.point][e.out] * e.coef;
+            g[e.row] += if e.times_t { v * t } else { v };
+        }
+    }
+
+    /// Largest violation of any bound (variables and constraints) at `x`.
+    pub(crate) fn max_violation(&mut self, x: &[f64]) -> f64 {
+        let (n, m) = (self.num_variables(), self.num_constraints());
+        let (mut xl, mut xu, mut gl, mut gu) = (vec![0.0; n], vec![0.0; n], vec![0.0; m], vec![0.0; m]);
+        self.bounds(&mut xl, &mut xu, &mut gl, &mut gu);
+        let mut g = vec![0.0; m];
+        if self.constraints(x, &mut g).is_err() {
+            return f64::INFINITY;
+        }
+        let mut worst = 0.0f64;
+        for i in 0..n {
+            worst = worst.max(xl[i] - x[i]).max(x[i] - xu[i]);
+        }
+        for i in 0..m {
+            worst = worst.max(gl[i] - g[i]).max(g[i] - gu[i]);
+        }
+        worst
+    }
+
+    /// Indices of the ankle-torque variables (empty for the ASLIP).
+    pub fn torque_variables(&self) -> Vec<usize> {
+        match self.lay.tau {
+            Some(t) => (0..self.lay.points).map(|p| self.lay.var(p, t)).collect(),
+            None => Vec::new(),
+        }
+    }
+
+    /// Cost of transport `E / (m g d)` of a point `x` of this program.
+    pub fn cost_of_transport(&self, x: &[f64]) -> f64 {
+        let p = &self.ctx.params;
+        x[self.lay.idx_e] / (p.mass * p.gravity * x[self.lay.idx_d])
+    }
+
+    /// The outputs of every point at `x` (for reports).
+    pub(crate) fn outputs_at(&mut self, x: &[f64]) -> Option<Vec<[f64; out::COUNT]>> {
+        self.ensure_values(x).ok()?;
+        Some(self.vals.clone())
+    }
+}
+
+impl Problem for GaitProblem {
+    fn num_variables(&self) -> usize {
+        self.lay.n
+    }
+
+    fn num_constraints(&self) -> usize {
+        self.rows.lower.len()
+    }
+
+    fn bounds(&self, x_lower: &mut [f64], x_upper: &mut [f64], g_lower: &mut [f64], g_upper: &mut [f64]) {
+        variable_bounds(&self.lay, &self.ctx, x_lower, x_upper);
+        g_lower.copy_from_slice(&self.rows.lower);
+        g_upper.copy_from_slice(&self.rows.upper);
+    }
+
+    fn initial_point(&self, x: &mut [f64]) {
+        x.copy_from_slice(&self.start);
+    }
+
+    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+        self.st.jac_positions.clone()
+    }
+
+    fn hessian_structure(&self) -> Vec<(usize, usize)> {
+        self.st.hess_positions.clone()
+    }
+
+    fn objective(&mut self, x: &[f64]) -> EvalResult<f64> {
+        let (e, d) = (x[self.lay.idx_e], x[self.lay.idx_d]);
+        if d <= 0.0 || !e.is_finite() || !d.is_finite() {
+            return Err(EvalError);
+        }
+        Ok(objective_of(&self.ctx.params, self.lay.objective_scale(), e, d))
+    }
+
+    fn gradient(&mut self, x: &[f64], grad: &mut [f64]) -> EvalResult {
+        let (e, d) = (x[self.lay.idx_e], x[self.lay.idx_d]);
+        if d <= 0.0 || !e.is_finite() || !d.is_finite() {
+            return Err(EvalError);
+        }
+        let ed = DualSVec64::<2>::from_re(e).derivative(0);
+        let dd = DualSVec64::<2>::from_re(d).derivative(1);
+        let f = objective_of(&self.ctx.params, self.lay.objective_scale(), ed, dd);
+        grad.fill(0.0);
+        if let Some(g) = &f.eps.0 {
+            grad[self.lay.idx_e] = g[0];
+            grad[self.lay.idx_d] = g[1];
+        }
+        Ok(())
+    }
+
+    fn constraints(&mut self, x: &[f64], g: &mut [f64]) -> EvalResult {
+        self.ensure_values(x)?;
+        self.fill_constraints(x, g);
+        Ok(())
+    }
+
+    fn jacobian_values(&mut self, x: &[f64], values: &mut [f64]) -> EvalResult {
+        self.ensure_jacobian(x)?;
+        values.copy_from_slice(&self.jac_base);
+        let t = x[self.lay.idx_t];
+        let grads = self.grads.as_flattened().as_flattened();
+        for e in &self.st.jac_grad {
+            values[e.slot as usize] += e.coef * grads[e.src as usize];
+        }
+        for e in &self.st.jac_grad_t {
+            values[e.slot as usize] += e.coef * t * grads[e.src as usize];
+        }
+        let vals = self.jac_vals.as_flattened();
+        for e in &self.st.jac_tcol {
+            values[e.slot as usize] += e.coef * vals[e.src as usize];
+        }
+        Ok(())
+    }
+
+    fn hessian_values(
+        &mut self,
+        x: &[f64],
+        obj_factor: f64,
+        lambda: &[f64],
+        values: &mut [f64],
+    ) -> EvalResult {
+        self.ensure_jacobian(x)?;
+        values.fill(0.0);
+        let t = x[self.lay.idx_t];
+        for (hw, tw) in self.hess_weights.iter_mut().zip(self.tcross_weights.iter_mut()) {
+            *hw = [0.0; out::COUNT];
+            *tw = [0.0; out::COUNT];
+        }
+        for e in &self.rows.terms {
+            let w = lambda[e.row] * e.coef;
+            if e.times_t {
+                self.hess_weights[e.point][e.out] += w * t;
+                self.tcross_weights[e.point][e.out] += w;
+            } else {
+                self.hess_weights[e.point][e.out] += w;
+            }
+        }
+        // Only the triangle of the nonlinear variables can be nonzero.
+        let nt = hd::packed(self.lay.nonlinear.len(), 0);
+        for p in 0..self.lay.points {
+            let (hw, hess) = (&self.hess_weights[p], &self.hess[p]);
+            let mut h = [0.0; NT];
+            for &j in &self.st.hess_outs {
+                if hw[j] != 0.0 {
+                    for (hk, bk) in h[..nt].iter_mut().zip(&hess[j][..nt]) {
+                        *hk += hw[j] * bk;
+                    }
+                }
+            }
+            for &(slot, k) in &self.st.hess_block[p] {
+                values[slot] += h[k];
+            }
+            // The (T, z) cross terms: the weighted gradient of the T-multiplied outputs.
+            let (tw, grads) = (&self.tcross_weights[p], &self.grads[p]);
+            let mut gt = [0.0; NJ];
+            for &j in &self.st.tcross_outs {
+                for (gs, gj) in gt.iter_mut().zip(&grads[j]) {
+                    *gs += tw[j] * gj;
+                }
+            }
+            for &(slot, s) in &self.st.hess_tcross[p] {
+                values[slot] += gt[s];
+            }
+        }
+        if obj_factor != 0.0 {
+            let (e, d) = (x[self.lay.idx_e], x[self.lay.idx_d]);
+            let ed = Dual2SVec64::<2>::from_re(e).derivative(0);
+            let dd = Dual2SVec64::<2>::from_re(d).derivative(1);
+            let f = objective_of(&self.ctx.params, self.lay.objective_scale(), ed, dd);
+            if let Some(m) = &f.v2.0 {
+                for &(slot, a, b) in &self.st.hess_obj {
+                    values[slot] += obj_factor * m[(a, b)];
+                }
+            }
+        }
+        if values.iter().any(|v| !v.is_finite()) {
+            return Err(EvalError);
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lcg::Lcg;
+    use crate::{Method, Objective};
+
+    fn specs() -> Vec<(Model, Transcription)> {
+        let mut v = Vec::new();
+        for model in [Model::Aaslip, Model::Aslip] {
+            for method in [Method::Trapezoid, Method::HermiteSimpson] {
+                for objective in [Objective::Slack, Objective::Smooth] {
+                    // A large ε makes the smoothing's curvature visible to finite differences.
+                    v.push((
+                        model,
+                        Transcription {
+                            knots: 5,
+                            method,
+                            objective,
+                            smoothing_epsilon: 0.05,
+                        },
+                    ));
+                }
+            }
+        }
+        v
+    }
+
+    /// A point near the guess, perturbed so that no derivative vanishes by symmetry.
+    fn test_point(p: &GaitProblem, seed: u64) -> Vec<f64> {
+        let mut x = vec![0.0; p.num_variables()];
+        p.initial_point(&mut x);
+        let mut rng = Lcg(seed);
+        for (i, v) in x.iter_mut().enumerate() {
+            *v += rng.next(-0.05, 0.05);
+            if Some(i % p.lay.nvp) == p.lay.tau && i < p.lay.idx_t {
+                *v = rng.next(-0.02, 0.02);
+            }
+        }
+        x
+    }
+
+    fn dense(n: usize, m: usize, pos: &[(usize, usize)], vals: &[f64]) -> Vec<Vec<f64>> {
+        let mut d = vec![vec![0.0; n]; m];
+        for (&(r, c), v) in pos.iter().zip(vals) {
+            d[r][c] += v;
+        }
+        d
+    }
+
+    fn close(a: f64, b: f64, what: &str) {
+        let tol = 1e-6 * (1.0 + a.abs().max(b.abs()));
+        assert!((a - b).abs() <= tol, "{what}: exact {a} vs finite difference {b}");
+    }
+
+    #[test]
+    fn derivatives_match_central_differences() {
+        let params = ModelParams::default();
+        let targets = GaitTargets {
+            apex_height: 1.05,
+            apex_velocity: 1.1,
+            alpha: 0.4,
+        };
+        for (model, tr) in specs() {
+            let mut p = GaitProblem::new_unchecked(model, &tr, &params, &targets);
+            let (n, m) = (p.num_variables(), p.num_constraints());
+            let x = test_point(&p, 7);
+            let jpos = p.jacobian_structure();
+            let hpos = p.hessian_structure();
+            assert!(hpos.iter().all(|&(r, c)| r >= c && r < n));
+            assert!(jpos.iter().all(|&(r, c)| r < m && c < n));
+            let mut rng = Lcg(99);
+            let lambda: Vec<f64> = (0..m).map(|_| rng.next(-1.0, 1.0)).collect();
+            let sigma = 0.7;
+            let h = 1e-6;
+
+            let mut grad = vec![0.0; n];
+            p.gradient(&x, &mut grad).unwrap();
+            let mut jv = vec![0.0; jpos.len()];
+            p.jacobian_values(&x, &mut jv).unwrap();
+            let jac = dense(n, m, &jpos, &jv);
+            let mut hv = vec![0.0; hpos.len()];
+            p.hessian_values(&x, sigma, &lambda, &mut hv).unwrap();
+            let hess = dense(n, n, &hpos, &hv);
+
+            // ∇ₓL = σ∇f + Jᵀλ, for the Hessian check.
+            let lag_grad = |p: &mut GaitProblem, x: &[f64]| {
+                let mut g = vec![0.0; n];
+                p.gradient(x, &mut g).unwrap();
+                let mut v = vec![0.0; jpos.len()];
+                p.jacobian_values(x, &mut v).unwrap();
+                let mut out: Vec<f64> = g.iter().map(|gi| sigma * gi).collect();
+                for (&(r, c), val) in jpos.iter().zip(&v) {
+                    out[c] += lambda[r] * val;
+                }
+                out
+            };
+            for j in 0..n {
+                let (mut xp, mut xm) = (x.clone(), x.clone());
+                xp[j] += h;
+                xm[j] -= h;
+                let fd = (p.objective(&xp).unwrap() - p.objective(&xm).unwrap()) / (2.0 * h);
+                close(grad[j], fd, &format!("{model:?} {tr:?} gradient {j}"));
+                let (mut gp, mut gm) = (vec![0.0; m], vec![0.0; m]);
+                p.constraints(&xp, &mut gp).unwrap();
+                p.constraints(&xm, &mut gm).unwrap();
+                for i in 0..m {
+                    let fd = (gp[i] - gm[i]) / (2.0 * h);
+                    close(
+                        jac[i][j],
+                        fd,
+                        &format!("{model:?} {tr:?} jacobian ({i}, {j}) {:?}", p.rows.keys[i]),
+                    );
+                }
+                let (lp, lm) = (lag_grad(&mut p, &xp), lag_grad(&mut p, &xm));
+                for i in j..n {
+                    let fd = (lp[i] - lm[i]) / (2.0 * h);
+                    close(hess[i][j], fd, &format!("{model:?} {tr:?} hessian ({i}, {j})"));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn structure_does_not_depend_on_the_gait() {
+        let tr = Transcription::default();
+        let a = GaitProblem::new_unchecked(
+            Model::Aaslip,
+            &tr,
+            &ModelParams::default(),
+            &GaitTargets::default(),
+        );
+        let params = ModelParams {
+            damping: 0.0,
+            r_leg: 0.0,
+            ..ModelParams::default()
+        };
+        let targets = GaitTargets {
+            apex_height: 0.7,
+            apex_velocity: 1.5,
+            alpha: 0.0,
+        };
+        let mut b = a.clone();
+        b.set_gait(&params, &targets);
+        let c = GaitProblem::new_unchecked(Model::Aaslip, &tr, &params, &targets);
+        assert_eq!(a.jacobian_structure(), c.jacobian_structure());
+        assert_eq!(a.hessian_structure(), c.hessian_structure());
+        assert_eq!(b.rows.keys, c.rows.keys);
+    }
+
+    #[test]
+    fn aslip_is_smaller() {
+        let tr = Transcription::default();
+        let a = GaitProblem::new_unchecked(
+            Model::Aaslip,
+            &tr,
+            &ModelParams::default(),
+            &GaitTargets::default(),
+        );
+        let s = GaitProblem::new_unchecked(
+            Model::Aslip,
+            &tr,
+            &ModelParams::default(),
+            &GaitTargets::default(),
+        );
+        assert_eq!(a.num_variables() - s.num_variables(), 2 * 30);
+        assert!(s.num_constraints() < a.num_constraints());
+    }
+}

@@ -1,0 +1,200 @@
+//! The record of a solved (or attempted) gait: [`SolvedGait`], one [`KnotRecord`] per knot, the
+//! optimizer's [`RawPoint`], how the solve started ([`Start`]), and the serialization of the
+//! solver's status.
+
+use nlp::Status;
+use serde::{Deserialize, Serialize};
+
+use crate::layout::Layout;
+use crate::physics;
+use crate::point::out;
+use crate::verify::Verification;
+use crate::{GaitSpec, GaitTargets, Model, ModelParams, Transcription};
+
+/// Serialize a solver status as its lowercase word (`"optimal"`, `"infeasible"`, …).
+pub mod status_word {
+    use nlp::Status;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    const ALL: [Status; 9] = [
+        Status::Optimal,
+        Status::Acceptable,
+        Status::LocallyInfeasible,
+        Status::RestorationFailed,
+        Status::IterationLimit,
+        Status::TimeLimit,
+        Status::Diverging,
+        Status::NumericalFailure,
+        Status::InvalidProblem,
+    ];
+
+    /// Write the status word.
+    pub fn serialize<S: Serializer>(status: &Status, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(status.as_str())
+    }
+
+    /// Read a status word.
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Status, D::Error> {
+        let word = String::deserialize(d)?;
+        parse(&word).ok_or_else(|| serde::de::Error::custom(format!("unknown status {word:?}")))
+    }
+
+    /// The status of a word.
+    pub fn parse(word: &str) -> Option<Status> {
+        ALL.into_iter().find(|s| s.as_str() == word)
+    }
+}
+
+/// How a solve was started.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Start {
+    /// From the guess built from the targets.
+    Cold,
+    /// From another solved gait (of either model, on this or another mesh).
+    Warm,
+}
+
+/// One knot of a solved gait.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct KnotRecord {
+    /// Time since touchdown.
+    pub t: f64,
+    /// Horizontal body position relative to the foot.
+    pub x: f64,
+    /// Body height.
+    pub y: f64,
+    /// Horizontal velocity.
+    pub vx: f64,
+    /// Vertical velocity.
+    pub vy: f64,
+    /// Leg-spring set point.
+    pub r0: f64,
+    /// Its rate.
+    pub r0_dot: f64,
+    /// Leg actuator acceleration (the control).
+    pub r0_ddot: f64,
+    /// Ankle torque (zero for the ASLIP).
+    pub tau: f64,
+    /// Leg force.
+    pub leg_force: f64,
+    /// Centre of pressure `−τ r / (F y)` (zero where both `F` and `τ` vanish).
+    pub cop: f64,
+}
+
+/// The raw optimizer point, enough to warm-start a neighbouring solve.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct RawPoint {
+    /// Primal variables.
+    pub x: Vec<f64>,
+    /// Constraint multipliers.
+    pub lambda: Vec<f64>,
+    /// Lower-bound multipliers.
+    pub z_lower: Vec<f64>,
+    /// Upper-bound multipliers.
+    pub z_upper: Vec<f64>,
+}
+
+/// A solved (or attempted) gait.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SolvedGait {
+    /// Which model.
+    pub model: Model,
+    /// How the solve ended (`"optimal"` when converged).
+    #[serde(with = "status_word")]
+    pub status: Status,
+    /// Cost of transport `E / (m g d)`.
+    pub cot: f64,
+    /// Energy per stride `E`.
+    pub energy: f64,
+    /// Apex-to-apex distance `d`.
+    pub distance: f64,
+    /// Stance time `T`.
+    pub stance_time: f64,
+    /// Target apex height.
+    pub apex_height: f64,
+    /// Target apex velocity.
+    pub apex_velocity: f64,
+    /// Cost weight.
+    pub alpha: f64,
+    /// Model parameters.
+    pub params: ModelParams,
+    /// Transcription settings.
+    pub transcription: Transcription,
+    /// Solver iterations.
+    pub iterations: usize,
+    /// Wall-clock seconds in the solver.
+    pub solve_seconds: f64,
+    /// Largest violation of any constraint or bound at the returned point.
+    pub max_constraint_violation: f64,
+    /// How the solve was started.
+    pub start: Start,
+    /// Whether the result was polished by a warm re-solve at a tighter tolerance (see
+    /// [`GaitSolver::polish`]); iterations and seconds then include both solves.
+    #[serde(default)]
+    pub polished: bool,
+    /// Knots of the coarser mesh whose optimum started this cold solve (mesh continuation,
+    /// see [`GaitSolver::set_continuation`]); iterations and seconds then include that solve.
+    #[serde(default)]
+    pub continued_from: Option<usize>,
+    /// Simulation check of the result (absent if the simulation failed).
+    pub verification: Option<Verification>,
+    /// One record per knot.
+    pub knots: Vec<KnotRecord>,
+    /// The solver's counters and timings (evaluations, factorizations, time per phase).
+    pub solver_stats: nlp::Statistics,
+    /// The optimizer's point and multipliers.
+    pub raw: RawPoint,
+}
+
+impl SolvedGait {
+    /// Whether the solve converged.
+    pub fn is_optimal(&self) -> bool {
+        self.status.is_optimal()
+    }
+
+    /// The targets the gait was solved for.
+    pub fn targets(&self) -> GaitTargets {
+        GaitTargets {
+            apex_height: self.apex_height,
+            apex_velocity: self.apex_velocity,
+            alpha: self.alpha,
+        }
+    }
+
+    /// The full problem specification.
+    pub fn spec(&self) -> GaitSpec {
+        GaitSpec {
+            model: self.model,
+            params: self.params,
+            targets: self.targets(),
+            transcription: self.transcription,
+        }
+    }
+}
+
+/// One record per knot of the program's point `x`, whose point outputs are `outs`.
+pub(crate) fn knot_records(lay: &Layout, x: &[f64], outs: &[[f64; out::COUNT]]) -> Vec<KnotRecord> {
+    let t_total = x[lay.idx_t];
+    (0..lay.transcription.knots)
+        .map(|k| {
+            let pt = lay.knot_point(k);
+            let st = lay.state(x, pt);
+            let (u, tau) = lay.controls(x, pt);
+            let f = outs[pt][out::FORCE];
+            KnotRecord {
+                t: t_total * lay.time_fraction(pt),
+                x: st.x,
+                y: st.y,
+                vx: st.vx,
+                vy: st.vy,
+                r0: st.r0,
+                r0_dot: st.r0_dot,
+                r0_ddot: u,
+                tau,
+                leg_force: f,
+                cop: physics::centre_of_pressure(&st, f, tau),
+            }
+        })
+        .collect()
+}
