@@ -28,6 +28,7 @@ pub mod hd;
 mod layout;
 mod lcg;
 mod params;
+mod per_call;
 pub mod physics;
 mod point;
 mod program;

@@ -5,6 +5,7 @@ use std::time::Instant;
 
 use nlp::{Problem, Status};
 
+use crate::per_call::{solve_with, Limits};
 use crate::program::GaitProblem;
 use crate::record::{knot_records, RawPoint, SolvedGait, Start};
 use crate::verify::verify;
@@ -52,17 +53,195 @@ pub fn default_coarse_knots(knots: usize) -> Option<usize> {
     (knots >= CONTINUATION_MIN_KNOTS).then(|| (knots / 5).max(30))
 }
 
-/// Solves gaits of one shape (model and transcription) again and again, reusing the problem
-/// structure and the solver's symbolic analysis. Keep one per thread in sweeps.
-pub struct GaitSolver {
+/// How a stage of the cold-solve plan carries on from the result of the stage before it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Carry {
+    /// Mesh continuation: from the coarser mesh's optimum (optimal or acceptable),
+    /// interpolated, within [`CONTINUATION_MAX_ITER`] iterations. A start that cannot be mapped,
+    /// or that does not converge, falls back to the stage's direct solve from the guess. The
+    /// result records the coarse mesh (`continued_from`).
+    Refine,
+    /// Smoothing: from the exact (slack) optimum on the same mesh (optimal only); the result
+    /// stands whatever its status, and keeps the exact solve's `continued_from`.
+    Smooth,
+}
+
+impl Carry {
+    /// Whether a stage result of this status starts the next stage.
+    fn accepts(self, status: Status) -> bool {
+        match self {
+            Carry::Refine => matches!(status, Status::Optimal | Status::Acceptable),
+            Carry::Smooth => status.is_optimal(),
+        }
+    }
+
+    /// Iteration cap of the carried solve (the budget's remainder bounds it too).
+    fn max_iter(self) -> usize {
+        match self {
+            Carry::Refine => CONTINUATION_MAX_ITER,
+            Carry::Smooth => usize::MAX,
+        }
+    }
+
+    /// Whether a carried solve that fails (to map, or to converge) gives way to a direct solve.
+    fn falls_back(self) -> bool {
+        matches!(self, Carry::Refine)
+    }
+
+    /// The `continued_from` of a result carried on from `from`.
+    fn continued_from(self, from: &SolvedGait) -> Option<usize> {
+        match self {
+            Carry::Refine => Some(from.transcription.knots),
+            Carry::Smooth => from.continued_from,
+        }
+    }
+}
+
+/// One stage of the cold-solve plan: a program, the solver that keeps its symbolic analysis,
+/// and how the stage carries on from the one before it.
+struct Stage {
     problem: GaitProblem,
     solver: nlp::Solver,
-    /// For the smoothed objective: the exact (slack) program on the same mesh, whose optimum
-    /// starts the smoothed solve.
-    exact: Option<Box<GaitSolver>>,
-    /// For mesh continuation: the same program on a coarser mesh, whose optimum starts the
-    /// cold solve.
-    coarse: Option<Box<GaitSolver>>,
+    /// `None` for a stage solved from the guess only (the first).
+    carry: Option<Carry>,
+    /// A coarse mesh of a continuation, solved to at least [`CONTINUATION_COARSE_TOL`].
+    coarse: bool,
+}
+
+impl Stage {
+    fn new(
+        model: Model,
+        transcription: &Transcription,
+        options: &nlp::Options,
+        carry: Option<Carry>,
+        coarse: bool,
+    ) -> Self {
+        Self {
+            problem: GaitProblem::new_unchecked(
+                model,
+                transcription,
+                &ModelParams::default(),
+                &GaitTargets::default(),
+            ),
+            solver: nlp::Solver::new(options.clone()),
+            carry,
+            coarse,
+        }
+    }
+
+    /// One solve of this stage's program for the gait `params`, `targets`: from `from` mapped
+    /// into the program, or from the guess, with the settings `options` within `limits`.
+    fn attempt(
+        &mut self,
+        params: &ModelParams,
+        targets: &GaitTargets,
+        from: Option<&SolvedGait>,
+        options: &nlp::Options,
+        limits: &Limits,
+    ) -> Result<SolvedGait, GaitError> {
+        self.problem.set_gait(params, targets);
+        let warm = from.map(|f| self.problem.warm_start_from(f)).transpose()?;
+        self.solver.options_mut().clone_from(options);
+        let clock = Instant::now();
+        let sol = solve_with(&mut self.solver, &mut self.problem, warm.as_ref(), limits);
+        let secs = clock.elapsed().as_secs_f64();
+        let start = if warm.is_some() { Start::Warm } else { Start::Cold };
+        Ok(record(&mut self.problem, &sol, secs, start))
+    }
+}
+
+/// Iterations and seconds spent by the solves of one cold solve so far.
+#[derive(Debug, Clone, Copy, Default)]
+struct Spent {
+    iterations: usize,
+    seconds: f64,
+}
+
+impl Spent {
+    fn add(&mut self, g: &SolvedGait) {
+        self.iterations += g.iterations;
+        self.seconds += g.solve_seconds;
+    }
+}
+
+/// One cold solve under way: the gait, the settings, the limits all its solves share, and what
+/// they have spent so far.
+struct Run<'a> {
+    params: &'a ModelParams,
+    targets: &'a GaitTargets,
+    options: &'a nlp::Options,
+    budget: Limits,
+    spent: Spent,
+}
+
+impl Run<'_> {
+    /// What is left of the budget, with at most `cap` iterations, at the tolerance of `stage`.
+    fn limits(&self, stage: &Stage, cap: usize) -> Limits {
+        let b = &self.budget;
+        Limits {
+            tol: if stage.coarse {
+                b.tol.max(CONTINUATION_COARSE_TOL)
+            } else {
+                b.tol
+            },
+            max_iter: b.max_iter.saturating_sub(self.spent.iterations).min(cap),
+            max_wall_time: (b.max_wall_time - self.spent.seconds).max(0.0),
+        }
+    }
+
+    /// The result of `stage`: carried on from `previous` (the result of the stage before) if its
+    /// carry accepts it and succeeds, else a direct solve from the guess. Iterations and seconds
+    /// are those of every solve of the run so far.
+    fn stage(&mut self, stage: &mut Stage, previous: Option<&SolvedGait>) -> Result<SolvedGait, GaitError> {
+        let mut result = None;
+        if let (Some(carry), Some(from)) = (stage.carry, previous) {
+            if carry.accepts(from.status) {
+                let limits = self.limits(stage, carry.max_iter());
+                match stage.attempt(self.params, self.targets, Some(from), self.options, &limits) {
+                    Ok(mut g) => {
+                        self.spent.add(&g);
+                        if g.is_optimal() || !carry.falls_back() {
+                            g.start = Start::Cold;
+                            g.continued_from = carry.continued_from(from);
+                            result = Some(g);
+                        }
+                    }
+                    // A start that cannot be mapped is a failed attempt like any other.
+                    Err(_) if carry.falls_back() => {}
+                    Err(e) => return Err(e),
+                }
+            }
+        }
+        let mut g = match result {
+            Some(g) => g,
+            None => {
+                let limits = self.limits(stage, usize::MAX);
+                let g = stage.attempt(self.params, self.targets, None, self.options, &limits)?;
+                self.spent.add(&g);
+                g
+            }
+        };
+        g.iterations = self.spent.iterations;
+        g.solve_seconds = self.spent.seconds;
+        Ok(g)
+    }
+}
+
+/// Solves gaits of one shape (model and transcription) again and again, reusing the problem
+/// structure and the solver's symbolic analysis. Keep one per thread in sweeps.
+///
+/// A cold solve follows a plan, a list of stages solved in order, each starting from the
+/// result of the one before it: the coarse meshes of a mesh continuation (coarsest first), the
+/// exact (slack) program for the smoothed objective, then this solver's own program. The
+/// solver's iteration and time limits bound all the stages together.
+pub struct GaitSolver {
+    /// Settings of every stage's solves (the per-call limits aside).
+    options: nlp::Options,
+    /// The stages of the plan before this solver's own program.
+    before: Vec<Stage>,
+    /// This solver's own program: the last stage of a cold solve, and the program of warm
+    /// solves.
+    own: Stage,
 }
 
 impl GaitSolver {
@@ -73,32 +252,25 @@ impl GaitSolver {
         options: nlp::Options,
     ) -> Result<Self, GaitError> {
         transcription.validate()?;
-        let problem = GaitProblem::new_unchecked(
+        let smooth = transcription.objective == Objective::Smooth;
+        let own = Stage::new(
             model,
             transcription,
-            &ModelParams::default(),
-            &GaitTargets::default(),
+            &options,
+            smooth.then_some(Carry::Smooth),
+            false,
         );
-        let exact = match transcription.objective {
-            Objective::Smooth => {
-                let slack = Transcription {
-                    objective: Objective::Slack,
-                    ..*transcription
-                };
-                Some(Box::new(Self::new(model, &slack, options.clone())?))
-            }
-            Objective::Slack => None,
+        let before = if smooth {
+            let slack = Transcription {
+                objective: Objective::Slack,
+                ..*transcription
+            };
+            vec![Stage::new(model, &slack, &options, None, false)]
+        } else {
+            Vec::new()
         };
-        let mut me = Self {
-            problem,
-            solver: nlp::Solver::new(options),
-            exact,
-            coarse: None,
-        };
-        // (The exact program of a smoothed one has its own default already.)
-        if me.exact.is_none() {
-            me.set_continuation(default_coarse_knots(transcription.knots))?;
-        }
+        let mut me = Self { options, before, own };
+        me.set_continuation(default_coarse_knots(transcription.knots))?;
         Ok(me)
     }
 
@@ -119,63 +291,84 @@ impl GaitSolver {
     /// than this mesh's knots.
     pub fn set_continuation(&mut self, coarse_knots: Option<usize>) -> Result<(), GaitError> {
         let tr = *self.transcription();
-        if let Some(exact) = self.exact.as_mut() {
-            return exact.set_continuation(coarse_knots);
-        }
-        self.coarse = match coarse_knots {
-            None => None,
-            Some(c) if c < 3 || c >= tr.knots => {
+        if let Some(c) = coarse_knots {
+            if c < 3 || c >= tr.knots {
                 return Err(GaitError::InvalidParameter {
                     name: "coarse_knots",
                     value: c as f64,
                     allowed: "3 or more, and fewer than the mesh's knots",
-                })
+                });
             }
-            Some(c) => {
-                let coarse = Transcription { knots: c, ..tr };
-                Some(Box::new(Self::new(
-                    self.model(),
-                    &coarse,
-                    self.solver.options().clone(),
-                )?))
-            }
+        }
+        // The coarse meshes, finest first: `coarse_knots`, then each one's own default.
+        let mut meshes = Vec::new();
+        let mut next = coarse_knots;
+        while let Some(knots) = next {
+            meshes.push(knots);
+            next = default_coarse_knots(knots);
+        }
+        let slack = Transcription {
+            objective: Objective::Slack,
+            ..tr
         };
+        let (model, options) = (self.model(), &self.options);
+        let mut before: Vec<Stage> = meshes
+            .iter()
+            .rev()
+            .enumerate()
+            .map(|(i, &knots)| {
+                let carry = (i > 0).then_some(Carry::Refine);
+                Stage::new(model, &Transcription { knots, ..slack }, options, carry, true)
+            })
+            .collect();
+        let carry = coarse_knots.map(|_| Carry::Refine);
+        // The exact program follows: the smoothed objective's first stage, or this solver's own.
+        let exact = match self.own.carry {
+            Some(Carry::Smooth) => self.before.pop(),
+            _ => None,
+        };
+        match exact {
+            Some(mut exact) => {
+                exact.carry = carry;
+                before.push(exact);
+            }
+            None => self.own.carry = carry,
+        }
+        self.before = before;
         Ok(())
     }
 
     /// Knots of the coarse mesh that starts cold solves (`None`: they start from the guess).
     pub fn continuation(&self) -> Option<usize> {
-        match &self.exact {
-            Some(exact) => exact.continuation(),
-            None => self.coarse.as_ref().map(|c| c.transcription().knots),
+        let stages: Vec<&Stage> = self.before.iter().chain([&self.own]).collect();
+        // The exact (slack) program's stage, and the coarse mesh before it.
+        let exact = stages
+            .iter()
+            .rposition(|s| s.problem.lay.transcription.objective == Objective::Slack)?;
+        match stages[exact].carry {
+            Some(Carry::Refine) => Some(stages.get(exact.checked_sub(1)?)?.problem.lay.transcription.knots),
+            _ => None,
         }
     }
 
     /// The model solved.
     pub fn model(&self) -> Model {
-        self.problem.lay.model
+        self.own.problem.lay.model
     }
 
     /// The transcription used.
     pub fn transcription(&self) -> &Transcription {
-        &self.problem.lay.transcription
+        &self.own.problem.lay.transcription
     }
 
     /// Solver settings, to change between solves.
     pub fn options_mut(&mut self) -> &mut nlp::Options {
-        self.solver.options_mut()
+        &mut self.options
     }
 
     /// The program, set to the last gait solved or guessed.
     pub fn problem(&mut self) -> &mut GaitProblem {
-        &mut self.problem
-    }
-
-    fn set(&mut self, params: &ModelParams, targets: &GaitTargets) -> Result<(), GaitError> {
-        params.validate()?;
-        targets.validate()?;
-        self.problem.set_gait(params, targets);
-        Ok(())
+        &mut self.own.problem
     }
 
     /// Solve from the cold-start guess. The solver's `max_iter` and `max_wall_time` bound all
@@ -186,75 +379,20 @@ impl GaitSolver {
     /// smoothing from the guess stalls in the near-kinks of the smoothed `max`. Iterations and
     /// seconds then count both solves; a failed exact solve falls back to the direct one.
     pub fn solve(&mut self, params: &ModelParams, targets: &GaitTargets) -> Result<SolvedGait, GaitError> {
-        let budget = self.solver.options().clone();
-        let result = self.solve_within(&budget, params, targets);
-        *self.solver.options_mut() = budget;
-        result
-    }
-
-    /// The stages of a cold solve, which share `budget`'s iteration and time limits.
-    fn solve_within(
-        &mut self,
-        budget: &nlp::Options,
-        params: &ModelParams,
-        targets: &GaitTargets,
-    ) -> Result<SolvedGait, GaitError> {
-        // Iterations and seconds of the attempts before the direct solve.
-        let mut spent = (0, 0.0);
-        if let Some(exact) = self.exact.as_mut() {
-            *exact.solver.options_mut() = budget.clone();
-            let first = exact.solve(params, targets)?;
-            spent = (first.iterations, first.solve_seconds);
-            if first.is_optimal() {
-                self.limit(budget, spent, usize::MAX);
-                let mut g = self.solve_warm(params, targets, &first)?;
-                g.start = Start::Cold;
-                g.iterations += spent.0;
-                g.solve_seconds += spent.1;
-                g.continued_from = first.continued_from;
-                return Ok(g);
-            }
+        params.validate()?;
+        targets.validate()?;
+        let mut run = Run {
+            params,
+            targets,
+            options: &self.options,
+            budget: Limits::of(&self.options),
+            spent: Spent::default(),
+        };
+        let mut previous = None;
+        for stage in &mut self.before {
+            previous = Some(run.stage(stage, previous.as_ref())?);
         }
-        if let Some(coarse) = self.coarse.as_mut() {
-            {
-                let o = coarse.solver.options_mut();
-                *o = budget.clone();
-                o.tol = o.tol.max(CONTINUATION_COARSE_TOL);
-            }
-            let first = coarse.solve(params, targets)?;
-            spent = (first.iterations, first.solve_seconds);
-            if matches!(first.status, Status::Optimal | Status::Acceptable) {
-                self.limit(budget, spent, CONTINUATION_MAX_ITER);
-                // A start that cannot be mapped is a failed attempt like any other.
-                if let Ok(mut g) = self.solve_warm(params, targets, &first) {
-                    g.iterations += spent.0;
-                    g.solve_seconds += spent.1;
-                    if g.is_optimal() {
-                        g.start = Start::Cold;
-                        g.continued_from = Some(first.transcription.knots);
-                        return Ok(g);
-                    }
-                    spent = (g.iterations, g.solve_seconds);
-                }
-            }
-        }
-        self.limit(budget, spent, usize::MAX);
-        self.set(params, targets)?;
-        let clock = Instant::now();
-        let sol = self.solver.solve(&mut self.problem);
-        let secs = clock.elapsed().as_secs_f64();
-        let mut g = self.record(&sol, secs, Start::Cold);
-        g.iterations += spent.0;
-        g.solve_seconds += spent.1;
-        Ok(g)
-    }
-
-    /// Set the solver to what is left of `budget`'s limits after `spent` (iterations,
-    /// seconds), with at most `cap` iterations.
-    fn limit(&mut self, budget: &nlp::Options, spent: (usize, f64), cap: usize) {
-        let o = self.solver.options_mut();
-        o.max_iter = budget.max_iter.saturating_sub(spent.0).min(cap);
-        o.max_wall_time = (budget.max_wall_time - spent.1).max(0.0);
+        run.stage(&mut self.own, previous.as_ref())
     }
 
     /// Solve warm-started from `from`, a gait with the same collocation method: of the same
@@ -268,12 +406,11 @@ impl GaitSolver {
         targets: &GaitTargets,
         from: &SolvedGait,
     ) -> Result<SolvedGait, GaitError> {
-        self.set(params, targets)?;
-        let warm = self.problem.warm_start_from(from)?;
-        let clock = Instant::now();
-        let sol = self.solver.solve_warm(&mut self.problem, &warm);
-        let secs = clock.elapsed().as_secs_f64();
-        Ok(self.record(&sol, secs, Start::Warm))
+        params.validate()?;
+        targets.validate()?;
+        let limits = Limits::of(&self.options);
+        self.own
+            .attempt(params, targets, Some(from), &self.options, &limits)
     }
 
     /// Re-solve a converged gait warm-started from itself with the tolerance tightened to `tol`
@@ -286,15 +423,17 @@ impl GaitSolver {
         if !gait.is_optimal() {
             return Ok(None);
         }
-        let saved = self.solver.options().clone();
-        {
-            let o = self.solver.options_mut();
-            o.tol = tol;
-            o.max_iter = POLISH_MAX_ITER;
-        }
-        let result = self.solve_warm(&gait.params, &gait.targets(), gait);
-        *self.solver.options_mut() = saved;
-        let mut q = result?;
+        let (params, targets) = (gait.params, gait.targets());
+        params.validate()?;
+        targets.validate()?;
+        let limits = Limits {
+            tol,
+            max_iter: POLISH_MAX_ITER,
+            max_wall_time: self.options.max_wall_time,
+        };
+        let mut q = self
+            .own
+            .attempt(&params, &targets, Some(gait), &self.options, &limits)?;
         if !q.is_optimal() {
             return Ok(None);
         }
@@ -309,68 +448,22 @@ impl GaitSolver {
     /// The cold-start guess for a gait, as a record (status `invalid_problem`, zero iterations),
     /// to inspect or plot.
     pub fn guess(&mut self, params: &ModelParams, targets: &GaitTargets) -> Result<SolvedGait, GaitError> {
-        self.set(params, targets)?;
-        let x = self.problem.start.clone();
+        params.validate()?;
+        targets.validate()?;
+        let p = &mut self.own.problem;
+        p.set_gait(params, targets);
+        let x = p.start.clone();
         let sol = nlp::Solution {
             status: Status::InvalidProblem,
             objective: f64::NAN,
             g: Vec::new(),
-            lambda: vec![0.0; self.problem.num_constraints()],
+            lambda: vec![0.0; p.num_constraints()],
             z_lower: vec![0.0; x.len()],
             z_upper: vec![0.0; x.len()],
             x,
             stats: nlp::Statistics::default(),
         };
-        Ok(self.record(&sol, 0.0, Start::Cold))
-    }
-
-    fn record(&mut self, sol: &nlp::Solution, secs: f64, start: Start) -> SolvedGait {
-        let p = &mut self.problem;
-        let (lay, ctx) = (p.lay.clone(), p.ctx);
-        let x = &sol.x;
-        let ok = x.len() == lay.n && x.iter().all(|v| v.is_finite());
-        let (energy, distance, stance_time) = if ok {
-            (x[lay.idx_e], x[lay.idx_d], x[lay.idx_t])
-        } else {
-            (f64::NAN, f64::NAN, f64::NAN)
-        };
-        let cot = energy / (ctx.params.mass * ctx.params.gravity * distance);
-        let knots = if ok {
-            p.outputs_at(x)
-                .map_or_else(Vec::new, |outs| knot_records(&lay, x, &outs))
-        } else {
-            Vec::new()
-        };
-        let verification = if ok { verify(&lay, &ctx, x) } else { None };
-        let max_constraint_violation = if ok { p.max_violation(x) } else { f64::INFINITY };
-        SolvedGait {
-            model: lay.model,
-            status: sol.status,
-            cot,
-            energy,
-            distance,
-            stance_time,
-            apex_height: ctx.targets.apex_height,
-            apex_velocity: ctx.targets.apex_velocity,
-            alpha: ctx.targets.alpha,
-            params: ctx.params,
-            transcription: lay.transcription,
-            iterations: sol.stats.iterations,
-            solve_seconds: secs,
-            max_constraint_violation,
-            start,
-            polished: false,
-            continued_from: None,
-            verification,
-            knots,
-            solver_stats: sol.stats.clone(),
-            raw: RawPoint {
-                x: sol.x.clone(),
-                lambda: sol.lambda.clone(),
-                z_lower: sol.z_lower.clone(),
-                z_upper: sol.z_upper.clone(),
-            },
-        }
+        Ok(record(p, &sol, 0.0, Start::Cold))
     }
 }
 
@@ -389,4 +482,53 @@ pub fn solve_warm(spec: &GaitSpec, from: &SolvedGait) -> Result<SolvedGait, Gait
         &spec.targets,
         from,
     )
+}
+
+/// The record of solution `sol` of program `p`, found in `secs` seconds from `start`.
+fn record(p: &mut GaitProblem, sol: &nlp::Solution, secs: f64, start: Start) -> SolvedGait {
+    let (lay, ctx) = (p.lay.clone(), p.ctx);
+    let x = &sol.x;
+    let ok = x.len() == lay.n && x.iter().all(|v| v.is_finite());
+    let (energy, distance, stance_time) = if ok {
+        (x[lay.idx_e], x[lay.idx_d], x[lay.idx_t])
+    } else {
+        (f64::NAN, f64::NAN, f64::NAN)
+    };
+    let cot = energy / (ctx.params.mass * ctx.params.gravity * distance);
+    let knots = if ok {
+        p.outputs_at(x)
+            .map_or_else(Vec::new, |outs| knot_records(&lay, x, &outs))
+    } else {
+        Vec::new()
+    };
+    let verification = if ok { verify(&lay, &ctx, x) } else { None };
+    let max_constraint_violation = if ok { p.max_violation(x) } else { f64::INFINITY };
+    SolvedGait {
+        model: lay.model,
+        status: sol.status,
+        cot,
+        energy,
+        distance,
+        stance_time,
+        apex_height: ctx.targets.apex_height,
+        apex_velocity: ctx.targets.apex_velocity,
+        alpha: ctx.targets.alpha,
+        params: ctx.params,
+        transcription: lay.transcription,
+        iterations: sol.stats.iterations,
+        solve_seconds: secs,
+        max_constraint_violation,
+        start,
+        polished: false,
+        continued_from: None,
+        verification,
+        knots,
+        solver_stats: sol.stats.clone(),
+        raw: RawPoint {
+            x: sol.x.clone(),
+            lambda: sol.lambda.clone(),
+            z_lower: sol.z_lower.clone(),
+            z_upper: sol.z_upper.clone(),
+        },
+    }
 }
