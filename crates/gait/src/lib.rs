@@ -24,7 +24,7 @@
 mod collocation;
 mod error;
 mod guess;
-pub mod hd;
+mod hd;
 mod layout;
 mod lcg;
 mod params;
@@ -46,11 +46,8 @@ pub use error::GaitError;
 pub use params::{GaitSpec, GaitTargets, Method, Model, ModelParams, Objective, Transcription, MAX_KNOTS};
 pub use program::GaitProblem;
 pub use record::{status_word, KnotRecord, RawPoint, SolvedGait, Start};
-pub use solver::{
-    default_coarse_knots, default_solver_options, solve, solve_warm, GaitSolver, CONTINUATION_COARSE_TOL,
-    CONTINUATION_MAX_ITER, CONTINUATION_MIN_KNOTS, POLISH_MAX_ITER,
-};
-pub use utility::{ankle_utility, AaslipStart, Attempt, UtilityResult, UtilitySolver, POLISH_TOLS};
+pub use solver::{default_coarse_knots, default_solver_options, GaitSolver};
+pub use utility::{ankle_utility, AaslipStart, Attempt, UtilityResult, UtilitySolver};
 pub use verify::Verification;
 
 /// The version of this library, recorded in every output.

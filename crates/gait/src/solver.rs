@@ -3,16 +3,16 @@
 
 use std::time::Instant;
 
-use nlp::{Problem, Status};
+use nlp::Status;
 
 use crate::per_call::{solve_with, Limits};
 use crate::program::GaitProblem;
-use crate::record::{knot_records, RawPoint, SolvedGait, Start};
+use crate::record::{knot_records, KnotRecord, RawPoint, SolvedGait, Start};
 use crate::verify::verify;
-use crate::{GaitError, GaitSpec, GaitTargets, Model, ModelParams, Objective, Transcription};
+use crate::{GaitError, GaitTargets, Model, ModelParams, Objective, Transcription};
 
 /// Iteration limit of [`GaitSolver::polish`].
-pub const POLISH_MAX_ITER: usize = 15;
+pub(crate) const POLISH_MAX_ITER: usize = 15;
 
 /// Default solver settings for gait problems: IPOPT's defaults, except
 /// - a tolerance of 1e-9, so the CoTs of the two models are resolved finely enough to compare;
@@ -35,18 +35,19 @@ pub fn default_solver_options() -> nlp::Options {
 
 /// Meshes of at least this many knots are solved cold by mesh continuation by default (see
 /// [`GaitSolver::set_continuation`]).
-pub const CONTINUATION_MIN_KNOTS: usize = 100;
+pub(crate) const CONTINUATION_MIN_KNOTS: usize = 100;
 
 /// Tolerance of the coarse solve of a mesh continuation (or the fine solve's, if looser): its
 /// optimum only starts the fine solve, which differs from it by the discretization anyway, and
 /// over the paper's range this saves about 10 % against solving it to the fine tolerance.
-pub const CONTINUATION_COARSE_TOL: f64 = 1e-5;
+pub(crate) const CONTINUATION_COARSE_TOL: f64 = 1e-5;
 
 /// Iteration limit of the fine solve of a mesh continuation: beyond it the interpolated start
 /// is taken to be poor, and the fine mesh is solved directly from the guess instead.
-pub const CONTINUATION_MAX_ITER: usize = 100;
+pub(crate) const CONTINUATION_MAX_ITER: usize = 100;
 
-/// The coarse mesh of a default mesh continuation: a fifth of the knots, at least 30. (From a
+/// The coarse mesh of a default mesh continuation: from 100 knots on, a fifth of the knots, at
+/// least 30. (From a
 /// tenth, the fine solve is as fast in the median but some gaits with bang-bang leg
 /// acceleration take twice as long as a direct solve.)
 pub fn default_coarse_knots(knots: usize) -> Option<usize> {
@@ -280,11 +281,11 @@ impl GaitSolver {
     /// positive power starts or stops, the slacks of `max(0, ·)` reach their bound one point
     /// per iteration. Solving on a coarse mesh first and starting the fine solve from its
     /// optimum, interpolated, places those switches within a coarse interval and saves about a
-    /// third of the time at 300 knots. The coarse mesh is solved to the looser
-    /// [`CONTINUATION_COARSE_TOL`], itself by continuation if it is fine enough for the default
+    /// third of the time at 300 knots. The coarse mesh is solved to the looser tolerance 1e-5
+    /// (or the solver's, if looser), itself by continuation if it is fine enough for the default
     /// to apply. The coarse solve's iterations and seconds are included in the result; if it
-    /// fails, or the fine solve does not converge within [`CONTINUATION_MAX_ITER`] iterations,
-    /// the fine mesh is solved directly from the guess instead. With the smoothed objective
+    /// fails, or the fine solve does not converge within 100 iterations, the fine mesh is solved
+    /// directly from the guess instead. With the smoothed objective
     /// the continuation applies to its exact (slack) first solve.
     ///
     /// The default is [`default_coarse_knots`]. `coarse_knots` must be at least 3 and fewer
@@ -414,7 +415,7 @@ impl GaitSolver {
     }
 
     /// Re-solve a converged gait warm-started from itself with the tolerance tightened to `tol`
-    /// (at most [`POLISH_MAX_ITER`] iterations). An interior-point optimum carries an error of
+    /// (at most 15 iterations). An interior-point optimum carries an error of
     /// about the number of active inequalities times the final barrier parameter; polishing cuts
     /// it, typically in one or two iterations, which matters when two optima are compared (the
     /// ankle utility). Returns the polished gait (iterations and seconds include both solves)
@@ -445,43 +446,22 @@ impl GaitSolver {
         Ok(Some(q))
     }
 
-    /// The cold-start guess for a gait, as a record (status `invalid_problem`, zero iterations),
-    /// to inspect or plot.
-    pub fn guess(&mut self, params: &ModelParams, targets: &GaitTargets) -> Result<SolvedGait, GaitError> {
+    /// The cold-start guess for a gait, knot by knot, to inspect or plot: the point a cold solve
+    /// of this program starts from (no solve is made, so there is no status or cost).
+    pub fn guess(
+        &mut self,
+        params: &ModelParams,
+        targets: &GaitTargets,
+    ) -> Result<Vec<KnotRecord>, GaitError> {
         params.validate()?;
         targets.validate()?;
         let p = &mut self.own.problem;
         p.set_gait(params, targets);
         let x = p.start.clone();
-        let sol = nlp::Solution {
-            status: Status::InvalidProblem,
-            objective: f64::NAN,
-            g: Vec::new(),
-            lambda: vec![0.0; p.num_constraints()],
-            z_lower: vec![0.0; x.len()],
-            z_upper: vec![0.0; x.len()],
-            x,
-            stats: nlp::Statistics::default(),
-        };
-        Ok(record(p, &sol, 0.0, Start::Cold))
+        let lay = p.lay.clone();
+        Ok(p.outputs_at(&x)
+            .map_or_else(Vec::new, |outs| knot_records(&lay, &x, &outs)))
     }
-}
-
-/// Solve one gait from the cold-start guess with default solver settings.
-pub fn solve(spec: &GaitSpec) -> Result<SolvedGait, GaitError> {
-    spec.validate()?;
-    GaitSolver::new(spec.model, &spec.transcription, default_solver_options())?
-        .solve(&spec.params, &spec.targets)
-}
-
-/// Solve one gait warm-started from `from` with default solver settings.
-pub fn solve_warm(spec: &GaitSpec, from: &SolvedGait) -> Result<SolvedGait, GaitError> {
-    spec.validate()?;
-    GaitSolver::new(spec.model, &spec.transcription, default_solver_options())?.solve_warm(
-        &spec.params,
-        &spec.targets,
-        from,
-    )
 }
 
 /// The record of solution `sol` of program `p`, found in `secs` seconds from `start`.
@@ -530,5 +510,117 @@ fn record(p: &mut GaitProblem, sol: &nlp::Solution, secs: f64, start: Start) -> 
             z_lower: sol.z_lower.clone(),
             z_upper: sol.z_upper.clone(),
         },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn targets(apex_height: f64, apex_velocity: f64, alpha: f64) -> GaitTargets {
+        GaitTargets {
+            apex_height,
+            apex_velocity,
+            alpha,
+        }
+    }
+
+    fn solver(model: Model, tr: &Transcription) -> GaitSolver {
+        GaitSolver::new(model, tr, default_solver_options()).unwrap()
+    }
+
+    /// The plan's stages, in order: (knots, objective, coarse).
+    fn plan(s: &GaitSolver) -> Vec<(usize, Objective, bool)> {
+        s.before
+            .iter()
+            .chain([&s.own])
+            .map(|st| {
+                let tr = st.problem.lay.transcription;
+                (tr.knots, tr.objective, st.coarse)
+            })
+            .collect()
+    }
+
+    /// The plan lists every stage of a cold solve: each coarse mesh's own default continuation,
+    /// then the exact program, then the smoothed one; a new continuation replaces the coarse
+    /// stages and keeps the others.
+    #[test]
+    fn the_plan_lists_every_stage() {
+        let smooth = Transcription {
+            knots: 2000,
+            objective: Objective::Smooth,
+            ..Transcription::default()
+        };
+        let mut s = solver(Model::Aslip, &smooth);
+        let (slack, sm) = (Objective::Slack, Objective::Smooth);
+        assert_eq!(
+            plan(&s),
+            [
+                (80, slack, true),
+                (400, slack, true),
+                (2000, slack, false),
+                (2000, sm, false)
+            ]
+        );
+        let carries: Vec<_> = s.before.iter().chain([&s.own]).map(|st| st.carry).collect();
+        let refine = Some(Carry::Refine);
+        assert_eq!(carries, [None, refine, refine, Some(Carry::Smooth)]);
+        assert_eq!(s.continuation(), Some(400));
+        s.set_continuation(None).unwrap();
+        assert_eq!(plan(&s), [(2000, slack, false), (2000, sm, false)]);
+        assert_eq!(s.before[0].carry, None);
+        assert_eq!(s.continuation(), None);
+        let mut d = solver(Model::Aslip, &Transcription::default());
+        assert_eq!(plan(&d), [(30, slack, false)]);
+        d.set_continuation(Some(10)).unwrap();
+        assert_eq!(plan(&d), [(10, slack, true), (30, slack, false)]);
+        assert_eq!(d.own.carry, refine);
+    }
+
+    /// The guess is the cold start's point, knot by knot: from touchdown at `t = 0` ahead of the
+    /// foot to an unloaded liftoff behind it.
+    #[test]
+    fn the_guess_is_the_cold_start() {
+        let mut s = solver(Model::Aaslip, &Transcription::default());
+        let knots = s.guess(&ModelParams::default(), &GaitTargets::default()).unwrap();
+        assert_eq!(knots.len(), 30);
+        let x = s.problem().start.clone();
+        let (first, last) = (knots[0], knots[29]);
+        assert_eq!(first.t, 0.0);
+        assert_eq!(last.t, x[s.own.problem.lay.idx_t]);
+        assert!(first.x < 0.0 && last.x > 0.0);
+        assert!(last.leg_force.abs() < 1e-9, "{}", last.leg_force);
+        assert!(knots.iter().all(|k| k.tau == 0.0));
+        assert!(s
+            .guess(&ModelParams::default(), &targets(-1.0, 1.0, 0.5))
+            .is_err());
+    }
+
+    /// When the fine solve from the coarse optimum does not converge within its iteration limit,
+    /// the fine mesh is solved directly: here from a 3-knot mesh, whose optimum is too crude a
+    /// start in the grounded-running band. Every attempt's iterations are counted.
+    #[test]
+    fn a_failed_continuation_falls_back_to_the_direct_solve() {
+        let tr = Transcription {
+            knots: 160,
+            ..Transcription::default()
+        };
+        let t = targets(0.95, 1.0, 0.0);
+        let p = ModelParams::default();
+        let mut s = solver(Model::Aaslip, &tr);
+        s.set_continuation(Some(3)).unwrap();
+        let g = s.solve(&p, &t).unwrap();
+        let mut direct = solver(Model::Aaslip, &tr);
+        direct.set_continuation(None).unwrap();
+        let d = direct.solve(&p, &t).unwrap();
+        assert!(g.is_optimal() && d.is_optimal(), "{} / {}", g.status, d.status);
+        assert_eq!(g.continued_from, None);
+        assert_eq!(g.solver_stats.iterations, d.iterations);
+        assert!(
+            g.iterations > d.iterations + CONTINUATION_MAX_ITER,
+            "{}",
+            g.iterations
+        );
+        assert_eq!(g.cot, d.cot);
     }
 }

@@ -57,13 +57,13 @@ pub struct UtilityResult {
     pub aaslip_neighbour_cot: Option<f64>,
     /// Every AASLIP solve made, in order.
     pub attempts: Vec<Attempt>,
-    /// Tolerance all the compared solves were polished to (absent if polishing failed and the
-    /// solver's own tolerance applies).
+    /// Tolerance all the compared solves were polished to: 1e-10, or 1e-9 if one of them cannot
+    /// reach 1e-10 (absent if polishing failed and the solver's own tolerance applies).
     pub polish_tol: Option<f64>,
 }
 
 /// Tolerances tried, tightest first, to polish the compared solves to a common accuracy.
-pub const POLISH_TOLS: [f64; 2] = [1e-10, 1e-9];
+const POLISH_TOLS: [f64; 2] = [1e-10, 1e-9];
 
 impl UtilityResult {
     /// Whether both the ASLIP and the kept AASLIP solve converged.

@@ -559,34 +559,6 @@ fn mesh_continuation_reaches_the_direct_optimum() {
     assert_eq!(r.aslip.continued_from, Some(32));
 }
 
-/// When the fine solve from the coarse optimum does not converge within its iteration limit,
-/// the fine mesh is solved directly: here from a 3-knot mesh, whose optimum is too crude a
-/// start in the grounded-running band. Every attempt's iterations are counted.
-#[test]
-fn a_failed_continuation_falls_back_to_the_direct_solve() {
-    let tr = Transcription {
-        knots: 160,
-        ..Transcription::default()
-    };
-    let t = targets(0.95, 1.0, 0.0);
-    let p = ModelParams::default();
-    let mut s = solver(Model::Aaslip, &tr);
-    s.set_continuation(Some(3)).unwrap();
-    let g = s.solve(&p, &t).unwrap();
-    let mut direct = solver(Model::Aaslip, &tr);
-    direct.set_continuation(None).unwrap();
-    let d = direct.solve(&p, &t).unwrap();
-    assert!(g.is_optimal() && d.is_optimal(), "{} / {}", g.status, d.status);
-    assert_eq!(g.continued_from, None);
-    assert_eq!(g.solver_stats.iterations, d.iterations);
-    assert!(
-        g.iterations > d.iterations + gait::CONTINUATION_MAX_ITER,
-        "{}",
-        g.iterations
-    );
-    assert_eq!(g.cot, d.cot);
-}
-
 /// The iteration limit bounds all the stages of a cold solve together.
 #[test]
 fn the_iteration_limit_covers_every_stage() {
