@@ -47,7 +47,9 @@ pub use params::{GaitSpec, GaitTargets, Method, Model, ModelParams, Objective, T
 pub use program::GaitProblem;
 pub use record::{status_word, KnotRecord, RawPoint, SolvedGait, Start};
 pub use solver::{default_coarse_knots, default_solver_options, GaitSolver};
-pub use utility::{ankle_utility, AaslipStart, Attempt, UtilityResult, UtilitySolver};
+pub use utility::{
+    ankle_utility, best_converged, utility_percent, AaslipStart, Attempt, UtilityResult, UtilitySolver,
+};
 pub use verify::Verification;
 
 /// The version of this library, recorded in every output.

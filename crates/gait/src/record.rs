@@ -153,6 +153,11 @@ impl SolvedGait {
         self.status.is_optimal()
     }
 
+    /// The cost of transport if the solve converged (and it is finite), else `None`.
+    pub fn converged_cot(&self) -> Option<f64> {
+        (self.is_optimal() && self.cot.is_finite()).then_some(self.cot)
+    }
+
     /// The targets the gait was solved for.
     pub fn targets(&self) -> GaitTargets {
         GaitTargets {

@@ -42,9 +42,11 @@ pub struct Attempt {
 pub struct UtilityResult {
     /// The ASLIP optimum.
     pub aslip: SolvedGait,
-    /// The best AASLIP optimum found.
+    /// The kept AASLIP solve, by [`best_converged`] over the attempts in the order tried: the
+    /// converged one of least CoT, or the first attempt if none converged.
     pub aaslip: SolvedGait,
-    /// `100 (CoT_ASLIP − CoT_AASLIP) / CoT_ASLIP`; absent unless both solves converged.
+    /// `100 (CoT_ASLIP − CoT_AASLIP) / CoT_ASLIP` ([`utility_percent`]); absent unless both
+    /// solves converged.
     pub utility_percent: Option<f64>,
     /// Which start gave `aaslip`.
     pub aaslip_start: AaslipStart,
@@ -60,6 +62,35 @@ pub struct UtilityResult {
     /// Tolerance all the compared solves were polished to: 1e-10, or 1e-9 if one of them cannot
     /// reach 1e-10 (absent if polishing failed and the solver's own tolerance applies).
     pub polish_tol: Option<f64>,
+}
+
+/// The ankle utility `100 (CoT_ASLIP − CoT_AASLIP) / CoT_ASLIP` from the CoTs of converged
+/// solves ([`SolvedGait::converged_cot`]): `None` unless both are given.
+pub fn utility_percent(aslip_cot: Option<f64>, aaslip_cot: Option<f64>) -> Option<f64> {
+    match (aslip_cot, aaslip_cot) {
+        (Some(a), Some(b)) => Some(100.0 * (a - b) / a),
+        _ => None,
+    }
+}
+
+/// Which of several solves of one gait to keep, the solves listed in order of preference (for
+/// a utility, the order tried; for a sweep, its own stage first): the index of the converged one
+/// of least CoT ([`SolvedGait::converged_cot`]; the first of equal ones). If none converged,
+/// the first: the preferred start's failure is the one reported, whatever was tried after it.
+/// `None` only for no solves.
+pub fn best_converged<'a>(gaits: impl IntoIterator<Item = &'a SolvedGait>) -> Option<usize> {
+    let mut best: Option<(usize, f64)> = None;
+    let mut any = false;
+    for (i, g) in gaits.into_iter().enumerate() {
+        any = true;
+        if let Some(cot) = g.converged_cot() {
+            match best {
+                Some((_, b)) if b <= cot => {}
+                _ => best = Some((i, cot)),
+            }
+        }
+    }
+    best.map(|(i, _)| i).or(any.then_some(0))
 }
 
 /// Tolerances tried, tightest first, to polish the compared solves to a common accuracy.
@@ -182,24 +213,17 @@ impl UtilitySolver {
         let cot_of = |start: AaslipStart| {
             results
                 .iter()
-                .find(|(s, g)| *s == start && g.is_optimal())
-                .map(|(_, g)| g.cot)
+                .find_map(|(s, g)| if *s == start { g.converged_cot() } else { None })
         };
         let (aaslip_cold_cot, aaslip_warm_cot, aaslip_neighbour_cot) = (
             cot_of(AaslipStart::Cold),
             cot_of(AaslipStart::FromAslip),
             cot_of(AaslipStart::FromNeighbour),
         );
-        // Keep the converged solve of least CoT; if none converged, the last one tried.
-        let best = results
-            .iter()
-            .enumerate()
-            .filter(|(_, (_, g))| g.is_optimal())
-            .min_by(|a, b| a.1 .1.cot.total_cmp(&b.1 .1.cot))
-            .map_or(results.len() - 1, |(i, _)| i);
+        // (`results` holds at least the first attempt.)
+        let best = best_converged(results.iter().map(|(_, g)| g)).unwrap_or(0);
         let (aaslip_start, aaslip) = results.swap_remove(best);
-        let utility_percent =
-            (aslip.is_optimal() && aaslip.is_optimal()).then(|| 100.0 * (aslip.cot - aaslip.cot) / aslip.cot);
+        let utility_percent = utility_percent(aslip.converged_cot(), aaslip.converged_cot());
         Ok(UtilityResult {
             aslip,
             aaslip,
@@ -223,4 +247,65 @@ pub fn ankle_utility(
     params.validate()?;
     targets.validate()?;
     UtilitySolver::new(transcription, crate::default_solver_options())?.compute(params, targets, None)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn gait(cot: f64, status: nlp::Status) -> SolvedGait {
+        let tr = Transcription {
+            knots: 5,
+            ..Transcription::default()
+        };
+        let mut g = GaitSolver::new(Model::Aslip, &tr, crate::default_solver_options())
+            .and_then(|mut s| s.solve(&ModelParams::default(), &GaitTargets::default()))
+            .unwrap();
+        g.cot = cot;
+        g.status = status;
+        g
+    }
+
+    #[test]
+    fn best_converged_keeps_the_least_cot_or_else_the_first() {
+        use nlp::Status::{Acceptable, IterationLimit, Optimal};
+        let (fail, ok) = (|c| gait(c, IterationLimit), |c| gait(c, Optimal));
+        let best = |v: &[SolvedGait]| best_converged(v);
+        assert_eq!(best(&[fail(0.01), ok(0.05), ok(0.04), ok(0.04)]), Some(2));
+        assert_eq!(best(&[ok(f64::NAN), ok(0.05)]), Some(1));
+        // Acceptable is not converged; nothing converged keeps the first.
+        assert_eq!(best(&[fail(0.01), gait(0.02, Acceptable), fail(0.03)]), Some(0));
+        assert_eq!(best(&[]), None);
+    }
+
+    #[test]
+    fn utility_percent_needs_both_converged_cots() {
+        assert_eq!(
+            utility_percent(Some(0.05), Some(0.04)),
+            Some(100.0 * (0.05 - 0.04) / 0.05)
+        );
+        assert_eq!(utility_percent(None, Some(0.04)), None);
+        assert_eq!(utility_percent(Some(0.05), None), None);
+        assert_eq!(gait(0.05, nlp::Status::Optimal).converged_cot(), Some(0.05));
+        assert_eq!(gait(f64::INFINITY, nlp::Status::Optimal).converged_cot(), None);
+        assert_eq!(gait(0.05, nlp::Status::Acceptable).converged_cot(), None);
+    }
+
+    /// When no AASLIP solve converges, the utility keeps the first attempt (the cold one), not
+    /// the last (the one from the ASLIP optimum).
+    #[test]
+    fn nothing_converged_keeps_the_first_attempt() {
+        let mut u = UtilitySolver::new(&Transcription::default(), crate::default_solver_options()).unwrap();
+        u.aaslip_solver().options_mut().max_iter = 1;
+        let r = u
+            .compute(&ModelParams::default(), &GaitTargets::default(), None)
+            .unwrap();
+        assert!(r.aslip.is_optimal());
+        let starts: Vec<AaslipStart> = r.attempts.iter().map(|a| a.start).collect();
+        assert_eq!(starts, [AaslipStart::Cold, AaslipStart::FromAslip]);
+        assert!(r.attempts.iter().all(|a| a.status == nlp::Status::IterationLimit));
+        assert_eq!(r.aaslip_start, AaslipStart::Cold);
+        assert_eq!(r.aaslip.start, crate::Start::Cold);
+        assert_eq!(r.utility_percent, None);
+    }
 }
