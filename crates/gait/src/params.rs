@@ -38,8 +38,9 @@ impl std::fmt::Display for Model {
     }
 }
 
-/// Model parameters, nondimensional (units of body mass, gravity and leg length). The defaults
-/// are the paper's nominal values.
+/// Model parameters, in any consistent units: the formulation's bounds scale with `l0`, `m g` and
+/// `g`. The defaults are the paper's nominal values, in units of body mass, gravity and leg
+/// length.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ModelParams {

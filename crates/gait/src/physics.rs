@@ -1,8 +1,10 @@
 //! The stance physics, written once and generic over the scalar type.
 //!
-//! Every function here works with `f64` (the simulator, reports) and with `num-dual` numbers
-//! (exact Jacobians and Hessians of the transcription). Frame: foot (ankle pin) at the origin,
-//! body at `(x, y)` travelling toward `+x`; negative ankle torque pushes the body forward.
+//! Every function here works with `f64` (the simulator, reports), with the crate's lean
+//! second-order number `Hd` (the transcription's exact Jacobians and Hessians, in one pass per
+//! point) and with `num-dual` numbers (the tests' reference for those derivatives). Frame: foot
+//! (ankle pin) at the origin, body at `(x, y)` travelling toward `+x`; negative ankle torque
+//! pushes the body forward.
 
 use std::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
 

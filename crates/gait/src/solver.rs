@@ -17,12 +17,13 @@ pub(crate) const POLISH_MAX_ITER: usize = 15;
 /// Default solver settings for gait problems: IPOPT's defaults, except
 /// - a tolerance of 1e-9, so the CoTs of the two models are resolved finely enough to compare;
 /// - an initial barrier parameter of 1e-2: the guess is close to the optimum's scale, and over
-///   the paper's ranges this takes 10–15 % fewer iterations than 0.1;
+///   the paper's ranges this takes fewer iterations than 0.1;
 /// - a looser solve of each barrier problem (`barrier_tol_factor` 300 instead of 10) and a
 ///   faster superlinear decrease of `μ` (power 1.7 instead of 1.5): the barrier problems'
 ///   optima lie close together along the central path here, so solving each tightly only costs
-///   iterations. Over 18 cold solves spanning the paper's ranges (both models) this takes 15 %
-///   fewer iterations at 30 knots and 17 % fewer at 300, reaching the same optima.
+///   iterations. Over cold solves spanning the paper's ranges (both models, coarse and fine
+///   meshes) this takes fewer iterations and reaches the same optima (the README has the
+///   figures).
 pub fn default_solver_options() -> nlp::Options {
     nlp::Options {
         tol: 1e-9,
@@ -38,8 +39,8 @@ pub fn default_solver_options() -> nlp::Options {
 pub(crate) const CONTINUATION_MIN_KNOTS: usize = 100;
 
 /// Tolerance of the coarse solve of a mesh continuation (or the fine solve's, if looser): its
-/// optimum only starts the fine solve, which differs from it by the discretization anyway, and
-/// over the paper's range this saves about 10 % against solving it to the fine tolerance.
+/// optimum only starts the fine solve, which differs from it by the discretization anyway, so
+/// solving it to the fine tolerance would only cost time.
 pub(crate) const CONTINUATION_COARSE_TOL: f64 = 1e-5;
 
 /// Iteration limit of the fine solve of a mesh continuation: beyond it the interpolated start
@@ -47,9 +48,8 @@ pub(crate) const CONTINUATION_COARSE_TOL: f64 = 1e-5;
 pub(crate) const CONTINUATION_MAX_ITER: usize = 100;
 
 /// The coarse mesh of a default mesh continuation: from 100 knots on, a fifth of the knots, at
-/// least 30. (From a
-/// tenth, the fine solve is as fast in the median but some gaits with bang-bang leg
-/// acceleration take twice as long as a direct solve.)
+/// least 30. (From a tenth, the fine solve is as fast in the median, but some gaits with
+/// bang-bang leg acceleration take longer than a direct solve.)
 pub fn default_coarse_knots(knots: usize) -> Option<usize> {
     (knots >= CONTINUATION_MIN_KNOTS).then(|| (knots / 5).max(30))
 }
@@ -280,13 +280,13 @@ impl GaitSolver {
     /// On fine meshes the interior-point iterations grow with the mesh: where the optimum's
     /// positive power starts or stops, the slacks of `max(0, ·)` reach their bound one point
     /// per iteration. Solving on a coarse mesh first and starting the fine solve from its
-    /// optimum, interpolated, places those switches within a coarse interval and saves about a
-    /// third of the time at 300 knots. The coarse mesh is solved to the looser tolerance 1e-5
-    /// (or the solver's, if looser), itself by continuation if it is fine enough for the default
-    /// to apply. The coarse solve's iterations and seconds are included in the result; if it
-    /// fails, or the fine solve does not converge within 100 iterations, the fine mesh is solved
-    /// directly from the guess instead. With the smoothed objective
-    /// the continuation applies to its exact (slack) first solve.
+    /// optimum, interpolated, places those switches within a coarse interval and saves time on
+    /// fine meshes (the README has the figures). The coarse mesh is solved to the looser
+    /// tolerance 1e-5 (or the solver's, if looser), itself by continuation if it is fine enough
+    /// for the default to apply. The coarse solve's iterations and seconds are included in the
+    /// result; if it fails, or the fine solve does not converge within 100 iterations, the fine
+    /// mesh is solved directly from the guess instead. With the smoothed objective the
+    /// continuation applies to its exact (slack) first solve.
     ///
     /// The default is [`default_coarse_knots`]. `coarse_knots` must be at least 3 and fewer
     /// than this mesh's knots.
