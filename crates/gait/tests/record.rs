@@ -1,0 +1,37 @@
+//! The solved-gait record.
+//! Run with `--release`: each solve takes milliseconds there.
+
+mod common;
+
+use common::solver;
+use gait::{GaitTargets, Model, ModelParams, SolvedGait, Transcription};
+
+/// The solved-gait record survives a JSON round trip.
+#[test]
+fn solved_gait_json_round_trip() {
+    let tr = Transcription {
+        knots: 10,
+        ..Transcription::default()
+    };
+    let g = solver(Model::Aslip, &tr)
+        .solve(&ModelParams::default(), &GaitTargets::default())
+        .unwrap();
+    let text = serde_json::to_string(&g).unwrap();
+    let back: SolvedGait = serde_json::from_str(&text).unwrap();
+    assert_eq!(back.status, g.status);
+    assert_eq!(back.knots.len(), g.knots.len());
+    // serde_json reads floats back to within an ulp or so.
+    let close = |a: f64, b: f64| (a - b).abs() <= 4.0 * f64::EPSILON * a.abs().max(b.abs());
+    for (a, b) in back.knots.iter().zip(&g.knots) {
+        assert!(close(a.x, b.x) && close(a.vy, b.vy) && close(a.leg_force, b.leg_force) && close(a.t, b.t));
+    }
+    assert!(back.raw.x.iter().zip(&g.raw.x).all(|(a, b)| close(*a, *b)));
+    assert!(back
+        .raw
+        .lambda
+        .iter()
+        .zip(&g.raw.lambda)
+        .all(|(a, b)| close(*a, *b)));
+    assert!(close(back.cot, g.cot));
+    assert!(text.contains("\"status\":\"optimal\""));
+}

@@ -1,0 +1,86 @@
+//! The ankle utility: the formulation's reference rows, its sign across apex heights, and its
+//! computation warm-started from a neighbour.
+//! Run with `--release`: each solve takes milliseconds there.
+
+mod common;
+
+use common::{rel, targets};
+use gait::{ModelParams, Transcription, UtilitySolver};
+
+/// The reference rows of the formulation (nominal parameters, N = 30): both CoTs to 1e-5
+/// relative, the utility to the table's two decimals.
+#[test]
+fn reference_rows() {
+    let rows = [
+        (1.00, 1.0, 0.5, 0.055513, 0.054580, 1.68),
+        (0.95, 1.0, 0.0, 0.033088, 0.031774, 3.97),
+        (0.80, 1.0, 0.5, 0.029508, 0.029508, 0.00),
+    ];
+    let mut u = UtilitySolver::new(&Transcription::default(), gait::default_solver_options()).unwrap();
+    for (h, v, alpha, cot_aslip, cot_aaslip, util) in rows {
+        let r = u
+            .compute(&ModelParams::default(), &targets(h, v, alpha), None)
+            .unwrap();
+        assert!(
+            r.is_optimal(),
+            "h = {h}: {} / {}",
+            r.aslip.status,
+            r.aaslip.status
+        );
+        // The table's CoTs are rounded to six decimals: half a unit of the last place on top of
+        // the 1e-5 relative agreement.
+        let tol = |c: f64| 1e-5 * c + 5e-7;
+        assert!(
+            (r.aslip.cot - cot_aslip).abs() <= tol(cot_aslip),
+            "h = {h}: ASLIP CoT {}",
+            r.aslip.cot
+        );
+        assert!(
+            (r.aaslip.cot - cot_aaslip).abs() <= tol(cot_aaslip),
+            "h = {h}: AASLIP CoT {}",
+            r.aaslip.cot
+        );
+        let got = r.utility_percent.unwrap();
+        assert!((got - util).abs() <= 0.005 + 1e-9, "h = {h}: U = {got}");
+    }
+}
+
+/// The ankle never hurts: U ≥ −1e-6 % across apex heights (α = 0 and 0.5).
+#[test]
+fn utility_is_nonnegative_across_apex_heights() {
+    let mut u = UtilitySolver::new(&Transcription::default(), gait::default_solver_options()).unwrap();
+    for alpha in [0.0, 0.5] {
+        for i in 0..=12 {
+            let h = 0.6 + 0.05 * i as f64;
+            let r = u
+                .compute(&ModelParams::default(), &targets(h, 1.0, alpha), None)
+                .unwrap();
+            assert!(
+                r.is_optimal(),
+                "h = {h}, α = {alpha}: {} / {}",
+                r.aslip.status,
+                r.aaslip.status
+            );
+            let util = r.utility_percent.unwrap();
+            assert!(util >= -1e-6, "h = {h}, α = {alpha}: U = {util}");
+        }
+    }
+}
+
+/// The utility warm-started from a neighbouring gait's result agrees with the cold computation.
+#[test]
+fn utility_from_a_neighbour() {
+    let mut u = UtilitySolver::new(&Transcription::default(), gait::default_solver_options()).unwrap();
+    let p = ModelParams::default();
+    let first = u.compute(&p, &targets(1.0, 1.0, 0.5), None).unwrap();
+    let next = targets(1.02, 1.0, 0.5);
+    let warm = u.compute(&p, &next, Some(&first)).unwrap();
+    let cold = u.compute(&p, &next, None).unwrap();
+    assert!(warm.is_optimal() && cold.is_optimal());
+    assert!(warm.aaslip_neighbour_cot.is_some() && warm.aaslip_cold_cot.is_none());
+    assert!(cold.aaslip_cold_cot.is_some() && cold.aaslip_warm_cot.is_some());
+    assert!(rel(warm.aslip.cot, cold.aslip.cot) < 1e-7);
+    assert!(rel(warm.aaslip.cot, cold.aaslip.cot) < 1e-7);
+    assert!((warm.utility_percent.unwrap() - cold.utility_percent.unwrap()).abs() < 1e-4);
+    assert!(warm.polish_tol.is_some());
+}
