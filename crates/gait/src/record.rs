@@ -130,11 +130,11 @@ pub struct SolvedGait {
     /// How the solve was started.
     pub start: Start,
     /// Whether the result was polished by a warm re-solve at a tighter tolerance (see
-    /// [`GaitSolver::polish`]); iterations and seconds then include both solves.
+    /// [`crate::GaitSolver::polish`]); iterations and seconds then include both solves.
     #[serde(default)]
     pub polished: bool,
     /// Knots of the coarser mesh whose optimum started this cold solve (mesh continuation,
-    /// see [`GaitSolver::set_continuation`]); iterations and seconds then include that solve.
+    /// see [`crate::GaitSolver::set_continuation`]); iterations and seconds then include that solve.
     #[serde(default)]
     pub continued_from: Option<usize>,
     /// Simulation check of the result (absent if the simulation failed).
