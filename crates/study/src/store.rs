@@ -139,7 +139,6 @@ const NO_START: &str = "none";
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ModelOutcome {
     /// Solver status of the kept solution.
-    #[serde(with = "gait::status_word")]
     pub status: nlp::Status,
     /// Cost of transport of the kept solution (`None` if no start produced one).
     pub cot: Option<f64>,
@@ -613,9 +612,7 @@ struct StatusWord(nlp::Status);
 impl FromSql for StatusWord {
     fn column_result(value: ValueRef<'_>) -> FromSqlResult<Self> {
         let word = value.as_str()?;
-        gait::status_word::parse(word)
-            .map(StatusWord)
-            .ok_or_else(|| unknown("status", word))
+        word.parse().map(StatusWord).map_err(|_| unknown("status", word))
     }
 }
 
