@@ -163,6 +163,11 @@ impl ModelOutcome {
     pub fn is_optimal(&self) -> bool {
         self.status.is_optimal() && self.cot.is_some()
     }
+
+    /// The kept cost of transport if it is an optimum, else `None`.
+    pub fn converged_cot(&self) -> Option<f64> {
+        self.cot.filter(|_| self.is_optimal())
+    }
 }
 
 /// One finished grid point.

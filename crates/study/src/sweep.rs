@@ -411,18 +411,6 @@ fn solution_json(g: &SolvedGait) -> Option<String> {
     serde_json::to_string(&light).ok()
 }
 
-fn finite(v: f64) -> Option<f64> {
-    v.is_finite().then_some(v)
-}
-
-fn optimal_cot(g: &SolvedGait) -> Option<f64> {
-    if g.is_optimal() {
-        finite(g.cot)
-    } else {
-        None
-    }
-}
-
 fn disagree(a: Option<f64>, b: Option<f64>) -> bool {
     match (a, b) {
         (Some(a), Some(b)) => (a - b).abs() > DISAGREEMENT * a.abs().min(b.abs()),
@@ -430,22 +418,9 @@ fn disagree(a: Option<f64>, b: Option<f64>) -> bool {
     }
 }
 
-/// Of candidates in order of preference, the converged one of least CoT (the first on ties), or
-/// the first if none converged.
+/// Of candidates in order of preference, the one [`gait::best_converged`] keeps.
 fn pick<'a>(candidates: &[(KeptStart, &'a SolvedGait)]) -> (KeptStart, &'a SolvedGait) {
-    let mut best: Option<(KeptStart, &SolvedGait)> = None;
-    for &(s, g) in candidates {
-        if let Some(c) = optimal_cot(g) {
-            let better = match best {
-                Some((_, b)) => c < b.cot,
-                None => true,
-            };
-            if better {
-                best = Some((s, g));
-            }
-        }
-    }
-    best.unwrap_or(candidates[0])
+    candidates[gait::best_converged(candidates.iter().map(|&(_, g)| g)).unwrap_or(0)]
 }
 
 fn outcome(
@@ -457,7 +432,7 @@ fn outcome(
     let (start, g) = kept;
     ModelOutcome {
         status: g.status,
-        cot: finite(g.cot),
+        cot: g.cot.is_finite().then_some(g.cot),
         iterations: g.iterations as u64,
         seconds,
         start: g.is_optimal().then_some(start),
@@ -506,19 +481,16 @@ fn combine(
     let aslip = outcome(
         pick(&aslip_c),
         aslip_secs,
-        optimal_cot(&cold.aslip),
-        warm.and_then(|w| optimal_cot(&w.aslip)),
+        cold.aslip.converged_cot(),
+        warm.and_then(|w| w.aslip.converged_cot()),
     );
     let aaslip = outcome(
         pick(&aaslip_c),
         aaslip_secs,
-        optimal_cot(&cold.aaslip),
-        warm.and_then(|w| optimal_cot(&w.aaslip)),
+        cold.aaslip.converged_cot(),
+        warm.and_then(|w| w.aaslip.converged_cot()),
     );
-    let utility_percent = match (aslip.is_optimal(), aaslip.is_optimal(), aslip.cot, aaslip.cot) {
-        (true, true, Some(a), Some(b)) => Some(100.0 * (a - b) / a),
-        _ => None,
-    };
+    let utility_percent = gait::utility_percent(aslip.converged_cot(), aaslip.converged_cot());
     PointRecord {
         index: point.index,
         values: point.values.clone(),
@@ -565,8 +537,7 @@ mod tests {
             iterations: aaslip.iterations,
             solve_seconds: aaslip.solve_seconds,
         };
-        let u =
-            (aslip.is_optimal() && aaslip.is_optimal()).then(|| 100.0 * (aslip.cot - aaslip.cot) / aslip.cot);
+        let u = gait::utility_percent(aslip.converged_cot(), aaslip.converged_cot());
         UtilityResult {
             aslip,
             aaslip,
