@@ -4,19 +4,18 @@ use std::fmt;
 
 /// Exit code of a successful run.
 pub const EXIT_OK: u8 = 0;
-/// Exit code when the solver did not converge (the output is still written, with its status).
-pub const EXIT_SOLVE_FAILED: u8 = 1;
+/// Exit code when the work failed: the solver did not converge (the output is still written,
+/// with its status), or a study command could not use its store or file, or a sweep failed.
+pub const EXIT_FAILED: u8 = 1;
 /// Exit code of invalid input (a bad flag value, an unwritable output file).
 pub const EXIT_BAD_INPUT: u8 = 2;
-/// Exit code of a study command that failed (a store or file it could not use, a failed sweep).
-pub const EXIT_FAILED: u8 = 1;
 
-/// A failed command: printed as `error: <message>` on one line of stderr.
+/// A failed command: printed as `error: <message>` on stderr.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct CliError {
     /// Process exit code.
     pub code: u8,
-    /// What went wrong, on one line.
+    /// What went wrong: one line for bad input, a study command's failure as it was given.
     pub message: String,
 }
 

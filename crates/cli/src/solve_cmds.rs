@@ -7,7 +7,7 @@ use clap::Args;
 use gait::{GaitSolver, SolvedGait, UtilityResult, UtilitySolver};
 use serde_json::{json, Value};
 
-use crate::error::{CliError, EXIT_OK, EXIT_SOLVE_FAILED};
+use crate::error::{CliError, EXIT_FAILED, EXIT_OK};
 use crate::gait_args::{gait_error, GaitArgs, ModelArg};
 
 /// Solver flags shared by the solving commands.
@@ -280,7 +280,7 @@ pub fn run_solve(args: &SolveArgs) -> Result<u8, CliError> {
         } else {
             eprintln!("error: the solver did not converge: {}", g.status);
         }
-        Ok(EXIT_SOLVE_FAILED)
+        Ok(EXIT_FAILED)
     }
 }
 
@@ -346,6 +346,6 @@ pub fn run_utility(args: &UtilityArgs) -> Result<u8, CliError> {
             "error: the solver did not converge: aslip {}, aaslip {}",
             u.aslip.status, u.aaslip.status
         );
-        Ok(EXIT_SOLVE_FAILED)
+        Ok(EXIT_FAILED)
     }
 }
