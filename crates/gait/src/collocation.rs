@@ -1,7 +1,19 @@
 //! The collocation methods, one type each: where a mesh's points lie, the quadrature weights of
 //! the cost, the dynamics defects of an interval and the controls between points. Everything
 //! that differs between the trapezoid and Hermite–Simpson is here; [`crate::Method`] picks one
-//! (`Method::collocation`, the only place the method is matched).
+//! (`Method::collocation`, below: the only place that chooses behaviour by method).
+
+use crate::Method;
+
+impl Method {
+    /// The method's weights, defects and control interpolant.
+    pub(crate) fn collocation(self) -> &'static dyn Collocation {
+        match self {
+            Method::Trapezoid => &Trapezoid,
+            Method::HermiteSimpson => &HermiteSimpson,
+        }
+    }
+}
 
 /// One collocation method on a uniform mesh of `knots` knots (`knots − 1` intervals).
 pub(crate) trait Collocation: Sync {

@@ -2,7 +2,6 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::collocation::{Collocation, HermiteSimpson, Trapezoid};
 use crate::GaitError;
 
 /// Which model is solved.
@@ -191,14 +190,6 @@ impl Method {
         match self {
             Method::Trapezoid => "trapezoid",
             Method::HermiteSimpson => "hermite-simpson",
-        }
-    }
-
-    /// The method's weights, defects and control interpolant.
-    pub(crate) fn collocation(self) -> &'static dyn Collocation {
-        match self {
-            Method::Trapezoid => &Trapezoid,
-            Method::HermiteSimpson => &HermiteSimpson,
         }
     }
 }
