@@ -95,9 +95,10 @@ pub fn best_converged<'a>(gaits: impl IntoIterator<Item = &'a SolvedGait>) -> Op
 const POLISH_TOLS: [f64; 2] = [1e-10, 1e-9];
 
 impl UtilityResult {
-    /// Whether both the ASLIP and the kept AASLIP solve converged.
+    /// Whether both the ASLIP and the kept AASLIP solve converged to a finite CoT
+    /// ([`SolvedGait::converged_cot`]), as [`utility_percent`] needs.
     pub fn is_optimal(&self) -> bool {
-        self.aslip.is_optimal() && self.aaslip.is_optimal()
+        self.aslip.converged_cot().is_some() && self.aaslip.converged_cot().is_some()
     }
 }
 
@@ -287,6 +288,33 @@ mod tests {
         assert_eq!(gait(0.05, nlp::Status::Optimal).converged_cot(), Some(0.05));
         assert_eq!(gait(f64::INFINITY, nlp::Status::Optimal).converged_cot(), None);
         assert_eq!(gait(0.05, nlp::Status::Acceptable).converged_cot(), None);
+    }
+
+    /// A utility is optimal exactly when both kept solves have a converged CoT: a converged
+    /// status with a non-finite CoT is not optimal (as it gives no utility percent).
+    #[test]
+    fn is_optimal_needs_both_converged_cots() {
+        let result = |aslip: SolvedGait, aaslip: SolvedGait| UtilityResult {
+            utility_percent: utility_percent(aslip.converged_cot(), aaslip.converged_cot()),
+            aslip,
+            aaslip,
+            aaslip_start: AaslipStart::Cold,
+            aaslip_cold_cot: None,
+            aaslip_warm_cot: None,
+            aaslip_neighbour_cot: None,
+            attempts: Vec::new(),
+            polish_tol: None,
+        };
+        let ok = |c| gait(c, nlp::Status::Optimal);
+        let r = result(ok(0.05), ok(0.04));
+        assert!(r.is_optimal() && r.utility_percent.is_some());
+        for bad in [f64::NAN, f64::INFINITY] {
+            for r in [result(ok(bad), ok(0.04)), result(ok(0.05), ok(bad))] {
+                assert!(r.aslip.is_optimal() && r.aaslip.is_optimal());
+                assert!(!r.is_optimal());
+                assert_eq!(r.utility_percent, None);
+            }
+        }
     }
 
     /// When no AASLIP solve converges, the utility keeps the first attempt (the cold one), not
