@@ -338,4 +338,41 @@ mod tests {
         assert_eq!(r.aaslip.start, crate::Start::Cold);
         assert_eq!(r.utility_percent, None);
     }
+
+    /// With a neighbour, when no AASLIP solve converges (from the neighbour, from the ASLIP
+    /// optimum, nor the cold fallback), the utility keeps the first attempt: the neighbour's.
+    #[test]
+    fn nothing_converged_from_a_neighbour_keeps_the_first_attempt() {
+        let mut u = UtilitySolver::new(&Transcription::default(), crate::default_solver_options()).unwrap();
+        let params = ModelParams::default();
+        let near = GaitTargets {
+            apex_velocity: 1.1,
+            ..GaitTargets::default()
+        };
+        let neighbour = u.compute(&params, &near, None).unwrap();
+        assert!(neighbour.is_optimal());
+        let one = nlp::Options {
+            max_iter: 1,
+            ..u.aaslip_solver().options().clone()
+        };
+        u.aaslip_solver().set_options(one).unwrap();
+        let r = u
+            .compute(&params, &GaitTargets::default(), Some(&neighbour))
+            .unwrap();
+        assert!(r.aslip.is_optimal());
+        let starts: Vec<AaslipStart> = r.attempts.iter().map(|a| a.start).collect();
+        assert_eq!(
+            starts,
+            [
+                AaslipStart::FromNeighbour,
+                AaslipStart::FromAslip,
+                AaslipStart::Cold
+            ]
+        );
+        assert!(r.attempts.iter().all(|a| a.status == nlp::Status::IterationLimit));
+        assert_eq!(r.aaslip_start, AaslipStart::FromNeighbour);
+        assert_eq!(r.aaslip.start, crate::Start::Warm);
+        assert_eq!(r.aaslip.status, nlp::Status::IterationLimit);
+        assert_eq!(r.utility_percent, None);
+    }
 }
