@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{rel, solver, targets};
+use common::{assert_same_solve, rel, solver, targets};
 use gait::{GaitSolver, GaitTargets, Model, ModelParams, Objective, Transcription, UtilitySolver};
 
 /// Cold solves on a fine mesh go through a coarse one by default and reach the direct
@@ -81,7 +81,7 @@ fn the_iteration_limit_covers_every_stage() {
             max_iter: 12,
             ..gait::default_solver_options()
         };
-        let mut s = GaitSolver::new(model, &tr, options).unwrap();
+        let mut s = GaitSolver::new(model, &tr, options.clone()).unwrap();
         let g = s.solve(&ModelParams::default(), &GaitTargets::default()).unwrap();
         assert!(
             g.iterations <= 12,
@@ -89,8 +89,13 @@ fn the_iteration_limit_covers_every_stage() {
             g.iterations
         );
         assert_eq!(g.status, nlp::Status::IterationLimit, "{model} {objective:?}");
-        // The limit is the solver's again afterwards.
-        assert_eq!(s.options().max_iter, 12);
+        // The stages' shares of the limit do not outlive the solve: the same solver solves
+        // again exactly as a fresh one with the same options.
+        let again = s.solve(&ModelParams::default(), &GaitTargets::default()).unwrap();
+        let fresh = GaitSolver::new(model, &tr, options)
+            .and_then(|mut f| f.solve(&ModelParams::default(), &GaitTargets::default()))
+            .unwrap();
+        assert_same_solve(&again, &fresh, &format!("{model} {objective:?}"));
     }
 }
 
