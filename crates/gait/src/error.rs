@@ -21,6 +21,13 @@ pub enum GaitError {
         /// Why the two gaits are incompatible.
         reason: String,
     },
+    /// The cold-start guess of a gait cannot be evaluated (parameters and targets each in
+    /// range, but together beyond what the model's arithmetic holds), so it has no knots.
+    #[error("the cold-start guess cannot be evaluated: {reason}")]
+    GuessNotFinite {
+        /// What went wrong in the evaluation.
+        reason: &'static str,
+    },
     /// The interior-point solver refuses its options.
     #[error("invalid solver options: {0}")]
     InvalidOptions(#[from] nlp::OptionsError),
@@ -31,7 +38,7 @@ impl GaitError {
     pub fn parameter(&self) -> Option<&'static str> {
         match self {
             GaitError::InvalidParameter { name, .. } => Some(name),
-            GaitError::WarmStartMismatch { .. } => None,
+            GaitError::WarmStartMismatch { .. } | GaitError::GuessNotFinite { .. } => None,
             GaitError::InvalidOptions(e) => Some(e.option()),
         }
     }

@@ -238,9 +238,9 @@ impl GaitProblem {
     }
 
     /// The outputs of every point at `x` (for reports).
-    pub(crate) fn outputs_at(&mut self, x: &[f64]) -> Option<Vec<[f64; out::COUNT]>> {
-        self.ensure_values(x).ok()?;
-        Some(self.vals.clone())
+    pub(crate) fn outputs_at(&mut self, x: &[f64]) -> EvalResult<Vec<[f64; out::COUNT]>> {
+        self.ensure_values(x)?;
+        Ok(self.vals.clone())
     }
 }
 

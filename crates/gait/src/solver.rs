@@ -457,6 +457,7 @@ impl GaitSolver {
 
     /// The cold-start guess for a gait, knot by knot, to inspect or plot: the point a cold solve
     /// of this program starts from (no solve is made, so there is no status or cost).
+    /// [`GaitError::GuessNotFinite`] if the guess's model outputs are not finite numbers.
     pub fn guess(
         &mut self,
         params: &ModelParams,
@@ -468,8 +469,10 @@ impl GaitSolver {
         p.set_gait(params, targets);
         let x = p.start.clone();
         let lay = p.lay.clone();
-        Ok(p.outputs_at(&x)
-            .map_or_else(Vec::new, |outs| knot_records(&lay, &x, &outs)))
+        let outs = p
+            .outputs_at(&x)
+            .map_err(|e| GaitError::GuessNotFinite { reason: e.reason() })?;
+        Ok(knot_records(&lay, &x, &outs))
     }
 }
 
@@ -486,7 +489,7 @@ fn record(p: &mut GaitProblem, sol: &nlp::Solution, secs: f64, start: Start) -> 
     let cot = energy / (ctx.params.mass * ctx.params.gravity * distance);
     let knots = if ok {
         p.outputs_at(x)
-            .map_or_else(Vec::new, |outs| knot_records(&lay, x, &outs))
+            .map_or_else(|_| Vec::new(), |outs| knot_records(&lay, x, &outs))
     } else {
         Vec::new()
     };
@@ -603,6 +606,20 @@ mod tests {
         assert!(s
             .guess(&ModelParams::default(), &targets(-1.0, 1.0, 0.5))
             .is_err());
+    }
+
+    /// Targets each in range but beyond the model's arithmetic (an apex speed of 1e100) give a
+    /// guess that cannot be evaluated: an error, not an empty list of knots.
+    #[test]
+    fn a_guess_that_cannot_be_evaluated_is_an_error() {
+        for model in [Model::Aslip, Model::Aaslip] {
+            let mut s = solver(model, &Transcription::default());
+            let e = s
+                .guess(&ModelParams::default(), &targets(1.0, 1e100, 0.5))
+                .unwrap_err();
+            assert!(matches!(e, GaitError::GuessNotFinite { .. }), "{model}: {e}");
+            assert_eq!(e.parameter(), None);
+        }
     }
 
     /// When the fine solve from the coarse optimum does not converge within its iteration limit,
