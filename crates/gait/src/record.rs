@@ -1,6 +1,5 @@
 //! The record of a solved (or attempted) gait: [`SolvedGait`], one [`KnotRecord`] per knot, the
-//! optimizer's [`RawPoint`], how the solve started ([`Start`]), and the serialization of the
-//! solver's status.
+//! optimizer's [`RawPoint`] and how the solve started ([`Start`]).
 
 use nlp::Status;
 use serde::{Deserialize, Serialize};

@@ -21,8 +21,8 @@ pub(crate) const POLISH_MAX_ITER: usize = 15;
 ///   faster superlinear decrease of `μ` (power 1.7 instead of 1.5): the barrier problems'
 ///   optima lie close together along the central path here, so solving each tightly only costs
 ///   iterations. Over cold solves spanning the paper's ranges (both models, coarse and fine
-///   meshes) this takes fewer iterations and reaches the same optima (the README has the
-///   figures).
+///   meshes) this takes fewer iterations and reaches the same optima (the README's *Solver
+///   settings* gives the figures).
 pub fn default_solver_options() -> nlp::Options {
     nlp::Options {
         tol: 1e-9,
@@ -282,12 +282,13 @@ impl GaitSolver {
     /// positive power starts or stops, the slacks of `max(0, ·)` reach their bound one point
     /// per iteration. Solving on a coarse mesh first and starting the fine solve from its
     /// optimum, interpolated, places those switches within a coarse interval and saves time on
-    /// fine meshes (the README has the figures). The coarse mesh is solved to the looser
-    /// tolerance 1e-5 (or the solver's, if looser), itself by continuation if it is fine enough
-    /// for the default to apply. The coarse solve's iterations and seconds are included in the
-    /// result; if it fails, or the fine solve does not converge within 100 iterations, the fine
-    /// mesh is solved directly from the guess instead. With the smoothed objective the
-    /// continuation applies to its exact (slack) first solve.
+    /// fine meshes (the README's *How the cost grows with the mesh* gives the figures). The
+    /// coarse mesh is solved to the looser tolerance 1e-5 (or the solver's, if looser), itself
+    /// by continuation if it is fine enough for the default to apply. The coarse solve's
+    /// iterations and seconds are included in the result; if it fails, or the fine solve does
+    /// not converge within 100 iterations, the fine mesh is solved directly from the guess
+    /// instead. With the smoothed objective the continuation applies to its exact (slack)
+    /// first solve.
     ///
     /// The default is [`default_coarse_knots`]. `coarse_knots` must be at least 3 and fewer
     /// than this mesh's knots.
