@@ -122,6 +122,12 @@ impl Layout {
         State::from_array([v[0], v[1], v[2], v[3], v[4], v[5]])
     }
 
+    /// Set the state of point `p` to `st`.
+    #[inline]
+    pub fn set_state(&self, x: &mut [f64], p: usize, st: &State<f64>) {
+        self.point_mut(x, p)[local::X..=local::R0_DOT].copy_from_slice(&st.to_array());
+    }
+
     /// The controls `(u, τ)` of point `p` (`τ = 0` for the ASLIP).
     pub fn controls(&self, x: &[f64], p: usize) -> (f64, f64) {
         let v = self.point(x, p);

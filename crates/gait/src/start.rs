@@ -55,9 +55,8 @@ pub(crate) fn cold(lay: &Layout, ctx: &Ctx) -> Vec<f64> {
     let mut x = vec![0.0; lay.n];
     for pt in 0..lay.points {
         let (st, u) = stance.at(stance.t * lay.time_fraction(pt));
-        let xp = lay.point_mut(&mut x, pt);
-        xp[..6].copy_from_slice(&st.to_array());
-        xp[local::U] = u;
+        lay.set_state(&mut x, pt, &st);
+        x[lay.var(pt, local::U)] = u;
     }
     let which: Vec<(usize, usize)> = slacks(lay).collect();
     lift_slacks(lay, ctx, &mut x, &which, COLD_SLACK_MARGIN);
