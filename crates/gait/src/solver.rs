@@ -21,8 +21,8 @@ pub(crate) const POLISH_MAX_ITER: usize = 15;
 ///   faster superlinear decrease of `μ` (power 1.7 instead of 1.5): the barrier problems'
 ///   optima lie close together along the central path here, so solving each tightly only costs
 ///   iterations. Over cold solves spanning the paper's ranges (both models, coarse and fine
-///   meshes) this takes fewer iterations and reaches the same optima (the README has the
-///   figures).
+///   meshes) this takes fewer iterations and reaches the same optima (the README's *Solver
+///   settings* gives the figures).
 pub fn default_solver_options() -> nlp::Options {
     nlp::Options {
         tol: 1e-9,
@@ -282,12 +282,13 @@ impl GaitSolver {
     /// positive power starts or stops, the slacks of `max(0, ·)` reach their bound one point
     /// per iteration. Solving on a coarse mesh first and starting the fine solve from its
     /// optimum, interpolated, places those switches within a coarse interval and saves time on
-    /// fine meshes (the README has the figures). The coarse mesh is solved to the looser
-    /// tolerance 1e-5 (or the solver's, if looser), itself by continuation if it is fine enough
-    /// for the default to apply. The coarse solve's iterations and seconds are included in the
-    /// result; if it fails, or the fine solve does not converge within 100 iterations, the fine
-    /// mesh is solved directly from the guess instead. With the smoothed objective the
-    /// continuation applies to its exact (slack) first solve.
+    /// fine meshes (the README's *How the cost grows with the mesh* gives the figures). The
+    /// coarse mesh is solved to the looser tolerance 1e-5 (or the solver's, if looser), itself
+    /// by continuation if it is fine enough for the default to apply. The coarse solve's
+    /// iterations and seconds are included in the result; if it fails, or the fine solve does
+    /// not converge within 100 iterations, the fine mesh is solved directly from the guess
+    /// instead. With the smoothed objective the continuation applies to its exact (slack)
+    /// first solve.
     ///
     /// The default is [`default_coarse_knots`]. `coarse_knots` must be at least 3 and fewer
     /// than this mesh's knots.
@@ -457,6 +458,7 @@ impl GaitSolver {
 
     /// The cold-start guess for a gait, knot by knot, to inspect or plot: the point a cold solve
     /// of this program starts from (no solve is made, so there is no status or cost).
+    /// [`GaitError::GuessNotFinite`] if the guess's model outputs are not finite numbers.
     pub fn guess(
         &mut self,
         params: &ModelParams,
@@ -468,8 +470,10 @@ impl GaitSolver {
         p.set_gait(params, targets);
         let x = p.start.clone();
         let lay = p.lay.clone();
-        Ok(p.outputs_at(&x)
-            .map_or_else(Vec::new, |outs| knot_records(&lay, &x, &outs)))
+        let outs = p
+            .outputs_at(&x)
+            .map_err(|e| GaitError::GuessNotFinite { reason: e.reason() })?;
+        Ok(knot_records(&lay, &x, &outs))
     }
 }
 
@@ -486,7 +490,7 @@ fn record(p: &mut GaitProblem, sol: &nlp::Solution, secs: f64, start: Start) -> 
     let cot = energy / (ctx.params.mass * ctx.params.gravity * distance);
     let knots = if ok {
         p.outputs_at(x)
-            .map_or_else(Vec::new, |outs| knot_records(&lay, x, &outs))
+            .map_or_else(|_| Vec::new(), |outs| knot_records(&lay, x, &outs))
     } else {
         Vec::new()
     };
@@ -603,6 +607,20 @@ mod tests {
         assert!(s
             .guess(&ModelParams::default(), &targets(-1.0, 1.0, 0.5))
             .is_err());
+    }
+
+    /// Targets each in range but beyond the model's arithmetic (an apex speed of 1e100) give a
+    /// guess that cannot be evaluated: an error, not an empty list of knots.
+    #[test]
+    fn a_guess_that_cannot_be_evaluated_is_an_error() {
+        for model in [Model::Aslip, Model::Aaslip] {
+            let mut s = solver(model, &Transcription::default());
+            let e = s
+                .guess(&ModelParams::default(), &targets(1.0, 1e100, 0.5))
+                .unwrap_err();
+            assert!(matches!(e, GaitError::GuessNotFinite { .. }), "{model}: {e}");
+            assert_eq!(e.parameter(), None);
+        }
     }
 
     /// When the fine solve from the coarse optimum does not converge within its iteration limit,

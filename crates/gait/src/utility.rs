@@ -95,9 +95,10 @@ pub fn best_converged<'a>(gaits: impl IntoIterator<Item = &'a SolvedGait>) -> Op
 const POLISH_TOLS: [f64; 2] = [1e-10, 1e-9];
 
 impl UtilityResult {
-    /// Whether both the ASLIP and the kept AASLIP solve converged.
+    /// Whether both the ASLIP and the kept AASLIP solve converged to a finite CoT
+    /// ([`SolvedGait::converged_cot`]), as [`utility_percent`] needs.
     pub fn is_optimal(&self) -> bool {
-        self.aslip.is_optimal() && self.aaslip.is_optimal()
+        self.aslip.converged_cot().is_some() && self.aaslip.converged_cot().is_some()
     }
 }
 
@@ -289,6 +290,33 @@ mod tests {
         assert_eq!(gait(0.05, nlp::Status::Acceptable).converged_cot(), None);
     }
 
+    /// A utility is optimal exactly when both kept solves have a converged CoT: a converged
+    /// status with a non-finite CoT is not optimal (as it gives no utility percent).
+    #[test]
+    fn is_optimal_needs_both_converged_cots() {
+        let result = |aslip: SolvedGait, aaslip: SolvedGait| UtilityResult {
+            utility_percent: utility_percent(aslip.converged_cot(), aaslip.converged_cot()),
+            aslip,
+            aaslip,
+            aaslip_start: AaslipStart::Cold,
+            aaslip_cold_cot: None,
+            aaslip_warm_cot: None,
+            aaslip_neighbour_cot: None,
+            attempts: Vec::new(),
+            polish_tol: None,
+        };
+        let ok = |c| gait(c, nlp::Status::Optimal);
+        let r = result(ok(0.05), ok(0.04));
+        assert!(r.is_optimal() && r.utility_percent.is_some());
+        for bad in [f64::NAN, f64::INFINITY] {
+            for r in [result(ok(bad), ok(0.04)), result(ok(0.05), ok(bad))] {
+                assert!(r.aslip.is_optimal() && r.aaslip.is_optimal());
+                assert!(!r.is_optimal());
+                assert_eq!(r.utility_percent, None);
+            }
+        }
+    }
+
     /// When no AASLIP solve converges, the utility keeps the first attempt (the cold one), not
     /// the last (the one from the ASLIP optimum).
     #[test]
@@ -308,6 +336,43 @@ mod tests {
         assert!(r.attempts.iter().all(|a| a.status == nlp::Status::IterationLimit));
         assert_eq!(r.aaslip_start, AaslipStart::Cold);
         assert_eq!(r.aaslip.start, crate::Start::Cold);
+        assert_eq!(r.utility_percent, None);
+    }
+
+    /// With a neighbour, when no AASLIP solve converges (from the neighbour, from the ASLIP
+    /// optimum, nor the cold fallback), the utility keeps the first attempt: the neighbour's.
+    #[test]
+    fn nothing_converged_from_a_neighbour_keeps_the_first_attempt() {
+        let mut u = UtilitySolver::new(&Transcription::default(), crate::default_solver_options()).unwrap();
+        let params = ModelParams::default();
+        let near = GaitTargets {
+            apex_velocity: 1.1,
+            ..GaitTargets::default()
+        };
+        let neighbour = u.compute(&params, &near, None).unwrap();
+        assert!(neighbour.is_optimal());
+        let one = nlp::Options {
+            max_iter: 1,
+            ..u.aaslip_solver().options().clone()
+        };
+        u.aaslip_solver().set_options(one).unwrap();
+        let r = u
+            .compute(&params, &GaitTargets::default(), Some(&neighbour))
+            .unwrap();
+        assert!(r.aslip.is_optimal());
+        let starts: Vec<AaslipStart> = r.attempts.iter().map(|a| a.start).collect();
+        assert_eq!(
+            starts,
+            [
+                AaslipStart::FromNeighbour,
+                AaslipStart::FromAslip,
+                AaslipStart::Cold
+            ]
+        );
+        assert!(r.attempts.iter().all(|a| a.status == nlp::Status::IterationLimit));
+        assert_eq!(r.aaslip_start, AaslipStart::FromNeighbour);
+        assert_eq!(r.aaslip.start, crate::Start::Warm);
+        assert_eq!(r.aaslip.status, nlp::Status::IterationLimit);
         assert_eq!(r.utility_percent, None);
     }
 }
