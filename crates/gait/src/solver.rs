@@ -145,7 +145,7 @@ impl Stage {
             self.solver.set_options(options.clone())?;
         }
         let clock = Instant::now();
-        let sol = self.solver.solve_with(&mut self.problem, warm.as_ref(), limits);
+        let sol = self.solver.solve_with(&mut self.problem, warm.as_ref(), limits)?;
         let secs = clock.elapsed().as_secs_f64();
         let start = if warm.is_some() { Start::Warm } else { Start::Cold };
         Ok(record(&mut self.problem, &sol, secs, start))

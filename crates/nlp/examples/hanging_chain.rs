@@ -16,7 +16,7 @@
 //!
 //! Run with `cargo run -p aaslip-nlp --example hanging_chain`.
 
-use nlp::{Entries, EvalResult, Options, Problem, Solution, Status, Triplets};
+use nlp::{Entries, EvalResult, Options, OptionsError, Problem, Solution, Status, Triplets};
 
 /// The chain's shape: `links` links of length `link` between `(0, 0)` and `(span, 0)`.
 #[derive(Debug, Clone, Copy)]
@@ -201,7 +201,7 @@ const CHAIN: Chain = Chain {
     span: 1.0,
 };
 
-fn solve(print_log: bool) -> Solution {
+fn solve(print_log: bool) -> Result<Solution, OptionsError> {
     let options = Options {
         print_log,
         ..Options::default()
@@ -210,7 +210,13 @@ fn solve(print_log: bool) -> Solution {
 }
 
 fn main() {
-    let solution = solve(true);
+    let solution = match solve(true) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("options: {e}");
+            std::process::exit(1);
+        }
+    };
     let (_, energy, _) = catenary(CHAIN);
     println!("status:       {}", solution.status);
     println!("energy:       {:.12} (exact {energy:.12})", solution.objective);
@@ -238,7 +244,7 @@ mod tests {
     #[test]
     fn the_solver_finds_the_catenary() {
         let (x, energy, lambda) = catenary(CHAIN);
-        let solution = solve(false);
+        let solution = solve(false).unwrap();
         assert_eq!(solution.status, Status::Optimal);
         assert!(
             (solution.objective - energy).abs() < 1e-9 * energy.abs(),

@@ -84,14 +84,16 @@ fn solve_with_limits_equals_a_solve_with_options_set_to_them() {
                 let fresh = Solver::new(set.clone())
                     .unwrap()
                     .solve(&mut DefProblem::new(&def));
-                let fresh_with =
-                    Solver::new(base.clone())
-                        .unwrap()
-                        .solve_with(&mut DefProblem::new(&def), None, &limits);
+                let fresh_with = Solver::new(base.clone())
+                    .unwrap()
+                    .solve_with(&mut DefProblem::new(&def), None, &limits)
+                    .unwrap();
                 assert_eq!(fingerprint(&fresh_with), fingerprint(&fresh), "fresh: {case}");
                 mutated.set_options(set).unwrap();
                 let expected = mutated.solve(&mut DefProblem::new(&def));
-                let got = per_call.solve_with(&mut DefProblem::new(&def), None, &limits);
+                let got = per_call
+                    .solve_with(&mut DefProblem::new(&def), None, &limits)
+                    .unwrap();
                 assert_eq!(fingerprint(&got), fingerprint(&expected), "kept: {case}");
                 assert_eq!(per_call.options(), &base, "solve_with leaves the options alone");
                 restored += usize::from(got.stats.restoration_iterations > 0);
@@ -124,13 +126,15 @@ fn warm_solve_with_limits_equals_a_warm_solve_with_options_set_to_them() {
         let expected = Solver::new(set)
             .unwrap()
             .solve_warm(&mut DefProblem::new(&def), &warm);
-        let got = shared.solve_with(&mut DefProblem::new(&def), Some(&warm), &limits);
+        let got = shared
+            .solve_with(&mut DefProblem::new(&def), Some(&warm), &limits)
+            .unwrap();
         assert_eq!(fingerprint(&got), fingerprint(&expected), "{limits:?}");
     }
 }
 
 #[test]
-fn invalid_limits_are_an_invalid_problem() {
+fn invalid_limits_are_refused_naming_the_limit() {
     let d = Limits::of(&Options::default());
     let mut solver = Solver::new(Options::default()).unwrap();
     for (limits, option) in [
@@ -146,9 +150,10 @@ fn invalid_limits_are_an_invalid_problem() {
         ),
     ] {
         assert_eq!(limits.check().map_err(|e| e.option()), Err(option));
-        let s = solver.solve_with(&mut DefProblem::new(&hs_problems::hs071()), None, &limits);
-        assert_eq!(s.status, Status::InvalidProblem, "{limits:?}");
-        assert_eq!(s.stats.iterations, 0);
+        let e = solver
+            .solve_with(&mut DefProblem::new(&hs_problems::hs071()), None, &limits)
+            .err();
+        assert_eq!(e.map(|e| e.option()), Some(option), "{limits:?}");
     }
     assert!(d.check().is_ok());
 }

@@ -163,7 +163,7 @@ fn inconsistent_bounds_are_an_invalid_problem() {
 }
 
 /// Settings that could never decrease `μ`, or make the tests meaningless, are refused by
-/// `Solver::new` and `set_options`, naming the option; `nlp::solve` reports them as invalid.
+/// `Solver::new`, `set_options` and `nlp::solve`, naming the option.
 #[test]
 fn bad_settings_are_refused_naming_the_option() {
     for (o, option) in [
@@ -209,9 +209,8 @@ fn bad_settings_are_refused_naming_the_option() {
             &Options::default(),
             "a refused setting leaves the solver's"
         );
-        let s = nlp::solve(&mut bounded(), &o);
-        assert_eq!(s.status, Status::InvalidProblem);
-        assert_eq!(s.stats.iterations, 0);
+        let e = nlp::solve(&mut bounded(), &o).err();
+        assert_eq!(e.map(|e| e.option()), Some(option), "nlp::solve refuses them too");
     }
     assert!(Options::default().check().is_ok());
 }

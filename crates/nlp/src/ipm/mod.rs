@@ -113,38 +113,44 @@ impl Solver {
 
     /// Solve from the problem's initial point.
     pub fn solve<P: Problem + ?Sized>(&mut self, problem: &mut P) -> Solution {
+        // The options were checked, their limits with them.
         let limits = Limits::of(&self.options);
-        self.solve_with(problem, None, &limits)
+        self.solve_checked(problem, None, limits)
     }
 
     /// Solve from a warm start (primal point, multipliers and barrier parameter), typically the
     /// solution of a neighbouring problem.
     pub fn solve_warm<P: Problem + ?Sized>(&mut self, problem: &mut P, warm: &WarmStart) -> Solution {
         let limits = Limits::of(&self.options);
-        self.solve_with(problem, Some(warm), &limits)
+        self.solve_checked(problem, Some(warm), limits)
     }
 
     /// Solve from a warm start or, with `None`, the problem's initial point, with this call's
     /// tolerance and limits in place of the options' (the restoration phase's too). Limits the
-    /// solver refuses ([`Limits::check`]) end with [`Status::InvalidProblem`].
+    /// solver refuses ([`Limits::check`]) are an `Err` naming the first bad one, and nothing is
+    /// solved.
     pub fn solve_with<P: Problem + ?Sized>(
         &mut self,
         problem: &mut P,
         warm: Option<&WarmStart>,
         limits: &Limits,
+    ) -> Result<Solution, OptionsError> {
+        limits.check()?;
+        Ok(self.solve_checked(problem, warm, *limits))
+    }
+
+    /// A solve within `limits`, already checked.
+    fn solve_checked<P: Problem + ?Sized>(
+        &mut self,
+        problem: &mut P,
+        warm: Option<&WarmStart>,
+        limits: Limits,
     ) -> Solution {
         let start_time = Instant::now();
         let n = problem.num_variables();
         let m = problem.num_constraints();
         let mut stats = Statistics::default();
         let fail = |status: Status, stats: Statistics| failed(status, n, m, stats);
-        if let Err(e) = limits.check() {
-            if self.options.print_log {
-                eprintln!("invalid limits: {e}");
-            }
-            return fail(Status::InvalidProblem, stats);
-        }
-        let limits = *limits;
         let layout = match Layout::new(&*problem) {
             Ok(l) => l,
             Err(e) => {
@@ -331,19 +337,10 @@ fn failed(status: Status, n: usize, m: usize, stats: Statistics) -> Solution {
     }
 }
 
-/// Solve `problem` once with `options` from its initial point. Settings the solver refuses
-/// end with [`Status::InvalidProblem`] (the reason is printed when `print_log` is set).
-pub fn solve<P: Problem + ?Sized>(problem: &mut P, options: &Options) -> Solution {
-    match Solver::new(options.clone()) {
-        Ok(mut solver) => solver.solve(problem),
-        Err(e) => {
-            if options.print_log {
-                eprintln!("invalid options: {e}");
-            }
-            let (n, m) = (problem.num_variables(), problem.num_constraints());
-            failed(Status::InvalidProblem, n, m, Statistics::default())
-        }
-    }
+/// Solve `problem` once with `options` from its initial point; settings the solver refuses
+/// ([`Options::check`]) are an `Err` naming the first bad one, and nothing is solved.
+pub fn solve<P: Problem + ?Sized>(problem: &mut P, options: &Options) -> Result<Solution, OptionsError> {
+    Ok(Solver::new(options.clone())?.solve(problem))
 }
 
 /// Largest absolute value of `v` (0 when empty; NaN entries are skipped, as by `f64::max`).
