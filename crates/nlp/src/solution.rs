@@ -150,13 +150,17 @@ pub struct Statistics {
     pub complementarity: f64,
     /// Final barrier parameter.
     pub final_mu: f64,
-    /// Evaluations that failed (a callback returned [`crate::EvalError`] or a non-finite
-    /// value), each of which made the solver back off: a trial point of the line search
-    /// refused, so that the step is shortened, or, where there is no step to shorten (the
-    /// start, the derivatives after a step, the Hessian), the end of the solve or the
-    /// restoration phase.
-    #[serde(default)]
-    pub eval_error_backoffs: usize,
+    /// Evaluations that failed: a callback returned [`crate::EvalError`] or a value that is
+    /// not finite (each callback group counts once: `f` with `g`, `∇f` with the Jacobian, the
+    /// Hessian), in the iterations and in the restoration phase (not the final evaluations
+    /// that choose the reported point). Each made the solver back off: a trial
+    /// point of the line search (or a second-order correction) refused, so that the step is
+    /// shortened, or, where there is no step to shorten (the start, the derivatives after a
+    /// step, the Hessian, the point restoration returns), a restoration phase or the end of
+    /// the solve (or of the restoration phase). With `print_log` the log gives each one's
+    /// reason on a line of its own.
+    #[serde(default, alias = "eval_error_backoffs")]
+    pub failed_evaluations: usize,
 }
 
 /// The result of a solve: the final point, its multipliers and how the solve ended.

@@ -115,11 +115,14 @@ impl Triplets {
     /// then sums each added value into its entry. Allocates nothing.
     ///
     /// Returns an [`EvalError`] if `values` does not have the structure's length or if
-    /// `entries` added other positions, or in another order, than when recording.
+    /// `entries` added other positions, or in another order, than when recording: a bug in
+    /// the problem, not a point where it cannot be evaluated, which its reason says (the
+    /// solver backs off from it as from any evaluation error; `print_log` shows the reason).
     pub fn fill(&self, values: &mut [f64], entries: impl FnOnce(&mut Entries<'_>)) -> EvalResult {
         if values.len() != self.structure.len() {
             return Err(EvalError::new(
-                "value slice and recorded structure differ in length",
+                "a bug in the problem: Triplets::fill got a value slice whose length differs \
+                 from the recorded structure's",
             ));
         }
         values.fill(0.0);
@@ -136,8 +139,11 @@ impl Triplets {
         entries(&mut sink);
         match sink.pass {
             Pass::Fill { next, mismatch, .. } if !mismatch && next == self.added.len() => Ok(()),
+            // Not a point the functions are undefined at but a bug in the problem's code; it
+            // stays an `EvalError` (the solver backs off), and its reason says so in the log.
             _ => Err(EvalError::new(
-                "sparse entries differ from the recorded structure",
+                "a bug in the problem: Triplets::fill got values given at positions other than \
+                 the recorded structure",
             )),
         }
     }
@@ -252,11 +258,15 @@ mod tests {
         for r in [moved, fewer, more] {
             let e = r.unwrap_err();
             assert!(
-                e.to_string().contains("differ from the recorded structure"),
+                e.reason()
+                    .contains("values given at positions other than the recorded structure"),
                 "{e}"
             );
         }
         let e = t.fill(&mut [0.0; 2], |h| hessian(&[1.0, 1.0], h)).unwrap_err();
-        assert!(e.reason().contains("length"), "{e}");
+        assert!(
+            e.reason().contains("bug in the problem") && e.reason().contains("length"),
+            "{e}"
+        );
     }
 }

@@ -63,7 +63,7 @@ fn a_failed_trial_point_is_a_counted_backoff() {
     assert_eq!(s.status, Status::Optimal);
     assert!((s.x[0] - 1.0).abs() < 1e-8, "x = {}", s.x[0]);
     // The trial point x = −4 of the first step; the step is halved (x = 0, then x = 2).
-    assert_eq!(s.stats.eval_error_backoffs, 1, "{:?}", s.stats);
+    assert_eq!(s.stats.failed_evaluations, 1, "{:?}", s.stats);
 }
 
 #[test]
@@ -72,7 +72,7 @@ fn no_failure_no_backoff() {
         .unwrap()
         .solve(&mut SqrtValley { x0: 1.5 });
     assert_eq!(s.status, Status::Optimal);
-    assert_eq!(s.stats.eval_error_backoffs, 0, "{:?}", s.stats);
+    assert_eq!(s.stats.failed_evaluations, 0, "{:?}", s.stats);
 }
 
 #[test]
@@ -81,6 +81,6 @@ fn a_start_that_cannot_be_evaluated_is_one_backoff() {
         .unwrap()
         .solve(&mut SqrtValley { x0: -1.0 });
     assert_eq!(s.status, Status::NumericalFailure);
-    assert_eq!(s.stats.eval_error_backoffs, 1);
+    assert_eq!(s.stats.failed_evaluations, 1);
     assert_eq!(s.stats.iterations, 0);
 }

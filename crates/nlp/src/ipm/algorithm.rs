@@ -124,7 +124,7 @@ impl<'a, K: KktSolver + ?Sized> Algorithm<'a, K> {
         let o = settings.options;
         let bounds = Bounds::relaxed(lay, o, settings.con_scale);
         Self {
-            it: Iterate::new(lay, bounds),
+            it: Iterate::new(lay, bounds, o.print_log),
             dir: Direction::new(lay),
             newton: NewtonSystem::new(kkt, lay),
             perturbation: PerturbationHandler::new(settings.needs_delta_c),

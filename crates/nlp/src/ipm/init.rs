@@ -75,7 +75,7 @@ pub(crate) fn primal_point<P: Problem + ?Sized>(
             )
         };
     }
-    if evaluate_fg(p, stats, &it.w, n, g).is_none() {
+    if evaluate_fg(p, stats, it.print_failures, &it.w, n, g).is_none() {
         return false;
     }
     for (k, &j) in lay.ineq.iter().enumerate() {

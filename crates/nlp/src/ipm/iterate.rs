@@ -8,8 +8,9 @@
 use std::time::Instant;
 
 use super::layout::{Bounds, Layout};
+use super::log;
 use super::max_abs;
-use crate::{Problem, Statistics};
+use crate::{EvalError, Problem, Statistics};
 
 /// Scale of the optimality error's multipliers (IPOPT's `s_max`).
 const S_MAX: f64 = 100.0;
@@ -22,19 +23,36 @@ fn timed<T>(stats: &mut Statistics, f: impl FnOnce(&mut Statistics) -> T) -> T {
     r
 }
 
-/// Counts a failed evaluation: the caller backs off (a shorter step) or stops.
-fn counted(stats: &mut Statistics, ok: bool) -> bool {
-    if !ok {
-        stats.eval_error_backoffs += 1;
+/// Counts a failed evaluation and, when `print` (the options' `print_log`), logs its reason:
+/// the caller backs off (a shorter step) or stops.
+fn counted<T>(stats: &mut Statistics, print: bool, r: Result<T, &'static str>) -> Option<T> {
+    match r {
+        Ok(v) => Some(v),
+        Err(reason) => {
+            stats.failed_evaluations += 1;
+            if print {
+                log::failed_evaluation(reason);
+            }
+            None
+        }
     }
-    ok
+}
+
+/// `Ok(v)` when every value is finite, else the error `reason`.
+fn finite<T>(v: T, all_finite: bool, reason: &'static str) -> Result<T, &'static str> {
+    if all_finite {
+        Ok(v)
+    } else {
+        Err(reason)
+    }
 }
 
 /// Objective and constraints at `w`, into `g`; returns `f` (`None` when a callback failed or
-/// returned a non-finite value).
+/// returned a non-finite value; with `print`, the log says which).
 pub(crate) fn evaluate_fg<P: Problem + ?Sized>(
     p: &mut P,
     stats: &mut Statistics,
+    print: bool,
     w: &[f64],
     n: usize,
     g: &mut [f64],
@@ -42,12 +60,12 @@ pub(crate) fn evaluate_fg<P: Problem + ?Sized>(
     let f = timed(stats, |stats| {
         stats.objective_evals += 1;
         stats.constraint_evals += 1;
-        let f = p.objective(&w[..n]).ok()?;
-        p.constraints(&w[..n], g).ok()?;
-        (f.is_finite() && g.iter().all(|v| v.is_finite())).then_some(f)
+        let f = p.objective(&w[..n]).map_err(EvalError::reason)?;
+        p.constraints(&w[..n], g).map_err(EvalError::reason)?;
+        let all_finite = f.is_finite() && g.iter().all(|v| v.is_finite());
+        finite(f, all_finite, "the objective or a constraint is not finite")
     });
-    counted(stats, f.is_some());
-    f
+    counted(stats, print, f)
 }
 
 /// The primal-dual iterate `(w, λ, z_L, z_U)` with the function values and derivatives at `w`.
@@ -76,11 +94,14 @@ pub(crate) struct Iterate<'a> {
     jtl_ok: bool,
     /// Work space of the Lagrangian gradient.
     scratch: Vec<f64>,
+    /// Log the reason of each failed evaluation (the options' `print_log`).
+    pub print_failures: bool,
 }
 
 impl<'a> Iterate<'a> {
-    /// Zeroed work space for `lay`'s iterates within `bounds`.
-    pub(crate) fn new(lay: &'a Layout, bounds: Bounds) -> Self {
+    /// Zeroed work space for `lay`'s iterates within `bounds`; `print_failures` logs the reason
+    /// of each failed evaluation.
+    pub(crate) fn new(lay: &'a Layout, bounds: Bounds, print_failures: bool) -> Self {
         let (n, m, nw) = (lay.n, lay.m, lay.nw());
         Self {
             lay,
@@ -100,6 +121,7 @@ impl<'a> Iterate<'a> {
             jtl: vec![0.0; nw],
             jtl_ok: false,
             scratch: vec![0.0; nw],
+            print_failures,
         }
     }
 
@@ -111,7 +133,7 @@ impl<'a> Iterate<'a> {
 
     /// Evaluates `f`, `g`, `c̃`, `∇f` and the Jacobian at `w`.
     pub(crate) fn evaluate<P: Problem + ?Sized>(&mut self, p: &mut P, stats: &mut Statistics) -> bool {
-        match evaluate_fg(p, stats, &self.w, self.lay.n, &mut self.g) {
+        match evaluate_fg(p, stats, self.print_failures, &self.w, self.lay.n, &mut self.g) {
             Some(f) => self.f = f,
             None => return false,
         }
@@ -128,14 +150,19 @@ impl<'a> Iterate<'a> {
     ) -> bool {
         let n = self.lay.n;
         let (w, grad, jac) = (&self.w, &mut self.grad, &mut self.jac);
-        let ok = timed(stats, |stats| {
+        let r = timed(stats, |stats| {
             stats.gradient_evals += 1;
             stats.jacobian_evals += 1;
-            p.gradient(&w[..n], grad).is_ok()
-                && p.jacobian_values(&w[..n], jac).is_ok()
-                && grad.iter().chain(jac.iter()).all(|v| v.is_finite())
+            p.gradient(&w[..n], grad).map_err(EvalError::reason)?;
+            p.jacobian_values(&w[..n], jac).map_err(EvalError::reason)?;
+            let all_finite = grad.iter().chain(jac.iter()).all(|v| v.is_finite());
+            finite(
+                (),
+                all_finite,
+                "the gradient or the Jacobian has a non-finite entry",
+            )
         });
-        counted(stats, ok)
+        counted(stats, self.print_failures, r).is_some()
     }
 
     /// Hessian of the Lagrangian at `(w, λ)`.
@@ -146,11 +173,14 @@ impl<'a> Iterate<'a> {
     ) -> bool {
         let n = self.lay.n;
         let (w, lam, hess) = (&self.w, &self.lam, &mut self.hess);
-        let ok = timed(stats, |stats| {
+        let r = timed(stats, |stats| {
             stats.hessian_evals += 1;
-            p.hessian_values(&w[..n], 1.0, lam, hess).is_ok() && hess.iter().all(|v| v.is_finite())
+            p.hessian_values(&w[..n], 1.0, lam, hess)
+                .map_err(EvalError::reason)?;
+            let all_finite = hess.iter().all(|v| v.is_finite());
+            finite((), all_finite, "the Hessian has a non-finite entry")
         });
-        counted(stats, ok)
+        counted(stats, self.print_failures, r).is_some()
     }
 
     // ----- calculated quantities ---------------------------------------------------------

@@ -118,7 +118,8 @@ impl LineSearch {
             }
             let passed = if tiny {
                 self.tiny_steps += 1;
-                evaluate_fg(p, stats, &self.w_t, n, &mut self.g_t).map(|f| (f, StepKind::HType))
+                evaluate_fg(p, stats, it.print_failures, &self.w_t, n, &mut self.g_t)
+                    .map(|f| (f, StepKind::HType))
             } else {
                 self.try_point(p, stats, cx, alpha, gd)
             };
@@ -156,7 +157,7 @@ impl LineSearch {
         gd: f64,
     ) -> Option<(f64, StepKind)> {
         let it = &*cx.it;
-        let Some(f_t) = evaluate_fg(p, stats, &self.w_t, it.lay.n, &mut self.g_t) else {
+        let Some(f_t) = evaluate_fg(p, stats, it.print_failures, &self.w_t, it.lay.n, &mut self.g_t) else {
             self.c_t.fill(f64::INFINITY);
             return None;
         };
@@ -194,7 +195,7 @@ impl LineSearch {
             for i in 0..nw {
                 self.w_t[i] = it.w[i] + a_soc * dw_soc[i];
             }
-            let f_t = evaluate_fg(p, stats, &self.w_t, n, &mut self.g_t)?;
+            let f_t = evaluate_fg(p, stats, it.print_failures, &self.w_t, n, &mut self.g_t)?;
             it.lay.residual(&self.w_t, &self.g_t, &mut self.c_t);
             let theta_t = theta(&self.c_t);
             let phi_t = it.bounds.barrier(f_t, &self.w_t, cx.mu);

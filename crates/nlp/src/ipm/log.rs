@@ -66,6 +66,11 @@ impl Log {
     }
 }
 
+/// One line saying why an evaluation failed (the solver then backs off or stops).
+pub(crate) fn failed_evaluation(reason: &'static str) {
+    emit(format!("evaluation failed: {reason}"));
+}
+
 #[cfg(test)]
 thread_local! {
     /// The lines logged on this thread, for the tests.
@@ -144,10 +149,37 @@ mod tests {
         };
         let s = Solver::new(options).unwrap().solve(&mut SqrtValley);
         assert!(s.status.is_optimal());
-        let lines = LINES.with(|l| l.borrow().clone());
+        let (failures, lines): (Vec<String>, Vec<String>) = LINES
+            .with(|l| l.borrow().clone())
+            .into_iter()
+            .partition(|l| l.starts_with("evaluation failed"));
         let ls = |line: &str| line.split_whitespace().last().map(str::to_owned);
         assert_eq!(lines.len(), s.stats.iterations + 1, "{lines:#?}");
         assert_eq!(ls(&lines[0]).as_deref(), Some("0"), "{lines:#?}");
         assert_eq!(ls(&lines[1]).as_deref(), Some("3"), "{lines:#?}");
+        assert_eq!(failures.len(), 1, "{failures:#?}");
+    }
+
+    /// A failed evaluation is logged with its reason, between the iterations it falls in.
+    #[test]
+    fn the_log_gives_the_reason_of_a_failed_evaluation() {
+        LINES.with(|l| l.borrow_mut().clear());
+        let options = Options {
+            print_log: true,
+            ..Options::default()
+        };
+        let s = Solver::new(options).unwrap().solve(&mut SqrtValley);
+        assert_eq!(s.stats.failed_evaluations, 1, "{:?}", s.stats);
+        let lines = LINES.with(|l| l.borrow().clone());
+        assert_eq!(
+            lines.get(1).map(String::as_str),
+            Some("evaluation failed: square root of a negative number"),
+            "{lines:#?}"
+        );
+        // Without the log nothing is logged, and the failure is still counted.
+        LINES.with(|l| l.borrow_mut().clear());
+        let quiet = Solver::new(Options::default()).unwrap().solve(&mut SqrtValley);
+        assert_eq!(quiet.stats.failed_evaluations, 1);
+        assert!(LINES.with(|l| l.borrow().is_empty()));
     }
 }
