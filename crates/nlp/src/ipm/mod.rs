@@ -30,7 +30,7 @@ use crate::{
 };
 
 /// A KKT solver with the structure it analysed.
-pub(crate) struct Analysis {
+pub(crate) struct KktAnalysis {
     kind: LinearSolverKind,
     rows: Vec<usize>,
     cols: Vec<usize>,
@@ -43,7 +43,7 @@ pub(crate) struct Analysis {
 
 /// The analysis of a KKT structure kept between solves, if any.
 #[derive(Default)]
-pub(crate) struct KktCache(Option<Analysis>);
+pub(crate) struct KktCache(Option<KktAnalysis>);
 
 impl KktCache {
     /// A solver of `kind` that has analysed the KKT structure of `lay`: the cached one if it
@@ -53,7 +53,7 @@ impl KktCache {
         kind: LinearSolverKind,
         lay: &Layout,
         stats: &mut Statistics,
-    ) -> Result<&mut Analysis, LinearSolverError> {
+    ) -> Result<&mut KktAnalysis, LinearSolverError> {
         let (dim, rows, cols) = lay.kkt_structure();
         let cached = matches!(&self.0, Some(a) if a.kind == kind && a.rows == rows && a.cols == cols);
         if !cached {
@@ -66,7 +66,7 @@ impl KktCache {
             let analysed = solver.analyze(dim, &rows, &cols);
             stats.factor_seconds += t.elapsed().as_secs_f64();
             analysed?;
-            self.0 = Some(Analysis {
+            self.0 = Some(KktAnalysis {
                 kind,
                 rows,
                 cols,
