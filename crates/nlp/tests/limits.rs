@@ -3,42 +3,8 @@
 
 mod common;
 
-use common::{hs_problems, DefProblem};
-use nlp::{Limits, LinearSolverKind, Options, Solution, Solver, Status, WarmStart};
-
-/// Everything of a solution but its timings, floats as bits.
-fn fingerprint(s: &Solution) -> String {
-    let bits = |v: &[f64]| {
-        v.iter()
-            .map(|x| format!("{:x}", x.to_bits()))
-            .collect::<Vec<_>>()
-            .join(",")
-    };
-    let t = &s.stats;
-    format!(
-        "{} f={:x} x=[{}] g=[{}] lambda=[{}] zl=[{}] zu=[{}] it={} resto={} evals={},{},{},{},{} \
-         factorizations={} inf={:x},{:x},{:x} mu={:x}",
-        s.status,
-        s.objective.to_bits(),
-        bits(&s.x),
-        bits(&s.g),
-        bits(&s.lambda),
-        bits(&s.z_lower),
-        bits(&s.z_upper),
-        t.iterations,
-        t.restoration_iterations,
-        t.objective_evals,
-        t.constraint_evals,
-        t.gradient_evals,
-        t.jacobian_evals,
-        t.hessian_evals,
-        t.factorizations,
-        t.primal_infeasibility.to_bits(),
-        t.dual_infeasibility.to_bits(),
-        t.complementarity.to_bits(),
-        t.final_mu.to_bits(),
-    )
-}
+use common::{fingerprint, hs_problems, DefProblem};
+use nlp::{Limits, LinearSolverKind, Options, Solver, Status, WarmStart};
 
 /// Limits that change the path: a loose tolerance (and with it the barrier parameter's
 /// floor), an iteration limit that cuts most solves short, and an immediate time limit.

@@ -276,6 +276,40 @@ pub fn solve(def: &Def, kind: LinearSolverKind, print_log: bool) -> Solution {
     Solver::new(options).unwrap().solve(&mut DefProblem::new(def))
 }
 
+/// Everything of a solution but its timings, floats as bits.
+pub fn fingerprint(s: &Solution) -> String {
+    let bits = |v: &[f64]| {
+        v.iter()
+            .map(|x| format!("{:x}", x.to_bits()))
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    let t = &s.stats;
+    format!(
+        "{} f={:x} x=[{}] g=[{}] lambda=[{}] zl=[{}] zu=[{}] it={} resto={} evals={},{},{},{},{} \
+         factorizations={} inf={:x},{:x},{:x} mu={:x}",
+        s.status,
+        s.objective.to_bits(),
+        bits(&s.x),
+        bits(&s.g),
+        bits(&s.lambda),
+        bits(&s.z_lower),
+        bits(&s.z_upper),
+        t.iterations,
+        t.restoration_iterations,
+        t.objective_evals,
+        t.constraint_evals,
+        t.gradient_evals,
+        t.jacobian_evals,
+        t.hessian_evals,
+        t.factorizations,
+        t.primal_infeasibility.to_bits(),
+        t.dual_infeasibility.to_bits(),
+        t.complementarity.to_bits(),
+        t.final_mu.to_bits(),
+    )
+}
+
 /// Largest violation of bounds and constraints at `x`, each relative to `max(1, |bound|)`.
 pub fn max_violation(def: &Def, x: &[f64]) -> (f64, String) {
     let mut worst = (0.0, String::from("none"));
