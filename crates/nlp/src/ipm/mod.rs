@@ -16,6 +16,8 @@ mod newton;
 mod perturbation;
 mod resto;
 mod scaled;
+#[cfg(test)]
+mod sqrt_valley;
 
 use std::time::Instant;
 

@@ -1,11 +1,13 @@
-//! Callbacks that fail on part of the domain: the solver backs off, and counts it.
+//! A test problem whose callbacks fail on part of the domain, shared by the tests of the log
+//! and of failed evaluations.
 
-use nlp::{EvalError, EvalResult, Options, Problem, Solver, Status};
+use crate::{EvalError, EvalResult, Problem};
 
 /// `min x − 2√x` over the real line: the minimizer is `x = 1`, and the callbacks fail for
-/// `x < 0`. From `x = 4` the first Newton step goes to `x = −4`.
-struct SqrtValley {
-    x0: f64,
+/// `x < 0`. From `x0 = 4` the first Newton step goes to `x = −4`, which fails, then `x = 0`,
+/// which the filter refuses, then `x = 2`.
+pub(crate) struct SqrtValley {
+    pub x0: f64,
 }
 
 fn sqrt(x: f64) -> EvalResult<f64> {
@@ -53,34 +55,4 @@ impl Problem for SqrtValley {
         h[0] = s * 0.5 / (x[0] * sqrt(x[0])?);
         Ok(())
     }
-}
-
-#[test]
-fn a_failed_trial_point_is_a_counted_backoff() {
-    let s = Solver::new(Options::default())
-        .unwrap()
-        .solve(&mut SqrtValley { x0: 4.0 });
-    assert_eq!(s.status, Status::Optimal);
-    assert!((s.x[0] - 1.0).abs() < 1e-8, "x = {}", s.x[0]);
-    // The trial point x = −4 of the first step; the step is halved (x = 0, then x = 2).
-    assert_eq!(s.stats.failed_evaluations, 1, "{:?}", s.stats);
-}
-
-#[test]
-fn no_failure_no_backoff() {
-    let s = Solver::new(Options::default())
-        .unwrap()
-        .solve(&mut SqrtValley { x0: 1.5 });
-    assert_eq!(s.status, Status::Optimal);
-    assert_eq!(s.stats.failed_evaluations, 0, "{:?}", s.stats);
-}
-
-#[test]
-fn a_start_that_cannot_be_evaluated_is_one_backoff() {
-    let s = Solver::new(Options::default())
-        .unwrap()
-        .solve(&mut SqrtValley { x0: -1.0 });
-    assert_eq!(s.status, Status::NumericalFailure);
-    assert_eq!(s.stats.failed_evaluations, 1);
-    assert_eq!(s.stats.iterations, 0);
 }
