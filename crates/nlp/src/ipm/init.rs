@@ -59,29 +59,9 @@ pub(crate) fn primal_point<P: Problem + ?Sized>(
     let n = lay.n;
     let b = &it.bounds;
     let frac = bound_frac.min(start.bound_push.max(1e-12));
-    for i in 0..n {
-        it.w[i] = if lay.fixed[i] {
-            lay.x_lower[i]
-        } else {
-            let v = if start.x[i].is_finite() { start.x[i] } else { 0.0 };
-            push_into(
-                v,
-                b.lower[i],
-                b.upper[i],
-                b.has_lower[i],
-                b.has_upper[i],
-                start.bound_push,
-                frac,
-            )
-        };
-    }
-    if evaluate_fg(p, stats, it.print_failures, &it.w, n, g).is_none() {
-        return false;
-    }
-    for (k, &j) in lay.ineq.iter().enumerate() {
-        let i = n + k;
-        let v = start.s.map_or(g[j], |s| s[k]);
-        it.w[i] = push_into(
+    // `v` pushed into the bounds of component `i` of `w`.
+    let push = |i: usize, v: f64| {
+        push_into(
             v,
             b.lower[i],
             b.upper[i],
@@ -89,7 +69,21 @@ pub(crate) fn primal_point<P: Problem + ?Sized>(
             b.has_upper[i],
             start.bound_push,
             frac,
-        );
+        )
+    };
+    for i in 0..n {
+        it.w[i] = if lay.fixed[i] {
+            lay.x_lower[i]
+        } else {
+            push(i, if start.x[i].is_finite() { start.x[i] } else { 0.0 })
+        };
+    }
+    if evaluate_fg(p, stats, it.print_failures, &it.w, n, g).is_none() {
+        return false;
+    }
+    for (k, &j) in lay.ineq.iter().enumerate() {
+        let i = n + k;
+        it.w[i] = push(i, start.s.map_or(g[j], |s| s[k]));
     }
     true
 }

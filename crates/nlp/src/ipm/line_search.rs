@@ -128,11 +128,7 @@ impl LineSearch {
                     self.tiny_steps = 0;
                 }
                 cx.filter.taken(kind, cx.theta, cx.phi);
-                return self.accept(p, stats, cx, f_t, alpha).map(|alpha_dual| Step {
-                    alpha_primal: alpha,
-                    alpha_dual,
-                    trials,
-                });
+                return self.take(p, stats, cx, f_t, alpha, trials);
             }
             if trials == 1 && m > 0 && theta(&self.c_t) >= cx.theta {
                 if let Some(step) = self.second_order_correction(p, stats, cx, alpha, gd) {
@@ -204,11 +200,7 @@ impl LineSearch {
                 cx.dir.unpack(&cx.newton.sol, cx.it, cx.mu);
                 // The first trial point and the corrections up to this one.
                 let trials = k + 2;
-                return self.accept(p, stats, cx, f_t, a_soc).map(|alpha_dual| Step {
-                    alpha_primal: a_soc,
-                    alpha_dual,
-                    trials,
-                });
+                return self.take(p, stats, cx, f_t, a_soc, trials);
             }
             if theta_t > KAPPA_SOC * theta_old {
                 return None;
@@ -219,6 +211,24 @@ impl LineSearch {
             }
         }
         None
+    }
+
+    /// [`LineSearch::accept`]s the trial point with primal step `alpha`, found after
+    /// `trials` trial points: the step, or `None` if the derivatives failed there.
+    fn take<P: Problem + ?Sized, K: KktSolver + ?Sized>(
+        &mut self,
+        p: &mut P,
+        stats: &mut Statistics,
+        cx: &mut SearchFrom<'_, '_, K>,
+        f_t: f64,
+        alpha: f64,
+        trials: usize,
+    ) -> Option<Step> {
+        self.accept(p, stats, cx, f_t, alpha).map(|alpha_dual| Step {
+            alpha_primal: alpha,
+            alpha_dual,
+            trials,
+        })
     }
 
     /// Moves to `w_t` (already evaluated: `f_t`, `g_t`) with primal step `alpha`, updates the
