@@ -9,7 +9,7 @@ use super::filter::{theta, Filter, FilterAcceptor};
 use super::init::{bound_multipliers, least_squares_multipliers, primal_point, InitialIterate};
 use super::iterate::{Direction, Iterate};
 use super::layout::{Bounds, Layout};
-use super::line_search::{LineSearch, SearchFrom};
+use super::line_search::{LineSearch, SearchFrom, Step};
 use super::log::{Log, StepReport};
 use super::max_abs;
 use super::newton::NewtonSystem;
@@ -176,42 +176,13 @@ impl<'a, K: KktSolver + ?Sized> Algorithm<'a, K> {
             let phi = self.it.barrier(self.barrier.mu());
             let found = if have_direction {
                 step.dnorm = max_abs(&self.dir.dw);
-                self.line_search.search(
-                    p,
-                    self.stats,
-                    &mut SearchFrom {
-                        it: &mut self.it,
-                        dir: &mut self.dir,
-                        newton: &mut self.newton,
-                        filter: &mut self.filter,
-                        mu: self.barrier.mu(),
-                        tau: self.barrier.tau(),
-                        theta,
-                        phi,
-                    },
-                )
+                self.search_step(p, theta, phi)
             } else {
                 None
             };
-            if let Some(s) = found {
-                step.alpha_primal = s.alpha_primal;
-                step.alpha_dual = s.alpha_dual;
-                step.trials = s.trials;
-            } else {
-                // No progress from a point that meets the looser tolerances: stop there
-                // (IPOPT's acceptable level) rather than restore feasibility it has.
-                if at_acceptable_level && !self.line_search.derivatives_failed() {
-                    return self.finish(Outcome::Status(Status::Acceptable), iter);
-                }
-                if self.settings.is_restoration || self.it.lay.m == 0 {
-                    let s = if self.settings.is_restoration {
-                        Status::RestorationFailed
-                    } else {
-                        Status::NumericalFailure
-                    };
-                    return self.finish(Outcome::Status(s), iter);
-                }
-                match self.restore(p, restoration, theta, phi, self.settings.iteration_offset + iter) {
+            let Some(s) = found else {
+                let iteration = self.settings.iteration_offset + iter;
+                match self.without_a_step(p, restoration, at_acceptable_level, theta, phi, iteration) {
                     Ok(iterations) => {
                         iter += iterations;
                         step = StepReport {
@@ -223,11 +194,13 @@ impl<'a, K: KktSolver + ?Sized> Algorithm<'a, K> {
                         continue;
                     }
                     Err((status, iterations)) => {
-                        iter += iterations;
-                        return self.finish(Outcome::Status(status), iter);
+                        return self.finish(Outcome::Status(status), iter + iterations);
                     }
                 }
-            }
+            };
+            step.alpha_primal = s.alpha_primal;
+            step.alpha_dual = s.alpha_dual;
+            step.trials = s.trials;
             if self.settings.is_restoration && monitor.stop_after_step(p, &self.it.w, &self.it.g) {
                 return self.finish(Outcome::Stopped, iter);
             }
@@ -298,6 +271,53 @@ impl<'a, K: KktSolver + ?Sized> Algorithm<'a, K> {
             self.dir.unpack(&self.newton.sol, &self.it, mu);
         }
         solved
+    }
+
+    /// The filter line search along the direction from the current iterate (`θ`, `φ`): the
+    /// step taken, now the iterate, if any.
+    fn search_step<P: Problem + ?Sized>(&mut self, p: &mut P, theta: f64, phi: f64) -> Option<Step> {
+        self.line_search.search(
+            p,
+            self.stats,
+            &mut SearchFrom {
+                it: &mut self.it,
+                dir: &mut self.dir,
+                newton: &mut self.newton,
+                filter: &mut self.filter,
+                mu: self.barrier.mu(),
+                tau: self.barrier.tau(),
+                theta,
+                phi,
+            },
+        )
+    }
+
+    /// When no step was found from the current iterate (`θ`, `φ`): stop at a point of the
+    /// acceptable level, fail where there is nothing to restore (in the restoration phase, or
+    /// without constraints), else run the restoration phase. As [`Algorithm::restore`]:
+    /// `Ok(iterations)` to go on from the restored point, `Err((status, iterations))` when the
+    /// solve ends.
+    fn without_a_step<P: Problem + ?Sized>(
+        &mut self,
+        p: &mut P,
+        restoration: &mut dyn FnMut(&mut RestorationRequest<'_, P>) -> RestorationReply,
+        at_acceptable_level: bool,
+        theta: f64,
+        phi: f64,
+        iteration: usize,
+    ) -> Result<usize, (Status, usize)> {
+        // No progress from a point that meets the looser tolerances: stop there (IPOPT's
+        // acceptable level) rather than restore feasibility it has.
+        if at_acceptable_level && !self.line_search.derivatives_failed() {
+            return Err((Status::Acceptable, 0));
+        }
+        if self.settings.is_restoration {
+            return Err((Status::RestorationFailed, 0));
+        }
+        if self.it.lay.m == 0 {
+            return Err((Status::NumericalFailure, 0));
+        }
+        self.restore(p, restoration, theta, phi, iteration)
     }
 
     /// The restoration phase from the current iterate (`θ`, `φ`), which the filter first
