@@ -36,6 +36,7 @@ impl Limits {
             return Err(OptionsError::NotANumber {
                 option: "max_wall_time",
                 value: self.max_wall_time,
+                expected: "a number of seconds (infinity for no limit)",
             });
         }
         Ok(())

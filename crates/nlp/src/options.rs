@@ -119,12 +119,15 @@ pub enum OptionsError {
         upper: f64,
     },
     /// The option must not be NaN.
-    #[error("{option} = {value} is not allowed: it must be a number of seconds (infinity for no limit)")]
+    #[error("{option} = {value} is not allowed: it must be {expected}")]
     NotANumber {
         /// The option's field name in [`Options`].
         option: &'static str,
         /// The refused value.
         value: f64,
+        /// What the option must be instead (e.g. `"a number of seconds (infinity for no
+        /// limit)"`).
+        expected: &'static str,
     },
 }
 
@@ -212,5 +215,37 @@ impl Default for Options {
             linear_solver: LinearSolverKind::SparseLdlt,
             print_log: false,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::OptionsError;
+    use crate::Limits;
+
+    /// The message says what the refused option must be, from the error's own data.
+    #[test]
+    fn a_nan_is_refused_saying_what_the_option_must_be() {
+        let limits = Limits {
+            max_wall_time: f64::NAN,
+            ..Limits::of(&Default::default())
+        };
+        let text = limits.check().map_err(|e| e.to_string());
+        assert_eq!(
+            text,
+            Err(
+                "max_wall_time = NaN is not allowed: it must be a number of seconds (infinity for no limit)"
+                    .into()
+            )
+        );
+        let other = OptionsError::NotANumber {
+            option: "some_factor",
+            value: f64::NAN,
+            expected: "a number",
+        };
+        assert_eq!(
+            other.to_string(),
+            "some_factor = NaN is not allowed: it must be a number"
+        );
     }
 }
