@@ -3,42 +3,8 @@
 
 mod common;
 
-use common::{hs_problems, DefProblem};
-use nlp::{Limits, LinearSolverKind, Options, Solution, Solver, Status, WarmStart};
-
-/// Everything of a solution but its timings, floats as bits.
-fn fingerprint(s: &Solution) -> String {
-    let bits = |v: &[f64]| {
-        v.iter()
-            .map(|x| format!("{:x}", x.to_bits()))
-            .collect::<Vec<_>>()
-            .join(",")
-    };
-    let t = &s.stats;
-    format!(
-        "{} f={:x} x=[{}] g=[{}] lambda=[{}] zl=[{}] zu=[{}] it={} resto={} evals={},{},{},{},{} \
-         factorizations={} inf={:x},{:x},{:x} mu={:x}",
-        s.status,
-        s.objective.to_bits(),
-        bits(&s.x),
-        bits(&s.g),
-        bits(&s.lambda),
-        bits(&s.z_lower),
-        bits(&s.z_upper),
-        t.iterations,
-        t.restoration_iterations,
-        t.objective_evals,
-        t.constraint_evals,
-        t.gradient_evals,
-        t.jacobian_evals,
-        t.hessian_evals,
-        t.factorizations,
-        t.primal_infeasibility.to_bits(),
-        t.dual_infeasibility.to_bits(),
-        t.complementarity.to_bits(),
-        t.final_mu.to_bits(),
-    )
-}
+use common::{fingerprint, hs_problems, DefProblem};
+use nlp::{Limits, LinearSolverKind, Options, Solver, Status, WarmStart};
 
 /// Limits that change the path: a loose tolerance (and with it the barrier parameter's
 /// floor), an iteration limit that cuts most solves short, and an immediate time limit.
@@ -84,14 +50,16 @@ fn solve_with_limits_equals_a_solve_with_options_set_to_them() {
                 let fresh = Solver::new(set.clone())
                     .unwrap()
                     .solve(&mut DefProblem::new(&def));
-                let fresh_with =
-                    Solver::new(base.clone())
-                        .unwrap()
-                        .solve_with(&mut DefProblem::new(&def), None, &limits);
+                let fresh_with = Solver::new(base.clone())
+                    .unwrap()
+                    .solve_with(&mut DefProblem::new(&def), None, &limits)
+                    .unwrap();
                 assert_eq!(fingerprint(&fresh_with), fingerprint(&fresh), "fresh: {case}");
                 mutated.set_options(set).unwrap();
                 let expected = mutated.solve(&mut DefProblem::new(&def));
-                let got = per_call.solve_with(&mut DefProblem::new(&def), None, &limits);
+                let got = per_call
+                    .solve_with(&mut DefProblem::new(&def), None, &limits)
+                    .unwrap();
                 assert_eq!(fingerprint(&got), fingerprint(&expected), "kept: {case}");
                 assert_eq!(per_call.options(), &base, "solve_with leaves the options alone");
                 restored += usize::from(got.stats.restoration_iterations > 0);
@@ -124,13 +92,15 @@ fn warm_solve_with_limits_equals_a_warm_solve_with_options_set_to_them() {
         let expected = Solver::new(set)
             .unwrap()
             .solve_warm(&mut DefProblem::new(&def), &warm);
-        let got = shared.solve_with(&mut DefProblem::new(&def), Some(&warm), &limits);
+        let got = shared
+            .solve_with(&mut DefProblem::new(&def), Some(&warm), &limits)
+            .unwrap();
         assert_eq!(fingerprint(&got), fingerprint(&expected), "{limits:?}");
     }
 }
 
 #[test]
-fn invalid_limits_are_an_invalid_problem() {
+fn invalid_limits_are_refused_naming_the_limit() {
     let d = Limits::of(&Options::default());
     let mut solver = Solver::new(Options::default()).unwrap();
     for (limits, option) in [
@@ -146,9 +116,10 @@ fn invalid_limits_are_an_invalid_problem() {
         ),
     ] {
         assert_eq!(limits.check().map_err(|e| e.option()), Err(option));
-        let s = solver.solve_with(&mut DefProblem::new(&hs_problems::hs071()), None, &limits);
-        assert_eq!(s.status, Status::InvalidProblem, "{limits:?}");
-        assert_eq!(s.stats.iterations, 0);
+        let e = solver
+            .solve_with(&mut DefProblem::new(&hs_problems::hs071()), None, &limits)
+            .err();
+        assert_eq!(e.map(|e| e.option()), Some(option), "{limits:?}");
     }
     assert!(d.check().is_ok());
 }
