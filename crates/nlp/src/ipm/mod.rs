@@ -83,7 +83,8 @@ impl KktCache {
 /// An interior-point solver. Keep one per problem shape: it reuses the symbolic analysis of the
 /// KKT matrix (and of the restoration phase's) across solves of problems with the same structure,
 /// and whether that structure needs the `δc` regularization from the start (known from the
-/// first matrix of a solve, so it does not depend on which problems were solved before).
+/// first matrix of a solve, so the iterates do not depend on which problems were solved before;
+/// only `Statistics::factorizations` does, by the failed factorization the memory saves).
 pub struct Solver {
     options: Options,
     kkt: KktCache,
