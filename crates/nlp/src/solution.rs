@@ -159,7 +159,7 @@ pub struct Statistics {
     /// step, the Hessian, the point restoration returns), a restoration phase or the end of
     /// the solve (or of the restoration phase). With `print_log` the log gives each one's
     /// reason on a line of its own.
-    #[serde(default, alias = "eval_error_backoffs")]
+    #[serde(default)]
     pub failed_evaluations: usize,
 }
 
