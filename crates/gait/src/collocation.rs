@@ -3,7 +3,7 @@
 //! that differs between the trapezoid and Hermite–Simpson is here; [`crate::Method`] picks one
 //! (`Method::collocation`, below: the only place that chooses behaviour by method).
 
-use crate::Method;
+use crate::{Method, Transcription};
 
 impl Method {
     /// The method's weights, defects and control interpolant.
@@ -12,6 +12,13 @@ impl Method {
             Method::Trapezoid => &Trapezoid,
             Method::HermiteSimpson => &HermiteSimpson,
         }
+    }
+}
+
+impl Transcription {
+    /// Number of collocation points (knots, plus midpoints for Hermite–Simpson).
+    pub fn points(&self) -> usize {
+        self.method.collocation().points(self.knots)
     }
 }
 

@@ -261,11 +261,6 @@ impl Transcription {
         )?;
         Ok(())
     }
-
-    /// Number of collocation points (knots, plus midpoints for Hermite–Simpson).
-    pub fn points(&self) -> usize {
-        self.method.collocation().points(self.knots)
-    }
 }
 
 /// Everything that defines one gait problem.

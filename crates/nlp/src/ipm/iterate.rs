@@ -95,7 +95,7 @@ pub(crate) struct Iterate<'a> {
     /// Work space of the Lagrangian gradient.
     scratch: Vec<f64>,
     /// Log the reason of each failed evaluation (the options' `print_log`).
-    pub print_failures: bool,
+    pub(crate) print_failures: bool,
 }
 
 impl<'a> Iterate<'a> {
