@@ -20,6 +20,51 @@ pub enum Start {
     Warm,
 }
 
+/// The kind of gait a solution is, computed from the solution itself (never from the guess that
+/// found it): see [`SolvedGait::family`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Family {
+    /// Grounded running: touchdown and liftoff at the apex, no flight phase (flight time below
+    /// [`GROUNDED_FLIGHT_TIME`]).
+    Grounded,
+    /// Aerial running: a flight phase between liftoff and the next touchdown.
+    Aerial,
+}
+
+impl Family {
+    /// Every family, in a fixed order.
+    pub const ALL: [Family; 2] = [Family::Grounded, Family::Aerial];
+
+    /// The word used in outputs and stores (`"grounded"`, `"aerial"`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Family::Grounded => "grounded",
+            Family::Aerial => "aerial",
+        }
+    }
+}
+
+impl std::fmt::Display for Family {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl std::str::FromStr for Family {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Family::ALL
+            .into_iter()
+            .find(|f| f.as_str() == s)
+            .ok_or_else(|| format!("unknown gait family '{s}' (allowed: grounded, aerial)"))
+    }
+}
+
+/// Flight time (apex to touchdown plus liftoff to apex, in units of `sqrt(l0 / g)`) below which a
+/// gait is [`Family::Grounded`].
+pub const GROUNDED_FLIGHT_TIME: f64 = 1e-6;
+
 /// One knot of a solved gait.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct KnotRecord {
@@ -120,6 +165,27 @@ impl SolvedGait {
     /// The cost of transport if the solve converged (and it is finite), else `None`.
     pub fn converged_cot(&self) -> Option<f64> {
         (self.is_optimal() && self.cot.is_finite()).then_some(self.cot)
+    }
+
+    /// Flight time of the stride, apex to touchdown plus liftoff to apex, `(ẏ_lo − ẏ_td) / g`, in
+    /// the problem's time unit (`NaN` without knots).
+    pub fn flight_time(&self) -> f64 {
+        match (self.knots.first(), self.knots.last()) {
+            (Some(td), Some(lo)) => (lo.vy.max(0.0) - td.vy.min(0.0)) / self.params.gravity,
+            _ => f64::NAN,
+        }
+    }
+
+    /// The gait's family, from its own flight time: [`Family::Grounded`] below
+    /// [`GROUNDED_FLIGHT_TIME`] `sqrt(l0 / g)`, else [`Family::Aerial`] (also for a record without
+    /// knots).
+    pub fn family(&self) -> Family {
+        let unit = (self.params.leg_length / self.params.gravity).sqrt();
+        if self.flight_time() < GROUNDED_FLIGHT_TIME * unit {
+            Family::Grounded
+        } else {
+            Family::Aerial
+        }
     }
 
     /// The targets the gait was solved for.

@@ -35,3 +35,30 @@ fn solved_gait_json_round_trip() {
     assert!(close(back.cot, g.cot));
     assert!(text.contains("\"status\":\"optimal\""));
 }
+
+/// A gait's family is read from its own touchdown and liftoff velocities, in units of
+/// `sqrt(l0 / g)`.
+#[test]
+fn family_from_the_solution() {
+    let tr = Transcription {
+        knots: 10,
+        ..Transcription::default()
+    };
+    let mut g = solver(Model::Aslip, &tr)
+        .solve(&ModelParams::default(), &GaitTargets::default())
+        .unwrap();
+    let (td, lo) = (g.knots[0].vy, g.knots[tr.knots - 1].vy);
+    assert!(td < 0.0 && lo > 0.0, "the nominal gait has a flight phase");
+    assert_eq!(g.flight_time(), (lo - td) / g.params.gravity);
+    assert_eq!(g.family(), gait::Family::Aerial);
+    g.knots[0].vy = -0.4e-6;
+    g.knots[tr.knots - 1].vy = 0.4e-6;
+    assert_eq!(g.family(), gait::Family::Grounded);
+    // Four times the gravity halves the time unit: the same flight time is now aerial.
+    g.params.gravity = 4.0;
+    g.knots[0].vy = -1.6e-6;
+    g.knots[tr.knots - 1].vy = 1.6e-6;
+    assert_eq!(g.family(), gait::Family::Aerial);
+    assert_eq!("grounded".parse::<gait::Family>(), Ok(gait::Family::Grounded));
+    assert!("flying".parse::<gait::Family>().is_err());
+}
