@@ -2,13 +2,14 @@
 //! trajectories, a 1-D sweep the utility curve, a 2-D sweep the utility map.
 
 use crate::grid::ParamName;
-use crate::plot::{save, ContourMap, GaitCycle, PlotError, StanceTrajectories, UtilityCurve};
+use crate::plot::{save, ContourMap, GaitCycle, PlotError, StanceTrajectories, UtilityCurve, UTILITY_LEVELS};
 use crate::store::{PointRecord, Store, StoreError, SweepInfo};
 use gait::SolvedGait;
 use std::path::{Path, PathBuf};
 
-/// Isolines drawn (where present) on every utility map, in percent.
-pub const ISOLINES: [f64; 6] = [1.0, 3.0, 5.0, 10.0, 15.0, 20.0];
+/// Isolines drawn (where present) on every utility map, in percent: 1 %, the paper's 3 % bound
+/// outside the band and its 5 % threshold.
+pub const ISOLINES: [f64; 3] = [1.0, 3.0, 5.0];
 
 /// What can go wrong making figures.
 #[derive(Debug, thiserror::Error)]
@@ -122,6 +123,8 @@ pub fn curve_figure(store: &Store, sweep: &SweepInfo) -> Result<UtilityCurve, Fi
             .collect(),
         disagree: points.iter().filter(|p| p.disagree()).map(at).collect(),
         reference_levels: vec![5.0],
+        refined: Vec::new(),
+        families: Vec::new(),
     })
 }
 
@@ -150,7 +153,10 @@ pub fn map_figure(store: &Store, sweep: &SweepInfo) -> Result<ContourMap, Figure
         x: ax.values.clone(),
         y: ay.values.clone(),
         z,
+        levels: UTILITY_LEVELS.to_vec(),
         isolines: ISOLINES.to_vec(),
+        ridge: Vec::new(),
+        edges: Vec::new(),
     })
 }
 

@@ -1,9 +1,19 @@
-//! Filled contour maps with labelled isolines and a colour bar (the paper's Fig. 5).
+//! Utility maps (the paper's Fig. 5): every grid point drawn as a cell in the colour of its
+//! value's level, labelled isolines along the cell boundaries, a colour bar of the levels, and
+//! overlays of located values (the ridge of peak utility, the 1 % and 5 % edges).
+//!
+//! Cells, not an interpolated contour: along apex height the utility jumps where a model's best
+//! gait family changes, and interpolating linearly between grid points across such a jump (as
+//! marching squares does) invents values that were never computed and draws diamonds between a
+//! high point and its low neighbours. A cell, centred on its grid point and spanning half-way to
+//! the neighbours, shows only what was computed and where; the located overlays give the
+//! positions finer than the grid.
 
-use super::{label_font, tick, tick_font, title_font, viridis, DrawError, Figure, PlotError};
-use contour::{ContourBuilder, Pt};
+use super::{label_font, tick, tick_font, title_font, DrawError, Figure, PlotError};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+use std::collections::HashMap;
 
 /// A map of a quantity `z` over a (possibly non-uniform) rectangular grid.
 #[derive(Debug, Clone, PartialEq)]
@@ -23,21 +33,127 @@ pub struct ContourMap {
     /// Values at the grid points, `z[ix * y.len() + iy]` (the store's grid order with `x` as the
     /// first axis); `None` where the point failed.
     pub z: Vec<Option<f64>>,
-    /// Levels of the drawn and labelled isolines (those inside the data range are drawn).
+    /// Lower ends of the colour levels, increasing: level `k` holds `levels[k] ≤ z <
+    /// levels[k + 1]`, the last level is open-ended. Values below the first level get a colour
+    /// of their own (shown in the bar only if present).
+    pub levels: Vec<f64>,
+    /// Levels of the drawn and labelled isolines: each is the boundary between the cells at or
+    /// above the level and those below it (failed cells have no boundary).
     pub isolines: Vec<f64>,
+    /// The located ridge: one `(x, y)` per row (the position of the row's peak), joined in the
+    /// given order and marked.
+    pub ridge: Vec<(f64, f64)>,
+    /// Located edges (crossings of a level), drawn as marked, dashed polylines.
+    pub edges: Vec<Edge>,
+}
+
+/// Located crossings of one level, drawn on a map.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Edge {
+    /// The level crossed (in the map's unit).
+    pub level: f64,
+    /// Polylines joining located crossing points row to row (a single point is drawn as a
+    /// marker only).
+    pub lines: Vec<Vec<(f64, f64)>>,
+}
+
+/// The levels of the utility maps, in percent: resolved below 5 %, where most of a map lies,
+/// coarser above, open-ended from 20 % (one outlier must not set the scale of everything else).
+pub const UTILITY_LEVELS: [f64; 9] = [0.0, 0.5, 1.0, 2.0, 3.0, 5.0, 8.0, 12.0, 20.0];
+
+/// Colours of the levels, lowest first: ordered from a pale grey ("nothing") through blues and a
+/// green (below the paper's 5 %) to yellow, orange and reds (above it), each clearly distinct
+/// from its neighbours.
+const PALETTE: [RGBColor; 9] = [
+    RGBColor(236, 236, 236),
+    RGBColor(190, 214, 238),
+    RGBColor(116, 169, 214),
+    RGBColor(44, 110, 180),
+    RGBColor(95, 180, 100),
+    RGBColor(250, 220, 90),
+    RGBColor(248, 140, 50),
+    RGBColor(210, 40, 30),
+    RGBColor(100, 0, 20),
+];
+
+/// Colour of values below the first level.
+const BELOW_COLOUR: RGBColor = RGBColor(170, 120, 200);
+/// Colour of the located ridge (distinct from every level colour).
+pub(crate) const RIDGE_COLOUR: RGBColor = RGBColor(170, 0, 170);
+/// Colour of the located edges.
+const EDGE_COLOUR: RGBColor = RGBColor(0, 0, 0);
+/// Colour of a failed point's cross.
+const FAILED_COLOUR: RGBColor = RGBColor(230, 40, 40);
+
+/// The level of `v`: `Some(k)` with `levels[k] ≤ v < levels[k + 1]` (the last open-ended),
+/// `None` below the first level or for a non-finite value.
+pub fn level_of(levels: &[f64], v: f64) -> Option<usize> {
+    if !v.is_finite() {
+        return None;
+    }
+    levels.iter().rposition(|l| v >= *l)
+}
+
+/// The colour of level `k` of `n`: the palette itself for up to nine levels (spread over it for
+/// fewer), viridis beyond.
+pub fn level_colour(k: usize, n: usize) -> RGBColor {
+    if n > PALETTE.len() {
+        return super::viridis(k as f64 / (n.max(2) - 1) as f64);
+    }
+    let i = if n <= 1 {
+        0
+    } else {
+        (k * (PALETTE.len() - 1) + (n - 1) / 2) / (n - 1)
+    };
+    PALETTE[i.min(PALETTE.len() - 1)]
+}
+
+/// The colour bar's labels, one per level: `a–b`, the last `a+`.
+pub fn bar_labels(levels: &[f64]) -> Vec<String> {
+    levels
+        .iter()
+        .enumerate()
+        .map(|(k, l)| match levels.get(k + 1) {
+            Some(next) => format!("{}–{}", tick(*l), tick(*next)),
+            None => format!("{}+", tick(*l)),
+        })
+        .collect()
+}
+
+/// Cell boundaries of grid values: half-way between neighbours, the ends half a step beyond the
+/// first and last values (so each cell is centred on its grid point).
+fn cell_edges(v: &[f64]) -> Vec<f64> {
+    let n = v.len();
+    let mut e = Vec::with_capacity(n + 1);
+    e.push(v[0] - 0.5 * (v[1] - v[0]));
+    e.extend(v.windows(2).map(|w| 0.5 * (w[0] + w[1])));
+    e.push(v[n - 1] + 0.5 * (v[n - 1] - v[n - 2]));
+    e
 }
 
 /// Polylines or rings in data coordinates.
 type Paths = Vec<Vec<(f64, f64)>>;
 
+/// One drawn cell.
+#[derive(Debug, Clone, PartialEq)]
+struct Cell {
+    /// Lower-left and upper-right corners.
+    corners: [(f64, f64); 2],
+    /// `Ok(level)` (`None`: below the first), `Err(())` for a failed point.
+    level: Result<Option<usize>, ()>,
+}
+
 /// What a map draws, computed once for both backends.
 struct Prepared {
-    levels: Vec<f64>,
-    /// For each band above the lowest: polygons (keyholed rings) of the region `z ≥ level`.
-    fills: Vec<Paths>,
-    /// For each drawn isoline level: its polylines.
+    /// Cell boundaries along x and y.
+    ex: Vec<f64>,
+    ey: Vec<f64>,
+    cells: Vec<Cell>,
+    /// For each isoline level with a boundary: its polylines.
     lines: Vec<(f64, Paths)>,
     failed: Vec<(f64, f64)>,
+    /// Whether some value lies below the first level.
+    any_below: bool,
 }
 
 impl ContourMap {
@@ -45,91 +161,265 @@ impl ContourMap {
         let (nx, ny) = (self.x.len(), self.y.len());
         if nx < 2 || ny < 2 || self.z.len() != nx * ny {
             return Err(PlotError::NoData(format!(
-                "a contour map needs at least 2 × 2 grid values, got {nx} × {ny} with {} values",
+                "a map needs at least 2 × 2 grid values, got {nx} × {ny} with {} values",
                 self.z.len()
             )));
         }
-        let present: Vec<f64> = self
-            .z
-            .iter()
-            .flatten()
-            .copied()
-            .filter(|v| v.is_finite())
-            .collect();
-        if present.is_empty() {
+        if self.levels.is_empty() {
+            return Err(PlotError::NoData(format!("{}: no colour levels", self.title)));
+        }
+        let value = |ix: usize, iy: usize| self.z[ix * ny + iy].filter(|v| v.is_finite());
+        if !(0..nx * ny).any(|i| value(i / ny, i % ny).is_some()) {
             return Err(PlotError::NoData(format!("{}: no point succeeded", self.title)));
         }
-        let filled = fill_gaps(&self.z, nx, ny);
-        // The contour crate wants row-major values with x fastest.
-        let mut values = vec![0.0; nx * ny];
+        let (ex, ey) = (cell_edges(&self.x), cell_edges(&self.y));
+        let mut cells = Vec::with_capacity(nx * ny);
+        let mut failed = Vec::new();
+        let mut any_below = false;
         for ix in 0..nx {
             for iy in 0..ny {
-                values[iy * nx + ix] = filled[ix * ny + iy];
+                let level = match value(ix, iy) {
+                    Some(v) => {
+                        let l = level_of(&self.levels, v);
+                        any_below |= l.is_none();
+                        Ok(l)
+                    }
+                    None => {
+                        failed.push((self.x[ix], self.y[iy]));
+                        Err(())
+                    }
+                };
+                cells.push(Cell {
+                    corners: [(ex[ix], ey[iy]), (ex[ix + 1], ey[iy + 1])],
+                    level,
+                });
             }
         }
-        let min = present.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = present.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        // Start the colour scale at zero unless values go clearly below it (solver noise of
-        // −1e-5 % must not add a band of its own).
-        let lo = if min < -1e-3 * (hi - min).abs().max(1e-12) {
-            min
-        } else {
-            0.0
-        };
-        let levels = band_levels(lo, hi);
-        let builder = ContourBuilder::new(nx, ny, true);
-        let to_data = |ring: &[Pt]| -> Vec<(f64, f64)> {
-            ring.iter()
-                .map(|p| (map_axis(&self.x, p.x), map_axis(&self.y, p.y)))
-                .collect()
-        };
-        let err = |e: contour::Error| PlotError::NoData(format!("contouring {}: {e:?}", self.title));
-        let mut fills = Vec::new();
-        for level in &levels[1..levels.len() - 1] {
-            let regions = builder.contours(&values, &[*level]).map_err(err)?;
-            let mut rings = Vec::new();
-            for region in &regions {
-                for poly in &region.geometry().0 {
-                    let holes: Vec<Vec<(f64, f64)>> =
-                        poly.interiors().iter().map(|h| to_data(&h.0)).collect();
-                    rings.push(keyhole(to_data(&poly.exterior().0), &holes));
-                }
-            }
-            fills.push(rings);
-        }
-        let wanted: Vec<f64> = self
-            .isolines
-            .iter()
-            .copied()
-            .filter(|l| *l > lo && *l < hi)
-            .collect();
         let mut lines = Vec::new();
-        for line in builder.lines(&values, &wanted).map_err(err)? {
-            let polylines = line
-                .geometry()
-                .0
-                .iter()
-                .flat_map(|ls| interior_runs(&ls.0, nx, ny))
-                .map(|run| to_data(&run))
-                .collect();
-            lines.push((line.threshold(), polylines));
+        for &level in &self.isolines {
+            let above = |ix: usize, iy: usize| value(ix, iy).map(|v| v >= level);
+            let paths = boundary(nx, ny, &above, &ex, &ey);
+            if !paths.is_empty() {
+                lines.push((level, paths));
+            }
         }
-        let failed = (0..nx * ny)
-            .filter(|&i| !self.z[i].is_some_and(f64::is_finite))
-            .map(|i| (self.x[i / ny], self.y[i % ny]))
-            .collect();
         Ok(Prepared {
-            levels,
-            fills,
+            ex,
+            ey,
+            cells,
             lines,
             failed,
+            any_below,
         })
     }
 }
 
+/// The boundary between cells where `above` is `Some(true)` and cells where it is
+/// `Some(false)`, chained into polylines along the cell edges (`ex`, `ey`).
+fn boundary(
+    nx: usize,
+    ny: usize,
+    above: &dyn Fn(usize, usize) -> Option<bool>,
+    ex: &[f64],
+    ey: &[f64],
+) -> Paths {
+    // Segments between vertices (i, j) of the cell-edge lattice.
+    type V = (usize, usize);
+    let mut segments: Vec<(V, V)> = Vec::new();
+    let differs = |a: Option<bool>, b: Option<bool>| matches!((a, b), (Some(p), Some(q)) if p != q);
+    for ix in 0..nx {
+        for iy in 0..ny {
+            if ix + 1 < nx && differs(above(ix, iy), above(ix + 1, iy)) {
+                segments.push(((ix + 1, iy), (ix + 1, iy + 1)));
+            }
+            if iy + 1 < ny && differs(above(ix, iy), above(ix, iy + 1)) {
+                segments.push(((ix, iy + 1), (ix + 1, iy + 1)));
+            }
+        }
+    }
+    let mut at: HashMap<V, Vec<usize>> = HashMap::new();
+    for (k, (a, b)) in segments.iter().enumerate() {
+        at.entry(*a).or_default().push(k);
+        at.entry(*b).or_default().push(k);
+    }
+    let mut used = vec![false; segments.len()];
+    // Open chains start at an end (a vertex of odd degree), then closed ones anywhere.
+    let mut starts: Vec<V> = at
+        .iter()
+        .filter(|(_, s)| s.len() % 2 == 1)
+        .map(|(v, _)| *v)
+        .collect();
+    starts.sort_unstable();
+    let mut rest: Vec<V> = segments.iter().map(|s| s.0).collect();
+    rest.sort_unstable();
+    starts.extend(rest);
+    let mut paths = Vec::new();
+    for start in starts {
+        let mut cur = start;
+        let mut chain = vec![cur];
+        while let Some(&k) = at.get(&cur).and_then(|s| s.iter().find(|&&k| !used[k])) {
+            used[k] = true;
+            let (a, b) = segments[k];
+            cur = if a == cur { b } else { a };
+            chain.push(cur);
+        }
+        if chain.len() > 1 {
+            paths.push(chain.into_iter().map(|(i, j)| (ex[i], ey[j])).collect());
+        }
+    }
+    paths
+}
+
+/// A label's box in pixels: `(left, top, right, bottom)`.
+type PixelRect = (i32, i32, i32, i32);
+
+/// Whether segment `p`–`q` meets the rectangle `r`.
+fn segment_meets_rect(p: (i32, i32), q: (i32, i32), r: PixelRect) -> bool {
+    let inside = |a: (i32, i32)| a.0 >= r.0 && a.0 <= r.2 && a.1 >= r.1 && a.1 <= r.3;
+    if inside(p) || inside(q) {
+        return true;
+    }
+    let corners = [(r.0, r.1), (r.2, r.1), (r.2, r.3), (r.0, r.3)];
+    (0..4).any(|i| segments_cross(p, q, corners[i], corners[(i + 1) % 4]))
+}
+
+fn segments_cross(a: (i32, i32), b: (i32, i32), c: (i32, i32), d: (i32, i32)) -> bool {
+    let orient = |p: (i32, i32), q: (i32, i32), r: (i32, i32)| {
+        let v = (q.0 - p.0) as i64 * (r.1 - p.1) as i64 - (q.1 - p.1) as i64 * (r.0 - p.0) as i64;
+        v.signum()
+    };
+    let on = |p: (i32, i32), q: (i32, i32), r: (i32, i32)| {
+        r.0 >= p.0.min(q.0) && r.0 <= p.0.max(q.0) && r.1 >= p.1.min(q.1) && r.1 <= p.1.max(q.1)
+    };
+    let (o1, o2, o3, o4) = (orient(a, b, c), orient(a, b, d), orient(c, d, a), orient(c, d, b));
+    (o1 != o2 && o3 != o4)
+        || (o1 == 0 && on(a, b, c))
+        || (o2 == 0 && on(a, b, d))
+        || (o3 == 0 && on(c, d, a))
+        || (o4 == 0 && on(c, d, b))
+}
+
+fn rects_overlap(a: PixelRect, b: PixelRect) -> bool {
+    a.0 <= b.2 && b.0 <= a.2 && a.1 <= b.3 && b.1 <= a.3
+}
+
+/// A placed isoline label.
+#[derive(Debug, Clone, PartialEq)]
+struct Label {
+    /// Index of the isoline level in the list given to [`place_labels`].
+    line: usize,
+    /// Centre, in pixels (a point of the labelled polyline).
+    at: (i32, i32),
+    /// The box the label covers.
+    rect: PixelRect,
+}
+
+/// Places at most one label on each polyline of each level (`lines[k]`: the polylines of level
+/// `k`, in pixels), centred on a point of the polyline, its box (`size[k]`: width and height)
+/// inside `frame` and clear of every other label. Each label is placed clear of the other
+/// levels' polylines and of the `obstacles` (other drawn lines) if it can be; failing that,
+/// clear of the other levels' polylines only (it may cover an overlay); failing that (the
+/// polyline coincides with another level's everywhere: a jump across both levels between two
+/// cells), anywhere on its polyline. Longer polylines are labelled first; a polyline too short
+/// to carry its label gets none.
+fn place_labels(
+    lines: &[Vec<Vec<(i32, i32)>>],
+    size: &[(i32, i32)],
+    obstacles: &[Vec<(i32, i32)>],
+    frame: PixelRect,
+) -> Vec<Label> {
+    let dist = |a: (i32, i32), b: (i32, i32)| (((b.0 - a.0).pow(2) + (b.1 - a.1).pow(2)) as f64).sqrt();
+    let len = |pl: &[(i32, i32)]| -> f64 { pl.windows(2).map(|w| dist(w[0], w[1])).sum() };
+    let point_at = |pl: &[(i32, i32)], s: f64| -> (i32, i32) {
+        let mut run = 0.0;
+        for w in pl.windows(2) {
+            let d = dist(w[0], w[1]);
+            if run + d >= s && d > 0.0 {
+                let t = (s - run) / d;
+                return (
+                    w[0].0 + ((w[1].0 - w[0].0) as f64 * t).round() as i32,
+                    w[0].1 + ((w[1].1 - w[0].1) as f64 * t).round() as i32,
+                );
+            }
+            run += d;
+        }
+        pl[pl.len() - 1]
+    };
+    let meets = |pl: &[(i32, i32)], r: PixelRect| pl.windows(2).any(|w| segment_meets_rect(w[0], w[1], r));
+    let mut placed: Vec<Label> = Vec::new();
+    for (k, polylines) in lines.iter().enumerate() {
+        let (w, h) = size[k];
+        let mut order: Vec<&Vec<(i32, i32)>> = polylines.iter().filter(|p| p.len() > 1).collect();
+        order.sort_by(|a, b| len(b).total_cmp(&len(a)));
+        for pl in order {
+            let total = len(pl);
+            if total < w as f64 {
+                continue;
+            }
+            let candidates: Vec<(i32, i32)> = (0..=20)
+                .map(|i| {
+                    // From the middle outwards: 0.5, 0.45, 0.55, 0.4, …
+                    let j = i as f64 / 2.0;
+                    let f = if i % 2 == 0 {
+                        0.5 + 0.05 * j
+                    } else {
+                        0.5 - 0.05 * (j + 0.5)
+                    };
+                    point_at(pl, total * f.clamp(0.0, 1.0))
+                })
+                .collect();
+            let rect_at = |at: (i32, i32)| (at.0 - w / 2, at.1 - h / 2, at.0 + w / 2, at.1 + h / 2);
+            let free = |r: PixelRect| {
+                r.0 >= frame.0
+                    && r.1 >= frame.1
+                    && r.2 <= frame.2
+                    && r.3 <= frame.3
+                    && placed.iter().all(|l| !rects_overlap(l.rect, r))
+            };
+            let clear_of_levels = |r: PixelRect| {
+                lines
+                    .iter()
+                    .enumerate()
+                    .filter(|(j, _)| *j != k)
+                    .all(|(_, other)| other.iter().all(|o| !meets(o, r)))
+            };
+            let clear_of_overlays = |r: PixelRect| obstacles.iter().all(|o| !meets(o, r));
+            let tests: [&dyn Fn(PixelRect) -> bool; 3] = [
+                &|r| free(r) && clear_of_levels(r) && clear_of_overlays(r),
+                &|r| free(r) && clear_of_levels(r),
+                &free,
+            ];
+            let found = tests.iter().find_map(|ok| {
+                candidates
+                    .iter()
+                    .map(|at| (*at, rect_at(*at)))
+                    .find(|(_, r)| ok(*r))
+                    .map(|(at, rect)| Label { line: k, at, rect })
+            });
+            placed.extend(found);
+        }
+    }
+    placed
+}
+
+/// Words of `text` wrapped into lines of at most `width` characters.
+fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    for word in text.split_whitespace() {
+        match lines.last_mut() {
+            Some(l) if l.chars().count() + 1 + word.chars().count() <= width => {
+                l.push(' ');
+                l.push_str(word);
+            }
+            _ => lines.push(word.to_string()),
+        }
+    }
+    lines
+}
+
 impl Figure for ContourMap {
     fn size(&self) -> (u32, u32) {
-        (1200, 900)
+        (1300, 900)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError<DB>> {
@@ -141,25 +431,27 @@ impl Figure for ContourMap {
             }
         };
         let (w, _) = root.dim_in_pixel();
-        let (main, bar) = root.split_horizontally(w.saturating_sub(210));
-        let (x0, x1) = (self.x[0], self.x[self.x.len() - 1]);
-        let (y0, y1) = (self.y[0], self.y[self.y.len() - 1]);
+        let (main, bar) = root.split_horizontally(w.saturating_sub(230));
+        let (x0, x1) = (prepared.ex[0], prepared.ex[prepared.ex.len() - 1]);
+        let (y0, y1) = (prepared.ey[0], prepared.ey[prepared.ey.len() - 1]);
         let mut chart = ChartBuilder::on(&main)
             .caption(&self.title, title_font())
             .margin(20)
             .x_label_area_size(80)
             .y_label_area_size(100)
             .build_cartesian_2d(x0..x1, y0..y1)?;
-        let n_bands = prepared.levels.len() - 1;
-        let colour = |band: usize| viridis((band as f64 + 0.5) / n_bands as f64);
-        chart.draw_series(std::iter::once(Rectangle::new(
-            [(x0, y0), (x1, y1)],
-            colour(0).filled(),
-        )))?;
-        for (k, rings) in prepared.fills.iter().enumerate() {
-            let c = colour(k + 1);
-            chart.draw_series(rings.iter().map(|ring| Polygon::new(ring.clone(), c.filled())))?;
-        }
+        let n = self.levels.len();
+        let cell_colour = |c: &Cell| match c.level {
+            Ok(Some(k)) => level_colour(k, n),
+            Ok(None) => BELOW_COLOUR,
+            Err(()) => WHITE,
+        };
+        chart.draw_series(
+            prepared
+                .cells
+                .iter()
+                .map(|c| Rectangle::new(c.corners, cell_colour(c).filled())),
+        )?;
         for (_, polylines) in &prepared.lines {
             chart.draw_series(
                 polylines
@@ -167,15 +459,82 @@ impl Figure for ContourMap {
                     .map(|pl| PathElement::new(pl.clone(), BLACK.stroke_width(2))),
             )?;
         }
-        // Grid points as small dots, failed ones as crosses.
-        let dots = self.x.iter().flat_map(|x| self.y.iter().map(move |y| (*x, *y)));
-        chart.draw_series(dots.map(|p| Circle::new(p, 2, RGBColor(255, 255, 255).mix(0.5).filled())))?;
         chart.draw_series(
             prepared
                 .failed
                 .iter()
-                .map(|p| Cross::new(*p, 7, RGBColor(255, 80, 80).stroke_width(3))),
+                .map(|p| Cross::new(*p, 8, FAILED_COLOUR.stroke_width(3))),
         )?;
+        // Overlays: each line on a white halo so it reads on every level's colour.
+        for edge in &self.edges {
+            let label = format!("U = {} % edge (located)", tick(edge.level));
+            let five = edge.level >= 5.0;
+            for pl in &edge.lines {
+                chart.draw_series(std::iter::once(PathElement::new(
+                    pl.clone(),
+                    WHITE.stroke_width(7),
+                )))?;
+                chart.draw_series(DashedLineSeries::new(
+                    pl.clone(),
+                    if five { 14 } else { 6 },
+                    6,
+                    EDGE_COLOUR.stroke_width(3),
+                ))?;
+            }
+            let marks = edge.lines.iter().flatten().copied();
+            let shown = edge.lines.iter().any(|l| !l.is_empty());
+            let line =
+                |(x, y): (i32, i32)| PathElement::new(vec![(x, y), (x + 30, y)], EDGE_COLOUR.stroke_width(3));
+            if five {
+                let s = chart.draw_series(marks.map(|p| {
+                    EmptyElement::at(p)
+                        + Rectangle::new([(-6, -6), (6, 6)], WHITE.filled())
+                        + Rectangle::new([(-6, -6), (6, 6)], EDGE_COLOUR.stroke_width(2))
+                }))?;
+                if shown {
+                    s.label(label).legend(move |(x, y)| {
+                        EmptyElement::at((x, y))
+                            + line((0, 0))
+                            + Rectangle::new([(9, -6), (21, 6)], EDGE_COLOUR.stroke_width(2))
+                    });
+                }
+            } else {
+                let s = chart.draw_series(marks.map(|p| {
+                    EmptyElement::at(p)
+                        + TriangleMarker::new((0, 0), 8, WHITE.filled())
+                        + TriangleMarker::new((0, 0), 6, EDGE_COLOUR.filled())
+                }))?;
+                if shown {
+                    s.label(label).legend(move |(x, y)| {
+                        EmptyElement::at((x, y))
+                            + line((0, 0))
+                            + TriangleMarker::new((15, 0), 6, EDGE_COLOUR.filled())
+                    });
+                }
+            }
+        }
+        if !self.ridge.is_empty() {
+            chart.draw_series(std::iter::once(PathElement::new(
+                self.ridge.clone(),
+                WHITE.stroke_width(8),
+            )))?;
+            chart.draw_series(std::iter::once(PathElement::new(
+                self.ridge.clone(),
+                RIDGE_COLOUR.stroke_width(4),
+            )))?;
+            chart
+                .draw_series(self.ridge.iter().map(|p| {
+                    EmptyElement::at(*p)
+                        + Circle::new((0, 0), 7, WHITE.filled())
+                        + Circle::new((0, 0), 5, RIDGE_COLOUR.filled())
+                }))?
+                .label("peak of U per row (located)")
+                .legend(|(x, y)| {
+                    EmptyElement::at((x, y))
+                        + PathElement::new(vec![(0, 0), (30, 0)], RIDGE_COLOUR.stroke_width(4))
+                        + Circle::new((15, 0), 5, RIDGE_COLOUR.filled())
+                });
+        }
         chart
             .configure_mesh()
             .disable_mesh()
@@ -186,221 +545,94 @@ impl Figure for ContourMap {
             .x_label_formatter(&|v| tick(*v))
             .y_label_formatter(&|v| tick(*v))
             .draw()?;
-        // Isoline labels, drawn last so lines and dots do not cover them.
-        let mut placed = Vec::new();
-        for (level, polylines) in &prepared.lines {
-            let text = format!("{}%", tick(*level));
-            for pl in polylines {
-                let pixels: Vec<(i32, i32)> = pl.iter().map(|p| chart.backend_coord(p)).collect();
-                if let Some(at) = label_anchor(&pixels, &placed, 90.0) {
-                    placed.push(at);
-                    let style = tick_font().pos(plotters::style::text_anchor::Pos::new(
-                        plotters::style::text_anchor::HPos::Center,
-                        plotters::style::text_anchor::VPos::Center,
-                    ));
-                    let (tw, th) = main.estimate_text_size(&text, &style)?;
-                    let (tw, th) = (tw as i32 / 2 + 4, th as i32 / 2 + 2);
-                    let bg = Rectangle::new(
-                        [(at.0 - tw, at.1 - th), (at.0 + tw, at.1 + th)],
-                        WHITE.mix(0.85).filled(),
-                    );
-                    root.draw(&bg)?;
-                    root.draw(&Text::new(text.clone(), at, style))?;
-                }
-            }
+        if !self.ridge.is_empty() || !self.edges.is_empty() {
+            super::legend(&mut chart, SeriesLabelPosition::UpperLeft, tick_font())?;
         }
-        // Colour bar.
-        let (lo, hi) = (prepared.levels[0], prepared.levels[n_bands]);
-        let mut cb = ChartBuilder::on(&bar)
-            .margin_top(80)
-            .margin_bottom(100)
-            .margin_right(10)
-            .y_label_area_size(0)
-            .right_y_label_area_size(110)
-            .build_cartesian_2d(0.0..1.0, lo..hi)?;
-        cb.draw_series((0..n_bands).map(|k| {
-            Rectangle::new(
-                [(0.0, prepared.levels[k]), (1.0, prepared.levels[k + 1])],
-                colour(k).filled(),
-            )
-        }))?;
-        cb.draw_series(
-            prepared
-                .lines
-                .iter()
-                .map(|(l, _)| PathElement::new(vec![(0.0, *l), (1.0, *l)], BLACK.stroke_width(2))),
-        )?;
-        cb.draw_series(std::iter::once(Rectangle::new(
-            [(0.0, lo), (1.0, hi)],
-            BLACK.stroke_width(1),
-        )))?;
-        cb.configure_mesh()
-            .disable_mesh()
-            .disable_x_axis()
-            .y_desc(&self.z_label)
-            .axis_desc_style(label_font())
-            .label_style(tick_font())
-            .y_labels(n_bands.min(12) + 1)
-            .y_label_formatter(&|v| tick(*v))
-            .draw()?;
+        // Isoline labels, last, each on a point of its own line, clear of the others.
+        let px =
+            |pl: &Vec<(f64, f64)>| -> Vec<(i32, i32)> { pl.iter().map(|p| chart.backend_coord(p)).collect() };
+        let style = tick_font().pos(Pos::new(HPos::Center, VPos::Center));
+        let mut texts = Vec::new();
+        let mut sizes = Vec::new();
+        let mut pixel_lines = Vec::new();
+        for (level, polylines) in &prepared.lines {
+            let text = format!("{} %", tick(*level));
+            let (tw, th) = main.estimate_text_size(&text, &style)?;
+            sizes.push((tw as i32 + 8, th as i32 + 4));
+            texts.push(text);
+            pixel_lines.push(polylines.iter().map(px).collect::<Vec<_>>());
+        }
+        let mut obstacles: Vec<Vec<(i32, i32)>> =
+            self.edges.iter().flat_map(|e| e.lines.iter().map(px)).collect();
+        obstacles.push(px(&self.ridge));
+        let (a, b) = (chart.backend_coord(&(x0, y1)), chart.backend_coord(&(x1, y0)));
+        for label in place_labels(&pixel_lines, &sizes, &obstacles, (a.0, a.1, b.0, b.1)) {
+            let r = label.rect;
+            main.draw(&Rectangle::new([(r.0, r.1), (r.2, r.3)], WHITE.mix(0.9).filled()))?;
+            main.draw(&Text::new(texts[label.line].clone(), label.at, style.clone()))?;
+        }
+        self.draw_bar(&bar, &prepared)
+    }
+}
+
+impl ContourMap {
+    /// The colour bar: one box per level, bottom up, labelled with its range; below them the
+    /// colours of values below the first level and of failed points, where present.
+    fn draw_bar<DB: DrawingBackend>(
+        &self,
+        bar: &DrawingArea<DB, Shift>,
+        prepared: &Prepared,
+    ) -> Result<(), DrawError<DB>> {
+        let (_, height) = bar.dim_in_pixel();
+        let mut boxes: Vec<(String, RGBColor, bool)> = Vec::new();
+        if !prepared.failed.is_empty() {
+            boxes.push(("failed".into(), WHITE, true));
+        }
+        if prepared.any_below {
+            boxes.push((format!("below {}", tick(self.levels[0])), BELOW_COLOUR, false));
+        }
+        let n = self.levels.len();
+        for (k, label) in bar_labels(&self.levels).into_iter().enumerate() {
+            boxes.push((label, level_colour(k, n), false));
+        }
+        let top = 150;
+        let bottom = height as i32 - 110;
+        let step = ((bottom - top) / boxes.len().max(1) as i32).min(64);
+        let (left, right) = (20, 64);
+        let font = tick_font();
+        for (i, line) in wrap(&self.z_label, 14).iter().enumerate() {
+            bar.draw(&Text::new(line.clone(), (left, 60 + 30 * i as i32), label_font()))?;
+        }
+        for (i, (label, colour, cross)) in boxes.iter().enumerate() {
+            let y_hi = bottom - (i as i32 + 1) * step;
+            let y_lo = bottom - i as i32 * step;
+            bar.draw(&Rectangle::new([(left, y_hi), (right, y_lo)], colour.filled()))?;
+            bar.draw(&Rectangle::new(
+                [(left, y_hi), (right, y_lo)],
+                BLACK.stroke_width(1),
+            ))?;
+            if *cross {
+                bar.draw(&Cross::new(
+                    ((left + right) / 2, (y_hi + y_lo) / 2),
+                    8,
+                    FAILED_COLOUR.stroke_width(3),
+                ))?;
+            }
+            let style = font.clone().pos(Pos::new(HPos::Left, VPos::Center));
+            bar.draw(&Text::new(label.clone(), (right + 8, (y_hi + y_lo) / 2), style))?;
+        }
         Ok(())
     }
-}
-
-/// Band edges from `lo` to `hi`: a nice step giving about ten bands, at least one band.
-fn band_levels(lo: f64, hi: f64) -> Vec<f64> {
-    let step = super::nice_step(hi - lo, 10);
-    let start = (lo / step).floor() * step;
-    let mut levels = vec![start];
-    while *levels.last().unwrap_or(&start) < hi - 1e-9 * step || levels.len() < 2 {
-        levels.push(start + levels.len() as f64 * step);
-    }
-    levels.into_iter().map(|l| (l / step).round() * step).collect()
-}
-
-/// Maps a contour-crate coordinate (cell `i` spans `[i, i+1]`, its value at `i + 0.5`) to data
-/// coordinates, interpolating linearly between grid values so non-uniform grids are exact.
-fn map_axis(values: &[f64], c: f64) -> f64 {
-    let n = values.len();
-    let t = (c - 0.5).clamp(0.0, (n - 1) as f64);
-    let i = (t.floor() as usize).min(n - 2);
-    values[i] + (t - i as f64) * (values[i + 1] - values[i])
-}
-
-/// Replaces missing values by the mean of present neighbours (repeatedly), so failed points do
-/// not cut holes in the filled map; they are marked separately.
-fn fill_gaps(z: &[Option<f64>], nx: usize, ny: usize) -> Vec<f64> {
-    let mut cur: Vec<Option<f64>> = z.iter().map(|v| v.filter(|v| v.is_finite())).collect();
-    for _ in 0..nx + ny {
-        if cur.iter().all(Option::is_some) {
-            break;
-        }
-        let prev = cur.clone();
-        for ix in 0..nx {
-            for iy in 0..ny {
-                if prev[ix * ny + iy].is_some() {
-                    continue;
-                }
-                let mut near = Vec::new();
-                if ix > 0 {
-                    near.push(prev[(ix - 1) * ny + iy]);
-                }
-                if ix + 1 < nx {
-                    near.push(prev[(ix + 1) * ny + iy]);
-                }
-                if iy > 0 {
-                    near.push(prev[ix * ny + iy - 1]);
-                }
-                if iy + 1 < ny {
-                    near.push(prev[ix * ny + iy + 1]);
-                }
-                let near: Vec<f64> = near.into_iter().flatten().collect();
-                if !near.is_empty() {
-                    cur[ix * ny + iy] = Some(near.iter().sum::<f64>() / near.len() as f64);
-                }
-            }
-        }
-    }
-    cur.into_iter().map(|v| v.unwrap_or(0.0)).collect()
-}
-
-/// One ring from an exterior and its holes, each hole joined to the ring by a doubled "bridge"
-/// edge. Holes run opposite to the exterior, so both even-odd and non-zero filling leave them
-/// empty.
-fn keyhole(exterior: Vec<(f64, f64)>, holes: &[Vec<(f64, f64)>]) -> Vec<(f64, f64)> {
-    let mut ring = open(exterior);
-    for hole in holes {
-        let hole = open(hole.clone());
-        if hole.len() < 3 || ring.is_empty() {
-            continue;
-        }
-        let d2 = |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).powi(2) + (a.1 - b.1).powi(2);
-        let k = (0..ring.len())
-            .min_by(|&i, &j| d2(ring[i], hole[0]).total_cmp(&d2(ring[j], hole[0])))
-            .unwrap_or(0);
-        let mut spliced = Vec::with_capacity(ring.len() + hole.len() + 3);
-        spliced.extend_from_slice(&ring[..=k]);
-        spliced.extend_from_slice(&hole);
-        spliced.push(hole[0]);
-        spliced.push(ring[k]);
-        spliced.extend_from_slice(&ring[k + 1..]);
-        ring = spliced;
-    }
-    ring
-}
-
-fn open(mut ring: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
-    if ring.len() > 1 && ring.first() == ring.last() {
-        ring.pop();
-    }
-    ring
-}
-
-/// The parts of a closed isoring inside the data. The contour crate closes every ring through
-/// the half cell around the grid (values sit at cell centres `i + 0.5`); those edges are not
-/// isolines.
-fn interior_runs(ring: &[Pt], nx: usize, ny: usize) -> Vec<Vec<Pt>> {
-    let inside = |p: &Pt| {
-        let tol = 1e-9;
-        p.x >= 0.5 - tol && p.x <= nx as f64 - 0.5 + tol && p.y >= 0.5 - tol && p.y <= ny as f64 - 0.5 + tol
-    };
-    let border = |p: &Pt, q: &Pt| !inside(p) || !inside(q);
-    let mut runs: Vec<Vec<Pt>> = Vec::new();
-    let mut cur: Vec<Pt> = Vec::new();
-    for w in ring.windows(2) {
-        if border(&w[0], &w[1]) {
-            if cur.len() > 1 {
-                runs.push(std::mem::take(&mut cur));
-            }
-            cur.clear();
-        } else {
-            if cur.is_empty() {
-                cur.push(w[0]);
-            }
-            cur.push(w[1]);
-        }
-    }
-    if cur.len() > 1 {
-        runs.push(cur);
-    }
-    // A closed ring broken only at its start: join the last run onto the first.
-    if runs.len() > 1 && runs[0].first() == runs.last().and_then(|r| r.last()) {
-        if let Some(last) = runs.pop() {
-            let first = std::mem::take(&mut runs[0]);
-            runs[0] = last.into_iter().chain(first.into_iter().skip(1)).collect();
-        }
-    }
-    runs
-}
-
-/// Where to put a label on a polyline (in pixels): a point along it, trying the middle first,
-/// at least `gap` pixels from labels already placed; `None` if the line is shorter than `gap`.
-fn label_anchor(pixels: &[(i32, i32)], placed: &[(i32, i32)], gap: f64) -> Option<(i32, i32)> {
-    let dist = |a: (i32, i32), b: (i32, i32)| (((a.0 - b.0).pow(2) + (a.1 - b.1).pow(2)) as f64).sqrt();
-    let total: f64 = pixels.windows(2).map(|w| dist(w[0], w[1])).sum();
-    if total < gap {
-        return None;
-    }
-    let at = |fraction: f64| {
-        let mut run = 0.0;
-        for w in pixels.windows(2) {
-            run += dist(w[0], w[1]);
-            if run >= total * fraction {
-                return w[1];
-            }
-        }
-        pixels[pixels.len() - 1]
-    };
-    [0.5, 0.3, 0.7, 0.15, 0.85]
-        .into_iter()
-        .map(at)
-        .find(|p| placed.iter().all(|q| dist(*p, *q) >= gap))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::plot::testing::assert_real_figure;
+
+    fn bump(xi: f64, yi: f64) -> f64 {
+        (6.0 + 2.0 * yi) * (-((xi - 0.95) / 0.02f64).powi(2)).exp()
+    }
 
     fn bump_map() -> ContourMap {
         // A ridge along x = 0.95 on a grid refined near it, with one failed point.
@@ -409,10 +641,23 @@ mod tests {
         let mut z = Vec::new();
         for xi in &x {
             for yi in &y {
-                z.push(Some((6.0 + 2.0 * yi) * (-((xi - 0.95) / 0.02f64).powi(2)).exp()));
+                z.push(Some(bump(*xi, *yi)));
             }
         }
         z[3] = None;
+        let ridge: Vec<(f64, f64)> = y.iter().map(|yi| (0.95 + 0.002 * yi, *yi)).collect();
+        let edge = |w: f64| Edge {
+            level: w,
+            lines: vec![
+                y.iter()
+                    .map(|yi| (0.95 - 0.02 * (6.0 / w).ln().sqrt() - 0.001 * yi, *yi))
+                    .collect(),
+                y.iter()
+                    .map(|yi| (0.95 + 0.02 * (6.0 / w).ln().sqrt() + 0.001 * yi, *yi))
+                    .collect(),
+            ],
+        };
+        let edges = vec![edge(1.0), edge(5.0)];
         ContourMap {
             title: "test map".into(),
             x_label: "apex height h".into(),
@@ -421,113 +666,218 @@ mod tests {
             x,
             y,
             z,
+            levels: UTILITY_LEVELS.to_vec(),
             isolines: vec![1.0, 3.0, 5.0, 50.0],
+            ridge,
+            edges,
         }
     }
 
     #[test]
-    fn map_axis_interpolates_non_uniform_grids() {
-        let v = [0.0, 1.0, 3.0];
-        assert_eq!(map_axis(&v, 0.5), 0.0);
-        assert_eq!(map_axis(&v, 1.5), 1.0);
-        assert_eq!(map_axis(&v, 2.0), 2.0);
-        assert_eq!(map_axis(&v, 3.0), 3.0);
-        assert_eq!(map_axis(&v, 0.0), 0.0);
+    fn levels_of_values_and_bar_labels() {
+        let l = UTILITY_LEVELS;
+        assert_eq!(level_of(&l, 0.0), Some(0));
+        assert_eq!(level_of(&l, 0.49), Some(0));
+        assert_eq!(level_of(&l, 0.5), Some(1));
+        assert_eq!(level_of(&l, 4.99), Some(4));
+        assert_eq!(level_of(&l, 5.0), Some(5));
+        assert_eq!(level_of(&l, 19.99), Some(7));
+        assert_eq!(level_of(&l, 20.0), Some(8));
+        assert_eq!(level_of(&l, 1e6), Some(8));
+        assert_eq!(level_of(&l, -0.1), None);
+        assert_eq!(level_of(&l, f64::NAN), None);
+        assert_eq!(
+            bar_labels(&l),
+            ["0–0.5", "0.5–1", "1–2", "2–3", "3–5", "5–8", "8–12", "12–20", "20+"]
+        );
+        // Nine levels use the palette as it is, in order, each colour distinct.
+        let colours: Vec<RGBColor> = (0..9).map(|k| level_colour(k, 9)).collect();
+        assert_eq!(colours, PALETTE.to_vec());
+        let distinct: std::collections::HashSet<(u8, u8, u8)> =
+            colours.iter().map(|c| (c.0, c.1, c.2)).collect();
+        assert_eq!(distinct.len(), 9);
+        assert!(!colours.contains(&RIDGE_COLOUR) && !colours.contains(&BELOW_COLOUR));
+        assert_eq!(level_colour(0, 3), PALETTE[0]);
+        assert_eq!(level_colour(2, 3), PALETTE[8]);
     }
 
     #[test]
-    fn band_levels_cover_the_range() {
-        let l = band_levels(0.0, 6.3);
-        assert_eq!(l.first(), Some(&0.0));
-        assert!(*l.last().unwrap() >= 6.3);
-        assert!(l.len() >= 8 && l.len() <= 12, "{l:?}");
-        assert_eq!(band_levels(0.0, 0.0).len(), 2);
-    }
-
-    #[test]
-    fn keyhole_splices_holes_into_one_ring() {
-        let ext = vec![(0.0, 0.0), (4.0, 0.0), (4.0, 4.0), (0.0, 4.0), (0.0, 0.0)];
-        let hole = vec![(1.0, 1.0), (1.0, 2.0), (2.0, 2.0), (2.0, 1.0), (1.0, 1.0)];
-        let ring = keyhole(ext, &[hole]);
-        assert_eq!(ring.len(), 4 + 4 + 2);
-        assert_eq!(ring[0], (0.0, 0.0));
-        assert_eq!(ring[1], (1.0, 1.0));
-        assert_eq!(ring[5], (1.0, 1.0));
-        assert_eq!(ring[6], (0.0, 0.0));
-    }
-
-    #[test]
-    fn border_edges_are_not_isolines() {
-        let pt = |x: f64, y: f64| Pt { x, y };
-        // A ring around a ridge through the middle column of a 3 × 3 grid, closed outside the
-        // data at the top and bottom (as the contour crate returns it).
-        let v = vec![0.0, 2.0, 0.0, 0.0, 2.0, 0.0, 0.0, 2.0, 0.0];
-        let lines = ContourBuilder::new(3, 3, true).lines(&v, &[1.0]).unwrap();
-        let ring = &lines[0].geometry().0[0].0;
-        let runs = interior_runs(ring, 3, 3);
-        assert_eq!(runs.len(), 2, "{runs:?}");
-        for run in &runs {
-            assert!(
-                run.iter()
-                    .all(|p| (p.x - 1.0).abs() < 1e-12 || (p.x - 2.0).abs() < 1e-12),
-                "{run:?}"
-            );
-            assert_eq!(run.len(), 3);
-        }
-        // A ring wholly inside stays one closed run.
-        let inner = vec![pt(1.0, 1.0), pt(2.0, 1.0), pt(2.0, 2.0), pt(1.0, 1.0)];
-        assert_eq!(interior_runs(&inner, 4, 4), vec![inner.clone()]);
-    }
-
-    #[test]
-    fn labels_keep_apart() {
-        let line: Vec<(i32, i32)> = (0..=100).map(|i| (i * 4, 0)).collect();
-        let first = label_anchor(&line, &[], 90.0).unwrap();
-        assert_eq!(first, (200, 0));
-        let second = label_anchor(&line, &[first], 90.0).unwrap();
-        assert!((second.0 - first.0).abs() >= 90);
-        assert_eq!(label_anchor(&line[..10], &[], 90.0), None);
-    }
-
-    #[test]
-    fn gaps_are_filled_from_neighbours() {
-        let z = vec![Some(1.0), None, Some(3.0), None];
-        assert_eq!(fill_gaps(&z, 2, 2), vec![1.0, 1.0, 3.0, 3.0]);
-        let z = vec![Some(1.0), None, Some(3.0)];
-        assert_eq!(fill_gaps(&z, 3, 1), vec![1.0, 2.0, 3.0]);
-    }
-
-    #[test]
-    fn prepared_map_has_bands_and_requested_isolines() {
-        let p = bump_map().prepare().unwrap();
-        assert!(p.fills.iter().filter(|f| !f.is_empty()).count() >= 5);
-        let drawn: Vec<f64> = p.lines.iter().map(|(l, _)| *l).collect();
-        assert_eq!(drawn, vec![1.0, 3.0, 5.0]);
-        assert!(p.lines.iter().all(|(_, pl)| !pl.is_empty()));
-        assert_eq!(p.failed.len(), 1);
-        // Isolines stay within the grid's data range.
-        for (_, pls) in &p.lines {
-            for &(x, y) in pls.iter().flatten() {
-                assert!((0.8..=1.2).contains(&x) && (0.0..=1.0 + 1e-12).contains(&y));
+    fn cells_are_centred_on_grid_points_in_their_level_colour() {
+        let m = bump_map();
+        let p = m.prepare().unwrap();
+        let ny = m.y.len();
+        assert_eq!(p.cells.len(), m.x.len() * ny);
+        // The cell of x = 0.95 (index 5), y = 0.4: half-way to 0.94 and 0.96, 0.2 and 0.6.
+        let c = &p.cells[5 * ny + 2];
+        let [(a, b), (cx, d)] = c.corners;
+        assert!(
+            (a - 0.945).abs() < 1e-12 && (cx - 0.955).abs() < 1e-12,
+            "{:?}",
+            c.corners
+        );
+        assert!(
+            (b - 0.3).abs() < 1e-12 && (d - 0.5).abs() < 1e-12,
+            "{:?}",
+            c.corners
+        );
+        // U = 6.8 % lies in 5–8, level 5.
+        assert_eq!(c.level, Ok(Some(5)));
+        // End cells extend half a step beyond the grid.
+        assert!((p.ex[0] - 0.775).abs() < 1e-12 && (p.ex[m.x.len()] - 1.25).abs() < 1e-12);
+        assert!((p.ey[0] + 0.1).abs() < 1e-12);
+        // Every cell's level is its own value's.
+        for (i, cell) in p.cells.iter().enumerate() {
+            match m.z[i] {
+                Some(v) => assert_eq!(cell.level, Ok(level_of(&UTILITY_LEVELS, v))),
+                None => assert_eq!(cell.level, Err(())),
             }
         }
+        assert_eq!(p.failed, vec![(0.8, 0.6000000000000001)]);
+        assert!(!p.any_below);
     }
 
     #[test]
-    fn writes_png_and_svg_with_content() {
+    fn isolines_run_along_cell_boundaries() {
+        let p = bump_map().prepare().unwrap();
+        let drawn: Vec<f64> = p.lines.iter().map(|(l, _)| *l).collect();
+        // 50 % is above every value: no boundary.
+        assert_eq!(drawn, vec![1.0, 3.0, 5.0]);
+        for (_, paths) in &p.lines {
+            for path in paths {
+                for w in path.windows(2) {
+                    // Each segment is axis-parallel and its ends are cell corners.
+                    assert!(w[0].0 == w[1].0 || w[0].1 == w[1].1, "{w:?}");
+                    for q in w {
+                        assert!(p.ex.contains(&q.0) && p.ey.contains(&q.1), "{q:?}");
+                    }
+                }
+            }
+        }
+        // The 5 % isoline: U ≥ 5 % only near x = 0.95, widening with y — two staircases, one on
+        // either side of the ridge, each from the map's bottom to its top.
+        let (_, five) = &p.lines[2];
+        assert_eq!(five.len(), 2, "{five:?}");
+        let (bottom, top) = (p.ey[0], p.ey[p.ey.len() - 1]);
+        for path in five {
+            let ys: Vec<f64> = path.iter().map(|q| q.1).collect();
+            assert!(ys.contains(&bottom) && ys.contains(&top), "{path:?}");
+            assert!(path.iter().all(|q| (q.0 - 0.95).abs() < 0.025), "{path:?}");
+        }
+    }
+
+    #[test]
+    fn boundary_chains_segments_and_skips_failed_cells() {
+        let ex = [0.0, 1.0, 2.0, 3.0];
+        let ey = [0.0, 1.0, 2.0, 3.0];
+        // A single high cell in the middle of a 3 × 3 grid: one closed ring of four segments.
+        let above = |ix: usize, iy: usize| Some(ix == 1 && iy == 1);
+        let paths = boundary(3, 3, &above, &ex, &ey);
+        assert_eq!(paths.len(), 1);
+        assert_eq!(paths[0].len(), 5);
+        assert_eq!(paths[0].first(), paths[0].last());
+        // With the cell to its right failed, that side has no boundary: one open chain.
+        let above = |ix: usize, iy: usize| {
+            if ix == 2 && iy == 1 {
+                None
+            } else {
+                Some(ix == 1 && iy == 1)
+            }
+        };
+        let paths = boundary(3, 3, &above, &ex, &ey);
+        assert_eq!(paths.len(), 1);
+        assert_eq!(paths[0].len(), 4);
+        assert_ne!(paths[0].first(), paths[0].last());
+    }
+
+    #[test]
+    fn labels_sit_on_their_own_line_clear_of_the_others() {
+        // Two long parallel lines 30 px apart and a third crossing them; labels 60 × 20.
+        let lines = vec![
+            vec![vec![(0, 100), (400, 100)]],
+            vec![vec![(0, 130), (400, 130)]],
+            vec![vec![(200, 0), (200, 300)]],
+        ];
+        let sizes = [(60, 20); 3];
+        let obstacle = vec![vec![(100, 0), (100, 300)]];
+        let placed = place_labels(&lines, &sizes, &obstacle, (0, 0, 400, 300));
+        assert_eq!(placed.len(), 3, "{placed:?}");
+        for (i, a) in placed.iter().enumerate() {
+            // On its own polyline.
+            let pl = &lines[a.line][0];
+            assert!(pl
+                .windows(2)
+                .any(|w| segment_meets_rect(w[0], w[1], (a.at.0, a.at.1, a.at.0, a.at.1))));
+            // Clear of the other labels, the other lines and the obstacle.
+            for b in &placed[i + 1..] {
+                assert!(!rects_overlap(a.rect, b.rect), "{a:?} {b:?}");
+            }
+            for (k, other) in lines.iter().enumerate() {
+                if k != a.line {
+                    assert!(
+                        !segment_meets_rect(other[0][0], other[0][1], a.rect),
+                        "{a:?} meets line {k}"
+                    );
+                }
+            }
+            assert!(!segment_meets_rect(obstacle[0][0], obstacle[0][1], a.rect));
+        }
+        // A line shorter than its label gets none.
+        assert!(place_labels(
+            &[vec![vec![(0, 0), (30, 0)]]],
+            &[(60, 20)],
+            &[],
+            (-100, -100, 100, 100)
+        )
+        .is_empty());
+    }
+
+    #[test]
+    fn svg_has_the_ridge_edges_cells_and_bar_labels() {
         let (_keep, dir) = crate::plot::testing::figure_dir();
         let stem = dir.join("test-map");
-        crate::plot::save(&bump_map(), &stem).unwrap();
-        assert_real_figure(&stem, 50);
+        let m = bump_map();
+        crate::plot::save(&m, &stem).unwrap();
+        assert_real_figure(&stem, 12);
+        let svg = std::fs::read_to_string(stem.with_extension("svg")).unwrap();
+        // The ridge: a polyline in its colour through one point per row.
+        let ridge = svg
+            .split("<polyline")
+            .skip(1)
+            .find(|s| {
+                s.split("/>")
+                    .next()
+                    .is_some_and(|t| t.contains("stroke=\"#AA00AA\""))
+            })
+            .expect("ridge polyline");
+        let points = ridge
+            .split("points=\"")
+            .nth(1)
+            .unwrap()
+            .split('"')
+            .next()
+            .unwrap();
+        assert_eq!(points.split_whitespace().count(), m.y.len(), "{points}");
+        // Cells (one rect each, besides the bar's) and every bar label.
+        assert!(svg.matches("<rect").count() >= m.x.len() * m.y.len());
+        for label in bar_labels(&UTILITY_LEVELS) {
+            assert!(
+                svg.contains(&format!(">{label}<")) || svg.contains(&format!(">\n{label}\n<")),
+                "{label}"
+            );
+        }
+        assert!(svg.contains("failed"));
+        assert!(svg.contains("U = 5 % edge (located)") && svg.contains("peak of U per row (located)"));
+        // Isoline labels.
+        assert!(svg.contains("3 %"));
     }
 
     #[test]
-    fn noise_below_zero_adds_no_band() {
+    fn values_below_the_first_level_get_their_own_colour() {
         let mut m = bump_map();
-        m.z[0] = Some(-1e-5);
-        assert_eq!(m.prepare().unwrap().levels[0], 0.0);
         m.z[0] = Some(-2.0);
-        assert!(m.prepare().unwrap().levels[0] <= -2.0);
+        let p = m.prepare().unwrap();
+        assert!(p.any_below);
+        assert_eq!(p.cells[0].level, Ok(None));
     }
 
     #[test]
@@ -536,5 +886,13 @@ mod tests {
         m.y = vec![0.0];
         m.z.truncate(m.x.len());
         assert!(matches!(m.prepare(), Err(PlotError::NoData(_))));
+        let mut m = bump_map();
+        m.z = vec![None; m.z.len()];
+        assert!(matches!(m.prepare(), Err(PlotError::NoData(_))));
+    }
+
+    #[test]
+    fn wraps_words() {
+        assert_eq!(wrap("ankle utility U (%)", 14), ["ankle utility", "U (%)"]);
     }
 }

@@ -7,8 +7,8 @@ mod contour_map;
 mod curve;
 mod gait_figs;
 
-pub use contour_map::ContourMap;
-pub use curve::UtilityCurve;
+pub use contour_map::{bar_labels, level_colour, level_of, ContourMap, Edge, UTILITY_LEVELS};
+pub use curve::{FamilyCot, UtilityCurve};
 pub use gait_figs::{body_path, GaitCycle, StanceTrajectories};
 
 use plotters::coord::Shift;
