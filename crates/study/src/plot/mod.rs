@@ -6,10 +6,12 @@
 mod contour_map;
 mod curve;
 mod gait_figs;
+mod ridge;
 
 pub use contour_map::{bar_labels, level_colour, level_of, ContourMap, Edge, UTILITY_LEVELS};
 pub use curve::{FamilyCot, UtilityCurve};
 pub use gait_figs::{body_path, GaitCycle, StanceTrajectories};
+pub use ridge::{RidgeFigure, RidgePanel, RidgeRow};
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
