@@ -33,6 +33,7 @@ mod point;
 mod program;
 mod record;
 mod rows;
+mod sensitivity;
 pub mod simulate;
 mod solver;
 mod start;
@@ -45,6 +46,7 @@ pub use error::GaitError;
 pub use params::{GaitSpec, GaitTargets, Method, Model, ModelParams, Objective, Transcription, MAX_KNOTS};
 pub use program::GaitProblem;
 pub use record::{Family, KnotRecord, RawPoint, SolvedGait, Start, GROUNDED_FLIGHT_TIME};
+pub use sensitivity::{sensitivities, Sensitivities};
 pub use solver::{default_coarse_knots, default_solver_options, GaitSolver};
 pub use utility::{
     ankle_utility, best_converged, utility_percent, AaslipStart, Attempt, UtilityResult, UtilitySolver,
