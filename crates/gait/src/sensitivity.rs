@@ -25,10 +25,11 @@
 //! size of the Lagrangian's terms, both near 1e-10. Dual numbers would be exact, but the physics
 //! takes its parameters as `f64` and would have to become generic in them as well as in the
 //! variables: a change across the whole derivative pass for a gain of one or two digits.
-//! The smoothed objective (`(z + sqrt(z² + ε²))/2`, `ε = 1e-6`) is as smooth in principle but
-//! curves on the scale `ε`, which a step that large would cross; it takes a step of
-//! 1e-8 of the scale (a few digits less accurate, still far below the difference
-//! between the two objectives' optima).
+//! The smoothed objective (`(z + sqrt(z² + ε²))/2`) is as smooth in principle but curves on the
+//! scale `ε` (of a power), which such a step would cross: it takes a relative step of `1e-3 ε`
+//! in the gait's unit of power (1e-9 for the default `ε = 1e-6`; measured: the truncation error
+//! is then about 1e-7 and the rounding error about 1e-6 relative, where 1e-8 leaves 1e-5 and
+//! 1e-6 leaves 7 %), still far below the difference between the two objectives' optima.
 //!
 //! For the ASLIP the foot length and `R_ankle` do not enter the program (no torque), so their
 //! derivatives are exactly 0.
@@ -42,9 +43,12 @@ use crate::{GaitError, GaitTargets, ModelParams, Objective, SolvedGait};
 /// Relative step of the central difference of the Lagrangian (exact objective).
 const STEP: f64 = 1e-5;
 
-/// Relative step of the central difference of the Lagrangian with the smoothed objective: small
-/// against its curvature scale `ε` (1e-6 by default) in power, yet far above rounding.
-const SMOOTH_STEP: f64 = 1e-8;
+/// The relative step of the central difference of the smoothed objective's Lagrangian, per unit
+/// of `ε` in the gait's unit of power: small against the smoothing's curvature scale.
+const SMOOTH_STEP_PER_EPSILON: f64 = 1e-3;
+
+/// The smallest relative step (below it rounding dominates).
+const MIN_STEP: f64 = 1e-10;
 
 /// `dCoT/dp` for every model parameter and gait target of an optimal gait (or, from
 /// [`Sensitivities::elasticities`], the elasticities `(p / CoT) dCoT/dp` under the same names).
@@ -211,7 +215,13 @@ fn parts(prob: &mut GaitProblem, x: &[f64]) -> Result<Parts, nlp::EvalError> {
 /// `L(p⁺) − L(p⁻)` at fixed `(x, λ, z)`, term by term (each term's difference is formed before
 /// the sum, so that nothing large cancels).
 fn lagrangian_difference(plus: &Parts, minus: &Parts, raw: &crate::RawPoint) -> f64 {
-    let diff = |a: f64, b: f64| if a.is_finite() && b.is_finite() { a - b } else { 0.0 };
+    let diff = |a: f64, b: f64| {
+        if a.is_finite() && b.is_finite() {
+            a - b
+        } else {
+            0.0
+        }
+    };
     let mut s = plus.f - minus.f;
     for (i, &l) in raw.lambda.iter().enumerate() {
         s += l * (plus.g[i] - minus.g[i]);
@@ -247,7 +257,11 @@ pub fn sensitivities(gait: &SolvedGait) -> Result<Option<Sensitivities>, GaitErr
     }
     let step = match gait.transcription.objective {
         Objective::Slack => STEP,
-        Objective::Smooth => SMOOTH_STEP,
+        Objective::Smooth => {
+            let p = &gait.params;
+            let power = p.mass * p.gravity * (p.gravity * p.leg_length).sqrt();
+            (SMOOTH_STEP_PER_EPSILON * gait.transcription.smoothing_epsilon / power).clamp(MIN_STEP, STEP)
+        }
     };
     let (params, targets) = (gait.params, gait.targets());
     let intervals = prob.lay.objective_scale();
