@@ -4,7 +4,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use gait::{GaitSolver, SolvedGait, UtilityResult, UtilitySolver};
+use gait::{GaitSolver, Sensitivities, SolvedGait, UtilityResult, UtilitySolver};
 use serde_json::{json, Value};
 
 use crate::error::{CliError, EXIT_FAILED, EXIT_OK};
@@ -238,6 +238,24 @@ pub fn gait_summary(g: &SolvedGait) -> String {
     s
 }
 
+/// How many elasticities the summary of `solve` lists.
+const LISTED_ELASTICITIES: usize = 5;
+
+/// The summary's line of the largest elasticities `(p / CoT) dCoT/dp` of a converged gait.
+pub fn elasticities_summary(e: &Sensitivities) -> String {
+    let largest: Vec<String> = e
+        .largest()
+        .into_iter()
+        .take(LISTED_ELASTICITIES)
+        .map(|(name, v)| format!("{name} {v:+.3}"))
+        .collect();
+    format!(
+        "  elasticities       {} (largest of {}; (p / CoT) dCoT/dp)\n",
+        largest.join(", "),
+        Sensitivities::NAMES.len()
+    )
+}
+
 /// Run `aaslip solve`; returns the exit code.
 pub fn run_solve(args: &SolveArgs) -> Result<u8, CliError> {
     args.gait.validate()?;
@@ -255,6 +273,10 @@ pub fn run_solve(args: &SolveArgs) -> Result<u8, CliError> {
         .solve(&args.gait.params(), &args.gait.targets())
         .map_err(gait_error)?;
     let mut v = gait_json(&g);
+    let sens = gait::sensitivities(&g).map_err(gait_error)?;
+    let elasticities = sens.map(|s| s.elasticities(&g));
+    v["sensitivities"] = json!(sens);
+    v["elasticities"] = json!(elasticities);
     tool_fields(&mut v, settings.clone());
     let text = serde_json::to_string_pretty(&v).unwrap_or_default();
     if let (Some(path), Some(kind)) = (&args.out, kind) {
@@ -268,6 +290,9 @@ pub fn run_solve(args: &SolveArgs) -> Result<u8, CliError> {
     } else {
         print!("{}", settings_line("solve", &args.gait));
         print!("{}", gait_summary(&g));
+        if let Some(e) = &elasticities {
+            print!("{}", elasticities_summary(e));
+        }
     }
     if g.is_optimal() {
         Ok(EXIT_OK)

@@ -225,6 +225,18 @@ fn solve_json_has_every_field() {
     }
     assert_eq!(v["settings"]["transcription"]["knots"], 30);
     assert!(v["cot"].as_f64().unwrap() > 0.0);
+    // dCoT/dp and (p / CoT) dCoT/dp for every parameter and target.
+    for name in gait::Sensitivities::NAMES {
+        let (d, e) = (&v["sensitivities"][name], &v["elasticities"][name]);
+        assert!(
+            d.is_number() && e.is_number(),
+            "sensitivities.{name}, elasticities.{name}"
+        );
+    }
+    let e_h = v["elasticities"]["apex_height"].as_f64().unwrap();
+    let d_h = v["sensitivities"]["apex_height"].as_f64().unwrap();
+    let relative = (e_h - d_h * v["apex_height"].as_f64().unwrap() / v["cot"].as_f64().unwrap()) / e_h;
+    assert!(relative.abs() < 1e-12, "{e_h} {d_h}");
 }
 
 #[test]
@@ -251,6 +263,7 @@ fn solve_summary_and_csv() {
         "stance time",
         "iterations",
         "solve time",
+        "elasticities",
     ] {
         assert!(text.contains(word), "summary has {word}: {text}");
     }
@@ -321,6 +334,7 @@ fn unreachable_gait_exits_1_with_status() {
     assert_ne!(v["status"], "optimal");
     assert!(v["status"].is_string());
     assert!(stderr(&o).contains(v["status"].as_str().unwrap()));
+    assert!(v["sensitivities"].is_null() && v["elasticities"].is_null());
 }
 
 #[test]
