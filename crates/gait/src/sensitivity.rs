@@ -33,6 +33,13 @@
 //!
 //! For the ASLIP the foot length and `R_ankle` do not enter the program (no torque), so their
 //! derivatives are exactly 0.
+//!
+//! Where the multipliers are not unique the derivative is one-sided, and the interior point's
+//! multipliers give only a bound on it. The case met is `α = 0`: where the optimum idles the leg
+//! actuator under load (`ṙ0 = 0`, `F > 0`), both bounds of a cost slack (`s ≥ 0` and
+//! `s ≥ (1 − α) F ṙ0 + α R F²`) are active, the interior point splits their weight, and an
+//! increase of `α` loads only the second; the `α`-derivative there is then low by up to 7e-4
+//! relative (measured against finite differences, in the tests).
 
 use nlp::Problem;
 use serde::{Deserialize, Serialize};
