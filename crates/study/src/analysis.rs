@@ -146,6 +146,10 @@ pub struct LinePoint {
     pub aslip: Option<Family>,
     /// The family of the AASLIP's best optimum.
     pub aaslip: Option<Family>,
+    /// The ASLIP's best CoT.
+    pub cot_aslip: Option<f64>,
+    /// The AASLIP's best CoT.
+    pub cot_aaslip: Option<f64>,
 }
 
 impl LinePoint {
@@ -511,6 +515,8 @@ mod tests {
                         Family::Aerial
                     }),
                     aaslip: Some(Family::Grounded),
+                    cot_aslip: None,
+                    cot_aaslip: None,
                 }
             })
             .collect();

@@ -1,11 +1,18 @@
 //! Figures of stored sweeps: a 0-D sweep (one gait) gives the gait cycle and its stance
 //! trajectories, a 1-D sweep the utility curve, a 2-D sweep the utility map.
 
+use crate::analysis::{LineFacts, LinePoint};
 use crate::grid::ParamName;
-use crate::plot::{save, ContourMap, GaitCycle, PlotError, StanceTrajectories, UtilityCurve, UTILITY_LEVELS};
+use crate::plot::{
+    save, ContourMap, Edge, FamilyCot, GaitCycle, PlotError, RidgeFigure, RidgePanel, RidgeRow,
+    StanceTrajectories, UtilityCurve, UTILITY_LEVELS,
+};
 use crate::store::{PointRecord, Store, StoreError, SweepInfo};
-use gait::SolvedGait;
+use gait::{Family, Model, SolvedGait};
 use std::path::{Path, PathBuf};
+
+/// The levels whose located crossings are drawn on the maps and in the ridge figure, percent.
+pub const EDGE_LEVELS: [f64; 2] = [1.0, 5.0];
 
 /// Isolines drawn (where present) on every utility map, in percent: 1 %, the paper's 3 % bound
 /// outside the band and its 5 % threshold.
@@ -96,14 +103,31 @@ pub fn gait_figures(
     Ok((cycle, stance))
 }
 
-/// The utility curve (Fig. 4) of a 1-D sweep.
-pub fn curve_figure(store: &Store, sweep: &SweepInfo) -> Result<UtilityCurve, FigureError> {
+/// The utility curve (Fig. 4) of a 1-D sweep, with the points of `line` off the grid marked as
+/// refined and each model's CoT per gait family drawn where found (`families`, e.g. from
+/// [`grid_families`]).
+pub fn curve_figure(
+    store: &Store,
+    sweep: &SweepInfo,
+    line: Option<&LineFacts>,
+    families: Vec<FamilyCot>,
+) -> Result<UtilityCurve, FigureError> {
     let Some(axis) = sweep.def.grid.axes.first() else {
         return Err(PlotError::NoData(format!("sweep {} varies nothing", sweep.id)).into());
     };
     let points = store.points(sweep.id, false)?;
     let points: Vec<&PointRecord> = points.iter().filter(|p| p.index < axis.len()).collect();
     let at = |p: &&PointRecord| axis.values[p.index];
+    let refined = line
+        .filter(|l| l.located)
+        .map(|l| {
+            l.points
+                .iter()
+                .filter(|p| !axis.values.contains(&p.h))
+                .filter_map(|p| Some((p.h, p.u?)))
+                .collect()
+        })
+        .unwrap_or_default();
     Ok(UtilityCurve {
         title: format!(
             "Ankle utility against {} ({})",
@@ -123,13 +147,216 @@ pub fn curve_figure(store: &Store, sweep: &SweepInfo) -> Result<UtilityCurve, Fi
             .collect(),
         disagree: points.iter().filter(|p| p.disagree()).map(at).collect(),
         reference_levels: vec![5.0],
-        refined: Vec::new(),
-        families: Vec::new(),
+        refined,
+        families,
     })
 }
 
-/// The utility map (Fig. 5) of a 2-D sweep.
-pub fn map_figure(store: &Store, sweep: &SweepInfo) -> Result<ContourMap, FigureError> {
+/// Each model's CoT per family from `(apex height, model, family, CoT)` optima: the lowest CoT
+/// of each family at each apex height, one series per model and family found.
+pub fn family_series(optima: impl IntoIterator<Item = (f64, Model, Family, f64)>) -> Vec<FamilyCot> {
+    let mut out: Vec<FamilyCot> = Vec::new();
+    for (h, model, family, cot) in optima {
+        if !(h.is_finite() && cot.is_finite()) {
+            continue;
+        }
+        let i = match out.iter().position(|f| f.model == model && f.family == family) {
+            Some(i) => i,
+            None => {
+                out.push(FamilyCot {
+                    model,
+                    family,
+                    points: Vec::new(),
+                });
+                out.len() - 1
+            }
+        };
+        let pts = &mut out[i].points;
+        match pts.iter_mut().find(|p| p.0 == h) {
+            Some(p) => p.1 = p.1.min(cot),
+            None => pts.push((h, cot)),
+        }
+    }
+    for f in &mut out {
+        f.points.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+    out.sort_by_key(|f| (f.model != Model::Aslip, f.family != Family::Aerial));
+    out
+}
+
+/// The best optimum of each model at each grid point of a 1-D sweep along its axis, with its
+/// family, as `(value, model, family, CoT)`.
+pub fn grid_optima(store: &Store, sweep: &SweepInfo) -> Result<Vec<(f64, Model, Family, f64)>, FigureError> {
+    let Some(axis) = sweep.def.grid.axes.first() else {
+        return Ok(Vec::new());
+    };
+    let mut out = Vec::new();
+    for p in store.points(sweep.id, true)? {
+        let Some(&h) = axis.values.get(p.index) else {
+            continue;
+        };
+        for (model, m) in [(Model::Aslip, &p.aslip), (Model::Aaslip, &p.aaslip)] {
+            if let Some(g) = solution(&m.solution_json) {
+                out.push((h, model, g.family(), g.cot));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The lines along apex height (the first axis) of a 1-D or 2-D sweep from its grid points
+/// alone: every point's utility and families, the largest sample as the peak, nothing located.
+/// Empty unless the first axis is apex height.
+pub fn grid_lines(store: &Store, sweep: &SweepInfo) -> Result<Vec<LineFacts>, FigureError> {
+    let axes = &sweep.def.grid.axes;
+    let Some(ax) = axes.first().filter(|a| a.name == ParamName::ApexHeight) else {
+        return Ok(Vec::new());
+    };
+    let (values, stride) = match axes.get(1) {
+        Some(ay) => (ay.values.clone(), ay.len()),
+        None => (vec![0.0], 1),
+    };
+    let mut lines: Vec<LineFacts> = values
+        .iter()
+        .map(|v| LineFacts {
+            value: *v,
+            points: Vec::new(),
+            peak: None,
+            peak_families: (None, None),
+            changes: Vec::new(),
+            jumps: Vec::new(),
+            located: false,
+        })
+        .collect();
+    let family = |m: &crate::store::ModelOutcome| solution(&m.solution_json).map(|g| g.family());
+    for p in store.points(sweep.id, true)? {
+        let (i, j) = (p.index / stride, p.index % stride);
+        let (Some(&h), Some(line)) = (ax.values.get(i), lines.get_mut(j)) else {
+            continue;
+        };
+        line.points.push(LinePoint {
+            h,
+            u: p.utility_percent,
+            aslip: family(&p.aslip),
+            aaslip: family(&p.aaslip),
+            cot_aslip: p.aslip.converged_cot(),
+            cot_aaslip: p.aaslip.converged_cot(),
+        });
+    }
+    for line in &mut lines {
+        line.points.sort_by(|a, b| a.h.total_cmp(&b.h));
+        let top = line
+            .points
+            .iter()
+            .filter_map(|p| Some((p, p.u?)))
+            .max_by(|a, b| a.1.total_cmp(&b.1));
+        if let Some((p, u)) = top {
+            line.peak = Some((p.h, u));
+            line.peak_families = (p.aslip, p.aaslip);
+        }
+    }
+    Ok(lines)
+}
+
+/// The overlays of a map from its located lines (in row order): the ridge through each row's
+/// peak, and for each of [`EDGE_LEVELS`] the edges of the stretch above the level that holds
+/// the peak (its lower ends joined row to row, its upper ends likewise; an edge at a line's end
+/// is not a crossing and is left out). Crossings of other stretches are drawn as single
+/// markers. Nothing for lines that were not located.
+pub fn overlays(lines: &[LineFacts]) -> (Vec<(f64, f64)>, Vec<Edge>) {
+    let located: Vec<&LineFacts> = lines.iter().filter(|l| l.located).collect();
+    let ridge = located
+        .iter()
+        .filter_map(|l| l.peak.map(|(h, _)| (h, l.value)))
+        .collect();
+    let mut edges = Vec::new();
+    for level in EDGE_LEVELS {
+        let mut lower: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+        let mut upper: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+        let mut single: Vec<Vec<(f64, f64)>> = Vec::new();
+        for l in &located {
+            let (Some(first), Some(last)) = (l.points.first(), l.points.last()) else {
+                continue;
+            };
+            let (start, end) = (first.h, last.h);
+            let peak_h = l.peak.map(|p| p.0);
+            let mut lo_here = None;
+            let mut hi_here = None;
+            for (a, b) in l.above(level) {
+                let holds_peak = peak_h.is_some_and(|h| h >= a && h <= b);
+                for (x, is_lower) in [(a, true), (b, false)] {
+                    if x == start || x == end {
+                        continue;
+                    }
+                    match (holds_peak, is_lower) {
+                        (true, true) => lo_here = Some((x, l.value)),
+                        (true, false) => hi_here = Some((x, l.value)),
+                        _ => single.push(vec![(x, l.value)]),
+                    }
+                }
+            }
+            for (chains, here) in [(&mut lower, lo_here), (&mut upper, hi_here)] {
+                match (here, chains.last_mut()) {
+                    (Some(p), Some(chain)) => chain.push(p),
+                    (None, Some(chain)) if !chain.is_empty() => chains.push(Vec::new()),
+                    _ => {}
+                }
+            }
+        }
+        let lines: Vec<Vec<(f64, f64)>> = lower
+            .into_iter()
+            .chain(upper)
+            .chain(single)
+            .filter(|c| !c.is_empty())
+            .collect();
+        if !lines.is_empty() {
+            edges.push(Edge { level, lines });
+        }
+    }
+    (ridge, edges)
+}
+
+/// One panel of the ridge figure from a map's lines.
+pub fn ridge_panel(title: String, x_label: String, lines: &[LineFacts]) -> RidgePanel {
+    RidgePanel {
+        title,
+        x_label,
+        rows: lines
+            .iter()
+            .map(|l| RidgeRow {
+                x: l.value,
+                peak_u: l.peak.map(|p| p.1),
+                peak_h: l.peak.map(|p| p.0),
+                bands: EDGE_LEVELS.iter().map(|lv| (*lv, l.above(*lv))).collect(),
+            })
+            .collect(),
+    }
+}
+
+/// The ridge figure (fig6) of the maps' lines: `(caption, second parameter's label, lines)`.
+pub fn ridge_figure(panels: Vec<(String, String, &[LineFacts])>) -> Result<RidgeFigure, FigureError> {
+    let located = panels.iter().any(|(_, _, l)| l.iter().any(|l| l.located));
+    let fig = RidgeFigure {
+        title: format!(
+            "The ridge: peak ankle utility and where U > 1 % and > 5 %, {}",
+            if located {
+                "located by refinement"
+            } else {
+                "sampled at grid points (not refined)"
+            }
+        ),
+        panels: panels
+            .into_iter()
+            .map(|(title, x, lines)| ridge_panel(title, x, lines))
+            .collect(),
+    };
+    fig.check()?;
+    Ok(fig)
+}
+
+/// The utility map (Fig. 5) of a 2-D sweep, with the ridge and edges of its located `lines`
+/// (see [`overlays`]; none if not located).
+pub fn map_figure(store: &Store, sweep: &SweepInfo, lines: &[LineFacts]) -> Result<ContourMap, FigureError> {
     let axes = &sweep.def.grid.axes;
     let (Some(ax), Some(ay)) = (axes.first(), axes.get(1)) else {
         return Err(PlotError::NoData(format!("sweep {} is not two-dimensional", sweep.id)).into());
@@ -140,6 +367,7 @@ pub fn map_figure(store: &Store, sweep: &SweepInfo) -> Result<ContourMap, Figure
             *slot = p.utility_percent;
         }
     }
+    let (ridge, edges) = overlays(lines);
     Ok(ContourMap {
         title: format!(
             "Ankle utility over {} and {} ({})",
@@ -155,8 +383,8 @@ pub fn map_figure(store: &Store, sweep: &SweepInfo) -> Result<ContourMap, Figure
         z,
         levels: UTILITY_LEVELS.to_vec(),
         isolines: ISOLINES.to_vec(),
-        ridge: Vec::new(),
-        edges: Vec::new(),
+        ridge,
+        edges,
     })
 }
 
@@ -183,12 +411,15 @@ pub fn sweep_figures(
             written.extend(save(&cycle, &dir.join(format!("{stem}-cycle")))?);
             written.extend(save(&stance, &dir.join(format!("{stem}-stance")))?);
         }
-        1 => written.extend(save(
-            &curve_figure(store, sweep)?,
-            &dir.join(format!("{stem}-utility")),
-        )?),
+        1 => {
+            let families = family_series(grid_optima(store, sweep)?);
+            written.extend(save(
+                &curve_figure(store, sweep, None, families)?,
+                &dir.join(format!("{stem}-utility")),
+            )?)
+        }
         _ => written.extend(save(
-            &map_figure(store, sweep)?,
+            &map_figure(store, sweep, &[])?,
             &dir.join(format!("{stem}-map")),
         )?),
     }

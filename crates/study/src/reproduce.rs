@@ -4,14 +4,17 @@
 //! All results go into one store (`results.sqlite`) in the output directory, so a second run
 //! reuses them and only redraws the figures and the report.
 
-use crate::analysis::{intervals_above, max_outside, peak, total_width, Trend, NEGATIVE_TOLERANCE};
+use crate::analysis::{
+    explain_peak_steps, utility_derivative, FamilyStep, LineFacts, Trend, NEGATIVE_TOLERANCE,
+};
 use crate::figures::{self, solutions, FigureError};
 use crate::grid::{Axis, Grid, GridError};
 use crate::markdown::{paragraph, Block, Document, Section, Table};
-use crate::plot::save;
+use crate::plot::{save, tick};
 use crate::progress::Progress;
 use crate::store::{PointRecord, Store, StoreError, SweepInfo};
 use crate::sweep::{self, RunSummary, SweepError, SweepSpec};
+use gait::{Family, GaitSolver, Model, Sensitivities, SolvedGait};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -159,25 +162,58 @@ pub fn reproduce(
         progress.note(&format!("== {}", p.spec.label));
         runs.push(sweep::run(&mut store, &p.spec, jobs, progress)?);
     }
+    let mut infos = Vec::new();
+    for run in &runs {
+        infos.push(store.sweep(run.sweep_id)?);
+    }
+    // The lines along apex height of every sweep but the nominal gait.
+    let mut lines = Vec::new();
+    for (p, info) in planned.iter().zip(&infos) {
+        lines.push(match p.role {
+            Role::Nominal => Vec::new(),
+            _ => figures::grid_lines(&store, info)?,
+        });
+    }
     progress.note("== figures");
     let mut figures_written = Vec::new();
     let mut figure_problems = Vec::new();
-    let mut infos = Vec::new();
-    for (p, run) in planned.iter().zip(&runs) {
-        let info = store.sweep(run.sweep_id)?;
-        let drawn = draw(&store, &info, p.role, out);
-        match drawn {
+    for ((p, info), l) in planned.iter().zip(&infos).zip(&lines) {
+        match draw(&store, info, p.role, l, out) {
             Ok(files) => figures_written.extend(files),
             Err(FigureError::Plot(e)) => figure_problems.push(format!("{}: {e}", p.spec.label)),
             Err(e) => return Err(e.into()),
         }
-        infos.push(info);
     }
+    let ridge_panels: Vec<(String, String, &[LineFacts])> = planned
+        .iter()
+        .zip(&infos)
+        .zip(&lines)
+        .filter(|((p, _), _)| matches!(p.role, Role::Alpha | Role::Velocity | Role::Damping))
+        .map(|((p, info), l)| {
+            let other = info.def.grid.axes.get(1).map_or("", |a| a.name.label());
+            (
+                format!("{}: {other}", figure_names(p.role)[0].replace("fig", "Fig. ")),
+                other.to_string(),
+                l.as_slice(),
+            )
+        })
+        .collect();
+    match figures::ridge_figure(ridge_panels).and_then(|fig| Ok(save(&fig, &out.join(RIDGE_FIGURE))?)) {
+        Ok(files) => figures_written.extend(files),
+        Err(FigureError::Plot(e)) => figure_problems.push(format!("fig6: {e}")),
+        Err(e) => return Err(e.into()),
+    }
+    progress.note("== sensitivities");
+    let sens = sensitivity_points(&store, &planned, &infos, &lines);
     let report = build_report(
-        &store,
-        &planned,
-        &infos,
-        &runs,
+        &Context {
+            store: &store,
+            planned: &planned,
+            infos: &infos,
+            runs: &runs,
+            lines: &lines,
+            sens: &sens,
+        },
         &figure_problems,
         quick,
         clock.elapsed().as_secs_f64(),
@@ -194,6 +230,9 @@ pub fn reproduce(
     })
 }
 
+/// File stem of the ridge figure (not in the paper).
+pub const RIDGE_FIGURE: &str = "fig6";
+
 /// The figure file stems of a role.
 pub fn figure_names(role: Role) -> &'static [&'static str] {
     match role {
@@ -205,7 +244,13 @@ pub fn figure_names(role: Role) -> &'static [&'static str] {
     }
 }
 
-fn draw(store: &Store, info: &SweepInfo, role: Role, out: &Path) -> Result<Vec<PathBuf>, FigureError> {
+fn draw(
+    store: &Store,
+    info: &SweepInfo,
+    role: Role,
+    lines: &[LineFacts],
+    out: &Path,
+) -> Result<Vec<PathBuf>, FigureError> {
     let mut files = Vec::new();
     match role {
         Role::Nominal => {
@@ -213,10 +258,28 @@ fn draw(store: &Store, info: &SweepInfo, role: Role, out: &Path) -> Result<Vec<P
             files.extend(save(&cycle, &out.join("fig1"))?);
             files.extend(save(&stance, &out.join("fig3"))?);
         }
-        Role::ApexHeight => files.extend(save(&figures::curve_figure(store, info)?, &out.join("fig4"))?),
+        Role::ApexHeight => {
+            let mut optima = figures::grid_optima(store, info)?;
+            // The refined points' best optima join the grid's.
+            for l in lines.iter().filter(|l| l.located) {
+                for p in &l.points {
+                    for (model, fam, cot) in [
+                        (Model::Aslip, p.aslip, p.cot_aslip),
+                        (Model::Aaslip, p.aaslip, p.cot_aaslip),
+                    ] {
+                        if let (Some(f), Some(c)) = (fam, cot) {
+                            optima.push((p.h, model, f, c));
+                        }
+                    }
+                }
+            }
+            let families = figures::family_series(optima);
+            let curve = figures::curve_figure(store, info, lines.first(), families)?;
+            files.extend(save(&curve, &out.join("fig4"))?);
+        }
         _ => {
             let name = figure_names(role)[0];
-            files.extend(save(&figures::map_figure(store, info)?, &out.join(name))?);
+            files.extend(save(&figures::map_figure(store, info, lines)?, &out.join(name))?);
         }
     }
     Ok(files)
@@ -230,66 +293,29 @@ const OUTSIDE_BOUND: f64 = 3.0;
 const PEAK_TOLERANCE: f64 = 0.025;
 /// Widest band (in apex height) still called "narrow": a sixth of the paper's 0.6–1.2 range.
 const NARROW: f64 = 0.1;
+/// "Far from the peak": farther than this in apex height (half the width of the paper's band
+/// "around 0.95" on its 0.6–1.2 axes).
+const FAR: f64 = 0.05;
+/// A change of peak utility from one row to the next that must be explained, in points.
+const PEAK_STEP: f64 = 1.0;
+/// How far (in apex height) a peak may lie from a located family change's bracket and still sit
+/// on it: twice the refinement's tolerance.
+const ON_CHANGE: f64 = 2e-4;
 
-/// One row of a 2-D map: the utility along apex height at a fixed value of the other parameter.
-struct Row {
-    value: f64,
-    x: Vec<f64>,
-    u: Vec<Option<f64>>,
+/// Everything the report is computed from.
+struct Context<'a> {
+    store: &'a Store,
+    planned: &'a [Planned],
+    infos: &'a [SweepInfo],
+    runs: &'a [RunSummary],
+    /// Per sweep: its lines along apex height (empty for the nominal gait).
+    lines: &'a [Vec<LineFacts>],
+    sens: &'a [SensitivityPoint],
 }
 
-impl Row {
-    fn peak(&self) -> Option<(f64, f64)> {
-        peak(&self.x, &self.u)
-    }
-
-    /// The band: above 5 %, or (if nothing is) above half the peak.
-    fn band(&self) -> (Vec<(f64, f64)>, bool) {
-        let above = intervals_above(&self.x, &self.u, SIGNIFICANT);
-        if !above.is_empty() {
-            return (above, true);
-        }
-        match self.peak() {
-            Some((_, p)) if p > 0.0 => (intervals_above(&self.x, &self.u, p / 2.0), false),
-            _ => (Vec::new(), false),
-        }
-    }
-
-    fn max_outside(&self) -> Option<(f64, f64)> {
-        max_outside(&self.x, &self.u, &self.band().0)
-    }
-
-    fn width_above(&self, level: f64) -> f64 {
-        total_width(&intervals_above(&self.x, &self.u, level))
-    }
-}
-
-/// Rows of a 2-D sweep along its first axis (apex height), one per value of the second.
-fn rows(points: &[PointRecord], info: &SweepInfo) -> Vec<Row> {
-    let axes = &info.def.grid.axes;
-    let (Some(ax), Some(ay)) = (axes.first(), axes.get(1)) else {
-        return Vec::new();
-    };
-    (0..ay.len())
-        .map(|j| {
-            let mut u = vec![None; ax.len()];
-            for p in points {
-                let (i, jj) = (p.index / ay.len(), p.index % ay.len());
-                if jj == j && i < ax.len() {
-                    u[i] = p.utility_percent;
-                }
-            }
-            Row {
-                value: ay.values[j],
-                x: ax.values.clone(),
-                u,
-            }
-        })
-        .collect()
-}
-
-/// Mean range of utility along apex height (per row) and along the other axis (per column).
-fn variation(rows: &[Row]) -> (f64, f64) {
+/// Mean range of utility along apex height (per line) and along the other axis (per grid apex
+/// height), over the lines' grid points.
+fn variation(lines: &[LineFacts]) -> (f64, f64) {
     let range = |v: Vec<f64>| -> Option<f64> {
         let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
         let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -302,13 +328,23 @@ fn variation(rows: &[Row]) -> (f64, f64) {
             v.iter().sum::<f64>() / v.len() as f64
         }
     };
-    let along_h: Vec<f64> = rows
+    let along_h: Vec<f64> = lines
         .iter()
-        .filter_map(|r| range(r.u.iter().flatten().copied().collect()))
+        .filter_map(|l| range(l.points.iter().filter_map(|p| p.u).collect()))
         .collect();
-    let ncols = rows.first().map_or(0, |r| r.x.len());
-    let along_other: Vec<f64> = (0..ncols)
-        .filter_map(|i| range(rows.iter().filter_map(|r| r.u[i]).collect()))
+    let heights: Vec<f64> = lines
+        .first()
+        .map_or(Vec::new(), |l| l.points.iter().map(|p| p.h).collect());
+    let along_other: Vec<f64> = heights
+        .iter()
+        .filter_map(|h| {
+            range(
+                lines
+                    .iter()
+                    .filter_map(|l| l.points.iter().find(|p| p.h == *h).and_then(|p| p.u))
+                    .collect(),
+            )
+        })
         .collect();
     (mean(along_h), mean(along_other))
 }
@@ -329,21 +365,30 @@ fn opt_pct(v: Option<f64>) -> String {
     v.map_or("n/a".to_string(), pct)
 }
 
+/// A located apex height, to four decimals.
+fn h4(h: f64) -> String {
+    format!("{h:.4}")
+}
+
 fn intervals_text(iv: &[(f64, f64)]) -> String {
     if iv.is_empty() {
         return "none".into();
     }
     iv.iter()
-        .map(|(a, b)| format!("{a:.3}–{b:.3}"))
+        .map(|(a, b)| format!("{}–{}", h4(*a), h4(*b)))
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+fn family_text(f: Option<Family>) -> &'static str {
+    f.map_or("–", Family::as_str)
 }
 
 fn axis_text(a: &Axis) -> String {
     let (lo, hi) = (a.values[0], a.values[a.len() - 1]);
     let step = a
         .finest_step()
-        .map(|s| format!(", finest step {}", crate::plot::tick(s)))
+        .map(|s| format!(", finest step {}", tick(s)))
         .unwrap_or_default();
     format!("{} from {lo} to {hi} ({} values{step})", a.name, a.len())
 }
@@ -372,12 +417,17 @@ fn touchdown_leg(g: &gait::SolvedGait) -> Option<f64> {
     g.knots.first().map(|k| (k.x * k.x + k.y * k.y).sqrt())
 }
 
-#[allow(clippy::too_many_arguments)]
+/// `located` or `sampled`, for the values of a line.
+fn how(line: &LineFacts) -> &'static str {
+    if line.located {
+        "located"
+    } else {
+        "largest grid sample"
+    }
+}
+
 fn build_report(
-    store: &Store,
-    planned: &[Planned],
-    infos: &[SweepInfo],
-    runs: &[RunSummary],
+    cx: &Context<'_>,
     figure_problems: &[String],
     quick: bool,
     seconds: f64,
@@ -385,8 +435,8 @@ fn build_report(
     let mut claims = Claims::new();
     let mut sections = Vec::new();
     let mut all_points: Vec<(String, PointRecord)> = Vec::new();
-    for ((p, info), run) in planned.iter().zip(infos).zip(runs) {
-        let points = store.points(info.id, false)?;
+    for (((p, info), run), lines) in cx.planned.iter().zip(cx.infos).zip(cx.runs).zip(cx.lines) {
+        let points = cx.store.points(info.id, false)?;
         let mut section = Section::new(section_title(p.role));
         for name in figure_names(p.role) {
             section.push(Block::Figure(name));
@@ -415,13 +465,24 @@ fn build_report(
             run.disagreements,
         )));
         section.blocks.extend(match p.role {
-            Role::Nominal => nominal_section(store, info, &mut claims)?,
-            Role::ApexHeight => apex_section(store, info, &points, &mut claims)?,
-            role => map_section(role, info, &points, &mut claims),
+            Role::Nominal => nominal_section(cx.store, info, &mut claims)?,
+            Role::ApexHeight => apex_section(cx.store, info, lines, &mut claims)?,
+            role => map_section(role, info, lines, &mut claims),
         });
         sections.push(section);
         all_points.extend(points.into_iter().map(|pt| (info.def.label.clone(), pt)));
     }
+    let mut ridge = Section::new("Fig. 6: the ridge (not in the paper)");
+    ridge.push(Block::Figure(RIDGE_FIGURE));
+    ridge.push(paragraph(
+        "The peak of U along apex height and its apex height against the second parameter of each map \
+         (from the lines of Figs. 5a–c), with the stretches of apex height where U > 1 % and > 5 % and \
+         their widths. The trend verdicts above are computed from these values.",
+    ));
+    sections.push(ridge);
+    sections.push(sensitivity_section(cx.sens, &mut claims));
+    sections.push(optima_section(cx));
+    sections.push(differences_section(cx));
 
     // Utility never negative.
     let utilities: Vec<f64> = all_points.iter().filter_map(|(_, p)| p.utility_percent).collect();
@@ -449,7 +510,7 @@ fn build_report(
         },
     );
 
-    let tool = infos.first().map(|i| i.def.tool.clone()).unwrap_or_default();
+    let tool = cx.infos.first().map(|i| i.def.tool.clone()).unwrap_or_default();
     let mut intro = vec![paragraph(format!(
         "Generated by `aaslip reproduce{}` ({tool}). Every number below is computed from the results in \
          `{STORE_FILE}`; the paper's statements are quoted for comparison. Total time of this run: {seconds:.1} s.",
@@ -460,20 +521,31 @@ fn build_report(
             "**Quick mode**: coarse grids for a fast check; the verdicts are indicative only.",
         ));
     }
-    if let Some(info) = infos.first() {
+    if let Some(info) = cx.infos.first() {
         intro.push(paragraph(format!(
             "Solve settings (all sweeps): `{}`.",
             info.def.settings
         )));
     }
+    let located = cx.lines.iter().flatten().any(|l| l.located);
     intro.push(paragraph(format!(
         "Each point solves the ASLIP and the AASLIP from cold guesses (the AASLIP also from the ASLIP optimum), \
          then again warm-started from the nearest converged neighbouring point, and keeps the better optimum per \
          model. A point *disagrees* when both stages converged to CoTs differing by more than {} (relative): a \
-         sign of several local optima. Verdict rules: peak “near 0.95” means within {PEAK_TOLERANCE}; a band is \
+         sign of several local optima. {} Verdict rules: peak “near 0.95” means within {PEAK_TOLERANCE}; a band is \
          “narrow” if narrower than {NARROW} in apex height; a trend is a Spearman rank correlation of at least \
-         ±0.5; the band of a curve is where U > {SIGNIFICANT} % or, if nowhere, where U exceeds half its peak.",
-        sweep::DISAGREEMENT
+         ±0.5 over the rows' peaks; the band of a line is where U > {SIGNIFICANT} % (its ends the located 5 % \
+         crossings); “far from the peak” means farther than {FAR} in apex height. A gait is *grounded* if its \
+         flight time is below {:e} √(l0/g), else *aerial*.",
+        sweep::DISAGREEMENT,
+        if located {
+            "Along every line of apex height the peak of U, its 1 % and 5 % crossings and each model's family \
+             changes are then *located* by refinement to 1e-4 in apex height; the report's values are those."
+        } else {
+            "**Not refined**: the peaks, crossings and family changes below are grid samples (the crossings \
+             half-way between grid points), not located values."
+        },
+        gait::GROUNDED_FLIGHT_TIME,
     )));
     let mut claimed = Section::new("The paper's claims beside the data");
     claimed.push(claims.0);
@@ -489,7 +561,7 @@ fn build_report(
         "Disagreeing starts",
         "Negative utility",
     ]);
-    for (info, run) in infos.iter().zip(runs) {
+    for (info, run) in cx.infos.iter().zip(cx.runs) {
         let neg = negative.iter().filter(|(l, _)| *l == info.def.label).count();
         table.row([
             info.def.label.clone(),
@@ -647,24 +719,13 @@ fn nominal_section(
 fn apex_section(
     store: &Store,
     info: &SweepInfo,
-    points: &[PointRecord],
+    lines: &[LineFacts],
     claims: &mut Claims,
 ) -> Result<Vec<Block>, ReproduceError> {
-    let Some(axis) = info.def.grid.axes.first() else {
-        return Ok(Vec::new());
+    let (Some(axis), Some(line)) = (info.def.grid.axes.first(), lines.first()) else {
+        return Ok(vec![paragraph("The sweep is not along apex height.")]);
     };
-    let mut u = vec![None; axis.len()];
-    for p in points {
-        if p.index < axis.len() {
-            u[p.index] = p.utility_percent;
-        }
-    }
-    let row = Row {
-        value: 0.0,
-        x: axis.values.clone(),
-        u,
-    };
-    let Some((ph, pu)) = row.peak() else {
+    let Some((ph, pu)) = line.peak else {
         claims.add(
             "4",
             "Utility peaks near h = 0.95.",
@@ -673,88 +734,166 @@ fn apex_section(
         );
         return Ok(vec![paragraph("No point converged.")]);
     };
-    let above = intervals_above(&row.x, &row.u, SIGNIFICANT);
-    let (band, is_significant) = row.band();
-    let outside = row.max_outside();
+    let above = line.above(SIGNIFICANT);
     claims.add(
         "4",
         "Ankle utility is significant only in a narrow band of apex heights near 0.95 l0.",
-        format!("peak U = {} at h = {ph}", pct(pu)),
+        format!("peak U = {} at h = {} ({})", pct(pu), h4(ph), how(line)),
         yes((ph - 0.95).abs() <= PEAK_TOLERANCE + 1e-9),
     );
     claims.add(
         "4",
         "The band of significant (> 5 %) utility is narrow.",
         if above.is_empty() {
-            format!("no point above 5 %; the largest utility is {}", pct(pu))
+            format!("U > 5 % nowhere; the largest utility is {}", pct(pu))
         } else {
             format!(
-                "U > 5 % for h in {} (width {:.3})",
+                "U > 5 % for h in {} (width {:.4}{})",
                 intervals_text(&above),
-                total_width(&above)
+                crate::analysis::total_width(&above),
+                if line.located {
+                    ", between located 5 % crossings"
+                } else {
+                    ", half-way between grid points"
+                }
             )
         },
         if above.is_empty() {
             "no"
         } else {
-            yes(total_width(&above) <= NARROW)
+            yes(crate::analysis::total_width(&above) <= NARROW)
         },
     );
+    let outside = line.max_outside(&above);
+    let far = line.max_farther_than(FAR);
     claims.add(
         "4",
         "Outside that band the ankle utility is negligible.",
-        match outside {
-            Some((x, v)) => {
-                let far = row.x.iter().zip(&row.u).filter(|(h, _)| (**h - ph).abs() > 0.05 + 1e-9);
-                let far = far.filter_map(|(_, u)| *u).fold(f64::NEG_INFINITY, f64::max);
-                format!(
-                    "largest utility outside the band ({}, {}) is {} at h = {x}; farther than 0.05 from the peak: {}",
-                    intervals_text(&band),
-                    if is_significant { "U > 5 %" } else { "U > half the peak" },
-                    pct(v),
-                    if far.is_finite() { pct(far) } else { "n/a".into() }
-                )
-            }
-            None => "no converged point outside the band".into(),
+        format!(
+            "largest utility outside the band (U > 5 %): {}; farther than {FAR} from the peak: {}",
+            outside.map_or("n/a".into(), |(h, u)| format!("{} at h = {}", pct(u), h4(h))),
+            far.map_or("n/a".into(), |(h, u)| format!("{} at h = {}", pct(u), h4(h))),
+        ),
+        far.map_or("n/a", |(_, u)| yes(u < 1.0)),
+    );
+    let grounded = line.grounded_ankle_only();
+    let covered = |(a, b): (f64, f64)| {
+        grounded
+            .iter()
+            .any(|(c, d)| a >= c - ON_CHANGE && b <= d + ON_CHANGE)
+    };
+    claims.add(
+        "4 (text)",
+        "The band is the transition from grounded running (minimal or no flight phase) to aerial running.",
+        format!(
+            "U > 5 % for h in {}; the AASLIP runs grounded while the ASLIP runs aerial for h in {}",
+            intervals_text(&above),
+            intervals_text(&grounded)
+        ),
+        if above.is_empty() {
+            "n/a"
+        } else {
+            yes(above.iter().all(|iv| covered(*iv)))
         },
-        outside.map_or("n/a", |(_, v)| yes(v < 1.0)),
     );
     let mut blocks = Vec::new();
-    // Why: at the peak the ankle lets the leg touch down longer.
-    let peak_index = axis.values.iter().position(|v| *v == ph);
-    if let Some(point) = peak_index.map(|i| store.point(info.id, i)).transpose()?.flatten() {
+    let points = store.points(info.id, false)?;
+    // Why: at the peak the ankle lets the leg touch down longer (at the grid point of largest U).
+    let best_grid = points
+        .iter()
+        .filter_map(|p| Some((p, p.utility_percent?)))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(p, _)| p.index);
+    if let Some(point) = best_grid.map(|i| store.point(info.id, i)).transpose()?.flatten() {
+        let gh = axis.values.get(point.index).copied().unwrap_or(f64::NAN);
         if let Some((a, b)) = solutions(&point) {
             if let (Some(ra), Some(rb)) = (touchdown_leg(&a), touchdown_leg(&b)) {
                 claims.add(
                     "4 (caption)",
                     "In the band, the ankle allows a more extended leg at touchdown.",
-                    format!("at the peak h = {ph}: touchdown leg length {rb:.6} with ankle, {ra:.6} without"),
+                    format!("at the grid point of largest U (h = {gh}): touchdown leg length {rb:.6} with ankle, {ra:.6} without"),
                     yes(rb > ra + 1e-6),
                 );
                 blocks.push(paragraph(format!(
-                    "At the peak (h = {ph}): CoT {:.6} without ankle, {:.6} with; stride {:.4} vs {:.4}; energy {:.5} vs {:.5}.",
-                    a.cot, b.cot, a.distance, b.distance, a.energy, b.energy
+                    "At the grid point of largest U (h = {gh}): CoT {:.6} without ankle ({}), {:.6} with ({}); stride {:.4} vs {:.4}; energy {:.5} vs {:.5}.",
+                    a.cot, a.family(), b.cot, b.family(), a.distance, b.distance, a.energy, b.energy
                 )));
             }
         }
     }
-    let mut table = Table::new(["h", "U (%)", "CoT ASLIP", "CoT AASLIP", "starts disagree"]);
-    for p in points {
-        let h = axis.values.get(p.index).copied().unwrap_or(f64::NAN);
+    blocks.push(changes_block(line, "h"));
+    let by_h: std::collections::HashMap<u64, &PointRecord> = points
+        .iter()
+        .filter_map(|p| Some((axis.values.get(p.index)?.to_bits(), p)))
+        .collect();
+    let mut table = Table::new([
+        "h",
+        "U (%)",
+        "CoT ASLIP",
+        "CoT AASLIP",
+        "families (ASLIP / AASLIP)",
+        "",
+    ]);
+    for p in &line.points {
+        let grid = by_h.get(&p.h.to_bits());
         table.row([
-            h.to_string(),
-            p.utility_percent.map_or("–".into(), |u| format!("{u:.4}")),
-            num(p.aslip.cot),
-            num(p.aaslip.cot),
-            if p.disagree() { "yes" } else { "" }.to_string(),
+            if grid.is_some() { p.h.to_string() } else { h4(p.h) },
+            p.u.map_or("–".into(), |u| format!("{u:.4}")),
+            num(p.cot_aslip),
+            num(p.cot_aaslip),
+            format!("{} / {}", family_text(p.aslip), family_text(p.aaslip)),
+            match grid {
+                None => "refined".to_string(),
+                Some(g) if g.disagree() => "starts disagree".to_string(),
+                Some(_) => String::new(),
+            },
         ]);
     }
     blocks.push(table.into());
     Ok(blocks)
 }
 
-fn map_section(role: Role, info: &SweepInfo, points: &[PointRecord], claims: &mut Claims) -> Vec<Block> {
-    let rows = rows(points, info);
+/// The located family changes of a line, as a list (or a sentence saying there are none).
+fn changes_block(line: &LineFacts, name: &str) -> Block {
+    let _ = name;
+    if line.changes.is_empty() {
+        return paragraph(if line.located {
+            "Neither model's best family changes along this line."
+        } else {
+            "Family changes are not located (no refinement)."
+        });
+    }
+    Block::List(
+        line.changes
+            .iter()
+            .map(crate::analysis::describe_change)
+            .collect(),
+    )
+}
+
+fn changes_text(changes: &[FamilyStep]) -> String {
+    if changes.is_empty() {
+        return "none".into();
+    }
+    changes
+        .iter()
+        .map(|c| {
+            format!(
+                "{} {}→{} at {}",
+                match c.model {
+                    Model::Aslip => "ASLIP",
+                    Model::Aaslip => "AASLIP",
+                },
+                c.below,
+                c.above,
+                h4(c.h())
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+fn map_section(role: Role, info: &SweepInfo, lines: &[LineFacts], claims: &mut Claims) -> Vec<Block> {
     let Some(other) = info.def.grid.axes.get(1).map(|a| a.name) else {
         return Vec::new();
     };
@@ -763,23 +902,65 @@ fn map_section(role: Role, info: &SweepInfo, points: &[PointRecord], claims: &mu
         other.flag(),
         "peak U",
         "at h",
+        "families at peak (ASLIP / AASLIP)",
         "width U > 1 %",
         "width U > 5 %",
-        "largest U outside band",
+        "largest U outside the 5 % band",
+        "AASLIP grounded, ASLIP aerial",
+        "family changes",
     ]);
-    for row in &rows {
-        let pk = row.peak();
+    for l in lines {
         table.row([
-            row.value.to_string(),
-            opt_pct(pk.map(|p| p.1)),
-            pk.map_or("–".into(), |p| p.0.to_string()),
-            format!("{:.3}", row.width_above(1.0)),
-            format!("{:.3}", row.width_above(SIGNIFICANT)),
-            opt_pct(row.max_outside().map(|p| p.1)),
+            l.value.to_string(),
+            opt_pct(l.peak.map(|p| p.1)),
+            l.peak.map_or("–".into(), |p| h4(p.0)),
+            format!(
+                "{} / {}",
+                family_text(l.peak_families.0),
+                family_text(l.peak_families.1)
+            ),
+            format!("{:.4}", l.width_above(1.0)),
+            format!("{:.4}", l.width_above(SIGNIFICANT)),
+            opt_pct(l.max_outside(&l.above(SIGNIFICANT)).map(|p| p.1)),
+            intervals_text(&l.grounded_ankle_only()),
+            changes_text(&l.changes),
         ]);
     }
-    let blocks = vec![table.into()];
-    let with_peak: Vec<(&Row, (f64, f64))> = rows.iter().filter_map(|r| r.peak().map(|p| (r, p))).collect();
+    let mut blocks: Vec<Block> = vec![table.into()];
+    let steps = explain_peak_steps(lines, other.flag(), PEAK_STEP, ON_CHANGE);
+    if steps.is_empty() {
+        blocks.push(paragraph(format!(
+            "No change of peak U by more than {PEAK_STEP} point from one row to the next."
+        )));
+    } else {
+        let explained = steps.iter().filter(|s| s.explanation.is_some()).count();
+        blocks.push(paragraph(format!(
+            "Changes of peak U by more than {PEAK_STEP} point from one row to the next: {} of {} explained by a \
+             located family change{}.",
+            explained,
+            steps.len(),
+            if lines.iter().any(|l| l.located) {
+                ""
+            } else {
+                " (not refined: a family change is known only to lie between two grid points)"
+            }
+        )));
+        blocks.push(Block::List(
+            steps
+                .iter()
+                .map(|s| {
+                    let head = format!("{} {} → {}: {:+.2} points", other.flag(), s.from, s.to, s.change);
+                    match (&s.explanation, &s.note) {
+                        (Some(e), _) => format!("{head}: {e}."),
+                        (None, Some(n)) => format!("{head}: **unexplained** by a family change; {n}."),
+                        (None, None) => format!("{head}: **unexplained**."),
+                    }
+                })
+                .collect(),
+        ));
+    }
+    let with_peak: Vec<(&LineFacts, (f64, f64))> =
+        lines.iter().filter_map(|l| l.peak.map(|p| (l, p))).collect();
     if with_peak.is_empty() {
         claims.add(
             fig,
@@ -789,7 +970,7 @@ fn map_section(role: Role, info: &SweepInfo, points: &[PointRecord], claims: &mu
         );
         return blocks;
     }
-    let values: Vec<f64> = with_peak.iter().map(|(r, _)| r.value).collect();
+    let values: Vec<f64> = with_peak.iter().map(|(l, _)| l.value).collect();
     let peaks: Vec<f64> = with_peak.iter().map(|(_, p)| p.1).collect();
     let near = with_peak
         .iter()
@@ -800,37 +981,54 @@ fn map_section(role: Role, info: &SweepInfo, points: &[PointRecord], claims: &mu
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (_, p)| {
             (a.min(p.0), b.max(p.0))
         });
+    let kind = if with_peak.iter().all(|(l, _)| l.located) {
+        "located"
+    } else {
+        "sampled"
+    };
     claims.add(
         fig,
         "High utility lies in a narrow band around h = 0.95 for every value of the second parameter.",
         format!(
-            "the peak lies at h = {lo_h}–{hi_h}; within 0.05 of 0.95 for {near} of {} rows",
+            "the {kind} peak lies at h = {}–{}; within 0.05 of 0.95 for {near} of {} rows",
+            h4(lo_h),
+            h4(hi_h),
             with_peak.len()
         ),
         yes(near == with_peak.len()),
     );
-    let outside = rows
+    let outside = lines
         .iter()
-        .filter_map(|r| r.max_outside())
-        .map(|p| p.1)
-        .fold(f64::NEG_INFINITY, f64::max);
-    let outside_claim = match role {
-        Role::Alpha => "There is some utility outside that band, but less than 3 %.",
-        _ => "No significant utility outside the transition band.",
+        .filter_map(|l| l.max_outside(&l.above(SIGNIFICANT)).map(|p| (l, p)))
+        .max_by(|a, b| a.1 .1.total_cmp(&b.1 .1));
+    let far = lines
+        .iter()
+        .filter_map(|l| l.max_farther_than(FAR).map(|p| (l, p)))
+        .max_by(|a, b| a.1 .1.total_cmp(&b.1 .1));
+    let at = |x: Option<(&LineFacts, (f64, f64))>| {
+        x.map_or("n/a".into(), |(l, (h, u))| {
+            format!("{} at h = {}, {} = {}", pct(u), h4(h), other.flag(), l.value)
+        })
+    };
+    let (outside_claim, verdict) = match role {
+        Role::Alpha => (
+            "There is some utility outside that band, but less than 3 %.",
+            outside.map_or("n/a", |(_, (_, u))| yes(u < OUTSIDE_BOUND)),
+        ),
+        _ => (
+            "No significant utility outside the transition band.",
+            far.map_or("n/a", |(_, (_, u))| yes(u < SIGNIFICANT)),
+        ),
     };
     claims.add(
         fig,
         outside_claim,
-        if outside.is_finite() {
-            format!("largest utility outside the band: {}", pct(outside))
-        } else {
-            "n/a".into()
-        },
-        if outside.is_finite() {
-            yes(outside < OUTSIDE_BOUND)
-        } else {
-            "n/a"
-        },
+        format!(
+            "largest utility outside the band (U > 5 %): {}; farther than {FAR} from the row's peak: {}",
+            at(outside),
+            at(far)
+        ),
+        verdict,
     );
     let (paper, series, what): (&str, Vec<f64>, &str) = match role {
         Role::Alpha => (
@@ -845,7 +1043,7 @@ fn map_section(role: Role, info: &SweepInfo, points: &[PointRecord], claims: &mu
         ),
         _ => (
             "At higher damping the band of utility widens.",
-            with_peak.iter().map(|(r, _)| r.width_above(1.0)).collect(),
+            with_peak.iter().map(|(l, _)| l.width_above(1.0)).collect(),
             "the width of U > 1 %",
         ),
     };
@@ -854,7 +1052,7 @@ fn map_section(role: Role, info: &SweepInfo, points: &[PointRecord], claims: &mu
         fig,
         paper,
         format!(
-            "{what} {} with {} (rank correlation {}); from {:.3} at {} = {} to {:.3} at {}",
+            "{what} ({kind}) {} with {} (rank correlation {}); from {:.4} at {} = {} to {:.4} at {}",
             trend.words(),
             other.flag(),
             rho.map_or("n/a".into(), |r| format!("{r:.2}")),
@@ -866,17 +1064,381 @@ fn map_section(role: Role, info: &SweepInfo, points: &[PointRecord], claims: &mu
         ),
         yes(trend == Trend::Increasing),
     );
-    let (along_h, along_other) = variation(&rows);
+    let (along_h, along_other) = variation(lines);
     claims.add(
         fig,
         "Apex height is the dominant parameter for ankle utility.",
         format!(
-            "mean range of U along apex height {along_h:.2} % vs along {} {along_other:.2} %",
+            "mean range of U along apex height {along_h:.2} % vs along {} {along_other:.2} % (grid points)",
             other.flag()
         ),
         yes(along_h > along_other),
     );
     blocks
+}
+
+/// Both models' optimal CoT sensitivities at one gait of the study.
+#[derive(Debug, Clone)]
+struct SensitivityPoint {
+    /// Which gait (e.g. `the nominal gait (h = 1, v = 1, α = 0.5)`).
+    what: String,
+    /// The two re-solved optima and their sensitivities, or why there are none.
+    result: Result<SensitivityValues, String>,
+}
+
+#[derive(Debug, Clone)]
+struct SensitivityValues {
+    aslip: SolvedGait,
+    aaslip: SolvedGait,
+    d_aslip: Sensitivities,
+    d_aaslip: Sensitivities,
+    /// The stored best CoTs of the point (ASLIP, AASLIP), to compare with the re-solved ones.
+    stored: (Option<f64>, Option<f64>),
+}
+
+/// The value of every entry of [`Sensitivities::NAMES`] at a gait.
+fn parameter_values(g: &SolvedGait) -> [f64; 11] {
+    let (p, t) = (g.params, g.targets());
+    [
+        p.mass,
+        p.gravity,
+        p.stiffness,
+        p.damping,
+        p.leg_length,
+        p.foot_length,
+        p.r_leg,
+        p.r_ankle,
+        t.apex_height,
+        t.apex_velocity,
+        t.alpha,
+    ]
+}
+
+/// Re-solves both models cold with a sweep's settings at `(params, targets)` (the stored
+/// solutions carry no multipliers) and takes their sensitivities.
+fn sensitivities_at(
+    spec: &SweepSpec,
+    params: &gait::ModelParams,
+    targets: &gait::GaitTargets,
+    stored: (Option<f64>, Option<f64>),
+) -> Result<SensitivityValues, String> {
+    let solve = |model: Model| -> Result<(SolvedGait, Sensitivities), String> {
+        let mut solver =
+            GaitSolver::new(model, &spec.transcription, spec.solver.clone()).map_err(|e| e.to_string())?;
+        let g = solver.solve(params, targets).map_err(|e| e.to_string())?;
+        if !g.is_optimal() {
+            return Err(format!("the {model} re-solve did not converge ({})", g.status));
+        }
+        let d = gait::sensitivities(&g)
+            .map_err(|e| e.to_string())?
+            .ok_or_else(|| format!("no sensitivities for the {model} optimum"))?;
+        Ok((g, d))
+    };
+    let (aslip, d_aslip) = solve(Model::Aslip)?;
+    let (aaslip, d_aaslip) = solve(Model::Aaslip)?;
+    Ok(SensitivityValues {
+        aslip,
+        aaslip,
+        d_aslip,
+        d_aaslip,
+        stored,
+    })
+}
+
+/// The gaits whose sensitivities the report states: the nominal gait and the Fig. 4 peak.
+fn sensitivity_points(
+    store: &Store,
+    planned: &[Planned],
+    infos: &[SweepInfo],
+    lines: &[Vec<LineFacts>],
+) -> Vec<SensitivityPoint> {
+    let mut out = Vec::new();
+    for ((p, info), l) in planned.iter().zip(infos).zip(lines) {
+        match p.role {
+            Role::Nominal => {
+                let stored = store.point(info.id, 0).ok().flatten().map_or((None, None), |pt| {
+                    (pt.aslip.converged_cot(), pt.aaslip.converged_cot())
+                });
+                out.push(SensitivityPoint {
+                    what: format!(
+                        "the nominal gait (h = {}, v = {}, α = {})",
+                        p.spec.targets.apex_height, p.spec.targets.apex_velocity, p.spec.targets.alpha
+                    ),
+                    result: sensitivities_at(&p.spec, &p.spec.params, &p.spec.targets, stored),
+                });
+            }
+            Role::ApexHeight => {
+                let Some(line) = l.first() else { continue };
+                let Some((h, _)) = line.peak else { continue };
+                let stored = line
+                    .points
+                    .iter()
+                    .find(|q| q.h == h)
+                    .map_or((None, None), |q| (q.cot_aslip, q.cot_aaslip));
+                let mut targets = p.spec.targets;
+                targets.apex_height = h;
+                out.push(SensitivityPoint {
+                    what: format!("the Fig. 4 peak (h = {}, α = {})", h4(h), targets.alpha),
+                    result: sensitivities_at(&p.spec, &p.spec.params, &targets, stored),
+                });
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+/// `(name, value, elasticity of the ASLIP's CoT, of the AASLIP's, change of U in points per
+/// +1 % of the parameter)` for every parameter and target.
+fn sensitivity_rows(v: &SensitivityValues) -> Vec<(&'static str, f64, f64, f64, f64)> {
+    let values = parameter_values(&v.aaslip);
+    let (ea, eb) = (
+        v.d_aslip.elasticities(&v.aslip),
+        v.d_aaslip.elasticities(&v.aaslip),
+    );
+    let (da, db) = (v.d_aslip.entries(), v.d_aaslip.entries());
+    (0..Sensitivities::NAMES.len())
+        .map(|k| {
+            let du = utility_derivative(v.aslip.cot, da[k].1, v.aaslip.cot, db[k].1);
+            (
+                Sensitivities::NAMES[k],
+                values[k],
+                ea.entries()[k].1,
+                eb.entries()[k].1,
+                values[k] * du / 100.0,
+            )
+        })
+        .collect()
+}
+
+fn sensitivity_section(points: &[SensitivityPoint], claims: &mut Claims) -> Section {
+    let mut section = Section::new("Sensitivities: is apex height the dominant parameter?");
+    section.push(paragraph(
+        "dCoT/dp of each model's optimum for every model parameter and gait target, from the optimal multipliers \
+         (`gait::sensitivities`); the elasticity is (p / CoT) dCoT/dp, the relative change of the CoT per relative \
+         change of p. U = 100 (1 − CoT_AASLIP / CoT_ASLIP), so dU/dp = 100 (B/A)(dA/A − dB/B) follows from the two \
+         models' dCoT/dp; the last column is p dU/dp / 100, the change of U in points for a 1 % increase of p. \
+         Each gait is re-solved cold with its sweep's settings for its multipliers (the stored solutions carry \
+         none); its CoTs are compared with the stored best ones. The derivatives hold while the optimum's active \
+         set and family stay: they say nothing about another local optimum taking over. Mass, gravity and leg \
+         length set the units (the CoT is dimensionless), so their elasticities reflect the scaling of every \
+         other quantity with them.",
+    ));
+    let mut verdicts = Vec::new();
+    for sp in points {
+        let v = match &sp.result {
+            Ok(v) => v,
+            Err(why) => {
+                section.push(paragraph(format!("At {}: no sensitivities ({why}).", sp.what)));
+                continue;
+            }
+        };
+        let u = 100.0 * (1.0 - v.aaslip.cot / v.aslip.cot);
+        let same = |stored: Option<f64>, cot: f64| stored.is_some_and(|s| (s - cot).abs() <= 1e-6 * s.abs());
+        section.push(paragraph(format!(
+            "At {}: re-solved CoT {:.6} ({}) without ankle, {:.6} ({}) with, U = {}; stored best {} / {}{}.",
+            sp.what,
+            v.aslip.cot,
+            v.aslip.family(),
+            v.aaslip.cot,
+            v.aaslip.family(),
+            pct(u),
+            num(v.stored.0),
+            num(v.stored.1),
+            if same(v.stored.0, v.aslip.cot) && same(v.stored.1, v.aaslip.cot) {
+                " (the same optima)"
+            } else {
+                " (**another optimum** than the stored best: these sensitivities are of the re-solved one)"
+            }
+        )));
+        let rows = sensitivity_rows(v);
+        let mut table = Table::new([
+            "parameter",
+            "value",
+            "elasticity CoT ASLIP",
+            "elasticity CoT AASLIP",
+            "ΔU per +1 % (points)",
+        ]);
+        for (name, value, ea, eb, du) in &rows {
+            table.row([
+                name.to_string(),
+                format!("{value}"),
+                format!("{ea:+.4}"),
+                format!("{eb:+.4}"),
+                format!("{du:+.4}"),
+            ]);
+        }
+        section.push(table);
+        let mut by_u = rows.clone();
+        by_u.sort_by(|a, b| b.4.abs().total_cmp(&a.4.abs()));
+        let mut by_cot = rows.clone();
+        by_cot.sort_by(|a, b| b.3.abs().total_cmp(&a.3.abs()));
+        let rank = |v: &[(&str, f64, f64, f64, f64)]| {
+            v.iter().position(|r| r.0 == "apex_height").map_or(0, |i| i + 1)
+        };
+        // The paper's claim compares the parameters it varies.
+        let varied: Vec<(&str, f64, f64, f64, f64)> =
+            by_u.iter().copied().filter(|r| VARIED.contains(&r.0)).collect();
+        let text = format!(
+            "at {}: apex height ranks {} of the {} parameters the paper varies by |ΔU per 1 %| ({}), {} of all {} \
+             (largest: {} {:+.4}), and {} of all by the AASLIP's |elasticity| (largest: {} {:+.3})",
+            sp.what,
+            rank(&varied),
+            varied.len(),
+            varied
+                .iter()
+                .map(|r| format!("{} {:+.4}", r.0, r.4))
+                .collect::<Vec<_>>()
+                .join(", "),
+            rank(&by_u),
+            rows.len(),
+            by_u[0].0,
+            by_u[0].4,
+            rank(&by_cot),
+            by_cot[0].0,
+            by_cot[0].3
+        );
+        section.push(paragraph(format!("{}.", capitalise(&text))));
+        verdicts.push((text, rank(&varied) == 1));
+    }
+    if !verdicts.is_empty() {
+        claims.add(
+            "5 (caption)",
+            "Apex height is the dominant parameter for ankle utility (local sensitivities).",
+            verdicts
+                .iter()
+                .map(|v| v.0.clone())
+                .collect::<Vec<_>>()
+                .join("; "),
+            yes(verdicts.iter().all(|v| v.1)),
+        );
+    }
+    section.push(paragraph(
+        "At a smooth interior peak dU/dh is zero by definition, so there the local sensitivity of U to apex height \
+         is small whatever its global role; its dominance shows in the widths of the band instead (Fig. 6 and the \
+         Fig. 5 tables: U falls from its peak to below 1 % within the width of the U > 1 % stretch, a small \
+         fraction of h, while the peak moves little over the whole range of α, v and c).",
+    ));
+    section
+}
+
+/// The parameters the paper varies with apex height (Figs. 4 and 5).
+const VARIED: [&str; 4] = ["apex_height", "alpha", "apex_velocity", "damping"];
+
+fn capitalise(s: &str) -> String {
+    let mut c = s.chars();
+    c.next()
+        .map_or(String::new(), |f| f.to_uppercase().chain(c).collect())
+}
+
+/// Per sweep and model: how many points have several distinct local optima, and where.
+fn optima_section(cx: &Context<'_>) -> Section {
+    let mut section = Section::new("Local optima");
+    section.push(paragraph(format!(
+        "A point has several distinct local optima when its starts converged to CoTs differing by more than {} \
+         (relative); the kept one is the lowest. Counted per sweep and model:",
+        sweep::DISAGREEMENT
+    )));
+    let mut table = Table::new([
+        "Sweep",
+        "Model",
+        "Points",
+        "With several optima",
+        "Where (first 5)",
+    ]);
+    for info in cx.infos {
+        let points = match cx.store.points(info.id, false) {
+            Ok(p) => p,
+            Err(e) => {
+                section.push(paragraph(format!("{}: {e}", info.def.label)));
+                continue;
+            }
+        };
+        for (model, name) in [(Model::Aslip, "ASLIP"), (Model::Aaslip, "AASLIP")] {
+            let several: Vec<&PointRecord> = points
+                .iter()
+                .filter(|p| match model {
+                    Model::Aslip => p.aslip.disagree,
+                    Model::Aaslip => p.aaslip.disagree,
+                })
+                .collect();
+            let listed: Vec<String> = several
+                .iter()
+                .take(5)
+                .map(|p| sweep::describe_point(&p.values))
+                .collect();
+            table.row([
+                info.def.label.clone(),
+                name.to_string(),
+                points.len().to_string(),
+                several.len().to_string(),
+                if listed.is_empty() {
+                    "–".into()
+                } else {
+                    listed.join("; ")
+                },
+            ]);
+        }
+    }
+    section.push(table);
+    section
+}
+
+/// Where our formulation's numbers differ from the paper's, plainly.
+fn differences_section(cx: &Context<'_>) -> Section {
+    let mut section = Section::new("Where our numbers differ from the paper's");
+    let mut items = Vec::new();
+    for (p, lines) in cx.planned.iter().zip(cx.lines) {
+        if lines.is_empty() {
+            continue;
+        }
+        let name = figure_names(p.role)[0];
+        let widths: Vec<f64> = lines.iter().map(|l| l.width_above(SIGNIFICANT)).collect();
+        let rows_above = widths.iter().filter(|w| **w > 0.0).count();
+        let widest = widths.iter().copied().fold(0.0, f64::max);
+        let finest = cx
+            .infos
+            .iter()
+            .find(|i| i.def.label == p.spec.label)
+            .and_then(|i| i.def.grid.axes.first())
+            .and_then(|a| a.finest_step());
+        let narrower = finest.map_or(0, |f| widths.iter().filter(|w| **w > 0.0 && **w < f).count());
+        items.push(format!(
+            "{name}, the paper's “> 5 %” band: U > 5 % in {rows_above} of {} lines, at most {:.4} wide in apex \
+             height{}.",
+            lines.len(),
+            widest,
+            finest.map_or(String::new(), |f| format!(
+                "; in {narrower} of them narrower than the grid's finest step ({}), so a grid alone would miss or \
+                 alias it",
+                tick(f)
+            ))
+        ));
+        if p.role == Role::Alpha {
+            let outside: Vec<(f64, f64)> = lines
+                .iter()
+                .filter_map(|l| l.max_outside(&l.above(SIGNIFICANT)).map(|(_, u)| (l.value, u)))
+                .collect();
+            let holds = outside.iter().filter(|(_, u)| *u < OUTSIDE_BOUND).count();
+            items.push(format!(
+                "{name}, the paper's “< 3 % outside the band”: holds in {holds} of {} lines. Where the band's edge is \
+                 continuous, U passes through 3–5 % just outside it, so the literal claim can hold only where the edge \
+                 is a jump (a family change); farther than {FAR} from each line's peak the largest U is {}.",
+                outside.len(),
+                lines
+                    .iter()
+                    .filter_map(|l| l.max_farther_than(FAR).map(|p| p.1))
+                    .reduce(f64::max)
+                    .map_or("n/a".into(), pct)
+            ));
+        }
+    }
+    if items.is_empty() {
+        section.push(paragraph("No line along apex height was computed."));
+    } else {
+        section.push(Block::List(items));
+    }
+    section
 }
 
 #[cfg(test)]
@@ -913,25 +1475,38 @@ mod tests {
     }
 
     #[test]
-    fn rows_and_variation_of_a_map() {
+    fn variation_of_a_map() {
         // U depends on h only: variation along h dominates.
         let h = [0.9, 0.95, 1.0];
-        let a = [0.0, 0.5, 1.0];
-        let mut rows_v = Vec::new();
-        for (j, av) in a.iter().enumerate() {
-            rows_v.push(Row {
+        let lines: Vec<LineFacts> = [0.0, 0.5, 1.0]
+            .iter()
+            .enumerate()
+            .map(|(j, av)| LineFacts {
                 value: *av,
-                x: h.to_vec(),
-                u: h.iter()
-                    .map(|hv| Some(if *hv == 0.95 { 6.0 + j as f64 * 0.1 } else { 0.0 }))
+                points: h
+                    .iter()
+                    .map(|hv| crate::analysis::LinePoint {
+                        h: *hv,
+                        u: Some(if *hv == 0.95 { 6.0 + j as f64 * 0.1 } else { 0.0 }),
+                        aslip: None,
+                        aaslip: None,
+                        cot_aslip: None,
+                        cot_aaslip: None,
+                    })
                     .collect(),
-            });
-        }
-        let (along_h, along_other) = variation(&rows_v);
+                peak: None,
+                peak_families: (None, None),
+                changes: vec![],
+                jumps: vec![],
+                located: false,
+            })
+            .collect();
+        let (along_h, along_other) = variation(&lines);
         assert!(along_h > 5.0 && along_other < 0.5, "{along_h} {along_other}");
-        let (band, significant) = rows_v[0].band();
-        assert!(significant);
-        assert_eq!(band.len(), 1);
-        assert_eq!(rows_v[0].max_outside().map(|p| p.1), Some(0.0));
+        assert_eq!(lines[0].above(SIGNIFICANT), vec![(0.925, 0.975)]);
+        assert_eq!(
+            lines[0].max_outside(&lines[0].above(SIGNIFICANT)).map(|p| p.1),
+            Some(0.0)
+        );
     }
 }

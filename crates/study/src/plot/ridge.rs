@@ -97,7 +97,7 @@ impl Figure for RidgeFigure {
             root.draw(&Text::new(e.to_string(), (40, 40), label_font()))?;
             return Ok(());
         }
-        let root = root.titled(&self.title, title_font())?;
+        let root = root.margin(10, 0, 0, 0).titled(&self.title, title_font())?;
         let columns = root.split_evenly((1, self.panels.len().max(1)));
         for (panel, area) in self.panels.iter().zip(&columns) {
             let (_, h) = area.dim_in_pixel();
@@ -109,8 +109,26 @@ impl Figure for RidgeFigure {
     }
 }
 
+/// The smallest spacing of the rows' parameter values (a quarter of the range if unknown).
+fn spacing(panel: &RidgePanel) -> f64 {
+    let s = panel
+        .rows
+        .windows(2)
+        .map(|w| w[1].x - w[0].x)
+        .filter(|d| *d > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    if s.is_finite() {
+        s
+    } else {
+        0.25
+    }
+}
+
+/// The parameter's range, widened by half a row spacing so the end rows' bars show in full.
 fn x_range(panel: &RidgePanel) -> (f64, f64) {
-    padded_range(panel.rows.iter().map(|r| r.x), 0.05).unwrap_or((0.0, 1.0))
+    let (lo, hi) = padded_range(panel.rows.iter().map(|r| r.x), 0.0).unwrap_or((0.0, 1.0));
+    let pad = 0.5 * spacing(panel);
+    (lo - pad, hi + pad)
 }
 
 /// Peak utility (left axis) and the widths of the bands (right axis) against the parameter.
@@ -146,6 +164,7 @@ fn draw_utility<DB: DrawingBackend>(
         .configure_mesh()
         .light_line_style(RGBColor(240, 240, 240))
         .bold_line_style(RGBColor(220, 220, 220))
+        .x_labels(6)
         .x_desc(&panel.x_label)
         .y_desc("peak U (%)")
         .axis_desc_style(tick_font())
@@ -218,6 +237,7 @@ fn draw_heights<DB: DrawingBackend>(
         .configure_mesh()
         .light_line_style(RGBColor(240, 240, 240))
         .bold_line_style(RGBColor(220, 220, 220))
+        .x_labels(6)
         .x_desc(&panel.x_label)
         .y_desc("apex height h")
         .axis_desc_style(tick_font())
