@@ -1,7 +1,7 @@
 //! Figures of stored sweeps: a 0-D sweep (one gait) gives the gait cycle and its stance
 //! trajectories, a 1-D sweep the utility curve, a 2-D sweep the utility map.
 
-use crate::analysis::{LineFacts, LinePoint};
+use crate::analysis::{FamilyStep, LineFacts, LinePoint};
 use crate::grid::ParamName;
 use crate::plot::{
     save, ContourMap, Edge, FamilyCot, GaitCycle, PlotError, RidgeFigure, RidgePanel, RidgeRow,
@@ -205,8 +205,9 @@ pub fn grid_optima(store: &Store, sweep: &SweepInfo) -> Result<Vec<(f64, Model, 
 }
 
 /// The lines along apex height (the first axis) of a 1-D or 2-D sweep from its grid points
-/// alone: every point's utility and families, the largest sample as the peak, nothing located.
-/// Empty unless the first axis is apex height.
+/// alone: every point's utility and families, the largest sample as the peak, each model's
+/// family changes bracketed by the two grid points around them; nothing located. Empty unless
+/// the first axis is apex height.
 pub fn grid_lines(store: &Store, sweep: &SweepInfo) -> Result<Vec<LineFacts>, FigureError> {
     let axes = &sweep.def.grid.axes;
     let Some(ax) = axes.first().filter(|a| a.name == ParamName::ApexHeight) else {
@@ -245,6 +246,24 @@ pub fn grid_lines(store: &Store, sweep: &SweepInfo) -> Result<Vec<LineFacts>, Fi
     }
     for line in &mut lines {
         line.points.sort_by(|a, b| a.h.total_cmp(&b.h));
+        // Family changes between neighbouring grid points (bracketed by the grid only).
+        for w in line.points.windows(2) {
+            for model in [Model::Aslip, Model::Aaslip] {
+                if let (Some(below), Some(above)) = (w[0].family(model), w[1].family(model)) {
+                    if below != above {
+                        line.changes.push(FamilyStep {
+                            model,
+                            lo: w[0].h,
+                            hi: w[1].h,
+                            below,
+                            above,
+                            u_lo: w[0].u,
+                            u_hi: w[1].u,
+                        });
+                    }
+                }
+            }
+        }
         let top = line
             .points
             .iter()
@@ -382,6 +401,7 @@ pub fn map_figure(store: &Store, sweep: &SweepInfo, lines: &[LineFacts]) -> Resu
         y: ay.values.clone(),
         z,
         levels: UTILITY_LEVELS.to_vec(),
+        below_tolerance: crate::analysis::NEGATIVE_TOLERANCE,
         isolines: ISOLINES.to_vec(),
         ridge,
         edges,

@@ -37,6 +37,9 @@ pub struct ContourMap {
     /// levels[k + 1]`, the last level is open-ended. Values below the first level get a colour
     /// of their own (shown in the bar only if present).
     pub levels: Vec<f64>,
+    /// Values below the first level by at most this much count as the first level (solver noise
+    /// of −1e-5 % is no negative utility).
+    pub below_tolerance: f64,
     /// Levels of the drawn and labelled isolines: each is the boundary between the cells at or
     /// above the level and those below it (failed cells have no boundary).
     pub isolines: Vec<f64>,
@@ -180,6 +183,11 @@ impl ContourMap {
             for iy in 0..ny {
                 let level = match value(ix, iy) {
                     Some(v) => {
+                        let v = if v < self.levels[0] && v >= self.levels[0] - self.below_tolerance {
+                            self.levels[0]
+                        } else {
+                            v
+                        };
                         let l = level_of(&self.levels, v);
                         any_below |= l.is_none();
                         Ok(l)
@@ -667,6 +675,7 @@ mod tests {
             y,
             z,
             levels: UTILITY_LEVELS.to_vec(),
+            below_tolerance: 1e-3,
             isolines: vec![1.0, 3.0, 5.0, 50.0],
             ridge,
             edges,
@@ -728,7 +737,7 @@ mod tests {
         // Every cell's level is its own value's.
         for (i, cell) in p.cells.iter().enumerate() {
             match m.z[i] {
-                Some(v) => assert_eq!(cell.level, Ok(level_of(&UTILITY_LEVELS, v))),
+                Some(v) => assert_eq!(cell.level, Ok(level_of(&UTILITY_LEVELS, v.max(0.0)))),
                 None => assert_eq!(cell.level, Err(())),
             }
         }
@@ -874,6 +883,10 @@ mod tests {
     #[test]
     fn values_below_the_first_level_get_their_own_colour() {
         let mut m = bump_map();
+        m.z[0] = Some(-1e-5);
+        let p = m.prepare().unwrap();
+        assert!(!p.any_below, "noise is no negative value");
+        assert_eq!(p.cells[0].level, Ok(Some(0)));
         m.z[0] = Some(-2.0);
         let p = m.prepare().unwrap();
         assert!(p.any_below);
