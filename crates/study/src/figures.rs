@@ -153,7 +153,8 @@ pub fn curve_figure(
 }
 
 /// Each model's CoT per family from `(apex height, model, family, CoT)` optima: the lowest CoT
-/// of each family at each apex height, one series per model and family found.
+/// of each family at each apex height, one series per model and family found, the AASLIP's
+/// first.
 pub fn family_series(optima: impl IntoIterator<Item = (f64, Model, Family, f64)>) -> Vec<FamilyCot> {
     let mut out: Vec<FamilyCot> = Vec::new();
     for (h, model, family, cot) in optima {
@@ -180,7 +181,8 @@ pub fn family_series(optima: impl IntoIterator<Item = (f64, Model, Family, f64)>
     for f in &mut out {
         f.points.sort_by(|a, b| a.0.total_cmp(&b.0));
     }
-    out.sort_by_key(|f| (f.model != Model::Aslip, f.family != Family::Aerial));
+    // The AASLIP first: the ASLIP is drawn over it where they coincide (U = 0).
+    out.sort_by_key(|f| (f.model != Model::Aaslip, f.family != Family::Aerial));
     out
 }
 

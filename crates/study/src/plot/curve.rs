@@ -188,6 +188,8 @@ impl Figure for UtilityCurve {
                 Model::Aaslip => AASLIP_COLOUR,
             };
             let grounded = f.family == Family::Grounded;
+            // The AASLIP's markers larger, so both show where the CoTs coincide.
+            let r = if f.model == Model::Aaslip { 7 } else { 4 };
             for run in self.family_runs(f) {
                 if grounded {
                     chart.draw_secondary_series(DashedLineSeries::new(
@@ -203,11 +205,9 @@ impl Figure for UtilityCurve {
             let label = family_label(f);
             if grounded {
                 chart
-                    .draw_secondary_series(
-                        f.points.iter().map(|p| {
-                            EmptyElement::at(*p) + Rectangle::new([(-4, -4), (4, 4)], colour.filled())
-                        }),
-                    )?
+                    .draw_secondary_series(f.points.iter().map(move |p| {
+                        EmptyElement::at(*p) + Rectangle::new([(-r, -r), (r, r)], colour.filled())
+                    }))?
                     .label(label)
                     .legend(move |(x, y)| {
                         EmptyElement::at((x, y))
@@ -219,7 +219,7 @@ impl Figure for UtilityCurve {
                     .draw_secondary_series(
                         f.points
                             .iter()
-                            .map(|p| Circle::new(*p, 4, colour.stroke_width(2))),
+                            .map(|p| Circle::new(*p, r, colour.stroke_width(2))),
                     )?
                     .label(label)
                     .legend(move |(x, y)| {
