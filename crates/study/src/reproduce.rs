@@ -534,8 +534,8 @@ fn build_report(
          model. A point *disagrees* when both stages converged to CoTs differing by more than {} (relative): a \
          sign of several local optima. {} Verdict rules: peak “near 0.95” means within {PEAK_TOLERANCE}; a band is \
          “narrow” if narrower than {NARROW} in apex height; a trend is a Spearman rank correlation of at least \
-         ±0.5 over the rows' peaks; the band of a line is where U > {SIGNIFICANT} % (its ends the located 5 % \
-         crossings); “far from the peak” means farther than {FAR} in apex height. A gait is *grounded* if its \
+         ±0.5 over the rows' peaks; the band of a line is where U > {SIGNIFICANT} % (its ends half-way between \
+         the evaluated points on either side of 5 %: the located crossings where refined); “far from the peak” means farther than {FAR} in apex height. A gait is *grounded* if its \
          flight time is below {:e} √(l0/g), else *aerial*.",
         sweep::DISAGREEMENT,
         if located {
@@ -1508,5 +1508,87 @@ mod tests {
             lines[0].max_outside(&lines[0].above(SIGNIFICANT)).map(|p| p.1),
             Some(0.0)
         );
+    }
+
+    fn located_line(value: f64, peak: (f64, f64), changes: Vec<FamilyStep>) -> LineFacts {
+        let mut heights: Vec<f64> = (0..=20).map(|i| 0.9 + 0.005 * i as f64).collect();
+        heights.push(peak.0);
+        heights.sort_by(f64::total_cmp);
+        let points = heights
+            .iter()
+            .map(|&h| crate::analysis::LinePoint {
+                h,
+                u: Some((peak.1 - 400.0 * (h - peak.0).abs()).max(0.0)),
+                aslip: Some(if h < peak.0 {
+                    Family::Aerial
+                } else {
+                    Family::Grounded
+                }),
+                aaslip: Some(Family::Grounded),
+                cot_aslip: Some(0.03),
+                cot_aaslip: Some(0.029),
+            })
+            .collect();
+        LineFacts {
+            value,
+            points,
+            peak: Some(peak),
+            peak_families: (Some(Family::Grounded), Some(Family::Grounded)),
+            changes,
+            jumps: vec![],
+            located: true,
+        }
+    }
+
+    #[test]
+    fn map_section_states_located_values_and_explains_peak_steps() {
+        let spec = SweepSpec::new(
+            "t",
+            Grid::new(vec![
+                axis("apex-height=0.9:1.0:0.05").unwrap(),
+                axis("alpha=0:0.2:0.1").unwrap(),
+            ])
+            .unwrap(),
+        );
+        let info = SweepInfo {
+            id: 1,
+            def: spec.definition().unwrap(),
+            created: String::new(),
+            finished: 0,
+        };
+        let change = FamilyStep {
+            model: Model::Aslip,
+            lo: 0.96115,
+            hi: 0.96125,
+            below: Family::Aerial,
+            above: Family::Grounded,
+            u_lo: Some(2.1),
+            u_hi: Some(10.0),
+        };
+        let lines = vec![
+            located_line(0.0, (0.95, 3.0), vec![]),
+            located_line(0.1, (0.9612, 10.0), vec![change]),
+            located_line(0.2, (0.95, 9.5), vec![]),
+        ];
+        let mut claims = Claims::new();
+        let blocks = map_section(Role::Alpha, &info, &lines, &mut claims);
+        let text: String = blocks.iter().map(|b| b.to_string()).collect();
+        assert!(text.contains("| 0.1 | 10.00 % | 0.9612 |"), "{text}");
+        assert!(
+            text.contains(
+                "- alpha 0 → 0.1: +7.00 points: along alpha = 0.1, the peak sits where the ASLIP's best family \
+                 changes from aerial to grounded at h = 0.9612 (U 2.10 % below, 10.00 % above)."
+            ),
+            "{text}"
+        );
+        assert!(text.contains("1 of 1 explained"), "{text}");
+        assert!(!text.contains("unexplained"), "{text}");
+        let claims = claims.0.to_string();
+        assert!(
+            claims.contains("the located peak lies at h = 0.9500–0.9612"),
+            "{claims}"
+        );
+        // The widths come from the points: U > 5 % within 0.005 of the peak at 400 %/h.
+        assert!((lines[0].width_above(5.0)).abs() < 1e-12);
     }
 }
