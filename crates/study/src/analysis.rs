@@ -222,6 +222,9 @@ pub struct LineFacts {
     pub jumps: Vec<SameFamilyJump>,
     /// Whether the values were located (refined) or only sampled.
     pub located: bool,
+    /// Stretches above a level as the refinement located them, `(level, stretches)`; a level
+    /// not listed is computed from the points ([`LineFacts::above`]).
+    pub above_levels: Vec<(f64, Vec<(f64, f64)>)>,
 }
 
 /// Stretches of apex height where `inside` holds, from the states at consecutive points (sorted
@@ -249,8 +252,12 @@ pub fn stretches(points: &[(f64, Option<bool>)]) -> Vec<(f64, f64)> {
 }
 
 impl LineFacts {
-    /// The stretches where `U > level`.
+    /// The stretches where `U > level`: the refinement's where it located them, else from the
+    /// points.
     pub fn above(&self, level: f64) -> Vec<(f64, f64)> {
+        if let Some((_, located)) = self.above_levels.iter().find(|(l, _)| *l == level) {
+            return located.clone();
+        }
         let s: Vec<(f64, Option<bool>)> = self
             .points
             .iter()
@@ -528,6 +535,7 @@ mod tests {
             changes,
             jumps: vec![],
             located: true,
+            above_levels: vec![],
         }
     }
 

@@ -229,6 +229,7 @@ pub fn grid_lines(store: &Store, sweep: &SweepInfo) -> Result<Vec<LineFacts>, Fi
             changes: Vec::new(),
             jumps: Vec::new(),
             located: false,
+            above_levels: Vec::new(),
         })
         .collect();
     let family = |m: &crate::store::ModelOutcome| solution(&m.solution_json).map(|g| g.family());

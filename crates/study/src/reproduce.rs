@@ -1499,6 +1499,7 @@ mod tests {
                 changes: vec![],
                 jumps: vec![],
                 located: false,
+                above_levels: vec![],
             })
             .collect();
         let (along_h, along_other) = variation(&lines);
@@ -1537,6 +1538,7 @@ mod tests {
             changes,
             jumps: vec![],
             located: true,
+            above_levels: vec![],
         }
     }
 
