@@ -139,8 +139,25 @@ impl Stage {
         options: &nlp::Options,
         limits: &Limits,
     ) -> Result<SolvedGait, GaitError> {
+        self.attempt_at_mu(params, targets, from, None, options, limits)
+    }
+
+    /// [`Stage::attempt`], a warm start beginning at the barrier parameter `mu` (`None`: the
+    /// solver's choice from the start's complementarity).
+    fn attempt_at_mu(
+        &mut self,
+        params: &ModelParams,
+        targets: &GaitTargets,
+        from: Option<&SolvedGait>,
+        mu: Option<f64>,
+        options: &nlp::Options,
+        limits: &Limits,
+    ) -> Result<SolvedGait, GaitError> {
         self.problem.set_gait(params, targets);
-        let warm = from.map(|f| self.problem.warm_start_from(f)).transpose()?;
+        let mut warm = from.map(|f| self.problem.warm_start_from(f)).transpose()?;
+        if let (Some(w), Some(mu)) = (warm.as_mut(), mu) {
+            w.mu = Some(mu);
+        }
         if self.solver.options() != options {
             self.solver.set_options(options.clone())?;
         }
@@ -430,6 +447,14 @@ impl GaitSolver {
     /// it, typically in one or two iterations, which matters when two optima are compared (the
     /// ankle utility). Returns the polished gait (iterations and seconds include both solves)
     /// if that solve converged, `None` otherwise or if `gait` had not converged.
+    ///
+    /// The polish starts at the barrier floor of `tol` ([`polish_mu`]), not at the barrier
+    /// parameter the solver would derive from the start: the termination test bounds the
+    /// *largest* complementarity product, while the CoT's error is their *sum*, so a solve
+    /// stopping at the first iterate that passes the test may keep a barrier parameter up to ten
+    /// times the floor, and with it ten times the error. Two gaits polished to the same `tol`
+    /// thus end on the same barrier parameter, and their CoTs carry errors of the same small
+    /// size (the AASLIP's, with its ankle slacks, about twice the ASLIP's).
     pub fn polish(&mut self, gait: &SolvedGait, tol: f64) -> Result<Option<SolvedGait>, GaitError> {
         if !gait.is_optimal() {
             return Ok(None);
@@ -442,9 +467,10 @@ impl GaitSolver {
             max_iter: POLISH_MAX_ITER,
             max_wall_time: self.options.max_wall_time,
         };
-        let mut q = self
-            .own
-            .attempt(&params, &targets, Some(gait), &self.options, &limits)?;
+        let mu = polish_mu(&self.options, tol);
+        let mut q =
+            self.own
+                .attempt_at_mu(&params, &targets, Some(gait), Some(mu), &self.options, &limits)?;
         if !q.is_optimal() {
             return Ok(None);
         }
@@ -475,6 +501,12 @@ impl GaitSolver {
             .map_err(|e| GaitError::GuessNotFinite { reason: e.reason() })?;
         Ok(knot_records(&lay, &x, &outs))
     }
+}
+
+/// The barrier parameter a polish to `tol` starts and ends at: the solver's floor for that
+/// tolerance, `max(mu_min, min(tol, compl_inf_tol) / 10)`.
+pub(crate) fn polish_mu(options: &nlp::Options, tol: f64) -> f64 {
+    options.mu_min.max(tol.min(options.compl_inf_tol) / 10.0)
 }
 
 /// The record of solution `sol` of program `p`, found in `secs` seconds from `start`.

@@ -84,3 +84,34 @@ fn utility_from_a_neighbour() {
     assert!((warm.utility_percent.unwrap() - cold.utility_percent.unwrap()).abs() < 1e-4);
     assert!(warm.polish_tol.is_some());
 }
+
+/// Regression (issue 11, item 9): here the AASLIP's polish used to stop at a barrier parameter
+/// ten times the ASLIP's, and the larger barrier error of its CoT made U = −2.9e-6 %. Polished
+/// to the same barrier parameter, U ≥ −1e-6 %; each polished solve ends at the floor.
+#[test]
+fn utility_is_nonnegative_where_the_polish_used_to_stop_early() {
+    let tr = Transcription {
+        method: gait::Method::HermiteSimpson,
+        ..Transcription::default()
+    };
+    let p = ModelParams {
+        damping: 0.338,
+        ..ModelParams::default()
+    };
+    let mut u = UtilitySolver::new(&tr, gait::default_solver_options()).unwrap();
+    let r = u.compute(&p, &targets(0.676, 0.773, 0.0), None).unwrap();
+    assert!(r.is_optimal(), "{} / {}", r.aslip.status, r.aaslip.status);
+    let util = r.utility_percent.unwrap();
+    assert!(util >= -1e-6, "U = {util} %");
+    let tol = r.polish_tol.unwrap();
+    let floor = gait::default_solver_options().mu_min.max(tol / 10.0);
+    for g in [&r.aslip, &r.aaslip] {
+        assert!(g.polished);
+        assert!(
+            g.solver_stats.final_mu <= floor * (1.0 + 1e-12),
+            "{}: μ = {}",
+            g.model,
+            g.solver_stats.final_mu
+        );
+    }
+}
