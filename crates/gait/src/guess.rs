@@ -1,5 +1,5 @@
-//! The cold-start guess: a stance in time, built from the gait targets (the program samples it
-//! onto its mesh, see `start.rs`).
+//! The cold-start guesses: a small family of stances in time, built from the gait targets (the
+//! program samples one onto its mesh, see `start.rs`).
 //!
 //! A SLIP-like stance symmetric about mid-stance. The body moves at the apex speed `v`; its
 //! height follows `y(t) = y_td + ẏ_td sin(ωt)/ω − D sin²(ωt)` with `ω = π/T`, so `ẏ` goes from
@@ -7,18 +7,91 @@
 //! starts at the leg length (`r0 = r`, unloaded spring) and extends with a constant small
 //! acceleration chosen so that the leg force vanishes at liftoff; the leg force is then that of
 //! the model, and the dip `D` is chosen so that its vertical impulse returns the body's vertical
-//! momentum. Touchdown is at the apex (grounded running) when the leg reaches the ground from
-//! there, and below it otherwise; the stance time is the spring's half period `π sqrt(m/k)`
-//! unless that needs too large a force or too short a leg.
+//! momentum. The members of the family ([`Guess`]) differ in where the stance touches down: the
+//! standard guess at the apex (grounded running) when a leg of `0.97 l0` reaches the ground from
+//! there, and below it otherwise; the grounded guess at the apex; the aerial guess below the
+//! standard one. The stance time is the spring's half period `π sqrt(m/k)` unless that needs too
+//! large a force or too short a leg (or, for the grounded guess, a leg longer than it may be).
 
 use std::f64::consts::PI;
+
+use serde::{Deserialize, Serialize};
 
 use crate::params::limits;
 use crate::physics::{self, State};
 use crate::{GaitTargets, ModelParams};
 
-/// Leg length at touchdown, as a fraction of `l0`.
+/// A member of the family of cold-start guesses. Which family a *solution* is in is computed
+/// from the solution ([`crate::SolvedGait::family`]), never from the guess that found it: a
+/// grounded guess may well converge to an aerial gait.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Guess {
+    /// The default of [`crate::GaitSolver::solve`]: touchdown at the apex where a leg of
+    /// `0.97 l0` reaches the ground from there (no flight), below the apex otherwise (a flight
+    /// phase).
+    Standard,
+    /// Grounded running: touchdown at the apex itself (no flight), the stance time shortened,
+    /// if need be, until a leg of at most `0.999 l0` reaches from the apex. Where none does (an
+    /// apex at `0.999 l0` or higher), touchdown as high as that leg reaches, the shortest flight.
+    Grounded,
+    /// Aerial running: touchdown `0.03 l0` below the standard guess's, so always with a flight
+    /// phase (apex to touchdown `sqrt(0.06 l0 / g)` or longer).
+    Aerial,
+}
+
+impl Guess {
+    /// Every member, in the order the utility tries them.
+    pub const ALL: [Guess; 3] = [Guess::Standard, Guess::Grounded, Guess::Aerial];
+
+    /// The word used in outputs (`"standard"`, `"grounded"`, `"aerial"`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Guess::Standard => "standard",
+            Guess::Grounded => "grounded",
+            Guess::Aerial => "aerial",
+        }
+    }
+
+    /// The members of [`Guess::ALL`] whose guessed stances for this gait differ from every
+    /// earlier member's, in order: where the standard guess already touches down at the apex,
+    /// the grounded guess is the same stance and would only repeat its solve.
+    pub fn distinct(params: &ModelParams, targets: &GaitTargets) -> Vec<Guess> {
+        let mut seen: Vec<Stance> = Vec::new();
+        let mut out = Vec::new();
+        for g in Guess::ALL {
+            let s = stance_of(params, targets, g);
+            if !seen.contains(&s) {
+                seen.push(s);
+                out.push(g);
+            }
+        }
+        out
+    }
+}
+
+impl std::fmt::Display for Guess {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl std::str::FromStr for Guess {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Guess::ALL
+            .into_iter()
+            .find(|g| g.as_str() == s)
+            .ok_or_else(|| format!("unknown guess '{s}' (allowed: standard, grounded, aerial)"))
+    }
+}
+
+/// Leg length at touchdown, as a fraction of `l0` (standard and aerial guesses).
 const TOUCHDOWN_LEG: f64 = 0.97;
+/// Longest leg at touchdown of the grounded guess, as a fraction of `l0` (the bound is `l0`).
+const GROUNDED_LEG: f64 = 0.999;
+/// How far below the standard guess's touchdown the aerial guess's is, as a fraction of `l0`.
+const AERIAL_DROP: f64 = 0.03;
 /// Largest horizontal foot offset at touchdown, as a fraction of `l0`.
 const MAX_REACH: f64 = 0.9;
 /// Peak force the guess aims to stay under, as a fraction of the bound.
@@ -30,7 +103,7 @@ const SAMPLES: usize = 64;
 
 /// The guessed stance of a given duration, a trajectory in time from touchdown (`s = 0`) to
 /// liftoff (`s = t`).
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Stance {
     /// Stance time.
     pub t: f64,
@@ -52,10 +125,37 @@ pub(crate) struct Stance {
     pub decel: f64,
 }
 
+/// Where a guessed stance touches down: as high as a leg of `leg l0` reaches, at most at the
+/// apex, then `drop l0` lower.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Touchdown {
+    leg: f64,
+    drop: f64,
+}
+
+impl Touchdown {
+    fn of(guess: Guess) -> Self {
+        match guess {
+            Guess::Standard => Self {
+                leg: TOUCHDOWN_LEG,
+                drop: 0.0,
+            },
+            Guess::Grounded => Self {
+                leg: GROUNDED_LEG,
+                drop: 0.0,
+            },
+            Guess::Aerial => Self {
+                leg: TOUCHDOWN_LEG,
+                drop: AERIAL_DROP,
+            },
+        }
+    }
+}
+
 impl Stance {
-    fn new(p: &ModelParams, targets: &GaitTargets, t: f64) -> Self {
+    fn new(p: &ModelParams, targets: &GaitTargets, td: Touchdown, t: f64) -> Self {
         // The leg slows the body before mid-stance and speeds it up after: fit that once.
-        let plain = Self::with_decel(p, targets, t, 0.0);
+        let plain = Self::with_decel(p, targets, td, t, 0.0);
         let w = PI / t;
         let mut first_half = 0.0;
         for i in 0..SAMPLES {
@@ -66,16 +166,16 @@ impl Stance {
         }
         first_half *= 0.5 * t / SAMPLES as f64;
         let decel = (-w * first_half).clamp(0.0, 0.8 * targets.apex_velocity * w);
-        Self::with_decel(p, targets, t, decel)
+        Self::with_decel(p, targets, td, t, decel)
     }
 
-    fn with_decel(p: &ModelParams, targets: &GaitTargets, t: f64, decel: f64) -> Self {
+    fn with_decel(p: &ModelParams, targets: &GaitTargets, td: Touchdown, t: f64, decel: f64) -> Self {
         let (h, v, g) = (targets.apex_height, targets.apex_velocity, p.gravity);
         let l0 = p.leg_length;
         let w = PI / t;
         let x_td = -((v - decel / (2.0 * w)) * 0.5 * t).min(MAX_REACH * l0);
-        let reach = ((TOUCHDOWN_LEG * l0).powi(2) - x_td * x_td).max(0.0).sqrt();
-        let y_td = h.min(reach);
+        let reach = ((td.leg * l0).powi(2) - x_td * x_td).max(0.0).sqrt();
+        let y_td = h.min(reach) - td.drop * l0;
         let vy_td = -(2.0 * g * (h - y_td)).max(0.0).sqrt();
         let r_td = (x_td * x_td + y_td * y_td).sqrt();
         let mut stance = Self {
@@ -212,34 +312,109 @@ fn root_in(mut lo: f64, mut hi: f64, mut f: impl FnMut(f64) -> f64) -> f64 {
     0.5 * (lo + hi)
 }
 
-/// The guessed stance of the gait `targets` of the model `p`.
-pub(crate) fn stance(p: &ModelParams, targets: &GaitTargets) -> Stance {
+/// The guessed stance of member `guess` of the family for the gait `targets` of the model `p`.
+pub(crate) fn stance_of(p: &ModelParams, targets: &GaitTargets, guess: Guess) -> Stance {
+    let td = Touchdown::of(guess);
     let time_unit = (p.leg_length / p.gravity).sqrt();
     let (t_min, t_max) = (limits::T_MIN * time_unit * 4.0, limits::T_MAX * time_unit / 2.0);
     let natural = (PI * (p.mass / p.stiffness).sqrt()).clamp(t_min, t_max);
-    let nominal = Stance::new(p, targets, natural);
-    if nominal.acceptable(p) {
-        return nominal;
-    }
-    // The closest acceptable duration, or else the one needing the least force.
     let longest = (2.0 * MAX_REACH * p.leg_length / targets.apex_velocity).clamp(natural, t_max);
-    let shortest = (0.5 * natural).max(t_min);
-    let mut best = nominal;
-    let mut best_ok: Option<Stance> = None;
-    let steps = 24;
-    for i in 0..=steps {
-        let t = shortest + (longest - shortest) * i as f64 / steps as f64;
-        let candidate = Stance::new(p, targets, t);
-        if candidate.peak_force(p) < best.peak_force(p) {
-            best = candidate;
+    if guess == Guess::Grounded {
+        if let Some(s) = grounded(p, targets, td, natural, t_min) {
+            return s;
         }
-        if candidate.acceptable(p)
+    }
+    let shortest = (0.5 * natural).max(t_min);
+    let ok = |s: &Stance| s.acceptable(p);
+    search(p, targets, td, natural, shortest, longest, ok)
+        .unwrap_or_else(|| least_force(p, targets, td, natural, shortest, longest))
+}
+
+/// The grounded stance (touchdown at the apex) of duration `natural` if that is acceptable,
+/// else of the longest duration in `[t_min, natural]` at which the leg still reaches from the
+/// apex (the longer the stance, the farther the foot), or else the acceptable grounded one of
+/// the durations searched below that closest to it; `None` if no duration gives one.
+fn grounded(
+    p: &ModelParams,
+    targets: &GaitTargets,
+    td: Touchdown,
+    natural: f64,
+    t_min: f64,
+) -> Option<Stance> {
+    let at_apex = |s: &Stance| s.y_td == targets.apex_height;
+    let ok = |s: &Stance| at_apex(s) && s.acceptable(p);
+    let nominal = Stance::new(p, targets, td, natural);
+    if ok(&nominal) {
+        return Some(nominal);
+    }
+    let (mut lo, mut hi) = (t_min, natural);
+    if at_apex(&nominal) {
+        lo = natural;
+    } else if !at_apex(&Stance::new(p, targets, td, lo)) {
+        return None;
+    }
+    // Bisection for the longest stance touching down at the apex, within 1e-6 of it.
+    while hi - lo > 1e-6 * natural {
+        let mid = 0.5 * (lo + hi);
+        if at_apex(&Stance::new(p, targets, td, mid)) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    search(p, targets, td, lo, t_min, lo, ok)
+}
+
+/// Steps of the stance-time search.
+const STEPS: usize = 24;
+
+/// The stance of duration `natural` if `ok`, else the `ok` one of the durations searched in
+/// `[shortest, longest]` closest to `natural`.
+fn search(
+    p: &ModelParams,
+    targets: &GaitTargets,
+    td: Touchdown,
+    natural: f64,
+    shortest: f64,
+    longest: f64,
+    ok: impl Fn(&Stance) -> bool,
+) -> Option<Stance> {
+    let nominal = Stance::new(p, targets, td, natural);
+    if ok(&nominal) {
+        return Some(nominal);
+    }
+    let mut best_ok: Option<Stance> = None;
+    for i in 0..=STEPS {
+        let t = shortest + (longest - shortest) * i as f64 / STEPS as f64;
+        let candidate = Stance::new(p, targets, td, t);
+        if ok(&candidate)
             && !matches!(best_ok, Some(b) if (b.t - natural).abs() <= (candidate.t - natural).abs())
         {
             best_ok = Some(candidate);
         }
     }
-    best_ok.unwrap_or(best)
+    best_ok
+}
+
+/// Of the stance of duration `natural` and those searched in `[shortest, longest]`, the one
+/// needing the least peak force.
+fn least_force(
+    p: &ModelParams,
+    targets: &GaitTargets,
+    td: Touchdown,
+    natural: f64,
+    shortest: f64,
+    longest: f64,
+) -> Stance {
+    let mut best = Stance::new(p, targets, td, natural);
+    for i in 0..=STEPS {
+        let t = shortest + (longest - shortest) * i as f64 / STEPS as f64;
+        let candidate = Stance::new(p, targets, td, t);
+        if candidate.peak_force(p) < best.peak_force(p) {
+            best = candidate;
+        }
+    }
+    best
 }
 
 #[cfg(test)]
@@ -254,7 +429,7 @@ mod tests {
             apex_velocity: 1.0,
             alpha: 0.5,
         };
-        let guess = stance(&p, &targets);
+        let guess = stance_of(&p, &targets, Guess::Standard);
         assert_eq!(guess.y_td, 0.7);
         assert_eq!(guess.vy_td, 0.0);
         // Unloaded spring at touchdown: only the damper pushes as the leg shortens; no force at
@@ -272,7 +447,7 @@ mod tests {
             apex_velocity: 1.0,
             alpha: 0.5,
         };
-        let guess = stance(&ModelParams::default(), &targets);
+        let guess = stance_of(&ModelParams::default(), &targets, Guess::Standard);
         assert!(guess.y_td < 1.0 && guess.vy_td < 0.0);
         assert!((guess.vy_td * guess.vy_td - 2.0 * (1.1 - guess.y_td)).abs() < 1e-12);
     }

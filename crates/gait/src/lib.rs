@@ -42,12 +42,14 @@ mod verify;
 mod warm;
 
 pub use error::GaitError;
+pub use guess::Guess;
 pub use params::{GaitSpec, GaitTargets, Method, Model, ModelParams, Objective, Transcription, MAX_KNOTS};
 pub use program::GaitProblem;
 pub use record::{Family, KnotRecord, RawPoint, SolvedGait, Start, GROUNDED_FLIGHT_TIME};
 pub use solver::{default_coarse_knots, default_solver_options, GaitSolver};
 pub use utility::{
-    ankle_utility, best_converged, utility_percent, AaslipStart, Attempt, UtilityResult, UtilitySolver,
+    ankle_utility, best_converged, utility_percent, AaslipStart, Attempt, ModelAttempt, UtilityResult,
+    UtilitySolver, UtilityStart,
 };
 pub use verify::Verification;
 

@@ -5,8 +5,10 @@ use std::time::Instant;
 
 use nlp::{Limits, Status};
 
+use crate::guess::Guess;
 use crate::program::GaitProblem;
 use crate::record::{knot_records, KnotRecord, RawPoint, SolvedGait, Start};
+use crate::start;
 use crate::verify::verify;
 use crate::{GaitError, GaitTargets, Model, ModelParams, Objective, Transcription};
 
@@ -130,12 +132,13 @@ impl Stage {
     }
 
     /// One solve of this stage's program for the gait `params`, `targets`: from `from` mapped
-    /// into the program, or from the guess, with the settings `options` within `limits`.
+    /// into the program, or from the cold-start guess `guess`, with the settings `options`
+    /// within `limits`.
     fn attempt(
         &mut self,
         params: &ModelParams,
         targets: &GaitTargets,
-        from: Option<&SolvedGait>,
+        from: Origin<'_>,
         options: &nlp::Options,
         limits: &Limits,
     ) -> Result<SolvedGait, GaitError> {
@@ -148,12 +151,20 @@ impl Stage {
         &mut self,
         params: &ModelParams,
         targets: &GaitTargets,
-        from: Option<&SolvedGait>,
+        from: Origin<'_>,
         mu: Option<f64>,
         options: &nlp::Options,
         limits: &Limits,
     ) -> Result<SolvedGait, GaitError> {
         self.problem.set_gait(params, targets);
+        let (from, guess) = match from {
+            Origin::Warm(g) => (Some(g), None),
+            Origin::Cold(guess) => (None, Some(guess)),
+        };
+        if let Some(guess) = guess.filter(|&g| g != Guess::Standard) {
+            // (`set_gait` has set the standard guess's start.)
+            self.problem.start = start::cold_from(&self.problem.lay, &self.problem.ctx, guess);
+        }
         let mut warm = from.map(|f| self.problem.warm_start_from(f)).transpose()?;
         if let (Some(w), Some(mu)) = (warm.as_mut(), mu) {
             w.mu = Some(mu);
@@ -167,6 +178,15 @@ impl Stage {
         let start = if warm.is_some() { Start::Warm } else { Start::Cold };
         Ok(record(&mut self.problem, &sol, secs, start))
     }
+}
+
+/// Where one solve of a stage starts.
+#[derive(Clone, Copy)]
+enum Origin<'a> {
+    /// From a member of the family of cold-start guesses.
+    Cold(Guess),
+    /// From another gait, mapped into the program.
+    Warm(&'a SolvedGait),
 }
 
 /// Iterations and seconds spent by the solves of one cold solve so far.
@@ -188,6 +208,7 @@ impl Spent {
 struct Run<'a> {
     params: &'a ModelParams,
     targets: &'a GaitTargets,
+    guess: Guess,
     options: &'a nlp::Options,
     budget: Limits,
     spent: Spent,
@@ -216,7 +237,13 @@ impl Run<'_> {
         if let (Some(carry), Some(from)) = (stage.carry, previous) {
             if carry.accepts(from.status) {
                 let limits = self.limits(stage, carry.max_iter());
-                match stage.attempt(self.params, self.targets, Some(from), self.options, &limits) {
+                match stage.attempt(
+                    self.params,
+                    self.targets,
+                    Origin::Warm(from),
+                    self.options,
+                    &limits,
+                ) {
                     Ok(mut g) => {
                         self.spent.add(&g);
                         if g.is_optimal() || !carry.falls_back() {
@@ -235,7 +262,8 @@ impl Run<'_> {
             Some(g) => g,
             None => {
                 let limits = self.limits(stage, usize::MAX);
-                let g = stage.attempt(self.params, self.targets, None, self.options, &limits)?;
+                let from = Origin::Cold(self.guess);
+                let g = stage.attempt(self.params, self.targets, from, self.options, &limits)?;
                 self.spent.add(&g);
                 g
             }
@@ -406,12 +434,27 @@ impl GaitSolver {
     /// the smoothed one from its optimum: a direct interior-point solve of the `ε = 1e-6`
     /// smoothing from the guess stalls in the near-kinks of the smoothed `max`. Iterations and
     /// seconds then count both solves; a failed exact solve falls back to the direct one.
+    ///
+    /// The guess is the family's standard one ([`Guess::Standard`]); see
+    /// [`GaitSolver::solve_from_guess`] for the others.
     pub fn solve(&mut self, params: &ModelParams, targets: &GaitTargets) -> Result<SolvedGait, GaitError> {
+        self.solve_from_guess(params, targets, Guess::Standard)
+    }
+
+    /// Solve from member `guess` of the family of cold-start guesses, through the same stages as
+    /// [`GaitSolver::solve`] (each stage's direct solve starts from that guess on its mesh).
+    pub fn solve_from_guess(
+        &mut self,
+        params: &ModelParams,
+        targets: &GaitTargets,
+        guess: Guess,
+    ) -> Result<SolvedGait, GaitError> {
         params.validate()?;
         targets.validate()?;
         let mut run = Run {
             params,
             targets,
+            guess,
             options: &self.options,
             budget: Limits::of(&self.options),
             spent: Spent::default(),
@@ -438,7 +481,7 @@ impl GaitSolver {
         targets.validate()?;
         let limits = Limits::of(&self.options);
         self.own
-            .attempt(params, targets, Some(from), &self.options, &limits)
+            .attempt(params, targets, Origin::Warm(from), &self.options, &limits)
     }
 
     /// Re-solve a converged gait warm-started from itself with the tolerance tightened to `tol`
@@ -468,9 +511,14 @@ impl GaitSolver {
             max_wall_time: self.options.max_wall_time,
         };
         let mu = polish_mu(&self.options, tol);
-        let mut q =
-            self.own
-                .attempt_at_mu(&params, &targets, Some(gait), Some(mu), &self.options, &limits)?;
+        let mut q = self.own.attempt_at_mu(
+            &params,
+            &targets,
+            Origin::Warm(gait),
+            Some(mu),
+            &self.options,
+            &limits,
+        )?;
         if !q.is_optimal() {
             return Ok(None);
         }
@@ -490,10 +538,24 @@ impl GaitSolver {
         params: &ModelParams,
         targets: &GaitTargets,
     ) -> Result<Vec<KnotRecord>, GaitError> {
+        self.guess_from(params, targets, Guess::Standard)
+    }
+
+    /// The cold-start guess `guess` of the family for a gait, knot by knot, as
+    /// [`GaitSolver::guess`] gives the standard one.
+    pub fn guess_from(
+        &mut self,
+        params: &ModelParams,
+        targets: &GaitTargets,
+        guess: Guess,
+    ) -> Result<Vec<KnotRecord>, GaitError> {
         params.validate()?;
         targets.validate()?;
         let p = &mut self.own.problem;
         p.set_gait(params, targets);
+        if guess != Guess::Standard {
+            p.start = start::cold_from(&p.lay, &p.ctx, guess);
+        }
         let x = p.start.clone();
         let lay = p.lay.clone();
         let outs = p

@@ -1,8 +1,8 @@
-//! Starting points of the program: the guessed stance sampled onto the mesh (the cold start),
+//! Starting points of the program: a guessed stance sampled onto the mesh (the cold start),
 //! and the two repairs any start needs — slacks just above their terms, and the energy restated
 //! from the points — shared with the warm-start mapping.
 
-use crate::guess;
+use crate::guess::{self, Guess};
 use crate::layout::{local, Layout};
 use crate::params::limits;
 use crate::point::{out, point_outputs, Ctx, PointVars};
@@ -47,11 +47,16 @@ pub(crate) fn energy_rate(lay: &Layout, ctx: &Ctx, x: &[f64]) -> f64 {
     energy
 }
 
-/// The cold start: the guessed stance sampled at every collocation point (zero torque), its
-/// slacks [`COLD_SLACK_MARGIN`] above their terms, and the globals that make the energy and
-/// distance rows hold.
+/// The cold start from the standard guess (see [`cold_from`]).
 pub(crate) fn cold(lay: &Layout, ctx: &Ctx) -> Vec<f64> {
-    let stance = guess::stance(&ctx.params, &ctx.targets);
+    cold_from(lay, ctx, Guess::Standard)
+}
+
+/// The cold start from member `guess` of the family: its guessed stance sampled at every
+/// collocation point (zero torque), its slacks [`COLD_SLACK_MARGIN`] above their terms, and the
+/// globals that make the energy and distance rows hold.
+pub(crate) fn cold_from(lay: &Layout, ctx: &Ctx, guess: Guess) -> Vec<f64> {
+    let stance = guess::stance_of(&ctx.params, &ctx.targets, guess);
     let mut x = vec![0.0; lay.n];
     for pt in 0..lay.points {
         let (st, u) = stance.at(stance.t * lay.time_fraction(pt));
@@ -86,6 +91,7 @@ pub(crate) fn cold(lay: &Layout, ctx: &Ctx) -> Vec<f64> {
 mod tests {
     use nlp::Problem;
 
+    use crate::guess::Guess;
     use crate::program::GaitProblem;
     use crate::rows::RowKey;
     use crate::{GaitTargets, Method, Model, ModelParams, Transcription};
@@ -120,7 +126,7 @@ mod tests {
         v
     }
 
-    /// The guess meets every boundary condition and bound exactly, and roughly the dynamics: the
+    /// Every guess of the family meets every boundary condition and bound exactly, and roughly the dynamics: the
     /// root-mean-square of the defects divided by the interval length (the mismatch between the
     /// guessed and the model's accelerations, averaged over the stance) stays below 1.5 g, where
     /// stance accelerations reach 5 g. The guess is kinematic, not a solution.
@@ -131,9 +137,13 @@ mod tests {
                 method,
                 ..Transcription::default()
             };
-            for model in [Model::Aaslip, Model::Aslip] {
+            for (model, guess) in [Model::Aaslip, Model::Aslip]
+                .into_iter()
+                .flat_map(|m| Guess::ALL.map(|g| (m, g)))
+            {
                 for (params, targets) in grid() {
                     let mut p = GaitProblem::new_unchecked(model, &tr, &params, &targets);
+                    p.start = super::cold_from(&p.lay, &p.ctx, guess);
                     let (n, m) = (p.num_variables(), p.num_constraints());
                     let mut x = vec![0.0; n];
                     p.initial_point(&mut x);
@@ -142,7 +152,7 @@ mod tests {
                     p.bounds(&mut xl, &mut xu, &mut gl, &mut gu);
                     let mut g = vec![0.0; m];
                     p.constraints(&x, &mut g).unwrap();
-                    let what = format!("{model:?} {method:?} {params:?} {targets:?}");
+                    let what = format!("{model:?} {guess} {method:?} {params:?} {targets:?}");
                     for i in 0..n {
                         assert!(
                             xl[i] <= x[i] && x[i] <= xu[i],

@@ -1,23 +1,81 @@
-//! The ankle utility `U = 100 (CoT_ASLIP − CoT_AASLIP) / CoT_ASLIP`, computed honestly: the
-//! ASLIP first, then the AASLIP from several starts (cold, and warm from the ASLIP optimum, where
-//! `τ ≡ 0` is feasible), keeping the best. The converged solves are polished (see
+//! The ankle utility `U = 100 (CoT_ASLIP − CoT_AASLIP) / CoT_ASLIP`, computed honestly: each
+//! model from every member of the family of cold guesses ([`Guess`]), the AASLIP also from the
+//! best ASLIP (where `τ ≡ 0` is feasible) and the ASLIP from the best AASLIP (its torque
+//! dropped), keeping each model's best. The converged solves are polished (see
 //! [`GaitSolver::polish`]) to a common tolerance, so that the CoTs are compared at the same,
 //! tight accuracy.
 
 use serde::{Deserialize, Serialize};
 
-use crate::{GaitError, GaitSolver, GaitTargets, Model, ModelParams, SolvedGait, Transcription};
+use crate::{
+    Family, GaitError, GaitSolver, GaitTargets, Guess, Model, ModelParams, SolvedGait, Transcription,
+};
 
 /// Where an AASLIP solve started.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum AaslipStart {
-    /// The cold-start guess built from the targets.
+    /// A cold-start guess built from the targets (which one: [`UtilityResult::aaslip_guess`]).
     Cold,
-    /// The ASLIP optimum of the same gait, with zero ankle torque.
+    /// The best ASLIP solve of the same gait, with zero ankle torque.
     FromAslip,
     /// A neighbouring gait's AASLIP optimum.
     FromNeighbour,
+}
+
+/// Where a solve of either model in a utility computation started.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum UtilityStart {
+    /// A member of the family of cold-start guesses.
+    Cold,
+    /// The best ASLIP solve of the same gait, with zero ankle torque (AASLIP solves).
+    FromAslip,
+    /// The best AASLIP solve of the same gait, its torque dropped (ASLIP solves).
+    FromAaslip,
+    /// A neighbouring gait's optimum of the same model.
+    FromNeighbour,
+}
+
+impl UtilityStart {
+    /// The word used in outputs (`"cold"`, `"from-aslip"`, `"from-aaslip"`, `"from-neighbour"`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            UtilityStart::Cold => "cold",
+            UtilityStart::FromAslip => "from-aslip",
+            UtilityStart::FromAaslip => "from-aaslip",
+            UtilityStart::FromNeighbour => "from-neighbour",
+        }
+    }
+}
+
+impl std::fmt::Display for UtilityStart {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// One solve, of either model, of a utility computation (after polishing, if it was polished).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModelAttempt {
+    /// Which model.
+    pub model: Model,
+    /// Where it started.
+    pub start: UtilityStart,
+    /// The cold guess it started from (`None` for a warm start).
+    pub guess: Option<Guess>,
+    /// The family of the gait it found, from the solution itself (`None` unless converged).
+    pub family: Option<Family>,
+    /// How it ended.
+    pub status: nlp::Status,
+    /// Its cost of transport.
+    pub cot: f64,
+    /// Solver iterations (with its polish, if polished).
+    pub iterations: usize,
+    /// Seconds in the solver (with its polish, if polished).
+    pub solve_seconds: f64,
+    /// Whether it was polished.
+    pub polished: bool,
 }
 
 /// One AASLIP solve of a utility computation.
@@ -38,7 +96,7 @@ pub struct Attempt {
 /// The ankle utility of one gait.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct UtilityResult {
-    /// The ASLIP optimum.
+    /// The kept ASLIP solve, by [`best_converged`] over the ASLIP solves in the order tried.
     pub aslip: SolvedGait,
     /// The kept AASLIP solve, by [`best_converged`] over the attempts in the order tried: the
     /// converged one of least CoT, or the first attempt if none converged.
@@ -48,7 +106,7 @@ pub struct UtilityResult {
     pub utility_percent: Option<f64>,
     /// Which start gave `aaslip`.
     pub aaslip_start: AaslipStart,
-    /// CoT of the AASLIP from the cold guess (absent if not tried or not converged).
+    /// Least CoT of the AASLIP from the cold guesses (absent if none was tried or converged).
     pub aaslip_cold_cot: Option<f64>,
     /// CoT of the AASLIP warm-started from the ASLIP optimum (absent if not tried or not
     /// converged).
@@ -57,6 +115,16 @@ pub struct UtilityResult {
     pub aaslip_neighbour_cot: Option<f64>,
     /// Every AASLIP solve made, in order.
     pub attempts: Vec<Attempt>,
+    /// Which start gave `aslip`.
+    pub aslip_start: UtilityStart,
+    /// The cold guess that gave `aslip` (`None` if a warm start did).
+    pub aslip_guess: Option<Guess>,
+    /// The cold guess that gave `aaslip` (`None` if a warm start did).
+    pub aaslip_guess: Option<Guess>,
+    /// Every solve of both models, in the order made: the ASLIP from the neighbour and from each
+    /// distinct guess ([`Guess::distinct`]), the AASLIP likewise and from the best ASLIP, then
+    /// the ASLIP from the best AASLIP.
+    pub all_attempts: Vec<ModelAttempt>,
     /// Tolerance all the compared solves were polished to: 1e-10, or 1e-9 if one of them cannot
     /// reach 1e-10 (absent if polishing failed and the solver's own tolerance applies).
     pub polish_tol: Option<f64>,
@@ -134,107 +202,203 @@ impl UtilitySolver {
         &mut self.aaslip
     }
 
-    /// The utility of the gait `params`, `targets`. With `neighbour` (a utility result of the
-    /// same transcription at nearby values), the ASLIP starts from the neighbour's ASLIP and the
-    /// AASLIP from the neighbour's AASLIP instead of cold (falling back to cold solves if those
-    /// fail); the AASLIP is always also started from this gait's ASLIP optimum.
+    /// The utility of the gait `params`, `targets`: each model solved from every distinct member
+    /// of the family of cold guesses ([`Guess::distinct`]), the AASLIP also from the best ASLIP
+    /// (with `τ = 0`) and the ASLIP from the best AASLIP (its torque dropped); with `neighbour`
+    /// (a utility result of the same transcription at nearby values), each model also from the
+    /// neighbour's, first. Every converged solve is polished to a common tolerance, and each
+    /// model keeps its best by [`best_converged`] in the order tried, so adding a start can only
+    /// lower a kept CoT.
     pub fn compute(
         &mut self,
         params: &ModelParams,
         targets: &GaitTargets,
         neighbour: Option<&UtilityResult>,
     ) -> Result<UtilityResult, GaitError> {
-        let mut aslip = match neighbour {
-            Some(n) => self.aslip.solve_warm(params, targets, &n.aslip)?,
-            None => self.aslip.solve(params, targets)?,
-        };
-        if !aslip.is_optimal() && neighbour.is_some() {
-            aslip = self.aslip.solve(params, targets)?;
+        params.validate()?;
+        targets.validate()?;
+        let guesses = Guess::distinct(params, targets);
+        let mut aslip: Vec<Candidate> = Vec::new();
+        if let Some(n) = neighbour {
+            let g = self.aslip.solve_warm(params, targets, &n.aslip)?;
+            aslip.push(Candidate::neighbour(g));
+        }
+        for &guess in &guesses {
+            let g = self.aslip.solve_from_guess(params, targets, guess)?;
+            aslip.push(Candidate::new(UtilityStart::Cold, Some(guess), g));
         }
 
-        let mut results: Vec<(AaslipStart, SolvedGait)> = Vec::new();
-        match neighbour {
-            Some(n) => results.push((
-                AaslipStart::FromNeighbour,
-                self.aaslip.solve_warm(params, targets, &n.aaslip)?,
-            )),
-            None => results.push((AaslipStart::Cold, self.aaslip.solve(params, targets)?)),
+        let mut aaslip: Vec<Candidate> = Vec::new();
+        if let Some(n) = neighbour {
+            let g = self.aaslip.solve_warm(params, targets, &n.aaslip)?;
+            aaslip.push(Candidate::neighbour(g));
         }
-        if aslip.is_optimal() {
-            results.push((
-                AaslipStart::FromAslip,
-                self.aaslip.solve_warm(params, targets, &aslip)?,
-            ));
+        for &guess in &guesses {
+            let g = self.aaslip.solve_from_guess(params, targets, guess)?;
+            aaslip.push(Candidate::new(UtilityStart::Cold, Some(guess), g));
         }
-        if !results.iter().any(|(_, g)| g.is_optimal()) && neighbour.is_some() {
-            results.push((AaslipStart::Cold, self.aaslip.solve(params, targets)?));
+        for from in cross_starts(&aslip) {
+            let g = self.aaslip.solve_warm(params, targets, &aslip[from].gait)?;
+            let mut c = Candidate::new(UtilityStart::FromAslip, None, g);
+            c.from_neighbour = aslip[from].from_neighbour;
+            aaslip.push(c);
+        }
+        for from in cross_starts(&aaslip) {
+            let g = self.aslip.solve_warm(params, targets, &aaslip[from].gait)?;
+            let mut c = Candidate::new(UtilityStart::FromAaslip, None, g);
+            c.from_neighbour = aaslip[from].from_neighbour;
+            aslip.push(c);
         }
 
-        // Compare at a common accuracy: polish the ASLIP and every converged AASLIP at the
+        // Compare at a common accuracy: polish every converged solve of both models at the
         // tightest tolerance all of them reach.
         let mut polish_tol = None;
-        for tol in POLISH_TOLS {
-            let Some(a) = self.aslip.polish(&aslip, tol)? else {
-                continue;
-            };
-            let mut polished = Vec::with_capacity(results.len());
-            let mut all = true;
-            for (s, g) in &results {
-                if g.is_optimal() {
-                    match self.aaslip.polish(g, tol)? {
-                        Some(q) => polished.push((*s, q)),
-                        None => {
-                            all = false;
-                            break;
+        'tols: for tol in POLISH_TOLS {
+            let (mut pa, mut pb) = (Vec::new(), Vec::new());
+            for (solver, list, out) in [
+                (&mut self.aslip, &aslip, &mut pa),
+                (&mut self.aaslip, &aaslip, &mut pb),
+            ] {
+                for c in list.iter() {
+                    let gait = if c.gait.is_optimal() {
+                        match solver.polish(&c.gait, tol)? {
+                            Some(q) => q,
+                            None => continue 'tols,
                         }
-                    }
-                } else {
-                    polished.push((*s, g.clone()));
+                    } else {
+                        c.gait.clone()
+                    };
+                    out.push(Candidate { gait, ..*c });
                 }
             }
-            if all {
-                aslip = a;
-                results = polished;
-                polish_tol = Some(tol);
-                break;
-            }
+            aslip = pa;
+            aaslip = pb;
+            polish_tol = Some(tol);
+            break;
         }
-        let attempts: Vec<Attempt> = results
+
+        let all_attempts: Vec<ModelAttempt> = aslip.iter().chain(&aaslip).map(Candidate::attempt).collect();
+        let attempts: Vec<Attempt> = aaslip
             .iter()
-            .map(|(s, g)| Attempt {
-                start: *s,
-                status: g.status,
-                cot: g.cot,
-                iterations: g.iterations,
-                solve_seconds: g.solve_seconds,
+            .map(|c| Attempt {
+                start: c.aaslip_start(),
+                status: c.gait.status,
+                cot: c.gait.cot,
+                iterations: c.gait.iterations,
+                solve_seconds: c.gait.solve_seconds,
             })
             .collect();
-        let cot_of = |start: AaslipStart| {
-            results
+        let least = |start: UtilityStart| {
+            aaslip
                 .iter()
-                .find_map(|(s, g)| if *s == start { g.converged_cot() } else { None })
+                .filter(|c| c.start == start)
+                .filter_map(|c| c.gait.converged_cot())
+                .reduce(f64::min)
         };
         let (aaslip_cold_cot, aaslip_warm_cot, aaslip_neighbour_cot) = (
-            cot_of(AaslipStart::Cold),
-            cot_of(AaslipStart::FromAslip),
-            cot_of(AaslipStart::FromNeighbour),
+            least(UtilityStart::Cold),
+            least(UtilityStart::FromAslip),
+            least(UtilityStart::FromNeighbour),
         );
-        // (`results` holds at least the first attempt.)
-        let best = best_converged(results.iter().map(|(_, g)| g)).unwrap_or(0);
-        let (aaslip_start, aaslip) = results.swap_remove(best);
-        let utility_percent = utility_percent(aslip.converged_cot(), aaslip.converged_cot());
+        // (Each list holds at least one solve: `Guess::distinct` is never empty.)
+        let take = |mut list: Vec<Candidate>| -> Result<Candidate, GaitError> {
+            match best_converged(list.iter().map(|c| &c.gait)) {
+                Some(i) => Ok(list.swap_remove(i)),
+                None => Err(GaitError::InvalidParameter {
+                    name: "guesses",
+                    value: 0.0,
+                    allowed: "at least one guess",
+                }),
+            }
+        };
+        let (a, b) = (take(aslip)?, take(aaslip)?);
+        let utility_percent = utility_percent(a.gait.converged_cot(), b.gait.converged_cot());
         Ok(UtilityResult {
-            aslip,
-            aaslip,
+            aaslip_start: b.aaslip_start(),
+            aslip_start: a.start,
+            aslip_guess: a.guess,
+            aaslip_guess: b.guess,
+            aslip: a.gait,
+            aaslip: b.gait,
             utility_percent,
-            aaslip_start,
             aaslip_cold_cot,
             aaslip_warm_cot,
             aaslip_neighbour_cot,
             attempts,
+            all_attempts,
             polish_tol,
         })
     }
+}
+
+/// One solve of a utility computation, with where it started.
+struct Candidate {
+    start: UtilityStart,
+    guess: Option<Guess>,
+    /// Whether a neighbour's optimum started it, or the solve that started it.
+    from_neighbour: bool,
+    gait: SolvedGait,
+}
+
+impl Candidate {
+    fn new(start: UtilityStart, guess: Option<Guess>, gait: SolvedGait) -> Self {
+        Self {
+            start,
+            guess,
+            from_neighbour: false,
+            gait,
+        }
+    }
+
+    fn neighbour(gait: SolvedGait) -> Self {
+        Self {
+            from_neighbour: true,
+            ..Self::new(UtilityStart::FromNeighbour, None, gait)
+        }
+    }
+
+    fn attempt(&self) -> ModelAttempt {
+        let g = &self.gait;
+        ModelAttempt {
+            model: g.model,
+            start: self.start,
+            guess: self.guess,
+            family: g.converged_cot().map(|_| g.family()),
+            status: g.status,
+            cot: g.cot,
+            iterations: g.iterations,
+            solve_seconds: g.solve_seconds,
+            polished: g.polished,
+        }
+    }
+
+    /// The start in the AASLIP's own words (an AASLIP solve never starts from an AASLIP).
+    fn aaslip_start(&self) -> AaslipStart {
+        match self.start {
+            UtilityStart::Cold | UtilityStart::FromAaslip => AaslipStart::Cold,
+            UtilityStart::FromAslip => AaslipStart::FromAslip,
+            UtilityStart::FromNeighbour => AaslipStart::FromNeighbour,
+        }
+    }
+}
+
+/// The solves of one model that start the other model: the best converged one owing nothing to
+/// a neighbour, and the best converged one of all if that is another. The first is the start a
+/// computation without the neighbour makes too, so a neighbour only adds starts: it can never
+/// make a kept optimum worse.
+fn cross_starts(list: &[Candidate]) -> Vec<usize> {
+    let best = |own: bool| -> Option<usize> {
+        let idx: Vec<usize> = (0..list.len())
+            .filter(|&i| !(own && list[i].from_neighbour))
+            .collect();
+        let i = idx[best_converged(idx.iter().map(|&i| &list[i].gait))?];
+        list[i].gait.converged_cot().map(|_| i)
+    };
+    let mut out: Vec<usize> = best(true).into_iter().collect();
+    if let Some(i) = best(false).filter(|i| !out.contains(i)) {
+        out.push(i);
+    }
+    out
 }
 
 /// The ankle utility of one gait with default solver settings.
@@ -303,6 +467,10 @@ mod tests {
             aaslip_warm_cot: None,
             aaslip_neighbour_cot: None,
             attempts: Vec::new(),
+            aslip_start: UtilityStart::Cold,
+            aslip_guess: Some(Guess::Standard),
+            aaslip_guess: Some(Guess::Standard),
+            all_attempts: Vec::new(),
             polish_tol: None,
         };
         let ok = |c| gait(c, nlp::Status::Optimal);
@@ -317,8 +485,8 @@ mod tests {
         }
     }
 
-    /// When no AASLIP solve converges, the utility keeps the first attempt (the cold one), not
-    /// the last (the one from the ASLIP optimum).
+    /// When no AASLIP solve converges, the utility keeps the first attempt (the standard cold
+    /// guess), not a later one (another guess, or the one from the ASLIP optimum).
     #[test]
     fn nothing_converged_keeps_the_first_attempt() {
         let mut u = UtilitySolver::new(&Transcription::default(), crate::default_solver_options()).unwrap();
@@ -332,15 +500,22 @@ mod tests {
             .unwrap();
         assert!(r.aslip.is_optimal());
         let starts: Vec<AaslipStart> = r.attempts.iter().map(|a| a.start).collect();
-        assert_eq!(starts, [AaslipStart::Cold, AaslipStart::FromAslip]);
+        let guesses = Guess::distinct(&ModelParams::default(), &GaitTargets::default());
+        let mut want = vec![AaslipStart::Cold; guesses.len()];
+        want.push(AaslipStart::FromAslip);
+        assert_eq!(starts, want);
         assert!(r.attempts.iter().all(|a| a.status == nlp::Status::IterationLimit));
         assert_eq!(r.aaslip_start, AaslipStart::Cold);
+        assert_eq!(r.aaslip_guess, Some(Guess::Standard));
+        // No AASLIP converged, so the ASLIP is not tried from one.
+        assert!(r.all_attempts.iter().all(|a| a.start != UtilityStart::FromAaslip));
         assert_eq!(r.aaslip.start, crate::Start::Cold);
         assert_eq!(r.utility_percent, None);
     }
 
-    /// With a neighbour, when no AASLIP solve converges (from the neighbour, from the ASLIP
-    /// optimum, nor the cold fallback), the utility keeps the first attempt: the neighbour's.
+    /// With a neighbour, when no AASLIP solve converges (from the neighbour, from the cold
+    /// guesses, nor from the ASLIP optimum), the utility keeps the first attempt: the
+    /// neighbour's.
     #[test]
     fn nothing_converged_from_a_neighbour_keeps_the_first_attempt() {
         let mut u = UtilitySolver::new(&Transcription::default(), crate::default_solver_options()).unwrap();
@@ -361,14 +536,15 @@ mod tests {
             .unwrap();
         assert!(r.aslip.is_optimal());
         let starts: Vec<AaslipStart> = r.attempts.iter().map(|a| a.start).collect();
-        assert_eq!(
-            starts,
-            [
-                AaslipStart::FromNeighbour,
-                AaslipStart::FromAslip,
-                AaslipStart::Cold
-            ]
-        );
+        let guesses = Guess::distinct(&params, &GaitTargets::default());
+        let mut want = vec![AaslipStart::FromNeighbour];
+        want.extend(vec![AaslipStart::Cold; guesses.len()]);
+        // From the best ASLIP of the cold guesses, and from the best of all if that is the one
+        // from the neighbour.
+        let from_aslip = starts.len() - want.len();
+        assert!((1..=2).contains(&from_aslip), "{starts:?}");
+        want.extend(vec![AaslipStart::FromAslip; from_aslip]);
+        assert_eq!(starts, want);
         assert!(r.attempts.iter().all(|a| a.status == nlp::Status::IterationLimit));
         assert_eq!(r.aaslip_start, AaslipStart::FromNeighbour);
         assert_eq!(r.aaslip.start, crate::Start::Warm);

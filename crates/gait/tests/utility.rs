@@ -7,8 +7,11 @@ mod common;
 use common::{rel, targets};
 use gait::{ModelParams, Transcription, UtilitySolver};
 
-/// The reference rows of the formulation (nominal parameters, N = 30): both CoTs to 1e-5
-/// relative, the utility to the table's two decimals.
+/// The reference rows of the formulation (nominal parameters, N = 30): each of the table's
+/// optima is found (a converged solve of each model has the table's CoT to 1e-5 relative), and
+/// the kept one is no worse. Where both kept optima are the table's, the utility is the
+/// table's to two decimals. At h = 0.95, α = 0 the table's are the aerial optima; the grounded
+/// guess finds a better, grounded ASLIP optimum (issue 10), so there the kept ones differ.
 #[test]
 fn reference_rows() {
     let rows = [
@@ -29,19 +32,25 @@ fn reference_rows() {
         );
         // The table's CoTs are rounded to six decimals: half a unit of the last place on top of
         // the 1e-5 relative agreement.
-        let tol = |c: f64| 1e-5 * c + 5e-7;
-        assert!(
-            (r.aslip.cot - cot_aslip).abs() <= tol(cot_aslip),
-            "h = {h}: ASLIP CoT {}",
-            r.aslip.cot
-        );
-        assert!(
-            (r.aaslip.cot - cot_aaslip).abs() <= tol(cot_aaslip),
-            "h = {h}: AASLIP CoT {}",
-            r.aaslip.cot
-        );
-        let got = r.utility_percent.unwrap();
-        assert!((got - util).abs() <= 0.005 + 1e-9, "h = {h}: U = {got}");
+        let near = |a: f64, c: f64| (a - c).abs() <= 1e-5 * c + 5e-7;
+        let mut table_kept = true;
+        for (model, kept, table) in [
+            (gait::Model::Aslip, &r.aslip, cot_aslip),
+            (gait::Model::Aaslip, &r.aaslip, cot_aaslip),
+        ] {
+            let found = r
+                .all_attempts
+                .iter()
+                .any(|a| a.model == model && a.family.is_some() && near(a.cot, table));
+            assert!(found, "h = {h}: no {model} optimum at {table}");
+            assert!(kept.cot <= table + 5e-7, "h = {h}: {model} CoT {}", kept.cot);
+            table_kept &= near(kept.cot, table);
+        }
+        assert_eq!(table_kept, h != 0.95, "h = {h}");
+        if table_kept {
+            let got = r.utility_percent.unwrap();
+            assert!((got - util).abs() <= 0.005 + 1e-9, "h = {h}: U = {got}");
+        }
     }
 }
 
@@ -77,7 +86,8 @@ fn utility_from_a_neighbour() {
     let warm = u.compute(&p, &next, Some(&first)).unwrap();
     let cold = u.compute(&p, &next, None).unwrap();
     assert!(warm.is_optimal() && cold.is_optimal());
-    assert!(warm.aaslip_neighbour_cot.is_some() && warm.aaslip_cold_cot.is_none());
+    assert!(warm.aaslip_neighbour_cot.is_some() && warm.aaslip_cold_cot.is_some());
+    assert!(cold.aaslip_neighbour_cot.is_none());
     assert!(cold.aaslip_cold_cot.is_some() && cold.aaslip_warm_cot.is_some());
     assert!(rel(warm.aslip.cot, cold.aslip.cot) < 1e-7);
     assert!(rel(warm.aaslip.cot, cold.aaslip.cot) < 1e-7);
