@@ -4,7 +4,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use gait::{GaitSolver, SolvedGait, UtilityResult, UtilitySolver};
+use gait::{GaitSolver, Guess, SolvedGait, UtilityResult, UtilitySolver};
 use serde_json::{json, Value};
 
 use crate::error::{CliError, EXIT_FAILED, EXIT_OK};
@@ -59,6 +59,10 @@ pub struct SolveArgs {
     /// Also write the result to FILE.json (the JSON object) or FILE.csv (one row per knot)
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
+    /// Solve from every distinct cold guess (standard, grounded, aerial) and keep the best,
+    /// instead of from the standard guess only
+    #[arg(long)]
+    pub all_guesses: bool,
 }
 
 /// `aaslip utility`: ASLIP and AASLIP optima and the ankle utility.
@@ -93,11 +97,16 @@ pub fn settings_json(
     s
 }
 
-/// A solved gait as JSON, without the raw optimizer point.
-pub fn gait_json(g: &SolvedGait) -> Value {
+/// A solved gait as JSON, without the raw optimizer point, with its `family` (from the
+/// solution) and, if a cold guess started it, that `guess`.
+pub fn gait_json(g: &SolvedGait, guess: Option<Guess>) -> Value {
     let mut v = serde_json::to_value(g).unwrap_or(Value::Null);
     if let Value::Object(map) = &mut v {
         map.remove("raw");
+        map.insert("family".into(), json!(g.family()));
+        if let Some(guess) = guess {
+            map.insert("guess".into(), json!(guess));
+        }
     }
     v
 }
@@ -205,6 +214,7 @@ pub fn gait_summary(g: &SolvedGait) -> String {
         tr.objective.as_str()
     );
     let _ = writeln!(s, "  status             {}", g.status);
+    let _ = writeln!(s, "  family             {}", g.family());
     let _ = writeln!(s, "  cost of transport  {:.6}", g.cot);
     let _ = writeln!(s, "  energy             {:.6}", g.energy);
     let _ = writeln!(s, "  distance           {:.6}", g.distance);
@@ -251,10 +261,41 @@ pub fn run_solve(args: &SolveArgs) -> Result<u8, CliError> {
     if coarse != gait::default_coarse_knots(args.gait.knots) {
         solver.set_continuation(coarse).map_err(gait_error)?;
     }
-    let g = solver
-        .solve(&args.gait.params(), &args.gait.targets())
-        .map_err(gait_error)?;
-    let mut v = gait_json(&g);
+    let (params, targets) = (args.gait.params(), args.gait.targets());
+    let guesses = if args.all_guesses {
+        Guess::distinct(&params, &targets)
+    } else {
+        vec![Guess::Standard]
+    };
+    let mut tried = Vec::with_capacity(guesses.len());
+    for &guess in &guesses {
+        let g = solver
+            .solve_from_guess(&params, &targets, guess)
+            .map_err(gait_error)?;
+        tried.push((guess, g));
+    }
+    // (`guesses` is never empty.)
+    let best = gait::best_converged(tried.iter().map(|(_, g)| g)).unwrap_or(0);
+    let guess = tried.get(best).map_or(Guess::Standard, |(g, _)| *g);
+    let summary: Vec<Value> = tried
+        .iter()
+        .map(|(guess, g)| {
+            json!({
+                "guess": guess,
+                "status": g.status,
+                "cot": g.cot,
+                "family": g.converged_cot().map(|_| g.family()),
+                "iterations": g.iterations,
+            })
+        })
+        .collect();
+    let Some((_, g)) = (best < tried.len()).then(|| tried.swap_remove(best)) else {
+        return Err(CliError::bad_input("no guess to solve from".to_string()));
+    };
+    let mut v = gait_json(&g, Some(guess));
+    if args.all_guesses {
+        v["guesses"] = json!(summary);
+    }
     tool_fields(&mut v, settings.clone());
     let text = serde_json::to_string_pretty(&v).unwrap_or_default();
     if let (Some(path), Some(kind)) = (&args.out, kind) {
@@ -268,6 +309,27 @@ pub fn run_solve(args: &SolveArgs) -> Result<u8, CliError> {
     } else {
         print!("{}", settings_line("solve", &args.gait));
         print!("{}", gait_summary(&g));
+        if args.all_guesses {
+            let each: Vec<String> = summary
+                .iter()
+                .map(|t| {
+                    let cot = t["cot"].as_f64().filter(|_| t["family"].is_string());
+                    format!(
+                        "{} {}",
+                        t["guess"].as_str().unwrap_or_default(),
+                        cot.map_or_else(
+                            || t["status"].as_str().unwrap_or_default().to_string(),
+                            |c| format!("{c:.6}")
+                        )
+                    )
+                })
+                .collect();
+            println!(
+                "kept the {guess} guess's optimum, a {} gait (CoT by guess: {})",
+                g.family(),
+                each.join(", ")
+            );
+        }
     }
     if g.is_optimal() {
         Ok(EXIT_OK)
@@ -287,14 +349,18 @@ pub fn run_solve(args: &SolveArgs) -> Result<u8, CliError> {
 /// The utility result as JSON (gaits without raw points).
 pub fn utility_json(u: &UtilityResult) -> Value {
     json!({
-        "aslip": gait_json(&u.aslip),
-        "aaslip": gait_json(&u.aaslip),
+        "aslip": gait_json(&u.aslip, u.aslip_guess),
+        "aaslip": gait_json(&u.aaslip, u.aaslip_guess),
         "utility_percent": u.utility_percent,
         "aaslip_start": u.aaslip_start,
         "aaslip_cold_cot": u.aaslip_cold_cot,
         "aaslip_warm_cot": u.aaslip_warm_cot,
         "aaslip_neighbour_cot": u.aaslip_neighbour_cot,
         "attempts": u.attempts,
+        "aslip_start": u.aslip_start,
+        "aslip_guess": u.aslip_guess,
+        "aaslip_guess": u.aaslip_guess,
+        "all_attempts": u.all_attempts,
         "polish_tol": u.polish_tol,
     })
 }
@@ -324,13 +390,31 @@ pub fn run_utility(args: &UtilityArgs) -> Result<u8, CliError> {
         let start = serde_json::to_value(u.aaslip_start)
             .ok()
             .and_then(|v| v.as_str().map(String::from));
+        let from = |start: &str, guess: Option<Guess>| match guess {
+            Some(g) => format!("the {g} guess"),
+            None => format!("the {start} start"),
+        };
         println!(
-            "ankle utility: {} % (AASLIP kept from the {} start; cold CoT {}, warm-from-ASLIP CoT {})",
+            "ankle utility: {} % (ASLIP kept from {}, AASLIP from {}; AASLIP cold CoT {}, warm-from-ASLIP CoT {})",
             fmt_opt(u.utility_percent, 3),
-            start.unwrap_or_default(),
+            from(u.aslip_start.as_str(), u.aslip_guess),
+            from(&start.unwrap_or_default(), u.aaslip_guess),
             fmt_opt(u.aaslip_cold_cot, 6),
             fmt_opt(u.aaslip_warm_cot, 6)
         );
+        let optima: Vec<String> = u
+            .all_attempts
+            .iter()
+            .map(|a| {
+                let what = match a.family {
+                    Some(f) => format!("{:.6} {f}", a.cot),
+                    None => a.status.to_string(),
+                };
+                let from = a.guess.map_or_else(|| a.start.to_string(), |g| g.to_string());
+                format!("{} {from} {what}", a.model)
+            })
+            .collect();
+        println!("solves: {}", optima.join("; "));
     }
     if let Some(util) = u.utility_percent {
         if util < -1e-6 {
