@@ -342,6 +342,70 @@ fn utility_json() {
     assert!(v["aaslip_start"].is_string());
 }
 
+/// `solve` starts from the standard guess; `--all-guesses` tries every distinct guess and keeps
+/// the best: at h = 0.95, α = 0 the grounded guess's grounded ASLIP optimum, below the standard
+/// guess's. Every gait object names its family; the utility records every solve of both models.
+#[test]
+fn solve_all_guesses_keeps_the_best_and_names_it() {
+    let base = [
+        "solve",
+        "--model",
+        "aslip",
+        "--apex-height",
+        "0.95",
+        "--alpha",
+        "0",
+        "--json",
+    ];
+    let o = run(&base);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let one = json(&o);
+    assert_eq!(one["guess"], "standard");
+    assert!(one["family"].is_string());
+    assert!(one.get("guesses").is_none());
+    let o = run(&[&base[..], &["--all-guesses"]].concat());
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let all = json(&o);
+    let tried = all["guesses"].as_array().unwrap();
+    let words: Vec<&str> = tried.iter().map(|t| t["guess"].as_str().unwrap()).collect();
+    assert_eq!(words, ["standard", "grounded", "aerial"]);
+    let least = tried
+        .iter()
+        .filter(|t| t["family"].is_string())
+        .map(|t| t["cot"].as_f64().unwrap())
+        .fold(f64::INFINITY, f64::min);
+    assert_eq!(all["cot"].as_f64().unwrap(), least);
+    assert!(all["cot"].as_f64().unwrap() < one["cot"].as_f64().unwrap());
+    assert_eq!(all["guess"], "grounded");
+    assert_eq!(all["family"], "grounded");
+    let o = run(&[
+        "solve",
+        "--model",
+        "aslip",
+        "--apex-height",
+        "0.95",
+        "--alpha",
+        "0",
+        "--all-guesses",
+    ]);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("kept the grounded guess's optimum, a grounded gait"));
+
+    let o = run(&["utility", "--apex-height", "0.95", "--alpha", "0", "--json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let u = json(&o);
+    assert_eq!(u["aslip_guess"], "grounded");
+    assert_eq!(u["aslip"]["guess"], "grounded");
+    assert_eq!(u["aslip"]["family"], "grounded");
+    assert!(u["aaslip"]["family"].is_string());
+    let solves = u["all_attempts"].as_array().unwrap();
+    for model in ["aslip", "aaslip"] {
+        assert!(
+            solves.iter().filter(|a| a["model"] == model).count() >= 4,
+            "{model}"
+        );
+    }
+}
+
 /// Fine meshes are solved by continuation from a coarse one unless told otherwise, and the
 /// record says so.
 #[test]
