@@ -4,7 +4,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use gait::{GaitSolver, Guess, SolvedGait, UtilityResult, UtilitySolver};
+use gait::{GaitSolver, Guess, SolvedGait, UtilityResult, UtilitySolver, UtilityStart};
 use serde_json::{json, Value};
 
 use crate::error::{CliError, EXIT_FAILED, EXIT_OK};
@@ -397,7 +397,7 @@ pub fn run_utility(args: &UtilityArgs) -> Result<u8, CliError> {
         println!(
             "ankle utility: {} % (ASLIP kept from {}, AASLIP from {}; AASLIP cold CoT {}, warm-from-ASLIP CoT {})",
             fmt_opt(u.utility_percent, 3),
-            from(u.aslip_start.as_str(), u.aslip_guess),
+            from(u.aslip_start.map_or("unrecorded", UtilityStart::as_str), u.aslip_guess),
             from(&start.unwrap_or_default(), u.aaslip_guess),
             fmt_opt(u.aaslip_cold_cot, 6),
             fmt_opt(u.aaslip_warm_cot, 6)

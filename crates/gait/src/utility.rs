@@ -115,15 +115,21 @@ pub struct UtilityResult {
     pub aaslip_neighbour_cot: Option<f64>,
     /// Every AASLIP solve made, in order.
     pub attempts: Vec<Attempt>,
-    /// Which start gave `aslip`.
-    pub aslip_start: UtilityStart,
-    /// The cold guess that gave `aslip` (`None` if a warm start did).
+    /// Which start gave `aslip` (`None` only in a result stored before it was recorded).
+    #[serde(default)]
+    pub aslip_start: Option<UtilityStart>,
+    /// The cold guess that gave `aslip` (`None` if a warm start did, or in a result stored
+    /// before it was recorded).
+    #[serde(default)]
     pub aslip_guess: Option<Guess>,
-    /// The cold guess that gave `aaslip` (`None` if a warm start did).
+    /// The cold guess that gave `aaslip` (`None` if a warm start did, or in a result stored
+    /// before it was recorded).
+    #[serde(default)]
     pub aaslip_guess: Option<Guess>,
     /// Every solve of both models, in the order made: the ASLIP from the neighbour and from each
     /// distinct guess ([`Guess::distinct`]), the AASLIP likewise and from the best ASLIP, then
-    /// the ASLIP from the best AASLIP.
+    /// the ASLIP from the best AASLIP (empty in a result stored before it was recorded).
+    #[serde(default)]
     pub all_attempts: Vec<ModelAttempt>,
     /// Tolerance all the compared solves were polished to: 1e-10, or 1e-9 if one of them cannot
     /// reach 1e-10 (absent if polishing failed and the solver's own tolerance applies).
@@ -315,7 +321,7 @@ impl UtilitySolver {
         let utility_percent = utility_percent(a.gait.converged_cot(), b.gait.converged_cot());
         Ok(UtilityResult {
             aaslip_start: b.aaslip_start(),
-            aslip_start: a.start,
+            aslip_start: Some(a.start),
             aslip_guess: a.guess,
             aaslip_guess: b.guess,
             aslip: a.gait,
@@ -467,7 +473,7 @@ mod tests {
             aaslip_warm_cot: None,
             aaslip_neighbour_cot: None,
             attempts: Vec::new(),
-            aslip_start: UtilityStart::Cold,
+            aslip_start: Some(UtilityStart::Cold),
             aslip_guess: Some(Guess::Standard),
             aaslip_guess: Some(Guess::Standard),
             all_attempts: Vec::new(),
@@ -483,6 +489,36 @@ mod tests {
                 assert_eq!(r.utility_percent, None);
             }
         }
+    }
+
+    /// A result stored before the guess family (without its fields) still reads, the new fields
+    /// empty.
+    #[test]
+    fn a_result_stored_before_the_family_reads() {
+        let ok = gait(0.05, nlp::Status::Optimal);
+        let r = UtilityResult {
+            utility_percent: Some(0.0),
+            aslip: ok.clone(),
+            aaslip: ok,
+            aaslip_start: AaslipStart::Cold,
+            aaslip_cold_cot: Some(0.05),
+            aaslip_warm_cot: None,
+            aaslip_neighbour_cot: None,
+            attempts: Vec::new(),
+            aslip_start: Some(UtilityStart::Cold),
+            aslip_guess: Some(Guess::Grounded),
+            aaslip_guess: Some(Guess::Standard),
+            all_attempts: Vec::new(),
+            polish_tol: Some(1e-10),
+        };
+        let mut v = serde_json::to_value(&r).unwrap();
+        for key in ["aslip_start", "aslip_guess", "aaslip_guess", "all_attempts"] {
+            assert!(v.as_object_mut().unwrap().remove(key).is_some(), "{key}");
+        }
+        let old: UtilityResult = serde_json::from_value(v).unwrap();
+        assert_eq!((old.aslip_start, old.aslip_guess, old.aaslip_guess), (None, None, None));
+        assert!(old.all_attempts.is_empty());
+        assert_eq!(old.aslip, r.aslip);
     }
 
     /// When no AASLIP solve converges, the utility keeps the first attempt (the standard cold
