@@ -32,8 +32,9 @@ pub enum Guess {
     /// phase).
     Standard,
     /// Grounded running: touchdown at the apex itself (no flight), the stance time shortened,
-    /// if need be, until a leg of at most `0.999 l0` reaches from the apex. Where none does (an
-    /// apex at `0.999 l0` or higher), touchdown as high as that leg reaches, the shortest flight.
+    /// if need be, until a leg of at most `0.999 l0` reaches from the apex. Where no stance does
+    /// (an apex at `0.999 l0` or higher), or none does within the force and leg-length margins
+    /// every guess keeps, touchdown as high as that leg reaches, the shortest flight.
     Grounded,
     /// Aerial running: touchdown `0.03 l0` below the standard guess's, so always with a flight
     /// phase (apex to touchdown `sqrt(0.06 l0 / g)` or longer).

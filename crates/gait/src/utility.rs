@@ -516,7 +516,10 @@ mod tests {
             assert!(v.as_object_mut().unwrap().remove(key).is_some(), "{key}");
         }
         let old: UtilityResult = serde_json::from_value(v).unwrap();
-        assert_eq!((old.aslip_start, old.aslip_guess, old.aaslip_guess), (None, None, None));
+        assert_eq!(
+            (old.aslip_start, old.aslip_guess, old.aaslip_guess),
+            (None, None, None)
+        );
         assert!(old.all_attempts.is_empty());
         assert_eq!(old.aslip, r.aslip);
     }
