@@ -548,6 +548,10 @@ mod tests {
             aaslip_neighbour_cot: None,
             attempts: vec![attempt],
             polish_tol: None,
+            aslip_start: None,
+            aslip_guess: None,
+            aaslip_guess: None,
+            all_attempts: Vec::new(),
         }
     }
 
