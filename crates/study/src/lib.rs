@@ -6,6 +6,9 @@
 //!   converged neighbour), deterministic for any number of jobs and across interruptions.
 //! - [`store`]: the SQLite results file (WAL, one transaction per finished point).
 //! - [`export`], [`figures`], [`plot`]: CSV and PNG/SVG figures of stored sweeps.
+//! - [`refine`], [`refined`]: along each line of a sweep over apex height, the peak of the
+//!   utility, its 1 % and 5 % crossings, its jumps and the family changes, located to 1e-4 and
+//!   stored beside the grid.
 //! - [`reproduce`]: every sweep and figure of the paper plus a report computed from the data.
 //!
 //! ```no_run
@@ -30,6 +33,8 @@ pub mod grid;
 mod markdown;
 pub mod plot;
 pub mod progress;
+pub mod refine;
+pub mod refined;
 pub mod reproduce;
 pub mod store;
 pub mod sweep;

@@ -294,6 +294,11 @@ impl Store {
         Ok(Self { conn })
     }
 
+    /// The open connection, for the tables other modules keep beside the grid (`refined.rs`).
+    pub(crate) fn conn(&self) -> &Connection {
+        &self.conn
+    }
+
     /// The id of the sweep with this definition, creating it if new.
     pub fn sweep_id(&self, def: &SweepDef) -> Result<i64, StoreError> {
         let json = def.canonical_json()?;

@@ -1,0 +1,1212 @@
+//! Locating, not sampling: along each line of a sweep over apex height, the maximum of the ankle
+//! utility `U(h)`, the apex heights where `U` crosses 1 % and 5 %, the jumps of `U` and where each
+//! model's best gait family changes, each to [`TOLERANCE`] in apex height.
+//!
+//! Two layers:
+//!
+//! - [`locate`], a pure function over a closure `h ↦` [`Probe`] (the utility and both models'
+//!   families at `h`). It brackets from the grid and then searches: golden section on `U` for the
+//!   peak, bisection for the crossings, bisection on a model's family for a family change, and
+//!   bisection keeping the half of larger `|ΔU|` for a jump within one family.
+//! - [`refine`], the driver: each evaluation of `U(h)` is a full utility computation at `h`
+//!   warm-started from the nearest known points on both sides (the stored grid points, the points
+//!   already evaluated on this line) and, for honesty, also from the whole cold guess family of
+//!   [`gait::UtilitySolver::compute`]; each model keeps its best polished optimum. Every evaluated
+//!   point is stored with its full solutions ([`crate::refined`]), so refining again reuses them:
+//!   a line's probes are a deterministic sequence, and a stored probe replaces its recomputation.
+//!   Lines run in parallel, each line sequentially, so the result is the same for any `--jobs`.
+
+use crate::grid::ParamName;
+use crate::progress::Progress;
+use crate::refined::{self, RefinedPoint};
+use crate::store::{Store, StoreError, SweepDef};
+use crate::sweep::{describe_point, set_param};
+use gait::{Family, GaitError, GaitSolver, GaitTargets, Model, ModelParams, SolvedGait, Transcription, UtilitySolver};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+use std::sync::Mutex;
+
+/// Precision of every located apex height: the final bracket of a search is at most this wide.
+pub const TOLERANCE: f64 = 1e-4;
+
+/// The utility levels (percent) whose crossings are located.
+pub const LEVELS: [f64; 2] = [1.0, 5.0];
+
+/// Smallest change of `U` (percentage points) across a final bracket that can count as a jump.
+pub const JUMP_MIN: f64 = 0.05;
+
+/// Name of the refinement method, stored with every refined point and line: a changed method
+/// never reuses another's points.
+pub const METHOD: &str = "refine v1: grid re-evaluated left to right, then family and jump brackets, \
+golden-section peak, bisected crossings; each U(h) warm from the nearest known points on both sides, \
+the cold family and the other model's best, polished 1e-10 (1e-9)";
+
+/// Searches of one line that end in no new probe stop after this many passes.
+const MAX_PASSES: usize = 4;
+
+/// Steps of one search before it gives up (a bisection from 1 to 1e-4 takes 14).
+const MAX_STEPS: usize = 60;
+
+/// `1 − 1/φ`: the golden-section fraction.
+const GOLDEN: f64 = 0.381_966_011_250_105_2;
+
+/// One evaluation of the line at an apex height: what the locator sees of it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Probe {
+    /// Apex height.
+    pub h: f64,
+    /// Ankle utility in percent (`None` unless both models converged).
+    pub utility: Option<f64>,
+    /// The ASLIP's best CoT (`None` if no start converged).
+    pub cot_aslip: Option<f64>,
+    /// The AASLIP's best CoT.
+    pub cot_aaslip: Option<f64>,
+    /// The family of the ASLIP's best optimum.
+    pub aslip: Option<Family>,
+    /// The family of the AASLIP's best optimum.
+    pub aaslip: Option<Family>,
+}
+
+impl Probe {
+    /// The family of `model`'s best optimum.
+    pub fn family(&self, model: Model) -> Option<Family> {
+        match model {
+            Model::Aslip => self.aslip,
+            Model::Aaslip => self.aaslip,
+        }
+    }
+
+    /// The best CoT of `model`.
+    pub fn cot(&self, model: Model) -> Option<f64> {
+        match model {
+            Model::Aslip => self.cot_aslip,
+            Model::Aaslip => self.cot_aaslip,
+        }
+    }
+}
+
+/// The located maximum of `U` on a line.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Peak {
+    /// Apex height of the largest `U` evaluated.
+    pub h: f64,
+    /// That utility, percent.
+    pub utility: f64,
+    /// The nearest evaluated apex heights on either side (`hi − lo ≤` [`TOLERANCE`] for an
+    /// interior peak, unless an evaluation failed there); equal to `h` on a line's end.
+    pub lo: f64,
+    /// See `lo`.
+    pub hi: f64,
+    /// `false` if the largest `U` is at an end of the line (a monotone or flat line): then
+    /// there is no interior maximum and `h` is that end.
+    pub interior: bool,
+    /// The ASLIP's family at the peak.
+    pub aslip: Option<Family>,
+    /// The AASLIP's family at the peak.
+    pub aaslip: Option<Family>,
+}
+
+/// Where `U` crosses a level.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Crossing {
+    /// The level, percent.
+    pub level: f64,
+    /// The middle of the final bracket.
+    pub h: f64,
+    /// The bracket: `U(lo)` and `U(hi)` lie on either side of the level.
+    pub lo: f64,
+    /// See `lo`.
+    pub hi: f64,
+    /// `U` at `lo`.
+    pub utility_lo: f64,
+    /// `U` at `hi`.
+    pub utility_hi: f64,
+    /// `true` if `U` rises through the level with apex height.
+    pub rising: bool,
+}
+
+/// Where one model's best family changes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FamilyChange {
+    /// The model.
+    pub model: Model,
+    /// The bracket: the family at `lo` is `below`, at `hi` it is `above`.
+    pub lo: f64,
+    /// See `lo`.
+    pub hi: f64,
+    /// The family below the change.
+    pub below: Family,
+    /// The family above it.
+    pub above: Family,
+    /// `U` at `lo` (`None` if the other model did not converge there).
+    pub utility_lo: Option<f64>,
+    /// `U` at `hi`.
+    pub utility_hi: Option<f64>,
+}
+
+/// Why `U` jumps.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum JumpCause {
+    /// A model's best family changes inside the bracket.
+    FamilyChange {
+        /// The model.
+        model: Model,
+        /// Its family below.
+        below: Family,
+        /// Its family above.
+        above: Family,
+    },
+    /// Another local optimum of the same family takes over.
+    SameFamily {
+        /// The model whose CoT jumps more (relative).
+        model: Model,
+    },
+}
+
+/// A jump of `U`: across a bracket at most [`TOLERANCE`] wide, `U` changes by more than
+/// [`JUMP_MIN`] and by more than half its total variation over the bracket four times as wide
+/// (a smooth `U` changes about a quarter as much over a quarter of the width).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Jump {
+    /// The bracket.
+    pub lo: f64,
+    /// See `lo`.
+    pub hi: f64,
+    /// `U` just below the jump.
+    pub utility_lo: f64,
+    /// `U` just above it.
+    pub utility_hi: f64,
+    /// The ASLIP's CoT below and above.
+    pub cot_aslip: (Option<f64>, Option<f64>),
+    /// The AASLIP's CoT below and above.
+    pub cot_aaslip: (Option<f64>, Option<f64>),
+    /// The cause.
+    pub cause: JumpCause,
+}
+
+/// What [`locate`] finds on one line.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Located {
+    /// Every probe, by apex height.
+    pub probes: Vec<Probe>,
+    /// The maximum of `U` (`None` if no probe has a utility).
+    pub peak: Option<Peak>,
+    /// The crossings of [`LEVELS`], by level then apex height.
+    pub crossings: Vec<Crossing>,
+    /// The jumps, by apex height.
+    pub jumps: Vec<Jump>,
+    /// Each model's family changes, by apex height (ASLIP first at equal heights).
+    pub family_changes: Vec<FamilyChange>,
+}
+
+/// The probes of a line, kept sorted by apex height, each height evaluated once.
+struct Probes<'f, E> {
+    list: Vec<Probe>,
+    eval: &'f mut dyn FnMut(f64) -> Result<Probe, E>,
+}
+
+impl<E> Probes<'_, E> {
+    fn at(&mut self, h: f64) -> Result<Probe, E> {
+        match self.list.binary_search_by(|p| p.h.total_cmp(&h)) {
+            Ok(i) => Ok(self.list[i]),
+            Err(i) => {
+                let mut p = (self.eval)(h)?;
+                p.h = h;
+                self.list.insert(i, p);
+                Ok(p)
+            }
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.list.len()
+    }
+
+    /// Total variation of `U` over the probes in `[lo, hi]` (those with a utility).
+    fn variation(&self, lo: f64, hi: f64) -> f64 {
+        let u: Vec<f64> = self
+            .list
+            .iter()
+            .filter(|p| p.h >= lo && p.h <= hi)
+            .filter_map(|p| p.utility)
+            .collect();
+        u.windows(2).map(|w| (w[1] - w[0]).abs()).sum()
+    }
+}
+
+/// The first model whose family differs between `a` and `b` (both known).
+fn family_differs(a: &Probe, b: &Probe) -> Option<Model> {
+    [Model::Aslip, Model::Aaslip].into_iter().find(|&m| {
+        matches!((a.family(m), b.family(m)), (Some(x), Some(y)) if x != y)
+    })
+}
+
+/// `|ΔU|` between two probes (infinite if either has none, so such a half is kept).
+fn du(a: &Probe, b: &Probe) -> f64 {
+    match (a.utility, b.utility) {
+        (Some(x), Some(y)) => (y - x).abs(),
+        _ => f64::INFINITY,
+    }
+}
+
+/// Locates the peak, crossings, jumps and family changes of `U` on a line sampled at `grid`
+/// (apex heights, any order), evaluating `eval` at the grid and wherever the searches need it
+/// (each apex height at most once, in a deterministic order). A failed evaluation is a probe
+/// without utility; the searches stop at it (their bracket then stays wider than
+/// [`TOLERANCE`]). An `Err` from `eval` ends the search.
+pub fn locate<E>(grid: &[f64], eval: &mut dyn FnMut(f64) -> Result<Probe, E>) -> Result<Located, E> {
+    let mut heights: Vec<f64> = grid.to_vec();
+    heights.sort_by(f64::total_cmp);
+    heights.dedup();
+    let mut probes = Probes { list: Vec::new(), eval };
+    for &h in &heights {
+        probes.at(h)?;
+    }
+    let grid_probes = probes.list.clone();
+    // Final brackets of the family and jump searches, each with the bracket two halvings wider.
+    let mut brackets: Vec<Bracket> = Vec::new();
+    for pass in 0..MAX_PASSES {
+        let before = probes.len();
+        // Family changes between any two neighbouring probes.
+        let mut i = 0;
+        while i + 1 < probes.list.len() {
+            let (a, b) = (probes.list[i], probes.list[i + 1]);
+            if b.h - a.h > TOLERANCE {
+                if let Some(model) = family_differs(&a, &b) {
+                    let found = bisect_family(&mut probes, a, b, model)?;
+                    brackets.push(found);
+                }
+            }
+            i += 1;
+        }
+        // Jumps within one family, where the grid shows a step much steeper than its neighbours.
+        if pass == 0 {
+            for (a, b) in jump_candidates(&grid_probes) {
+                let found = bisect_jump(&mut probes, a, b)?;
+                brackets.push(found);
+            }
+        }
+        golden_peak(&mut probes)?;
+        for level in LEVELS {
+            let mut i = 0;
+            while i + 1 < probes.list.len() {
+                let (a, b) = (probes.list[i], probes.list[i + 1]);
+                if let (Some(ua), Some(ub)) = (a.utility, b.utility) {
+                    if (ua < level) != (ub < level) && b.h - a.h > TOLERANCE {
+                        bisect_level(&mut probes, a, b, level)?;
+                    }
+                }
+                i += 1;
+            }
+        }
+        if probes.len() == before {
+            break;
+        }
+    }
+    Ok(summarize(&probes, &brackets))
+}
+
+/// A final bracket `[lo, hi]` of a search and the bracket two halvings before it (or the first).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Bracket {
+    lo: f64,
+    hi: f64,
+    wide: (f64, f64),
+}
+
+/// Halves `[a, b]` until it is at most [`TOLERANCE`] wide, keeping the lower half where
+/// `keep_lower(a, mid, b)` says so (`None`: stop).
+fn bisect<E>(
+    probes: &mut Probes<'_, E>,
+    mut a: Probe,
+    mut b: Probe,
+    keep_lower: &dyn Fn(&Probe, &Probe, &Probe) -> Option<bool>,
+) -> Result<Bracket, E> {
+    let mut history = vec![(a.h, b.h)];
+    for _ in 0..MAX_STEPS {
+        if b.h - a.h <= TOLERANCE {
+            break;
+        }
+        let mid = 0.5 * (a.h + b.h);
+        if mid <= a.h || mid >= b.h {
+            break;
+        }
+        let m = probes.at(mid)?;
+        match keep_lower(&a, &m, &b) {
+            Some(true) => b = m,
+            Some(false) => a = m,
+            None => break,
+        }
+        history.push((a.h, b.h));
+    }
+    Ok(Bracket {
+        lo: a.h,
+        hi: b.h,
+        wide: history[history.len().saturating_sub(3)],
+    })
+}
+
+/// Brackets the change of `model`'s family between `a` and `b`.
+fn bisect_family<E>(probes: &mut Probes<'_, E>, a: Probe, b: Probe, model: Model) -> Result<Bracket, E> {
+    let keep = move |a: &Probe, m: &Probe, _: &Probe| m.family(model).map(|f| Some(f) != a.family(model));
+    bisect(probes, a, b, &keep)
+}
+
+/// Brackets a jump of `U` between `a` and `b`: the half with the larger `|ΔU|` is kept.
+fn bisect_jump<E>(probes: &mut Probes<'_, E>, a: Probe, b: Probe) -> Result<Bracket, E> {
+    let keep = |a: &Probe, m: &Probe, b: &Probe| m.utility.map(|_| du(a, m) >= du(m, b));
+    bisect(probes, a, b, &keep)
+}
+
+/// Brackets the crossing of `level` between `a` and `b`.
+fn bisect_level<E>(probes: &mut Probes<'_, E>, a: Probe, b: Probe, level: f64) -> Result<(), E> {
+    let keep = move |a: &Probe, m: &Probe, _: &Probe| match (a.utility, m.utility) {
+        (Some(ua), Some(um)) => Some((ua < level) != (um < level)),
+        _ => None,
+    };
+    bisect(probes, a, b, &keep).map(|_| ())
+}
+
+/// Grid intervals where `U` steps by more than [`JUMP_MIN`], at least three times as steeply as
+/// on each neighbouring interval, with no family change (those are bracketed anyway).
+fn jump_candidates(grid: &[Probe]) -> Vec<(Probe, Probe)> {
+    let slope = |i: usize| -> Option<f64> {
+        let (a, b) = (grid.get(i)?, grid.get(i + 1)?);
+        Some((b.utility? - a.utility?).abs() / (b.h - a.h))
+    };
+    let mut out = Vec::new();
+    for i in 0..grid.len().saturating_sub(1) {
+        let (a, b) = (grid[i], grid[i + 1]);
+        let Some(s) = slope(i) else { continue };
+        if du(&a, &b) <= JUMP_MIN || family_differs(&a, &b).is_some() {
+            continue;
+        }
+        let around: Vec<f64> = [i.checked_sub(1).and_then(slope), slope(i + 1)]
+            .into_iter()
+            .flatten()
+            .collect();
+        if !around.is_empty() && around.iter().all(|&t| s > 3.0 * t) {
+            out.push((a, b));
+        }
+    }
+    out
+}
+
+/// The probe of largest `U` (the first of equal ones) and its index.
+fn best(list: &[Probe]) -> Option<(usize, Probe)> {
+    let mut top: Option<(usize, Probe)> = None;
+    for (i, p) in list.iter().enumerate() {
+        if let Some(u) = p.utility {
+            if top.is_none_or(|(_, t)| t.utility.is_some_and(|tu| u > tu)) {
+                top = Some((i, *p));
+            }
+        }
+    }
+    top
+}
+
+/// Golden-section search for the maximum of `U` between the neighbours of the largest probe,
+/// until they are at most [`TOLERANCE`] apart (nothing at a line's end).
+fn golden_peak<E>(probes: &mut Probes<'_, E>) -> Result<(), E> {
+    let Some((i, _)) = best(&probes.list) else {
+        return Ok(());
+    };
+    if i == 0 || i + 1 == probes.list.len() {
+        return Ok(());
+    }
+    let (mut a, mut b, mut c) = (probes.list[i - 1], probes.list[i], probes.list[i + 1]);
+    let u = |p: &Probe| p.utility.unwrap_or(f64::NEG_INFINITY);
+    for _ in 0..MAX_STEPS {
+        if c.h - a.h <= TOLERANCE {
+            break;
+        }
+        // Probe the larger side, a golden fraction into it from the middle point.
+        let x = if b.h - a.h > c.h - b.h {
+            b.h - GOLDEN * (b.h - a.h)
+        } else {
+            b.h + GOLDEN * (c.h - b.h)
+        };
+        if x <= a.h || x >= c.h || x == b.h {
+            break;
+        }
+        let p = probes.at(x)?;
+        if p.utility.is_none() {
+            break;
+        }
+        match (x < b.h, u(&p) > u(&b)) {
+            (true, true) => (c, b) = (b, p),
+            (true, false) => a = p,
+            (false, true) => (a, b) = (b, p),
+            (false, false) => c = p,
+        }
+    }
+    Ok(())
+}
+
+/// The findings, read off the final probes (and the brackets the searches ended in).
+fn summarize<E>(probes: &Probes<'_, E>, brackets: &[Bracket]) -> Located {
+    let list = &probes.list;
+    let peak = best(list).map(|(i, p)| {
+        let interior = i > 0 && i + 1 < list.len();
+        let (lo, hi) = if interior {
+            (list[i - 1].h, list[i + 1].h)
+        } else {
+            (p.h, p.h)
+        };
+        Peak {
+            h: p.h,
+            utility: p.utility.unwrap_or(f64::NAN),
+            lo,
+            hi,
+            interior,
+            aslip: p.aslip,
+            aaslip: p.aaslip,
+        }
+    });
+    let mut crossings = Vec::new();
+    for level in LEVELS {
+        let with_u: Vec<(f64, f64)> = list.iter().filter_map(|p| Some((p.h, p.utility?))).collect();
+        for w in with_u.windows(2) {
+            let ((lo, ua), (hi, ub)) = (w[0], w[1]);
+            if (ua < level) != (ub < level) {
+                crossings.push(Crossing {
+                    level,
+                    h: 0.5 * (lo + hi),
+                    lo,
+                    hi,
+                    utility_lo: ua,
+                    utility_hi: ub,
+                    rising: ub > ua,
+                });
+            }
+        }
+    }
+    let mut family_changes = Vec::new();
+    for model in [Model::Aslip, Model::Aaslip] {
+        let known: Vec<&Probe> = list.iter().filter(|p| p.family(model).is_some()).collect();
+        for w in known.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            if let (Some(fa), Some(fb)) = (a.family(model), b.family(model)) {
+                if fa != fb {
+                    family_changes.push(FamilyChange {
+                        model,
+                        lo: a.h,
+                        hi: b.h,
+                        below: fa,
+                        above: fb,
+                        utility_lo: a.utility,
+                        utility_hi: b.utility,
+                    });
+                }
+            }
+        }
+    }
+    family_changes.sort_by(|x, y| x.lo.total_cmp(&y.lo));
+    let mut seen: Vec<Bracket> = brackets.to_vec();
+    seen.sort_by(|x, y| x.lo.total_cmp(&y.lo).then(x.hi.total_cmp(&y.hi)));
+    seen.dedup_by(|x, y| (x.lo, x.hi) == (y.lo, y.hi));
+    let jumps = seen.iter().filter_map(|b| jump_at(probes, b)).collect();
+    Located {
+        probes: list.clone(),
+        peak,
+        crossings,
+        jumps,
+        family_changes,
+    }
+}
+
+/// The jump in a final bracket, if `U` jumps there (see [`Jump`]).
+fn jump_at<E>(probes: &Probes<'_, E>, bracket: &Bracket) -> Option<Jump> {
+    let (lo, hi) = (bracket.lo, bracket.hi);
+    let find = |h: f64| probes.list.iter().find(|p| p.h == h).copied();
+    let (a, b) = (find(lo)?, find(hi)?);
+    if hi - lo > TOLERANCE {
+        return None;
+    }
+    let (ua, ub) = (a.utility?, b.utility?);
+    let step = (ub - ua).abs();
+    let wide = probes.variation(bracket.wide.0, bracket.wide.1);
+    if step <= JUMP_MIN || step <= 0.5 * wide {
+        return None;
+    }
+    let cause = match family_differs(&a, &b) {
+        Some(model) => JumpCause::FamilyChange {
+            model,
+            below: a.family(model)?,
+            above: b.family(model)?,
+        },
+        None => {
+            let rel = |m: Model| match (a.cot(m), b.cot(m)) {
+                (Some(x), Some(y)) => (y - x).abs() / x.abs().min(y.abs()),
+                _ => 0.0,
+            };
+            let model = if rel(Model::Aaslip) > rel(Model::Aslip) {
+                Model::Aaslip
+            } else {
+                Model::Aslip
+            };
+            JumpCause::SameFamily { model }
+        }
+    };
+    Some(Jump {
+        lo,
+        hi,
+        utility_lo: ua,
+        utility_hi: ub,
+        cot_aslip: (a.cot_aslip, b.cot_aslip),
+        cot_aaslip: (a.cot_aaslip, b.cot_aaslip),
+        cause,
+    })
+}
+
+/// A stretch of apex heights (its ends are located edges, or a line's ends).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Span {
+    /// Lower end.
+    pub lo: f64,
+    /// Upper end.
+    pub hi: f64,
+}
+
+impl Span {
+    /// `hi − lo`.
+    pub fn width(&self) -> f64 {
+        self.hi - self.lo
+    }
+}
+
+/// The stretches where consecutive probes satisfy `inside`: each ends halfway to the first
+/// probe outside it (a located edge, to within half a final bracket), or at the last probe.
+/// Probes for which `inside` is `None` (unknown) end a stretch without extending it.
+pub fn spans(probes: &[Probe], inside: impl Fn(&Probe) -> Option<bool>) -> Vec<Span> {
+    let mut out = Vec::new();
+    let mut start: Option<f64> = None;
+    for (i, p) in probes.iter().enumerate() {
+        let here = inside(p);
+        let prev = i.checked_sub(1).map(|j| &probes[j]);
+        match (here, start) {
+            (Some(true), None) => {
+                start = Some(match prev {
+                    Some(q) if inside(q) == Some(false) => 0.5 * (q.h + p.h),
+                    _ => p.h,
+                });
+            }
+            (Some(true), Some(_)) => {}
+            (other, Some(lo)) => {
+                let q = prev.map_or(p.h, |q| q.h);
+                let hi = if other == Some(false) { 0.5 * (q + p.h) } else { q };
+                out.push(Span { lo, hi });
+                start = None;
+            }
+            (_, None) => {}
+        }
+    }
+    if let (Some(lo), Some(last)) = (start, probes.last()) {
+        out.push(Span { lo, hi: last.h });
+    }
+    out
+}
+
+/// One refined line of a sweep along apex height: what [`refine`] located on it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RefinedLine {
+    /// The sweep.
+    pub sweep_id: i64,
+    /// The line: its index along the sweep's other axis (0 for a 1-D sweep).
+    pub line: usize,
+    /// The other axis's value on this line (`None` for a 1-D sweep); every other parameter has
+    /// the sweep's fixed value.
+    pub fixed: Option<(ParamName, f64)>,
+    /// The grid's apex heights on this line.
+    pub grid: Vec<f64>,
+    /// The largest utility the stored grid points have (apex height, percent), before refining.
+    pub grid_peak: Option<(f64, f64)>,
+    /// The located maximum of `U`.
+    pub peak: Option<Peak>,
+    /// Where `U` crosses 1 % and 5 %.
+    pub crossings: Vec<Crossing>,
+    /// Where `U` is above each level of [`LEVELS`]: `(level, stretches)`.
+    pub above: Vec<(f64, Vec<Span>)>,
+    /// The jumps of `U`.
+    pub jumps: Vec<Jump>,
+    /// Where each model's best family changes.
+    pub family_changes: Vec<FamilyChange>,
+    /// Where the AASLIP's best is grounded while the ASLIP's is aerial (the issue's hypothesis
+    /// for the band).
+    pub aaslip_grounded_aslip_aerial: Vec<Span>,
+    /// Points evaluated on the line (grid points re-evaluated included).
+    pub probes: usize,
+    /// Of them, points where a model did not converge (no utility).
+    pub failed: usize,
+}
+
+impl RefinedLine {
+    /// Total width of the apex heights where `U` exceeds `level` (0 if never; `None` if the
+    /// level was not located).
+    pub fn width_above(&self, level: f64) -> Option<f64> {
+        self.above
+            .iter()
+            .find(|(l, _)| *l == level)
+            .map(|(_, s)| s.iter().map(Span::width).sum())
+    }
+
+    fn describe(&self) -> String {
+        match self.fixed {
+            Some((name, v)) => format!("{name} = {v}"),
+            None => "1-D".to_string(),
+        }
+    }
+}
+
+/// What can go wrong refining.
+#[derive(Debug, thiserror::Error)]
+pub enum RefineError {
+    /// The store failed.
+    #[error(transparent)]
+    Store(#[from] StoreError),
+    /// A sweep that does not vary apex height has no line to refine.
+    #[error("sweep {0} does not vary apex height: nothing to refine")]
+    NoApexHeight(i64),
+    /// A sweep's stored settings do not describe a solve.
+    #[error("sweep {sweep}: stored settings: {message}")]
+    Settings {
+        /// The sweep.
+        sweep: i64,
+        /// What is wrong.
+        message: String,
+    },
+    /// A solve could not be set up or its settings are invalid.
+    #[error("at {at}: {source}")]
+    Gait {
+        /// The point, by its values.
+        at: String,
+        /// What gait said.
+        source: GaitError,
+    },
+    /// A thread pool could not be built.
+    #[error("cannot start {jobs} worker threads: {message}")]
+    Threads {
+        /// Jobs asked for.
+        jobs: usize,
+        /// What rayon said.
+        message: String,
+    },
+}
+
+/// Everything a line's solves need, read from a sweep's definition.
+#[derive(Debug, Clone)]
+struct Setup {
+    params: ModelParams,
+    targets: GaitTargets,
+    transcription: Transcription,
+    solver: nlp::Options,
+    coarse_knots: Option<usize>,
+}
+
+impl Setup {
+    fn of(sweep: i64, def: &SweepDef) -> Result<Self, RefineError> {
+        let bad = |message: String| RefineError::Settings { sweep, message };
+        let (mut params, mut targets) = (ModelParams::default(), GaitTargets::default());
+        for (name, v) in &def.fixed {
+            set_param(&mut params, &mut targets, *name, *v);
+        }
+        let field = |name: &str| {
+            def.settings
+                .get(name)
+                .cloned()
+                .ok_or_else(|| bad(format!("no `{name}`")))
+        };
+        let transcription =
+            serde_json::from_value(field("transcription")?).map_err(|e| bad(format!("transcription: {e}")))?;
+        let solver = serde_json::from_value(field("solver")?).map_err(|e| bad(format!("solver: {e}")))?;
+        let coarse_knots = match def.settings.get("coarse_knots") {
+            Some(v) => Some(
+                v.as_u64()
+                    .and_then(|c| usize::try_from(c).ok())
+                    .ok_or_else(|| bad(format!("coarse_knots: {v}")))?,
+            ),
+            None => None,
+        };
+        Ok(Self {
+            params,
+            targets,
+            transcription,
+            solver,
+            coarse_knots,
+        })
+    }
+
+    fn solver(&self) -> Result<UtilitySolver, GaitError> {
+        let mut u = UtilitySolver::new(&self.transcription, self.solver.clone())?;
+        if self.coarse_knots.is_some() {
+            u.set_continuation(self.coarse_knots)?;
+        }
+        Ok(u)
+    }
+}
+
+/// One line to refine: the other axis's value and the stored grid points along it.
+struct LineTask {
+    line: usize,
+    fixed: Option<(ParamName, f64)>,
+    /// Apex height, the stored ASLIP and AASLIP solves usable as warm starts, the stored utility.
+    grid: Vec<GridSolves>,
+}
+
+struct GridSolves {
+    h: f64,
+    aslip: Option<SolvedGait>,
+    aaslip: Option<SolvedGait>,
+    utility: Option<f64>,
+}
+
+/// A stored solution a solve can start from: converged, with its raw point.
+fn usable(json: Option<&str>) -> Option<SolvedGait> {
+    let g: SolvedGait = serde_json::from_str(json?).ok()?;
+    (g.is_optimal() && !g.raw.x.is_empty()).then_some(g)
+}
+
+/// Tolerances a candidate is polished to, tightest first (as the utility does).
+const POLISH_TOLS: [f64; 2] = [1e-10, 1e-9];
+
+/// `g` polished (kept as it is if it is already, failed, or polishing fails).
+fn polished(solver: &mut GaitSolver, g: SolvedGait) -> SolvedGait {
+    if g.polished || !g.is_optimal() {
+        return g;
+    }
+    for tol in POLISH_TOLS {
+        if let Ok(Some(q)) = solver.polish(&g, tol) {
+            return q;
+        }
+    }
+    g
+}
+
+/// A warm solve from `from`, polished; `None` if the start does not fit (another mesh method,
+/// a record without raw point).
+fn warm(solver: &mut GaitSolver, p: &ModelParams, t: &GaitTargets, from: Option<&SolvedGait>) -> Option<SolvedGait> {
+    let g = solver.solve_warm(p, t, from?).ok()?;
+    Some(polished(solver, g))
+}
+
+/// The best of `candidates` (in order of preference, never empty: the cold solve is always
+/// there) by [`gait::best_converged`].
+fn pick(mut candidates: Vec<(String, SolvedGait)>) -> (String, SolvedGait) {
+    let i = gait::best_converged(candidates.iter().map(|(_, g)| g)).unwrap_or(0);
+    candidates.swap_remove(i)
+}
+
+/// The neighbours a point at `h` starts from: per model, the nearest known solution below and
+/// above (refined points of this line first at equal distance, then stored grid points).
+struct Known<'a> {
+    refined: &'a [RefinedPoint],
+    grid: &'a [GridSolves],
+}
+
+impl Known<'_> {
+    fn nearest(&self, h: f64, model: Model, below: bool) -> Option<&SolvedGait> {
+        let side = |x: f64| if below { x < h } else { x > h };
+        let of_refined = self.refined.iter().filter(|p| side(p.apex_height)).filter_map(|p| {
+            let g = match model {
+                Model::Aslip => &p.aslip,
+                Model::Aaslip => &p.aaslip,
+            };
+            (g.is_optimal() && !g.raw.x.is_empty()).then_some((p.apex_height, g))
+        });
+        let of_grid = self.grid.iter().filter(|p| side(p.h)).filter_map(|p| {
+            let g = match model {
+                Model::Aslip => p.aslip.as_ref(),
+                Model::Aaslip => p.aaslip.as_ref(),
+            }?;
+            Some((p.h, g))
+        });
+        let mut best: Option<(f64, &SolvedGait)> = None;
+        for (x, g) in of_refined.chain(of_grid) {
+            if best.is_none_or(|(b, _)| (x - h).abs() < (b - h).abs()) {
+                best = Some((x, g));
+            }
+        }
+        best.map(|(_, g)| g)
+    }
+
+    fn here(&self, h: f64, model: Model) -> Option<&SolvedGait> {
+        let p = self.grid.iter().find(|p| p.h == h)?;
+        match model {
+            Model::Aslip => p.aslip.as_ref(),
+            Model::Aaslip => p.aaslip.as_ref(),
+        }
+    }
+}
+
+/// The utility at apex height `h` of a line: each model's best over the stored grid solve there
+/// (if any), the cold family, warm starts from the nearest known points below and above, and
+/// the other model's best; every candidate polished.
+fn evaluate(
+    u: &mut UtilitySolver,
+    p: &ModelParams,
+    t: &GaitTargets,
+    line: usize,
+    known: &Known<'_>,
+) -> Result<RefinedPoint, GaitError> {
+    let h = t.apex_height;
+    let cold = u.compute(p, t, None)?;
+    let cold_word = serde_json::to_value(cold.aaslip_start)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default();
+    let mut aslip_c: Vec<(String, SolvedGait)> = Vec::new();
+    let mut aaslip_c: Vec<(String, SolvedGait)> = Vec::new();
+    if let Some(g) = known.here(h, Model::Aslip) {
+        aslip_c.push(("grid".into(), polished(u.aslip_solver(), g.clone())));
+    }
+    if let Some(g) = known.here(h, Model::Aaslip) {
+        aaslip_c.push(("grid".into(), polished(u.aaslip_solver(), g.clone())));
+    }
+    aslip_c.push(("cold".into(), cold.aslip));
+    aaslip_c.push((format!("cold:{cold_word}"), cold.aaslip));
+    for (below, word) in [(true, "below"), (false, "above")] {
+        if let Some(g) = warm(u.aslip_solver(), p, t, known.nearest(h, Model::Aslip, below)) {
+            aslip_c.push((word.into(), g));
+        }
+        if let Some(g) = warm(u.aaslip_solver(), p, t, known.nearest(h, Model::Aaslip, below)) {
+            aaslip_c.push((word.into(), g));
+        }
+    }
+    let (sa, a) = pick(aslip_c);
+    let (sb, b) = pick(aaslip_c);
+    // Across models: the AASLIP from the best ASLIP with τ = 0 (the cold ASLIP's was tried by
+    // the utility), the ASLIP from the best AASLIP with τ dropped.
+    let mut aaslip_c = vec![(sb, b)];
+    if sa != "cold" {
+        if let Some(g) = warm(u.aaslip_solver(), p, t, Some(&a)) {
+            aaslip_c.push(("from-aslip".into(), g));
+        }
+    }
+    let (sb, b) = pick(aaslip_c);
+    let mut aslip_c = vec![(sa, a)];
+    if let Some(g) = warm(u.aslip_solver(), p, t, Some(&b)) {
+        aslip_c.push(("from-aaslip".into(), g));
+    }
+    let (sa, a) = pick(aslip_c);
+    Ok(RefinedPoint {
+        line,
+        apex_height: h,
+        utility_percent: gait::utility_percent(a.converged_cot(), b.converged_cot()),
+        aslip: a,
+        aaslip: b,
+        aslip_start: sa,
+        aaslip_start: sb,
+    })
+}
+
+/// Refines one line: locates on it, each probe read from the store if there, else evaluated
+/// and stored.
+fn refine_line(
+    sweep: i64,
+    setup: &Setup,
+    task: &LineTask,
+    u: &mut UtilitySolver,
+    store: &Mutex<&mut Store>,
+) -> Result<RefinedLine, RefineError> {
+    let lock = || store.lock().map_err(|_| poisoned());
+    let mut refined: Vec<RefinedPoint> = Vec::new();
+    let (mut p, mut t) = (setup.params, setup.targets);
+    if let Some((name, v)) = task.fixed {
+        set_param(&mut p, &mut t, name, v);
+    }
+    let mut eval = |h: f64| -> Result<Probe, RefineError> {
+        let stored = refined::point(&**lock()?, sweep, task.line, h)?;
+        let point = match stored {
+            Some(point) => point,
+            None => {
+                let mut t = t;
+                t.apex_height = h;
+                let known = Known {
+                    refined: &refined,
+                    grid: &task.grid,
+                };
+                let point = evaluate(u, &p, &t, task.line, &known).map_err(|source| {
+                    let mut values = vec![(ParamName::ApexHeight, h)];
+                    values.extend(task.fixed);
+                    RefineError::Gait {
+                        at: describe_point(&values),
+                        source,
+                    }
+                })?;
+                refined::put_point(&**lock()?, sweep, &point)?;
+                point
+            }
+        };
+        let probe = point.probe();
+        let at = refined.partition_point(|q| q.apex_height < h);
+        refined.insert(at, point);
+        Ok(probe)
+    };
+    let heights: Vec<f64> = task.grid.iter().map(|g| g.h).collect();
+    let found = locate(&heights, &mut eval)?;
+    let grid_peak = task
+        .grid
+        .iter()
+        .filter_map(|g| Some((g.h, g.utility?)))
+        .fold(None, |top: Option<(f64, f64)>, (h, u)| match top {
+            Some((_, b)) if b >= u => top,
+            _ => Some((h, u)),
+        });
+    let above = LEVELS
+        .iter()
+        .map(|&l| (l, spans(&found.probes, |q| q.utility.map(|u| u > l))))
+        .collect();
+    let split = spans(&found.probes, |q| match (q.aaslip, q.aslip) {
+        (Some(b), Some(a)) => Some(b == Family::Grounded && a == Family::Aerial),
+        _ => None,
+    });
+    let line = RefinedLine {
+        sweep_id: sweep,
+        line: task.line,
+        fixed: task.fixed,
+        grid: heights,
+        grid_peak,
+        peak: found.peak,
+        crossings: found.crossings,
+        above,
+        jumps: found.jumps,
+        family_changes: found.family_changes,
+        aaslip_grounded_aslip_aerial: split,
+        probes: found.probes.len(),
+        failed: found.probes.iter().filter(|q| q.utility.is_none()).count(),
+    };
+    refined::put_line(&**lock()?, &line)?;
+    Ok(line)
+}
+
+fn poisoned() -> RefineError {
+    RefineError::Store(StoreError::Sqlite(rusqlite::Error::InvalidQuery))
+}
+
+/// Refines every line along apex height of sweep `sweep` (a 1-D sweep over apex height is one
+/// line; a 2-D sweep with apex height as an axis has one line per value of the other axis),
+/// with `jobs` lines at a time, storing every evaluated point and each line's result
+/// ([`crate::refined`]). Points already stored by an earlier refinement are reused, so a second
+/// run repeats no solve and returns the same lines; the result does not depend on `jobs`.
+pub fn refine(
+    store: &mut Store,
+    sweep: i64,
+    jobs: usize,
+    progress: &dyn Progress,
+) -> Result<Vec<RefinedLine>, RefineError> {
+    let info = store.sweep(sweep)?;
+    let def = &info.def;
+    let setup = Setup::of(sweep, def)?;
+    let axes = &def.grid.axes;
+    let k = axes
+        .iter()
+        .position(|a| a.name == ParamName::ApexHeight)
+        .ok_or(RefineError::NoApexHeight(sweep))?;
+    let other = (axes.len() == 2).then(|| &axes[1 - k]);
+    let points = store.points(sweep, true)?;
+    let n_lines = other.map_or(1, |o| o.len());
+    let tasks: Vec<LineTask> = (0..n_lines)
+        .map(|j| {
+            let grid = (0..axes[k].len())
+                .map(|i| {
+                    let mut coords = vec![0; axes.len()];
+                    coords[k] = i;
+                    if other.is_some() {
+                        coords[1 - k] = j;
+                    }
+                    let index = def.grid.index_of(&coords);
+                    let stored = points.iter().find(|p| p.index == index);
+                    GridSolves {
+                        h: axes[k].values[i],
+                        aslip: stored.and_then(|p| usable(p.aslip.solution_json.as_deref())),
+                        aaslip: stored.and_then(|p| usable(p.aaslip.solution_json.as_deref())),
+                        utility: stored.and_then(|p| p.utility_percent),
+                    }
+                })
+                .collect();
+            LineTask {
+                line: j,
+                fixed: other.map(|o| (o.name, o.values[j])),
+                grid,
+            }
+        })
+        .collect();
+    drop(points);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.max(1))
+        .build()
+        .map_err(|e| RefineError::Threads {
+            jobs,
+            message: e.to_string(),
+        })?;
+    progress.note(&format!(
+        "refining sweep {sweep} `{}`: {n_lines} line(s) along apex height",
+        def.label
+    ));
+    progress.begin("refine lines", n_lines as u64);
+    let shared = Mutex::new(store);
+    let setup = &setup;
+    let lines = pool.install(|| {
+        tasks
+            .par_iter()
+            .map_init(
+                || setup.solver(),
+                |solver, task| -> Result<RefinedLine, RefineError> {
+                    let u = solver.as_mut().map_err(|e| RefineError::Gait {
+                        at: "the sweep's transcription".into(),
+                        source: e.clone(),
+                    })?;
+                    let line = refine_line(sweep, setup, task, u, &shared)?;
+                    progress.advance(1);
+                    Ok(line)
+                },
+            )
+            .collect::<Result<Vec<_>, _>>()
+    })?;
+    progress.end();
+    Ok(lines)
+}
+
+/// Apex height to four decimals.
+fn h4(h: f64) -> String {
+    format!("{h:.4}")
+}
+
+fn pct(u: Option<f64>) -> String {
+    u.map_or("–".into(), |u| format!("{u:.2} %"))
+}
+
+fn family(f: Option<Family>) -> &'static str {
+    f.map_or("none", Family::as_str)
+}
+
+fn model_name(m: Model) -> &'static str {
+    match m {
+        Model::Aslip => "ASLIP",
+        Model::Aaslip => "AASLIP",
+    }
+}
+
+/// The refined lines as text: a table with one row per line (peak, band edges), then each
+/// line's jumps and family changes. Apex heights to four decimals.
+pub fn format_lines(lines: &[RefinedLine]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "| sweep | line | peak U | at h | interior | grid best | U > 1 % | U > 5 % | jumps | family changes |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
+    let stretch = |l: &RefinedLine, level: f64| -> String {
+        let spans: Vec<String> = l
+            .above
+            .iter()
+            .find(|(x, _)| *x == level)
+            .map(|(_, v)| v.iter().map(|sp| format!("{}–{}", h4(sp.lo), h4(sp.hi))).collect())
+            .unwrap_or_default();
+        match (spans.is_empty(), l.width_above(level)) {
+            (true, _) => "none".into(),
+            (false, Some(w)) => format!("{} (width {})", spans.join(", "), h4(w)),
+            (false, None) => spans.join(", "),
+        }
+    };
+    for l in lines {
+        let (peak_u, peak_h, interior) = match &l.peak {
+            Some(p) => (pct(Some(p.utility)), h4(p.h), if p.interior { "yes" } else { "no (end)" }),
+            None => ("–".into(), "–".into(), "–"),
+        };
+        let grid = l
+            .grid_peak
+            .map_or("–".into(), |(h, u)| format!("{} at {}", pct(Some(u)), h4(h)));
+        let _ = writeln!(
+            s,
+            "| {} | {} | {peak_u} | {peak_h} | {interior} | {grid} | {} | {} | {} | {} |",
+            l.sweep_id,
+            l.describe(),
+            stretch(l, 1.0),
+            stretch(l, 5.0),
+            l.jumps.len(),
+            l.family_changes.len()
+        );
+    }
+    for l in lines {
+        let _ = writeln!(
+            s,
+            "\nsweep {} line {} ({}; {} grid points, {} points evaluated, {} without utility):",
+            l.sweep_id,
+            l.line,
+            l.describe(),
+            l.grid.len(),
+            l.probes,
+            l.failed
+        );
+        if let Some(p) = &l.peak {
+            let _ = writeln!(
+                s,
+                "  peak U = {:.2} % at h = {} (between {} and {}; ASLIP {}, AASLIP {}){}",
+                p.utility,
+                h4(p.h),
+                h4(p.lo),
+                h4(p.hi),
+                family(p.aslip),
+                family(p.aaslip),
+                if p.interior { "" } else { " — at the line's end: no interior maximum" }
+            );
+        }
+        for c in &l.crossings {
+            let _ = writeln!(
+                s,
+                "  U {} {} % at h = {} (between {} and {}: {} → {})",
+                if c.rising { "rises through" } else { "falls through" },
+                c.level,
+                h4(c.h),
+                h4(c.lo),
+                h4(c.hi),
+                pct(Some(c.utility_lo)),
+                pct(Some(c.utility_hi))
+            );
+        }
+        for j in &l.jumps {
+            let cause = match &j.cause {
+                JumpCause::FamilyChange { model, below, above } => {
+                    format!("{} family {below} → {above}", model_name(*model))
+                }
+                JumpCause::SameFamily { model } => {
+                    format!("another local optimum of the same family ({})", model_name(*model))
+                }
+            };
+            let _ = writeln!(
+                s,
+                "  jump of U between h = {} and {}: {} → {} ({cause})",
+                h4(j.lo),
+                h4(j.hi),
+                pct(Some(j.utility_lo)),
+                pct(Some(j.utility_hi))
+            );
+        }
+        for f in &l.family_changes {
+            let _ = writeln!(
+                s,
+                "  {} best family {} → {} between h = {} and {} (U {} → {})",
+                model_name(f.model),
+                f.below,
+                f.above,
+                h4(f.lo),
+                h4(f.hi),
+                pct(f.utility_lo),
+                pct(f.utility_hi)
+            );
+        }
+        for sp in &l.aaslip_grounded_aslip_aerial {
+            let _ = writeln!(
+                s,
+                "  AASLIP grounded while the ASLIP runs aerial: h = {}–{} (width {})",
+                h4(sp.lo),
+                h4(sp.hi),
+                h4(sp.width())
+            );
+        }
+    }
+    s
+}
