@@ -37,6 +37,9 @@ enum Command {
     Export(study_cmds::ExportArgs),
     /// Draw the figures of every sweep in a store (PNG and SVG).
     Plot(study_cmds::PlotArgs),
+    /// Locate the peak of the utility, its 1 % and 5 % crossings, its jumps and the family
+    /// changes along apex height in a stored sweep, to 1e-4.
+    Refine(study_cmds::RefineArgs),
     /// Recompute every sweep and figure of the paper and write REPORT.md beside them.
     Reproduce(study_cmds::ReproduceArgs),
 }
@@ -48,6 +51,7 @@ fn run(command: Command) -> Result<u8, CliError> {
         Command::Sweep(a) => study_cmds::sweep(*a),
         Command::Export(a) => study_cmds::export(a),
         Command::Plot(a) => study_cmds::plot(a),
+        Command::Refine(a) => study_cmds::refine(a),
         Command::Reproduce(a) => study_cmds::reproduce(a),
     }
 }

@@ -1,4 +1,4 @@
-//! The study subcommands: `sweep`, `export`, `plot`, `reproduce`.
+//! The study subcommands: `sweep`, `export`, `plot`, `refine`, `reproduce`.
 
 use clap::Args;
 use std::path::PathBuf;
@@ -179,4 +179,53 @@ pub fn reproduce(a: ReproduceArgs) -> Result<u8, CliError> {
         }
         Err(e) => Err(fail(e)),
     }
+}
+
+/// `aaslip refine`.
+#[derive(Debug, Args)]
+pub struct RefineArgs {
+    /// Results file holding the sweep(s); the refined points and lines are stored in it.
+    #[arg(long, value_name = "FILE")]
+    pub db: PathBuf,
+    /// Only this sweep (default: every sweep in the file that varies apex height).
+    #[arg(long, value_name = "ID")]
+    pub sweep: Option<i64>,
+    /// Lines refined at once (default: all cores); the result does not depend on it.
+    #[arg(long, value_name = "J")]
+    pub jobs: Option<usize>,
+    /// Print the refined lines as JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `aaslip refine`.
+pub fn refine(a: RefineArgs) -> Result<u8, CliError> {
+    let mut store = open_existing(&a.db)?;
+    let ids: Vec<i64> = match a.sweep {
+        Some(id) => vec![id],
+        None => store
+            .sweeps()
+            .map_err(fail)?
+            .into_iter()
+            .filter(|s| s.def.grid.varies(study::grid::ParamName::ApexHeight))
+            .map(|s| s.id)
+            .collect(),
+    };
+    if ids.is_empty() {
+        return Err(fail(format!("{}: no sweep varies apex height", a.db.display())));
+    }
+    let progress = study::progress::auto();
+    let mut lines = Vec::new();
+    for id in ids {
+        let found =
+            study::refine::refine(&mut store, id, default_jobs(a.jobs), progress.as_ref()).map_err(fail)?;
+        lines.extend(found);
+    }
+    if a.json {
+        let text = serde_json::to_string_pretty(&lines).map_err(fail)?;
+        println!("{text}");
+    } else {
+        print!("{}", study::refine::format_lines(&lines));
+    }
+    Ok(EXIT_OK)
 }

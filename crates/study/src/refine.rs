@@ -21,7 +21,9 @@ use crate::progress::Progress;
 use crate::refined::{self, RefinedPoint};
 use crate::store::{Store, StoreError, SweepDef};
 use crate::sweep::{describe_point, set_param};
-use gait::{Family, GaitError, GaitSolver, GaitTargets, Model, ModelParams, SolvedGait, Transcription, UtilitySolver};
+use gait::{
+    Family, GaitError, GaitSolver, GaitTargets, Model, ModelParams, SolvedGait, Transcription, UtilitySolver,
+};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -238,9 +240,9 @@ impl<E> Probes<'_, E> {
 
 /// The first model whose family differs between `a` and `b` (both known).
 fn family_differs(a: &Probe, b: &Probe) -> Option<Model> {
-    [Model::Aslip, Model::Aaslip].into_iter().find(|&m| {
-        matches!((a.family(m), b.family(m)), (Some(x), Some(y)) if x != y)
-    })
+    [Model::Aslip, Model::Aaslip]
+        .into_iter()
+        .find(|&m| matches!((a.family(m), b.family(m)), (Some(x), Some(y)) if x != y))
 }
 
 /// `|ΔU|` between two probes (infinite if either has none, so such a half is kept).
@@ -260,7 +262,10 @@ pub fn locate<E>(grid: &[f64], eval: &mut dyn FnMut(f64) -> Result<Probe, E>) ->
     let mut heights: Vec<f64> = grid.to_vec();
     heights.sort_by(f64::total_cmp);
     heights.dedup();
-    let mut probes = Probes { list: Vec::new(), eval };
+    let mut probes = Probes {
+        list: Vec::new(),
+        eval,
+    };
     for &h in &heights {
         probes.at(h)?;
     }
@@ -517,14 +522,27 @@ fn summarize<E>(probes: &Probes<'_, E>, brackets: &[Bracket]) -> Located {
     }
 }
 
-/// The jump in a final bracket, if `U` jumps there (see [`Jump`]).
+/// The jump in a final bracket, if `U` jumps there (see [`Jump`]): between the neighbouring
+/// probes inside it (later searches may have probed inside) of largest `|ΔU|`.
 fn jump_at<E>(probes: &Probes<'_, E>, bracket: &Bracket) -> Option<Jump> {
-    let (lo, hi) = (bracket.lo, bracket.hi);
-    let find = |h: f64| probes.list.iter().find(|p| p.h == h).copied();
-    let (a, b) = (find(lo)?, find(hi)?);
-    if hi - lo > TOLERANCE {
+    if bracket.hi - bracket.lo > TOLERANCE {
         return None;
     }
+    let inside: Vec<Probe> = probes
+        .list
+        .iter()
+        .filter(|p| p.h >= bracket.lo && p.h <= bracket.hi)
+        .copied()
+        .collect();
+    let (a, b) = inside
+        .windows(2)
+        .map(|w| (w[0], w[1]))
+        .filter(|(a, b)| du(a, b).is_finite())
+        .fold(None, |top: Option<(Probe, Probe)>, (a, b)| match top {
+            Some((x, y)) if du(&x, &y) >= du(&a, &b) => top,
+            _ => Some((a, b)),
+        })?;
+    let (lo, hi) = (a.h, b.h);
     let (ua, ub) = (a.utility?, b.utility?);
     let step = (ub - ua).abs();
     let wide = probes.variation(bracket.wide.0, bracket.wide.1);
@@ -718,9 +736,17 @@ impl Setup {
                 .cloned()
                 .ok_or_else(|| bad(format!("no `{name}`")))
         };
-        let transcription =
-            serde_json::from_value(field("transcription")?).map_err(|e| bad(format!("transcription: {e}")))?;
-        let solver = serde_json::from_value(field("solver")?).map_err(|e| bad(format!("solver: {e}")))?;
+        let transcription = serde_json::from_value(field("transcription")?)
+            .map_err(|e| bad(format!("transcription: {e}")))?;
+        // JSON has no infinity: a stored `null` is a non-finite option (the time limit of
+        // infinity), which is the default of an absent one.
+        let solver = match field("solver")? {
+            serde_json::Value::Object(stored) => {
+                serde_json::Value::Object(stored.into_iter().filter(|(_, v)| !v.is_null()).collect())
+            }
+            other => return Err(bad(format!("solver: not an object: {other}"))),
+        };
+        let solver = serde_json::from_value(solver).map_err(|e| bad(format!("solver: {e}")))?;
         let coarse_knots = match def.settings.get("coarse_knots") {
             Some(v) => Some(
                 v.as_u64()
@@ -786,7 +812,12 @@ fn polished(solver: &mut GaitSolver, g: SolvedGait) -> SolvedGait {
 
 /// A warm solve from `from`, polished; `None` if the start does not fit (another mesh method,
 /// a record without raw point).
-fn warm(solver: &mut GaitSolver, p: &ModelParams, t: &GaitTargets, from: Option<&SolvedGait>) -> Option<SolvedGait> {
+fn warm(
+    solver: &mut GaitSolver,
+    p: &ModelParams,
+    t: &GaitTargets,
+    from: Option<&SolvedGait>,
+) -> Option<SolvedGait> {
     let g = solver.solve_warm(p, t, from?).ok()?;
     Some(polished(solver, g))
 }
@@ -808,13 +839,17 @@ struct Known<'a> {
 impl Known<'_> {
     fn nearest(&self, h: f64, model: Model, below: bool) -> Option<&SolvedGait> {
         let side = |x: f64| if below { x < h } else { x > h };
-        let of_refined = self.refined.iter().filter(|p| side(p.apex_height)).filter_map(|p| {
-            let g = match model {
-                Model::Aslip => &p.aslip,
-                Model::Aaslip => &p.aaslip,
-            };
-            (g.is_optimal() && !g.raw.x.is_empty()).then_some((p.apex_height, g))
-        });
+        let of_refined = self
+            .refined
+            .iter()
+            .filter(|p| side(p.apex_height))
+            .filter_map(|p| {
+                let g = match model {
+                    Model::Aslip => &p.aslip,
+                    Model::Aaslip => &p.aaslip,
+                };
+                (g.is_optimal() && !g.raw.x.is_empty()).then_some((p.apex_height, g))
+            });
         let of_grid = self.grid.iter().filter(|p| side(p.h)).filter_map(|p| {
             let g = match model {
                 Model::Aslip => p.aslip.as_ref(),
@@ -946,14 +981,13 @@ fn refine_line(
     };
     let heights: Vec<f64> = task.grid.iter().map(|g| g.h).collect();
     let found = locate(&heights, &mut eval)?;
-    let grid_peak = task
-        .grid
-        .iter()
-        .filter_map(|g| Some((g.h, g.utility?)))
-        .fold(None, |top: Option<(f64, f64)>, (h, u)| match top {
+    let grid_peak = task.grid.iter().filter_map(|g| Some((g.h, g.utility?))).fold(
+        None,
+        |top: Option<(f64, f64)>, (h, u)| match top {
             Some((_, b)) if b >= u => top,
             _ => Some((h, u)),
-        });
+        },
+    );
     let above = LEVELS
         .iter()
         .map(|&l| (l, spans(&found.probes, |q| q.utility.map(|u| u > l))))
@@ -1103,7 +1137,11 @@ pub fn format_lines(lines: &[RefinedLine]) -> String {
             .above
             .iter()
             .find(|(x, _)| *x == level)
-            .map(|(_, v)| v.iter().map(|sp| format!("{}–{}", h4(sp.lo), h4(sp.hi))).collect())
+            .map(|(_, v)| {
+                v.iter()
+                    .map(|sp| format!("{}–{}", h4(sp.lo), h4(sp.hi)))
+                    .collect()
+            })
             .unwrap_or_default();
         match (spans.is_empty(), l.width_above(level)) {
             (true, _) => "none".into(),
@@ -1113,7 +1151,11 @@ pub fn format_lines(lines: &[RefinedLine]) -> String {
     };
     for l in lines {
         let (peak_u, peak_h, interior) = match &l.peak {
-            Some(p) => (pct(Some(p.utility)), h4(p.h), if p.interior { "yes" } else { "no (end)" }),
+            Some(p) => (
+                pct(Some(p.utility)),
+                h4(p.h),
+                if p.interior { "yes" } else { "no (end)" },
+            ),
             None => ("–".into(), "–".into(), "–"),
         };
         let grid = l
@@ -1151,14 +1193,22 @@ pub fn format_lines(lines: &[RefinedLine]) -> String {
                 h4(p.hi),
                 family(p.aslip),
                 family(p.aaslip),
-                if p.interior { "" } else { " — at the line's end: no interior maximum" }
+                if p.interior {
+                    ""
+                } else {
+                    " — at the line's end: no interior maximum"
+                }
             );
         }
         for c in &l.crossings {
             let _ = writeln!(
                 s,
                 "  U {} {} % at h = {} (between {} and {}: {} → {})",
-                if c.rising { "rises through" } else { "falls through" },
+                if c.rising {
+                    "rises through"
+                } else {
+                    "falls through"
+                },
                 c.level,
                 h4(c.h),
                 h4(c.lo),
@@ -1173,7 +1223,10 @@ pub fn format_lines(lines: &[RefinedLine]) -> String {
                     format!("{} family {below} → {above}", model_name(*model))
                 }
                 JumpCause::SameFamily { model } => {
-                    format!("another local optimum of the same family ({})", model_name(*model))
+                    format!(
+                        "another local optimum of the same family ({})",
+                        model_name(*model)
+                    )
                 }
             };
             let _ = writeln!(
@@ -1209,4 +1262,206 @@ pub fn format_lines(lines: &[RefinedLine]) -> String {
         }
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::convert::Infallible;
+
+    /// Apex heights 0.90, 0.91, …, 1.00.
+    fn grid() -> Vec<f64> {
+        (0..=10).map(|i| 0.9 + 0.01 * f64::from(i)).collect()
+    }
+
+    fn probe(h: f64, u: f64, aslip: Family, aaslip: Family) -> Probe {
+        Probe {
+            h,
+            utility: Some(u),
+            cot_aslip: Some(0.05),
+            cot_aaslip: Some(0.05 * (1.0 - u / 100.0)),
+            aslip: Some(aslip),
+            aaslip: Some(aaslip),
+        }
+    }
+
+    /// Runs the locator on a synthetic line, counting evaluations.
+    fn run(f: impl Fn(f64) -> Probe) -> (Located, usize) {
+        let mut n = 0;
+        let mut eval = |h: f64| -> Result<Probe, Infallible> {
+            n += 1;
+            Ok(f(h))
+        };
+        let found = match locate(&grid(), &mut eval) {
+            Ok(found) => found,
+            Err(e) => match e {},
+        };
+        (found, n)
+    }
+
+    use Family::{Aerial, Grounded};
+
+    #[test]
+    fn finds_a_smooth_maximum_between_grid_points_to_the_tolerance() {
+        let top = 0.951_23;
+        let (found, n) = run(|h| probe(h, 6.0 - 2.0e4 * (h - top).powi(2), Aerial, Aerial));
+        let peak = found.peak.unwrap();
+        assert!(peak.interior);
+        assert!((peak.h - top).abs() <= TOLERANCE, "{peak:?}");
+        assert!(peak.hi - peak.lo <= TOLERANCE && peak.lo <= top && top <= peak.hi);
+        assert!(peak.utility <= 6.0 && peak.utility > 6.0 - 2.0e4 * TOLERANCE.powi(2));
+        assert!(
+            found.jumps.is_empty(),
+            "a smooth peak has no jump: {:?}",
+            found.jumps
+        );
+        assert!(found.family_changes.is_empty());
+        assert!(n < 80, "{n} evaluations");
+        // Each apex height is evaluated once.
+        assert_eq!(n, found.probes.len());
+    }
+
+    #[test]
+    fn crossings_are_bisected_to_the_tolerance() {
+        // U = 5 exactly at 0.93 + 1/300 and 0.97 − 1/700, 1 at the peak ± 0.05.
+        let top = 0.95;
+        let u = |h: f64| 7.0 - 6.0 * ((h - top) / 0.05).powi(2);
+        let (found, _) = run(|h| probe(h, u(h), Aerial, Aerial));
+        let exact = |level: f64, rising: bool| {
+            let d = 0.05 * ((7.0 - level) / 6.0f64).sqrt();
+            if rising {
+                top - d
+            } else {
+                top + d
+            }
+        };
+        let fives: Vec<&Crossing> = found.crossings.iter().filter(|c| c.level == 5.0).collect();
+        assert_eq!(fives.len(), 2);
+        for c in &fives {
+            let x = exact(5.0, c.rising);
+            assert!(c.hi - c.lo <= TOLERANCE && c.lo <= x && x <= c.hi, "{c:?} vs {x}");
+            assert!((c.h - x).abs() <= TOLERANCE / 2.0);
+            assert!((c.utility_lo < 5.0) == c.rising && (c.utility_hi < 5.0) != c.rising);
+        }
+        // U = 1 exactly at both ends of the grid: a crossing there is not inside the line.
+        assert!(found
+            .crossings
+            .iter()
+            .all(|c| c.level == 5.0 || (c.hi - c.lo) <= TOLERANCE));
+        let w = spans(&found.probes, |p| p.utility.map(|u| u > 5.0));
+        assert_eq!(w.len(), 1);
+        assert!((w[0].width() - (exact(5.0, false) - exact(5.0, true))).abs() <= TOLERANCE);
+    }
+
+    #[test]
+    fn a_jump_at_a_family_change_is_bracketed_with_utility_on_both_sides() {
+        // The ASLIP switches from grounded to aerial at 0.9537; U drops from about 6 to 3 there.
+        let at = 0.953_7;
+        let (found, _) = run(|h| {
+            if h < at {
+                probe(h, 2.0 + 70.0 * (h - 0.9), Grounded, Grounded)
+            } else {
+                probe(h, 3.0 - 20.0 * (h - at), Aerial, Grounded)
+            }
+        });
+        assert_eq!(found.jumps.len(), 1, "{:?}", found.jumps);
+        let j = &found.jumps[0];
+        assert!(j.lo < at && at <= j.hi && j.hi - j.lo <= TOLERANCE, "{j:?}");
+        assert!((j.utility_lo - (2.0 + 70.0 * (j.lo - 0.9))).abs() < 1e-12);
+        assert!((j.utility_hi - 3.0).abs() < 0.01);
+        assert_eq!(
+            j.cause,
+            JumpCause::FamilyChange {
+                model: Model::Aslip,
+                below: Grounded,
+                above: Aerial
+            }
+        );
+        assert_eq!(found.family_changes.len(), 1);
+        let f = &found.family_changes[0];
+        assert_eq!(
+            (f.model, f.below, f.above, f.lo, f.hi),
+            (Model::Aslip, Grounded, Aerial, j.lo, j.hi)
+        );
+        // The peak is the top of the jump: the largest U evaluated, just below it.
+        let peak = found.peak.unwrap();
+        assert_eq!(peak.h, j.lo);
+        assert!(peak.interior && peak.hi == j.hi);
+        // The AASLIP stays grounded throughout: the hypothesis' stretch starts at the change.
+        let split = spans(&found.probes, |p| {
+            Some(p.aaslip? == Grounded && p.aslip? == Aerial)
+        });
+        assert_eq!(split.len(), 1);
+        assert!((split[0].lo - at).abs() <= TOLERANCE && split[0].hi == 1.0);
+    }
+
+    #[test]
+    fn a_jump_within_one_family_is_found_and_said_so() {
+        // Another ASLIP optimum of the same family takes over at 0.9712: U jumps up by 4 points.
+        let at = 0.971_2;
+        let (found, _) = run(|h| {
+            let u = 1.0 + 10.0 * (h - 0.9) + if h >= at { 4.0 } else { 0.0 };
+            probe(h, u, Aerial, Aerial)
+        });
+        assert_eq!(found.jumps.len(), 1, "{:?}", found.jumps);
+        let j = &found.jumps[0];
+        assert!(j.lo < at && at <= j.hi && j.hi - j.lo <= TOLERANCE, "{j:?}");
+        assert!(matches!(j.cause, JumpCause::SameFamily { .. }));
+        assert!((j.utility_hi - j.utility_lo - 4.0).abs() < 0.01);
+        assert!(found.family_changes.is_empty());
+        // A monotone line: the largest U is at its end, reported as such.
+        let peak = found.peak.unwrap();
+        assert!(!peak.interior && peak.h == 1.0 && peak.lo == peak.hi);
+    }
+
+    #[test]
+    fn a_steep_smooth_rise_is_not_a_jump() {
+        // 6 points over 0.002 around 0.95: steeper than the grid's neighbours, but smooth.
+        let (found, _) = run(|h| probe(h, 2.0 + 3.0 * ((h - 0.955) / 0.001).tanh(), Aerial, Aerial));
+        assert!(found.jumps.is_empty(), "{:?}", found.jumps);
+        assert!(found.probes.len() > grid().len() + 5, "the step was searched");
+    }
+
+    #[test]
+    fn flat_and_monotone_lines_report_the_end() {
+        let (flat, n) = run(|h| probe(h, 0.5, Aerial, Aerial));
+        let peak = flat.peak.unwrap();
+        assert!(!peak.interior && peak.h == 0.9, "first of equal values: {peak:?}");
+        assert_eq!(n, grid().len(), "nothing to search on a flat line");
+        assert!(flat.crossings.is_empty() && flat.jumps.is_empty());
+        let (down, _) = run(|h| probe(h, 10.0 - 50.0 * (h - 0.9), Aerial, Aerial));
+        let peak = down.peak.unwrap();
+        assert!(!peak.interior && peak.h == 0.9 && (peak.utility - 10.0).abs() < 1e-12);
+        // It falls through 5 % at 1.0 exactly: the grid's end, where U is 5, is not below it.
+        assert!(down.crossings.is_empty(), "{:?}", down.crossings);
+    }
+
+    #[test]
+    fn failed_points_stop_a_search_but_not_the_line() {
+        let (found, _) = run(|h| {
+            let mut p = probe(h, 6.0 - 2.0e4 * (h - 0.9512).powi(2), Aerial, Aerial);
+            if (0.925..0.935).contains(&h) || (0.95..0.9505).contains(&h) {
+                p.utility = None;
+                p.cot_aslip = None;
+                p.aslip = None;
+            }
+            p
+        });
+        let peak = found.peak.unwrap();
+        assert!((peak.h - 0.9512).abs() <= 2.0 * TOLERANCE, "{peak:?}");
+        assert!(found.probes.iter().any(|p| p.utility.is_none()));
+    }
+
+    #[test]
+    fn spans_end_halfway_to_the_first_point_outside() {
+        let ps: Vec<Probe> = [(0.1, 0.0), (0.2, 2.0), (0.3, 2.0), (0.4, 0.0), (0.5, 3.0)]
+            .iter()
+            .map(|&(h, u)| probe(h, u, Aerial, Aerial))
+            .collect();
+        let s = spans(&ps, |p| p.utility.map(|u| u > 1.0));
+        assert_eq!(s.len(), 2);
+        assert!((s[0].lo - 0.15).abs() < 1e-12 && (s[0].hi - 0.35).abs() < 1e-12);
+        assert!((s[1].lo - 0.45).abs() < 1e-12 && s[1].hi == 0.5);
+        assert!(spans(&ps, |_| None).is_empty());
+    }
 }

@@ -115,7 +115,7 @@ fn decode_raw(bytes: &[u8]) -> Option<RawPoint> {
         b.copy_from_slice(c);
         b
     });
-    if bytes.len() % 8 != 0 {
+    if !bytes.len().is_multiple_of(8) {
         return None;
     }
     let mut part = || -> Option<Vec<f64>> {
@@ -252,7 +252,11 @@ pub(crate) fn point(
 /// `with_solutions` false the solves' records are read without knots and raw points (their
 /// CoT, status and the rest are there; the family needs the knots, so use
 /// [`refined_probes`] for it).
-pub fn refined_points(store: &Store, sweep: i64, with_solutions: bool) -> Result<Vec<RefinedPoint>, StoreError> {
+pub fn refined_points(
+    store: &Store,
+    sweep: i64,
+    with_solutions: bool,
+) -> Result<Vec<RefinedPoint>, StoreError> {
     if !has_tables(store)? {
         return Ok(Vec::new());
     }
@@ -332,7 +336,12 @@ pub(crate) fn put_line(store: &Store, line: &RefinedLine) -> Result<(), StoreErr
     store.conn().execute(
         "INSERT INTO refined_lines (sweep_id, method, line, data) VALUES (?1, ?2, ?3, ?4)
          ON CONFLICT (sweep_id, method, line) DO UPDATE SET data = excluded.data",
-        params![line.sweep_id, METHOD, line.line as i64, serde_json::to_string(line)?],
+        params![
+            line.sweep_id,
+            METHOD,
+            line.line as i64,
+            serde_json::to_string(line)?
+        ],
     )?;
     Ok(())
 }
@@ -343,9 +352,9 @@ pub fn refined_lines(store: &Store, sweep: i64) -> Result<Vec<RefinedLine>, Stor
     if !has_tables(store)? {
         return Ok(Vec::new());
     }
-    let mut stmt = store.conn().prepare(
-        "SELECT data FROM refined_lines WHERE sweep_id = ?1 AND method = ?2 ORDER BY line",
-    )?;
+    let mut stmt = store
+        .conn()
+        .prepare("SELECT data FROM refined_lines WHERE sweep_id = ?1 AND method = ?2 ORDER BY line")?;
     let rows = stmt.query_map(params![sweep, METHOD], |r| r.get::<_, String>(0))?;
     let mut out = Vec::new();
     for row in rows {
