@@ -877,7 +877,8 @@ impl Known<'_> {
 
 /// The utility at apex height `h` of a line: each model's best over the stored grid solve there
 /// (if any), the cold family, warm starts from the nearest known points below and above, and
-/// the other model's best; every candidate polished.
+/// the other model's best; every candidate polished. A grid point whose stored solves of both
+/// models are usable as warm starts (converged, with their raw point) is taken as stored.
 fn evaluate(
     u: &mut UtilitySolver,
     p: &ModelParams,
@@ -886,6 +887,18 @@ fn evaluate(
     known: &Known<'_>,
 ) -> Result<RefinedPoint, GaitError> {
     let h = t.apex_height;
+    // A grid point the store holds in full is the sweep's own best: taken as it is.
+    if let (Some(a), Some(b)) = (known.here(h, Model::Aslip), known.here(h, Model::Aaslip)) {
+        return Ok(RefinedPoint {
+            line,
+            apex_height: h,
+            utility_percent: gait::utility_percent(a.converged_cot(), b.converged_cot()),
+            aslip: a.clone(),
+            aaslip: b.clone(),
+            aslip_start: "grid".into(),
+            aaslip_start: "grid".into(),
+        });
+    }
     let cold = u.compute(p, t, None)?;
     let cold_word = serde_json::to_value(cold.aaslip_start)
         .ok()

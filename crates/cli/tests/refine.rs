@@ -1,0 +1,78 @@
+//! `aaslip refine` as a user runs it: a table with four-decimal apex heights, JSON, and errors.
+
+mod common;
+
+use common::{run, stderr};
+
+#[test]
+fn refine_prints_located_heights_and_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("r.sqlite");
+    let db = db.to_str().unwrap();
+    let out = run(&[
+        "sweep",
+        "--vary",
+        "apex-height=0.94:0.96:0.01",
+        "--alpha",
+        "0",
+        "--knots",
+        "12",
+        "--db",
+        db,
+        "--jobs",
+        "1",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let out = run(&["refine", "--db", db, "--jobs", "1"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let line = text
+        .lines()
+        .find(|l| l.contains("peak U = "))
+        .unwrap_or_else(|| panic!("{text}"));
+    // "peak U = X.XX % at h = 0.XXXX"
+    let at = line.split(" at h = ").nth(1).unwrap();
+    let h: String = at
+        .chars()
+        .take_while(|c| c.is_ascii_digit() || *c == '.')
+        .collect();
+    assert_eq!(h.split('.').nth(1).map(str::len), Some(4), "{line}");
+    let out = run(&["refine", "--db", db, "--json"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let lines: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(lines.as_array().map(Vec::len), Some(1));
+    assert!(lines[0]["peak"]["h"].as_f64().is_some());
+}
+
+#[test]
+fn refine_errors_are_one_line_with_a_failure_code() {
+    let dir = tempfile::tempdir().unwrap();
+    let missing = dir.path().join("none.sqlite");
+    let out = run(&["refine", "--db", missing.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("no such results file"), "{}", stderr(&out));
+    let db = dir.path().join("a.sqlite");
+    let db = db.to_str().unwrap();
+    let out = run(&[
+        "sweep",
+        "--vary",
+        "alpha=0:1:1",
+        "--knots",
+        "10",
+        "--db",
+        db,
+        "--jobs",
+        "1",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let out = run(&["refine", "--db", db]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stderr(&out).contains("no sweep varies apex height"),
+        "{}",
+        stderr(&out)
+    );
+    let out = run(&["refine", "--db", db, "--sweep", "7"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(stderr(&out).lines().count(), 1, "{}", stderr(&out));
+}
