@@ -39,10 +39,11 @@ pub const LEVELS: [f64; 2] = [1.0, 5.0];
 pub const JUMP_MIN: f64 = 0.05;
 
 /// Name of the refinement method, stored with every refined point and line: a changed method
-/// never reuses another's points.
-pub const METHOD: &str = "refine v1: grid re-evaluated left to right, then family and jump brackets, \
-golden-section peak, bisected crossings; each U(h) warm from the nearest known points on both sides, \
-the cold family and the other model's best, polished 1e-10 (1e-9)";
+/// never reuses another's points. Version 1: the grid re-evaluated left to right, then family
+/// and jump brackets, the golden-section peak and bisected crossings; each `U(h)` from the
+/// nearest known points on both sides, the cold family and the other model's best, polished to
+/// 1e-10 (or 1e-9).
+pub const METHOD: &str = "refine-v1";
 
 /// Searches of one line that end in no new probe stop after this many passes.
 const MAX_PASSES: usize = 4;
@@ -68,6 +69,11 @@ pub struct Probe {
     pub aslip: Option<Family>,
     /// The family of the AASLIP's best optimum.
     pub aaslip: Option<Family>,
+    /// The flight time of the ASLIP's best optimum ([`SolvedGait::flight_time`]; not used by
+    /// the searches).
+    pub flight_aslip: Option<f64>,
+    /// The flight time of the AASLIP's best optimum.
+    pub flight_aaslip: Option<f64>,
 }
 
 impl Probe {
@@ -107,6 +113,10 @@ pub struct Peak {
     pub aslip: Option<Family>,
     /// The AASLIP's family at the peak.
     pub aaslip: Option<Family>,
+    /// The ASLIP's flight time at the peak.
+    pub flight_aslip: Option<f64>,
+    /// The AASLIP's flight time at the peak.
+    pub flight_aaslip: Option<f64>,
 }
 
 /// Where `U` crosses a level.
@@ -468,6 +478,8 @@ fn summarize<E>(probes: &Probes<'_, E>, brackets: &[Bracket]) -> Located {
             interior,
             aslip: p.aslip,
             aaslip: p.aaslip,
+            flight_aslip: p.flight_aslip,
+            flight_aaslip: p.flight_aaslip,
         }
     });
     let mut crossings = Vec::new();
@@ -627,6 +639,44 @@ pub fn spans(probes: &[Probe], inside: impl Fn(&Probe) -> Option<bool>) -> Vec<S
     out
 }
 
+/// A stretch of a line where both models' best families stay the same.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FamilyStretch {
+    /// Where: from the line's start or halfway from the last probe of the stretch before, to
+    /// halfway to the first probe of the next or the line's end.
+    pub span: Span,
+    /// The ASLIP's family (`None` where it did not converge).
+    pub aslip: Option<Family>,
+    /// The AASLIP's family.
+    pub aaslip: Option<Family>,
+}
+
+/// The probes cut into [`FamilyStretch`]es.
+pub fn family_stretches(probes: &[Probe]) -> Vec<FamilyStretch> {
+    let mut out: Vec<FamilyStretch> = Vec::new();
+    for (i, p) in probes.iter().enumerate() {
+        match out.last_mut() {
+            Some(s) if (s.aslip, s.aaslip) == (p.aslip, p.aaslip) => s.span.hi = p.h,
+            last => {
+                let lo = match (last, i.checked_sub(1)) {
+                    (Some(s), Some(j)) => {
+                        let mid = 0.5 * (probes[j].h + p.h);
+                        s.span.hi = mid;
+                        mid
+                    }
+                    _ => p.h,
+                };
+                out.push(FamilyStretch {
+                    span: Span { lo, hi: p.h },
+                    aslip: p.aslip,
+                    aaslip: p.aaslip,
+                });
+            }
+        }
+    }
+    out
+}
+
 /// One refined line of a sweep along apex height: what [`refine`] located on it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RefinedLine {
@@ -651,9 +701,9 @@ pub struct RefinedLine {
     pub jumps: Vec<Jump>,
     /// Where each model's best family changes.
     pub family_changes: Vec<FamilyChange>,
-    /// Where the AASLIP's best is grounded while the ASLIP's is aerial (the issue's hypothesis
-    /// for the band).
-    pub aaslip_grounded_aslip_aerial: Vec<Span>,
+    /// The line cut into stretches of one pair of best families (ASLIP, AASLIP), in order:
+    /// where each model runs which gait.
+    pub stretches: Vec<FamilyStretch>,
     /// Points evaluated on the line (grid points re-evaluated included).
     pub probes: usize,
     /// Of them, points where a model did not converge (no utility).
@@ -668,6 +718,16 @@ impl RefinedLine {
             .iter()
             .find(|(l, _)| *l == level)
             .map(|(_, s)| s.iter().map(Span::width).sum())
+    }
+
+    /// The stretches where the ASLIP's best is of family `aslip` and the AASLIP's of `aaslip`
+    /// (e.g. the AASLIP grounded while the ASLIP runs aerial).
+    pub fn where_families(&self, aslip: Family, aaslip: Family) -> Vec<Span> {
+        self.stretches
+            .iter()
+            .filter(|s| s.aslip == Some(aslip) && s.aaslip == Some(aaslip))
+            .map(|s| s.span)
+            .collect()
     }
 
     fn describe(&self) -> String {
@@ -1005,10 +1065,7 @@ fn refine_line(
         .iter()
         .map(|&l| (l, spans(&found.probes, |q| q.utility.map(|u| u > l))))
         .collect();
-    let split = spans(&found.probes, |q| match (q.aaslip, q.aslip) {
-        (Some(b), Some(a)) => Some(b == Family::Grounded && a == Family::Aerial),
-        _ => None,
-    });
+    let stretches = family_stretches(&found.probes);
     let line = RefinedLine {
         sweep_id: sweep,
         line: task.line,
@@ -1020,7 +1077,7 @@ fn refine_line(
         above,
         jumps: found.jumps,
         family_changes: found.family_changes,
-        aaslip_grounded_aslip_aerial: split,
+        stretches,
         probes: found.probes.len(),
         failed: found.probes.iter().filter(|q| q.utility.is_none()).count(),
     };
@@ -1129,6 +1186,10 @@ fn family(f: Option<Family>) -> &'static str {
     f.map_or("none", Family::as_str)
 }
 
+fn flight(t: Option<f64>) -> String {
+    t.map_or("–".into(), |t| format!("{t:.2e}"))
+}
+
 fn model_name(m: Model) -> &'static str {
     match m {
         Model::Aslip => "ASLIP",
@@ -1199,13 +1260,15 @@ pub fn format_lines(lines: &[RefinedLine]) -> String {
         if let Some(p) = &l.peak {
             let _ = writeln!(
                 s,
-                "  peak U = {:.2} % at h = {} (between {} and {}; ASLIP {}, AASLIP {}){}",
+                "  peak U = {:.2} % at h = {} (between {} and {}; ASLIP {}, flight {}; AASLIP {}, flight {}){}",
                 p.utility,
                 h4(p.h),
                 h4(p.lo),
                 h4(p.hi),
                 family(p.aslip),
+                flight(p.flight_aslip),
                 family(p.aaslip),
+                flight(p.flight_aaslip),
                 if p.interior {
                     ""
                 } else {
@@ -1264,10 +1327,31 @@ pub fn format_lines(lines: &[RefinedLine]) -> String {
                 pct(f.utility_hi)
             );
         }
-        for sp in &l.aaslip_grounded_aslip_aerial {
+        let stretch: Vec<String> = l
+            .stretches
+            .iter()
+            .map(|f| {
+                format!(
+                    "{}–{} ASLIP {} / AASLIP {}",
+                    h4(f.span.lo),
+                    h4(f.span.hi),
+                    family(f.aslip),
+                    family(f.aaslip)
+                )
+            })
+            .collect();
+        let _ = writeln!(s, "  best families: {}", stretch.join("; "));
+        let split = l.where_families(Family::Aerial, Family::Grounded);
+        if split.is_empty() {
             let _ = writeln!(
                 s,
-                "  AASLIP grounded while the ASLIP runs aerial: h = {}–{} (width {})",
+                "  the AASLIP runs grounded while the ASLIP runs aerial: nowhere on this line"
+            );
+        }
+        for sp in split {
+            let _ = writeln!(
+                s,
+                "  the AASLIP runs grounded while the ASLIP runs aerial: h = {}–{} (width {})",
                 h4(sp.lo),
                 h4(sp.hi),
                 h4(sp.width())
@@ -1295,6 +1379,8 @@ mod tests {
             cot_aaslip: Some(0.05 * (1.0 - u / 100.0)),
             aslip: Some(aslip),
             aaslip: Some(aaslip),
+            flight_aslip: None,
+            flight_aaslip: None,
         }
     }
 
@@ -1401,11 +1487,13 @@ mod tests {
         assert_eq!(peak.h, j.lo);
         assert!(peak.interior && peak.hi == j.hi);
         // The AASLIP stays grounded throughout: the hypothesis' stretch starts at the change.
-        let split = spans(&found.probes, |p| {
-            Some(p.aaslip? == Grounded && p.aslip? == Aerial)
-        });
-        assert_eq!(split.len(), 1);
-        assert!((split[0].lo - at).abs() <= TOLERANCE && split[0].hi == 1.0);
+        let stretches = family_stretches(&found.probes);
+        assert_eq!(stretches.len(), 2, "{stretches:?}");
+        let (below, above) = (stretches[0], stretches[1]);
+        assert_eq!((below.aslip, below.aaslip), (Some(Grounded), Some(Grounded)));
+        assert_eq!((above.aslip, above.aaslip), (Some(Aerial), Some(Grounded)));
+        assert_eq!((below.span.lo, above.span.hi), (0.9, 1.0));
+        assert!(below.span.hi == above.span.lo && (above.span.lo - at).abs() <= TOLERANCE);
     }
 
     #[test]

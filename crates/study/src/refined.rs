@@ -26,6 +26,8 @@ CREATE TABLE IF NOT EXISTS refined (
     cot_aaslip      REAL,
     family_aslip    TEXT,
     family_aaslip   TEXT,
+    flight_aslip    REAL,
+    flight_aaslip   REAL,
     start_aslip     TEXT NOT NULL,
     start_aaslip    TEXT NOT NULL,
     solution_aslip  TEXT NOT NULL,
@@ -67,6 +69,7 @@ impl RefinedPoint {
     /// What the locator sees of this point.
     pub fn probe(&self) -> Probe {
         let family = |g: &SolvedGait| g.converged_cot().map(|_| g.family());
+        let flight = |g: &SolvedGait| g.converged_cot().map(|_| g.flight_time());
         Probe {
             h: self.apex_height,
             utility: self.utility_percent,
@@ -74,6 +77,8 @@ impl RefinedPoint {
             cot_aaslip: self.aaslip.converged_cot(),
             aslip: family(&self.aslip),
             aaslip: family(&self.aaslip),
+            flight_aslip: flight(&self.aslip),
+            flight_aaslip: flight(&self.aaslip),
         }
     }
 }
@@ -155,9 +160,9 @@ pub(crate) fn put_point(store: &Store, sweep: i64, point: &RefinedPoint) -> Resu
     let probe = point.probe();
     store.conn().execute(
         "INSERT INTO refined (sweep_id, method, line, apex_height, utility_percent, cot_aslip, cot_aaslip,
-             family_aslip, family_aaslip, start_aslip, start_aaslip, solution_aslip, solution_aaslip,
-             raw_aslip, raw_aaslip)
-         VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15)
+             family_aslip, family_aaslip, flight_aslip, flight_aaslip, start_aslip, start_aaslip,
+             solution_aslip, solution_aaslip, raw_aslip, raw_aaslip)
+         VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17)
          ON CONFLICT (sweep_id, method, line, apex_height) DO NOTHING",
         params![
             sweep,
@@ -169,6 +174,8 @@ pub(crate) fn put_point(store: &Store, sweep: i64, point: &RefinedPoint) -> Resu
             probe.cot_aaslip,
             family_word(probe.aslip),
             family_word(probe.aaslip),
+            probe.flight_aslip,
+            probe.flight_aaslip,
             point.aslip_start,
             point.aaslip_start,
             sa,
@@ -310,7 +317,8 @@ pub fn refined_probes(store: &Store, sweep: i64) -> Result<Vec<(usize, Probe)>, 
         return Ok(Vec::new());
     }
     let mut stmt = store.conn().prepare(
-        "SELECT line, apex_height, utility_percent, cot_aslip, cot_aaslip, family_aslip, family_aaslip
+        "SELECT line, apex_height, utility_percent, cot_aslip, cot_aaslip, family_aslip, family_aaslip,
+                flight_aslip, flight_aaslip
          FROM refined WHERE sweep_id = ?1 AND method = ?2 ORDER BY line, apex_height",
     )?;
     let family = |w: Option<String>| w.and_then(|w| w.parse::<Family>().ok());
@@ -324,6 +332,8 @@ pub fn refined_probes(store: &Store, sweep: i64) -> Result<Vec<(usize, Probe)>, 
                 cot_aaslip: r.get(4)?,
                 aslip: family(r.get(5)?),
                 aaslip: family(r.get(6)?),
+                flight_aslip: r.get(7)?,
+                flight_aaslip: r.get(8)?,
             },
         ))
     })?;
