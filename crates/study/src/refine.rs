@@ -280,7 +280,8 @@ pub fn locate<E>(grid: &[f64], eval: &mut dyn FnMut(f64) -> Result<Probe, E>) ->
         probes.at(h)?;
     }
     let grid_probes = probes.list.clone();
-    // Final brackets of the family and jump searches, each with the bracket two halvings wider.
+    // Final brackets of the searches (family, jump, crossing), each with the bracket two
+    // halvings wider: where a jump may be.
     let mut brackets: Vec<Bracket> = Vec::new();
     for pass in 0..MAX_PASSES {
         let before = probes.len();
@@ -296,7 +297,7 @@ pub fn locate<E>(grid: &[f64], eval: &mut dyn FnMut(f64) -> Result<Probe, E>) ->
             }
             i += 1;
         }
-        // Jumps within one family, where the grid shows a step much steeper than its neighbours.
+        // Jumps within one family, where the grid shows a step much steeper than a neighbour.
         if pass == 0 {
             for (a, b) in jump_candidates(&grid_probes) {
                 let found = bisect_jump(&mut probes, a, b)?;
@@ -310,7 +311,7 @@ pub fn locate<E>(grid: &[f64], eval: &mut dyn FnMut(f64) -> Result<Probe, E>) ->
                 let (a, b) = (probes.list[i], probes.list[i + 1]);
                 if let (Some(ua), Some(ub)) = (a.utility, b.utility) {
                     if (ua < level) != (ub < level) && b.h - a.h > TOLERANCE {
-                        bisect_level(&mut probes, a, b, level)?;
+                        brackets.push(bisect_level(&mut probes, a, b, level)?);
                     }
                 }
                 i += 1;
@@ -376,16 +377,16 @@ fn bisect_jump<E>(probes: &mut Probes<'_, E>, a: Probe, b: Probe) -> Result<Brac
 }
 
 /// Brackets the crossing of `level` between `a` and `b`.
-fn bisect_level<E>(probes: &mut Probes<'_, E>, a: Probe, b: Probe, level: f64) -> Result<(), E> {
+fn bisect_level<E>(probes: &mut Probes<'_, E>, a: Probe, b: Probe, level: f64) -> Result<Bracket, E> {
     let keep = move |a: &Probe, m: &Probe, _: &Probe| match (a.utility, m.utility) {
         (Some(ua), Some(um)) => Some((ua < level) != (um < level)),
         _ => None,
     };
-    bisect(probes, a, b, &keep).map(|_| ())
+    bisect(probes, a, b, &keep)
 }
 
 /// Grid intervals where `U` steps by more than [`JUMP_MIN`], at least three times as steeply as
-/// on each neighbouring interval, with no family change (those are bracketed anyway).
+/// on one of its neighbouring intervals, with no family change (those are bracketed anyway).
 fn jump_candidates(grid: &[Probe]) -> Vec<(Probe, Probe)> {
     let slope = |i: usize| -> Option<f64> {
         let (a, b) = (grid.get(i)?, grid.get(i + 1)?);
@@ -402,7 +403,7 @@ fn jump_candidates(grid: &[Probe]) -> Vec<(Probe, Probe)> {
             .into_iter()
             .flatten()
             .collect();
-        if !around.is_empty() && around.iter().all(|&t| s > 3.0 * t) {
+        if around.iter().any(|&t| s > 3.0 * t) {
             out.push((a, b));
         }
     }
@@ -1513,6 +1514,42 @@ mod tests {
         // A monotone line: the largest U is at its end, reported as such.
         let peak = found.peak.unwrap();
         assert!(!peak.interior && peak.h == 1.0 && peak.lo == peak.hi);
+    }
+
+    #[test]
+    fn a_jump_onto_a_narrow_hump_is_found_beside_its_peak() {
+        // At 0.9654 another optimum of the same family takes over and U leaps from 0.05 % onto a
+        // hump peaking at 25 % at 0.9685, gone by 0.98: both grid steps around it are steep.
+        let (at, top) = (0.965_4, 0.968_5);
+        let (found, _) = run(|h| {
+            let u = if h < at {
+                0.05
+            } else {
+                25.0 - 2.0e5 * (h - top).powi(2)
+            };
+            probe(h, u, Aerial, Aerial)
+        });
+        let jumps: Vec<&Jump> = found
+            .jumps
+            .iter()
+            .filter(|j| j.utility_hi > j.utility_lo)
+            .collect();
+        assert_eq!(jumps.len(), 1, "{:?}", found.jumps);
+        let j = jumps[0];
+        assert!(j.lo < at && at <= j.hi && j.hi - j.lo <= TOLERANCE, "{j:?}");
+        assert!(matches!(j.cause, JumpCause::SameFamily { .. }));
+        let peak = found.peak.unwrap();
+        assert!(peak.interior && (peak.h - top).abs() <= TOLERANCE, "{peak:?}");
+        // U crosses 1 % and 5 % upward at the jump itself.
+        for level in LEVELS {
+            let up: Vec<&Crossing> = found
+                .crossings
+                .iter()
+                .filter(|c| c.level == level && c.rising)
+                .collect();
+            assert_eq!(up.len(), 1);
+            assert!(up[0].lo < at && at <= up[0].hi);
+        }
     }
 
     #[test]
