@@ -221,11 +221,16 @@ pub fn refine(a: RefineArgs) -> Result<u8, CliError> {
             study::refine::refine(&mut store, id, default_jobs(a.jobs), progress.as_ref()).map_err(fail)?;
         lines.extend(found);
     }
-    if a.json {
-        let text = serde_json::to_string_pretty(&lines).map_err(fail)?;
-        println!("{text}");
+    let text = if a.json {
+        serde_json::to_string_pretty(&lines).map_err(fail)? + "\n"
     } else {
-        print!("{}", study::refine::format_lines(&lines));
+        study::refine::format_lines(&lines)
+    };
+    use std::io::Write as _;
+    match std::io::stdout().lock().write_all(text.as_bytes()) {
+        Ok(()) => Ok(EXIT_OK),
+        // A closed pipe (`| head`) is the reader's choice, not a failure.
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(EXIT_OK),
+        Err(e) => Err(fail(format!("standard output: {e}"))),
     }
-    Ok(EXIT_OK)
 }
