@@ -29,6 +29,9 @@ use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::sync::Mutex;
 
+/// The stored refined lines of a sweep (also at [`crate::refined::refined_lines`]).
+pub use crate::refined::refined_lines;
+
 /// Precision of every located apex height: the final bracket of a search is at most this wide.
 pub const TOLERANCE: f64 = 1e-4;
 
