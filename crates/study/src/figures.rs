@@ -1,12 +1,13 @@
 //! Figures of stored sweeps: a 0-D sweep (one gait) gives the gait cycle and its stance
 //! trajectories, a 1-D sweep the utility curve, a 2-D sweep the utility map.
 
-use crate::analysis::{FamilyStep, LineFacts, LinePoint};
+use crate::analysis::{FamilyStep, LineFacts, LinePoint, SameFamilyJump};
 use crate::grid::ParamName;
 use crate::plot::{
     save, ContourMap, Edge, FamilyCot, GaitCycle, PlotError, RidgeFigure, RidgePanel, RidgeRow,
     StanceTrajectories, UtilityCurve, UTILITY_LEVELS,
 };
+use crate::refine::{JumpCause, RefinedLine};
 use crate::store::{PointRecord, Store, StoreError, SweepInfo};
 use gait::{Family, Model, SolvedGait};
 use std::path::{Path, PathBuf};
@@ -280,6 +281,91 @@ pub fn grid_lines(store: &Store, sweep: &SweepInfo) -> Result<Vec<LineFacts>, Fi
     Ok(lines)
 }
 
+/// A refined line as the figures and the report see it: every evaluated point (grid points
+/// re-evaluated included), the located peak, the refinement's stretches above each level, each
+/// model's family changes and the jumps within one family.
+pub fn line_facts(line: &RefinedLine, probes: &[crate::refine::Probe]) -> LineFacts {
+    LineFacts {
+        value: line.fixed.map_or(0.0, |(_, v)| v),
+        points: probes
+            .iter()
+            .map(|p| LinePoint {
+                h: p.h,
+                u: p.utility,
+                aslip: p.aslip,
+                aaslip: p.aaslip,
+                cot_aslip: p.cot_aslip,
+                cot_aaslip: p.cot_aaslip,
+            })
+            .collect(),
+        peak: line.peak.as_ref().map(|p| (p.h, p.utility)),
+        peak_families: line.peak.as_ref().map_or((None, None), |p| (p.aslip, p.aaslip)),
+        changes: line
+            .family_changes
+            .iter()
+            .map(|c| FamilyStep {
+                model: c.model,
+                lo: c.lo,
+                hi: c.hi,
+                below: c.below,
+                above: c.above,
+                u_lo: c.utility_lo,
+                u_hi: c.utility_hi,
+            })
+            .collect(),
+        jumps: line
+            .jumps
+            .iter()
+            .filter_map(|j| match j.cause {
+                JumpCause::SameFamily { model } => Some(SameFamilyJump {
+                    model,
+                    lo: j.lo,
+                    hi: j.hi,
+                    u_lo: j.utility_lo,
+                    u_hi: j.utility_hi,
+                }),
+                JumpCause::FamilyChange { .. } => None,
+            })
+            .collect(),
+        located: true,
+        above_levels: line
+            .above
+            .iter()
+            .map(|(l, spans)| (*l, spans.iter().map(|s| (s.lo, s.hi)).collect()))
+            .collect(),
+    }
+}
+
+/// The refined lines of a sweep (empty if it was never refined), in line order.
+pub fn refined_lines(store: &Store, sweep: &SweepInfo) -> Result<Vec<LineFacts>, FigureError> {
+    let lines = crate::refined::refined_lines(store, sweep.id)?;
+    if lines.is_empty() {
+        return Ok(Vec::new());
+    }
+    let probes = crate::refined::refined_probes(store, sweep.id)?;
+    Ok(lines
+        .iter()
+        .map(|l| {
+            let own: Vec<crate::refine::Probe> = probes
+                .iter()
+                .filter(|(i, _)| *i == l.line)
+                .map(|(_, p)| *p)
+                .collect();
+            line_facts(l, &own)
+        })
+        .collect())
+}
+
+/// The lines of a sweep along apex height: the refined ones if it was refined, else the grid's.
+pub fn lines(store: &Store, sweep: &SweepInfo) -> Result<Vec<LineFacts>, FigureError> {
+    let refined = refined_lines(store, sweep)?;
+    if refined.is_empty() {
+        grid_lines(store, sweep)
+    } else {
+        Ok(refined)
+    }
+}
+
 /// The overlays of a map from its located lines (in row order): the ridge through each row's
 /// peak, and for each of [`EDGE_LEVELS`] the edges of the stretch above the level that holds
 /// the peak (its lower ends joined row to row, its upper ends likewise; an edge at a line's end
@@ -436,13 +522,14 @@ pub fn sweep_figures(
         }
         1 => {
             let families = family_series(grid_optima(store, sweep)?);
+            let lines = refined_lines(store, sweep)?;
             written.extend(save(
-                &curve_figure(store, sweep, None, families)?,
+                &curve_figure(store, sweep, lines.first(), families)?,
                 &dir.join(format!("{stem}-utility")),
             )?)
         }
         _ => written.extend(save(
-            &map_figure(store, sweep, &[])?,
+            &map_figure(store, sweep, &refined_lines(store, sweep)?)?,
             &dir.join(format!("{stem}-map")),
         )?),
     }

@@ -35,6 +35,9 @@ pub enum ReproduceError {
     /// A figure failed.
     #[error(transparent)]
     Figure(#[from] FigureError),
+    /// The refinement failed.
+    #[error(transparent)]
+    Refine(#[from] crate::refine::RefineError),
     /// A built-in grid is invalid (a bug).
     #[error("built-in grid: {0}")]
     Grid(#[from] GridError),
@@ -166,12 +169,18 @@ pub fn reproduce(
     for run in &runs {
         infos.push(store.sweep(run.sweep_id)?);
     }
-    // The lines along apex height of every sweep but the nominal gait.
+    // Locate, don't sample: every line along apex height of every sweep but the nominal gait.
+    for (p, run) in planned.iter().zip(&runs) {
+        if p.role != Role::Nominal {
+            progress.note(&format!("== refine {}", p.spec.label));
+            crate::refine::refine(&mut store, run.sweep_id, jobs, progress)?;
+        }
+    }
     let mut lines = Vec::new();
     for (p, info) in planned.iter().zip(&infos) {
         lines.push(match p.role {
             Role::Nominal => Vec::new(),
-            _ => figures::grid_lines(&store, info)?,
+            _ => figures::lines(&store, info)?,
         });
     }
     progress.note("== figures");
@@ -798,27 +807,51 @@ fn apex_section(
     );
     let mut blocks = Vec::new();
     let points = store.points(info.id, false)?;
-    // Why: at the peak the ankle lets the leg touch down longer (at the grid point of largest U).
-    let best_grid = points
-        .iter()
-        .filter_map(|p| Some((p, p.utility_percent?)))
-        .max_by(|a, b| a.1.total_cmp(&b.1))
-        .map(|(p, _)| p.index);
-    if let Some(point) = best_grid.map(|i| store.point(info.id, i)).transpose()?.flatten() {
-        let gh = axis.values.get(point.index).copied().unwrap_or(f64::NAN);
-        if let Some((a, b)) = solutions(&point) {
-            if let (Some(ra), Some(rb)) = (touchdown_leg(&a), touchdown_leg(&b)) {
-                claims.add(
-                    "4 (caption)",
-                    "In the band, the ankle allows a more extended leg at touchdown.",
-                    format!("at the grid point of largest U (h = {gh}): touchdown leg length {rb:.6} with ankle, {ra:.6} without"),
-                    yes(rb > ra + 1e-6),
-                );
-                blocks.push(paragraph(format!(
-                    "At the grid point of largest U (h = {gh}): CoT {:.6} without ankle ({}), {:.6} with ({}); stride {:.4} vs {:.4}; energy {:.5} vs {:.5}.",
-                    a.cot, a.family(), b.cot, b.family(), a.distance, b.distance, a.energy, b.energy
-                )));
-            }
+    // Why: at the peak the ankle lets the leg touch down longer (the refined peak, else the grid
+    // point of largest U).
+    let at_peak: Option<(String, (SolvedGait, SolvedGait))> = match refined_peak(store, info, line) {
+        Some(rp) => Some((
+            format!("the located peak (h = {})", h4(rp.apex_height)),
+            (rp.aslip, rp.aaslip),
+        )),
+        None => {
+            let best_grid = points
+                .iter()
+                .filter_map(|p| Some((p, p.utility_percent?)))
+                .max_by(|a, b| a.1.total_cmp(&b.1))
+                .map(|(p, _)| p.index);
+            best_grid
+                .map(|i| store.point(info.id, i))
+                .transpose()?
+                .flatten()
+                .and_then(|point| {
+                    let gh = axis.values.get(point.index).copied().unwrap_or(f64::NAN);
+                    Some((
+                        format!("the grid point of largest U (h = {gh})"),
+                        solutions(&point)?,
+                    ))
+                })
+        }
+    };
+    if let Some((where_, (a, b))) = at_peak {
+        if let (Some(ra), Some(rb)) = (touchdown_leg(&a), touchdown_leg(&b)) {
+            claims.add(
+                "4 (caption)",
+                "In the band, the ankle allows a more extended leg at touchdown.",
+                format!("at {where_}: touchdown leg length {rb:.6} with ankle, {ra:.6} without"),
+                yes(rb > ra + 1e-6),
+            );
+            blocks.push(paragraph(format!(
+                "At {where_}: CoT {:.6} without ankle ({}), {:.6} with ({}); stride {:.4} vs {:.4}; energy {:.5} vs {:.5}.",
+                a.cot,
+                a.family(),
+                b.cot,
+                b.family(),
+                a.distance,
+                b.distance,
+                a.energy,
+                b.energy
+            )));
         }
     }
     blocks.push(changes_block(line, "h"));
@@ -1145,6 +1178,36 @@ fn sensitivities_at(
     })
 }
 
+/// The refined point at the peak of a located line (line 0 of the sweep: the 1-D Fig. 4), with
+/// its solutions in full.
+fn refined_peak(store: &Store, info: &SweepInfo, line: &LineFacts) -> Option<crate::refined::RefinedPoint> {
+    let (h, _) = line.peak.filter(|_| line.located)?;
+    crate::refined::refined_points(store, info.id, true)
+        .ok()?
+        .into_iter()
+        .find(|p| p.line == 0 && p.apex_height == h)
+}
+
+/// The sensitivities of two stored optima that carry their multipliers.
+fn of_solutions(
+    aslip: SolvedGait,
+    aaslip: SolvedGait,
+    stored: (Option<f64>, Option<f64>),
+) -> Result<SensitivityValues, String> {
+    let d = |g: &SolvedGait| -> Result<Sensitivities, String> {
+        gait::sensitivities(g)
+            .map_err(|e| e.to_string())?
+            .ok_or_else(|| format!("no sensitivities for the stored {} optimum", g.model))
+    };
+    Ok(SensitivityValues {
+        d_aslip: d(&aslip)?,
+        d_aaslip: d(&aaslip)?,
+        aslip,
+        aaslip,
+        stored,
+    })
+}
+
 /// The gaits whose sensitivities the report states: the nominal gait and the Fig. 4 peak.
 fn sensitivity_points(
     store: &Store,
@@ -1177,9 +1240,14 @@ fn sensitivity_points(
                     .map_or((None, None), |q| (q.cot_aslip, q.cot_aaslip));
                 let mut targets = p.spec.targets;
                 targets.apex_height = h;
+                // A refined peak is stored with its multipliers: no re-solve.
+                let result = match refined_peak(store, info, line) {
+                    Some(rp) => of_solutions(rp.aslip, rp.aaslip, stored),
+                    None => sensitivities_at(&p.spec, &p.spec.params, &targets, stored),
+                };
                 out.push(SensitivityPoint {
                     what: format!("the Fig. 4 peak (h = {}, α = {})", h4(h), targets.alpha),
-                    result: sensitivities_at(&p.spec, &p.spec.params, &targets, stored),
+                    result,
                 });
             }
             _ => {}
@@ -1218,8 +1286,9 @@ fn sensitivity_section(points: &[SensitivityPoint], claims: &mut Claims) -> Sect
          (`gait::sensitivities`); the elasticity is (p / CoT) dCoT/dp, the relative change of the CoT per relative \
          change of p. U = 100 (1 − CoT_AASLIP / CoT_ASLIP), so dU/dp = 100 (B/A)(dA/A − dB/B) follows from the two \
          models' dCoT/dp; the last column is p dU/dp / 100, the change of U in points for a 1 % increase of p. \
-         Each gait is re-solved cold with its sweep's settings for its multipliers (the stored solutions carry \
-         none); its CoTs are compared with the stored best ones. The derivatives hold while the optimum's active \
+         A refined point is stored with its multipliers and used as it is; any other gait (the nominal one) is \
+         re-solved cold with its sweep's settings for its multipliers (grid solutions are stored without \
+         them), and its CoTs are compared with the stored best ones. The derivatives hold while the optimum's active \
          set and family stay: they say nothing about another local optimum taking over. Mass, gravity and leg \
          length set the units (the CoT is dimensionless), so their elasticities reflect the scaling of every \
          other quantity with them.",
@@ -1236,7 +1305,7 @@ fn sensitivity_section(points: &[SensitivityPoint], claims: &mut Claims) -> Sect
         let u = 100.0 * (1.0 - v.aaslip.cot / v.aslip.cot);
         let same = |stored: Option<f64>, cot: f64| stored.is_some_and(|s| (s - cot).abs() <= 1e-6 * s.abs());
         section.push(paragraph(format!(
-            "At {}: re-solved CoT {:.6} ({}) without ankle, {:.6} ({}) with, U = {}; stored best {} / {}{}.",
+            "At {}: CoT {:.6} ({}) without ankle, {:.6} ({}) with, U = {}; stored best {} / {}{}.",
             sp.what,
             v.aslip.cot,
             v.aslip.family(),
