@@ -290,12 +290,18 @@ impl LineFacts {
 
     /// The stretches where the AASLIP's best gait is grounded while the ASLIP's is aerial.
     pub fn grounded_ankle_only(&self) -> Vec<(f64, f64)> {
+        self.where_families(Family::Aerial, Family::Grounded)
+    }
+
+    /// The stretches where the ASLIP's best gait is of family `aslip` and the AASLIP's of
+    /// `aaslip`.
+    pub fn where_families(&self, aslip: Family, aaslip: Family) -> Vec<(f64, f64)> {
         let s: Vec<(f64, Option<bool>)> = self
             .points
             .iter()
             .map(|p| {
-                let state = match (p.aaslip, p.aslip) {
-                    (Some(b), Some(a)) => Some(b == Family::Grounded && a == Family::Aerial),
+                let state = match (p.aslip, p.aaslip) {
+                    (Some(a), Some(b)) => Some(a == aslip && b == aaslip),
                     _ => None,
                 };
                 (p.h, state)

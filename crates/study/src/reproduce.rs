@@ -544,7 +544,8 @@ fn build_report(
          sign of several local optima. {} Verdict rules: peak “near 0.95” means within {PEAK_TOLERANCE}; a band is \
          “narrow” if narrower than {NARROW} in apex height; a trend is a Spearman rank correlation of at least \
          ±0.5 over the rows' peaks; the band of a line is where U > {SIGNIFICANT} % (its ends half-way between \
-         the evaluated points on either side of 5 %: the located crossings where refined); “far from the peak” means farther than {FAR} in apex height. A gait is *grounded* if its \
+         the evaluated points on either side of 5 %: the located crossings where refined); “far from the peak” means farther than {FAR} in apex height; the band is “the transition from grounded to \
+         aerial running” if each of its stretches holds a change of a model's best family between grounded and aerial. A gait is *grounded* if its \
          flight time is below {:e} √(l0/g), else *aerial*.",
         sweep::DISAGREEMENT,
         if located {
@@ -785,24 +786,29 @@ fn apex_section(
         ),
         far.map_or("n/a", |(_, u)| yes(u < 1.0)),
     );
-    let grounded = line.grounded_ankle_only();
-    let covered = |(a, b): (f64, f64)| {
-        grounded
+    let ankle_grounded = line.grounded_ankle_only();
+    let aslip_grounded = line.where_families(Family::Grounded, Family::Aerial);
+    // The band holds a model's grounded/aerial transition if a located family change lies in it.
+    let holds_change = |(a, b): (f64, f64)| {
+        line.changes
             .iter()
-            .any(|(c, d)| a >= c - ON_CHANGE && b <= d + ON_CHANGE)
+            .any(|c| c.hi >= a - ON_CHANGE && c.lo <= b + ON_CHANGE)
     };
     claims.add(
         "4 (text)",
         "The band is the transition from grounded running (minimal or no flight phase) to aerial running.",
         format!(
-            "U > 5 % for h in {}; the AASLIP runs grounded while the ASLIP runs aerial for h in {}",
+            "U > 5 % for h in {}; family changes: {}; the ASLIP runs grounded while the AASLIP runs aerial for h in \
+             {}; the AASLIP runs grounded while the ASLIP runs aerial for h in {}",
             intervals_text(&above),
-            intervals_text(&grounded)
+            changes_text(&line.changes),
+            intervals_text(&aslip_grounded),
+            intervals_text(&ankle_grounded)
         ),
         if above.is_empty() {
             "n/a"
         } else {
-            yes(above.iter().all(|iv| covered(*iv)))
+            yes(above.iter().all(|iv| holds_change(*iv)))
         },
     );
     let mut blocks = Vec::new();
@@ -939,6 +945,7 @@ fn map_section(role: Role, info: &SweepInfo, lines: &[LineFacts], claims: &mut C
         "width U > 1 %",
         "width U > 5 %",
         "largest U outside the 5 % band",
+        "ASLIP grounded, AASLIP aerial",
         "AASLIP grounded, ASLIP aerial",
         "family changes",
     ]);
@@ -955,6 +962,7 @@ fn map_section(role: Role, info: &SweepInfo, lines: &[LineFacts], claims: &mut C
             format!("{:.4}", l.width_above(1.0)),
             format!("{:.4}", l.width_above(SIGNIFICANT)),
             opt_pct(l.max_outside(&l.above(SIGNIFICANT)).map(|p| p.1)),
+            intervals_text(&l.where_families(Family::Grounded, Family::Aerial)),
             intervals_text(&l.grounded_ankle_only()),
             changes_text(&l.changes),
         ]);
