@@ -2,7 +2,7 @@
 //! trajectories, a 1-D sweep the utility curve, a 2-D sweep the utility map.
 
 use crate::grid::ParamName;
-use crate::plot::{save, ContourMap, GaitCycle, PlotError, StanceTrajectories, UtilityCurve};
+use crate::plot::{save_checked, ContourMap, GaitCycle, PlotError, StanceTrajectories, UtilityCurve};
 use crate::store::{PointRecord, Store, StoreError, SweepInfo};
 use gait::SolvedGait;
 use std::path::{Path, PathBuf};
@@ -169,44 +169,89 @@ pub fn sweep_figures(
     dir: &Path,
     stem: &str,
 ) -> Result<Vec<PathBuf>, FigureError> {
+    sweep_figures_checked(store, sweep, dir, stem, &[])
+}
+
+/// [`sweep_figures`], refusing to replace any of `inputs`.
+pub fn sweep_figures_checked(
+    store: &Store,
+    sweep: &SweepInfo,
+    dir: &Path,
+    stem: &str,
+    inputs: &[PathBuf],
+) -> Result<Vec<PathBuf>, FigureError> {
     make_dir(dir)?;
     let mut written = Vec::new();
     match sweep.def.grid.axes.len() {
         0 => {
             let (cycle, stance) = gait_figures(store, sweep)?;
-            written.extend(save(&cycle, &dir.join(format!("{stem}-cycle")))?);
-            written.extend(save(&stance, &dir.join(format!("{stem}-stance")))?);
+            written.extend(save_checked(&cycle, &dir.join(format!("{stem}-cycle")), inputs)?);
+            written.extend(save_checked(
+                &stance,
+                &dir.join(format!("{stem}-stance")),
+                inputs,
+            )?);
         }
-        1 => written.extend(save(
+        1 => written.extend(save_checked(
             &curve_figure(store, sweep)?,
             &dir.join(format!("{stem}-utility")),
+            inputs,
         )?),
-        _ => written.extend(save(
+        _ => written.extend(save_checked(
             &map_figure(store, sweep)?,
             &dir.join(format!("{stem}-map")),
+            inputs,
         )?),
     }
     Ok(written)
 }
 
-/// Draws the figures of every sweep in the store into `dir` (`sweep<ID>-<label>-…`). Sweeps that
-/// cannot be drawn (nothing converged yet) are reported in the second list, not fatal.
-pub fn all_figures(store: &Store, dir: &Path) -> Result<(Vec<PathBuf>, Vec<String>), FigureError> {
-    let mut written = Vec::new();
-    let mut skipped = Vec::new();
-    for sweep in store.sweeps()? {
-        let label: String = sweep
-            .def
-            .label
-            .chars()
-            .map(|c| if c.is_ascii_alphanumeric() { c } else { '-' })
-            .collect();
-        let stem = format!("sweep{}-{}", sweep.id, label.trim_matches('-'));
-        match sweep_figures(store, &sweep, dir, &stem) {
-            Ok(files) => written.extend(files),
-            Err(FigureError::Plot(PlotError::NoData(why))) => skipped.push(why),
-            Err(e) => return Err(e),
+/// Most characters of a sweep's label that go into its figures' file names.
+pub const MAX_LABEL_IN_FILE_NAME: usize = 64;
+
+/// The stem of a sweep's figure files: `sweep<ID>-<label>`, the label reduced to ASCII letters,
+/// digits, `-` and `_` and to [`MAX_LABEL_IN_FILE_NAME`] characters.
+pub fn figure_stem(sweep: &SweepInfo) -> String {
+    format!(
+        "sweep{}-{}",
+        sweep.id,
+        crate::atomic::file_name_part(&sweep.def.label, MAX_LABEL_IN_FILE_NAME)
+    )
+}
+
+/// What [`all_figures`] did.
+#[derive(Debug, Default)]
+pub struct AllFigures {
+    /// Every file written.
+    pub written: Vec<PathBuf>,
+    /// Sweeps with nothing to draw yet (nothing converged), one line each.
+    pub skipped: Vec<String>,
+    /// Sweeps whose figures could not be written, one line each (the other sweeps are still
+    /// drawn).
+    pub failed: Vec<String>,
+    /// Sweeps in the store.
+    pub sweeps: usize,
+}
+
+/// Draws the figures of every sweep in the store into `dir` (`sweep<ID>-<label>-…`, see
+/// [`figure_stem`]), never over any of `inputs`. A sweep that cannot be drawn (nothing
+/// converged yet, or its files cannot be written) is reported and the others are still drawn;
+/// only a store that cannot be read or a folder that cannot be made stops it.
+pub fn all_figures(store: &Store, dir: &Path, inputs: &[PathBuf]) -> Result<AllFigures, FigureError> {
+    let mut out = AllFigures::default();
+    let sweeps = store.sweeps()?;
+    out.sweeps = sweeps.len();
+    if sweeps.is_empty() {
+        return Ok(out);
+    }
+    make_dir(dir)?;
+    for sweep in sweeps {
+        let stem = figure_stem(&sweep);
+        match sweep_figures_checked(store, &sweep, dir, &stem, inputs) {
+            Ok(files) => out.written.extend(files),
+            Err(FigureError::Plot(PlotError::NoData(why))) => out.skipped.push(why),
+            Err(e) => out.failed.push(format!("sweep {}: {e}", sweep.id)),
         }
     }
-    Ok((written, skipped))
+    Ok(out)
 }

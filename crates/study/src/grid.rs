@@ -12,6 +12,10 @@ use std::str::FromStr;
 /// Most points one axis may have; a guard against typos such as a step of `1e-9`.
 pub const MAX_AXIS_POINTS: usize = 100_000;
 
+/// Most points a whole grid may have (10⁷), checked from the axes' lengths before anything
+/// is allocated for the grid's points.
+pub const MAX_GRID_POINTS: usize = 10_000_000;
+
 /// A gait or model parameter that a sweep can vary or fix, named by its command-line flag.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -185,6 +189,12 @@ pub enum GridError {
         /// How many points the spec asked for.
         count: f64,
     },
+    /// The grid as a whole would have more than [`MAX_GRID_POINTS`] points.
+    #[error("{count} grid points is too many (at most {MAX_GRID_POINTS} in a grid): use coarser steps")]
+    TooManyGridPoints {
+        /// How many points the axes give together.
+        count: f64,
+    },
     /// The same parameter is varied twice.
     #[error("{0} is varied more than once")]
     DuplicateAxis(ParamName),
@@ -278,11 +288,17 @@ impl FromStr for Axis {
                         text: t.to_string(),
                     })
             };
+            // Counted over all segments, so that many segments cannot add up past the cap.
+            let budget = MAX_AXIS_POINTS.saturating_sub(values.len());
             match fields.as_slice() {
                 [single] => values.push(number(single)?),
-                [start, stop, step] => {
-                    values.extend(range_values(param, number(start)?, number(stop)?, number(step)?)?)
-                }
+                [start, stop, step] => values.extend(range_values_within(
+                    param,
+                    number(start)?,
+                    number(stop)?,
+                    number(step)?,
+                    budget,
+                )?),
                 _ => {
                     return Err(GridError::BadSegment {
                         name: param,
@@ -320,6 +336,17 @@ impl fmt::Display for Axis {
 /// step of the last point. Values are computed as `start + k·step` (not accumulated) and
 /// tidied, so `0.6:1.2:0.01` gives exactly the doubles nearest to 0.6, 0.61, …, 1.2.
 fn range_values(name: ParamName, start: f64, stop: f64, step: f64) -> Result<Vec<f64>, GridError> {
+    range_values_within(name, start, stop, step, MAX_AXIS_POINTS)
+}
+
+/// [`range_values`] refusing, before allocating, more than `budget` values.
+fn range_values_within(
+    name: ParamName,
+    start: f64,
+    stop: f64,
+    step: f64,
+    budget: usize,
+) -> Result<Vec<f64>, GridError> {
     if step.is_nan() || step <= 0.0 {
         return Err(GridError::BadStep { name, step });
     }
@@ -330,7 +357,7 @@ fn range_values(name: ParamName, start: f64, stop: f64, step: f64) -> Result<Vec
         return Err(GridError::ReversedRange { name, start, stop });
     }
     let count = ((stop - start) / step + 1e-9).floor();
-    if count.is_nan() || count >= MAX_AXIS_POINTS as f64 {
+    if count.is_nan() || count >= budget as f64 {
         return Err(GridError::TooManyPoints {
             name,
             count: count + 1.0,
@@ -387,12 +414,17 @@ impl Grid {
                 return Err(GridError::DuplicateAxis(a.name));
             }
         }
+        let count: f64 = axes.iter().map(|a| a.len() as f64).product();
+        if count > MAX_GRID_POINTS as f64 {
+            return Err(GridError::TooManyGridPoints { count });
+        }
         Ok(Self { axes })
     }
 
     /// Number of grid points (1 for a grid with no axes).
     pub fn len(&self) -> usize {
-        self.axes.iter().map(Axis::len).product()
+        // Saturating: a grid read back from a file has not been through `Grid::new`.
+        self.axes.iter().map(Axis::len).fold(1, usize::saturating_mul)
     }
 
     /// `true` if some axis has no values.
@@ -534,6 +566,38 @@ mod tests {
         assert!(matches!(err("alpha=0:1"), GridError::BadSegment { .. }));
         assert!(matches!(err("alpha="), GridError::BadNumber { .. }));
         assert!(matches!(err("alpha=0:1:1e-9"), GridError::TooManyPoints { .. }));
+        // Segments count together: two of 60 000 points exceed the axis cap.
+        assert!(matches!(
+            err("alpha=0:0.6:0.00001,0.7:1.3:0.00001"),
+            GridError::TooManyPoints { .. }
+        ));
+    }
+
+    #[test]
+    fn grid_total_is_capped_before_allocating() {
+        let h: Axis = "apex-height=0.6:1.2:0.00001".parse().unwrap();
+        let a: Axis = "alpha=0:1:0.0000100001".parse().unwrap();
+        assert!(h.len() * a.len() > MAX_GRID_POINTS, "{} x {}", h.len(), a.len());
+        let e = Grid::new(vec![h, a]).unwrap_err();
+        assert!(matches!(e, GridError::TooManyGridPoints { .. }), "{e}");
+        assert!(e.to_string().contains("10000000"), "{e}");
+        // Exactly at the cap is allowed: 10⁵ × 100.
+        let x: Axis = Axis::new(ParamName::Alpha, (0..100).map(|i| i as f64 / 100.0));
+        let big = Axis::new(ParamName::ApexHeight, (0..100_000).map(|i| 1.0 + i as f64 * 1e-5));
+        assert_eq!(Grid::new(vec![big, x]).unwrap().len(), MAX_GRID_POINTS);
+    }
+
+    #[test]
+    fn negative_zero_is_zero_in_grid_values() {
+        let a: Axis = "damping=-0,0.5".parse().unwrap();
+        assert_eq!(a.values.len(), 2);
+        assert!(a.values[0].is_sign_positive(), "{:?}", a.values);
+        let b: Axis = "damping=-0:1:0.5".parse().unwrap();
+        assert!(b.values[0].is_sign_positive());
+        assert_eq!(
+            serde_json::to_string(&a).unwrap(),
+            serde_json::to_string(&Axis::new(ParamName::Damping, [0.0, 0.5])).unwrap()
+        );
     }
 
     #[test]

@@ -6,6 +6,7 @@
 //!   converged neighbour), deterministic for any number of jobs and across interruptions.
 //! - [`store`]: the SQLite results file (WAL, one transaction per finished point).
 //! - [`export`], [`figures`], [`plot`]: CSV and PNG/SVG figures of stored sweeps.
+//! - [`atomic`]: every output file written atomically, never over an input.
 //! - [`reproduce`]: every sweep and figure of the paper plus a report computed from the data.
 //!
 //! ```no_run
@@ -24,6 +25,7 @@
 #![warn(missing_docs)]
 
 pub mod analysis;
+pub mod atomic;
 pub mod export;
 pub mod figures;
 pub mod grid;

@@ -183,7 +183,10 @@ pub fn reproduce(
         clock.elapsed().as_secs_f64(),
     )?;
     let path = out.join(REPORT_FILE);
-    std::fs::write(&path, report).map_err(|source| ReproduceError::Io {
+    crate::atomic::write_atomic(&path, &crate::atomic::store_files(&out.join(STORE_FILE)), |w| {
+        w.write_all(report.as_bytes())
+    })
+    .map_err(|source| ReproduceError::Io {
         path: path.display().to_string(),
         source,
     })?;

@@ -11,6 +11,7 @@ pub use contour_map::ContourMap;
 pub use curve::UtilityCurve;
 pub use gait_figs::{body_path, GaitCycle, StanceTrajectories};
 
+use crate::atomic;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -72,8 +73,18 @@ pub trait Figure {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError<DB>>;
 }
 
-/// Writes `figure` to `stem.png` and `stem.svg`, returning both paths.
+/// Writes `figure` to `stem.png` and `stem.svg`, returning both paths. Each file is drawn into
+/// a temporary file beside it and renamed into place, so a kill never leaves a truncated figure.
 pub fn save(figure: &impl Figure, stem: &Path) -> Result<[PathBuf; 2], PlotError> {
+    save_checked(figure, stem, &[])
+}
+
+/// [`save`], refusing to replace any of `inputs` (see [`crate::atomic::same_file`]).
+pub fn save_checked(
+    figure: &impl Figure,
+    stem: &Path,
+    inputs: &[PathBuf],
+) -> Result<[PathBuf; 2], PlotError> {
     register_font()?;
     let png = stem.with_extension("png");
     let svg = stem.with_extension("svg");
@@ -84,19 +95,35 @@ pub fn save(figure: &impl Figure, stem: &Path) -> Result<[PathBuf; 2], PlotError
             message: e.to_string(),
         }
     };
-    {
-        let root = BitMapBackend::new(&png, figure.size()).into_drawing_area();
-        let f = fail(&png);
-        root.fill(&WHITE).map_err(|e| f(&e))?;
-        figure.draw(&root).map_err(|e| f(&e))?;
-        root.present().map_err(|e| f(&e))?;
+    for out in [&png, &svg] {
+        atomic::check_not_input(out, inputs).map_err(|e| fail(out)(&e))?;
     }
     {
-        let root = SVGBackend::new(&svg, figure.size()).into_drawing_area();
+        // plotters writes to a path and picks the format from its extension.
+        let temp = atomic::temp_path(&png, ".png");
+        let f = fail(&png);
+        let drawn = (|| {
+            let root = BitMapBackend::new(&temp, figure.size()).into_drawing_area();
+            root.fill(&WHITE).map_err(|e| f(&e))?;
+            figure.draw(&root).map_err(|e| f(&e))?;
+            root.present().map_err(|e| f(&e))
+        })();
+        if let Err(e) = drawn {
+            let _ = std::fs::remove_file(&temp);
+            return Err(e);
+        }
+        atomic::rename_into_place(&temp, &png).map_err(|e| f(&e))?;
+    }
+    {
+        let mut text = String::new();
         let f = fail(&svg);
-        root.fill(&WHITE).map_err(|e| f(&e))?;
-        figure.draw(&root).map_err(|e| f(&e))?;
-        root.present().map_err(|e| f(&e))?;
+        {
+            let root = SVGBackend::with_string(&mut text, figure.size()).into_drawing_area();
+            root.fill(&WHITE).map_err(|e| f(&e))?;
+            figure.draw(&root).map_err(|e| f(&e))?;
+            root.present().map_err(|e| f(&e))?;
+        }
+        atomic::write_atomic(&svg, inputs, |w| w.write_all(text.as_bytes())).map_err(|e| f(&e))?;
     }
     Ok([png, svg])
 }
