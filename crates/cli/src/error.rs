@@ -4,35 +4,54 @@ use std::fmt;
 
 /// Exit code of a successful run.
 pub const EXIT_OK: u8 = 0;
-/// Exit code when the work failed: the solver did not converge (the output is still written,
-/// with its status), or a study command could not use its store or file, or a sweep failed.
+/// Exit code when the work did not give its result: the solver did not converge (the output
+/// is still written, with its status), or `plot` found nothing to draw.
 pub const EXIT_FAILED: u8 = 1;
-/// Exit code of invalid input (a bad flag value, an unwritable output file).
+/// Exit code of invalid input: a bad flag value, an output that would replace an input.
 pub const EXIT_BAD_INPUT: u8 = 2;
+/// Exit code of a store, file or resource error: I/O (a file that cannot be read or written,
+/// a full disk), SQLite, a store of another schema version, worker threads that cannot start.
+pub const EXIT_IO: u8 = 3;
+
+/// The exit-code table, for `--help` and the README.
+pub const EXIT_CODES_HELP: &str = "Exit codes:
+  0  success (also when standard output is closed early, as by `| head`)
+  1  the solver did not converge (the output is still written, with its status), or `plot`
+     found nothing to draw
+  2  invalid input: a bad flag value (one line on stderr naming the flag), an output file
+     that would replace an input
+  3  a store, file or resource error: a file that cannot be read or written, a full disk,
+     SQLite, a store of another schema version, worker threads that cannot start";
 
 /// A failed command: printed as `error: <message>` on stderr.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct CliError {
     /// Process exit code.
     pub code: u8,
-    /// What went wrong: one line for bad input, a study command's failure as it was given.
+    /// What went wrong, on one line.
     pub message: String,
 }
 
 impl CliError {
     /// Bad input (exit code 2).
     pub fn bad_input(message: impl Into<String>) -> Self {
-        Self {
-            code: EXIT_BAD_INPUT,
-            message: one_line(&message.into()),
-        }
+        Self::with_code(EXIT_BAD_INPUT, message)
     }
 
-    /// A study command that failed (exit code 1), its message as given.
+    /// Work that did not give its result (exit code 1).
     pub fn failed(message: impl Into<String>) -> Self {
+        Self::with_code(EXIT_FAILED, message)
+    }
+
+    /// A store, file or resource error (exit code 3).
+    pub fn io(message: impl Into<String>) -> Self {
+        Self::with_code(EXIT_IO, message)
+    }
+
+    fn with_code(code: u8, message: impl Into<String>) -> Self {
         Self {
-            code: EXIT_FAILED,
-            message: message.into(),
+            code,
+            message: one_line(&message.into()),
         }
     }
 }

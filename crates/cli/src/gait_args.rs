@@ -46,7 +46,8 @@ pub enum ObjectiveArg {
 
 fn finite(s: &str, allowed: &str, ok: impl Fn(f64) -> bool) -> Result<f64, String> {
     match s.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() && ok(v) => Ok(v),
+        // `+ 0.0` turns −0 into 0, so `-0` and `0` are the same setting everywhere.
+        Ok(v) if v.is_finite() && ok(v) => Ok(v + 0.0),
         Ok(v) if v.is_finite() => Err(format!("out of range, allowed: {allowed}")),
         Ok(_) => Err(format!("not a finite number, allowed: {allowed}")),
         Err(_) => Err(format!("not a number, allowed: {allowed}")),
@@ -68,14 +69,37 @@ pub fn unit_interval(s: &str) -> Result<f64, String> {
     finite(s, "a number in [0, 1]", |v| (0.0..=1.0).contains(&v))
 }
 
-/// A knot count in `[3, MAX_KNOTS]`.
-pub fn knot_count(s: &str) -> Result<usize, String> {
-    let allowed = format!("an integer in [3, {}]", gait::MAX_KNOTS);
+/// An integer in `[lo, hi]`; one too large for any integer type says so.
+pub fn integer_in(s: &str, lo: usize, hi: usize) -> Result<usize, String> {
+    use std::num::IntErrorKind;
+    let allowed = format!("an integer in [{lo}, {hi}]");
     match s.trim().parse::<usize>() {
-        Ok(n) if (3..=gait::MAX_KNOTS).contains(&n) => Ok(n),
+        Ok(n) if (lo..=hi).contains(&n) => Ok(n),
         Ok(_) => Err(format!("out of range, allowed: {allowed}")),
+        Err(e) if *e.kind() == IntErrorKind::PosOverflow => Err(format!("too large, allowed: {allowed}")),
+        Err(_)
+            if s.trim()
+                .strip_prefix('-')
+                .is_some_and(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit())) =>
+        {
+            Err(format!("out of range, allowed: {allowed}"))
+        }
         Err(_) => Err(format!("not an integer, allowed: {allowed}")),
     }
+}
+
+/// A knot count in `[3, MAX_KNOTS]`.
+pub fn knot_count(s: &str) -> Result<usize, String> {
+    integer_in(s, 3, gait::MAX_KNOTS)
+}
+
+/// Most worker threads `--jobs` accepts: far more than any machine this runs on has cores, and
+/// few enough to start at once.
+pub const MAX_JOBS: usize = 1024;
+
+/// A number of worker threads in `[1, MAX_JOBS]`.
+pub fn jobs_count(s: &str) -> Result<usize, String> {
+    integer_in(s, 1, MAX_JOBS)
 }
 
 /// Gait targets, model parameters and transcription settings. Defaults are the nominal values of
@@ -183,7 +207,8 @@ pub fn flag_of(parameter: &str) -> String {
 pub fn gait_error(e: GaitError) -> CliError {
     match e {
         GaitError::InvalidParameter { name, value, allowed } => CliError::bad_input(format!(
-            "invalid value '{value}' for '{}': out of range, allowed: {allowed}",
+            "invalid value '{}' for '{}': out of range, allowed: {allowed}",
+            crate::output::num(value),
             flag_of(name)
         )),
         other => CliError::bad_input(other.to_string()),

@@ -1,11 +1,12 @@
 //! `aaslip`: minimum cost-of-transport gaits of the ankle-actuated SLIP and the ankle utility.
 //!
-//! Exit codes: 0 success, 1 the solver did not converge (output still written, with its
-//! status) or a study command failed, 2 invalid input (one line on stderr naming the flag and
-//! the allowed range).
+//! Exit codes ([`error::EXIT_CODES_HELP`]): 0 success, 1 the solver did not converge (output
+//! still written, with its status) or `plot` found nothing to draw, 2 invalid input (one line on
+//! stderr naming the flag and the allowed range), 3 a store, file or resource error.
 
 mod error;
 mod gait_args;
+mod output;
 mod solve_cmds;
 mod study_cmds;
 
@@ -13,12 +14,13 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use crate::error::{clap_one_line, CliError, EXIT_BAD_INPUT, EXIT_OK};
+use crate::error::{clap_one_line, CliError, EXIT_BAD_INPUT, EXIT_CODES_HELP, EXIT_OK};
+use crate::output::eprint_line;
 
 /// Minimum cost-of-transport periodic gaits of the actuated spring-loaded inverted pendulum with
 /// and without an actuated ankle (AASLIP / ASLIP), and how much the ankle helps.
 #[derive(Debug, Parser)]
-#[command(name = "aaslip", version, about, color = clap::ColorChoice::Never)]
+#[command(name = "aaslip", version, about, after_help = EXIT_CODES_HELP, color = clap::ColorChoice::Never)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -37,6 +39,8 @@ enum Command {
     Export(study_cmds::ExportArgs),
     /// Draw the figures of every sweep in a store (PNG and SVG).
     Plot(study_cmds::PlotArgs),
+    /// List the sweeps in a store: id, points done/total, label, varied parameters.
+    Sweeps(study_cmds::SweepsArgs),
     /// Recompute every sweep and figure of the paper and write REPORT.md beside them.
     Reproduce(study_cmds::ReproduceArgs),
 }
@@ -48,6 +52,7 @@ fn run(command: Command) -> Result<u8, CliError> {
         Command::Sweep(a) => study_cmds::sweep(*a),
         Command::Export(a) => study_cmds::export(a),
         Command::Plot(a) => study_cmds::plot(a),
+        Command::Sweeps(a) => study_cmds::sweeps(a),
         Command::Reproduce(a) => study_cmds::reproduce(a),
     }
 }
@@ -67,7 +72,7 @@ fn main() -> ExitCode {
                     ExitCode::from(EXIT_BAD_INPUT)
                 }
                 _ => {
-                    eprintln!("error: {}", clap_one_line(&e));
+                    eprint_line(&format!("error: {}", clap_one_line(&e)));
                     ExitCode::from(EXIT_BAD_INPUT)
                 }
             };
@@ -76,7 +81,7 @@ fn main() -> ExitCode {
     match run(cli.command) {
         Ok(code) => ExitCode::from(code),
         Err(e) => {
-            eprintln!("{e}");
+            eprint_line(&e.to_string());
             ExitCode::from(e.code)
         }
     }

@@ -9,6 +9,8 @@ use serde_json::{json, Value};
 
 use crate::error::{CliError, EXIT_FAILED, EXIT_OK};
 use crate::gait_args::{gait_error, GaitArgs, ModelArg};
+use crate::output::{eprint_line, num, print};
+use study::atomic::AtomicFile;
 
 /// Solver flags shared by the solving commands.
 #[derive(Debug, Clone, Args)]
@@ -131,13 +133,43 @@ pub fn gait_csv(g: &SolvedGait, settings: &Value) -> String {
     s
 }
 
-fn write_file(path: &Path, contents: &str) -> Result<(), CliError> {
-    std::fs::write(path, contents).map_err(|e| {
-        CliError::bad_input(format!(
-            "invalid value '{}' for '--out': cannot write: {e}",
-            path.display()
-        ))
-    })
+/// Starts the `--out` file before any solving, so an unwritable one is found at once (exit 3).
+fn start_out(path: &Path) -> Result<AtomicFile, CliError> {
+    AtomicFile::create(path, &[]).map_err(|e| out_error(path, e))
+}
+
+/// Writes `contents` into the `--out` file and renames it into place.
+fn finish_out(mut file: AtomicFile, contents: &str) -> Result<(), CliError> {
+    use std::io::Write as _;
+    let path = file.path().to_path_buf();
+    file.write_all(contents.as_bytes())
+        .and_then(|_| file.commit())
+        .map_err(|e| out_error(&path, e))
+}
+
+fn out_error(path: &Path, e: std::io::Error) -> CliError {
+    CliError::io(format!("cannot write '{}' (--out): {e}", path.display()))
+}
+
+/// Largest apex error of the simulation check a solve is reported without a warning.
+pub const APEX_ERROR_WARNING: f64 = 1e-2;
+
+/// A warning when the simulation check of `g` misses the apex by more than
+/// [`APEX_ERROR_WARNING`]: the mesh is too coarse for the optimum to be trusted.
+pub fn warn_apex_error(g: &SolvedGait) {
+    if let Some(v) = &g.verification {
+        let worst = v.apex_height_error.abs().max(v.apex_velocity_error.abs());
+        if worst.is_nan() || worst > APEX_ERROR_WARNING {
+            crate::output::warn(&format!(
+                "{} gait: the simulation check misses the apex (height error {:.1e}, velocity \
+                 error {:.1e}, more than {APEX_ERROR_WARNING:e}); the mesh is too coarse to trust \
+                 this optimum, use more --knots",
+                g.model.as_str().to_uppercase(),
+                v.apex_height_error,
+                v.apex_velocity_error
+            ));
+        }
+    }
 }
 
 enum OutKind {
@@ -171,17 +203,17 @@ pub fn settings_line(command: &str, gait: &GaitArgs) -> String {
         "aaslip {} {command}: m = {}, g = {}, k = {}, c = {}, l0 = {}, lf = {}, R_leg = {}, R_ankle = {}; \
          h = {}, v = {}, alpha = {}; {} knots, {}, {} objective (epsilon {})\n",
         gait::VERSION,
-        p.mass,
-        p.gravity,
-        p.stiffness,
-        p.damping,
-        p.leg_length,
-        p.foot_length,
-        p.r_leg,
-        p.r_ankle,
-        t.apex_height,
-        t.apex_velocity,
-        t.alpha,
+        num(p.mass),
+        num(p.gravity),
+        num(p.stiffness),
+        num(p.damping),
+        num(p.leg_length),
+        num(p.foot_length),
+        num(p.r_leg),
+        num(p.r_ankle),
+        num(t.apex_height),
+        num(t.apex_velocity),
+        num(t.alpha),
         tr.knots,
         tr.method.as_str(),
         tr.objective.as_str(),
@@ -197,9 +229,9 @@ pub fn gait_summary(g: &SolvedGait) -> String {
         s,
         "{} gait: apex height {}, apex velocity {}, alpha {} ({} knots, {}, {} objective)",
         g.model.as_str().to_uppercase(),
-        g.apex_height,
-        g.apex_velocity,
-        g.alpha,
+        num(g.apex_height),
+        num(g.apex_velocity),
+        num(g.alpha),
         tr.knots,
         tr.method.as_str(),
         tr.objective.as_str()
@@ -242,6 +274,7 @@ pub fn gait_summary(g: &SolvedGait) -> String {
 pub fn run_solve(args: &SolveArgs) -> Result<u8, CliError> {
     args.gait.validate()?;
     let kind = args.out.as_deref().map(out_kind).transpose()?;
+    let out_file = args.out.as_deref().map(start_out).transpose()?;
     let options = args.solver.options();
     let model: gait::Model = args.model.into();
     let coarse = args.solver.continuation(args.gait.knots);
@@ -257,28 +290,28 @@ pub fn run_solve(args: &SolveArgs) -> Result<u8, CliError> {
     let mut v = gait_json(&g);
     tool_fields(&mut v, settings.clone());
     let text = serde_json::to_string_pretty(&v).unwrap_or_default();
-    if let (Some(path), Some(kind)) = (&args.out, kind) {
+    if let (Some(file), Some(kind)) = (out_file, kind) {
         match kind {
-            OutKind::Json => write_file(path, &(text.clone() + "\n"))?,
-            OutKind::Csv => write_file(path, &gait_csv(&g, &settings))?,
+            OutKind::Json => finish_out(file, &(text.clone() + "\n"))?,
+            OutKind::Csv => finish_out(file, &gait_csv(&g, &settings))?,
         }
     }
     if args.json {
-        println!("{text}");
+        print(&(text + "\n"))?;
     } else {
-        print!("{}", settings_line("solve", &args.gait));
-        print!("{}", gait_summary(&g));
+        print(&(settings_line("solve", &args.gait) + &gait_summary(&g)))?;
     }
+    warn_apex_error(&g);
     if g.is_optimal() {
         Ok(EXIT_OK)
     } else {
         if g.status == nlp::Status::Acceptable {
-            eprintln!(
+            eprint_line(
                 "error: the solver stalled at a point that meets only its looser acceptable \
-                 tolerances, not the requested ones (status acceptable)"
+                 tolerances, not the requested ones (status acceptable)",
             );
         } else {
-            eprintln!("error: the solver did not converge: {}", g.status);
+            eprint_line(&format!("error: the solver did not converge: {}", g.status));
         }
         Ok(EXIT_FAILED)
     }
@@ -316,36 +349,40 @@ pub fn run_utility(args: &UtilityArgs) -> Result<u8, CliError> {
     if args.json {
         let mut v = utility_json(&u);
         tool_fields(&mut v, settings);
-        println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+        print(&(serde_json::to_string_pretty(&v).unwrap_or_default() + "\n"))?;
     } else {
-        print!("{}", settings_line("utility", &args.gait));
-        print!("{}", gait_summary(&u.aslip));
-        print!("{}", gait_summary(&u.aaslip));
+        let mut text = settings_line("utility", &args.gait);
+        text.push_str(&gait_summary(&u.aslip));
+        text.push_str(&gait_summary(&u.aaslip));
         let start = serde_json::to_value(u.aaslip_start)
             .ok()
             .and_then(|v| v.as_str().map(String::from));
-        println!(
+        let _ = writeln!(
+            text,
             "ankle utility: {} % (AASLIP kept from the {} start; cold CoT {}, warm-from-ASLIP CoT {})",
             fmt_opt(u.utility_percent, 3),
             start.unwrap_or_default(),
             fmt_opt(u.aaslip_cold_cot, 6),
             fmt_opt(u.aaslip_warm_cot, 6)
         );
+        print(&text)?;
     }
     if let Some(util) = u.utility_percent {
         if util < -1e-6 {
-            eprintln!(
-                "warning: negative ankle utility {util} % (the AASLIP optimum is worse than the ASLIP's)"
-            );
+            crate::output::warn(&format!(
+                "negative ankle utility {util} % (the AASLIP optimum is worse than the ASLIP's)"
+            ));
         }
     }
+    warn_apex_error(&u.aslip);
+    warn_apex_error(&u.aaslip);
     if u.is_optimal() {
         Ok(EXIT_OK)
     } else {
-        eprintln!(
+        eprint_line(&format!(
             "error: the solver did not converge: aslip {}, aaslip {}",
             u.aslip.status, u.aaslip.status
-        );
+        ));
         Ok(EXIT_FAILED)
     }
 }

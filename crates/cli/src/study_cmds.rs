@@ -1,13 +1,17 @@
 //! The study subcommands: `sweep`, `export`, `plot`, `reproduce`.
 
 use clap::Args;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use study::atomic::{self, AtomicFile};
+use study::export::ExportError;
+use study::figures::FigureError;
 use study::grid::{Axis, Grid};
-use study::store::Store;
-use study::sweep::SweepSpec;
+use study::store::{Store, StoreError};
+use study::sweep::{SweepError, SweepSpec};
 
 use crate::error::{CliError, EXIT_OK};
-use crate::gait_args::GaitArgs;
+use crate::gait_args::{jobs_count, GaitArgs, MAX_JOBS};
+use crate::output::{eprint_line, num, print, stdout_result};
 
 /// Parses `NAME=START:STOP:STEP[,…]` for clap (a bad spec is a usage error, exit 2).
 fn parse_axis(text: &str) -> Result<Axis, String> {
@@ -24,8 +28,8 @@ pub struct SweepArgs {
     /// Results file (SQLite); rerunning the same sweep resumes it.
     #[arg(long, value_name = "FILE", default_value = "sweep.sqlite")]
     pub db: PathBuf,
-    /// Worker threads (default: all cores).
-    #[arg(long, value_name = "J")]
+    /// Worker threads, 1 to 1024 (default: all cores).
+    #[arg(long, value_name = "J", value_parser = jobs_count)]
     pub jobs: Option<usize>,
     /// A name for the sweep (part of its identity in the store).
     #[arg(long, default_value = "sweep")]
@@ -63,6 +67,14 @@ pub struct PlotArgs {
     pub out: PathBuf,
 }
 
+/// `aaslip sweeps`.
+#[derive(Debug, Args)]
+pub struct SweepsArgs {
+    /// Results file.
+    #[arg(long, value_name = "FILE")]
+    pub db: PathBuf,
+}
+
 /// `aaslip reproduce`.
 #[derive(Debug, Args)]
 pub struct ReproduceArgs {
@@ -72,111 +84,224 @@ pub struct ReproduceArgs {
     /// Coarse grids for a quick check (CI).
     #[arg(long)]
     pub quick: bool,
-    /// Worker threads (default: all cores).
-    #[arg(long, value_name = "J")]
+    /// Worker threads, 1 to 1024 (default: all cores).
+    #[arg(long, value_name = "J", value_parser = jobs_count)]
     pub jobs: Option<usize>,
 }
 
 fn default_jobs(jobs: Option<usize>) -> usize {
     jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .max(1)
-}
-
-fn fail(message: impl std::fmt::Display) -> CliError {
-    CliError::failed(message.to_string())
+        .clamp(1, MAX_JOBS)
 }
 
 fn usage(message: impl std::fmt::Display) -> CliError {
     CliError::bad_input(message.to_string())
 }
 
+/// A store error of the file `db`: a sweep that is not there is bad input (exit 2), anything
+/// else a store error (exit 3).
+fn store_error(db: &Path, e: StoreError) -> CliError {
+    match e {
+        StoreError::NoSuchSweep(id) => no_such_sweep(db, id),
+        other => CliError::io(format!("{}: {other}", db.display())),
+    }
+}
+
+fn no_such_sweep(db: &Path, id: i64) -> CliError {
+    usage(format!(
+        "invalid value '{id}' for '--sweep': {} has no sweep {id} (`aaslip sweeps --db {}` lists them)",
+        db.display(),
+        db.display()
+    ))
+}
+
+/// The exit code and message of a failed sweep.
+fn sweep_error(db: &Path, e: SweepError) -> CliError {
+    match e {
+        SweepError::Store(e) => store_error(db, e),
+        SweepError::Gait { .. } => usage(e),
+        SweepError::Threads { .. } | SweepError::Json(_) => CliError::io(e.to_string()),
+    }
+}
+
 /// `aaslip sweep`.
 pub fn sweep(a: SweepArgs) -> Result<u8, CliError> {
-    let grid = Grid::new(a.vary).map_err(usage)?;
+    let grid = Grid::new(a.vary).map_err(|e| usage(format!("invalid value for '--vary': {e}")))?;
     let mut spec = SweepSpec::new(a.label, grid);
     spec.params = a.gait.params();
     spec.targets = a.gait.targets();
     spec.transcription = a.gait.transcription();
     spec.validate().map_err(usage)?;
-    let mut store = Store::open(&a.db).map_err(|e| fail(format!("{}: {e}", a.db.display())))?;
+    let mut store = Store::open(&a.db).map_err(|e| store_error(&a.db, e))?;
     let progress = study::progress::auto();
-    match study::sweep::run(&mut store, &spec, default_jobs(a.jobs), progress.as_ref()) {
-        Ok(s) => {
-            println!(
-                "sweep {} in {}: {} points ({} computed now, {} reused), {} failed, {} with disagreeing starts, {:.1} s",
-                s.sweep_id,
-                a.db.display(),
-                s.total,
-                s.computed,
-                s.already_done,
-                s.failed,
-                s.disagreements,
-                s.seconds
-            );
-            Ok(EXIT_OK)
-        }
-        Err(e) => Err(fail(e)),
-    }
+    let s = study::sweep::run(&mut store, &spec, default_jobs(a.jobs), progress.as_ref())
+        .map_err(|e| sweep_error(&a.db, e))?;
+    print(&format!(
+        "sweep {} in {}: {} points ({} computed now, {} reused), {} failed, {} with disagreeing starts, {:.1} s\n",
+        s.sweep_id,
+        a.db.display(),
+        s.total,
+        s.computed,
+        s.already_done,
+        s.failed,
+        s.disagreements,
+        s.seconds
+    ))?;
+    Ok(EXIT_OK)
 }
 
-fn open_existing(db: &std::path::Path) -> Result<Store, CliError> {
+/// Opens an existing store for reading only (it is never written, whatever it holds).
+fn open_existing(db: &Path) -> Result<Store, CliError> {
     if !db.exists() {
-        return Err(fail(format!("{}: no such results file", db.display())));
+        return Err(CliError::io(format!("{}: no such results file", db.display())));
     }
-    Store::open(db).map_err(|e| fail(format!("{}: {e}", db.display())))
+    Store::open_read_only(db).map_err(|e| store_error(db, e))
 }
 
 /// `aaslip export`.
 pub fn export(a: ExportArgs) -> Result<u8, CliError> {
+    let inputs = atomic::store_files(&a.db);
+    let to_stdout = a.csv.as_os_str() == "-";
+    // Standard output redirected into the store (`>> r.sqlite`) would corrupt it too.
+    let out_path = if to_stdout {
+        PathBuf::from("/dev/stdout")
+    } else {
+        a.csv.clone()
+    };
+    if atomic::check_not_input(&out_path, &inputs).is_err() {
+        let what = if to_stdout { "standard output is" } else { "it is" };
+        return Err(usage(format!(
+            "invalid value '{}' for '--csv': {what} the results file given to --db (choose another output file)",
+            a.csv.display()
+        )));
+    }
     let store = open_existing(&a.db)?;
     let columns = study::export::Columns { times: a.times };
-    let result = if a.csv.as_os_str() == "-" {
-        study::export::write_csv(&store, a.sweep, columns, &mut std::io::stdout().lock())
-    } else {
-        match std::fs::File::create(&a.csv) {
-            Ok(f) => study::export::write_csv(&store, a.sweep, columns, &mut std::io::BufWriter::new(f)),
-            Err(e) => return Err(fail(format!("{}: {e}", a.csv.display()))),
-        }
+    let export_error = |e: ExportError| match e {
+        ExportError::NoSuchSweep(id) => no_such_sweep(&a.db, id),
+        ExportError::Store(e) => store_error(&a.db, e),
+        ExportError::Io(e) => CliError::io(format!("writing {}: {e}", a.csv.display())),
     };
-    match result {
-        Ok(rows) => {
-            if a.csv.as_os_str() != "-" {
-                eprintln!("wrote {rows} rows to {}", a.csv.display());
+    if to_stdout {
+        let mut out = std::io::stdout().lock();
+        return match study::export::write_csv(&store, a.sweep, columns, &mut out) {
+            Ok(_) => Ok(EXIT_OK),
+            Err(ExportError::Io(e)) => {
+                stdout_result(Err(e))?;
+                Ok(EXIT_OK)
             }
-            Ok(EXIT_OK)
-        }
-        // A closed pipe (`| head`) is the reader's choice, not a failure.
-        Err(study::export::ExportError::Io(e)) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(EXIT_OK),
-        Err(e) => Err(fail(e)),
+            Err(e) => Err(export_error(e)),
+        };
     }
+    let mut file = AtomicFile::create(&a.csv, &inputs)
+        .map_err(|e| CliError::io(format!("cannot write '{}' (--csv): {e}", a.csv.display())))?;
+    let rows = study::export::write_csv(&store, a.sweep, columns, &mut file).map_err(export_error)?;
+    file.commit()
+        .map_err(|e| CliError::io(format!("cannot write '{}' (--csv): {e}", a.csv.display())))?;
+    eprint_line(&format!("wrote {rows} rows to {}", a.csv.display()));
+    Ok(EXIT_OK)
+}
+
+/// `aaslip sweeps`: one line per sweep in the store.
+pub fn sweeps(a: SweepsArgs) -> Result<u8, CliError> {
+    let store = open_existing(&a.db)?;
+    let list = store.sweeps().map_err(|e| store_error(&a.db, e))?;
+    let mut text = String::from("id\tpoints\tlabel\tvaried\n");
+    for s in &list {
+        let varied = if s.def.grid.axes.is_empty() {
+            "nothing (one gait)".to_string()
+        } else {
+            s.def
+                .grid
+                .axes
+                .iter()
+                .map(|ax| match (ax.values.first(), ax.values.last()) {
+                    (Some(lo), Some(hi)) => {
+                        format!("{} {}..{} ({} values)", ax.name, num(*lo), num(*hi), ax.len())
+                    }
+                    _ => format!("{} (no values)", ax.name),
+                })
+                .collect::<Vec<_>>()
+                .join(" x ")
+        };
+        let label: String = s
+            .def
+            .label
+            .chars()
+            .map(|c| if c.is_control() { ' ' } else { c })
+            .collect();
+        text.push_str(&format!(
+            "{}\t{}/{}\t{}\t{}\n",
+            s.id,
+            s.finished,
+            s.def.grid.len(),
+            label,
+            varied
+        ));
+    }
+    print(&text)?;
+    if list.is_empty() {
+        eprint_line(&format!("{}: no sweeps", a.db.display()));
+    }
+    Ok(EXIT_OK)
 }
 
 /// `aaslip plot`.
 pub fn plot(a: PlotArgs) -> Result<u8, CliError> {
     let store = open_existing(&a.db)?;
-    match study::figures::all_figures(&store, &a.out) {
-        Ok((files, skipped)) => {
-            for s in &skipped {
-                eprintln!("skipped: {s}");
-            }
-            for f in &files {
-                println!("{}", f.display());
-            }
-            Ok(EXIT_OK)
-        }
-        Err(e) => Err(fail(e)),
+    let inputs = atomic::store_files(&a.db);
+    let done = study::figures::all_figures(&store, &a.out, &inputs).map_err(|e| match e {
+        FigureError::Store(e) => store_error(&a.db, e),
+        other => CliError::io(other.to_string()),
+    })?;
+    for s in &done.skipped {
+        eprint_line(&format!("skipped: {s}"));
     }
+    for f in &done.failed {
+        eprint_line(&format!("error: {f}"));
+    }
+    let listing: String = done
+        .written
+        .iter()
+        .map(|f| format!("{}\n", f.display()))
+        .collect();
+    print(&listing)?;
+    if !done.failed.is_empty() {
+        return Err(CliError::io(format!(
+            "the figures of {} of {} sweeps could not be written (the others were)",
+            done.failed.len(),
+            done.sweeps
+        )));
+    }
+    if done.written.is_empty() {
+        return Err(CliError::failed(if done.sweeps == 0 {
+            format!("nothing to plot: {} has no sweeps", a.db.display())
+        } else {
+            format!(
+                "nothing to plot: no sweep in {} has a converged point yet",
+                a.db.display()
+            )
+        }));
+    }
+    Ok(EXIT_OK)
 }
 
 /// `aaslip reproduce`.
 pub fn reproduce(a: ReproduceArgs) -> Result<u8, CliError> {
+    use study::reproduce::ReproduceError;
     let progress = study::progress::auto();
+    let db = a.out.join(study::reproduce::STORE_FILE);
     match study::reproduce::reproduce(&a.out, a.quick, default_jobs(a.jobs), progress.as_ref()) {
         Ok(o) => {
-            println!("report: {}", o.report.display());
-            println!("figures: {}", o.figures.len());
+            print(&format!(
+                "report: {}\nfigures: {}\n",
+                o.report.display(),
+                o.figures.len()
+            ))?;
             Ok(EXIT_OK)
         }
-        Err(e) => Err(fail(e)),
+        Err(ReproduceError::Sweep(e)) => Err(sweep_error(&db, e)),
+        Err(ReproduceError::Store(e)) => Err(store_error(&db, e)),
+        Err(e) => Err(CliError::io(e.to_string())),
     }
 }

@@ -5,6 +5,16 @@ use std::io::{IsTerminal, Write};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
+/// Writes one line to standard error, ignoring failures (a closed or full stderr must not stop
+/// a sweep, and `eprintln!` would panic).
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        let mut err = std::io::stderr().lock();
+        let _ = writeln!(err, $($arg)*);
+        let _ = err.flush();
+    }};
+}
+
 /// Receives progress of long jobs. Called from worker threads.
 pub trait Progress: Sync {
     /// A new stage of `total` steps begins.
@@ -77,7 +87,7 @@ impl Progress for Bar {
     fn note(&self, line: &str) {
         match self.bar.lock().ok().and_then(|b| b.clone()) {
             Some(bar) => bar.println(line),
-            None => eprintln!("{line}"),
+            None => say!("{line}"),
         }
     }
 }
@@ -135,7 +145,7 @@ impl Progress for Lines {
                 last: now,
             });
         }
-        eprintln!("{stage}: {total} to do");
+        say!("{stage}: {total} to do");
     }
 
     fn advance(&self, n: u64) {
@@ -145,19 +155,18 @@ impl Progress for Lines {
         let now = Instant::now();
         if now.duration_since(s.last) >= self.every && s.done < s.total {
             s.last = now;
-            eprintln!(
+            say!(
                 "{}: {}",
                 s.stage,
                 describe(s.done, s.total, now.duration_since(s.started))
             );
-            let _ = std::io::stderr().flush();
         }
     }
 
     fn end(&self) {
         let Ok(mut guard) = self.state.lock() else { return };
         if let Some(s) = guard.take() {
-            eprintln!(
+            say!(
                 "{}: done, {}",
                 s.stage,
                 describe(s.done, s.total, s.started.elapsed())
@@ -166,7 +175,7 @@ impl Progress for Lines {
     }
 
     fn note(&self, line: &str) {
-        eprintln!("{line}");
+        say!("{line}");
     }
 }
 

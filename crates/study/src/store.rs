@@ -42,6 +42,12 @@ pub enum StoreError {
     /// No sweep with this id.
     #[error("results store has no sweep {0}")]
     NoSuchSweep(i64),
+    /// The file is not a results store (empty, or another SQLite file); it was not changed.
+    #[error("not an aaslip results store ({0}); the file was left unchanged")]
+    NotAStore(String),
+    /// Reading the file needs write access that is missing.
+    #[error("results store: {0}")]
+    NeedsWrite(String),
 }
 
 /// Everything that determines a sweep's results; its canonical JSON is the sweep's key.
@@ -79,10 +85,21 @@ impl SweepDef {
     }
 }
 
-/// Rebuilds `value` with every object's keys sorted (independent of serde_json's map features).
+/// `true` if SQLite could not open or read the file's WAL side files (a read-only folder).
+fn is_cannot_open(e: &rusqlite::Error) -> bool {
+    use rusqlite::ErrorCode;
+    matches!(
+        e.sqlite_error_code(),
+        Some(ErrorCode::CannotOpen | ErrorCode::ReadOnly)
+    )
+}
+
+/// Rebuilds `value` with every object's keys sorted (independent of serde_json's map features)
+/// and −0 written as 0, so that equal settings always give the same key.
 fn canonical(value: serde_json::Value) -> serde_json::Value {
     use serde_json::Value;
     match value {
+        Value::Number(n) if n.as_f64() == Some(0.0) && n.is_f64() => Value::from(0.0),
         Value::Object(map) => {
             let sorted: BTreeMap<String, Value> = map.into_iter().map(|(k, v)| (k, canonical(v))).collect();
             Value::Object(sorted.into_iter().collect())
@@ -267,6 +284,64 @@ impl Store {
     /// Opens (creating if needed) the results file at `path`.
     pub fn open(path: impl AsRef<Path>) -> Result<Self, StoreError> {
         Self::from_connection(Connection::open(path)?)
+    }
+
+    /// Opens an existing results file for reading only: nothing is ever written to it (no
+    /// schema into an empty or foreign file, no WAL checkpoint), so it works on a read-only
+    /// file, folder or mount. A WAL store whose folder is read-only and which has no `-shm`
+    /// file is opened as immutable when it has no `-wal` file either (nothing is pending);
+    /// otherwise SQLite needs write access to the folder, and the error says so.
+    pub fn open_read_only(path: impl AsRef<Path>) -> Result<Self, StoreError> {
+        let path = path.as_ref();
+        match Self::read_only_connection(path, false) {
+            Ok(store) => Ok(store),
+            Err(StoreError::Sqlite(e)) if is_cannot_open(&e) => {
+                let mut wal = path.as_os_str().to_owned();
+                wal.push("-wal");
+                let pending = std::fs::metadata(&wal).map(|m| m.len() > 0).unwrap_or(false);
+                if pending {
+                    return Err(StoreError::NeedsWrite(format!(
+                        "cannot read it without write access to its folder: SQLite must create \
+                         its shared-memory file to read the pending write-ahead log ({e})"
+                    )));
+                }
+                Self::read_only_connection(path, true)
+            }
+            Err(e) => Err(e),
+        }
+    }
+
+    fn read_only_connection(path: &Path, immutable: bool) -> Result<Self, StoreError> {
+        use rusqlite::OpenFlags;
+        let flags =
+            OpenFlags::SQLITE_OPEN_READ_ONLY | OpenFlags::SQLITE_OPEN_URI | OpenFlags::SQLITE_OPEN_NO_MUTEX;
+        let conn = if immutable {
+            let mut uri = String::from("file:");
+            for &b in path.as_os_str().as_encoded_bytes() {
+                if b.is_ascii() && !matches!(b, b'?' | b'#' | b'%') {
+                    uri.push(char::from(b));
+                } else {
+                    uri.push_str(&format!("%{b:02X}"));
+                }
+            }
+            Connection::open_with_flags(format!("{uri}?immutable=1"), flags)?
+        } else {
+            Connection::open_with_flags(path, flags)?
+        };
+        conn.busy_timeout(BUSY_TIMEOUT)?;
+        let tables: i64 = conn.query_row(
+            "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name IN ('sweeps', 'points')",
+            [],
+            |r| r.get(0),
+        )?;
+        if tables < 2 {
+            return Err(StoreError::NotAStore("it has no sweeps and points tables".into()));
+        }
+        let version: i64 = conn.pragma_query_value(None, "user_version", |r| r.get(0))?;
+        if version != SCHEMA_VERSION {
+            return Err(StoreError::SchemaVersion { found: version });
+        }
+        Ok(Self { conn })
     }
 
     /// A store in memory (for tests and dry runs).
