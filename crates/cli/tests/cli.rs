@@ -92,9 +92,9 @@ fn unknown_flag_and_subcommand_exit_2() {
     }
 }
 
-/// A study command whose store cannot be used: exit code 1, one line on stderr naming the file.
+/// A study command whose store cannot be used: exit code 3, one line on stderr naming the file.
 #[test]
-fn study_commands_without_a_usable_store_exit_1() {
+fn study_commands_without_a_usable_store_exit_3() {
     let dir = tempfile::tempdir().unwrap();
     let missing = dir.path().join("missing.sqlite");
     let missing = missing.to_str().unwrap();
@@ -116,7 +116,7 @@ fn study_commands_without_a_usable_store_exit_1() {
     ] {
         let o = run(&args);
         let err = stderr(&o);
-        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert_eq!(o.status.code(), Some(3), "{args:?}: {err}");
         assert_eq!(err.lines().count(), 1, "{args:?}: {err}");
         assert!(err.starts_with("error: "), "{args:?}: {err}");
         let db = args[args.iter().position(|a| *a == "--db").unwrap() + 1];
@@ -287,7 +287,7 @@ fn solve_summary_and_csv() {
 }
 
 #[test]
-fn unwritable_output_is_bad_input() {
+fn unwritable_output_is_a_file_error() {
     let o = run(&[
         "solve",
         "--model",
@@ -297,7 +297,7 @@ fn unwritable_output_is_bad_input() {
         "--out",
         "/nonexistent-dir/x/gait.json",
     ]);
-    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(o.status.code(), Some(3));
     let err = stderr(&o);
     assert!(err.contains("--out") && err.lines().count() == 1, "{err}");
 }
