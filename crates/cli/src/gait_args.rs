@@ -214,3 +214,73 @@ pub fn gait_error(e: GaitError) -> CliError {
         other => CliError::bad_input(other.to_string()),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 2000, failure_persistence: None, ..ProptestConfig::default() })]
+
+        /// Any text: a value in range or an error naming the allowed range, never a panic.
+        #[test]
+        fn number_parsers_accept_exactly_their_range(text in "\\PC{0,12}") {
+            for (parse, ok) in [
+                (positive as fn(&str) -> Result<f64, String>, (|v: f64| v > 0.0) as fn(f64) -> bool),
+                (nonnegative, |v| v >= 0.0),
+                (unit_interval, |v| (0.0..=1.0).contains(&v)),
+            ] {
+                match parse(&text) {
+                    Ok(v) => {
+                        prop_assert!(v.is_finite() && ok(v));
+                        prop_assert!(v != 0.0 || v.is_sign_positive(), "-0 must become 0");
+                    }
+                    Err(e) => prop_assert!(e.contains("allowed: "), "{e}"),
+                }
+            }
+        }
+
+        /// Every finite double reads back exactly, −0 as 0.
+        #[test]
+        fn numbers_read_back_exactly(v in any::<f64>().prop_filter("finite", |v| v.is_finite())) {
+            let r = finite(&v.to_string(), "any", |_| true);
+            prop_assert_eq!(r, Ok(v + 0.0));
+            prop_assert_eq!(finite(&format!("{v:e}"), "any", |_| true), Ok(v + 0.0));
+        }
+
+        /// Integers: in range parse, anything else names the range; digits past any integer
+        /// type say "too large".
+        #[test]
+        fn integers_in_range_or_a_clear_error(text in prop_oneof!["[0-9]{1,30}", "-?[0-9]{1,4}", "\\PC{0,8}"]) {
+            for (lo, hi, parse) in [
+                (3, gait::MAX_KNOTS, knot_count as fn(&str) -> Result<usize, String>),
+                (1, MAX_JOBS, jobs_count),
+            ] {
+                match parse(&text) {
+                    Ok(n) => prop_assert!((lo..=hi).contains(&n)),
+                    Err(e) => {
+                        prop_assert!(e.contains(&format!("[{lo}, {hi}]")), "{e}");
+                        let digits = text.trim();
+                        if digits.len() > 20 && digits.bytes().all(|b| b.is_ascii_digit()) && digits.trim_start_matches('0').len() > 20 {
+                            prop_assert!(e.starts_with("too large"), "{e}");
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn negative_zero_is_zero_and_huge_integers_are_too_large() {
+        assert!(nonnegative("-0").unwrap().is_sign_positive());
+        assert!(unit_interval("-0.0").unwrap().is_sign_positive());
+        assert!(knot_count("99999999999999999999")
+            .unwrap_err()
+            .starts_with("too large"));
+        assert!(knot_count("-5").unwrap_err().starts_with("out of range"));
+        assert!(knot_count("many").unwrap_err().starts_with("not an integer"));
+        assert_eq!(jobs_count("1024"), Ok(1024));
+        assert!(jobs_count("1025").is_err() && jobs_count("0").is_err());
+    }
+}

@@ -20,7 +20,12 @@ pub struct SolverArgs {
     pub solver_log: bool,
     /// Start the solve from the optimum on a coarser mesh of this many knots (mesh
     /// continuation; default: a fifth of the knots, at least 30, from 100 knots on)
-    #[arg(long, value_name = "N", conflicts_with = "no_continuation")]
+    #[arg(
+        long,
+        value_name = "N",
+        conflicts_with = "no_continuation",
+        allow_hyphen_values = true
+    )]
     pub coarse_knots: Option<usize>,
     /// Solve directly from the guess, also on fine meshes
     #[arg(long)]

@@ -10,12 +10,21 @@ use study::store::{Store, StoreError};
 use study::sweep::{SweepError, SweepSpec};
 
 use crate::error::{CliError, EXIT_OK};
-use crate::gait_args::{jobs_count, GaitArgs, MAX_JOBS};
+use crate::gait_args::{gait_error, jobs_count, GaitArgs, MAX_JOBS};
 use crate::output::{eprint_line, num, print, stdout_result};
 
 /// Parses `NAME=START:STOP:STEP[,…]` for clap (a bad spec is a usage error, exit 2).
 fn parse_axis(text: &str) -> Result<Axis, String> {
     text.parse::<Axis>().map_err(|e| e.to_string())
+}
+
+/// A sweep id: an integer (a too-large one says so).
+fn sweep_id(text: &str) -> Result<i64, String> {
+    use std::num::IntErrorKind;
+    text.trim().parse::<i64>().map_err(|e| match e.kind() {
+        IntErrorKind::PosOverflow | IntErrorKind::NegOverflow => "too large, allowed: a sweep id".to_string(),
+        _ => "not an integer, allowed: a sweep id".to_string(),
+    })
 }
 
 /// `aaslip sweep`.
@@ -29,10 +38,10 @@ pub struct SweepArgs {
     #[arg(long, value_name = "FILE", default_value = "sweep.sqlite")]
     pub db: PathBuf,
     /// Worker threads, 1 to 1024 (default: all cores).
-    #[arg(long, value_name = "J", value_parser = jobs_count)]
+    #[arg(long, value_name = "J", value_parser = jobs_count, allow_hyphen_values = true)]
     pub jobs: Option<usize>,
     /// A name for the sweep (part of its identity in the store).
-    #[arg(long, default_value = "sweep")]
+    #[arg(long, default_value = "sweep", allow_hyphen_values = true)]
     pub label: String,
     /// The fixed settings; a varied parameter's flag is overridden by the grid.
     #[command(flatten)]
@@ -48,8 +57,8 @@ pub struct ExportArgs {
     /// Output CSV file (`-` for standard output).
     #[arg(long, value_name = "OUT")]
     pub csv: PathBuf,
-    /// Only this sweep (default: every sweep in the file).
-    #[arg(long, value_name = "ID")]
+    /// Only this sweep (default: every sweep in the file; `aaslip sweeps` lists them).
+    #[arg(long, value_name = "ID", value_parser = sweep_id, allow_hyphen_values = true)]
     pub sweep: Option<i64>,
     /// Also write solve times (which differ from run to run).
     #[arg(long)]
@@ -85,7 +94,7 @@ pub struct ReproduceArgs {
     #[arg(long)]
     pub quick: bool,
     /// Worker threads, 1 to 1024 (default: all cores).
-    #[arg(long, value_name = "J", value_parser = jobs_count)]
+    #[arg(long, value_name = "J", value_parser = jobs_count, allow_hyphen_values = true)]
     pub jobs: Option<usize>,
 }
 
@@ -119,7 +128,11 @@ fn no_such_sweep(db: &Path, id: i64) -> CliError {
 fn sweep_error(db: &Path, e: SweepError) -> CliError {
     match e {
         SweepError::Store(e) => store_error(db, e),
-        SweepError::Gait { .. } => usage(e),
+        // The fixed flags are checked by their parsers, so a bad value here comes from the grid.
+        SweepError::Gait { at, source } if at != "the transcription" => {
+            usage(format!("invalid value for '--vary' at {at}: {source}"))
+        }
+        SweepError::Gait { source, .. } => gait_error(source),
         SweepError::Threads { .. } | SweepError::Json(_) => CliError::io(e.to_string()),
     }
 }
@@ -131,7 +144,7 @@ pub fn sweep(a: SweepArgs) -> Result<u8, CliError> {
     spec.params = a.gait.params();
     spec.targets = a.gait.targets();
     spec.transcription = a.gait.transcription();
-    spec.validate().map_err(usage)?;
+    spec.validate().map_err(|e| sweep_error(&a.db, e))?;
     let mut store = Store::open(&a.db).map_err(|e| store_error(&a.db, e))?;
     let progress = study::progress::auto();
     let s = study::sweep::run(&mut store, &spec, default_jobs(a.jobs), progress.as_ref())

@@ -15,7 +15,16 @@ use std::time::{Duration, Instant};
 fn small_store(dir: &Path, name: &str, label: &str) -> PathBuf {
     let db = dir.join(name);
     let o = aaslip()
-        .args(["sweep", "--vary", "alpha=0:1:0.5", "--knots", "10", "--label", label, "--db"])
+        .args([
+            "sweep",
+            "--vary",
+            "alpha=0:1:0.5",
+            "--knots",
+            "10",
+            "--label",
+            label,
+            "--db",
+        ])
         .arg(&db)
         .output()
         .unwrap();
@@ -177,12 +186,7 @@ fn item3_reading_commands_open_the_store_read_only() {
         vec!["sweeps"],
         vec!["plot", "--out", figs.to_str().unwrap()],
     ] {
-        let o = unprivileged()
-            .args(&args)
-            .arg("--db")
-            .arg(&db)
-            .output()
-            .unwrap();
+        let o = unprivileged().args(&args).arg("--db").arg(&db).output().unwrap();
         assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
         assert!(!o.stdout.is_empty(), "{args:?}");
         assert_eq!(fs::read(&db).unwrap(), before, "{args:?}");
@@ -235,13 +239,23 @@ fn item3_reading_commands_open_the_store_read_only() {
     assert!(fs::metadata(pending.join("r.sqlite-wal")).unwrap().len() > 0);
     let wal_before = fs::read(pending.join("r.sqlite-wal")).unwrap();
     chmod(&pending, 0o555);
-    let o = unprivileged().arg("sweeps").arg("--db").arg(&pdb).output().unwrap();
+    let o = unprivileged()
+        .arg("sweeps")
+        .arg("--db")
+        .arg(&pdb)
+        .output()
+        .unwrap();
     chmod(&pending, 0o755);
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
     assert!(error_line(&o).contains("write access"), "{}", stderr(&o));
     assert_eq!(fs::read(pending.join("r.sqlite-wal")).unwrap(), wal_before);
     // With the folder writable the pending change is read (the log is not skipped).
-    let o = unprivileged().arg("sweeps").arg("--db").arg(&pdb).output().unwrap();
+    let o = unprivileged()
+        .arg("sweeps")
+        .arg("--db")
+        .arg(&pdb)
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(String::from_utf8_lossy(&o.stdout).contains("changed"));
 }
@@ -274,7 +288,10 @@ fn item4_stdout_errors_never_panic() {
         child.stderr.take().unwrap().read_to_string(&mut err).unwrap();
         let status = child.wait().unwrap();
         assert_eq!(status.code(), Some(0), "{args:?}: {err}");
-        assert!(!err.contains("panicked") && !err.contains("error"), "{args:?}: {err}");
+        assert!(
+            !err.contains("panicked") && !err.contains("error"),
+            "{args:?}: {err}"
+        );
     }
     let full: &[&[&str]] = &[
         &["solve", "--json", "--knots", "10"],
@@ -289,7 +306,11 @@ fn item4_stdout_errors_never_panic() {
             .output()
             .unwrap();
         assert_eq!(o.status.code(), Some(3), "{args:?}: {}", stderr(&o));
-        assert!(error_line(&o).contains("No space left"), "{args:?}: {}", stderr(&o));
+        assert!(
+            error_line(&o).contains("No space left"),
+            "{args:?}: {}",
+            stderr(&o)
+        );
     }
 }
 
@@ -301,7 +322,15 @@ fn item5_jobs_are_bounded() {
         let started = Instant::now();
         let o = run_in(
             dir.path(),
-            &["sweep", "--vary", "alpha=0:1:1", "--jobs", jobs, "--db", "j.sqlite"],
+            &[
+                "sweep",
+                "--vary",
+                "alpha=0:1:1",
+                "--jobs",
+                jobs,
+                "--db",
+                "j.sqlite",
+            ],
         );
         assert_eq!(o.status.code(), Some(2), "{jobs}: {}", stderr(&o));
         let e = error_line(&o);
@@ -322,7 +351,16 @@ fn item6_labels_make_safe_file_names() {
     let db = small_store(dir.path(), "r.sqlite", &long);
     for label in ["../../escape", "ok"] {
         let o = aaslip()
-            .args(["sweep", "--vary", "alpha=0:1:0.5", "--knots", "10", "--label", label, "--db"])
+            .args([
+                "sweep",
+                "--vary",
+                "alpha=0:1:0.5",
+                "--knots",
+                "10",
+                "--label",
+                label,
+                "--db",
+            ])
             .arg(&db)
             .output()
             .unwrap();
@@ -333,7 +371,10 @@ fn item6_labels_make_safe_file_names() {
     let files = listing(&dir.path().join("figs"));
     assert_eq!(files.len(), 6, "{files:?}");
     assert!(files.iter().all(|f| f.len() < 100), "{files:?}");
-    assert!(files.contains(&"sweep2-escape-utility.png".to_string()), "{files:?}");
+    assert!(
+        files.contains(&"sweep2-escape-utility.png".to_string()),
+        "{files:?}"
+    );
     assert!(files.contains(&"sweep3-ok-utility.svg".to_string()), "{files:?}");
     // (A reader may leave SQLite's side files, `-wal` and `-shm`, beside the store.)
     let top: Vec<String> = listing(dir.path())
@@ -348,7 +389,10 @@ fn item6_labels_make_safe_file_names() {
 fn item7_missing_sweep_points_to_the_listing() {
     let dir = tempfile::tempdir().unwrap();
     small_store(dir.path(), "r.sqlite", "first");
-    let o = run_in(dir.path(), &["export", "--db", "r.sqlite", "--csv", "-", "--sweep", "99"]);
+    let o = run_in(
+        dir.path(),
+        &["export", "--db", "r.sqlite", "--csv", "-", "--sweep", "99"],
+    );
     assert_eq!(o.status.code(), Some(2));
     let e = error_line(&o);
     assert!(e.contains("--sweep") && e.contains("99"), "{e}");
@@ -358,7 +402,13 @@ fn item7_missing_sweep_points_to_the_listing() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let out = String::from_utf8_lossy(&o.stdout).into_owned();
     let lines: Vec<&str> = out.lines().collect();
-    assert_eq!(lines, ["id\tpoints\tlabel\tvaried", "1\t3/3\tfirst\talpha 0..1 (3 values)"]);
+    assert_eq!(
+        lines,
+        [
+            "id\tpoints\tlabel\tvaried",
+            "1\t3/3\tfirst\talpha 0..1 (3 values)"
+        ]
+    );
 }
 
 /// Item 8: `-0` and `0` are the same setting, so the second run resumes the first sweep.
@@ -373,11 +423,22 @@ fn item8_negative_zero_is_zero() {
         let o = run_in(
             dir.path(),
             &[
-                "sweep", "--vary", vary, "--damping", damping, "--knots", "10", "--db", "z.sqlite",
+                "sweep",
+                "--vary",
+                vary,
+                "--damping",
+                damping,
+                "--knots",
+                "10",
+                "--db",
+                "z.sqlite",
             ],
         );
         assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-        assert!(String::from_utf8_lossy(&o.stdout).contains(computed), "{damping} {vary}");
+        assert!(
+            String::from_utf8_lossy(&o.stdout).contains(computed),
+            "{damping} {vary}"
+        );
     }
     let o = run_in(dir.path(), &["sweeps", "--db", "z.sqlite"]);
     assert_eq!(String::from_utf8_lossy(&o.stdout).lines().count(), 2);
@@ -424,7 +485,10 @@ fn item10_exit_codes() {
         &["sweep", "--vary", "alpha=0:1:0.5", "--db", "no/such/dir/x.sqlite"],
     );
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
-    let o = run_in(dir.path(), &["solve", "--knots", "10", "--out", "no/such/dir/g.json"]);
+    let o = run_in(
+        dir.path(),
+        &["solve", "--knots", "10", "--out", "no/such/dir/g.json"],
+    );
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
     let o = run_in(dir.path(), &["solve", "--mass", "-1"]);
     assert_eq!(o.status.code(), Some(2));
@@ -433,7 +497,12 @@ fn item10_exit_codes() {
     let o = run_in(dir.path(), &["--help"]);
     let help = String::from_utf8_lossy(&o.stdout).into_owned();
     assert!(help.contains("Exit codes:"), "{help}");
-    for code in ["0  success", "1  the solver did not converge", "2  invalid input", "3  a store"] {
+    for code in [
+        "0  success",
+        "1  the solver did not converge",
+        "2  invalid input",
+        "3  a store",
+    ] {
         assert!(help.contains(code), "{code}: {help}");
     }
 }
@@ -448,7 +517,11 @@ fn item11_smaller_items() {
     assert!(error_line(&o).contains("--knots") && error_line(&o).contains("too large"));
 
     let o = run_in(dir.path(), &["solve", "--damping", "1e-300", "--knots", "5"]);
-    let first = String::from_utf8_lossy(&o.stdout).lines().next().unwrap_or("").to_string();
+    let first = String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .next()
+        .unwrap_or("")
+        .to_string();
     assert!(first.contains("c = 1e-300,"), "{first}");
     assert!(first.len() < 300, "{first}");
 
@@ -464,7 +537,14 @@ fn item11_smaller_items() {
     // `--out` is checked before solving: no solver log line precedes the error.
     let o = run_in(
         dir.path(),
-        &["solve", "--knots", "10", "--solver-log", "--out", "no/such/dir/g.csv"],
+        &[
+            "solve",
+            "--knots",
+            "10",
+            "--solver-log",
+            "--out",
+            "no/such/dir/g.csv",
+        ],
     );
     assert_eq!(o.status.code(), Some(3));
     assert_eq!(stderr(&o).lines().count(), 1, "{}", stderr(&o));

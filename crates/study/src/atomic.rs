@@ -204,6 +204,35 @@ pub fn file_name_part(text: &str, max: usize) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 500, failure_persistence: None, ..ProptestConfig::default() })]
+
+        /// Any label gives a short, non-empty name of safe characters that stays in its folder.
+        #[test]
+        fn any_label_is_a_safe_file_name(label in "\\PC{0,500}", max in 1usize..100) {
+            let n = file_name_part(&label, max);
+            prop_assert!(!n.is_empty() && n.chars().count() <= max.max(5));
+            prop_assert!(n.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'-' || b == b'_'), "{}", n);
+            prop_assert!(!n.starts_with('-') && !n.ends_with('-'));
+            prop_assert_eq!(Path::new(&n).file_name().map(|f| f.to_string_lossy().into_owned()), Some(n.clone()));
+        }
+
+        /// A path names the same file as itself written another way, and not another file.
+        #[test]
+        fn same_file_is_about_the_file(name in "[a-zA-Z0-9_.-]{1,20}", other in "[a-zA-Z0-9_-]{1,20}") {
+            prop_assume!(name != "." && name != ".." && name != other);
+            let dir = tempfile::tempdir().unwrap();
+            let a = dir.path().join(&name);
+            prop_assert!(same_file(&a, &dir.path().join(".").join(&name)));
+            std::fs::write(&a, b"x").unwrap();
+            prop_assert!(same_file(&a, &dir.path().join(".").join(&name)));
+            prop_assert!(!same_file(&a, &dir.path().join(&other)));
+            prop_assert!(check_not_input(&dir.path().join(&other), &store_files(&a)).is_ok());
+            prop_assert!(check_not_input(&a, &store_files(&a)).is_err());
+        }
+    }
 
     #[test]
     fn same_file_sees_through_links_and_dots() {

@@ -511,6 +511,46 @@ impl Grid {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 1000, failure_persistence: None, ..ProptestConfig::default() })]
+
+        /// Any text after a name: an axis within the caps, strictly increasing, without −0,
+        /// that prints back to itself; or an error. Never a panic, never a huge allocation.
+        #[test]
+        fn any_spec_is_a_valid_axis_or_an_error(
+            name in prop::sample::select(ParamName::ALL.map(ParamName::flag).to_vec()),
+            spec in prop_oneof![
+                "\\PC{0,16}",
+                "-?[0-9]{1,2}(\\.[0-9]{1,3})?:-?[0-9]{1,2}(\\.[0-9]{1,3})?:[0-9]?\\.?[0-9]{0,6}(e-?[0-9]{1,3})?",
+                "(-?[0-9]\\.?[0-9]{0,3},){0,4}-?[0-9]{0,2}",
+            ],
+        ) {
+            if let Ok(axis) = format!("{name}={spec}").parse::<Axis>() {
+                prop_assert!(axis.len() <= MAX_AXIS_POINTS);
+                prop_assert!(axis.values.windows(2).all(|w| w[0] < w[1]));
+                prop_assert!(axis.values.iter().all(|v| v.is_finite() && (*v != 0.0 || v.is_sign_positive())));
+                let again: Axis = axis.to_string().parse().map_err(|e: GridError| TestCaseError::fail(e.to_string()))?;
+                prop_assert_eq!(again, axis);
+            }
+        }
+
+        /// Two axes: a grid of at most the cap, or the total-size error.
+        #[test]
+        fn grids_are_capped(n in 1usize..=100_000, m in 1usize..=1000) {
+            // Built directly: `Axis::new` tidies every value, which is slow for 10⁵ of them.
+            let a = Axis { name: ParamName::Alpha, values: (0..m).map(|i| i as f64).collect() };
+            let b = Axis { name: ParamName::ApexHeight, values: (0..n).map(|i| 1.0 + i as f64).collect() };
+            match Grid::new(vec![b, a]) {
+                Ok(g) => prop_assert!(g.len() == n * m && g.len() <= MAX_GRID_POINTS),
+                Err(e) => {
+                    prop_assert!(n * m > MAX_GRID_POINTS);
+                    prop_assert!(matches!(e, GridError::TooManyGridPoints { .. }), "{}", e);
+                }
+            }
+        }
+    }
 
     #[test]
     fn parses_inclusive_range_with_clean_values() {
