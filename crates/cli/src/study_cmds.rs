@@ -112,7 +112,16 @@ fn usage(message: impl std::fmt::Display) -> CliError {
 fn store_error(db: &Path, e: StoreError) -> CliError {
     match e {
         StoreError::NoSuchSweep(id) => no_such_sweep(db, id),
-        other => CliError::io(format!("{}: {other}", db.display())),
+        other => {
+            let text = other.to_string();
+            // Only a sweep (or reproduce) writes to a store: say why it needs to.
+            let hint = if text.contains("readonly") || text.contains("read-only") {
+                " (this command writes its results into the store, so it needs write access to the file and its folder)"
+            } else {
+                ""
+            };
+            CliError::io(format!("{}: {text}{hint}", db.display()))
+        }
     }
 }
 

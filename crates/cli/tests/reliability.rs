@@ -192,6 +192,15 @@ fn item3_reading_commands_open_the_store_read_only() {
         assert_eq!(fs::read(&db).unwrap(), before, "{args:?}");
         assert_eq!(listing(&data), listing_before, "{args:?}");
     }
+    // A sweep needs to write, and says so.
+    let o = unprivileged()
+        .args(["sweep", "--vary", "alpha=0:1:0.5", "--knots", "10", "--db"])
+        .arg(&db)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(error_line(&o).contains("write access"), "{}", stderr(&o));
+    assert_eq!(fs::read(&db).unwrap(), before);
     chmod(&data, 0o755);
 
     // Empty and foreign files: refused, exit 3, left byte for byte as they were.
@@ -249,13 +258,9 @@ fn item3_reading_commands_open_the_store_read_only() {
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
     assert!(error_line(&o).contains("write access"), "{}", stderr(&o));
     assert_eq!(fs::read(pending.join("r.sqlite-wal")).unwrap(), wal_before);
-    // With the folder writable the pending change is read (the log is not skipped).
-    let o = unprivileged()
-        .arg("sweeps")
-        .arg("--db")
-        .arg(&pdb)
-        .output()
-        .unwrap();
+    // With the folder writable (for this user) the pending change is read (the log is not
+    // skipped).
+    let o = aaslip().arg("sweeps").arg("--db").arg(&pdb).output().unwrap();
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(String::from_utf8_lossy(&o.stdout).contains("changed"));
 }

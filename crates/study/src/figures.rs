@@ -38,9 +38,26 @@ pub fn caption_settings(sweep: &SweepInfo) -> String {
         ParamName::Damping,
     ]
     .into_iter()
-    .filter_map(|n| sweep.def.fixed.get(&n).map(|v| format!("{} = {v}", symbol(n))))
+    .filter_map(|n| {
+        sweep
+            .def
+            .fixed
+            .get(&n)
+            .map(|v| format!("{} = {}", symbol(n), short_number(*v)))
+    })
     .collect::<Vec<_>>()
     .join(", ")
+}
+
+/// A number for a caption: its shortest exact form, or scientific notation past 12 characters
+/// (so `1e-300` is not 300 digits wide).
+pub fn short_number(v: f64) -> String {
+    let plain = v.to_string();
+    if plain.len() > 12 {
+        format!("{v:e}")
+    } else {
+        plain
+    }
 }
 
 fn symbol(n: ParamName) -> &'static str {

@@ -313,8 +313,7 @@ impl Store {
 
     fn read_only_connection(path: &Path, immutable: bool) -> Result<Self, StoreError> {
         use rusqlite::OpenFlags;
-        let flags =
-            OpenFlags::SQLITE_OPEN_READ_ONLY | OpenFlags::SQLITE_OPEN_URI | OpenFlags::SQLITE_OPEN_NO_MUTEX;
+        let flags = OpenFlags::SQLITE_OPEN_READ_ONLY | OpenFlags::SQLITE_OPEN_NO_MUTEX;
         let conn = if immutable {
             let mut uri = String::from("file:");
             for &b in path.as_os_str().as_encoded_bytes() {
@@ -324,7 +323,7 @@ impl Store {
                     uri.push_str(&format!("%{b:02X}"));
                 }
             }
-            Connection::open_with_flags(format!("{uri}?immutable=1"), flags)?
+            Connection::open_with_flags(format!("{uri}?immutable=1"), flags | OpenFlags::SQLITE_OPEN_URI)?
         } else {
             Connection::open_with_flags(path, flags)?
         };
