@@ -235,7 +235,13 @@ fn item3_reading_commands_open_the_store_read_only() {
     {
         let conn = rusqlite::Connection::open(&src).unwrap();
         conn.pragma_update(None, "wal_autocheckpoint", 0).unwrap();
-        conn.execute("UPDATE sweeps SET label = 'changed'", []).unwrap();
+        let changed = conn
+            .execute(
+                r#"UPDATE sweeps SET definition = replace(definition, '"label":"live"', '"label":"changed"')"#,
+                [],
+            )
+            .unwrap();
+        assert_eq!(changed, 1);
         for suffix in ["", "-wal"] {
             fs::copy(
                 format!("{}{suffix}", src.display()),
