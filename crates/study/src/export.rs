@@ -14,7 +14,7 @@ pub enum ExportError {
     #[error("writing CSV: {0}")]
     Io(#[from] std::io::Error),
     /// The requested sweep is not in the store.
-    #[error("no sweep {0} in the store (`aaslip export --list` shows them)")]
+    #[error("no sweep {0} in the store (`aaslip sweeps --db FILE` lists them)")]
     NoSuchSweep(i64),
 }
 
