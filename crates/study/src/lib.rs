@@ -9,6 +9,7 @@
 //! - [`refine`], [`refined`]: along each line of a sweep over apex height, the peak of the
 //!   utility, its 1 % and 5 % crossings, its jumps and the family changes, located to 1e-4 and
 //!   stored beside the grid.
+//! - [`atomic`]: every output file written atomically, never over an input.
 //! - [`reproduce`]: every sweep and figure of the paper plus a report computed from the data.
 //!
 //! ```no_run
@@ -27,6 +28,7 @@
 #![warn(missing_docs)]
 
 pub mod analysis;
+pub mod atomic;
 pub mod export;
 pub mod figures;
 pub mod grid;
