@@ -45,11 +45,13 @@ fn refine_prints_located_heights_and_json() {
 }
 
 #[test]
-fn refine_errors_are_one_line_with_a_failure_code() {
+fn refine_errors_are_one_line_with_the_documented_codes() {
     let dir = tempfile::tempdir().unwrap();
     let missing = dir.path().join("none.sqlite");
     let out = run(&["refine", "--db", missing.to_str().unwrap()]);
-    assert_eq!(out.status.code(), Some(1));
+    // A file error, and no store is created.
+    assert_eq!(out.status.code(), Some(3));
+    assert!(!missing.exists());
     assert!(stderr(&out).contains("no such results file"), "{}", stderr(&out));
     let db = dir.path().join("a.sqlite");
     let db = db.to_str().unwrap();
@@ -72,7 +74,11 @@ fn refine_errors_are_one_line_with_a_failure_code() {
         "{}",
         stderr(&out)
     );
-    let out = run(&["refine", "--db", db, "--sweep", "7"]);
-    assert_eq!(out.status.code(), Some(1));
-    assert_eq!(stderr(&out).lines().count(), 1, "{}", stderr(&out));
+    // A sweep the store does not have, and one without apex height, are bad input.
+    for id in ["7", "1"] {
+        let out = run(&["refine", "--db", db, "--sweep", id]);
+        assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+        assert_eq!(stderr(&out).lines().count(), 1, "{}", stderr(&out));
+        assert!(stderr(&out).contains("'--sweep'"), "{}", stderr(&out));
+    }
 }
