@@ -43,7 +43,7 @@ fn quick_reproduction_writes_figures_and_a_checked_report() {
     let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
     assert!(report.contains("## The paper's claims beside the data"));
     assert!(!report.contains("Figures that could not be drawn"), "{report}");
-    for fig in ["fig1", "fig3", "fig4", "fig5a", "fig5b", "fig5c"] {
+    for fig in ["fig1", "fig3", "fig4", "fig5a", "fig5b", "fig5c", "fig6"] {
         assert!(
             report.contains(&format!("![{fig}]({fig}.png)")),
             "report shows {fig}"
@@ -79,6 +79,22 @@ fn quick_reproduction_writes_figures_and_a_checked_report() {
         assert!(report.contains(needle), "report states `{needle}`");
     }
     assert!(report.contains("## Failures and disagreements"));
+    // Issue 10's sections, and located apex heights to four decimals.
+    for heading in [
+        "## Fig. 6: the ridge (not in the paper)",
+        "## Sensitivities: is apex height the dominant parameter?",
+        "## Local optima",
+        "## Where our numbers differ from the paper's",
+    ] {
+        assert!(report.contains(heading), "report has `{heading}`");
+    }
+    let peak = report.lines().find(|l| l.contains("peak U =")).unwrap();
+    let h = peak.split("at h = ").nth(1).unwrap().split(' ').next().unwrap();
+    assert!(
+        h.len() == 6 && h.starts_with("0.") && h.parse::<f64>().is_ok(),
+        "{peak}"
+    );
+    assert!(peak.contains("(located)"), "reproduce refines by default: {peak}");
     let smallest = report.lines().find(|l| l.contains("smallest utility")).unwrap();
     assert!(
         smallest.trim_end().ends_with("| yes |"),
