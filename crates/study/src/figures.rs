@@ -384,15 +384,15 @@ pub fn lines(store: &Store, sweep: &SweepInfo) -> Result<Vec<LineFacts>, FigureE
 }
 
 /// The overlays of a map from its located lines (in row order): the ridge through each row's
-/// peak, and for each of [`EDGE_LEVELS`] the edges of the stretch above the level that holds
+/// peak `(h, row value, peak U)`, and for each of [`EDGE_LEVELS`] the edges of the stretch above the level that holds
 /// the peak (its lower ends joined row to row, its upper ends likewise; an edge at a line's end
 /// is not a crossing and is left out). Crossings of other stretches are drawn as single
 /// markers. Nothing for lines that were not located.
-pub fn overlays(lines: &[LineFacts]) -> (Vec<(f64, f64)>, Vec<Edge>) {
+pub fn overlays(lines: &[LineFacts]) -> (Vec<(f64, f64, f64)>, Vec<Edge>) {
     let located: Vec<&LineFacts> = lines.iter().filter(|l| l.located).collect();
     let ridge = located
         .iter()
-        .filter_map(|l| l.peak.map(|(h, _)| (h, l.value)))
+        .filter_map(|l| l.peak.map(|(h, u)| (h, l.value, u)))
         .collect();
     let mut edges = Vec::new();
     for level in EDGE_LEVELS {
@@ -509,7 +509,8 @@ pub fn map_figure(store: &Store, sweep: &SweepInfo, lines: &[LineFacts]) -> Resu
         levels: UTILITY_LEVELS.to_vec(),
         below_tolerance: crate::analysis::NEGATIVE_TOLERANCE,
         isolines: ISOLINES.to_vec(),
-        ridge,
+        ridge: ridge.iter().map(|r| (r.0, r.1)).collect(),
+        ridge_values: ridge.iter().map(|r| r.2).collect(),
         edges,
     })
 }
@@ -618,4 +619,97 @@ pub fn all_figures(store: &Store, dir: &Path, inputs: &[PathBuf]) -> Result<AllF
         }
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A located line with U = peak − 400 |h − h_peak| on a 0.001 mesh from 0.93 to 0.99.
+    fn line(value: f64, peak: (f64, f64)) -> LineFacts {
+        LineFacts {
+            value,
+            points: (0..=60)
+                .map(|i| {
+                    let h = 0.93 + 0.001 * i as f64;
+                    LinePoint {
+                        h,
+                        u: Some((peak.1 - 400.0 * (h - peak.0).abs()).max(0.0)),
+                        aslip: Some(Family::Aerial),
+                        aaslip: Some(Family::Aerial),
+                        cot_aslip: Some(0.03),
+                        cot_aaslip: Some(0.029),
+                    }
+                })
+                .collect(),
+            peak: Some(peak),
+            peak_families: (Some(Family::Aerial), Some(Family::Aerial)),
+            changes: vec![],
+            jumps: vec![],
+            located: true,
+            above_levels: vec![],
+        }
+    }
+
+    #[test]
+    fn overlays_join_each_rows_peak_and_edges() {
+        let mut lines = vec![
+            line(0.0, (0.95, 8.0)),
+            line(0.5, (0.96, 3.0)),
+            line(1.0, (0.955, 10.0)),
+        ];
+        let (ridge, edges) = overlays(&lines);
+        assert_eq!(
+            ridge,
+            vec![(0.95, 0.0, 8.0), (0.96, 0.5, 3.0), (0.955, 1.0, 10.0)]
+        );
+        assert_eq!(edges.iter().map(|e| e.level).collect::<Vec<_>>(), vec![1.0, 5.0]);
+        // U > 1 % in every row: one lower and one upper edge through all three rows.
+        let one = &edges[0];
+        assert_eq!(one.lines.len(), 2, "{:?}", one.lines);
+        assert!(one.lines.iter().all(|l| l.len() == 3));
+        let lower = &one.lines[0];
+        assert!(
+            (lower[0].0 - 0.9325).abs() < 1e-9 && lower[0].1 == 0.0,
+            "{lower:?}"
+        );
+        // U > 5 % in rows 0 and 2 only: each edge breaks at row 1 into two single points.
+        let five = &edges[1];
+        assert_eq!(five.lines.len(), 4, "{:?}", five.lines);
+        assert!(five.lines.iter().all(|l| l.len() == 1));
+        // Unlocated lines have no overlays.
+        for l in &mut lines {
+            l.located = false;
+        }
+        let (ridge, edges) = overlays(&lines);
+        assert!(ridge.is_empty() && edges.is_empty());
+    }
+
+    #[test]
+    fn family_series_keep_each_familys_lowest_cot_per_height() {
+        let series = family_series([
+            (0.95, Model::Aslip, Family::Aerial, 0.033),
+            (0.95, Model::Aslip, Family::Grounded, 0.0316),
+            (0.95, Model::Aslip, Family::Grounded, 0.0315),
+            (0.94, Model::Aslip, Family::Grounded, 0.030),
+            (0.95, Model::Aaslip, Family::Aerial, 0.0298),
+            (f64::NAN, Model::Aaslip, Family::Aerial, 0.1),
+        ]);
+        let key: Vec<(Model, Family, Vec<(f64, f64)>)> = series
+            .into_iter()
+            .map(|f| (f.model, f.family, f.points))
+            .collect();
+        assert_eq!(
+            key,
+            vec![
+                (Model::Aaslip, Family::Aerial, vec![(0.95, 0.0298)]),
+                (Model::Aslip, Family::Aerial, vec![(0.95, 0.033)]),
+                (
+                    Model::Aslip,
+                    Family::Grounded,
+                    vec![(0.94, 0.030), (0.95, 0.0315)]
+                ),
+            ]
+        );
+    }
 }

@@ -46,6 +46,10 @@ pub struct ContourMap {
     /// The located ridge: one `(x, y)` per row (the position of the row's peak), joined in the
     /// given order and marked.
     pub ridge: Vec<(f64, f64)>,
+    /// The value at each ridge point (the row's located peak): its marker is filled in that
+    /// value's level colour, so a peak finer than the grid shows its height. Missing entries
+    /// are drawn in the ridge's colour.
+    pub ridge_values: Vec<f64>,
     /// Located edges (crossings of a level), drawn as marked, dashed polylines.
     pub edges: Vec<Edge>,
 }
@@ -531,12 +535,18 @@ impl Figure for ContourMap {
                 RIDGE_COLOUR.stroke_width(4),
             )))?;
             chart
-                .draw_series(self.ridge.iter().map(|p| {
+                .draw_series(self.ridge.iter().enumerate().map(|(i, p)| {
+                    let fill = self
+                        .ridge_values
+                        .get(i)
+                        .and_then(|v| level_of(&self.levels, *v))
+                        .map_or(RIDGE_COLOUR, |k| level_colour(k, n));
                     EmptyElement::at(*p)
-                        + Circle::new((0, 0), 7, WHITE.filled())
-                        + Circle::new((0, 0), 5, RIDGE_COLOUR.filled())
+                        + Circle::new((0, 0), 9, WHITE.filled())
+                        + Circle::new((0, 0), 8, RIDGE_COLOUR.filled())
+                        + Circle::new((0, 0), 5, fill.filled())
                 }))?
-                .label("peak of U per row (located)")
+                .label("peak of U per row (located; fill: its level)")
                 .legend(|(x, y)| {
                     EmptyElement::at((x, y))
                         + PathElement::new(vec![(0, 0), (30, 0)], RIDGE_COLOUR.stroke_width(4))
@@ -677,6 +687,7 @@ mod tests {
             levels: UTILITY_LEVELS.to_vec(),
             below_tolerance: 1e-3,
             isolines: vec![1.0, 3.0, 5.0, 50.0],
+            ridge_values: vec![6.5; ridge.len()],
             ridge,
             edges,
         }
@@ -875,7 +886,13 @@ mod tests {
             );
         }
         assert!(svg.contains("failed"));
-        assert!(svg.contains("U = 5 % edge (located)") && svg.contains("peak of U per row (located)"));
+        assert!(
+            svg.contains("U = 5 % edge (located)")
+                && svg.contains("peak of U per row (located; fill: its level)")
+        );
+        // Ridge markers filled in the colour of their value's level (6.5 %: 5–8).
+        let fill = PALETTE[5];
+        assert!(svg.contains(&format!("fill=\"#{:02X}{:02X}{:02X}\"", fill.0, fill.1, fill.2)));
         // Isoline labels.
         assert!(svg.contains("3 %"));
     }
