@@ -695,7 +695,8 @@ mod tests {
             (0.95, Model::Aaslip, Family::Aerial, 0.0298),
             (f64::NAN, Model::Aaslip, Family::Aerial, 0.1),
         ]);
-        let key: Vec<(Model, Family, Vec<(f64, f64)>)> = series
+        type Key = (Model, Family, Vec<(f64, f64)>);
+        let key: Vec<Key> = series
             .into_iter()
             .map(|f| (f.model, f.family, f.points))
             .collect();
