@@ -1,7 +1,8 @@
-//! CSV export of stored sweeps: one row per finished grid point.
+//! CSV export of stored sweeps: one row per finished grid point (columns: README, "Export
+//! columns"), streamed from the store.
 
 use crate::grid::ParamName;
-use crate::store::{start_word, PointRecord, Store, StoreError, SweepInfo};
+use crate::store::{ModelOutcome, PointRecord, Store, StoreError, SweepInfo};
 use std::io::Write;
 
 /// What can go wrong exporting.
@@ -40,12 +41,14 @@ pub fn header(columns: Columns) -> Vec<String> {
             "iterations_aaslip",
             "start_aslip",
             "start_aaslip",
-            "cot_aslip_cold",
-            "cot_aslip_neighbour",
-            "cot_aaslip_cold",
-            "cot_aaslip_neighbour",
-            "disagree",
-            "neighbour_index",
+            "round_aslip",
+            "round_aaslip",
+            "family_aslip",
+            "family_aaslip",
+            "optima_aslip",
+            "optima_aaslip",
+            "runner_up_aslip",
+            "runner_up_aaslip",
         ]
         .map(String::from),
     );
@@ -71,6 +74,11 @@ fn field(s: &str) -> String {
     }
 }
 
+/// The kept start's word, or `none` if no start converged.
+fn start(m: &ModelOutcome) -> String {
+    field(m.start.as_deref().unwrap_or("none"))
+}
+
 /// One CSV row for a point of `sweep`.
 pub fn row(sweep: &SweepInfo, p: &PointRecord, columns: Columns) -> Vec<String> {
     let mut r = vec![sweep.id.to_string(), field(&sweep.def.label), p.index.to_string()];
@@ -87,14 +95,16 @@ pub fn row(sweep: &SweepInfo, p: &PointRecord, columns: Columns) -> Vec<String> 
         num(p.utility_percent),
         p.aslip.iterations.to_string(),
         p.aaslip.iterations.to_string(),
-        start_word(p.aslip.start).to_string(),
-        start_word(p.aaslip.start).to_string(),
-        num(p.aslip.cot_cold),
-        num(p.aslip.cot_neighbour),
-        num(p.aaslip.cot_cold),
-        num(p.aaslip.cot_neighbour),
-        u8::from(p.disagree()).to_string(),
-        p.neighbour.map(|n| n.to_string()).unwrap_or_default(),
+        start(&p.aslip),
+        start(&p.aaslip),
+        p.aslip.round.map(|r| r.to_string()).unwrap_or_default(),
+        p.aaslip.round.map(|r| r.to_string()).unwrap_or_default(),
+        p.aslip.family.map(|f| f.to_string()).unwrap_or_default(),
+        p.aaslip.family.map(|f| f.to_string()).unwrap_or_default(),
+        p.aslip.optima.len().to_string(),
+        p.aaslip.optima.len().to_string(),
+        num(p.aslip.runner_up()),
+        num(p.aaslip.runner_up()),
     ]);
     if columns.times {
         r.extend([num(Some(p.aslip.seconds)), num(Some(p.aaslip.seconds))]);
@@ -121,10 +131,15 @@ pub fn write_csv(
     writeln!(out, "{}", header(columns).join(","))?;
     let mut rows = 0;
     for s in &sweeps {
-        for p in store.points(s.id, false)? {
-            writeln!(out, "{}", row(s, &p, columns).join(","))?;
-            rows += 1;
-        }
+        let mut io = Ok(());
+        store.for_each_point(s.id, false, |p| {
+            if io.is_ok() {
+                io = writeln!(out, "{}", row(s, &p, columns).join(","));
+                rows += 1;
+            }
+            Ok(())
+        })?;
+        io?;
     }
     out.flush()?;
     Ok(rows)

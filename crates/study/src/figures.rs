@@ -53,17 +53,18 @@ fn symbol(n: ParamName) -> &'static str {
     }
 }
 
-/// A kept solution of a point, if it converged and its record parses.
-pub fn solution(json: &Option<String>) -> Option<SolvedGait> {
-    let g: SolvedGait = serde_json::from_str(json.as_deref()?).ok()?;
-    (g.is_optimal() && !g.knots.is_empty()).then_some(g)
+/// A kept solution of a point, if it converged and has its trajectory.
+pub fn solution(g: &Option<SolvedGait>) -> Option<SolvedGait> {
+    g.as_ref()
+        .filter(|g| g.is_optimal() && !g.knots.is_empty())
+        .cloned()
 }
 
 /// The ASLIP and AASLIP solutions of a point, if both converged.
 pub fn solutions(p: &PointRecord) -> Option<(SolvedGait, SolvedGait)> {
     Some((
-        solution(&p.aslip.solution_json)?,
-        solution(&p.aaslip.solution_json)?,
+        solution(&p.aslip.solution)?,
+        solution(&p.aaslip.solution)?,
     ))
 }
 
@@ -120,7 +121,7 @@ pub fn curve_figure(store: &Store, sweep: &SweepInfo) -> Result<UtilityCurve, Fi
             .iter()
             .map(|p| p.aaslip.cot.filter(|_| p.aaslip.is_optimal()))
             .collect(),
-        disagree: points.iter().filter(|p| p.disagree()).map(at).collect(),
+        disagree: points.iter().filter(|p| p.several_optima()).map(at).collect(),
         reference_levels: vec![5.0],
     })
 }

@@ -404,7 +404,7 @@ fn build_report(
         };
         section.push(paragraph(format!(
             "Sweep {} (`{}`): {grid}; fixed {}. {} points ({} computed in this run, {} reused), {} failed, \
-             {} with disagreeing starts.",
+             {} with several local optima; {} rounds{}.",
             info.id,
             info.def.label,
             figures::caption_settings(info),
@@ -412,7 +412,9 @@ fn build_report(
             run.computed,
             run.already_done,
             run.failed,
-            run.disagreements,
+            run.several_optima,
+            run.rounds,
+            if run.round_cap_hit { " (stopped at the round cap)" } else { "" },
         )));
         section.blocks.extend(match p.role {
             Role::Nominal => nominal_section(store, info, &mut claims)?,
@@ -468,12 +470,14 @@ fn build_report(
     }
     intro.push(paragraph(format!(
         "Each point solves the ASLIP and the AASLIP from cold guesses (the AASLIP also from the ASLIP optimum), \
-         then again warm-started from the nearest converged neighbouring point, and keeps the better optimum per \
-         model. A point *disagrees* when both stages converged to CoTs differing by more than {} (relative): a \
-         sign of several local optima. Verdict rules: peak “near 0.95” means within {PEAK_TOLERANCE}; a band is \
+         then, in rounds, warm-started from the best of every converged neighbour on every axis and from the \
+         other model at the same point, keeping the best optimum per model, until a round improves no point by \
+         more than {} (relative). Optima whose CoTs differ by more than {} (relative) are counted as distinct \
+         local optima. Verdict rules: peak “near 0.95” means within {PEAK_TOLERANCE}; a band is \
          “narrow” if narrower than {NARROW} in apex height; a trend is a Spearman rank correlation of at least \
          ±0.5; the band of a curve is where U > {SIGNIFICANT} % or, if nowhere, where U exceeds half its peak.",
-        sweep::DISAGREEMENT
+        sweep::IMPROVEMENT,
+        crate::store::DISTINCT_OPTIMA,
     )));
     let mut claimed = Section::new("The paper's claims beside the data");
     claimed.push(claims.0);
@@ -486,7 +490,7 @@ fn build_report(
         "Sweep",
         "Points",
         "Failed",
-        "Disagreeing starts",
+        "Several optima",
         "Negative utility",
     ]);
     for (info, run) in infos.iter().zip(runs) {
@@ -495,25 +499,26 @@ fn build_report(
             info.def.label.clone(),
             run.total.to_string(),
             run.failed.to_string(),
-            run.disagreements.to_string(),
+            run.several_optima.to_string(),
             neg.to_string(),
         ]);
     }
     failures.push(table);
     let listed: Vec<String> = all_points
         .iter()
-        .filter(|(_, p)| p.utility_percent.is_none() || p.disagree())
+        .filter(|(_, p)| p.utility_percent.is_none() || p.several_optima())
         .take(40)
         .map(|(label, p)| {
             let what = if p.utility_percent.is_none() {
                 format!("failed (ASLIP {}, AASLIP {})", p.aslip.status, p.aaslip.status)
             } else {
+                let optima = |m: &crate::store::ModelOutcome| {
+                    m.optima.iter().map(|o| num(Some(o.cot))).collect::<Vec<_>>().join(", ")
+                };
                 format!(
-                    "disagree: ASLIP cold {} / neighbour {}, AASLIP cold {} / neighbour {}",
-                    num(p.aslip.cot_cold),
-                    num(p.aslip.cot_neighbour),
-                    num(p.aaslip.cot_cold),
-                    num(p.aaslip.cot_neighbour)
+                    "several optima: ASLIP {}; AASLIP {}",
+                    optima(&p.aslip),
+                    optima(&p.aaslip)
                 )
             };
             format!("{label}, {}: {what}", sweep::describe_point(&p.values))
@@ -738,7 +743,7 @@ fn apex_section(
             }
         }
     }
-    let mut table = Table::new(["h", "U (%)", "CoT ASLIP", "CoT AASLIP", "starts disagree"]);
+    let mut table = Table::new(["h", "U (%)", "CoT ASLIP", "CoT AASLIP", "local optima (ASLIP/AASLIP)"]);
     for p in points {
         let h = axis.values.get(p.index).copied().unwrap_or(f64::NAN);
         table.row([
@@ -746,7 +751,7 @@ fn apex_section(
             p.utility_percent.map_or("–".into(), |u| format!("{u:.4}")),
             num(p.aslip.cot),
             num(p.aaslip.cot),
-            if p.disagree() { "yes" } else { "" }.to_string(),
+            format!("{}/{}", p.aslip.optima.len(), p.aaslip.optima.len()),
         ]);
     }
     blocks.push(table.into());

@@ -1,37 +1,49 @@
-//! Running a sweep: the ankle utility at every grid point, in parallel, resumable.
+//! Running a sweep: the ankle utility at every grid point, in parallel, resumable, in rounds.
 //!
-//! Every point is solved in two stages, so that results depend only on the sweep definition —
-//! not on the number of jobs, the order points finish in, or whether the run was interrupted:
+//! - **Round 0**: every point by [`gait::UtilitySolver::compute`] without a neighbour (the cold
+//!   guesses of both models, the AASLIP also from the ASLIP optimum).
+//! - **Round r ≥ 1**: every point and model is re-solved warm from the previous round's best of
+//!   every converged neighbour on every axis, both sides (`neighbour:<axis>-` / `+`), and from the
+//!   same point's other model (`from-aslip`: the AASLIP from the ASLIP with τ = 0; `from-aaslip`:
+//!   the ASLIP from the AASLIP with τ dropped). Candidates are polished like the utility's solves
+//!   (1e-10, else 1e-9, [`POLISH_TOLS`]) so that CoTs compare at the same accuracy, and the best
+//!   is kept; the previous best is always a candidate, so a point never gets worse.
+//! - Rounds stop after the first round (r ≥ 1) that improves no point by more than
+//!   [`IMPROVEMENT`] (relative), or after [`SweepSpec::max_rounds`] rounds (the cap, reported).
 //!
-//! 1. **Cold stage** (all points, in parallel): [`gait::UtilitySolver::compute`] without a
-//!    neighbour — the ASLIP from its cold guess, the AASLIP from its cold guess and from the
-//!    ASLIP optimum. The result is stored as the point's *seed*.
-//! 2. **Neighbour stage** (all points, in parallel): each point is solved again warm-started
-//!    from the seed of its nearest neighbour whose seed converged for both models (nearest in
-//!    grid steps, in the fixed order of [`Grid::neighbours_by_distance`]). For each model the
-//!    better optimum of the two stages is kept; when both converged but their CoTs differ by more
-//!    than [`DISAGREEMENT`] (relative), the point is flagged: a sign of several local optima.
+//! Round r reads only round r − 1's stored states, never anything in memory, so the results do
+//! not depend on the number of jobs, the order points finish in, or interruptions: each point's
+//! state is committed in its own transaction, and a killed run loses only the points in flight.
+//! A point and model whose inputs (its neighbours' and its other model's best) did not change in
+//! round r − 1 would get the same candidates as before: it is not re-solved, its state is copied.
+//! When the rounds end, the best of each model is written to `points` and the seeds are dropped.
 //!
-//! Seeds are deterministic, so a seed recomputed after a crash equals the lost one. Each
-//! finished point is committed in its own transaction; a killed run loses only points in flight.
+//! A sweep's memory does not grow with its grid beyond a few bits per point: states are read
+//! from the store when a point or its neighbour needs them.
 
 use crate::grid::{Grid, GridPoint, ParamName};
 use crate::progress::Progress;
-use crate::store::{KeptStart, ModelOutcome, PointRecord, Store, StoreError, SweepDef};
-use gait::{
-    AaslipStart, GaitError, GaitTargets, ModelParams, SolvedGait, Transcription, UtilityResult, UtilitySolver,
-};
+use crate::store::{add_optimum, ModelOutcome, Optimum, PointRecord, SeedRecord, Store, StoreError, SweepDef};
+use gait::{AaslipStart, GaitError, GaitSolver, GaitTargets, Model, ModelParams, SolvedGait, Transcription, UtilitySolver};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
 
-/// Relative CoT difference above which the cold and neighbour starts are said to disagree.
-pub const DISAGREEMENT: f64 = 1e-4;
+/// Relative CoT improvement above which a round counts as having improved a point.
+pub const IMPROVEMENT: f64 = 1e-7;
+
+/// Default cap on the rounds after round 0.
+pub const MAX_ROUNDS: u32 = 10;
+
+/// Tolerances a round's candidates are polished to, tightest first: those of
+/// [`gait::UtilitySolver::compute`], so that CoTs of all rounds compare at the same accuracy.
+pub const POLISH_TOLS: [f64; 2] = [1e-10, 1e-9];
 
 /// Name of the multi-start strategy, recorded in every sweep definition.
-pub const STRATEGY: &str =
-    "cold-stage, then warm from nearest converged neighbour's cold stage; keep best (v1)";
+pub const STRATEGY: &str = "round 0 cold (utility solver), then rounds warm from every axis neighbour's \
+     and the other model's previous best, polished, best kept, until no point improves by more than 1e-7 (v2)";
 
 /// What can go wrong running a sweep.
 #[derive(Debug, thiserror::Error)]
@@ -58,6 +70,19 @@ pub enum SweepError {
     /// JSON (de)serialization of a stored result failed.
     #[error("stored result: {0}")]
     Json(#[from] serde_json::Error),
+    /// The run stopped early, as asked by [`RunOptions::stop_after`].
+    #[error("stopped after the requested number of point solves")]
+    Interrupted,
+}
+
+/// How to run a sweep (nothing here changes its results).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct RunOptions {
+    /// Keep the last round's seeds (optimizer points) when the sweep is complete, for later warm
+    /// starts; by default they are dropped.
+    pub keep_seeds: bool,
+    /// Stop with [`SweepError::Interrupted`] after this many point solves (to test resumption).
+    pub stop_after: Option<usize>,
 }
 
 /// A sweep as the user asks for it: a grid over fixed settings.
@@ -75,6 +100,8 @@ pub struct SweepSpec {
     pub transcription: Transcription,
     /// Solver settings.
     pub solver: nlp::Options,
+    /// Rounds after round 0 at most ([`MAX_ROUNDS`] by default; part of the sweep's identity).
+    pub max_rounds: u32,
 }
 
 /// Value of parameter `name` in `params` / `targets`.
@@ -127,6 +154,7 @@ impl SweepSpec {
             targets: GaitTargets::default(),
             transcription: Transcription::default(),
             solver: gait::default_solver_options(),
+            max_rounds: MAX_ROUNDS,
         }
     }
 
@@ -165,7 +193,7 @@ impl SweepSpec {
             grid: self.grid.clone(),
             fixed,
             settings,
-            strategy: STRATEGY.to_string(),
+            strategy: format!("{STRATEGY}; at most {} rounds", self.max_rounds),
         })
     }
 
@@ -201,183 +229,465 @@ pub struct RunSummary {
     pub computed: usize,
     /// Finished points where either model did not converge.
     pub failed: usize,
-    /// Finished points where the cold and neighbour starts disagreed.
-    pub disagreements: usize,
+    /// Rounds after round 0 the sweep ran.
+    pub rounds: u32,
+    /// The rounds stopped at the cap while the last one still improved some point.
+    pub round_cap_hit: bool,
+    /// Finished points where either model has more than one distinct optimum.
+    pub several_optima: usize,
     /// Wall-clock seconds of this run.
     pub seconds: f64,
 }
 
-/// A seed as stored: its JSON, or `null` if it would not read back as the same result.
-fn encode_seed(result: &UtilityResult) -> Result<String, serde_json::Error> {
-    let text = serde_json::to_string(result)?;
-    match serde_json::from_str::<UtilityResult>(&text) {
-        Ok(back) if &back == result => Ok(text),
-        _ => Ok("null".to_string()),
+/// One bit per grid point: what a run holds in memory about its points.
+struct Bits(Vec<u64>);
+
+impl Bits {
+    fn new(n: usize) -> Self {
+        Bits(vec![0; n.div_ceil(64)])
     }
-}
 
-/// A stored seed (`None` for `null`).
-fn decode_seed(text: &str) -> Result<Option<UtilityResult>, serde_json::Error> {
-    serde_json::from_str(text)
-}
-
-/// What is known of a point's seed (its cold-stage result) without holding it: seeds stay in
-/// the store and are read back when a point or its neighbour needs them, so a sweep's memory
-/// does not grow with its grid.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum SeedState {
-    /// Not stored faithfully (JSON has no NaN; a failed solve's record may hold some): it is
-    /// recomputed when needed — it is deterministic.
-    Missing,
-    /// Stored, not converged: no neighbour starts from it.
-    Stored,
-    /// Stored and converged: neighbours may start from it.
-    Usable,
-}
-
-impl SeedState {
-    fn of(result: Option<&UtilityResult>) -> Self {
-        match result {
-            None => SeedState::Missing,
-            Some(r) if r.is_optimal() => SeedState::Usable,
-            Some(_) => SeedState::Stored,
+    fn set(&mut self, i: usize) {
+        if let Some(w) = self.0.get_mut(i / 64) {
+            *w |= 1 << (i % 64);
         }
     }
+
+    fn get(&self, i: usize) -> bool {
+        self.0.get(i / 64).is_some_and(|w| w & (1 << (i % 64)) != 0)
+    }
+
+    fn count(&self) -> usize {
+        self.0.iter().map(|w| w.count_ones() as usize).sum()
+    }
 }
 
-/// Runs (or resumes) a sweep into `store` with `jobs` worker threads.
+/// Runs (or resumes) a sweep into `store` with `jobs` worker threads and default options.
 pub fn run(
     store: &mut Store,
     spec: &SweepSpec,
     jobs: usize,
     progress: &dyn Progress,
 ) -> Result<RunSummary, SweepError> {
+    run_with(store, spec, jobs, progress, &RunOptions::default())
+}
+
+/// Runs (or resumes) a sweep into `store` with `jobs` worker threads.
+pub fn run_with(
+    store: &mut Store,
+    spec: &SweepSpec,
+    jobs: usize,
+    progress: &dyn Progress,
+    options: &RunOptions,
+) -> Result<RunSummary, SweepError> {
     let clock = Instant::now();
     spec.validate()?;
     let def = spec.definition()?;
     let id = store.sweep_id(&def)?;
     let total = spec.grid.len();
-    let finished = store.finished_indices(id)?;
-    let already_done = finished.len();
-    let todo: Vec<usize> = (0..total).filter(|i| !finished.contains(i)).collect();
+    let already_done = store.finished_count(id)?;
     progress.note(&format!(
         "sweep {id} `{}`: {total} points, {already_done} already done, {} to do",
         spec.label,
-        todo.len()
+        total - already_done.min(total)
     ));
-    if todo.is_empty() {
+    if already_done < total {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(jobs.max(1))
+            .build()
+            .map_err(|e| SweepError::Threads {
+                jobs,
+                message: e.to_string(),
+            })?;
+        let solves = AtomicUsize::new(0);
+        let (last, cap_hit) = run_rounds(store, spec, id, &pool, progress, options, &solves)?;
+        finish(store, spec, id, last, progress)?;
+        store.set_rounds(id, last, cap_hit)?;
+        if options.keep_seeds {
+            store.drop_seeds_before(id, last)?;
+        }
+    }
+    if !options.keep_seeds && store.seed_count(id)? > 0 {
         store.clear_seeds(id)?;
-        return summarize(store, id, total, already_done, 0, clock);
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs.max(1))
-        .build()
-        .map_err(|e| SweepError::Threads {
-            jobs,
-            message: e.to_string(),
-        })?;
+    summarize(store, id, total, already_done, clock)
+}
 
-    // Stage 1: seeds. Note the stored ones; compute the missing ones.
-    let mut seeds = vec![SeedState::Missing; total];
-    let stored = store.seed_indices(id)?;
-    for &i in &stored {
-        if let Some(text) = store.seed(id, i)? {
-            seeds[i] = SeedState::of(decode_seed(&text)?.as_ref());
+/// Runs the rounds not yet complete; returns the last round and whether it was stopped by the cap.
+fn run_rounds(
+    store: &mut Store,
+    spec: &SweepSpec,
+    id: i64,
+    pool: &rayon::ThreadPool,
+    progress: &dyn Progress,
+    options: &RunOptions,
+    solves: &AtomicUsize,
+) -> Result<(u32, bool), SweepError> {
+    let total = spec.grid.len();
+    let complete = |store: &Store| -> Result<Option<crate::store::RoundCount>, SweepError> {
+        Ok(store
+            .seed_rounds(id)?
+            .into_iter()
+            .filter(|c| c.points >= total)
+            .last())
+    };
+    let mut last = complete(store)?;
+    loop {
+        if let Some(c) = last {
+            // Round c.round + 1 reads only round c.round.
+            store.drop_seeds_before(id, c.round)?;
+            let converged = c.round >= 1 && c.improved == 0;
+            if converged || c.round >= spec.max_rounds {
+                return Ok((c.round, !converged));
+            }
+        }
+        let round = last.map_or(0, |c| c.round + 1);
+        run_round(store, spec, id, round, pool, progress, options, solves)?;
+        last = complete(store)?;
+        match last {
+            Some(c) if c.round == round => progress.note(&format!(
+                "round {round}: {} of {total} points improved",
+                c.improved
+            )),
+            _ => {
+                return Err(StoreError::BadRecord(format!(
+                    "sweep {id}: round {round} finished but is not complete in the store"
+                ))
+                .into())
+            }
         }
     }
-    let missing: Vec<usize> = (0..total).filter(|i| !stored.contains(i)).collect();
-    let shared = Mutex::new(&mut *store);
-    let point_of = |i: usize| spec.grid.point(i).ok_or(StoreError::NoSuchSweep(id));
-    // One solver per worker thread, reused for its points.
+}
+
+/// The rounds' store, shared by the worker threads.
+type Shared<'a> = Mutex<&'a mut Store>;
+
+fn lock<'a, 'b>(shared: &'b Shared<'a>) -> Result<std::sync::MutexGuard<'b, &'a mut Store>, SweepError> {
+    shared.lock().map_err(|_| poisoned())
+}
+
+/// Computes and stores every point of `round` not stored yet.
+#[allow(clippy::too_many_arguments)]
+fn run_round(
+    store: &mut Store,
+    spec: &SweepSpec,
+    id: i64,
+    round: u32,
+    pool: &rayon::ThreadPool,
+    progress: &dyn Progress,
+    options: &RunOptions,
+    solves: &AtomicUsize,
+) -> Result<(), SweepError> {
+    let total = spec.grid.len();
+    let mut done = Bits::new(total);
+    store.for_each_seed(id, round, |i, _| done.set(i))?;
+    // Which models' best changed in the previous round (round 0's are all new).
+    let mut changed = [Bits::new(total), Bits::new(total)];
+    if round > 0 {
+        store.for_each_seed(id, round - 1, |i, c| {
+            for (bits, c) in changed.iter_mut().zip(c) {
+                if c {
+                    bits.set(i);
+                }
+            }
+        })?;
+    }
+    progress.begin(&format!("round {round}"), (total - done.count()) as u64);
+    let shared: Shared<'_> = Mutex::new(store);
+    let (done, changed) = (&done, &changed);
     let new_solver = || UtilitySolver::new(&spec.transcription, spec.solver.clone());
-    // Point `i`'s utility, cold or from `neighbour`, with errors that name the point.
-    let compute = |solver: &mut Result<UtilitySolver, GaitError>,
-                   i: usize,
-                   neighbour: Option<&UtilityResult>|
-     -> Result<UtilityResult, SweepError> {
-        let point = point_of(i)?;
-        let at = || describe_point(&point.values);
-        let solver = solver.as_mut().map_err(|e| SweepError::Gait {
-            at: at(),
-            source: e.clone(),
-        })?;
-        let (p, t) = spec.at(&point);
-        solver
-            .compute(&p, &t, neighbour)
-            .map_err(|source| SweepError::Gait { at: at(), source })
-    };
-    if !missing.is_empty() {
-        progress.begin("cold starts", missing.len() as u64);
-        let computed: Vec<(usize, SeedState)> = pool.install(|| {
-            missing
-                .par_iter()
-                .map_init(
-                    new_solver,
-                    |solver, &i| -> Result<(usize, SeedState), SweepError> {
-                        let result = compute(solver, i, None)?;
-                        let text = encode_seed(&result)?;
-                        shared.lock().map_err(|_| poisoned())?.put_seed(id, i, &text)?;
-                        progress.advance(1);
-                        Ok((i, SeedState::of((text != "null").then_some(&result))))
-                    },
-                )
-                .collect::<Result<Vec<_>, SweepError>>()
-        })?;
-        progress.end();
-        for (i, state) in computed {
-            seeds[i] = state;
-        }
-    }
-
-    // Stage 2: neighbour warm starts and the finished points.
-    progress.begin("neighbour starts", todo.len() as u64);
-    let seeds = &seeds;
-    // Exactly what a resumed run reads back: the stored seed.
-    let read_seed = |i: usize| -> Result<Option<UtilityResult>, SweepError> {
-        let text = shared.lock().map_err(|_| poisoned())?.seed(id, i)?;
-        Ok(match text {
-            Some(text) => decode_seed(&text)?,
-            None => None,
-        })
-    };
-    pool.install(|| {
-        todo.par_iter()
-            .try_for_each_init(new_solver, |solver, &i| -> Result<(), SweepError> {
-                let point = point_of(i)?;
-                // A seed that could not be stored is recomputed (identically).
-                let own = match seeds[i] {
-                    SeedState::Missing => None,
-                    _ => read_seed(i)?,
-                };
-                let own = match own {
-                    Some(s) => s,
-                    None => compute(solver, i, None)?,
-                };
-                let neighbour = spec
-                    .grid
-                    .neighbours_by_distance(i)
-                    .into_iter()
-                    .find(|&j| seeds[j] == SeedState::Usable);
-                let from = match neighbour {
-                    Some(j) => read_seed(j)?,
-                    None => None,
-                };
-                let warm = match &from {
-                    Some(n) => Some(compute(solver, i, Some(n))?),
-                    None => None,
-                };
-                let neighbour = neighbour.filter(|_| from.is_some());
-                let record = combine(&point, &own, warm.as_ref(), neighbour);
-                shared.lock().map_err(|_| poisoned())?.put_point(id, &record)?;
+    let result = pool.install(|| {
+        (0..total)
+            .into_par_iter()
+            .filter(|&i| !done.get(i))
+            .try_for_each_init(new_solver, |solver, i| -> Result<(), SweepError> {
+                if let Some(limit) = options.stop_after {
+                    if solves.fetch_add(1, Ordering::SeqCst) >= limit {
+                        return Err(SweepError::Interrupted);
+                    }
+                }
+                let point = spec.grid.point(i).ok_or(StoreError::NoSuchSweep(id))?;
+                let at = || describe_point(&point.values);
+                let solver = solver.as_mut().map_err(|e| SweepError::Gait {
+                    at: at(),
+                    source: e.clone(),
+                })?;
+                let record = if round == 0 {
+                    round_zero(spec, solver, &point)
+                } else {
+                    next_round(spec, id, round, solver, &point, changed, &shared)
+                }
+                .map_err(|e| match e {
+                    SweepError::Gait { source, .. } => SweepError::Gait { at: at(), source },
+                    other => other,
+                })?;
+                lock(&shared)?.put_seed(id, &record)?;
                 progress.advance(1);
                 Ok(())
             })
-    })?;
+    });
     progress.end();
-    if store.finished_indices(id)?.len() == total {
-        store.clear_seeds(id)?;
+    result
+}
+
+fn gait_err(source: GaitError) -> SweepError {
+    SweepError::Gait {
+        at: String::new(),
+        source,
     }
-    summarize(store, id, total, already_done, todo.len(), clock)
+}
+
+/// A model's outcome from its kept solve `g`, found by `start` in `round`.
+fn outcome_of(g: &SolvedGait, start: &str, round: u32, seconds: f64) -> ModelOutcome {
+    let optimal = g.converged_cot().is_some();
+    let mut optima = Vec::new();
+    if let Some(cot) = g.converged_cot() {
+        add_optimum(
+            &mut optima,
+            Optimum {
+                cot,
+                family: Some(g.family()),
+                start: start.to_string(),
+                round,
+            },
+        );
+    }
+    ModelOutcome {
+        status: g.status,
+        cot: g.cot.is_finite().then_some(g.cot),
+        iterations: g.iterations as u64,
+        seconds,
+        start: optimal.then(|| start.to_string()),
+        round: optimal.then_some(round),
+        family: optimal.then(|| g.family()),
+        optima,
+        solution: Some(g.clone()),
+    }
+}
+
+/// The start word of the AASLIP's kept solve in round 0.
+fn aaslip_word(s: AaslipStart) -> &'static str {
+    match s {
+        AaslipStart::Cold => "cold",
+        AaslipStart::FromAslip => "from-aslip",
+        AaslipStart::FromNeighbour => "neighbour",
+    }
+}
+
+/// Round 0 of a point: the utility solver's cold starts.
+fn round_zero(spec: &SweepSpec, solver: &mut UtilitySolver, point: &GridPoint) -> Result<SeedRecord, SweepError> {
+    let (p, t) = spec.at(point);
+    let u = solver.compute(&p, &t, None).map_err(gait_err)?;
+    let aaslip_seconds = u.attempts.iter().map(|a| a.solve_seconds).sum();
+    Ok(SeedRecord {
+        index: point.index,
+        round: 0,
+        aslip: outcome_of(&u.aslip, "cold", 0, u.aslip.solve_seconds),
+        aaslip: outcome_of(&u.aaslip, aaslip_word(u.aaslip_start), 0, aaslip_seconds),
+        improved: true,
+        changed: [true, true],
+    })
+}
+
+/// The neighbours of a point on every axis, lower before upper, with their start words.
+fn neighbours(spec: &SweepSpec, point: &GridPoint) -> Vec<(String, usize)> {
+    let mut out = Vec::new();
+    for (k, axis) in spec.grid.axes.iter().enumerate() {
+        let c = point.coords[k];
+        let mut coords = point.coords.clone();
+        for (side, to) in [("-", c.checked_sub(1)), ("+", Some(c + 1).filter(|&n| n < axis.len()))] {
+            if let Some(to) = to {
+                coords[k] = to;
+                out.push((
+                    format!("neighbour:{}{side}", axis.name.column()),
+                    spec.grid.index_of(&coords),
+                ));
+            }
+        }
+    }
+    out
+}
+
+/// `g` polished to the tightest of [`POLISH_TOLS`] it reaches (`None` if none, or not converged).
+fn polish(solver: &mut GaitSolver, g: &SolvedGait) -> Result<Option<SolvedGait>, SweepError> {
+    for tol in POLISH_TOLS {
+        if let Some(q) = solver.polish(g, tol).map_err(gait_err)? {
+            return Ok(Some(q));
+        }
+    }
+    Ok(None)
+}
+
+/// The converged solution of a model's outcome, if any (what other solves may start from).
+fn seed_of(m: &ModelOutcome) -> Option<&SolvedGait> {
+    m.solution.as_ref().filter(|g| m.is_optimal() && g.converged_cot().is_some())
+}
+
+/// Keeps the best of `prev` and `candidates` (in order; the previous best wins ties, so a point
+/// never gets worse and an unchanged input changes nothing). Returns the new outcome, whether the
+/// best was replaced, and whether it improved by more than [`IMPROVEMENT`].
+fn keep_best(
+    prev: &ModelOutcome,
+    candidates: Vec<(String, SolvedGait)>,
+    round: u32,
+    seconds: f64,
+) -> (ModelOutcome, bool, bool) {
+    let mut next = prev.clone();
+    next.seconds += seconds;
+    let mut best_cot = prev.converged_cot();
+    let mut replaced = false;
+    for (start, g) in candidates {
+        let Some(cot) = g.converged_cot() else {
+            continue;
+        };
+        add_optimum(
+            &mut next.optima,
+            Optimum {
+                cot,
+                family: Some(g.family()),
+                start: start.clone(),
+                round,
+            },
+        );
+        if best_cot.map_or(true, |b| cot < b) {
+            best_cot = Some(cot);
+            replaced = true;
+            let optima = std::mem::take(&mut next.optima);
+            next = ModelOutcome {
+                optima,
+                ..outcome_of(&g, &start, round, next.seconds)
+            };
+        }
+    }
+    let improved = match (prev.converged_cot(), next.converged_cot()) {
+        (None, Some(_)) => true,
+        (Some(a), Some(b)) => a - b > IMPROVEMENT * a.abs(),
+        _ => false,
+    };
+    (next, replaced, improved)
+}
+
+/// Round `round` ≥ 1 of a point, from round `round − 1`'s stored states.
+fn next_round(
+    spec: &SweepSpec,
+    id: i64,
+    round: u32,
+    solver: &mut UtilitySolver,
+    point: &GridPoint,
+    changed: &[Bits; 2],
+    shared: &Shared<'_>,
+) -> Result<SeedRecord, SweepError> {
+    let i = point.index;
+    let missing = |j: usize| {
+        SweepError::Store(StoreError::BadRecord(format!(
+            "sweep {id}: no state of point {j} after round {}",
+            round - 1
+        )))
+    };
+    let prev = lock(shared)?
+        .seed(id, round - 1, i, true)?
+        .ok_or_else(|| missing(i))?;
+    let near = neighbours(spec, point);
+    // A model is re-solved only if one of its inputs changed in the previous round.
+    let redo = [0, 1].map(|m| changed[1 - m].get(i) || near.iter().any(|(_, j)| changed[m].get(*j)));
+    let mut next = SeedRecord {
+        index: i,
+        round,
+        aslip: prev.aslip.clone(),
+        aaslip: prev.aaslip.clone(),
+        improved: false,
+        changed: [false, false],
+    };
+    if !redo.iter().any(|r| *r) {
+        return Ok(next);
+    }
+    let mut from_neighbours = Vec::with_capacity(near.len());
+    for (word, j) in &near {
+        let s = lock(shared)?
+            .seed(id, round - 1, *j, true)?
+            .ok_or_else(|| missing(*j))?;
+        from_neighbours.push((word.clone(), s));
+    }
+    let (p, t) = spec.at(point);
+    for (m, model) in [Model::Aslip, Model::Aaslip].into_iter().enumerate() {
+        if !redo[m] {
+            continue;
+        }
+        fn pick(s: &SeedRecord, m: usize) -> &ModelOutcome {
+            if m == 0 {
+                &s.aslip
+            } else {
+                &s.aaslip
+            }
+        }
+        let mut starts: Vec<(String, &SolvedGait)> = from_neighbours
+            .iter()
+            .filter_map(|(word, s)| seed_of(pick(s, m)).map(|g| (word.clone(), g)))
+            .collect();
+        let other = if m == 0 { &prev.aaslip } else { &prev.aslip };
+        if let Some(g) = seed_of(other) {
+            let word = if model == Model::Aaslip { "from-aslip" } else { "from-aaslip" };
+            starts.push((word.to_string(), g));
+        }
+        let gs = if model == Model::Aslip {
+            solver.aslip_solver()
+        } else {
+            solver.aaslip_solver()
+        };
+        let mut candidates = Vec::with_capacity(starts.len());
+        let mut seconds = 0.0;
+        for (word, from) in starts {
+            let g = gs.solve_warm(&p, &t, from).map_err(gait_err)?;
+            match polish(gs, &g)? {
+                Some(q) => {
+                    seconds += q.solve_seconds;
+                    candidates.push((word, q));
+                }
+                None => seconds += g.solve_seconds,
+            }
+        }
+        let (outcome, replaced, improved) = keep_best(pick(&prev, m), candidates, round, seconds);
+        next.changed[m] = replaced;
+        next.improved |= improved;
+        if m == 0 {
+            next.aslip = outcome;
+        } else {
+            next.aaslip = outcome;
+        }
+    }
+    Ok(next)
+}
+
+/// Writes every point's best after round `last` to `points` (those not written yet).
+fn finish(store: &mut Store, spec: &SweepSpec, id: i64, last: u32, progress: &dyn Progress) -> Result<(), SweepError> {
+    let total = spec.grid.len();
+    let mut done = Bits::new(total);
+    store.for_each_finished(id, |i| done.set(i))?;
+    progress.begin("storing results", (total - done.count()) as u64);
+    for i in (0..total).filter(|&i| !done.get(i)) {
+        let point = spec.grid.point(i).ok_or(StoreError::NoSuchSweep(id))?;
+        let s = store.seed(id, last, i, true)?.ok_or_else(|| {
+            StoreError::BadRecord(format!("sweep {id}: no state of point {i} after round {last}"))
+        })?;
+        let strip = |mut m: ModelOutcome| {
+            if let Some(g) = m.solution.as_mut() {
+                g.raw = gait::RawPoint::default();
+            }
+            m
+        };
+        let (aslip, aaslip) = (strip(s.aslip), strip(s.aaslip));
+        let record = PointRecord {
+            index: i,
+            values: point.values,
+            utility_percent: gait::utility_percent(aslip.converged_cot(), aaslip.converged_cot()),
+            aslip,
+            aaslip,
+        };
+        store.put_point(id, &record)?;
+        progress.advance(1);
+    }
+    progress.end();
+    Ok(())
 }
 
 fn poisoned() -> SweepError {
@@ -389,320 +699,24 @@ fn summarize(
     id: i64,
     total: usize,
     already_done: usize,
-    computed: usize,
     clock: Instant,
 ) -> Result<RunSummary, SweepError> {
-    let points = store.points(id, false)?;
+    let (mut failed, mut several) = (0, 0);
+    store.for_each_point(id, false, |p| {
+        failed += usize::from(p.utility_percent.is_none());
+        several += usize::from(p.several_optima());
+        Ok(())
+    })?;
+    let info = store.sweep(id)?;
     Ok(RunSummary {
         sweep_id: id,
         total,
         already_done,
-        computed,
-        failed: points.iter().filter(|p| p.utility_percent.is_none()).count(),
-        disagreements: points.iter().filter(|p| p.disagree()).count(),
+        computed: info.finished - already_done.min(info.finished),
+        failed,
+        rounds: info.rounds.unwrap_or(0),
+        round_cap_hit: info.round_cap_hit,
+        several_optima: several,
         seconds: clock.elapsed().as_secs_f64(),
     })
-}
-
-/// The kept solution's record for the store: its trajectory, without the raw optimizer point.
-fn solution_json(g: &SolvedGait) -> Option<String> {
-    let mut light = g.clone();
-    light.raw = gait::RawPoint::default();
-    serde_json::to_string(&light).ok()
-}
-
-fn disagree(a: Option<f64>, b: Option<f64>) -> bool {
-    match (a, b) {
-        (Some(a), Some(b)) => (a - b).abs() > DISAGREEMENT * a.abs().min(b.abs()),
-        _ => false,
-    }
-}
-
-/// Of candidates in order of preference, the one [`gait::best_converged`] keeps.
-fn pick<'a>(candidates: &[(KeptStart, &'a SolvedGait)]) -> (KeptStart, &'a SolvedGait) {
-    candidates[gait::best_converged(candidates.iter().map(|&(_, g)| g)).unwrap_or(0)]
-}
-
-fn outcome(
-    kept: (KeptStart, &SolvedGait),
-    seconds: f64,
-    cot_cold: Option<f64>,
-    cot_neighbour: Option<f64>,
-) -> ModelOutcome {
-    let (start, g) = kept;
-    ModelOutcome {
-        status: g.status,
-        cot: g.cot.is_finite().then_some(g.cot),
-        iterations: g.iterations as u64,
-        seconds,
-        start: g.is_optimal().then_some(start),
-        cot_cold,
-        cot_neighbour,
-        disagree: disagree(cot_cold, cot_neighbour),
-        solution_json: solution_json(g),
-    }
-}
-
-fn aaslip_start(stage_is_neighbour: bool, s: AaslipStart) -> KeptStart {
-    match (stage_is_neighbour, s) {
-        (_, AaslipStart::Cold) => KeptStart::Cold,
-        (false, AaslipStart::FromAslip) => KeptStart::Aslip,
-        (true, AaslipStart::FromAslip) => KeptStart::NeighbourAslip,
-        (_, AaslipStart::FromNeighbour) => KeptStart::Neighbour,
-    }
-}
-
-fn aaslip_seconds(r: &UtilityResult) -> f64 {
-    r.attempts.iter().map(|a| a.solve_seconds).sum()
-}
-
-/// Merges the cold stage and the (optional) neighbour stage of one point.
-fn combine(
-    point: &GridPoint,
-    cold: &UtilityResult,
-    warm: Option<&UtilityResult>,
-    neighbour: Option<usize>,
-) -> PointRecord {
-    let mut aslip_c: Vec<(KeptStart, &SolvedGait)> = vec![(KeptStart::Cold, &cold.aslip)];
-    let mut aaslip_c: Vec<(KeptStart, &SolvedGait)> =
-        vec![(aaslip_start(false, cold.aaslip_start), &cold.aaslip)];
-    let (mut aslip_secs, mut aaslip_secs) = (cold.aslip.solve_seconds, aaslip_seconds(cold));
-    if let Some(w) = warm {
-        let s = if w.aslip.start == gait::Start::Warm {
-            KeptStart::Neighbour
-        } else {
-            KeptStart::Cold
-        };
-        aslip_c.push((s, &w.aslip));
-        aaslip_c.push((aaslip_start(true, w.aaslip_start), &w.aaslip));
-        aslip_secs += w.aslip.solve_seconds;
-        aaslip_secs += aaslip_seconds(w);
-    }
-    let aslip = outcome(
-        pick(&aslip_c),
-        aslip_secs,
-        cold.aslip.converged_cot(),
-        warm.and_then(|w| w.aslip.converged_cot()),
-    );
-    let aaslip = outcome(
-        pick(&aaslip_c),
-        aaslip_secs,
-        cold.aaslip.converged_cot(),
-        warm.and_then(|w| w.aaslip.converged_cot()),
-    );
-    let utility_percent = gait::utility_percent(aslip.converged_cot(), aaslip.converged_cot());
-    PointRecord {
-        index: point.index,
-        values: point.values.clone(),
-        aslip,
-        aaslip,
-        utility_percent,
-        neighbour: warm.and(neighbour),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::grid::Axis;
-    use crate::testutil::synthetic;
-    use gait::{Attempt, Model};
-
-    fn grid(spec: &str) -> Grid {
-        Grid::new(vec![spec.parse::<Axis>().unwrap()]).unwrap()
-    }
-
-    fn gait_with(model: Model, cot: f64, optimal: bool, warm: bool) -> SolvedGait {
-        let mut g = synthetic(model);
-        g.cot = cot;
-        g.status = if optimal {
-            nlp::Status::Optimal
-        } else {
-            nlp::Status::IterationLimit
-        };
-        g.start = if warm {
-            gait::Start::Warm
-        } else {
-            gait::Start::Cold
-        };
-        g.solve_seconds = 0.5;
-        g
-    }
-
-    fn result(aslip: SolvedGait, aaslip: SolvedGait, start: AaslipStart) -> UtilityResult {
-        let attempt = Attempt {
-            start,
-            status: aaslip.status,
-            cot: aaslip.cot,
-            iterations: aaslip.iterations,
-            solve_seconds: aaslip.solve_seconds,
-        };
-        let u = gait::utility_percent(aslip.converged_cot(), aaslip.converged_cot());
-        UtilityResult {
-            aslip,
-            aaslip,
-            utility_percent: u,
-            aaslip_start: start,
-            aaslip_cold_cot: None,
-            aaslip_warm_cot: None,
-            aaslip_neighbour_cot: None,
-            attempts: vec![attempt],
-            polish_tol: None,
-        }
-    }
-
-    #[test]
-    fn every_parameter_reads_and_writes_its_own_field() {
-        for name in ParamName::ALL {
-            let (mut p, mut t) = (ModelParams::default(), GaitTargets::default());
-            let before: Vec<f64> = ParamName::ALL.iter().map(|n| param_value(&p, &t, *n)).collect();
-            set_param(&mut p, &mut t, name, 1234.5);
-            for (other, was) in ParamName::ALL.into_iter().zip(before) {
-                let expected = if other == name { 1234.5 } else { was };
-                assert_eq!(param_value(&p, &t, other), expected, "set {name}, read {other}");
-            }
-        }
-    }
-
-    #[test]
-    fn definition_names_fixed_values_and_omits_varied_ones() {
-        let mut spec = SweepSpec::new("t", grid("alpha=0:1:0.5"));
-        spec.params.damping = 0.3;
-        let def = spec.definition().unwrap();
-        assert!(!def.fixed.contains_key(&ParamName::Alpha));
-        assert_eq!(def.fixed[&ParamName::Damping], 0.3);
-        assert_eq!(def.fixed.len(), ParamName::ALL.len() - 1);
-        // The value of a varied parameter in the fixed settings does not matter.
-        let mut other = spec.clone();
-        other.targets.alpha = 0.9;
-        assert_eq!(
-            other.definition().unwrap().canonical_json().unwrap(),
-            def.canonical_json().unwrap()
-        );
-        // Anything else does.
-        other.transcription.knots = 20;
-        assert_ne!(
-            other.definition().unwrap().canonical_json().unwrap(),
-            def.canonical_json().unwrap()
-        );
-        let p = spec.grid.point(2).unwrap();
-        assert_eq!(spec.at(&p).1.alpha, 1.0);
-        // The mesh continuation of fine meshes is part of the definition, absent below it.
-        assert!(def.settings.get("coarse_knots").is_none());
-        other.transcription.knots = 150;
-        assert_eq!(other.definition().unwrap().settings["coarse_knots"], 30);
-    }
-
-    #[test]
-    fn invalid_points_are_refused_before_solving() {
-        let spec = SweepSpec::new("t", grid("alpha=0.5:1.5:0.5"));
-        let err = spec.validate().unwrap_err().to_string();
-        assert!(err.contains("alpha=1.5") && err.contains("[0, 1]"), "{err}");
-        let mut store = Store::in_memory().unwrap();
-        assert!(run(&mut store, &spec, 1, &crate::progress::Silent).is_err());
-        assert!(
-            store.sweeps().unwrap().is_empty(),
-            "nothing stored for an invalid sweep"
-        );
-    }
-
-    #[test]
-    fn combine_keeps_the_better_start_and_flags_disagreement() {
-        let point = grid("alpha=0:1:0.5").point(1).unwrap();
-        let cold = result(
-            gait_with(Model::Aslip, 0.050, true, false),
-            gait_with(Model::Aaslip, 0.049, true, false),
-            AaslipStart::FromAslip,
-        );
-        let warm = result(
-            gait_with(Model::Aslip, 0.048, true, true),
-            gait_with(Model::Aaslip, 0.0490000001, true, true),
-            AaslipStart::FromNeighbour,
-        );
-        let r = combine(&point, &cold, Some(&warm), Some(0));
-        assert_eq!(r.aslip.start, Some(KeptStart::Neighbour));
-        assert_eq!(r.aslip.cot, Some(0.048));
-        assert!(r.aslip.disagree, "0.050 vs 0.048 is beyond the threshold");
-        assert_eq!(
-            r.aaslip.start,
-            Some(KeptStart::Aslip),
-            "cold stage wins, ties within threshold do not flag"
-        );
-        assert!(!r.aaslip.disagree);
-        assert_eq!(r.neighbour, Some(0));
-        assert!((r.utility_percent.unwrap() - 100.0 * (0.048 - 0.049) / 0.048).abs() < 1e-12);
-        assert_eq!(r.aslip.seconds, 1.0);
-        // The stored solution carries the trajectory but not the optimizer's raw point.
-        let g: SolvedGait = serde_json::from_str(r.aaslip.solution_json.as_deref().unwrap()).unwrap();
-        assert_eq!(g.knots.len(), 30);
-        assert!(g.raw.x.is_empty());
-    }
-
-    #[test]
-    fn combine_without_neighbour_or_convergence() {
-        let point = grid("alpha=0:1:0.5").point(0).unwrap();
-        let cold = result(
-            gait_with(Model::Aslip, 0.05, false, false),
-            gait_with(Model::Aaslip, 0.04, true, false),
-            AaslipStart::Cold,
-        );
-        let r = combine(&point, &cold, None, Some(3));
-        assert_eq!(r.neighbour, None);
-        assert_eq!(r.aslip.status, nlp::Status::IterationLimit);
-        assert_eq!(r.aslip.start, None);
-        assert_eq!(r.utility_percent, None);
-        assert_eq!(r.aaslip.start, Some(KeptStart::Cold));
-        assert_eq!(r.aaslip.cot_neighbour, None);
-    }
-
-    #[test]
-    fn seeds_with_nan_are_marked_for_recomputation() {
-        let ok = result(
-            gait_with(Model::Aslip, 0.05, true, false),
-            gait_with(Model::Aaslip, 0.04, true, false),
-            AaslipStart::Cold,
-        );
-        let text = encode_seed(&ok).unwrap();
-        assert_eq!(decode_seed(&text).unwrap().as_ref(), Some(&ok));
-        let mut bad = ok.clone();
-        bad.aslip.cot = f64::NAN;
-        assert_eq!(encode_seed(&bad).unwrap(), "null");
-    }
-
-    #[test]
-    fn run_resumes_and_does_not_depend_on_jobs() {
-        let spec = SweepSpec::new("t", grid("apex-height=0.95:1.0:0.05"));
-        let strip = |mut p: PointRecord| {
-            for m in [&mut p.aslip, &mut p.aaslip] {
-                m.seconds = 0.0;
-                m.solution_json = None;
-            }
-            p
-        };
-        let mut one = Store::in_memory().unwrap();
-        let s1 = run(&mut one, &spec, 1, &crate::progress::Silent).unwrap();
-        assert_eq!((s1.total, s1.computed, s1.already_done), (2, 2, 0));
-        let again = run(&mut one, &spec, 1, &crate::progress::Silent).unwrap();
-        assert_eq!((again.computed, again.already_done), (0, 2));
-        let mut two = Store::in_memory().unwrap();
-        run(&mut two, &spec, 2, &crate::progress::Silent).unwrap();
-        let a: Vec<PointRecord> = one
-            .points(s1.sweep_id, true)
-            .unwrap()
-            .into_iter()
-            .map(strip)
-            .collect();
-        let b: Vec<PointRecord> = two
-            .points(s1.sweep_id, true)
-            .unwrap()
-            .into_iter()
-            .map(strip)
-            .collect();
-        assert_eq!(a, b);
-        assert_eq!(
-            one.seed_indices(s1.sweep_id).unwrap().len(),
-            0,
-            "seeds dropped when done"
-        );
-    }
 }

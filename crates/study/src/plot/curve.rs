@@ -22,7 +22,8 @@ pub struct UtilityCurve {
     pub cot_aslip: Vec<Option<f64>>,
     /// CoT with ankle.
     pub cot_aaslip: Vec<Option<f64>>,
-    /// Parameter values where the cold and warm starts disagreed (marked on the utility curve).
+    /// Parameter values where either model has several distinct local optima (marked on the utility
+    /// curve).
     pub disagree: Vec<f64>,
     /// Horizontal reference lines on the utility axis (e.g. the paper's 5 % threshold).
     pub reference_levels: Vec<f64>,
@@ -130,7 +131,7 @@ impl Figure for UtilityCurve {
                         .into_iter()
                         .map(|p| Circle::new(p, 9, RGBColor(230, 140, 0).stroke_width(3))),
                 )?
-                .label("starts disagreed")
+                .label("several local optima")
                 .legend(|(x, y)| Circle::new((x + 15, y), 8, RGBColor(230, 140, 0).stroke_width(3)));
         }
         legend(&mut chart, SeriesLabelPosition::UpperLeft, label_font())?;
