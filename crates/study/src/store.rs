@@ -1361,6 +1361,7 @@ mod tests {
         let mut nan = gait(Model::Aslip, f64::NAN);
         assert_eq!(encode_gait(&nan, true), None);
         nan.cot = 0.04;
+        nan.energy = 0.01;
         let bytes = encode_gait(&nan, true).unwrap();
         for bad in [&bytes[..bytes.len() - 3], &bytes[1..], &[bytes.as_slice(), &[0]].concat()] {
             assert!(matches!(decode_gait(bad), Err(StoreError::BadRecord(_))));
@@ -1418,7 +1419,7 @@ mod tests {
         let light = s.points(id, false).unwrap();
         assert!(light.iter().all(|p| p.aslip.solution.is_none()));
         assert_eq!(light[0].aslip.runner_up(), Some(records[0].aslip.optima[1].cot));
-        assert!(light[0].several_optima() && !light[3].several_optima());
+        assert!(light[0].several_optima() && light[3].aaslip.optima.is_empty());
         let info = s.sweep(id).unwrap();
         assert_eq!((info.def, info.finished, info.rounds, info.round_cap_hit), (d, 4, None, false));
         s.set_rounds(id, 3, true).unwrap();

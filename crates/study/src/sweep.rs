@@ -720,3 +720,303 @@ fn summarize(
         seconds: clock.elapsed().as_secs_f64(),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::Axis;
+    use crate::testutil::synthetic;
+
+    fn grid(spec: &str) -> Grid {
+        Grid::new(vec![spec.parse::<Axis>().unwrap()]).unwrap()
+    }
+
+    fn gait_with(model: Model, cot: f64, optimal: bool) -> SolvedGait {
+        let mut g = synthetic(model);
+        g.cot = cot;
+        g.status = if optimal {
+            nlp::Status::Optimal
+        } else {
+            nlp::Status::IterationLimit
+        };
+        g.solve_seconds = 0.5;
+        g
+    }
+
+    #[test]
+    fn every_parameter_reads_and_writes_its_own_field() {
+        for name in ParamName::ALL {
+            let (mut p, mut t) = (ModelParams::default(), GaitTargets::default());
+            let before: Vec<f64> = ParamName::ALL.iter().map(|n| param_value(&p, &t, *n)).collect();
+            set_param(&mut p, &mut t, name, 1234.5);
+            for (other, was) in ParamName::ALL.into_iter().zip(before) {
+                let expected = if other == name { 1234.5 } else { was };
+                assert_eq!(param_value(&p, &t, other), expected, "set {name}, read {other}");
+            }
+        }
+    }
+
+    #[test]
+    fn definition_names_fixed_values_and_omits_varied_ones() {
+        let mut spec = SweepSpec::new("t", grid("alpha=0:1:0.5"));
+        spec.params.damping = 0.3;
+        let def = spec.definition().unwrap();
+        assert!(!def.fixed.contains_key(&ParamName::Alpha));
+        assert_eq!(def.fixed[&ParamName::Damping], 0.3);
+        assert_eq!(def.fixed.len(), ParamName::ALL.len() - 1);
+        // The value of a varied parameter in the fixed settings does not matter.
+        let mut other = spec.clone();
+        other.targets.alpha = 0.9;
+        assert_eq!(
+            other.definition().unwrap().canonical_json().unwrap(),
+            def.canonical_json().unwrap()
+        );
+        // Anything else does, the round cap included.
+        let mut capped = spec.clone();
+        capped.max_rounds = 3;
+        assert_ne!(
+            capped.definition().unwrap().canonical_json().unwrap(),
+            def.canonical_json().unwrap()
+        );
+        other.transcription.knots = 20;
+        assert_ne!(
+            other.definition().unwrap().canonical_json().unwrap(),
+            def.canonical_json().unwrap()
+        );
+        let p = spec.grid.point(2).unwrap();
+        assert_eq!(spec.at(&p).1.alpha, 1.0);
+        // The mesh continuation of fine meshes is part of the definition, absent below it.
+        assert!(def.settings.get("coarse_knots").is_none());
+        other.transcription.knots = 150;
+        assert_eq!(other.definition().unwrap().settings["coarse_knots"], 30);
+    }
+
+    #[test]
+    fn invalid_points_are_refused_before_solving() {
+        let spec = SweepSpec::new("t", grid("alpha=0.5:1.5:0.5"));
+        let err = spec.validate().unwrap_err().to_string();
+        assert!(err.contains("alpha=1.5") && err.contains("[0, 1]"), "{err}");
+        let mut store = Store::in_memory().unwrap();
+        assert!(run(&mut store, &spec, 1, &crate::progress::Silent).is_err());
+        assert!(
+            store.sweeps().unwrap().is_empty(),
+            "nothing stored for an invalid sweep"
+        );
+    }
+
+    #[test]
+    fn neighbours_are_every_axis_both_sides_with_their_words() {
+        let g = Grid::new(vec![
+            "apex-height=0.9:1.0:0.05".parse::<Axis>().unwrap(),
+            "alpha=0:1:0.5".parse::<Axis>().unwrap(),
+        ])
+        .unwrap();
+        let spec = SweepSpec::new("t", g);
+        let middle = spec.grid.point(4).unwrap();
+        assert_eq!(middle.coords, [1, 1]);
+        let words: Vec<(String, usize)> = neighbours(&spec, &middle);
+        let expected = [
+            ("neighbour:apex_height-", 1),
+            ("neighbour:apex_height+", 7),
+            ("neighbour:alpha-", 3),
+            ("neighbour:alpha+", 5),
+        ];
+        assert_eq!(
+            words,
+            expected.map(|(w, j)| (w.to_string(), j)).to_vec()
+        );
+        let corner = spec.grid.point(0).unwrap();
+        let near: Vec<usize> = neighbours(&spec, &corner).into_iter().map(|(_, j)| j).collect();
+        assert_eq!(near, [3, 1]);
+    }
+
+    #[test]
+    fn bits_hold_one_bit_per_point() {
+        let mut b = Bits::new(130);
+        for i in [0, 63, 64, 129] {
+            b.set(i);
+        }
+        b.set(500);
+        assert!(b.get(0) && b.get(63) && b.get(64) && b.get(129));
+        assert!(!b.get(1) && !b.get(128) && !b.get(500));
+        assert_eq!(b.count(), 4);
+        assert_eq!(b.0.len(), 3);
+    }
+
+    fn prev(cot: Option<f64>) -> ModelOutcome {
+        match cot {
+            Some(c) => outcome_of(&gait_with(Model::Aslip, c, true), "cold", 0, 1.0),
+            None => outcome_of(&gait_with(Model::Aslip, 0.07, false), "cold", 0, 1.0),
+        }
+    }
+
+    fn cands(cots: &[(f64, bool)]) -> Vec<(String, SolvedGait)> {
+        cots.iter()
+            .enumerate()
+            .map(|(k, &(c, ok))| (format!("s{k}"), gait_with(Model::Aslip, c, ok)))
+            .collect()
+    }
+
+    #[test]
+    fn the_best_is_never_worse_than_the_previous_best_or_any_candidate() {
+        let (next, replaced, improved) = keep_best(
+            &prev(Some(0.05)),
+            cands(&[(0.06, true), (0.01, false), (0.045, true), (0.047, true)]),
+            2,
+            3.0,
+        );
+        assert!(replaced && improved);
+        assert_eq!(next.cot, Some(0.045));
+        assert_eq!((next.start.as_deref(), next.round), (Some("s2"), Some(2)));
+        assert_eq!(next.seconds, 4.0);
+        let cots: Vec<f64> = next.optima.iter().map(|o| o.cot).collect();
+        assert_eq!(cots, [0.045, 0.047, 0.05, 0.06], "every converged optimum seen, sorted");
+        assert_eq!(next.runner_up(), Some(0.047));
+        // Worse or equal candidates keep the previous best, which is then unchanged.
+        let p = prev(Some(0.05));
+        let (next, replaced, improved) = keep_best(&p, cands(&[(0.05, true), (0.08, true)]), 1, 0.0);
+        assert!(!replaced && !improved);
+        assert_eq!((next.cot, next.start.as_deref(), next.round), (Some(0.05), Some("cold"), Some(0)));
+        assert_eq!(next.solution, p.solution);
+        // An improvement below the threshold replaces the best but does not count.
+        let (next, replaced, improved) = keep_best(&p, cands(&[(0.05 * (1.0 - 1e-9), true)]), 1, 0.0);
+        assert!(replaced && !improved);
+        assert!(next.cot < p.cot);
+        // A model that had not converged improves with its first optimum; none keeps the failure.
+        let failed = prev(None);
+        let (next, replaced, improved) = keep_best(&failed, cands(&[(0.06, true)]), 1, 0.0);
+        assert!(replaced && improved && next.is_optimal());
+        let (next, replaced, improved) = keep_best(&failed, cands(&[(0.01, false)]), 1, 0.0);
+        assert!(!replaced && !improved && !next.is_optimal());
+        assert_eq!(next.status, nlp::Status::IterationLimit);
+    }
+
+    /// Adding a start (anywhere in the list) never makes the kept optimum worse.
+    #[test]
+    fn the_best_is_monotonic_under_added_starts() {
+        use proptest::prelude::*;
+        let mut runner = proptest::test_runner::TestRunner::deterministic();
+        let cot = prop_oneof![3 => (0.01f64..0.1).prop_map(Some), 1 => Just(None)];
+        let start = (0.01f64..0.1, any::<bool>());
+        runner
+            .run(
+                &(cot, proptest::collection::vec(start.clone(), 0..6), start, 0usize..7),
+                |(p, list, extra, at)| {
+                    let p = prev(p);
+                    let (fewer, _, _) = keep_best(&p, cands(&list), 1, 0.0);
+                    let mut more = list.clone();
+                    more.insert(at.min(list.len()), extra);
+                    let (with_extra, _, _) = keep_best(&p, cands(&more), 1, 0.0);
+                    if let Some(a) = fewer.converged_cot() {
+                        prop_assert!(with_extra.converged_cot().is_some_and(|b| b <= a));
+                    }
+                    prop_assert!(fewer.converged_cot().is_none() || with_extra.is_optimal());
+                    if let Some(c) = p.converged_cot() {
+                        prop_assert!(fewer.converged_cot().is_some_and(|b| b <= c));
+                    }
+                    for (_, g) in cands(&more) {
+                        if let Some(c) = g.converged_cot() {
+                            prop_assert!(with_extra.converged_cot().is_some_and(|b| b <= c));
+                        }
+                    }
+                    Ok(())
+                },
+            )
+            .unwrap();
+    }
+
+    /// A point without what differs from run to run (times).
+    fn strip(mut p: PointRecord) -> PointRecord {
+        for m in [&mut p.aslip, &mut p.aaslip] {
+            m.seconds = 0.0;
+            if let Some(g) = m.solution.as_mut() {
+                g.solve_seconds = 0.0;
+                let s = &mut g.solver_stats;
+                for t in [
+                    &mut s.eval_seconds,
+                    &mut s.assembly_seconds,
+                    &mut s.factor_seconds,
+                    &mut s.solve_seconds,
+                    &mut s.total_seconds,
+                ] {
+                    *t = 0.0;
+                }
+            }
+        }
+        p
+    }
+
+    /// Compares point lists without printing them whole (they hold trajectories).
+    fn same(a: &[PointRecord], b: &[PointRecord], what: &str) {
+        assert_eq!(a.len(), b.len(), "{what}");
+        for (p, q) in a.iter().zip(b) {
+            assert!(p == q, "{what}: point {} differs:\n{:?}\n{:?}", p.index, (&p.aslip.cot, &p.aslip.start, &p.aaslip.cot, &p.aaslip.start), (&q.aslip.cot, &q.aslip.start, &q.aaslip.cot, &q.aaslip.start));
+        }
+    }
+
+    #[test]
+    fn run_resumes_and_does_not_depend_on_jobs_or_interruption() {
+        let mut spec = SweepSpec::new("t", grid("apex-height=0.9:1.0:0.05"));
+        spec.transcription.knots = 10;
+        let silent = &crate::progress::Silent;
+        let mut one = Store::in_memory().unwrap();
+        let s1 = run(&mut one, &spec, 1, silent).unwrap();
+        assert_eq!((s1.total, s1.computed, s1.already_done), (3, 3, 0));
+        assert!(s1.rounds >= 1 && !s1.round_cap_hit, "{s1:?}");
+        let again = run(&mut one, &spec, 1, silent).unwrap();
+        assert_eq!((again.computed, again.already_done, again.rounds), (0, 3, s1.rounds));
+        assert_eq!(one.seed_count(s1.sweep_id).unwrap(), 0, "seeds dropped when done");
+        let expected: Vec<PointRecord> = one
+            .points(s1.sweep_id, true)
+            .unwrap()
+            .into_iter()
+            .map(strip)
+            .collect();
+        assert!(expected.iter().all(|p| p.aslip.solution.as_ref().is_some_and(|g| g.raw.x.is_empty())));
+        let mut two = Store::in_memory().unwrap();
+        run(&mut two, &spec, 2, silent).unwrap();
+        let b: Vec<PointRecord> = two.points(1, true).unwrap().into_iter().map(strip).collect();
+        same(&expected, &b, "jobs 1 and 2");
+        // Stopped after k point solves, then resumed (with other jobs): the same results.
+        for (k, jobs) in [(1, 1), (3, 2), (5, 1)] {
+            let mut broken = Store::in_memory().unwrap();
+            let stop = RunOptions {
+                stop_after: Some(k),
+                ..RunOptions::default()
+            };
+            let err = run_with(&mut broken, &spec, jobs, silent, &stop).unwrap_err();
+            assert!(matches!(err, SweepError::Interrupted));
+            assert!(broken.seed_count(1).unwrap() >= k.min(3));
+            let s = run_with(&mut broken, &spec, 3 - jobs, silent, &RunOptions::default()).unwrap();
+            assert_eq!(s.rounds, s1.rounds);
+            let c: Vec<PointRecord> = broken.points(1, true).unwrap().into_iter().map(strip).collect();
+            same(&expected, &c, &format!("stopped after {k}"));
+        }
+        // Kept seeds: the last round's, one per point.
+        let mut kept = Store::in_memory().unwrap();
+        let keep = RunOptions {
+            keep_seeds: true,
+            ..RunOptions::default()
+        };
+        run_with(&mut kept, &spec, 1, silent, &keep).unwrap();
+        assert_eq!(kept.seed_count(1).unwrap(), 3);
+        assert_eq!(kept.seed_rounds(1).unwrap()[0].round, s1.rounds);
+        // Dropped by a later run that does not ask to keep them.
+        run(&mut kept, &spec, 1, silent).unwrap();
+        assert_eq!(kept.seed_count(1).unwrap(), 0);
+    }
+
+    #[test]
+    fn the_round_cap_is_reported_and_stored() {
+        let mut spec = SweepSpec::new("t", grid("apex-height=0.9:0.95:0.05"));
+        spec.transcription.knots = 10;
+        spec.max_rounds = 0;
+        let mut store = Store::in_memory().unwrap();
+        let s = run(&mut store, &spec, 1, &crate::progress::Silent).unwrap();
+        assert_eq!((s.rounds, s.round_cap_hit), (0, true), "round 0 always improves");
+        let info = store.sweep(s.sweep_id).unwrap();
+        assert_eq!((info.rounds, info.round_cap_hit), (Some(0), true));
+        let points = store.points(s.sweep_id, false).unwrap();
+        assert!(points.iter().all(|p| p.aslip.round == Some(0)));
+    }
+}
