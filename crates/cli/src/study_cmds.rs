@@ -30,6 +30,10 @@ pub struct SweepArgs {
     /// A name for the sweep (part of its identity in the store).
     #[arg(long, default_value = "sweep")]
     pub label: String,
+    /// Keep the last round's warm-start seeds in the store when the sweep is complete (by default
+    /// they are dropped).
+    #[arg(long)]
+    pub keep_seeds: bool,
     /// The fixed settings; a varied parameter's flag is overridden by the grid.
     #[command(flatten)]
     pub gait: GaitArgs,
@@ -100,17 +104,28 @@ pub fn sweep(a: SweepArgs) -> Result<u8, CliError> {
     spec.validate().map_err(usage)?;
     let mut store = Store::open(&a.db).map_err(|e| fail(format!("{}: {e}", a.db.display())))?;
     let progress = study::progress::auto();
-    match study::sweep::run(&mut store, &spec, default_jobs(a.jobs), progress.as_ref()) {
+    let options = study::sweep::RunOptions {
+        keep_seeds: a.keep_seeds,
+        ..Default::default()
+    };
+    match study::sweep::run_with(&mut store, &spec, default_jobs(a.jobs), progress.as_ref(), &options) {
         Ok(s) => {
             println!(
-                "sweep {} in {}: {} points ({} computed now, {} reused), {} failed, {} with disagreeing starts, {:.1} s",
+                "sweep {} in {}: {} points ({} computed now, {} reused), {} failed, {} with several local optima, \
+                 {} rounds{}, {:.1} s",
                 s.sweep_id,
                 a.db.display(),
                 s.total,
                 s.computed,
                 s.already_done,
                 s.failed,
-                s.disagreements,
+                s.several_optima,
+                s.rounds,
+                if s.round_cap_hit {
+                    " (stopped at the round cap, still improving)"
+                } else {
+                    ""
+                },
                 s.seconds
             );
             Ok(EXIT_OK)

@@ -1,5 +1,5 @@
-//! The sweep command as a user runs it: bad grids, and a sweep killed with SIGKILL mid-way and
-//! resumed equals an uninterrupted one, row for row.
+//! The sweep command as a user runs it: bad grids, and a sweep killed with SIGKILL mid-way (in
+//! round 0 and in round 1) and resumed equals an uninterrupted one, row for row.
 
 mod common;
 
@@ -75,7 +75,8 @@ fn killed_and_resumed_sweep_equals_an_uninterrupted_one() {
     let total = 11 * 3;
     assert_eq!(expected.lines().count(), total + 1, "{expected}");
 
-    // Killed in the cold stage, then in the neighbour stage, then finished.
+    // Killed in round 0, then in round 1 (whose rows join round 0's until it is complete), then
+    // finished.
     assert!(
         run_and_kill(&broken, "seeds", 6),
         "the sweep finished before it could be killed"
@@ -83,11 +84,12 @@ fn killed_and_resumed_sweep_equals_an_uninterrupted_one() {
     let seeds_after_kill = count(&broken, "seeds");
     assert!(seeds_after_kill >= 6 && seeds_after_kill < total as i64);
     assert!(
-        run_and_kill(&broken, "points", 6),
+        run_and_kill(&broken, "seeds", total as i64 + 6),
         "the sweep finished before it could be killed"
     );
-    let points_after_kill = count(&broken, "points");
-    assert!(points_after_kill >= 6 && points_after_kill < total as i64);
+    let seeds_after_kill = count(&broken, "seeds");
+    assert!(seeds_after_kill >= total as i64 + 6 && seeds_after_kill < 2 * total as i64);
+    assert_eq!(count(&broken, "points"), 0, "points are written when the rounds end");
     assert!(sweep(&broken, "2").status().unwrap().success());
     let resumed = export(&broken);
     for (i, (a, b)) in expected.lines().zip(resumed.lines()).enumerate() {
