@@ -108,7 +108,13 @@ pub fn sweep(a: SweepArgs) -> Result<u8, CliError> {
         keep_seeds: a.keep_seeds,
         ..Default::default()
     };
-    match study::sweep::run_with(&mut store, &spec, default_jobs(a.jobs), progress.as_ref(), &options) {
+    match study::sweep::run_with(
+        &mut store,
+        &spec,
+        default_jobs(a.jobs),
+        progress.as_ref(),
+        &options,
+    ) {
         Ok(s) => {
             println!(
                 "sweep {} in {}: {} points ({} computed now, {} reused), {} failed, {} with several local optima, \

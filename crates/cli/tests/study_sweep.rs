@@ -89,7 +89,11 @@ fn killed_and_resumed_sweep_equals_an_uninterrupted_one() {
     );
     let seeds_after_kill = count(&broken, "seeds");
     assert!(seeds_after_kill >= total as i64 + 6 && seeds_after_kill < 2 * total as i64);
-    assert_eq!(count(&broken, "points"), 0, "points are written when the rounds end");
+    assert_eq!(
+        count(&broken, "points"),
+        0,
+        "points are written when the rounds end"
+    );
     assert!(sweep(&broken, "2").status().unwrap().success());
     let resumed = export(&broken);
     for (i, (a, b)) in expected.lines().zip(resumed.lines()).enumerate() {

@@ -62,10 +62,7 @@ pub fn solution(g: &Option<SolvedGait>) -> Option<SolvedGait> {
 
 /// The ASLIP and AASLIP solutions of a point, if both converged.
 pub fn solutions(p: &PointRecord) -> Option<(SolvedGait, SolvedGait)> {
-    Some((
-        solution(&p.aslip.solution)?,
-        solution(&p.aaslip.solution)?,
-    ))
+    Some((solution(&p.aslip.solution)?, solution(&p.aaslip.solution)?))
 }
 
 /// The gait cycle (Fig. 1) and stance trajectories (Fig. 3) of the single point of a 0-D sweep.

@@ -414,7 +414,11 @@ fn build_report(
             run.failed,
             run.several_optima,
             run.rounds,
-            if run.round_cap_hit { " (stopped at the round cap)" } else { "" },
+            if run.round_cap_hit {
+                " (stopped at the round cap)"
+            } else {
+                ""
+            },
         )));
         section.blocks.extend(match p.role {
             Role::Nominal => nominal_section(store, info, &mut claims)?,
@@ -486,13 +490,7 @@ fn build_report(
         claimed.push(Block::List(figure_problems.to_vec()));
     }
     let mut failures = Section::new("Failures and disagreements");
-    let mut table = Table::new([
-        "Sweep",
-        "Points",
-        "Failed",
-        "Several optima",
-        "Negative utility",
-    ]);
+    let mut table = Table::new(["Sweep", "Points", "Failed", "Several optima", "Negative utility"]);
     for (info, run) in infos.iter().zip(runs) {
         let neg = negative.iter().filter(|(l, _)| *l == info.def.label).count();
         table.row([
@@ -513,7 +511,11 @@ fn build_report(
                 format!("failed (ASLIP {}, AASLIP {})", p.aslip.status, p.aaslip.status)
             } else {
                 let optima = |m: &crate::store::ModelOutcome| {
-                    m.optima.iter().map(|o| num(Some(o.cot))).collect::<Vec<_>>().join(", ")
+                    m.optima
+                        .iter()
+                        .map(|o| num(Some(o.cot)))
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 };
                 format!(
                     "several optima: ASLIP {}; AASLIP {}",
@@ -743,7 +745,13 @@ fn apex_section(
             }
         }
     }
-    let mut table = Table::new(["h", "U (%)", "CoT ASLIP", "CoT AASLIP", "local optima (ASLIP/AASLIP)"]);
+    let mut table = Table::new([
+        "h",
+        "U (%)",
+        "CoT ASLIP",
+        "CoT AASLIP",
+        "local optima (ASLIP/AASLIP)",
+    ]);
     for p in points {
         let h = axis.values.get(p.index).copied().unwrap_or(f64::NAN);
         table.row([

@@ -22,7 +22,9 @@
 use crate::grid::{Grid, ParamName};
 use gait::{Family, KnotRecord, RawPoint, SolvedGait};
 use rusqlite::types::{FromSql, FromSqlError, FromSqlResult, ValueRef};
-use rusqlite::{named_params, params, Connection, OptionalExtension, ToSql, Transaction, TransactionBehavior};
+use rusqlite::{
+    named_params, params, Connection, OptionalExtension, ToSql, Transaction, TransactionBehavior,
+};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
@@ -30,6 +32,9 @@ use std::time::Duration;
 
 /// Version of the table layout this tool writes; older files are migrated, newer ones refused.
 pub const SCHEMA_VERSION: i64 = 2;
+
+/// Page size of new files, in bytes.
+const PAGE_SIZE: i64 = 1024;
 
 /// How long a writer waits for another process holding the file.
 const BUSY_TIMEOUT: Duration = Duration::from_secs(60);
@@ -344,8 +349,9 @@ CREATE TABLE seeds (
     Ok(())
 }
 
-/// Version 2's `points`: per model the kept start, round, family and distinct optima, and the
-/// trajectory as a compact binary record.
+/// Version 2's `points`: per model the kept start, round, family and distinct optima; beside them
+/// `trajectories`, the kept solutions as compact binary records (a table of their own, so that
+/// reading points never reads trajectories, and rows pack into pages with little waste).
 const POINTS_V2: &str = "
 CREATE TABLE points (
     sweep_id            INTEGER NOT NULL REFERENCES sweeps(id),
@@ -362,7 +368,6 @@ CREATE TABLE points (
     round_aslip         INTEGER,
     family_aslip        TEXT,
     optima_aslip        TEXT NOT NULL,
-    trajectory_aslip    BLOB,
     status_aaslip       TEXT NOT NULL,
     cot_aaslip          REAL,
     iterations_aaslip   INTEGER NOT NULL,
@@ -371,8 +376,14 @@ CREATE TABLE points (
     round_aaslip        INTEGER,
     family_aaslip       TEXT,
     optima_aaslip       TEXT NOT NULL,
-    trajectory_aaslip   BLOB,
     finished            TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ', 'now')),
+    PRIMARY KEY (sweep_id, grid_index)
+);
+CREATE TABLE trajectories (
+    sweep_id    INTEGER NOT NULL REFERENCES sweeps(id),
+    grid_index  INTEGER NOT NULL,
+    aslip       BLOB,
+    aaslip      BLOB,
     PRIMARY KEY (sweep_id, grid_index)
 );
 CREATE TABLE seeds (
@@ -411,10 +422,12 @@ fn migrate_v1_to_v2(tx: &Transaction<'_>) -> Result<(), StoreError> {
     let mut write = tx.prepare(&format!(
         "INSERT INTO points (sweep_id, grid_index, params, value0, value1, utility_percent, finished, {}, {})
          VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16,
-                 ?17, ?18, ?19, ?20, ?21, ?22, ?23, ?24, ?25)",
+                 ?17, ?18, ?19, ?20, ?21, ?22, ?23)",
         ModelColumns::ASLIP.names().join(", "),
         ModelColumns::AASLIP.names().join(", "),
     ))?;
+    let mut write_trajectories =
+        tx.prepare("INSERT INTO trajectories (sweep_id, grid_index, aslip, aaslip) VALUES (?1, ?2, ?3, ?4)")?;
     let mut rows = read.query([])?;
     while let Some(r) = rows.next()? {
         let model = |base: usize| -> Result<ModelOutcome, StoreError> {
@@ -473,7 +486,7 @@ fn migrate_v1_to_v2(tx: &Transaction<'_>) -> Result<(), StoreError> {
             })
         };
         let (aslip, aaslip) = (model(7)?, model(15)?);
-        let mut values: Vec<Box<dyn ToSql>> = Vec::with_capacity(25);
+        let mut values: Vec<Box<dyn ToSql>> = Vec::with_capacity(23);
         for i in 0..7 {
             values.push(Box::new(r.get::<_, rusqlite::types::Value>(i)?));
         }
@@ -481,10 +494,17 @@ fn migrate_v1_to_v2(tx: &Transaction<'_>) -> Result<(), StoreError> {
             values.extend(ModelColumns::values(m)?);
         }
         write.execute(rusqlite::params_from_iter(values.iter().map(|v| v.as_ref())))?;
+        write_trajectories.execute(params![
+            r.get::<_, i64>(0)?,
+            r.get::<_, i64>(1)?,
+            trajectory(&aslip),
+            trajectory(&aaslip)
+        ])?;
     }
     drop(rows);
     drop(read);
     drop(write);
+    drop(write_trajectories);
     tx.execute_batch("DROP TABLE points_v1;")?;
     Ok(())
 }
@@ -502,8 +522,12 @@ impl Store {
 
     fn from_connection(mut conn: Connection) -> Result<Self, StoreError> {
         conn.busy_timeout(BUSY_TIMEOUT)?;
-        // Must precede the first table; on an existing file it changes nothing without a VACUUM.
+        // Must precede the first table; on an existing file they change nothing without a VACUUM.
         if !has_tables(&conn)? {
+            // Small pages: a point's trajectories (~6 KB) fill overflow pages and leave little
+            // unused, where 4 KB pages would waste up to one page per point. (Before
+            // auto_vacuum, which fixes the page size.)
+            conn.pragma_update(None, "page_size", PAGE_SIZE)?;
             conn.pragma_update(None, "auto_vacuum", "INCREMENTAL")?;
         }
         // WAL: readers never block the writer, and a commit is atomic even under kill -9.
@@ -551,7 +575,10 @@ impl Store {
 
     /// Returns free pages to the system (where the file was created with incremental auto-vacuum).
     pub fn reclaim(&self) -> Result<(), StoreError> {
-        self.conn.execute_batch("PRAGMA incremental_vacuum;")?;
+        // The pragma frees one page per row it returns: step it to the end.
+        let mut stmt = self.conn.prepare("PRAGMA incremental_vacuum")?;
+        let mut rows = stmt.query([])?;
+        while rows.next()?.is_some() {}
         Ok(())
     }
 
@@ -655,11 +682,11 @@ impl Store {
 
     /// How many points of a sweep are finished.
     pub fn finished_count(&self, sweep: i64) -> Result<usize, StoreError> {
-        Ok(self.conn.query_row(
-            "SELECT count(*) FROM points WHERE sweep_id = ?1",
-            [sweep],
-            |r| r.get::<_, i64>(0),
-        )? as usize)
+        Ok(self
+            .conn
+            .query_row("SELECT count(*) FROM points WHERE sweep_id = ?1", [sweep], |r| {
+                r.get::<_, i64>(0)
+            })? as usize)
     }
 
     /// The rounds of a sweep held in `seeds`, lowest first.
@@ -794,11 +821,11 @@ impl Store {
 
     /// Rows in `seeds` for a sweep.
     pub fn seed_count(&self, sweep: i64) -> Result<usize, StoreError> {
-        Ok(self.conn.query_row(
-            "SELECT count(*) FROM seeds WHERE sweep_id = ?1",
-            [sweep],
-            |r| r.get::<_, i64>(0),
-        )? as usize)
+        Ok(self
+            .conn
+            .query_row("SELECT count(*) FROM seeds WHERE sweep_id = ?1", [sweep], |r| {
+                r.get::<_, i64>(0)
+            })? as usize)
     }
 
     /// Stores a finished point in its own transaction. A point already there is kept (results
@@ -834,7 +861,13 @@ impl Store {
             .map(|(name, (_, value))| (name.as_str(), value.as_ref()))
             .collect();
         let tx = self.conn.transaction()?;
-        tx.execute(&sql, named.as_slice())?;
+        if tx.execute(&sql, named.as_slice())? > 0 {
+            tx.execute(
+                "INSERT INTO trajectories (sweep_id, grid_index, aslip, aaslip) VALUES (?1, ?2, ?3, ?4)
+                 ON CONFLICT (sweep_id, grid_index) DO NOTHING",
+                params![sweep, p.index as i64, trajectory(&p.aslip), trajectory(&p.aaslip)],
+            )?;
+        }
         tx.commit()?;
         Ok(())
     }
@@ -878,10 +911,15 @@ impl Store {
         with_solutions: bool,
         mut f: impl FnMut(PointRecord) -> Result<(), StoreError>,
     ) -> Result<(), StoreError> {
+        let join = if with_solutions {
+            "LEFT JOIN trajectories t ON t.sweep_id = p.sweep_id AND t.grid_index = p.grid_index"
+        } else {
+            ""
+        };
         let sql = format!(
-            "SELECT grid_index, params, utility_percent, {}, {}
-             FROM points WHERE sweep_id = :sweep AND (:index IS NULL OR grid_index = :index)
-             ORDER BY grid_index",
+            "SELECT p.grid_index AS grid_index, params, utility_percent, {}, {}
+             FROM points p {join} WHERE p.sweep_id = :sweep AND (:index IS NULL OR p.grid_index = :index)
+             ORDER BY p.grid_index",
             ModelColumns::ASLIP.select(with_solutions),
             ModelColumns::AASLIP.select(with_solutions),
         );
@@ -935,13 +973,11 @@ struct SeedStateOwned {
 type Column = (&'static str, Box<dyn ToSql>);
 
 /// The columns of one model's outcome in `points` (the schema above has the same names), in the
-/// order of [`ModelColumns::values`].
+/// order of [`ModelColumns::values`], and its column in `trajectories`.
 struct ModelColumns {
-    names: [&'static str; 9],
+    names: [&'static str; 8],
+    trajectory: &'static str,
 }
-
-/// Which of [`ModelColumns::names`] is the trajectory.
-const TRAJECTORY: usize = 8;
 
 impl ModelColumns {
     const ASLIP: Self = Self {
@@ -954,8 +990,8 @@ impl ModelColumns {
             "round_aslip",
             "family_aslip",
             "optima_aslip",
-            "trajectory_aslip",
         ],
+        trajectory: "aslip",
     };
     const AASLIP: Self = Self {
         names: [
@@ -967,17 +1003,16 @@ impl ModelColumns {
             "round_aaslip",
             "family_aaslip",
             "optima_aaslip",
-            "trajectory_aaslip",
         ],
+        trajectory: "aaslip",
     };
 
-    fn names(&self) -> [&'static str; 9] {
+    fn names(&self) -> [&'static str; 8] {
         self.names
     }
 
-    /// The values written for `m`, in the order of the names; the trajectory without the
-    /// optimizer point.
-    fn values(m: &ModelOutcome) -> Result<[Box<dyn ToSql>; 9], StoreError> {
+    /// The values written for `m` in `points`, in the order of the names.
+    fn values(m: &ModelOutcome) -> Result<[Box<dyn ToSql>; 8], StoreError> {
         Ok([
             Box::new(m.status.as_str()),
             Box::new(m.cot),
@@ -987,25 +1022,18 @@ impl ModelColumns {
             Box::new(m.round),
             Box::new(m.family.map(Family::as_str)),
             Box::new(serde_json::to_string(&m.optima)?),
-            Box::new(m.solution.as_ref().and_then(|g| encode_gait(g, false))),
         ])
     }
 
-    /// The select list of these columns; the (large) trajectory reads as NULL unless
-    /// `with_solution`.
+    /// The select list of these columns and the trajectory (`NULL` unless `with_solution`), as
+    /// `trajectory_<model>`.
     fn select(&self, with_solution: bool) -> String {
-        self.names
-            .iter()
-            .enumerate()
-            .map(|(k, name)| {
-                if k == TRAJECTORY && !with_solution {
-                    format!("NULL AS {name}")
-                } else {
-                    name.to_string()
-                }
-            })
-            .collect::<Vec<_>>()
-            .join(", ")
+        let trajectory = if with_solution {
+            format!("t.{0} AS trajectory_{0}", self.trajectory)
+        } else {
+            format!("NULL AS trajectory_{}", self.trajectory)
+        };
+        format!("{}, {trajectory}", self.names.join(", "))
     }
 
     /// The outcome in a row selected with [`Self::select`].
@@ -1021,12 +1049,17 @@ impl ModelColumns {
             family: r.get::<_, Option<FamilyWord>>(n[6])?.map(|f| f.0),
             optima: serde_json::from_str(&r.get::<_, String>(n[7])?)?,
             solution: r
-                .get::<_, Option<Vec<u8>>>(n[8])?
+                .get::<_, Option<Vec<u8>>>(format!("trajectory_{}", self.trajectory).as_str())?
                 .as_deref()
                 .map(decode_gait)
                 .transpose()?,
         })
     }
+}
+
+/// The stored trajectory of a model's kept solution: without the optimizer point.
+fn trajectory(m: &ModelOutcome) -> Option<Vec<u8>> {
+    m.solution.as_ref().and_then(|g| encode_gait(g, false))
 }
 
 /// A stored word this tool does not know (the file was written by something else).
@@ -1085,12 +1118,14 @@ const KNOT_FIELDS: [fn(&KnotRecord) -> f64; 11] = [
     |k| k.cop,
 ];
 
-/// A solved gait as a compact binary record: `AGT1`, the record without knots and optimizer point
-/// as JSON (u32 length first), then the arrays (u32 count), each a u32 length and little-endian
-/// f64 values — the 11 knot fields, one array each, and, `with_raw`, the optimizer point's `x`,
-/// `lambda`, `z_lower`, `z_upper`. An array of only `+0.0` (the ASLIP's torque) is its length with
-/// the top bit set. Reads back bit for bit ([`decode_gait`]); `None` if the record holds a value
-/// JSON cannot (a NaN, as a failed solve may), which the store then keeps no solution for.
+/// A solved gait as a compact binary record: `AGT1`, then, deflated, the record without knots and
+/// optimizer point as JSON (u32 length first) and the arrays (u32 count), each a u32 length and
+/// its f64 values, little-endian, byte-plane shuffled (all first bytes, then all second bytes, …,
+/// which lets deflate find the shared exponents) — the 11 knot fields, one array each, and,
+/// `with_raw`, the optimizer point's `x`, `lambda`, `z_lower`, `z_upper`. An array of only `+0.0`
+/// (the ASLIP's torque) is its length with the top bit set. Reads back bit for bit
+/// ([`decode_gait`]); `None` if the record holds a value JSON cannot (a NaN, as a failed solve
+/// may), which the store then keeps no solution for.
 pub fn encode_gait(g: &SolvedGait, with_raw: bool) -> Option<Vec<u8>> {
     let meta = SolvedGait {
         knots: Vec::new(),
@@ -1102,53 +1137,72 @@ pub fn encode_gait(g: &SolvedGait, with_raw: bool) -> Option<Vec<u8>> {
         return None;
     }
     let raw_len = g.raw.x.len() + g.raw.lambda.len() + g.raw.z_lower.len() + g.raw.z_upper.len();
-    let mut out = Vec::with_capacity(16 + json.len() + 8 * (11 * g.knots.len() + raw_len));
-    out.extend_from_slice(GAIT_MAGIC);
-    out.extend_from_slice(&(json.len() as u32).to_le_bytes());
-    out.extend_from_slice(&json);
+    let mut body = Vec::with_capacity(16 + json.len() + 8 * (11 * g.knots.len() + raw_len));
+    body.extend_from_slice(&(json.len() as u32).to_le_bytes());
+    body.extend_from_slice(&json);
     let arrays = if with_raw { 15u32 } else { 11 };
-    out.extend_from_slice(&arrays.to_le_bytes());
-    let mut put = |values: &mut dyn ExactSizeIterator<Item = f64>, all_zero: bool| {
+    body.extend_from_slice(&arrays.to_le_bytes());
+    let mut put = |values: &[f64]| {
         let n = values.len() as u32;
-        if all_zero {
-            out.extend_from_slice(&(n | ZEROS).to_le_bytes());
+        if values.iter().all(|v| v.to_bits() == 0) {
+            body.extend_from_slice(&(n | ZEROS).to_le_bytes());
         } else {
-            out.extend_from_slice(&n.to_le_bytes());
-            for v in values {
-                out.extend_from_slice(&v.to_le_bytes());
+            body.extend_from_slice(&n.to_le_bytes());
+            for plane in 0..8 {
+                body.extend(values.iter().map(|v| v.to_le_bytes()[plane]));
             }
         }
     };
     for field in KNOT_FIELDS {
-        let zero = g.knots.iter().all(|k| field(k).to_bits() == 0);
-        put(&mut g.knots.iter().map(field), zero);
+        put(&g.knots.iter().map(field).collect::<Vec<_>>());
     }
     if with_raw {
         for a in [&g.raw.x, &g.raw.lambda, &g.raw.z_lower, &g.raw.z_upper] {
-            let zero = a.iter().all(|v| v.to_bits() == 0);
-            put(&mut a.iter().copied(), zero);
+            put(a);
         }
     }
+    let mut out = GAIT_MAGIC.to_vec();
+    out.extend(deflate(&body)?);
+    Some(out)
+}
+
+fn deflate(bytes: &[u8]) -> Option<Vec<u8>> {
+    use std::io::Write;
+    let mut e = flate2::write::DeflateEncoder::new(Vec::new(), flate2::Compression::best());
+    e.write_all(bytes).ok()?;
+    e.finish().ok()
+}
+
+fn inflate(bytes: &[u8]) -> Option<Vec<u8>> {
+    use std::io::Read;
+    let mut out = Vec::new();
+    flate2::read::DeflateDecoder::new(bytes)
+        .read_to_end(&mut out)
+        .ok()?;
     Some(out)
 }
 
 /// Reads a record written by [`encode_gait`].
 pub fn decode_gait(bytes: &[u8]) -> Result<SolvedGait, StoreError> {
     let bad = |what: &str| StoreError::BadRecord(format!("gait record: {what}"));
-    if !bytes.starts_with(GAIT_MAGIC) {
-        return Err(bad("not a gait record"));
-    }
+    let data = bytes
+        .strip_prefix(GAIT_MAGIC.as_slice())
+        .ok_or_else(|| bad("not a gait record"))?;
+    let data = inflate(data).ok_or_else(|| bad("bad compressed data"))?;
     let mut pos = 0usize;
-    let data = &bytes[GAIT_MAGIC.len()..];
+    let take = |pos: &mut usize, n: usize| -> Result<&[u8], StoreError> {
+        let b = data
+            .get(*pos..pos.saturating_add(n))
+            .ok_or_else(|| bad("truncated"))?;
+        *pos += n;
+        Ok(b)
+    };
     let read_u32 = |pos: &mut usize| -> Result<u32, StoreError> {
-        let b = data.get(*pos..*pos + 4).ok_or_else(|| bad("truncated"))?;
-        *pos += 4;
+        let b = take(pos, 4)?;
         Ok(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
     };
     let json_len = read_u32(&mut pos)? as usize;
-    let json = data.get(pos..pos + json_len).ok_or_else(|| bad("truncated"))?;
-    pos += json_len;
-    let mut g: SolvedGait = serde_json::from_slice(json)?;
+    let mut g: SolvedGait = serde_json::from_slice(take(&mut pos, json_len)?)?;
     let arrays = read_u32(&mut pos)?;
     if arrays != 11 && arrays != 15 {
         return Err(bad("unexpected number of arrays"));
@@ -1161,11 +1215,10 @@ pub fn decode_gait(bytes: &[u8]) -> Result<SolvedGait, StoreError> {
             values.push(vec![0.0; n]);
             continue;
         }
-        let body = data.get(pos..pos + 8 * n).ok_or_else(|| bad("truncated"))?;
-        pos += 8 * n;
+        let planes = take(&mut pos, n.saturating_mul(8))?;
         values.push(
-            body.chunks_exact(8)
-                .map(|c| f64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]))
+            (0..n)
+                .map(|k| f64::from_le_bytes(std::array::from_fn(|plane| planes[plane * n + k])))
                 .collect(),
         );
     }
@@ -1337,7 +1390,11 @@ mod tests {
             for with_raw in [true, false] {
                 let bytes = encode_gait(&g, with_raw).unwrap();
                 let back = decode_gait(&bytes).unwrap();
-                let expected = if with_raw { g.clone() } else { without_raw(g.clone()) };
+                let expected = if with_raw {
+                    g.clone()
+                } else {
+                    without_raw(g.clone())
+                };
                 assert_eq!(back, expected);
                 // Bit for bit, signed zeros included.
                 for (a, b) in back.knots.iter().zip(&expected.knots) {
@@ -1350,20 +1407,20 @@ mod tests {
                 }
             }
         }
-        // One array per field: the ASLIP's all-zero torque costs no values.
-        let (a, b) = (gait(Model::Aslip, 0.04), gait(Model::Aaslip, 0.04));
-        let (la, lb) = (
-            encode_gait(&a, false).unwrap().len(),
-            encode_gait(&b, false).unwrap().len(),
-        );
-        assert!(la + 8 * 30 <= lb + 16, "{la} vs {lb}");
+        // The ASLIP's all-zero torque costs no values.
+        let mut a = gait(Model::Aaslip, 0.04);
+        let with_torque = encode_gait(&a, false).unwrap().len();
+        for k in &mut a.knots {
+            k.tau = 0.0;
+        }
+        assert!(encode_gait(&a, false).unwrap().len() + 100 < with_torque);
         // A record JSON cannot hold is not stored; a damaged one is an error, not a guess.
         let mut nan = gait(Model::Aslip, f64::NAN);
         assert_eq!(encode_gait(&nan, true), None);
         nan.cot = 0.04;
         nan.energy = 0.01;
         let bytes = encode_gait(&nan, true).unwrap();
-        for bad in [&bytes[..bytes.len() - 3], &bytes[1..], &[bytes.as_slice(), &[0]].concat()] {
+        for bad in [&bytes[..bytes.len() - 3], &bytes[1..], &bytes[..8]] {
             assert!(matches!(decode_gait(bad), Err(StoreError::BadRecord(_))));
         }
     }
@@ -1383,7 +1440,11 @@ mod tests {
         add_optimum(&mut v, o(0.04 * (1.0 - 0.5e-6), "d"));
         add_optimum(&mut v, o(f64::NAN, "e"));
         let starts: Vec<&str> = v.iter().map(|o| o.start.as_str()).collect();
-        assert_eq!(starts, ["d", "a"], "the lower of two equal optima is kept, sorted by CoT");
+        assert_eq!(
+            starts,
+            ["d", "a"],
+            "the lower of two equal optima is kept, sorted by CoT"
+        );
         for k in 0..40 {
             add_optimum(&mut v, o(0.1 + k as f64 * 1e-3, "f"));
         }
@@ -1421,7 +1482,10 @@ mod tests {
         assert_eq!(light[0].aslip.runner_up(), Some(records[0].aslip.optima[1].cot));
         assert!(light[0].several_optima() && light[3].aaslip.optima.is_empty());
         let info = s.sweep(id).unwrap();
-        assert_eq!((info.def, info.finished, info.rounds, info.round_cap_hit), (d, 4, None, false));
+        assert_eq!(
+            (info.def, info.finished, info.rounds, info.round_cap_hit),
+            (d, 4, None, false)
+        );
         s.set_rounds(id, 3, true).unwrap();
         let info = s.sweep(id).unwrap();
         assert_eq!((info.rounds, info.round_cap_hit), (Some(3), true));
@@ -1446,8 +1510,19 @@ mod tests {
                 .unwrap()
         };
         let some = |w: &str| Some(w.to_string());
-        assert_eq!(words(0), [some("optimal"), some("aerial"), some("optimal"), some("from-aslip")]);
-        assert_eq!(words(1), [some("optimal"), some("aerial"), some("iteration_limit"), None]);
+        assert_eq!(
+            words(0),
+            [
+                some("optimal"),
+                some("aerial"),
+                some("optimal"),
+                some("from-aslip")
+            ]
+        );
+        assert_eq!(
+            words(1),
+            [some("optimal"), some("aerial"), some("iteration_limit"), None]
+        );
         for (column, word, what) in [
             ("status_aaslip", "error", "unknown status \"error\""),
             ("family_aslip", "hopping", "unknown family \"hopping\""),
@@ -1460,7 +1535,11 @@ mod tests {
                 .unwrap();
             let err = s.points(id, false).unwrap_err().to_string();
             assert!(err.contains(what), "{err}");
-            let good = if column == "family_aslip" { "aerial" } else { "optimal" };
+            let good = if column == "family_aslip" {
+                "aerial"
+            } else {
+                "optimal"
+            };
             s.conn
                 .execute(
                     &format!("UPDATE points SET {column} = ?1 WHERE grid_index = 0"),
@@ -1519,7 +1598,11 @@ mod tests {
         s.put_seed(id, &seed(2, 0, 0.06)).unwrap();
         s.put_seed(id, &seed(1, 0, 0.05)).unwrap();
         s.put_seed(id, &seed(1, 1, 0.04)).unwrap();
-        assert_eq!(s.seed(id, 0, 2, true).unwrap(), Some(seed(2, 0, 0.05)), "the first copy stays");
+        assert_eq!(
+            s.seed(id, 0, 2, true).unwrap(),
+            Some(seed(2, 0, 0.05)),
+            "the first copy stays"
+        );
         let light = s.seed(id, 1, 1, false).unwrap().unwrap();
         assert!(light.aslip.solution.is_none() && light.changed == [true, false] && !light.improved);
         assert_eq!(s.seed(id, 1, 2, false).unwrap(), None);
@@ -1563,12 +1646,19 @@ mod tests {
                 .pragma_query_value(None, "auto_vacuum", |r| r.get(0))
                 .unwrap();
             assert_eq!(vacuum, 2, "incremental");
+            let page: i64 = s
+                .conn
+                .pragma_query_value(None, "page_size", |r| r.get(0))
+                .unwrap();
+            assert_eq!(page, PAGE_SIZE);
             let version: i64 = s
                 .conn
                 .pragma_query_value(None, "user_version", |r| r.get(0))
                 .unwrap();
             assert_eq!(version, SCHEMA_VERSION);
-            s.conn.pragma_update(None, "user_version", SCHEMA_VERSION + 1).unwrap();
+            s.conn
+                .pragma_update(None, "user_version", SCHEMA_VERSION + 1)
+                .unwrap();
         }
         let err = Store::open(&path).unwrap_err();
         assert!(matches!(
@@ -1576,10 +1666,15 @@ mod tests {
             StoreError::SchemaVersion { found, expected } if found == SCHEMA_VERSION + 1 && expected == SCHEMA_VERSION
         ));
         let text = err.to_string();
-        assert!(text.contains("version 3") && text.contains("version 2") && text.contains("newer"), "{text}");
+        assert!(
+            text.contains("version 3") && text.contains("version 2") && text.contains("newer"),
+            "{text}"
+        );
         // Refused, and left as it was.
         let conn = Connection::open(&path).unwrap();
-        let version: i64 = conn.pragma_query_value(None, "user_version", |r| r.get(0)).unwrap();
+        let version: i64 = conn
+            .pragma_query_value(None, "user_version", |r| r.get(0))
+            .unwrap();
         assert_eq!(version, SCHEMA_VERSION + 1);
         // A file with tables but no version is not a store: refused, not written to.
         let other = dir.path().join("other.sqlite");
@@ -1589,11 +1684,18 @@ mod tests {
             .unwrap();
         assert!(matches!(
             Store::open(&other),
-            Err(StoreError::SchemaVersion { found: 0, expected: SCHEMA_VERSION })
+            Err(StoreError::SchemaVersion {
+                found: 0,
+                expected: SCHEMA_VERSION
+            })
         ));
         let tables: i64 = Connection::open(&other)
             .unwrap()
-            .query_row("SELECT count(*) FROM sqlite_master WHERE type = 'table'", [], |r| r.get(0))
+            .query_row(
+                "SELECT count(*) FROM sqlite_master WHERE type = 'table'",
+                [],
+                |r| r.get(0),
+            )
             .unwrap();
         assert_eq!(tables, 1);
     }

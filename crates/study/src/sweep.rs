@@ -23,8 +23,13 @@
 
 use crate::grid::{Grid, GridPoint, ParamName};
 use crate::progress::Progress;
-use crate::store::{add_optimum, ModelOutcome, Optimum, PointRecord, SeedRecord, Store, StoreError, SweepDef};
-use gait::{AaslipStart, GaitError, GaitSolver, GaitTargets, Model, ModelParams, SolvedGait, Transcription, UtilitySolver};
+use crate::store::{
+    add_optimum, ModelOutcome, Optimum, PointRecord, SeedRecord, Store, StoreError, SweepDef,
+};
+use gait::{
+    AaslipStart, GaitError, GaitSolver, GaitTargets, Model, ModelParams, SolvedGait, Transcription,
+    UtilitySolver,
+};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -475,7 +480,11 @@ fn aaslip_word(s: AaslipStart) -> &'static str {
 }
 
 /// Round 0 of a point: the utility solver's cold starts.
-fn round_zero(spec: &SweepSpec, solver: &mut UtilitySolver, point: &GridPoint) -> Result<SeedRecord, SweepError> {
+fn round_zero(
+    spec: &SweepSpec,
+    solver: &mut UtilitySolver,
+    point: &GridPoint,
+) -> Result<SeedRecord, SweepError> {
     let (p, t) = spec.at(point);
     let u = solver.compute(&p, &t, None).map_err(gait_err)?;
     let aaslip_seconds = u.attempts.iter().map(|a| a.solve_seconds).sum();
@@ -495,7 +504,10 @@ fn neighbours(spec: &SweepSpec, point: &GridPoint) -> Vec<(String, usize)> {
     for (k, axis) in spec.grid.axes.iter().enumerate() {
         let c = point.coords[k];
         let mut coords = point.coords.clone();
-        for (side, to) in [("-", c.checked_sub(1)), ("+", Some(c + 1).filter(|&n| n < axis.len()))] {
+        for (side, to) in [
+            ("-", c.checked_sub(1)),
+            ("+", Some(c + 1).filter(|&n| n < axis.len())),
+        ] {
             if let Some(to) = to {
                 coords[k] = to;
                 out.push((
@@ -520,7 +532,9 @@ fn polish(solver: &mut GaitSolver, g: &SolvedGait) -> Result<Option<SolvedGait>,
 
 /// The converged solution of a model's outcome, if any (what other solves may start from).
 fn seed_of(m: &ModelOutcome) -> Option<&SolvedGait> {
-    m.solution.as_ref().filter(|g| m.is_optimal() && g.converged_cot().is_some())
+    m.solution
+        .as_ref()
+        .filter(|g| m.is_optimal() && g.converged_cot().is_some())
 }
 
 /// Keeps the best of `prev` and `candidates` (in order; the previous best wins ties, so a point
@@ -626,7 +640,11 @@ fn next_round(
             .collect();
         let other = if m == 0 { &prev.aaslip } else { &prev.aslip };
         if let Some(g) = seed_of(other) {
-            let word = if model == Model::Aaslip { "from-aslip" } else { "from-aaslip" };
+            let word = if model == Model::Aaslip {
+                "from-aslip"
+            } else {
+                "from-aaslip"
+            };
             starts.push((word.to_string(), g));
         }
         let gs = if model == Model::Aslip {
@@ -659,7 +677,13 @@ fn next_round(
 }
 
 /// Writes every point's best after round `last` to `points` (those not written yet).
-fn finish(store: &mut Store, spec: &SweepSpec, id: i64, last: u32, progress: &dyn Progress) -> Result<(), SweepError> {
+fn finish(
+    store: &mut Store,
+    spec: &SweepSpec,
+    id: i64,
+    last: u32,
+    progress: &dyn Progress,
+) -> Result<(), SweepError> {
     let total = spec.grid.len();
     let mut done = Bits::new(total);
     store.for_each_finished(id, |i| done.set(i))?;
@@ -821,10 +845,7 @@ mod tests {
             ("neighbour:alpha-", 3),
             ("neighbour:alpha+", 5),
         ];
-        assert_eq!(
-            words,
-            expected.map(|(w, j)| (w.to_string(), j)).to_vec()
-        );
+        assert_eq!(words, expected.map(|(w, j)| (w.to_string(), j)).to_vec());
         let corner = spec.grid.point(0).unwrap();
         let near: Vec<usize> = neighbours(&spec, &corner).into_iter().map(|(_, j)| j).collect();
         assert_eq!(near, [3, 1]);
@@ -870,13 +891,20 @@ mod tests {
         assert_eq!((next.start.as_deref(), next.round), (Some("s2"), Some(2)));
         assert_eq!(next.seconds, 4.0);
         let cots: Vec<f64> = next.optima.iter().map(|o| o.cot).collect();
-        assert_eq!(cots, [0.045, 0.047, 0.05, 0.06], "every converged optimum seen, sorted");
+        assert_eq!(
+            cots,
+            [0.045, 0.047, 0.05, 0.06],
+            "every converged optimum seen, sorted"
+        );
         assert_eq!(next.runner_up(), Some(0.047));
         // Worse or equal candidates keep the previous best, which is then unchanged.
         let p = prev(Some(0.05));
         let (next, replaced, improved) = keep_best(&p, cands(&[(0.05, true), (0.08, true)]), 1, 0.0);
         assert!(!replaced && !improved);
-        assert_eq!((next.cot, next.start.as_deref(), next.round), (Some(0.05), Some("cold"), Some(0)));
+        assert_eq!(
+            (next.cot, next.start.as_deref(), next.round),
+            (Some(0.05), Some("cold"), Some(0))
+        );
         assert_eq!(next.solution, p.solution);
         // An improvement below the threshold replaces the best but does not count.
         let (next, replaced, improved) = keep_best(&p, cands(&[(0.05 * (1.0 - 1e-9), true)]), 1, 0.0);
@@ -900,7 +928,12 @@ mod tests {
         let start = (0.01f64..0.1, any::<bool>());
         runner
             .run(
-                &(cot, proptest::collection::vec(start.clone(), 0..6), start, 0usize..7),
+                &(
+                    cot,
+                    proptest::collection::vec(start.clone(), 0..6),
+                    start,
+                    0usize..7,
+                ),
                 |(p, list, extra, at)| {
                     let p = prev(p);
                     let (fewer, _, _) = keep_best(&p, cands(&list), 1, 0.0);
@@ -950,7 +983,13 @@ mod tests {
     fn same(a: &[PointRecord], b: &[PointRecord], what: &str) {
         assert_eq!(a.len(), b.len(), "{what}");
         for (p, q) in a.iter().zip(b) {
-            assert!(p == q, "{what}: point {} differs:\n{:?}\n{:?}", p.index, (&p.aslip.cot, &p.aslip.start, &p.aaslip.cot, &p.aaslip.start), (&q.aslip.cot, &q.aslip.start, &q.aaslip.cot, &q.aaslip.start));
+            assert!(
+                p == q,
+                "{what}: point {} differs:\n{:?}\n{:?}",
+                p.index,
+                (&p.aslip.cot, &p.aslip.start, &p.aaslip.cot, &p.aaslip.start),
+                (&q.aslip.cot, &q.aslip.start, &q.aaslip.cot, &q.aaslip.start)
+            );
         }
     }
 
@@ -964,7 +1003,10 @@ mod tests {
         assert_eq!((s1.total, s1.computed, s1.already_done), (3, 3, 0));
         assert!(s1.rounds >= 1 && !s1.round_cap_hit, "{s1:?}");
         let again = run(&mut one, &spec, 1, silent).unwrap();
-        assert_eq!((again.computed, again.already_done, again.rounds), (0, 3, s1.rounds));
+        assert_eq!(
+            (again.computed, again.already_done, again.rounds),
+            (0, 3, s1.rounds)
+        );
         assert_eq!(one.seed_count(s1.sweep_id).unwrap(), 0, "seeds dropped when done");
         let expected: Vec<PointRecord> = one
             .points(s1.sweep_id, true)
@@ -972,7 +1014,9 @@ mod tests {
             .into_iter()
             .map(strip)
             .collect();
-        assert!(expected.iter().all(|p| p.aslip.solution.as_ref().is_some_and(|g| g.raw.x.is_empty())));
+        assert!(expected
+            .iter()
+            .all(|p| p.aslip.solution.as_ref().is_some_and(|g| g.raw.x.is_empty())));
         let mut two = Store::in_memory().unwrap();
         run(&mut two, &spec, 2, silent).unwrap();
         let b: Vec<PointRecord> = two.points(1, true).unwrap().into_iter().map(strip).collect();

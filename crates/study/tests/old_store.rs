@@ -101,9 +101,15 @@ fn a_version_1_store_is_migrated_and_reads_as_it_was() {
         "SELECT id, definition, label, created FROM sweeps ORDER BY id",
     );
     let store = Store::open(&old).unwrap();
-    assert_eq!(rows(&old, "PRAGMA user_version"), [[Value::Integer(SCHEMA_VERSION)]]);
     assert_eq!(
-        rows(&old, "SELECT id, definition, label, created FROM sweeps ORDER BY id"),
+        rows(&old, "PRAGMA user_version"),
+        [[Value::Integer(SCHEMA_VERSION)]]
+    );
+    assert_eq!(
+        rows(
+            &old,
+            "SELECT id, definition, label, created FROM sweeps ORDER BY id"
+        ),
         v1_sweeps
     );
 
@@ -141,7 +147,10 @@ fn a_version_1_store_is_migrated_and_reads_as_it_was() {
             assert_eq!(n[&col("runner_up")].parse::<f64>().ok(), runner_up);
         }
     }
-    assert!(now.iter().any(|r| r["optima_aaslip"] == "2"), "the fixture has a disagreement");
+    assert!(
+        now.iter().any(|r| r["optima_aaslip"] == "2"),
+        "the fixture has a disagreement"
+    );
 
     // Trajectories bit for bit.
     let mut k = 0;
@@ -185,8 +194,12 @@ fn a_version_1_store_is_migrated_and_reads_as_it_was() {
             })
             .collect()
     };
-    assert_eq!(strip_finished(rows(&new, points)), strip_finished(rows(&old, points)));
+    assert_eq!(
+        strip_finished(rows(&new, points)),
+        strip_finished(rows(&old, points))
+    );
     for sql in [
+        "SELECT * FROM trajectories ORDER BY sweep_id, grid_index",
         "SELECT type, name, tbl_name, sql FROM sqlite_master ORDER BY name",
         "PRAGMA user_version",
     ] {
@@ -210,10 +223,7 @@ fn a_killed_version_1_sweep_is_kept_apart_not_resumed() {
     assert_eq!(store.find_sweep(&spec.definition().unwrap()).unwrap(), None);
     let summary = sweep::run(&mut store, &spec, 1, &Silent).unwrap();
     assert_eq!(summary.sweep_id, 3);
-    assert_eq!(
-        (summary.total, summary.already_done, summary.computed),
-        (3, 0, 3)
-    );
+    assert_eq!((summary.total, summary.already_done, summary.computed), (3, 0, 3));
     assert_eq!(store.seed_count(3).unwrap(), 0);
     assert_eq!(store.seed_count(2).unwrap(), 0, "version 1 seeds are dropped");
     // The old sweeps' rows are as they were.
