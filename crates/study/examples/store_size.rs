@@ -49,7 +49,9 @@ fn sample(path: &Path) -> Option<Sample> {
 /// Samples the file after every finished point; keeps the peaks.
 struct Watch {
     path: PathBuf,
-    peak: Mutex<(Sample, Sample)>,
+    /// The samples of most pages in use, of most pages in use besides the seeds, of the largest
+    /// file and WAL.
+    peak: Mutex<[Sample; 3]>,
 }
 
 impl Watch {
@@ -58,9 +60,12 @@ impl Watch {
             return;
         };
         if let Ok(mut peak) = self.peak.lock() {
-            let (by_used, by_file) = &mut *peak;
+            let [by_used, by_rest, by_file] = &mut *peak;
             if s.used > by_used.used {
                 *by_used = s;
+            }
+            if s.used.saturating_sub(s.seeds) > by_rest.used.saturating_sub(by_rest.seeds) {
+                *by_rest = s;
             }
             if s.file + s.wal > by_file.file + by_file.wal {
                 *by_file = s;
@@ -105,7 +110,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let summary = sweep::run(&mut store, &spec, jobs, &watch)?;
     drop(store);
     let end = sample(&path).ok_or("cannot read the finished store")?;
-    let (by_used, by_file) = *watch.peak.lock().map_err(|_| "poisoned")?;
+    let [by_used, by_rest, by_file] = *watch.peak.lock().map_err(|_| "poisoned")?;
     let n = summary.total as f64;
     let kb = |b: u64| b as f64 / n / 1024.0;
     println!(
@@ -119,12 +124,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         end.wal
     );
     println!(
-        "peak: pages in use {:.2} KB/point, of which live seeds {:.2} KB/point; \
-         in use minus seeds {:.2} KB/point = {:.2} x the final size",
+        "peak: pages in use {:.2} KB/point, of which live seeds {:.2} KB/point",
         kb(by_used.used),
         kb(by_used.seeds),
-        kb(by_used.used.saturating_sub(by_used.seeds)),
-        by_used.used.saturating_sub(by_used.seeds) as f64 / end.used as f64
+    );
+    let rest = by_rest.used.saturating_sub(by_rest.seeds);
+    println!(
+        "peak of pages in use besides the live seeds: {:.2} KB/point = {:.2} x the final size",
+        kb(rest),
+        rest as f64 / end.used as f64
     );
     println!(
         "peak: file + WAL {:.2} KB/point (file {:.2}, WAL {:.2})",
