@@ -2,9 +2,11 @@
 //! one-command reproduction.
 //!
 //! - [`grid`]: `--vary NAME=START:STOP:STEP` axes and grids with stable point indices.
-//! - [`sweep`]: runs a grid in parallel, two-stage multi-start (cold, then warm from the nearest
-//!   converged neighbour), deterministic for any number of jobs and across interruptions.
-//! - [`store`]: the SQLite results file (WAL, one transaction per finished point).
+//! - [`sweep`]: runs a grid in parallel, in rounds (cold, then warm from every converged axis
+//!   neighbour and the other model, until no point improves), deterministic for any number of
+//!   jobs and across interruptions.
+//! - [`store`]: the SQLite results file (WAL, one transaction per finished point, versioned
+//!   layout with migrations, compact binary trajectories).
 //! - [`export`], [`figures`], [`plot`]: CSV and PNG/SVG figures of stored sweeps.
 //! - [`reproduce`]: every sweep and figure of the paper plus a report computed from the data.
 //!

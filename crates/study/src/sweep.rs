@@ -306,8 +306,9 @@ pub fn run_with(
             })?;
         let solves = AtomicUsize::new(0);
         let (last, cap_hit) = run_rounds(store, spec, id, &pool, progress, options, &solves)?;
-        finish(store, spec, id, last, progress)?;
+        // Recorded first: an interrupted finish resumes from the same last round.
         store.set_rounds(id, last, cap_hit)?;
+        finish(store, spec, id, last, progress)?;
         if options.keep_seeds {
             store.drop_seeds_before(id, last)?;
         }
@@ -330,11 +331,7 @@ fn run_rounds(
 ) -> Result<(u32, bool), SweepError> {
     let total = spec.grid.len();
     let complete = |store: &Store| -> Result<Option<crate::store::RoundCount>, SweepError> {
-        Ok(store
-            .seed_rounds(id)?
-            .into_iter()
-            .filter(|c| c.points >= total)
-            .last())
+        Ok(store.seed_rounds(id)?.into_iter().rfind(|c| c.points >= total))
     };
     let mut last = complete(store)?;
     loop {
@@ -563,7 +560,7 @@ fn keep_best(
                 round,
             },
         );
-        if best_cot.map_or(true, |b| cot < b) {
+        if best_cot.is_none_or(|b| cot < b) {
             best_cot = Some(cot);
             replaced = true;
             let optima = std::mem::take(&mut next.optima);

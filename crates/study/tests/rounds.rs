@@ -1,6 +1,7 @@
-//! A small sweep at the default 30 knots: every point's kept optimum is never worse than what
+//! Small sweeps at the default 30 knots: every point's kept optimum is never worse than what
 //! round 0 (the utility solver's cold starts) finds there, it is the lowest of the distinct
 //! optima seen, its family is its solution's, and the complete store stays under 8 KB per point.
+//! The optima issue 10 names, which the earlier two-stage search missed, are found.
 
 use gait::UtilitySolver;
 use study::grid::{Axis, Grid};
@@ -63,6 +64,11 @@ fn a_small_sweep_keeps_the_best_optimum_and_a_small_store() {
         );
     }
 
+    // Issue 10: at h = 0.95, α = 0 a grounded ASLIP gait of CoT at most 0.031567 exists.
+    let at = store.point(summary.sweep_id, 5).unwrap().unwrap();
+    assert_eq!(at.values[0].1, 0.95);
+    assert!(at.aslip.cot.unwrap() <= 0.031567, "{:?}", at.aslip.optima);
+
     // Seeds dropped and their pages returned: the store holds its points only.
     assert_eq!(store.seed_count(summary.sweep_id).unwrap(), 0);
     let per_point = (used(&store) - empty) as f64 / summary.total as f64;
@@ -73,4 +79,21 @@ fn a_small_sweep_keeps_the_best_optimum_and_a_small_store() {
         file <= empty + 8192 * summary.total as u64,
         "file of {file} bytes"
     );
+}
+
+/// Issue 10: at h = 0.95, v = 1.5, α = 0.5, c = 0.4 an ASLIP optimum of CoT at most 0.036614
+/// exists (the two-stage search kept 0.046591 there, and a utility of 28 %).
+#[test]
+fn a_sweep_around_the_band_finds_the_missed_aslip_optimum() {
+    let axis: Axis = "apex-height=0.93:0.97:0.01".parse().unwrap();
+    let mut spec = SweepSpec::new("issue 10", Grid::new(vec![axis]).unwrap());
+    spec.targets.apex_velocity = 1.5;
+    spec.targets.alpha = 0.5;
+    spec.params.damping = 0.4;
+    let mut store = Store::in_memory().unwrap();
+    let summary = sweep::run(&mut store, &spec, 2, &Silent).unwrap();
+    let at = store.point(summary.sweep_id, 2).unwrap().unwrap();
+    assert_eq!(at.values[0].1, 0.95);
+    let cot = at.aslip.converged_cot().unwrap();
+    assert!(cot <= 0.036614, "ASLIP {cot}, optima {:?}", at.aslip.optima);
 }
