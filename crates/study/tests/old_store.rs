@@ -232,3 +232,30 @@ fn a_killed_version_1_sweep_is_kept_apart_not_resumed() {
     assert_eq!(old_rows, before.lines().collect::<Vec<_>>());
     assert_eq!(after.lines().filter(|l| l.starts_with("3,")).count(), 3);
 }
+
+/// This version's own fixture (`fixtures/store-v2.sqlite`) reads as it was written: the file a
+/// later migration must keep reading.
+#[test]
+fn the_version_2_fixture_reads_as_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("store-v2.sqlite");
+    std::fs::copy(fixture("store-v2.sqlite"), &path).unwrap();
+    let store = Store::open(&path).unwrap();
+    assert_eq!(
+        export(&store),
+        std::fs::read_to_string(fixture("store-v2.csv")).unwrap()
+    );
+    assert_eq!(rows(&path, "PRAGMA user_version"), [[Value::Integer(2)]]);
+    let info = store.sweep(1).unwrap();
+    assert_eq!((info.rounds, info.round_cap_hit), (Some(2), false));
+    for info in store.sweeps().unwrap() {
+        for p in store.points(info.id, true).unwrap() {
+            for m in [&p.aslip, &p.aaslip] {
+                assert!(m.solution.is_some() || !m.is_optimal());
+                if let Some(g) = m.solution.as_ref().filter(|_| m.is_optimal()) {
+                    assert_eq!((g.cot, Some(g.family())), (m.cot.unwrap(), m.family));
+                }
+            }
+        }
+    }
+}
