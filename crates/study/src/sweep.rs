@@ -14,8 +14,11 @@
 //! Round r reads only round r − 1's stored states, never anything in memory, so the results do
 //! not depend on the number of jobs, the order points finish in, or interruptions: each point's
 //! state is committed in its own transaction, and a killed run loses only the points in flight.
-//! A point and model whose inputs (its neighbours' and its other model's best) did not change in
-//! round r − 1 would get the same candidates as before: it is not re-solved, its state is copied.
+//! A start from an input (a neighbour's or the other model's best) that did not change in round
+//! r − 1 is the very solve made when that input last changed, whose result is already kept or
+//! beaten: only the inputs that changed are solved from, and a point and model none of whose
+//! inputs changed is not re-solved at all (its state is carried over). The result is the same as
+//! re-solving from every input.
 //! When the rounds end, the best of each model is written to `points` and the seeds are dropped.
 //!
 //! A sweep's memory does not grow with its grid beyond a few bits per point: states are read
@@ -394,7 +397,12 @@ fn run_round(
             }
         })?;
     }
-    progress.begin(&format!("round {round}"), (total - done.count()) as u64);
+    let stage = if round == 0 {
+        "round 0 (cold starts)".to_string()
+    } else {
+        format!("round {round} (warm from neighbours and the other model)")
+    };
+    progress.begin(&stage, (total - done.count()) as u64);
     let shared: Shared<'_> = Mutex::new(store);
     let (done, changed) = (&done, &changed);
     let new_solver = || UtilitySolver::new(&spec.transcription, spec.solver.clone());
@@ -599,8 +607,11 @@ fn next_round(
         .seed(id, round - 1, i, true)?
         .ok_or_else(|| missing(i))?;
     let near = neighbours(spec, point);
-    // A model is re-solved only if one of its inputs changed in the previous round.
-    let redo = [0, 1].map(|m| changed[1 - m].get(i) || near.iter().any(|(_, j)| changed[m].get(*j)));
+    // Only the inputs whose best changed in the previous round give new candidates: a start from
+    // an unchanged input is the very solve made when it last changed, already kept or beaten.
+    let fresh_neighbour = |m: usize, j: usize| changed[m].get(j);
+    let fresh_other = |m: usize| changed[1 - m].get(i);
+    let redo = [0, 1].map(|m| fresh_other(m) || near.iter().any(|(_, j)| fresh_neighbour(m, *j)));
     let mut next = SeedRecord {
         index: i,
         round,
@@ -614,10 +625,12 @@ fn next_round(
     }
     let mut from_neighbours = Vec::with_capacity(near.len());
     for (word, j) in &near {
-        let s = lock(shared)?
-            .seed(id, round - 1, *j, true)?
-            .ok_or_else(|| missing(*j))?;
-        from_neighbours.push((word.clone(), s));
+        if (0..2).any(|m| fresh_neighbour(m, *j)) {
+            let s = lock(shared)?
+                .seed(id, round - 1, *j, true)?
+                .ok_or_else(|| missing(*j))?;
+            from_neighbours.push((word.clone(), *j, s));
+        }
     }
     let (p, t) = spec.at(point);
     for (m, model) in [Model::Aslip, Model::Aaslip].into_iter().enumerate() {
@@ -633,10 +646,11 @@ fn next_round(
         }
         let mut starts: Vec<(String, &SolvedGait)> = from_neighbours
             .iter()
-            .filter_map(|(word, s)| seed_of(pick(s, m)).map(|g| (word.clone(), g)))
+            .filter(|(_, j, _)| fresh_neighbour(m, *j))
+            .filter_map(|(word, _, s)| seed_of(pick(s, m)).map(|g| (word.clone(), g)))
             .collect();
         let other = if m == 0 { &prev.aaslip } else { &prev.aslip };
-        if let Some(g) = seed_of(other) {
+        if let Some(g) = seed_of(other).filter(|_| fresh_other(m)) {
             let word = if model == Model::Aaslip {
                 "from-aslip"
             } else {
