@@ -1,37 +1,57 @@
-//! Running a sweep: the ankle utility at every grid point, in parallel, resumable.
+//! Running a sweep: the ankle utility at every grid point, in parallel, resumable, in rounds.
 //!
-//! Every point is solved in two stages, so that results depend only on the sweep definition —
-//! not on the number of jobs, the order points finish in, or whether the run was interrupted:
+//! - **Round 0**: every point by [`gait::UtilitySolver::compute`] without a neighbour (the cold
+//!   guesses of both models, the AASLIP also from the ASLIP optimum).
+//! - **Round r ≥ 1**: every point and model is re-solved warm from the previous round's best of
+//!   every converged neighbour on every axis, both sides (`neighbour:<axis>-` / `+`), and from the
+//!   same point's other model (`from-aslip`: the AASLIP from the ASLIP with τ = 0; `from-aaslip`:
+//!   the ASLIP from the AASLIP with τ dropped). Candidates are polished like the utility's solves
+//!   (1e-10, else 1e-9, [`POLISH_TOLS`]) so that CoTs compare at the same accuracy, and the best
+//!   is kept; the previous best is always a candidate, so a point never gets worse.
+//! - Rounds stop after the first round (r ≥ 1) that improves no point by more than
+//!   [`IMPROVEMENT`] (relative), or after [`SweepSpec::max_rounds`] rounds (the cap, reported).
 //!
-//! 1. **Cold stage** (all points, in parallel): [`gait::UtilitySolver::compute`] without a
-//!    neighbour — the ASLIP from its cold guess, the AASLIP from its cold guess and from the
-//!    ASLIP optimum. The result is stored as the point's *seed*.
-//! 2. **Neighbour stage** (all points, in parallel): each point is solved again warm-started
-//!    from the seed of its nearest neighbour whose seed converged for both models (nearest in
-//!    grid steps, in the fixed order of [`Grid::neighbours_by_distance`]). For each model the
-//!    better optimum of the two stages is kept; when both converged but their CoTs differ by more
-//!    than [`DISAGREEMENT`] (relative), the point is flagged: a sign of several local optima.
+//! Round r reads only round r − 1's stored states, never anything in memory, so the results do
+//! not depend on the number of jobs, the order points finish in, or interruptions: each point's
+//! state is committed in its own transaction, and a killed run loses only the points in flight.
+//! A start from an input (a neighbour's or the other model's best) that did not change in round
+//! r − 1 is the very solve made when that input last changed, whose result is already kept or
+//! beaten: only the inputs that changed are solved from, and a point and model none of whose
+//! inputs changed is not re-solved at all (its state is carried over). The result is the same as
+//! re-solving from every input.
+//! When the rounds end, the best of each model is written to `points` and the seeds are dropped.
 //!
-//! Seeds are deterministic, so a seed recomputed after a crash equals the lost one. Each
-//! finished point is committed in its own transaction; a killed run loses only points in flight.
+//! A sweep's memory does not grow with its grid beyond a few bits per point: states are read
+//! from the store when a point or its neighbour needs them.
 
 use crate::grid::{Grid, GridPoint, ParamName};
 use crate::progress::Progress;
-use crate::store::{KeptStart, ModelOutcome, PointRecord, Store, StoreError, SweepDef};
+use crate::store::{
+    add_optimum, ModelOutcome, Optimum, PointRecord, SeedRecord, Store, StoreError, SweepDef,
+};
 use gait::{
-    AaslipStart, GaitError, GaitTargets, ModelParams, SolvedGait, Transcription, UtilityResult, UtilitySolver,
+    AaslipStart, GaitError, GaitSolver, GaitTargets, Guess, Model, ModelParams, SolvedGait, Transcription,
+    UtilitySolver, UtilityStart,
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
 
-/// Relative CoT difference above which the cold and neighbour starts are said to disagree.
-pub const DISAGREEMENT: f64 = 1e-4;
+/// Relative CoT improvement above which a round counts as having improved a point.
+pub const IMPROVEMENT: f64 = 1e-7;
+
+/// Default cap on the rounds after round 0.
+pub const MAX_ROUNDS: u32 = 10;
+
+/// Tolerances a round's candidates are polished to, tightest first: those of
+/// [`gait::UtilitySolver::compute`], so that CoTs of all rounds compare at the same accuracy.
+pub const POLISH_TOLS: [f64; 2] = [1e-10, 1e-9];
 
 /// Name of the multi-start strategy, recorded in every sweep definition.
-pub const STRATEGY: &str =
-    "cold-stage, then warm from nearest converged neighbour's cold stage; keep best (v1)";
+pub const STRATEGY: &str = "round 0 cold (utility solver), then rounds warm from every axis neighbour's \
+     and the other model's previous best, polished, best kept, until no point improves by more than 1e-7 (v2)";
 
 /// What can go wrong running a sweep.
 #[derive(Debug, thiserror::Error)]
@@ -58,6 +78,19 @@ pub enum SweepError {
     /// JSON (de)serialization of a stored result failed.
     #[error("stored result: {0}")]
     Json(#[from] serde_json::Error),
+    /// The run stopped early, as asked by [`RunOptions::stop_after`].
+    #[error("stopped after the requested number of point solves")]
+    Interrupted,
+}
+
+/// How to run a sweep (nothing here changes its results).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct RunOptions {
+    /// Keep the last round's seeds (optimizer points) when the sweep is complete, for later warm
+    /// starts; by default they are dropped.
+    pub keep_seeds: bool,
+    /// Stop with [`SweepError::Interrupted`] after this many point solves (to test resumption).
+    pub stop_after: Option<usize>,
 }
 
 /// A sweep as the user asks for it: a grid over fixed settings.
@@ -75,6 +108,8 @@ pub struct SweepSpec {
     pub transcription: Transcription,
     /// Solver settings.
     pub solver: nlp::Options,
+    /// Rounds after round 0 at most ([`MAX_ROUNDS`] by default; part of the sweep's identity).
+    pub max_rounds: u32,
 }
 
 /// Value of parameter `name` in `params` / `targets`.
@@ -127,6 +162,7 @@ impl SweepSpec {
             targets: GaitTargets::default(),
             transcription: Transcription::default(),
             solver: gait::default_solver_options(),
+            max_rounds: MAX_ROUNDS,
         }
     }
 
@@ -165,7 +201,7 @@ impl SweepSpec {
             grid: self.grid.clone(),
             fixed,
             settings,
-            strategy: STRATEGY.to_string(),
+            strategy: format!("{STRATEGY}; at most {} rounds", self.max_rounds),
         })
     }
 
@@ -201,183 +237,517 @@ pub struct RunSummary {
     pub computed: usize,
     /// Finished points where either model did not converge.
     pub failed: usize,
-    /// Finished points where the cold and neighbour starts disagreed.
-    pub disagreements: usize,
+    /// Rounds after round 0 the sweep ran.
+    pub rounds: u32,
+    /// The rounds stopped at the cap while the last one still improved some point.
+    pub round_cap_hit: bool,
+    /// Finished points where either model has more than one distinct optimum.
+    pub several_optima: usize,
     /// Wall-clock seconds of this run.
     pub seconds: f64,
 }
 
-/// A seed as stored: its JSON, or `null` if it would not read back as the same result.
-fn encode_seed(result: &UtilityResult) -> Result<String, serde_json::Error> {
-    let text = serde_json::to_string(result)?;
-    match serde_json::from_str::<UtilityResult>(&text) {
-        Ok(back) if &back == result => Ok(text),
-        _ => Ok("null".to_string()),
+/// One bit per grid point: what a run holds in memory about its points.
+struct Bits(Vec<u64>);
+
+impl Bits {
+    fn new(n: usize) -> Self {
+        Bits(vec![0; n.div_ceil(64)])
     }
-}
 
-/// A stored seed (`None` for `null`).
-fn decode_seed(text: &str) -> Result<Option<UtilityResult>, serde_json::Error> {
-    serde_json::from_str(text)
-}
-
-/// What is known of a point's seed (its cold-stage result) without holding it: seeds stay in
-/// the store and are read back when a point or its neighbour needs them, so a sweep's memory
-/// does not grow with its grid.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum SeedState {
-    /// Not stored faithfully (JSON has no NaN; a failed solve's record may hold some): it is
-    /// recomputed when needed — it is deterministic.
-    Missing,
-    /// Stored, not converged: no neighbour starts from it.
-    Stored,
-    /// Stored and converged: neighbours may start from it.
-    Usable,
-}
-
-impl SeedState {
-    fn of(result: Option<&UtilityResult>) -> Self {
-        match result {
-            None => SeedState::Missing,
-            Some(r) if r.is_optimal() => SeedState::Usable,
-            Some(_) => SeedState::Stored,
+    fn set(&mut self, i: usize) {
+        if let Some(w) = self.0.get_mut(i / 64) {
+            *w |= 1 << (i % 64);
         }
     }
+
+    fn get(&self, i: usize) -> bool {
+        self.0.get(i / 64).is_some_and(|w| w & (1 << (i % 64)) != 0)
+    }
+
+    fn count(&self) -> usize {
+        self.0.iter().map(|w| w.count_ones() as usize).sum()
+    }
 }
 
-/// Runs (or resumes) a sweep into `store` with `jobs` worker threads.
+/// Runs (or resumes) a sweep into `store` with `jobs` worker threads and default options.
 pub fn run(
     store: &mut Store,
     spec: &SweepSpec,
     jobs: usize,
     progress: &dyn Progress,
 ) -> Result<RunSummary, SweepError> {
+    run_with(store, spec, jobs, progress, &RunOptions::default())
+}
+
+/// Runs (or resumes) a sweep into `store` with `jobs` worker threads.
+pub fn run_with(
+    store: &mut Store,
+    spec: &SweepSpec,
+    jobs: usize,
+    progress: &dyn Progress,
+    options: &RunOptions,
+) -> Result<RunSummary, SweepError> {
     let clock = Instant::now();
     spec.validate()?;
     let def = spec.definition()?;
     let id = store.sweep_id(&def)?;
     let total = spec.grid.len();
-    let finished = store.finished_indices(id)?;
-    let already_done = finished.len();
-    let todo: Vec<usize> = (0..total).filter(|i| !finished.contains(i)).collect();
+    let already_done = store.finished_count(id)?;
     progress.note(&format!(
         "sweep {id} `{}`: {total} points, {already_done} already done, {} to do",
         spec.label,
-        todo.len()
+        total - already_done.min(total)
     ));
-    if todo.is_empty() {
+    if already_done < total {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(jobs.max(1))
+            .build()
+            .map_err(|e| SweepError::Threads {
+                jobs,
+                message: e.to_string(),
+            })?;
+        let solves = AtomicUsize::new(0);
+        let (last, cap_hit) = run_rounds(store, spec, id, &pool, progress, options, &solves)?;
+        // Recorded first: an interrupted finish resumes from the same last round.
+        store.set_rounds(id, last, cap_hit)?;
+        finish(store, spec, id, last, progress)?;
+        if options.keep_seeds {
+            store.drop_seeds_before(id, last)?;
+        }
+    }
+    if !options.keep_seeds && store.seed_count(id)? > 0 {
         store.clear_seeds(id)?;
-        return summarize(store, id, total, already_done, 0, clock);
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs.max(1))
-        .build()
-        .map_err(|e| SweepError::Threads {
-            jobs,
-            message: e.to_string(),
-        })?;
+    summarize(store, id, total, already_done, clock)
+}
 
-    // Stage 1: seeds. Note the stored ones; compute the missing ones.
-    let mut seeds = vec![SeedState::Missing; total];
-    let stored = store.seed_indices(id)?;
-    for &i in &stored {
-        if let Some(text) = store.seed(id, i)? {
-            seeds[i] = SeedState::of(decode_seed(&text)?.as_ref());
+/// Runs the rounds not yet complete; returns the last round and whether it was stopped by the cap.
+fn run_rounds(
+    store: &mut Store,
+    spec: &SweepSpec,
+    id: i64,
+    pool: &rayon::ThreadPool,
+    progress: &dyn Progress,
+    options: &RunOptions,
+    solves: &AtomicUsize,
+) -> Result<(u32, bool), SweepError> {
+    let total = spec.grid.len();
+    let complete = |store: &Store| -> Result<Option<crate::store::RoundCount>, SweepError> {
+        Ok(store.seed_rounds(id)?.into_iter().rfind(|c| c.points >= total))
+    };
+    let mut last = complete(store)?;
+    loop {
+        if let Some(c) = last {
+            // Round c.round + 1 reads only round c.round.
+            store.drop_seeds_before(id, c.round)?;
+            let converged = c.round >= 1 && c.improved == 0;
+            if converged || c.round >= spec.max_rounds {
+                return Ok((c.round, !converged));
+            }
+        }
+        let round = last.map_or(0, |c| c.round + 1);
+        run_round(store, spec, id, round, pool, progress, options, solves)?;
+        last = complete(store)?;
+        match last {
+            Some(c) if c.round == round => progress.note(&format!(
+                "round {round}: {} of {total} points improved",
+                c.improved
+            )),
+            _ => {
+                return Err(StoreError::BadRecord(format!(
+                    "sweep {id}: round {round} finished but is not complete in the store"
+                ))
+                .into())
+            }
         }
     }
-    let missing: Vec<usize> = (0..total).filter(|i| !stored.contains(i)).collect();
-    let shared = Mutex::new(&mut *store);
-    let point_of = |i: usize| spec.grid.point(i).ok_or(StoreError::NoSuchSweep(id));
-    // One solver per worker thread, reused for its points.
+}
+
+/// The rounds' store, shared by the worker threads.
+type Shared<'a> = Mutex<&'a mut Store>;
+
+fn lock<'a, 'b>(shared: &'b Shared<'a>) -> Result<std::sync::MutexGuard<'b, &'a mut Store>, SweepError> {
+    shared.lock().map_err(|_| poisoned())
+}
+
+/// Computes and stores every point of `round` not stored yet.
+#[allow(clippy::too_many_arguments)]
+fn run_round(
+    store: &mut Store,
+    spec: &SweepSpec,
+    id: i64,
+    round: u32,
+    pool: &rayon::ThreadPool,
+    progress: &dyn Progress,
+    options: &RunOptions,
+    solves: &AtomicUsize,
+) -> Result<(), SweepError> {
+    let total = spec.grid.len();
+    let mut done = Bits::new(total);
+    store.for_each_seed(id, round, |i, _| done.set(i))?;
+    // Which models' best changed in the previous round (round 0's are all new).
+    let mut changed = [Bits::new(total), Bits::new(total)];
+    if round > 0 {
+        store.for_each_seed(id, round - 1, |i, c| {
+            for (bits, c) in changed.iter_mut().zip(c) {
+                if c {
+                    bits.set(i);
+                }
+            }
+        })?;
+    }
+    let stage = if round == 0 {
+        "round 0 (cold starts)".to_string()
+    } else {
+        format!("round {round} (warm from neighbours and the other model)")
+    };
+    progress.begin(&stage, (total - done.count()) as u64);
+    let shared: Shared<'_> = Mutex::new(store);
+    let (done, changed) = (&done, &changed);
     let new_solver = || UtilitySolver::new(&spec.transcription, spec.solver.clone());
-    // Point `i`'s utility, cold or from `neighbour`, with errors that name the point.
-    let compute = |solver: &mut Result<UtilitySolver, GaitError>,
-                   i: usize,
-                   neighbour: Option<&UtilityResult>|
-     -> Result<UtilityResult, SweepError> {
-        let point = point_of(i)?;
-        let at = || describe_point(&point.values);
-        let solver = solver.as_mut().map_err(|e| SweepError::Gait {
-            at: at(),
-            source: e.clone(),
-        })?;
-        let (p, t) = spec.at(&point);
-        solver
-            .compute(&p, &t, neighbour)
-            .map_err(|source| SweepError::Gait { at: at(), source })
-    };
-    if !missing.is_empty() {
-        progress.begin("cold starts", missing.len() as u64);
-        let computed: Vec<(usize, SeedState)> = pool.install(|| {
-            missing
-                .par_iter()
-                .map_init(
-                    new_solver,
-                    |solver, &i| -> Result<(usize, SeedState), SweepError> {
-                        let result = compute(solver, i, None)?;
-                        let text = encode_seed(&result)?;
-                        shared.lock().map_err(|_| poisoned())?.put_seed(id, i, &text)?;
-                        progress.advance(1);
-                        Ok((i, SeedState::of((text != "null").then_some(&result))))
-                    },
-                )
-                .collect::<Result<Vec<_>, SweepError>>()
-        })?;
-        progress.end();
-        for (i, state) in computed {
-            seeds[i] = state;
-        }
-    }
-
-    // Stage 2: neighbour warm starts and the finished points.
-    progress.begin("neighbour starts", todo.len() as u64);
-    let seeds = &seeds;
-    // Exactly what a resumed run reads back: the stored seed.
-    let read_seed = |i: usize| -> Result<Option<UtilityResult>, SweepError> {
-        let text = shared.lock().map_err(|_| poisoned())?.seed(id, i)?;
-        Ok(match text {
-            Some(text) => decode_seed(&text)?,
-            None => None,
-        })
-    };
-    pool.install(|| {
-        todo.par_iter()
-            .try_for_each_init(new_solver, |solver, &i| -> Result<(), SweepError> {
-                let point = point_of(i)?;
-                // A seed that could not be stored is recomputed (identically).
-                let own = match seeds[i] {
-                    SeedState::Missing => None,
-                    _ => read_seed(i)?,
-                };
-                let own = match own {
-                    Some(s) => s,
-                    None => compute(solver, i, None)?,
-                };
-                let neighbour = spec
-                    .grid
-                    .neighbours_by_distance(i)
-                    .into_iter()
-                    .find(|&j| seeds[j] == SeedState::Usable);
-                let from = match neighbour {
-                    Some(j) => read_seed(j)?,
-                    None => None,
-                };
-                let warm = match &from {
-                    Some(n) => Some(compute(solver, i, Some(n))?),
-                    None => None,
-                };
-                let neighbour = neighbour.filter(|_| from.is_some());
-                let record = combine(&point, &own, warm.as_ref(), neighbour);
-                shared.lock().map_err(|_| poisoned())?.put_point(id, &record)?;
+    let result = pool.install(|| {
+        (0..total)
+            .into_par_iter()
+            .filter(|&i| !done.get(i))
+            .try_for_each_init(new_solver, |solver, i| -> Result<(), SweepError> {
+                if let Some(limit) = options.stop_after {
+                    if solves.fetch_add(1, Ordering::SeqCst) >= limit {
+                        return Err(SweepError::Interrupted);
+                    }
+                }
+                let point = spec.grid.point(i).ok_or(StoreError::NoSuchSweep(id))?;
+                let at = || describe_point(&point.values);
+                let solver = solver.as_mut().map_err(|e| SweepError::Gait {
+                    at: at(),
+                    source: e.clone(),
+                })?;
+                let record = if round == 0 {
+                    round_zero(spec, solver, &point)
+                } else {
+                    next_round(spec, id, round, solver, &point, changed, &shared)
+                }
+                .map_err(|e| match e {
+                    SweepError::Gait { source, .. } => SweepError::Gait { at: at(), source },
+                    other => other,
+                })?;
+                lock(&shared)?.put_seed(id, &record)?;
                 progress.advance(1);
                 Ok(())
             })
-    })?;
+    });
     progress.end();
-    if store.finished_indices(id)?.len() == total {
-        store.clear_seeds(id)?;
+    result
+}
+
+fn gait_err(source: GaitError) -> SweepError {
+    SweepError::Gait {
+        at: String::new(),
+        source,
     }
-    summarize(store, id, total, already_done, todo.len(), clock)
+}
+
+/// A model's outcome from its kept solve `g`, found by `start` in `round`.
+fn outcome_of(g: &SolvedGait, start: &str, round: u32, seconds: f64) -> ModelOutcome {
+    let optimal = g.converged_cot().is_some();
+    let mut optima = Vec::new();
+    if let Some(cot) = g.converged_cot() {
+        add_optimum(
+            &mut optima,
+            Optimum {
+                cot,
+                family: Some(g.family()),
+                start: start.to_string(),
+                round,
+            },
+        );
+    }
+    ModelOutcome {
+        status: g.status,
+        cot: g.cot.is_finite().then_some(g.cot),
+        iterations: g.iterations as u64,
+        seconds,
+        start: optimal.then(|| start.to_string()),
+        round: optimal.then_some(round),
+        family: optimal.then(|| g.family()),
+        optima,
+        solution: Some(g.clone()),
+    }
+}
+
+/// The start word of a round-0 solve: `cold:<guess>` for a cold guess, else the utility's word
+/// (`from-aslip`, `from-aaslip`).
+fn start_word(start: Option<UtilityStart>, guess: Option<Guess>) -> String {
+    match (guess, start) {
+        (Some(g), _) => format!("cold:{g}"),
+        (None, Some(s)) => s.as_str().to_string(),
+        (None, None) => "cold".to_string(),
+    }
+}
+
+/// Round 0 of a point: the utility solver's cold guesses and cross-model starts. Every converged,
+/// polished solve of a model is one of the optima it has seen.
+fn round_zero(
+    spec: &SweepSpec,
+    solver: &mut UtilitySolver,
+    point: &GridPoint,
+) -> Result<SeedRecord, SweepError> {
+    let (p, t) = spec.at(point);
+    let u = solver.compute(&p, &t, None).map_err(gait_err)?;
+    let aaslip_start = match u.aaslip_start {
+        AaslipStart::Cold => UtilityStart::Cold,
+        AaslipStart::FromAslip => UtilityStart::FromAslip,
+        AaslipStart::FromNeighbour => UtilityStart::FromNeighbour,
+    };
+    let model_outcome = |g: &SolvedGait, word: String| {
+        let attempts = u.all_attempts.iter().filter(|a| a.model == g.model);
+        let seconds = attempts.clone().map(|a| a.solve_seconds).sum::<f64>();
+        let mut o = outcome_of(g, &word, 0, if seconds > 0.0 { seconds } else { g.solve_seconds });
+        if o.is_optimal() {
+            for a in attempts.filter(|a| a.polished && a.status.is_optimal() && a.cot.is_finite()) {
+                add_optimum(
+                    &mut o.optima,
+                    Optimum {
+                        cot: a.cot,
+                        family: a.family,
+                        start: start_word(Some(a.start), a.guess),
+                        round: 0,
+                    },
+                );
+            }
+        }
+        o
+    };
+    Ok(SeedRecord {
+        index: point.index,
+        round: 0,
+        aslip: model_outcome(&u.aslip, start_word(u.aslip_start, u.aslip_guess)),
+        aaslip: model_outcome(&u.aaslip, start_word(Some(aaslip_start), u.aaslip_guess)),
+        improved: true,
+        changed: [true, true],
+    })
+}
+
+/// The neighbours of a point on every axis, lower before upper, with their start words.
+fn neighbours(spec: &SweepSpec, point: &GridPoint) -> Vec<(String, usize)> {
+    let mut out = Vec::new();
+    for (k, axis) in spec.grid.axes.iter().enumerate() {
+        let c = point.coords[k];
+        let mut coords = point.coords.clone();
+        for (side, to) in [
+            ("-", c.checked_sub(1)),
+            ("+", Some(c + 1).filter(|&n| n < axis.len())),
+        ] {
+            if let Some(to) = to {
+                coords[k] = to;
+                out.push((
+                    format!("neighbour:{}{side}", axis.name.column()),
+                    spec.grid.index_of(&coords),
+                ));
+            }
+        }
+    }
+    out
+}
+
+/// `g` polished to the tightest of [`POLISH_TOLS`] it reaches (`None` if none, or not converged).
+fn polish(solver: &mut GaitSolver, g: &SolvedGait) -> Result<Option<SolvedGait>, SweepError> {
+    for tol in POLISH_TOLS {
+        if let Some(q) = solver.polish(g, tol).map_err(gait_err)? {
+            return Ok(Some(q));
+        }
+    }
+    Ok(None)
+}
+
+/// The converged solution of a model's outcome, if any (what other solves may start from).
+fn seed_of(m: &ModelOutcome) -> Option<&SolvedGait> {
+    m.solution
+        .as_ref()
+        .filter(|g| m.is_optimal() && g.converged_cot().is_some())
+}
+
+/// Keeps the best of `prev` and `candidates` (in order; the previous best wins ties, so a point
+/// never gets worse and an unchanged input changes nothing). Returns the new outcome, whether the
+/// best was replaced, and whether it improved by more than [`IMPROVEMENT`].
+fn keep_best(
+    prev: &ModelOutcome,
+    candidates: Vec<(String, SolvedGait)>,
+    round: u32,
+    seconds: f64,
+) -> (ModelOutcome, bool, bool) {
+    let mut next = prev.clone();
+    next.seconds += seconds;
+    let mut best_cot = prev.converged_cot();
+    let mut replaced = false;
+    for (start, g) in candidates {
+        let Some(cot) = g.converged_cot() else {
+            continue;
+        };
+        add_optimum(
+            &mut next.optima,
+            Optimum {
+                cot,
+                family: Some(g.family()),
+                start: start.clone(),
+                round,
+            },
+        );
+        if best_cot.is_none_or(|b| cot < b) {
+            best_cot = Some(cot);
+            replaced = true;
+            let optima = std::mem::take(&mut next.optima);
+            next = ModelOutcome {
+                optima,
+                ..outcome_of(&g, &start, round, next.seconds)
+            };
+        }
+    }
+    let improved = match (prev.converged_cot(), next.converged_cot()) {
+        (None, Some(_)) => true,
+        (Some(a), Some(b)) => a - b > IMPROVEMENT * a.abs(),
+        _ => false,
+    };
+    (next, replaced, improved)
+}
+
+/// Round `round` ≥ 1 of a point, from round `round − 1`'s stored states.
+fn next_round(
+    spec: &SweepSpec,
+    id: i64,
+    round: u32,
+    solver: &mut UtilitySolver,
+    point: &GridPoint,
+    changed: &[Bits; 2],
+    shared: &Shared<'_>,
+) -> Result<SeedRecord, SweepError> {
+    let i = point.index;
+    let missing = |j: usize| {
+        SweepError::Store(StoreError::BadRecord(format!(
+            "sweep {id}: no state of point {j} after round {}",
+            round - 1
+        )))
+    };
+    let prev = lock(shared)?
+        .seed(id, round - 1, i, true)?
+        .ok_or_else(|| missing(i))?;
+    let near = neighbours(spec, point);
+    // Only the inputs whose best changed in the previous round give new candidates: a start from
+    // an unchanged input is the very solve made when it last changed, already kept or beaten.
+    let fresh_neighbour = |m: usize, j: usize| changed[m].get(j);
+    let fresh_other = |m: usize| changed[1 - m].get(i);
+    let redo = [0, 1].map(|m| fresh_other(m) || near.iter().any(|(_, j)| fresh_neighbour(m, *j)));
+    let mut next = SeedRecord {
+        index: i,
+        round,
+        aslip: prev.aslip.clone(),
+        aaslip: prev.aaslip.clone(),
+        improved: false,
+        changed: [false, false],
+    };
+    if !redo.iter().any(|r| *r) {
+        return Ok(next);
+    }
+    let mut from_neighbours = Vec::with_capacity(near.len());
+    for (word, j) in &near {
+        if (0..2).any(|m| fresh_neighbour(m, *j)) {
+            let s = lock(shared)?
+                .seed(id, round - 1, *j, true)?
+                .ok_or_else(|| missing(*j))?;
+            from_neighbours.push((word.clone(), *j, s));
+        }
+    }
+    let (p, t) = spec.at(point);
+    for (m, model) in [Model::Aslip, Model::Aaslip].into_iter().enumerate() {
+        if !redo[m] {
+            continue;
+        }
+        fn pick(s: &SeedRecord, m: usize) -> &ModelOutcome {
+            if m == 0 {
+                &s.aslip
+            } else {
+                &s.aaslip
+            }
+        }
+        let mut starts: Vec<(String, &SolvedGait)> = from_neighbours
+            .iter()
+            .filter(|(_, j, _)| fresh_neighbour(m, *j))
+            .filter_map(|(word, _, s)| seed_of(pick(s, m)).map(|g| (word.clone(), g)))
+            .collect();
+        let other = if m == 0 { &prev.aaslip } else { &prev.aslip };
+        if let Some(g) = seed_of(other).filter(|_| fresh_other(m)) {
+            let word = if model == Model::Aaslip {
+                "from-aslip"
+            } else {
+                "from-aaslip"
+            };
+            starts.push((word.to_string(), g));
+        }
+        let gs = if model == Model::Aslip {
+            solver.aslip_solver()
+        } else {
+            solver.aaslip_solver()
+        };
+        let mut candidates = Vec::with_capacity(starts.len());
+        let mut seconds = 0.0;
+        for (word, from) in starts {
+            let g = gs.solve_warm(&p, &t, from).map_err(gait_err)?;
+            match polish(gs, &g)? {
+                Some(q) => {
+                    seconds += q.solve_seconds;
+                    candidates.push((word, q));
+                }
+                None => seconds += g.solve_seconds,
+            }
+        }
+        let (outcome, replaced, improved) = keep_best(pick(&prev, m), candidates, round, seconds);
+        next.changed[m] = replaced;
+        next.improved |= improved;
+        if m == 0 {
+            next.aslip = outcome;
+        } else {
+            next.aaslip = outcome;
+        }
+    }
+    Ok(next)
+}
+
+/// Writes every point's best after round `last` to `points` (those not written yet).
+fn finish(
+    store: &mut Store,
+    spec: &SweepSpec,
+    id: i64,
+    last: u32,
+    progress: &dyn Progress,
+) -> Result<(), SweepError> {
+    let total = spec.grid.len();
+    let mut done = Bits::new(total);
+    store.for_each_finished(id, |i| done.set(i))?;
+    progress.begin("storing results", (total - done.count()) as u64);
+    for i in (0..total).filter(|&i| !done.get(i)) {
+        let point = spec.grid.point(i).ok_or(StoreError::NoSuchSweep(id))?;
+        let s = store.seed(id, last, i, true)?.ok_or_else(|| {
+            StoreError::BadRecord(format!("sweep {id}: no state of point {i} after round {last}"))
+        })?;
+        let strip = |mut m: ModelOutcome| {
+            if let Some(g) = m.solution.as_mut() {
+                g.raw = gait::RawPoint::default();
+            }
+            m
+        };
+        let (aslip, aaslip) = (strip(s.aslip), strip(s.aaslip));
+        let record = PointRecord {
+            index: i,
+            values: point.values,
+            utility_percent: gait::utility_percent(aslip.converged_cot(), aaslip.converged_cot()),
+            aslip,
+            aaslip,
+        };
+        store.put_point(id, &record)?;
+        progress.advance(1);
+    }
+    progress.end();
+    Ok(())
 }
 
 fn poisoned() -> SweepError {
@@ -389,116 +759,26 @@ fn summarize(
     id: i64,
     total: usize,
     already_done: usize,
-    computed: usize,
     clock: Instant,
 ) -> Result<RunSummary, SweepError> {
-    let points = store.points(id, false)?;
+    let (mut failed, mut several) = (0, 0);
+    store.for_each_point(id, false, |p| {
+        failed += usize::from(p.utility_percent.is_none());
+        several += usize::from(p.several_optima());
+        Ok(())
+    })?;
+    let info = store.sweep(id)?;
     Ok(RunSummary {
         sweep_id: id,
         total,
         already_done,
-        computed,
-        failed: points.iter().filter(|p| p.utility_percent.is_none()).count(),
-        disagreements: points.iter().filter(|p| p.disagree()).count(),
+        computed: info.finished - already_done.min(info.finished),
+        failed,
+        rounds: info.rounds.unwrap_or(0),
+        round_cap_hit: info.round_cap_hit,
+        several_optima: several,
         seconds: clock.elapsed().as_secs_f64(),
     })
-}
-
-/// The kept solution's record for the store: its trajectory, without the raw optimizer point.
-fn solution_json(g: &SolvedGait) -> Option<String> {
-    let mut light = g.clone();
-    light.raw = gait::RawPoint::default();
-    serde_json::to_string(&light).ok()
-}
-
-fn disagree(a: Option<f64>, b: Option<f64>) -> bool {
-    match (a, b) {
-        (Some(a), Some(b)) => (a - b).abs() > DISAGREEMENT * a.abs().min(b.abs()),
-        _ => false,
-    }
-}
-
-/// Of candidates in order of preference, the one [`gait::best_converged`] keeps.
-fn pick<'a>(candidates: &[(KeptStart, &'a SolvedGait)]) -> (KeptStart, &'a SolvedGait) {
-    candidates[gait::best_converged(candidates.iter().map(|&(_, g)| g)).unwrap_or(0)]
-}
-
-fn outcome(
-    kept: (KeptStart, &SolvedGait),
-    seconds: f64,
-    cot_cold: Option<f64>,
-    cot_neighbour: Option<f64>,
-) -> ModelOutcome {
-    let (start, g) = kept;
-    ModelOutcome {
-        status: g.status,
-        cot: g.cot.is_finite().then_some(g.cot),
-        iterations: g.iterations as u64,
-        seconds,
-        start: g.is_optimal().then_some(start),
-        cot_cold,
-        cot_neighbour,
-        disagree: disagree(cot_cold, cot_neighbour),
-        solution_json: solution_json(g),
-    }
-}
-
-fn aaslip_start(stage_is_neighbour: bool, s: AaslipStart) -> KeptStart {
-    match (stage_is_neighbour, s) {
-        (_, AaslipStart::Cold) => KeptStart::Cold,
-        (false, AaslipStart::FromAslip) => KeptStart::Aslip,
-        (true, AaslipStart::FromAslip) => KeptStart::NeighbourAslip,
-        (_, AaslipStart::FromNeighbour) => KeptStart::Neighbour,
-    }
-}
-
-fn aaslip_seconds(r: &UtilityResult) -> f64 {
-    r.attempts.iter().map(|a| a.solve_seconds).sum()
-}
-
-/// Merges the cold stage and the (optional) neighbour stage of one point.
-fn combine(
-    point: &GridPoint,
-    cold: &UtilityResult,
-    warm: Option<&UtilityResult>,
-    neighbour: Option<usize>,
-) -> PointRecord {
-    let mut aslip_c: Vec<(KeptStart, &SolvedGait)> = vec![(KeptStart::Cold, &cold.aslip)];
-    let mut aaslip_c: Vec<(KeptStart, &SolvedGait)> =
-        vec![(aaslip_start(false, cold.aaslip_start), &cold.aaslip)];
-    let (mut aslip_secs, mut aaslip_secs) = (cold.aslip.solve_seconds, aaslip_seconds(cold));
-    if let Some(w) = warm {
-        let s = if w.aslip.start == gait::Start::Warm {
-            KeptStart::Neighbour
-        } else {
-            KeptStart::Cold
-        };
-        aslip_c.push((s, &w.aslip));
-        aaslip_c.push((aaslip_start(true, w.aaslip_start), &w.aaslip));
-        aslip_secs += w.aslip.solve_seconds;
-        aaslip_secs += aaslip_seconds(w);
-    }
-    let aslip = outcome(
-        pick(&aslip_c),
-        aslip_secs,
-        cold.aslip.converged_cot(),
-        warm.and_then(|w| w.aslip.converged_cot()),
-    );
-    let aaslip = outcome(
-        pick(&aaslip_c),
-        aaslip_secs,
-        cold.aaslip.converged_cot(),
-        warm.and_then(|w| w.aaslip.converged_cot()),
-    );
-    let utility_percent = gait::utility_percent(aslip.converged_cot(), aaslip.converged_cot());
-    PointRecord {
-        index: point.index,
-        values: point.values.clone(),
-        aslip,
-        aaslip,
-        utility_percent,
-        neighbour: warm.and(neighbour),
-    }
 }
 
 #[cfg(test)]
@@ -506,13 +786,12 @@ mod tests {
     use super::*;
     use crate::grid::Axis;
     use crate::testutil::synthetic;
-    use gait::{Attempt, Model};
 
     fn grid(spec: &str) -> Grid {
         Grid::new(vec![spec.parse::<Axis>().unwrap()]).unwrap()
     }
 
-    fn gait_with(model: Model, cot: f64, optimal: bool, warm: bool) -> SolvedGait {
+    fn gait_with(model: Model, cot: f64, optimal: bool) -> SolvedGait {
         let mut g = synthetic(model);
         g.cot = cot;
         g.status = if optimal {
@@ -520,39 +799,8 @@ mod tests {
         } else {
             nlp::Status::IterationLimit
         };
-        g.start = if warm {
-            gait::Start::Warm
-        } else {
-            gait::Start::Cold
-        };
         g.solve_seconds = 0.5;
         g
-    }
-
-    fn result(aslip: SolvedGait, aaslip: SolvedGait, start: AaslipStart) -> UtilityResult {
-        let attempt = Attempt {
-            start,
-            status: aaslip.status,
-            cot: aaslip.cot,
-            iterations: aaslip.iterations,
-            solve_seconds: aaslip.solve_seconds,
-        };
-        let u = gait::utility_percent(aslip.converged_cot(), aaslip.converged_cot());
-        UtilityResult {
-            aslip,
-            aaslip,
-            utility_percent: u,
-            aaslip_start: start,
-            aaslip_cold_cot: None,
-            aaslip_warm_cot: None,
-            aaslip_neighbour_cot: None,
-            attempts: vec![attempt],
-            polish_tol: None,
-            aslip_start: None,
-            aslip_guess: None,
-            aaslip_guess: None,
-            all_attempts: Vec::new(),
-        }
     }
 
     #[test]
@@ -583,7 +831,13 @@ mod tests {
             other.definition().unwrap().canonical_json().unwrap(),
             def.canonical_json().unwrap()
         );
-        // Anything else does.
+        // Anything else does, the round cap included.
+        let mut capped = spec.clone();
+        capped.max_rounds = 3;
+        assert_ne!(
+            capped.definition().unwrap().canonical_json().unwrap(),
+            def.canonical_json().unwrap()
+        );
         other.transcription.knots = 20;
         assert_ne!(
             other.definition().unwrap().canonical_json().unwrap(),
@@ -611,102 +865,238 @@ mod tests {
     }
 
     #[test]
-    fn combine_keeps_the_better_start_and_flags_disagreement() {
-        let point = grid("alpha=0:1:0.5").point(1).unwrap();
-        let cold = result(
-            gait_with(Model::Aslip, 0.050, true, false),
-            gait_with(Model::Aaslip, 0.049, true, false),
-            AaslipStart::FromAslip,
+    fn neighbours_are_every_axis_both_sides_with_their_words() {
+        let g = Grid::new(vec![
+            "apex-height=0.9:1.0:0.05".parse::<Axis>().unwrap(),
+            "alpha=0:1:0.5".parse::<Axis>().unwrap(),
+        ])
+        .unwrap();
+        let spec = SweepSpec::new("t", g);
+        let middle = spec.grid.point(4).unwrap();
+        assert_eq!(middle.coords, [1, 1]);
+        let words: Vec<(String, usize)> = neighbours(&spec, &middle);
+        let expected = [
+            ("neighbour:apex_height-", 1),
+            ("neighbour:apex_height+", 7),
+            ("neighbour:alpha-", 3),
+            ("neighbour:alpha+", 5),
+        ];
+        assert_eq!(words, expected.map(|(w, j)| (w.to_string(), j)).to_vec());
+        let corner = spec.grid.point(0).unwrap();
+        let near: Vec<usize> = neighbours(&spec, &corner).into_iter().map(|(_, j)| j).collect();
+        assert_eq!(near, [3, 1]);
+    }
+
+    #[test]
+    fn bits_hold_one_bit_per_point() {
+        let mut b = Bits::new(130);
+        for i in [0, 63, 64, 129] {
+            b.set(i);
+        }
+        b.set(500);
+        assert!(b.get(0) && b.get(63) && b.get(64) && b.get(129));
+        assert!(!b.get(1) && !b.get(128) && !b.get(500));
+        assert_eq!(b.count(), 4);
+        assert_eq!(b.0.len(), 3);
+    }
+
+    fn prev(cot: Option<f64>) -> ModelOutcome {
+        match cot {
+            Some(c) => outcome_of(&gait_with(Model::Aslip, c, true), "cold", 0, 1.0),
+            None => outcome_of(&gait_with(Model::Aslip, 0.07, false), "cold", 0, 1.0),
+        }
+    }
+
+    fn cands(cots: &[(f64, bool)]) -> Vec<(String, SolvedGait)> {
+        cots.iter()
+            .enumerate()
+            .map(|(k, &(c, ok))| (format!("s{k}"), gait_with(Model::Aslip, c, ok)))
+            .collect()
+    }
+
+    #[test]
+    fn the_best_is_never_worse_than_the_previous_best_or_any_candidate() {
+        let (next, replaced, improved) = keep_best(
+            &prev(Some(0.05)),
+            cands(&[(0.06, true), (0.01, false), (0.045, true), (0.047, true)]),
+            2,
+            3.0,
         );
-        let warm = result(
-            gait_with(Model::Aslip, 0.048, true, true),
-            gait_with(Model::Aaslip, 0.0490000001, true, true),
-            AaslipStart::FromNeighbour,
-        );
-        let r = combine(&point, &cold, Some(&warm), Some(0));
-        assert_eq!(r.aslip.start, Some(KeptStart::Neighbour));
-        assert_eq!(r.aslip.cot, Some(0.048));
-        assert!(r.aslip.disagree, "0.050 vs 0.048 is beyond the threshold");
+        assert!(replaced && improved);
+        assert_eq!(next.cot, Some(0.045));
+        assert_eq!((next.start.as_deref(), next.round), (Some("s2"), Some(2)));
+        assert_eq!(next.seconds, 4.0);
+        let cots: Vec<f64> = next.optima.iter().map(|o| o.cot).collect();
         assert_eq!(
-            r.aaslip.start,
-            Some(KeptStart::Aslip),
-            "cold stage wins, ties within threshold do not flag"
+            cots,
+            [0.045, 0.047, 0.05, 0.06],
+            "every converged optimum seen, sorted"
         );
-        assert!(!r.aaslip.disagree);
-        assert_eq!(r.neighbour, Some(0));
-        assert!((r.utility_percent.unwrap() - 100.0 * (0.048 - 0.049) / 0.048).abs() < 1e-12);
-        assert_eq!(r.aslip.seconds, 1.0);
-        // The stored solution carries the trajectory but not the optimizer's raw point.
-        let g: SolvedGait = serde_json::from_str(r.aaslip.solution_json.as_deref().unwrap()).unwrap();
-        assert_eq!(g.knots.len(), 30);
-        assert!(g.raw.x.is_empty());
+        assert_eq!(next.runner_up(), Some(0.047));
+        // Worse or equal candidates keep the previous best, which is then unchanged.
+        let p = prev(Some(0.05));
+        let (next, replaced, improved) = keep_best(&p, cands(&[(0.05, true), (0.08, true)]), 1, 0.0);
+        assert!(!replaced && !improved);
+        assert_eq!(
+            (next.cot, next.start.as_deref(), next.round),
+            (Some(0.05), Some("cold"), Some(0))
+        );
+        assert_eq!(next.solution, p.solution);
+        // An improvement below the threshold replaces the best but does not count.
+        let (next, replaced, improved) = keep_best(&p, cands(&[(0.05 * (1.0 - 1e-9), true)]), 1, 0.0);
+        assert!(replaced && !improved);
+        assert!(next.cot < p.cot);
+        // A model that had not converged improves with its first optimum; none keeps the failure.
+        let failed = prev(None);
+        let (next, replaced, improved) = keep_best(&failed, cands(&[(0.06, true)]), 1, 0.0);
+        assert!(replaced && improved && next.is_optimal());
+        let (next, replaced, improved) = keep_best(&failed, cands(&[(0.01, false)]), 1, 0.0);
+        assert!(!replaced && !improved && !next.is_optimal());
+        assert_eq!(next.status, nlp::Status::IterationLimit);
     }
 
+    /// Adding a start (anywhere in the list) never makes the kept optimum worse.
     #[test]
-    fn combine_without_neighbour_or_convergence() {
-        let point = grid("alpha=0:1:0.5").point(0).unwrap();
-        let cold = result(
-            gait_with(Model::Aslip, 0.05, false, false),
-            gait_with(Model::Aaslip, 0.04, true, false),
-            AaslipStart::Cold,
-        );
-        let r = combine(&point, &cold, None, Some(3));
-        assert_eq!(r.neighbour, None);
-        assert_eq!(r.aslip.status, nlp::Status::IterationLimit);
-        assert_eq!(r.aslip.start, None);
-        assert_eq!(r.utility_percent, None);
-        assert_eq!(r.aaslip.start, Some(KeptStart::Cold));
-        assert_eq!(r.aaslip.cot_neighbour, None);
+    fn the_best_is_monotonic_under_added_starts() {
+        use proptest::prelude::*;
+        let mut runner = proptest::test_runner::TestRunner::deterministic();
+        let cot = prop_oneof![3 => (0.01f64..0.1).prop_map(Some), 1 => Just(None)];
+        let start = (0.01f64..0.1, any::<bool>());
+        runner
+            .run(
+                &(
+                    cot,
+                    proptest::collection::vec(start.clone(), 0..6),
+                    start,
+                    0usize..7,
+                ),
+                |(p, list, extra, at)| {
+                    let p = prev(p);
+                    let (fewer, _, _) = keep_best(&p, cands(&list), 1, 0.0);
+                    let mut more = list.clone();
+                    more.insert(at.min(list.len()), extra);
+                    let (with_extra, _, _) = keep_best(&p, cands(&more), 1, 0.0);
+                    if let Some(a) = fewer.converged_cot() {
+                        prop_assert!(with_extra.converged_cot().is_some_and(|b| b <= a));
+                    }
+                    prop_assert!(fewer.converged_cot().is_none() || with_extra.is_optimal());
+                    if let Some(c) = p.converged_cot() {
+                        prop_assert!(fewer.converged_cot().is_some_and(|b| b <= c));
+                    }
+                    for (_, g) in cands(&more) {
+                        if let Some(c) = g.converged_cot() {
+                            prop_assert!(with_extra.converged_cot().is_some_and(|b| b <= c));
+                        }
+                    }
+                    Ok(())
+                },
+            )
+            .unwrap();
     }
 
-    #[test]
-    fn seeds_with_nan_are_marked_for_recomputation() {
-        let ok = result(
-            gait_with(Model::Aslip, 0.05, true, false),
-            gait_with(Model::Aaslip, 0.04, true, false),
-            AaslipStart::Cold,
-        );
-        let text = encode_seed(&ok).unwrap();
-        assert_eq!(decode_seed(&text).unwrap().as_ref(), Some(&ok));
-        let mut bad = ok.clone();
-        bad.aslip.cot = f64::NAN;
-        assert_eq!(encode_seed(&bad).unwrap(), "null");
-    }
-
-    #[test]
-    fn run_resumes_and_does_not_depend_on_jobs() {
-        let spec = SweepSpec::new("t", grid("apex-height=0.95:1.0:0.05"));
-        let strip = |mut p: PointRecord| {
-            for m in [&mut p.aslip, &mut p.aaslip] {
-                m.seconds = 0.0;
-                m.solution_json = None;
+    /// A point without what differs from run to run (times).
+    fn strip(mut p: PointRecord) -> PointRecord {
+        for m in [&mut p.aslip, &mut p.aaslip] {
+            m.seconds = 0.0;
+            if let Some(g) = m.solution.as_mut() {
+                g.solve_seconds = 0.0;
+                let s = &mut g.solver_stats;
+                for t in [
+                    &mut s.eval_seconds,
+                    &mut s.assembly_seconds,
+                    &mut s.factor_seconds,
+                    &mut s.solve_seconds,
+                    &mut s.total_seconds,
+                ] {
+                    *t = 0.0;
+                }
             }
-            p
-        };
+        }
+        p
+    }
+
+    /// Compares point lists without printing them whole (they hold trajectories).
+    fn same(a: &[PointRecord], b: &[PointRecord], what: &str) {
+        assert_eq!(a.len(), b.len(), "{what}");
+        for (p, q) in a.iter().zip(b) {
+            assert!(
+                p == q,
+                "{what}: point {} differs:\n{:?}\n{:?}",
+                p.index,
+                (&p.aslip.cot, &p.aslip.start, &p.aaslip.cot, &p.aaslip.start),
+                (&q.aslip.cot, &q.aslip.start, &q.aaslip.cot, &q.aaslip.start)
+            );
+        }
+    }
+
+    #[test]
+    fn run_resumes_and_does_not_depend_on_jobs_or_interruption() {
+        let mut spec = SweepSpec::new("t", grid("apex-height=0.9:1.0:0.05"));
+        spec.transcription.knots = 10;
+        let silent = &crate::progress::Silent;
         let mut one = Store::in_memory().unwrap();
-        let s1 = run(&mut one, &spec, 1, &crate::progress::Silent).unwrap();
-        assert_eq!((s1.total, s1.computed, s1.already_done), (2, 2, 0));
-        let again = run(&mut one, &spec, 1, &crate::progress::Silent).unwrap();
-        assert_eq!((again.computed, again.already_done), (0, 2));
-        let mut two = Store::in_memory().unwrap();
-        run(&mut two, &spec, 2, &crate::progress::Silent).unwrap();
-        let a: Vec<PointRecord> = one
-            .points(s1.sweep_id, true)
-            .unwrap()
-            .into_iter()
-            .map(strip)
-            .collect();
-        let b: Vec<PointRecord> = two
-            .points(s1.sweep_id, true)
-            .unwrap()
-            .into_iter()
-            .map(strip)
-            .collect();
-        assert_eq!(a, b);
+        let s1 = run(&mut one, &spec, 1, silent).unwrap();
+        assert_eq!((s1.total, s1.computed, s1.already_done), (3, 3, 0));
+        assert!(s1.rounds >= 1 && !s1.round_cap_hit, "{s1:?}");
+        let again = run(&mut one, &spec, 1, silent).unwrap();
         assert_eq!(
-            one.seed_indices(s1.sweep_id).unwrap().len(),
-            0,
-            "seeds dropped when done"
+            (again.computed, again.already_done, again.rounds),
+            (0, 3, s1.rounds)
         );
+        assert_eq!(one.seed_count(s1.sweep_id).unwrap(), 0, "seeds dropped when done");
+        let expected: Vec<PointRecord> = one
+            .points(s1.sweep_id, true)
+            .unwrap()
+            .into_iter()
+            .map(strip)
+            .collect();
+        assert!(expected
+            .iter()
+            .all(|p| p.aslip.solution.as_ref().is_some_and(|g| g.raw.x.is_empty())));
+        let mut two = Store::in_memory().unwrap();
+        run(&mut two, &spec, 2, silent).unwrap();
+        let b: Vec<PointRecord> = two.points(1, true).unwrap().into_iter().map(strip).collect();
+        same(&expected, &b, "jobs 1 and 2");
+        // Stopped after k point solves, then resumed (with other jobs): the same results.
+        for (k, jobs) in [(1, 1), (3, 2), (5, 1)] {
+            let mut broken = Store::in_memory().unwrap();
+            let stop = RunOptions {
+                stop_after: Some(k),
+                ..RunOptions::default()
+            };
+            let err = run_with(&mut broken, &spec, jobs, silent, &stop).unwrap_err();
+            assert!(matches!(err, SweepError::Interrupted));
+            assert!(broken.seed_count(1).unwrap() >= k.min(3));
+            let s = run_with(&mut broken, &spec, 3 - jobs, silent, &RunOptions::default()).unwrap();
+            assert_eq!(s.rounds, s1.rounds);
+            let c: Vec<PointRecord> = broken.points(1, true).unwrap().into_iter().map(strip).collect();
+            same(&expected, &c, &format!("stopped after {k}"));
+        }
+        // Kept seeds: the last round's, one per point.
+        let mut kept = Store::in_memory().unwrap();
+        let keep = RunOptions {
+            keep_seeds: true,
+            ..RunOptions::default()
+        };
+        run_with(&mut kept, &spec, 1, silent, &keep).unwrap();
+        assert_eq!(kept.seed_count(1).unwrap(), 3);
+        assert_eq!(kept.seed_rounds(1).unwrap()[0].round, s1.rounds);
+        // Dropped by a later run that does not ask to keep them.
+        run(&mut kept, &spec, 1, silent).unwrap();
+        assert_eq!(kept.seed_count(1).unwrap(), 0);
+    }
+
+    #[test]
+    fn the_round_cap_is_reported_and_stored() {
+        let mut spec = SweepSpec::new("t", grid("apex-height=0.9:0.95:0.05"));
+        spec.transcription.knots = 10;
+        spec.max_rounds = 0;
+        let mut store = Store::in_memory().unwrap();
+        let s = run(&mut store, &spec, 1, &crate::progress::Silent).unwrap();
+        assert_eq!((s.rounds, s.round_cap_hit), (0, true), "round 0 always improves");
+        let info = store.sweep(s.sweep_id).unwrap();
+        assert_eq!((info.rounds, info.round_cap_hit), (Some(0), true));
+        let points = store.points(s.sweep_id, false).unwrap();
+        assert!(points.iter().all(|p| p.aslip.round == Some(0)));
     }
 }
