@@ -43,6 +43,10 @@ pub struct SweepArgs {
     /// A name for the sweep (part of its identity in the store).
     #[arg(long, default_value = "sweep", allow_hyphen_values = true)]
     pub label: String,
+    /// Keep the last round's warm-start seeds in the store when the sweep is complete (by default
+    /// they are dropped).
+    #[arg(long)]
+    pub keep_seeds: bool,
     /// The fixed settings; a varied parameter's flag is overridden by the grid.
     #[command(flatten)]
     pub gait: GaitArgs,
@@ -143,6 +147,7 @@ fn sweep_error(db: &Path, e: SweepError) -> CliError {
         }
         SweepError::Gait { source, .. } => gait_error(source),
         SweepError::Threads { .. } | SweepError::Json(_) => CliError::io(e.to_string()),
+        SweepError::Interrupted => CliError::failed(e.to_string()),
     }
 }
 
@@ -156,17 +161,34 @@ pub fn sweep(a: SweepArgs) -> Result<u8, CliError> {
     spec.validate().map_err(|e| sweep_error(&a.db, e))?;
     let mut store = Store::open(&a.db).map_err(|e| store_error(&a.db, e))?;
     let progress = study::progress::auto();
-    let s = study::sweep::run(&mut store, &spec, default_jobs(a.jobs), progress.as_ref())
-        .map_err(|e| sweep_error(&a.db, e))?;
+    let options = study::sweep::RunOptions {
+        keep_seeds: a.keep_seeds,
+        ..Default::default()
+    };
+    let s = study::sweep::run_with(
+        &mut store,
+        &spec,
+        default_jobs(a.jobs),
+        progress.as_ref(),
+        &options,
+    )
+    .map_err(|e| sweep_error(&a.db, e))?;
     print(&format!(
-        "sweep {} in {}: {} points ({} computed now, {} reused), {} failed, {} with disagreeing starts, {:.1} s\n",
+        "sweep {} in {}: {} points ({} computed now, {} reused), {} failed, {} with several local optima, \
+         {} rounds{}, {:.1} s\n",
         s.sweep_id,
         a.db.display(),
         s.total,
         s.computed,
         s.already_done,
         s.failed,
-        s.disagreements,
+        s.several_optima,
+        s.rounds,
+        if s.round_cap_hit {
+            " (stopped at the round cap, still improving)"
+        } else {
+            ""
+        },
         s.seconds
     ))?;
     Ok(EXIT_OK)

@@ -79,18 +79,16 @@ fn symbol(n: ParamName) -> &'static str {
     }
 }
 
-/// A kept solution of a point, if it converged and its record parses.
-pub fn solution(json: &Option<String>) -> Option<SolvedGait> {
-    let g: SolvedGait = serde_json::from_str(json.as_deref()?).ok()?;
-    (g.is_optimal() && !g.knots.is_empty()).then_some(g)
+/// A kept solution of a point, if it converged and has its trajectory.
+pub fn solution(g: &Option<SolvedGait>) -> Option<SolvedGait> {
+    g.as_ref()
+        .filter(|g| g.is_optimal() && !g.knots.is_empty())
+        .cloned()
 }
 
 /// The ASLIP and AASLIP solutions of a point, if both converged.
 pub fn solutions(p: &PointRecord) -> Option<(SolvedGait, SolvedGait)> {
-    Some((
-        solution(&p.aslip.solution_json)?,
-        solution(&p.aaslip.solution_json)?,
-    ))
+    Some((solution(&p.aslip.solution)?, solution(&p.aaslip.solution)?))
 }
 
 /// The gait cycle (Fig. 1) and stance trajectories (Fig. 3) of the single point of a 0-D sweep.
@@ -163,7 +161,7 @@ pub fn curve_figure(
             .iter()
             .map(|p| p.aaslip.cot.filter(|_| p.aaslip.is_optimal()))
             .collect(),
-        disagree: points.iter().filter(|p| p.disagree()).map(at).collect(),
+        disagree: points.iter().filter(|p| p.several_optima()).map(at).collect(),
         reference_levels: vec![5.0],
         refined,
         families,
@@ -204,20 +202,22 @@ pub fn family_series(optima: impl IntoIterator<Item = (f64, Model, Family, f64)>
     out
 }
 
-/// The best optimum of each model at each grid point of a 1-D sweep along its axis, with its
-/// family, as `(value, model, family, CoT)`.
+/// Every stored local optimum of each model at each grid point of a 1-D sweep along its axis,
+/// with its family, as `(value, model, family, CoT)` (optima of unknown family are left out).
 pub fn grid_optima(store: &Store, sweep: &SweepInfo) -> Result<Vec<(f64, Model, Family, f64)>, FigureError> {
     let Some(axis) = sweep.def.grid.axes.first() else {
         return Ok(Vec::new());
     };
     let mut out = Vec::new();
-    for p in store.points(sweep.id, true)? {
+    for p in store.points(sweep.id, false)? {
         let Some(&h) = axis.values.get(p.index) else {
             continue;
         };
         for (model, m) in [(Model::Aslip, &p.aslip), (Model::Aaslip, &p.aaslip)] {
-            if let Some(g) = solution(&m.solution_json) {
-                out.push((h, model, g.family(), g.cot));
+            for o in &m.optima {
+                if let Some(f) = o.family {
+                    out.push((h, model, f, o.cot));
+                }
             }
         }
     }
@@ -250,8 +250,8 @@ pub fn grid_lines(store: &Store, sweep: &SweepInfo) -> Result<Vec<LineFacts>, Fi
             above_levels: Vec::new(),
         })
         .collect();
-    let family = |m: &crate::store::ModelOutcome| solution(&m.solution_json).map(|g| g.family());
-    for p in store.points(sweep.id, true)? {
+    let family = |m: &crate::store::ModelOutcome| m.family.filter(|_| m.is_optimal());
+    for p in store.points(sweep.id, false)? {
         let (i, j) = (p.index / stride, p.index % stride);
         let (Some(&h), Some(line)) = (ax.values.get(i), lines.get_mut(j)) else {
             continue;

@@ -853,9 +853,8 @@ struct GridSolves {
 }
 
 /// A stored solution a solve can start from: converged, with its raw point.
-fn usable(json: Option<&str>) -> Option<SolvedGait> {
-    let g: SolvedGait = serde_json::from_str(json?).ok()?;
-    (g.is_optimal() && !g.raw.x.is_empty()).then_some(g)
+fn usable(g: Option<&SolvedGait>) -> Option<SolvedGait> {
+    g.filter(|g| g.is_optimal() && !g.raw.x.is_empty()).cloned()
 }
 
 /// Tolerances a candidate is polished to, tightest first (as the utility does).
@@ -1128,8 +1127,8 @@ pub fn refine(
                     let stored = points.iter().find(|p| p.index == index);
                     GridSolves {
                         h: axes[k].values[i],
-                        aslip: stored.and_then(|p| usable(p.aslip.solution_json.as_deref())),
-                        aaslip: stored.and_then(|p| usable(p.aaslip.solution_json.as_deref())),
+                        aslip: stored.and_then(|p| usable(p.aslip.solution.as_ref())),
+                        aaslip: stored.and_then(|p| usable(p.aaslip.solution.as_ref())),
                         utility: stored.and_then(|p| p.utility_percent),
                     }
                 })

@@ -466,7 +466,7 @@ fn build_report(
         };
         section.push(paragraph(format!(
             "Sweep {} (`{}`): {grid}; fixed {}. {} points ({} computed in this run, {} reused), {} failed, \
-             {} with disagreeing starts.",
+             {} with several local optima; {} rounds{}.",
             info.id,
             info.def.label,
             figures::caption_settings(info),
@@ -474,7 +474,13 @@ fn build_report(
             run.computed,
             run.already_done,
             run.failed,
-            run.disagreements,
+            run.several_optima,
+            run.rounds,
+            if run.round_cap_hit {
+                " (stopped at the round cap)"
+            } else {
+                ""
+            },
         )));
         section.blocks.extend(match p.role {
             Role::Nominal => nominal_section(cx.store, info, &mut claims)?,
@@ -542,15 +548,18 @@ fn build_report(
     let located = cx.lines.iter().flatten().any(|l| l.located);
     intro.push(paragraph(format!(
         "Each point solves the ASLIP and the AASLIP from cold guesses (the AASLIP also from the ASLIP optimum), \
-         then again warm-started from the nearest converged neighbouring point, and keeps the better optimum per \
-         model. A point *disagrees* when both stages converged to CoTs differing by more than {} (relative): a \
-         sign of several local optima. {} Verdict rules: peak “near 0.95” means within {PEAK_TOLERANCE}; a band is \
-         “narrow” if narrower than {NARROW} in apex height; a trend is a Spearman rank correlation of at least \
-         ±0.5 over the rows' peaks; the band of a line is where U > {SIGNIFICANT} % (its ends half-way between \
-         the evaluated points on either side of 5 %: the located crossings where refined); “far from the peak” means farther than {FAR} in apex height; the band is “the transition from grounded to \
-         aerial running” if each of its stretches holds a change of a model's best family between grounded and aerial. A gait is *grounded* if its \
-         flight time is below {:e} √(l0/g), else *aerial*.",
-        sweep::DISAGREEMENT,
+         then, in rounds, warm-started from the best of every converged neighbour on every axis and from the \
+         other model at the same point, keeping the best optimum per model, until a round improves no point by \
+         more than {} (relative). Optima whose CoTs differ by more than {} (relative) are counted as distinct \
+         local optima. {} Verdict rules: peak “near 0.95” means within {PEAK_TOLERANCE}; a band is “narrow” if \
+         narrower than {NARROW} in apex height; a trend is a Spearman rank correlation of at least ±0.5 over the \
+         rows' peaks; the band of a line is where U > {SIGNIFICANT} % (its ends half-way between the evaluated \
+         points on either side of 5 %: the located crossings where refined); “far from the peak” means farther \
+         than {FAR} in apex height; the band is “the transition from grounded to aerial running” if each of its \
+         stretches holds a change of a model's best family between grounded and aerial. A gait is *grounded* if \
+         its flight time is below {:e} √(l0/g), else *aerial*.",
+        sweep::IMPROVEMENT,
+        crate::store::DISTINCT_OPTIMA,
         if located {
             "Along every line of apex height the peak of U, its 1 % and 5 % crossings and each model's family \
              changes are then *located* by refinement to 1e-4 in apex height; the report's values are those."
@@ -567,38 +576,37 @@ fn build_report(
         claimed.push(Block::List(figure_problems.to_vec()));
     }
     let mut failures = Section::new("Failures and disagreements");
-    let mut table = Table::new([
-        "Sweep",
-        "Points",
-        "Failed",
-        "Disagreeing starts",
-        "Negative utility",
-    ]);
+    let mut table = Table::new(["Sweep", "Points", "Failed", "Several optima", "Negative utility"]);
     for (info, run) in cx.infos.iter().zip(cx.runs) {
         let neg = negative.iter().filter(|(l, _)| *l == info.def.label).count();
         table.row([
             info.def.label.clone(),
             run.total.to_string(),
             run.failed.to_string(),
-            run.disagreements.to_string(),
+            run.several_optima.to_string(),
             neg.to_string(),
         ]);
     }
     failures.push(table);
     let listed: Vec<String> = all_points
         .iter()
-        .filter(|(_, p)| p.utility_percent.is_none() || p.disagree())
+        .filter(|(_, p)| p.utility_percent.is_none() || p.several_optima())
         .take(40)
         .map(|(label, p)| {
             let what = if p.utility_percent.is_none() {
                 format!("failed (ASLIP {}, AASLIP {})", p.aslip.status, p.aaslip.status)
             } else {
+                let optima = |m: &crate::store::ModelOutcome| {
+                    m.optima
+                        .iter()
+                        .map(|o| num(Some(o.cot)))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                };
                 format!(
-                    "disagree: ASLIP cold {} / neighbour {}, AASLIP cold {} / neighbour {}",
-                    num(p.aslip.cot_cold),
-                    num(p.aslip.cot_neighbour),
-                    num(p.aaslip.cot_cold),
-                    num(p.aaslip.cot_neighbour)
+                    "several optima: ASLIP {}; AASLIP {}",
+                    optima(&p.aslip),
+                    optima(&p.aaslip)
                 )
             };
             format!("{label}, {}: {what}", sweep::describe_point(&p.values))
@@ -874,6 +882,7 @@ fn apex_section(
         "CoT ASLIP",
         "CoT AASLIP",
         "families (ASLIP / AASLIP)",
+        "local optima (ASLIP/AASLIP)",
         "",
     ]);
     for p in &line.points {
@@ -884,11 +893,10 @@ fn apex_section(
             num(p.cot_aslip),
             num(p.cot_aaslip),
             format!("{} / {}", family_text(p.aslip), family_text(p.aaslip)),
-            match grid {
-                None => "refined".to_string(),
-                Some(g) if g.disagree() => "starts disagree".to_string(),
-                Some(_) => String::new(),
-            },
+            grid.map_or("–".into(), |g| {
+                format!("{}/{}", g.aslip.optima.len(), g.aaslip.optima.len())
+            }),
+            if grid.is_none() { "refined" } else { "" }.to_string(),
         ]);
     }
     blocks.push(table.into());
@@ -1415,16 +1423,20 @@ fn capitalise(s: &str) -> String {
 fn optima_section(cx: &Context<'_>) -> Section {
     let mut section = Section::new("Local optima");
     section.push(paragraph(format!(
-        "A point has several distinct local optima when its starts converged to CoTs differing by more than {} \
-         (relative); the kept one is the lowest. Counted per sweep and model:",
-        sweep::DISAGREEMENT
+        "Every start of every round that converged is kept as a local optimum of its point and model when its CoT \
+         differs from the others' by more than {} (relative); the kept optimum is the lowest, the runner-up the \
+         next. Counted per sweep and model, with how many of those points have optima of both families and the \
+         span of apex heights where they lie:",
+        crate::store::DISTINCT_OPTIMA
     )));
     let mut table = Table::new([
         "Sweep",
         "Model",
         "Points",
         "With several optima",
-        "Where (first 5)",
+        "Of both families",
+        "Apex heights",
+        "First 3 (best / runner-up)",
     ]);
     for info in cx.infos {
         let points = match cx.store.points(info.id, false) {
@@ -1435,23 +1447,58 @@ fn optima_section(cx: &Context<'_>) -> Section {
             }
         };
         for (model, name) in [(Model::Aslip, "ASLIP"), (Model::Aaslip, "AASLIP")] {
-            let several: Vec<&PointRecord> = points
+            let outcome = |p: &PointRecord| match model {
+                Model::Aslip => p.aslip.clone(),
+                Model::Aaslip => p.aaslip.clone(),
+            };
+            let several: Vec<(&PointRecord, crate::store::ModelOutcome)> = points
                 .iter()
-                .filter(|p| match model {
-                    Model::Aslip => p.aslip.disagree,
-                    Model::Aaslip => p.aaslip.disagree,
-                })
+                .map(|p| (p, outcome(p)))
+                .filter(|(_, m)| m.optima.len() > 1)
                 .collect();
+            let both = several
+                .iter()
+                .filter(|(_, m)| {
+                    Family::ALL
+                        .iter()
+                        .all(|f| m.optima.iter().any(|o| o.family == Some(*f)))
+                })
+                .count();
+            let heights: Vec<f64> = several
+                .iter()
+                .filter_map(|(p, _)| info.def.value_at(crate::grid::ParamName::ApexHeight, &p.values))
+                .collect();
+            let span = match (
+                heights.iter().copied().reduce(f64::min),
+                heights.iter().copied().reduce(f64::max),
+            ) {
+                (Some(lo), Some(hi)) => format!("{lo}–{hi}"),
+                _ => "–".into(),
+            };
+            let fam = |f: Option<Family>| f.map_or("?", Family::as_str);
             let listed: Vec<String> = several
                 .iter()
-                .take(5)
-                .map(|p| sweep::describe_point(&p.values))
+                .take(3)
+                .map(|(p, m)| {
+                    let best = &m.optima[0];
+                    let next = &m.optima[1];
+                    format!(
+                        "{}: {:.6} ({}) / {:.6} ({})",
+                        sweep::describe_point(&p.values),
+                        best.cot,
+                        fam(best.family),
+                        next.cot,
+                        fam(next.family)
+                    )
+                })
                 .collect();
             table.row([
                 info.def.label.clone(),
                 name.to_string(),
                 points.len().to_string(),
                 several.len().to_string(),
+                both.to_string(),
+                span,
                 if listed.is_empty() {
                     "–".into()
                 } else {
@@ -1637,6 +1684,8 @@ mod tests {
             def: spec.definition().unwrap(),
             created: String::new(),
             finished: 0,
+            rounds: None,
+            round_cap_hit: false,
         };
         let change = FamilyStep {
             model: Model::Aslip,
