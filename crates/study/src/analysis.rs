@@ -447,7 +447,18 @@ pub fn explain_peak_steps(lines: &[LineFacts], name: &str, threshold: f64, toler
             change,
             explanation: (!why.is_empty()).then(|| why.join("; ")),
             note: if why.is_empty() {
-                explanation_note(a, b, name, tolerance)
+                explanation_note(a, b, name, tolerance).or_else(|| {
+                    // Same families at both peaks, neither on a change: a continuous change.
+                    (a.peak_families == b.peak_families && a.peak_families.0.is_some() && a.peak_families.1.is_some())
+                        .then(|| {
+                            format!(
+                                "both peaks have the same families (ASLIP {}, AASLIP {}) and neither sits on a family \
+                                 change: the peak changes continuously with {name}",
+                                a.peak_families.0.map_or("?", Family::as_str),
+                                a.peak_families.1.map_or("?", Family::as_str)
+                            )
+                        })
+                })
             } else {
                 None
             },
@@ -632,6 +643,14 @@ mod tests {
             "{e}"
         );
         assert_eq!(steps[3].explanation, None);
+        assert!(
+            steps[3]
+                .note
+                .as_deref()
+                .is_some_and(|n| n.contains("same families (ASLIP aerial, AASLIP grounded)")),
+            "{:?}",
+            steps[3].note
+        );
         assert!((steps[3].change - 2.0).abs() < 1e-12 && steps[3].from == 0.3 && steps[3].to == 0.4);
     }
 
