@@ -48,7 +48,7 @@ pub use params::{GaitSpec, GaitTargets, Method, Model, ModelParams, Objective, T
 pub use program::GaitProblem;
 pub use record::{Family, KnotRecord, RawPoint, SolvedGait, Start, GROUNDED_FLIGHT_TIME};
 pub use sensitivity::{sensitivities, Sensitivities};
-pub use solver::{default_coarse_knots, default_solver_options, GaitSolver};
+pub use solver::{default_coarse_knots, default_solver_options, GaitSolver, EXTRA_START_MAX_ITER};
 pub use utility::{
     ankle_utility, best_converged, utility_percent, AaslipStart, Attempt, ModelAttempt, UtilityResult,
     UtilitySolver, UtilityStart,

@@ -211,6 +211,8 @@ struct Run<'a> {
     guess: Guess,
     options: &'a nlp::Options,
     budget: Limits,
+    /// At most this many iterations per solve of the run ([`GaitSolver::set_iteration_cap`]).
+    stage_cap: Option<usize>,
     spent: Spent,
 }
 
@@ -224,7 +226,11 @@ impl Run<'_> {
             } else {
                 b.tol
             },
-            max_iter: b.max_iter.saturating_sub(self.spent.iterations).min(cap),
+            max_iter: b
+                .max_iter
+                .saturating_sub(self.spent.iterations)
+                .min(cap)
+                .min(self.stage_cap.unwrap_or(usize::MAX)),
             max_wall_time: (b.max_wall_time - self.spent.seconds).max(0.0),
         }
     }
@@ -289,7 +295,17 @@ pub struct GaitSolver {
     /// This solver's own program: the last stage of a cold solve, and the program of warm
     /// solves.
     own: Stage,
+    /// A cap on the iterations of each solve, below the options' `max_iter` (see
+    /// [`GaitSolver::set_iteration_cap`]).
+    cap: Option<usize>,
 }
+
+/// Iterations an *extra* start of a multi-start search may take ([`GaitSolver::set_iteration_cap`]):
+/// the utility's non-standard cold guesses and cross-model starts, a sweep's and a refinement's
+/// warm starts. Converging starts take 2–60 iterations over the paper's range; a start that has
+/// not converged by this cap is abandoned (reported `iteration_limit`) rather than pursued for
+/// hundreds of iterations to an `infeasible` verdict, as a grounded guess above the band is.
+pub const EXTRA_START_MAX_ITER: usize = 100;
 
 impl GaitSolver {
     /// A solver for `model` under `transcription` with solver settings `options`.
@@ -316,7 +332,12 @@ impl GaitSolver {
         } else {
             Vec::new()
         };
-        let mut me = Self { options, before, own };
+        let mut me = Self {
+            options,
+            before,
+            own,
+            cap: None,
+        };
         me.set_continuation(default_coarse_knots(transcription.knots))?;
         Ok(me)
     }
@@ -409,6 +430,27 @@ impl GaitSolver {
         &self.own.problem.lay.transcription
     }
 
+    /// Caps the iterations of every following solve (a warm solve, and each stage of a cold one;
+    /// not the polish, which has its own) at `cap`, below the options' `max_iter`; `None` lifts
+    /// the cap.
+    pub fn set_iteration_cap(&mut self, cap: Option<usize>) {
+        self.cap = cap;
+    }
+
+    /// The iteration cap set by [`GaitSolver::set_iteration_cap`].
+    pub fn iteration_cap(&self) -> Option<usize> {
+        self.cap
+    }
+
+    /// The options' limits with the iteration cap applied.
+    fn capped_limits(&self) -> Limits {
+        let mut limits = Limits::of(&self.options);
+        if let Some(cap) = self.cap {
+            limits.max_iter = limits.max_iter.min(cap);
+        }
+        limits
+    }
+
     /// The solver settings.
     pub fn options(&self) -> &nlp::Options {
         &self.options
@@ -457,6 +499,7 @@ impl GaitSolver {
             guess,
             options: &self.options,
             budget: Limits::of(&self.options),
+            stage_cap: self.cap,
             spent: Spent::default(),
         };
         let mut previous = None;
@@ -479,7 +522,7 @@ impl GaitSolver {
     ) -> Result<SolvedGait, GaitError> {
         params.validate()?;
         targets.validate()?;
-        let limits = Limits::of(&self.options);
+        let limits = self.capped_limits();
         self.own
             .attempt(params, targets, Origin::Warm(from), &self.options, &limits)
     }

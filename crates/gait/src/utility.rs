@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::{
     Family, GaitError, GaitSolver, GaitTargets, Guess, Model, ModelParams, SolvedGait, Transcription,
+    EXTRA_START_MAX_ITER,
 };
 
 /// Where an AASLIP solve started.
@@ -224,31 +225,62 @@ impl UtilitySolver {
         params.validate()?;
         targets.validate()?;
         let guesses = Guess::distinct(params, targets);
+        // Every start but the standard guess is an extra one, with a smaller budget.
+        let caps = (self.aslip.iteration_cap(), self.aaslip.iteration_cap());
+        let result = self.compute_starts(params, targets, neighbour, &guesses);
+        self.aslip.set_iteration_cap(caps.0);
+        self.aaslip.set_iteration_cap(caps.1);
+        result
+    }
+
+    /// Sets the iteration cap of both solvers to that of a start from `guess` (`None` for a
+    /// warm start): the standard guess keeps the options' budget, every other start
+    /// [`EXTRA_START_MAX_ITER`].
+    fn cap_for(&mut self, guess: Option<Guess>) {
+        let cap = (guess != Some(Guess::Standard)).then_some(EXTRA_START_MAX_ITER);
+        self.aslip.set_iteration_cap(cap);
+        self.aaslip.set_iteration_cap(cap);
+    }
+
+    fn compute_starts(
+        &mut self,
+        params: &ModelParams,
+        targets: &GaitTargets,
+        neighbour: Option<&UtilityResult>,
+        guesses: &[Guess],
+    ) -> Result<UtilityResult, GaitError> {
         let mut aslip: Vec<Candidate> = Vec::new();
         if let Some(n) = neighbour {
+            self.cap_for(None);
             let g = self.aslip.solve_warm(params, targets, &n.aslip)?;
             aslip.push(Candidate::neighbour(g));
         }
-        for &guess in &guesses {
+        for &guess in guesses {
+            self.cap_for(Some(guess));
             let g = self.aslip.solve_from_guess(params, targets, guess)?;
             aslip.push(Candidate::new(UtilityStart::Cold, Some(guess), g));
         }
 
         let mut aaslip: Vec<Candidate> = Vec::new();
         if let Some(n) = neighbour {
+            self.cap_for(None);
             let g = self.aaslip.solve_warm(params, targets, &n.aaslip)?;
             aaslip.push(Candidate::neighbour(g));
         }
-        for &guess in &guesses {
+        for &guess in guesses {
+            self.cap_for(Some(guess));
             let g = self.aaslip.solve_from_guess(params, targets, guess)?;
             aaslip.push(Candidate::new(UtilityStart::Cold, Some(guess), g));
         }
+        // The formulation's own start, the AASLIP from the ASLIP optimum, keeps the full budget.
+        self.cap_for(Some(Guess::Standard));
         for from in cross_starts(&aslip) {
             let g = self.aaslip.solve_warm(params, targets, &aslip[from].gait)?;
             let mut c = Candidate::new(UtilityStart::FromAslip, None, g);
             c.from_neighbour = aslip[from].from_neighbour;
             aaslip.push(c);
         }
+        self.cap_for(None);
         for from in cross_starts(&aaslip) {
             let g = self.aslip.solve_warm(params, targets, &aaslip[from].gait)?;
             let mut c = Candidate::new(UtilityStart::FromAaslip, None, g);

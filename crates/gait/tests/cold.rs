@@ -5,7 +5,7 @@
 mod common;
 
 use common::{solver, targets};
-use gait::{Model, ModelParams, Transcription};
+use gait::{GaitTargets, Model, ModelParams, Transcription};
 
 /// Cold solves converge over the paper's ranges (apex height 0.6–1.2, velocity 0.6–1.6, α 0–1,
 /// damping 0.1–0.8), except where no gait exists within the force bound (apex height 1.2 at the
@@ -84,4 +84,27 @@ fn reused_solvers_match_fresh_ones_bit_for_bit() {
             assert_eq!(a.iterations, b.iterations, "{model} N {knots} h {h}");
         }
     }
+}
+
+/// An iteration cap bounds every solve until it is lifted, without touching the options.
+#[test]
+fn an_iteration_cap_bounds_each_solve() {
+    let tr = Transcription::default();
+    let (p, t) = (ModelParams::default(), GaitTargets::default());
+    let mut s = solver(Model::Aslip, &tr);
+    let full = s.solve(&p, &t).unwrap();
+    assert!(full.is_optimal() && full.iterations > 5, "{}", full.iterations);
+    s.set_iteration_cap(Some(5));
+    assert_eq!(s.iteration_cap(), Some(5));
+    let capped = s.solve(&p, &t).unwrap();
+    assert_eq!(capped.status, nlp::Status::IterationLimit);
+    assert!(capped.iterations <= 5);
+    let far = GaitTargets {
+        apex_height: 1.1,
+        ..t
+    };
+    let warm = s.solve_warm(&p, &far, &full).unwrap();
+    assert!(warm.iterations <= 5);
+    s.set_iteration_cap(None);
+    assert_eq!(s.solve(&p, &t).unwrap().cot, full.cot);
 }

@@ -56,13 +56,22 @@ fn mesh_continuation_reaches_the_direct_optimum() {
     let g = s.solve(&ModelParams::default(), &GaitTargets::default()).unwrap();
     assert!(g.is_optimal(), "{}", g.status);
     assert_eq!(g.continued_from, Some(32));
-    // The utility's polished gaits keep the record of it (the ASLIP has only the cold start).
+    // A polished gait keeps the record of it, and so does the utility's kept cold solve.
+    let mut c = solver(Model::Aslip, &tr);
+    let g = c.solve(&ModelParams::default(), &GaitTargets::default()).unwrap();
+    let q = c.polish(&g, 1e-10).unwrap().unwrap();
+    assert!(q.polished);
+    assert_eq!(q.continued_from, Some(32));
     let mut u = UtilitySolver::new(&tr, gait::default_solver_options()).unwrap();
     let r = u
         .compute(&ModelParams::default(), &GaitTargets::default(), None)
         .unwrap();
-    assert!(r.aslip.polished);
-    assert_eq!(r.aslip.continued_from, Some(32));
+    for kept in [&r.aslip, &r.aaslip] {
+        assert!(kept.polished);
+        if kept.start == gait::Start::Cold {
+            assert_eq!(kept.continued_from, Some(32));
+        }
+    }
 }
 
 /// The iteration limit bounds all the stages of a cold solve together.

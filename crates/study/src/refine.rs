@@ -881,8 +881,11 @@ fn warm(
     t: &GaitTargets,
     from: Option<&SolvedGait>,
 ) -> Option<SolvedGait> {
-    let g = solver.solve_warm(p, t, from?).ok()?;
-    Some(polished(solver, g))
+    let from = from?;
+    solver.set_iteration_cap(Some(gait::EXTRA_START_MAX_ITER));
+    let g = solver.solve_warm(p, t, from);
+    solver.set_iteration_cap(None);
+    Some(polished(solver, g.ok()?))
 }
 
 /// The best of `candidates` (in order of preference, never empty: the cold solve is always

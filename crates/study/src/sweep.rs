@@ -39,6 +39,10 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
 
+/// Relative margin above a point's best beyond which a round's candidate is not polished: it
+/// cannot become the best (a polish changes a CoT by about 1e-7, relative).
+pub const UNPOLISHED_MARGIN: f64 = 1e-5;
+
 /// Relative CoT improvement above which a round counts as having improved a point.
 pub const IMPROVEMENT: f64 = 1e-7;
 
@@ -635,7 +639,9 @@ fn next_round(
     // Only the inputs whose best changed in the previous round give new candidates: a start from
     // an unchanged input is the very solve made when it last changed, already kept or beaten.
     let fresh_neighbour = |m: usize, j: usize| changed[m].get(j);
-    let fresh_other = |m: usize| changed[1 - m].get(i);
+    // Round 0's utility already started each model from the other's best, so the other model is
+    // an input from round 2 on.
+    let fresh_other = |m: usize| round > 1 && changed[1 - m].get(i);
     let redo = [0, 1].map(|m| fresh_other(m) || near.iter().any(|(_, j)| fresh_neighbour(m, *j)));
     let mut next = SeedRecord {
         index: i,
@@ -690,8 +696,20 @@ fn next_round(
         };
         let mut candidates = Vec::with_capacity(starts.len());
         let mut seconds = 0.0;
+        // Every start of a round is an extra one (the cold starts of round 0 are kept).
+        gs.set_iteration_cap(Some(gait::EXTRA_START_MAX_ITER));
+        let best = pick(&prev, m).converged_cot();
         for (word, from) in starts {
             let g = gs.solve_warm(&p, &t, from).map_err(gait_err)?;
+            // A polish moves a CoT by about 1e-7 (relative): one this far above the best
+            // cannot win, and is kept as an optimum seen at the solver's own accuracy.
+            if let (Some(c), Some(b)) = (g.converged_cot(), best) {
+                if c > b * (1.0 + UNPOLISHED_MARGIN) {
+                    seconds += g.solve_seconds;
+                    candidates.push((word, g));
+                    continue;
+                }
+            }
             match polish(gs, &g)? {
                 Some(q) => {
                     seconds += q.solve_seconds;
@@ -700,6 +718,7 @@ fn next_round(
                 None => seconds += g.solve_seconds,
             }
         }
+        gs.set_iteration_cap(None);
         let (outcome, replaced, improved) = keep_best(pick(&prev, m), candidates, round, seconds);
         next.changed[m] = replaced;
         next.improved |= improved;
