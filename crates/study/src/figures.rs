@@ -1,14 +1,23 @@
 //! Figures of stored sweeps: a 0-D sweep (one gait) gives the gait cycle and its stance
 //! trajectories, a 1-D sweep the utility curve, a 2-D sweep the utility map.
 
+use crate::analysis::{FamilyStep, LineFacts, LinePoint, SameFamilyJump};
 use crate::grid::ParamName;
-use crate::plot::{save_checked, ContourMap, GaitCycle, PlotError, StanceTrajectories, UtilityCurve};
+use crate::plot::{
+    save_checked, ContourMap, Edge, FamilyCot, GaitCycle, PlotError, RidgeFigure, RidgePanel, RidgeRow,
+    StanceTrajectories, UtilityCurve, UTILITY_LEVELS,
+};
+use crate::refine::{JumpCause, RefinedLine};
 use crate::store::{PointRecord, Store, StoreError, SweepInfo};
-use gait::SolvedGait;
+use gait::{Family, Model, SolvedGait};
 use std::path::{Path, PathBuf};
 
-/// Isolines drawn (where present) on every utility map, in percent.
-pub const ISOLINES: [f64; 6] = [1.0, 3.0, 5.0, 10.0, 15.0, 20.0];
+/// The levels whose located crossings are drawn on the maps and in the ridge figure, percent.
+pub const EDGE_LEVELS: [f64; 2] = [1.0, 5.0];
+
+/// Isolines drawn (where present) on every utility map, in percent: 1 %, the paper's 3 % bound
+/// outside the band and its 5 % threshold.
+pub const ISOLINES: [f64; 3] = [1.0, 3.0, 5.0];
 
 /// What can go wrong making figures.
 #[derive(Debug, thiserror::Error)]
@@ -110,14 +119,31 @@ pub fn gait_figures(
     Ok((cycle, stance))
 }
 
-/// The utility curve (Fig. 4) of a 1-D sweep.
-pub fn curve_figure(store: &Store, sweep: &SweepInfo) -> Result<UtilityCurve, FigureError> {
+/// The utility curve (Fig. 4) of a 1-D sweep, with the points of `line` off the grid marked as
+/// refined and each model's CoT per gait family drawn where found (`families`, e.g. from
+/// [`grid_families`]).
+pub fn curve_figure(
+    store: &Store,
+    sweep: &SweepInfo,
+    line: Option<&LineFacts>,
+    families: Vec<FamilyCot>,
+) -> Result<UtilityCurve, FigureError> {
     let Some(axis) = sweep.def.grid.axes.first() else {
         return Err(PlotError::NoData(format!("sweep {} varies nothing", sweep.id)).into());
     };
     let points = store.points(sweep.id, false)?;
     let points: Vec<&PointRecord> = points.iter().filter(|p| p.index < axis.len()).collect();
     let at = |p: &&PointRecord| axis.values[p.index];
+    let refined = line
+        .filter(|l| l.located)
+        .map(|l| {
+            l.points
+                .iter()
+                .filter(|p| !axis.values.contains(&p.h))
+                .filter_map(|p| Some((p.h, p.u?)))
+                .collect()
+        })
+        .unwrap_or_default();
     Ok(UtilityCurve {
         title: format!(
             "Ankle utility against {} ({})",
@@ -137,11 +163,325 @@ pub fn curve_figure(store: &Store, sweep: &SweepInfo) -> Result<UtilityCurve, Fi
             .collect(),
         disagree: points.iter().filter(|p| p.several_optima()).map(at).collect(),
         reference_levels: vec![5.0],
+        refined,
+        families,
     })
 }
 
-/// The utility map (Fig. 5) of a 2-D sweep.
-pub fn map_figure(store: &Store, sweep: &SweepInfo) -> Result<ContourMap, FigureError> {
+/// Each model's CoT per family from `(apex height, model, family, CoT)` optima: the lowest CoT
+/// of each family at each apex height, one series per model and family found, the AASLIP's
+/// first.
+pub fn family_series(optima: impl IntoIterator<Item = (f64, Model, Family, f64)>) -> Vec<FamilyCot> {
+    let mut out: Vec<FamilyCot> = Vec::new();
+    for (h, model, family, cot) in optima {
+        if !(h.is_finite() && cot.is_finite()) {
+            continue;
+        }
+        let i = match out.iter().position(|f| f.model == model && f.family == family) {
+            Some(i) => i,
+            None => {
+                out.push(FamilyCot {
+                    model,
+                    family,
+                    points: Vec::new(),
+                });
+                out.len() - 1
+            }
+        };
+        let pts = &mut out[i].points;
+        match pts.iter_mut().find(|p| p.0 == h) {
+            Some(p) => p.1 = p.1.min(cot),
+            None => pts.push((h, cot)),
+        }
+    }
+    for f in &mut out {
+        f.points.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+    // The AASLIP first: the ASLIP is drawn over it where they coincide (U = 0).
+    out.sort_by_key(|f| (f.model != Model::Aaslip, f.family != Family::Aerial));
+    out
+}
+
+/// Every stored local optimum of each model at each grid point of a 1-D sweep along its axis,
+/// with its family, as `(value, model, family, CoT)` (optima of unknown family are left out).
+pub fn grid_optima(store: &Store, sweep: &SweepInfo) -> Result<Vec<(f64, Model, Family, f64)>, FigureError> {
+    let Some(axis) = sweep.def.grid.axes.first() else {
+        return Ok(Vec::new());
+    };
+    let mut out = Vec::new();
+    for p in store.points(sweep.id, false)? {
+        let Some(&h) = axis.values.get(p.index) else {
+            continue;
+        };
+        for (model, m) in [(Model::Aslip, &p.aslip), (Model::Aaslip, &p.aaslip)] {
+            for o in &m.optima {
+                if let Some(f) = o.family {
+                    out.push((h, model, f, o.cot));
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The lines along apex height (the first axis) of a 1-D or 2-D sweep from its grid points
+/// alone: every point's utility and families, the largest sample as the peak, each model's
+/// family changes bracketed by the two grid points around them; nothing located. Empty unless
+/// the first axis is apex height.
+pub fn grid_lines(store: &Store, sweep: &SweepInfo) -> Result<Vec<LineFacts>, FigureError> {
+    let axes = &sweep.def.grid.axes;
+    let Some(ax) = axes.first().filter(|a| a.name == ParamName::ApexHeight) else {
+        return Ok(Vec::new());
+    };
+    let (values, stride) = match axes.get(1) {
+        Some(ay) => (ay.values.clone(), ay.len()),
+        None => (vec![0.0], 1),
+    };
+    let mut lines: Vec<LineFacts> = values
+        .iter()
+        .map(|v| LineFacts {
+            value: *v,
+            points: Vec::new(),
+            peak: None,
+            peak_families: (None, None),
+            changes: Vec::new(),
+            jumps: Vec::new(),
+            located: false,
+            above_levels: Vec::new(),
+        })
+        .collect();
+    let family = |m: &crate::store::ModelOutcome| m.family.filter(|_| m.is_optimal());
+    for p in store.points(sweep.id, false)? {
+        let (i, j) = (p.index / stride, p.index % stride);
+        let (Some(&h), Some(line)) = (ax.values.get(i), lines.get_mut(j)) else {
+            continue;
+        };
+        line.points.push(LinePoint {
+            h,
+            u: p.utility_percent,
+            aslip: family(&p.aslip),
+            aaslip: family(&p.aaslip),
+            cot_aslip: p.aslip.converged_cot(),
+            cot_aaslip: p.aaslip.converged_cot(),
+        });
+    }
+    for line in &mut lines {
+        line.points.sort_by(|a, b| a.h.total_cmp(&b.h));
+        // Family changes between neighbouring grid points (bracketed by the grid only).
+        for w in line.points.windows(2) {
+            for model in [Model::Aslip, Model::Aaslip] {
+                if let (Some(below), Some(above)) = (w[0].family(model), w[1].family(model)) {
+                    if below != above {
+                        line.changes.push(FamilyStep {
+                            model,
+                            lo: w[0].h,
+                            hi: w[1].h,
+                            below,
+                            above,
+                            u_lo: w[0].u,
+                            u_hi: w[1].u,
+                        });
+                    }
+                }
+            }
+        }
+        let top = line
+            .points
+            .iter()
+            .filter_map(|p| Some((p, p.u?)))
+            .max_by(|a, b| a.1.total_cmp(&b.1));
+        if let Some((p, u)) = top {
+            line.peak = Some((p.h, u));
+            line.peak_families = (p.aslip, p.aaslip);
+        }
+    }
+    Ok(lines)
+}
+
+/// A refined line as the figures and the report see it: every evaluated point (grid points
+/// re-evaluated included), the located peak, the refinement's stretches above each level, each
+/// model's family changes and the jumps within one family.
+pub fn line_facts(line: &RefinedLine, probes: &[crate::refine::Probe]) -> LineFacts {
+    LineFacts {
+        value: line.fixed.map_or(0.0, |(_, v)| v),
+        points: probes
+            .iter()
+            .map(|p| LinePoint {
+                h: p.h,
+                u: p.utility,
+                aslip: p.aslip,
+                aaslip: p.aaslip,
+                cot_aslip: p.cot_aslip,
+                cot_aaslip: p.cot_aaslip,
+            })
+            .collect(),
+        peak: line.peak.as_ref().map(|p| (p.h, p.utility)),
+        peak_families: line.peak.as_ref().map_or((None, None), |p| (p.aslip, p.aaslip)),
+        changes: line
+            .family_changes
+            .iter()
+            .map(|c| FamilyStep {
+                model: c.model,
+                lo: c.lo,
+                hi: c.hi,
+                below: c.below,
+                above: c.above,
+                u_lo: c.utility_lo,
+                u_hi: c.utility_hi,
+            })
+            .collect(),
+        jumps: line
+            .jumps
+            .iter()
+            .filter_map(|j| match j.cause {
+                JumpCause::SameFamily { model } => Some(SameFamilyJump {
+                    model,
+                    lo: j.lo,
+                    hi: j.hi,
+                    u_lo: j.utility_lo,
+                    u_hi: j.utility_hi,
+                }),
+                JumpCause::FamilyChange { .. } => None,
+            })
+            .collect(),
+        located: true,
+        above_levels: line
+            .above
+            .iter()
+            .map(|(l, spans)| (*l, spans.iter().map(|s| (s.lo, s.hi)).collect()))
+            .collect(),
+    }
+}
+
+/// The refined lines of a sweep (empty if it was never refined), in line order.
+pub fn refined_lines(store: &Store, sweep: &SweepInfo) -> Result<Vec<LineFacts>, FigureError> {
+    let lines = crate::refined::refined_lines(store, sweep.id)?;
+    if lines.is_empty() {
+        return Ok(Vec::new());
+    }
+    let probes = crate::refined::refined_probes(store, sweep.id)?;
+    Ok(lines
+        .iter()
+        .map(|l| {
+            let own: Vec<crate::refine::Probe> = probes
+                .iter()
+                .filter(|(i, _)| *i == l.line)
+                .map(|(_, p)| *p)
+                .collect();
+            line_facts(l, &own)
+        })
+        .collect())
+}
+
+/// The lines of a sweep along apex height: the refined ones if it was refined, else the grid's.
+pub fn lines(store: &Store, sweep: &SweepInfo) -> Result<Vec<LineFacts>, FigureError> {
+    let refined = refined_lines(store, sweep)?;
+    if refined.is_empty() {
+        grid_lines(store, sweep)
+    } else {
+        Ok(refined)
+    }
+}
+
+/// The overlays of a map from its located lines (in row order): the ridge through each row's
+/// peak `(h, row value, peak U)`, and for each of [`EDGE_LEVELS`] the edges of the stretch above the level that holds
+/// the peak (its lower ends joined row to row, its upper ends likewise; an edge at a line's end
+/// is not a crossing and is left out). Crossings of other stretches are drawn as single
+/// markers. Nothing for lines that were not located.
+pub fn overlays(lines: &[LineFacts]) -> (Vec<(f64, f64, f64)>, Vec<Edge>) {
+    let located: Vec<&LineFacts> = lines.iter().filter(|l| l.located).collect();
+    let ridge = located
+        .iter()
+        .filter_map(|l| l.peak.map(|(h, u)| (h, l.value, u)))
+        .collect();
+    let mut edges = Vec::new();
+    for level in EDGE_LEVELS {
+        let mut lower: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+        let mut upper: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+        let mut single: Vec<Vec<(f64, f64)>> = Vec::new();
+        for l in &located {
+            let (Some(first), Some(last)) = (l.points.first(), l.points.last()) else {
+                continue;
+            };
+            let (start, end) = (first.h, last.h);
+            let peak_h = l.peak.map(|p| p.0);
+            let mut lo_here = None;
+            let mut hi_here = None;
+            for (a, b) in l.above(level) {
+                let holds_peak = peak_h.is_some_and(|h| h >= a && h <= b);
+                for (x, is_lower) in [(a, true), (b, false)] {
+                    if x == start || x == end {
+                        continue;
+                    }
+                    match (holds_peak, is_lower) {
+                        (true, true) => lo_here = Some((x, l.value)),
+                        (true, false) => hi_here = Some((x, l.value)),
+                        _ => single.push(vec![(x, l.value)]),
+                    }
+                }
+            }
+            for (chains, here) in [(&mut lower, lo_here), (&mut upper, hi_here)] {
+                match (here, chains.last_mut()) {
+                    (Some(p), Some(chain)) => chain.push(p),
+                    (None, Some(chain)) if !chain.is_empty() => chains.push(Vec::new()),
+                    _ => {}
+                }
+            }
+        }
+        let lines: Vec<Vec<(f64, f64)>> = lower
+            .into_iter()
+            .chain(upper)
+            .chain(single)
+            .filter(|c| !c.is_empty())
+            .collect();
+        if !lines.is_empty() {
+            edges.push(Edge { level, lines });
+        }
+    }
+    (ridge, edges)
+}
+
+/// One panel of the ridge figure from a map's lines.
+pub fn ridge_panel(title: String, x_label: String, lines: &[LineFacts]) -> RidgePanel {
+    RidgePanel {
+        title,
+        x_label,
+        rows: lines
+            .iter()
+            .map(|l| RidgeRow {
+                x: l.value,
+                peak_u: l.peak.map(|p| p.1),
+                peak_h: l.peak.map(|p| p.0),
+                bands: EDGE_LEVELS.iter().map(|lv| (*lv, l.above(*lv))).collect(),
+            })
+            .collect(),
+    }
+}
+
+/// The ridge figure (fig6) of the maps' lines: `(caption, second parameter's label, lines)`.
+pub fn ridge_figure(panels: Vec<(String, String, &[LineFacts])>) -> Result<RidgeFigure, FigureError> {
+    let located = panels.iter().any(|(_, _, l)| l.iter().any(|l| l.located));
+    let fig = RidgeFigure {
+        title: format!(
+            "The ridge: peak ankle utility and where U > 1 % and > 5 %, {}",
+            if located {
+                "located by refinement"
+            } else {
+                "sampled at grid points (not refined)"
+            }
+        ),
+        panels: panels
+            .into_iter()
+            .map(|(title, x, lines)| ridge_panel(title, x, lines))
+            .collect(),
+    };
+    fig.check()?;
+    Ok(fig)
+}
+
+/// The utility map (Fig. 5) of a 2-D sweep, with the ridge and edges of its located `lines`
+/// (see [`overlays`]; none if not located).
+pub fn map_figure(store: &Store, sweep: &SweepInfo, lines: &[LineFacts]) -> Result<ContourMap, FigureError> {
     let axes = &sweep.def.grid.axes;
     let (Some(ax), Some(ay)) = (axes.first(), axes.get(1)) else {
         return Err(PlotError::NoData(format!("sweep {} is not two-dimensional", sweep.id)).into());
@@ -152,6 +492,7 @@ pub fn map_figure(store: &Store, sweep: &SweepInfo) -> Result<ContourMap, Figure
             *slot = p.utility_percent;
         }
     }
+    let (ridge, edges) = overlays(lines);
     Ok(ContourMap {
         title: format!(
             "Ankle utility over {} and {} ({})",
@@ -165,7 +506,12 @@ pub fn map_figure(store: &Store, sweep: &SweepInfo) -> Result<ContourMap, Figure
         x: ax.values.clone(),
         y: ay.values.clone(),
         z,
+        levels: UTILITY_LEVELS.to_vec(),
+        below_tolerance: crate::analysis::NEGATIVE_TOLERANCE,
         isolines: ISOLINES.to_vec(),
+        ridge: ridge.iter().map(|r| (r.0, r.1)).collect(),
+        ridge_values: ridge.iter().map(|r| r.2).collect(),
+        edges,
     })
 }
 
@@ -207,13 +553,17 @@ pub fn sweep_figures_checked(
                 inputs,
             )?);
         }
-        1 => written.extend(save_checked(
-            &curve_figure(store, sweep)?,
-            &dir.join(format!("{stem}-utility")),
-            inputs,
-        )?),
+        1 => {
+            let families = family_series(grid_optima(store, sweep)?);
+            let lines = refined_lines(store, sweep)?;
+            written.extend(save_checked(
+                &curve_figure(store, sweep, lines.first(), families)?,
+                &dir.join(format!("{stem}-utility")),
+                inputs,
+            )?)
+        }
         _ => written.extend(save_checked(
-            &map_figure(store, sweep)?,
+            &map_figure(store, sweep, &refined_lines(store, sweep)?)?,
             &dir.join(format!("{stem}-map")),
             inputs,
         )?),
@@ -269,4 +619,98 @@ pub fn all_figures(store: &Store, dir: &Path, inputs: &[PathBuf]) -> Result<AllF
         }
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A located line with U = peak − 400 |h − h_peak| on a 0.001 mesh from 0.93 to 0.99.
+    fn line(value: f64, peak: (f64, f64)) -> LineFacts {
+        LineFacts {
+            value,
+            points: (0..=60)
+                .map(|i| {
+                    let h = 0.93 + 0.001 * i as f64;
+                    LinePoint {
+                        h,
+                        u: Some((peak.1 - 400.0 * (h - peak.0).abs()).max(0.0)),
+                        aslip: Some(Family::Aerial),
+                        aaslip: Some(Family::Aerial),
+                        cot_aslip: Some(0.03),
+                        cot_aaslip: Some(0.029),
+                    }
+                })
+                .collect(),
+            peak: Some(peak),
+            peak_families: (Some(Family::Aerial), Some(Family::Aerial)),
+            changes: vec![],
+            jumps: vec![],
+            located: true,
+            above_levels: vec![],
+        }
+    }
+
+    #[test]
+    fn overlays_join_each_rows_peak_and_edges() {
+        let mut lines = vec![
+            line(0.0, (0.95, 8.0)),
+            line(0.5, (0.96, 3.0)),
+            line(1.0, (0.955, 10.0)),
+        ];
+        let (ridge, edges) = overlays(&lines);
+        assert_eq!(
+            ridge,
+            vec![(0.95, 0.0, 8.0), (0.96, 0.5, 3.0), (0.955, 1.0, 10.0)]
+        );
+        assert_eq!(edges.iter().map(|e| e.level).collect::<Vec<_>>(), vec![1.0, 5.0]);
+        // U > 1 % in every row: one lower and one upper edge through all three rows.
+        let one = &edges[0];
+        assert_eq!(one.lines.len(), 2, "{:?}", one.lines);
+        assert!(one.lines.iter().all(|l| l.len() == 3));
+        let lower = &one.lines[0];
+        assert!(
+            (lower[0].0 - 0.9325).abs() < 1e-9 && lower[0].1 == 0.0,
+            "{lower:?}"
+        );
+        // U > 5 % in rows 0 and 2 only: each edge breaks at row 1 into two single points.
+        let five = &edges[1];
+        assert_eq!(five.lines.len(), 4, "{:?}", five.lines);
+        assert!(five.lines.iter().all(|l| l.len() == 1));
+        // Unlocated lines have no overlays.
+        for l in &mut lines {
+            l.located = false;
+        }
+        let (ridge, edges) = overlays(&lines);
+        assert!(ridge.is_empty() && edges.is_empty());
+    }
+
+    #[test]
+    fn family_series_keep_each_familys_lowest_cot_per_height() {
+        let series = family_series([
+            (0.95, Model::Aslip, Family::Aerial, 0.033),
+            (0.95, Model::Aslip, Family::Grounded, 0.0316),
+            (0.95, Model::Aslip, Family::Grounded, 0.0315),
+            (0.94, Model::Aslip, Family::Grounded, 0.030),
+            (0.95, Model::Aaslip, Family::Aerial, 0.0298),
+            (f64::NAN, Model::Aaslip, Family::Aerial, 0.1),
+        ]);
+        type Key = (Model, Family, Vec<(f64, f64)>);
+        let key: Vec<Key> = series
+            .into_iter()
+            .map(|f| (f.model, f.family, f.points))
+            .collect();
+        assert_eq!(
+            key,
+            vec![
+                (Model::Aaslip, Family::Aerial, vec![(0.95, 0.0298)]),
+                (Model::Aslip, Family::Aerial, vec![(0.95, 0.033)]),
+                (
+                    Model::Aslip,
+                    Family::Grounded,
+                    vec![(0.94, 0.030), (0.95, 0.0315)]
+                ),
+            ]
+        );
+    }
 }
