@@ -639,9 +639,9 @@ fn next_round(
     // Only the inputs whose best changed in the previous round give new candidates: a start from
     // an unchanged input is the very solve made when it last changed, already kept or beaten.
     let fresh_neighbour = |m: usize, j: usize| changed[m].get(j);
-    // Round 0's utility already started each model from the other's best, so the other model is
-    // an input from round 2 on.
-    let fresh_other = |m: usize| round > 1 && changed[1 - m].get(i);
+    // (Round 0's utility made its cross-model starts before its last ASLIP start, so round 1
+    // starts each model from the other's best again.)
+    let fresh_other = |m: usize| changed[1 - m].get(i);
     let redo = [0, 1].map(|m| fresh_other(m) || near.iter().any(|(_, j)| fresh_neighbour(m, *j)));
     let mut next = SeedRecord {
         index: i,
