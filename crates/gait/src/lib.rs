@@ -51,7 +51,7 @@ pub use sensitivity::{sensitivities, Sensitivities};
 pub use solver::{default_coarse_knots, default_solver_options, GaitSolver, EXTRA_START_MAX_ITER};
 pub use utility::{
     ankle_utility, best_converged, utility_percent, AaslipStart, Attempt, ModelAttempt, UtilityResult,
-    UtilitySolver, UtilityStart,
+    UtilitySolver, UtilityStart, POLISH_TOLS,
 };
 pub use verify::Verification;
 

@@ -166,8 +166,9 @@ pub fn best_converged<'a>(gaits: impl IntoIterator<Item = &'a SolvedGait>) -> Op
     best.map(|(i, _)| i).or(any.then_some(0))
 }
 
-/// Tolerances tried, tightest first, to polish the compared solves to a common accuracy.
-const POLISH_TOLS: [f64; 2] = [1e-10, 1e-9];
+/// Tolerances tried, tightest first, to polish the compared solves to a common accuracy (the
+/// utility's, a sweep's rounds' and a refinement's, so that all their CoTs compare).
+pub const POLISH_TOLS: [f64; 2] = [1e-10, 1e-9];
 
 impl UtilityResult {
     /// Whether both the ASLIP and the kept AASLIP solve converged to a finite CoT

@@ -857,8 +857,7 @@ fn usable(g: Option<&SolvedGait>) -> Option<SolvedGait> {
     g.filter(|g| g.is_optimal() && !g.raw.x.is_empty()).cloned()
 }
 
-/// Tolerances a candidate is polished to, tightest first (as the utility does).
-const POLISH_TOLS: [f64; 2] = [1e-10, 1e-9];
+use gait::POLISH_TOLS;
 
 /// `g` polished (kept as it is if it is already, failed, or polishing fails).
 fn polished(solver: &mut GaitSolver, g: SolvedGait) -> SolvedGait {

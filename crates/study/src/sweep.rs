@@ -51,7 +51,7 @@ pub const MAX_ROUNDS: u32 = 10;
 
 /// Tolerances a round's candidates are polished to, tightest first: those of
 /// [`gait::UtilitySolver::compute`], so that CoTs of all rounds compare at the same accuracy.
-pub const POLISH_TOLS: [f64; 2] = [1e-10, 1e-9];
+pub use gait::POLISH_TOLS;
 
 /// Name of the multi-start strategy, recorded in every sweep definition.
 pub const STRATEGY: &str = "round 0 cold (utility solver), then rounds warm from every axis neighbour's \
