@@ -93,9 +93,8 @@ pub fn knot_count(s: &str) -> Result<usize, String> {
     integer_in(s, 3, gait::MAX_KNOTS)
 }
 
-/// Most worker threads `--jobs` accepts: far more than any machine this runs on has cores, and
-/// few enough to start at once.
-pub const MAX_JOBS: usize = 1024;
+/// Most worker threads `--jobs` accepts (the sweep's own limit).
+pub const MAX_JOBS: usize = study::sweep::MAX_JOBS;
 
 /// A number of worker threads in `[1, MAX_JOBS]`.
 pub fn jobs_count(s: &str) -> Result<usize, String> {

@@ -147,7 +147,7 @@ fn sweep_error(db: &Path, e: SweepError) -> CliError {
         }
         SweepError::Gait { source, .. } => gait_error(source),
         SweepError::Threads { .. } | SweepError::Json(_) => CliError::io(e.to_string()),
-        SweepError::Interrupted => CliError::failed(e.to_string()),
+        SweepError::Interrupted | SweepError::Cancelled => CliError::failed(e.to_string()),
     }
 }
 

@@ -35,8 +35,8 @@ use gait::{
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 /// Relative margin above a point's best beyond which a round's candidate is not polished: it
@@ -52,6 +52,10 @@ pub const MAX_ROUNDS: u32 = 10;
 /// Tolerances a round's candidates are polished to, tightest first: those of
 /// [`gait::UtilitySolver::compute`], so that CoTs of all rounds compare at the same accuracy.
 pub use gait::POLISH_TOLS;
+
+/// Most worker threads a sweep accepts: far more than any machine this runs on has cores, and
+/// few enough to start at once (the CLI's `--jobs` and the Python package check against it).
+pub const MAX_JOBS: usize = 1024;
 
 /// Name of the multi-start strategy, recorded in every sweep definition.
 pub const STRATEGY: &str = "round 0 cold (utility solver), then rounds warm from every axis neighbour's \
@@ -85,7 +89,42 @@ pub enum SweepError {
     /// The run stopped early, as asked by [`RunOptions::stop_after`].
     #[error("stopped after the requested number of point solves")]
     Interrupted,
+    /// The run stopped early because its [`RunOptions::cancel`] flag was set; every finished
+    /// point is stored and running the same sweep again resumes it.
+    #[error("cancelled; every finished point is stored, run the same sweep again to resume")]
+    Cancelled,
 }
+
+/// A flag another thread sets to stop a running sweep between point solves (e.g. on Ctrl-C).
+/// Clones share the flag.
+#[derive(Debug, Clone, Default)]
+pub struct CancelFlag(Arc<AtomicBool>);
+
+impl CancelFlag {
+    /// A flag not set.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Asks the sweep to stop: points in flight finish and are stored, no new one starts.
+    pub fn cancel(&self) {
+        self.0.store(true, Ordering::SeqCst);
+    }
+
+    /// Whether [`CancelFlag::cancel`] was called.
+    pub fn is_cancelled(&self) -> bool {
+        self.0.load(Ordering::SeqCst)
+    }
+}
+
+impl PartialEq for CancelFlag {
+    /// The same flag (clones of one another).
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+}
+
+impl Eq for CancelFlag {}
 
 /// How to run a sweep (nothing here changes its results).
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
@@ -95,6 +134,8 @@ pub struct RunOptions {
     pub keep_seeds: bool,
     /// Stop with [`SweepError::Interrupted`] after this many point solves (to test resumption).
     pub stop_after: Option<usize>,
+    /// Stop with [`SweepError::Cancelled`] before the next point solve once this flag is set.
+    pub cancel: Option<CancelFlag>,
 }
 
 /// A sweep as the user asks for it: a grid over fixed settings.
@@ -415,6 +456,9 @@ fn run_round(
             .into_par_iter()
             .filter(|&i| !done.get(i))
             .try_for_each_init(new_solver, |solver, i| -> Result<(), SweepError> {
+                if options.cancel.as_ref().is_some_and(CancelFlag::is_cancelled) {
+                    return Err(SweepError::Cancelled);
+                }
                 if let Some(limit) = options.stop_after {
                     if solves.fetch_add(1, Ordering::SeqCst) >= limit {
                         return Err(SweepError::Interrupted);
@@ -1103,6 +1147,24 @@ mod tests {
         // Dropped by a later run that does not ask to keep them.
         run(&mut kept, &spec, 1, silent).unwrap();
         assert_eq!(kept.seed_count(1).unwrap(), 0);
+    }
+
+    #[test]
+    fn a_cancelled_sweep_stops_before_its_next_point_and_resumes() {
+        let mut spec = SweepSpec::new("t", grid("apex-height=0.9:0.95:0.05"));
+        spec.transcription.knots = 10;
+        let mut store = Store::in_memory().unwrap();
+        let cancel = CancelFlag::new();
+        cancel.cancel();
+        let options = RunOptions {
+            cancel: Some(cancel.clone()),
+            ..RunOptions::default()
+        };
+        let err = run_with(&mut store, &spec, 1, &crate::progress::Silent, &options).unwrap_err();
+        assert!(matches!(err, SweepError::Cancelled), "{err}");
+        assert_eq!(store.seed_count(1).unwrap(), 0, "no point starts once cancelled");
+        let s = run(&mut store, &spec, 1, &crate::progress::Silent).unwrap();
+        assert_eq!((s.total, s.already_done, s.computed), (2, 0, 2));
     }
 
     #[test]
