@@ -86,19 +86,20 @@ def test_utility_equals_the_cli_json(cli_json):
 def test_warm_starts():
     s = aaslip.GaitSolver(model="aslip", knots=60)
     assert (s.model, s.knots, s.method, s.objective) == ("aslip", 60, "trapezoid", "slack")
-    g = s.solve(apex_height=0.95)
-    cold = s.solve(apex_height=0.96)
-    warm = s.solve(apex_height=0.96, warm=g)
+    # Away from the h = 0.95 band, where neighbouring optima change family.
+    g = s.solve(apex_height=1.05)
+    cold = s.solve(apex_height=1.06)
+    warm = s.solve(apex_height=1.06, warm=g)
     assert g.converged and cold.converged and warm.converged
     assert warm.iterations < cold.iterations
     assert warm.guess is None and cold.guess == "standard"
     assert abs(warm.cot - cold.cot) <= 1e-6 * cold.cot
     # From another model and another mesh: an ASLIP gait of 30 knots starts an AASLIP solve.
-    other = aaslip.solve(model="aslip", apex_height=0.96, knots=30)
-    a = aaslip.GaitSolver(model="aaslip", knots=60).solve(apex_height=0.96, warm=other)
+    other = aaslip.solve(model="aslip", apex_height=1.06, knots=30)
+    a = aaslip.GaitSolver(model="aaslip", knots=60).solve(apex_height=1.06, warm=other)
     assert a.converged and a.model == "aaslip"
     # The solver is reusable: the same cold solve gives the same gait.
-    assert s.solve(apex_height=0.96).cot == cold.cot
+    assert s.solve(apex_height=1.06).cot == cold.cot
 
 
 def test_a_warm_start_of_another_method_names_warm():

@@ -96,10 +96,9 @@ def test_ctrl_c_in_a_script_stops_the_sweep_and_leaves_it_resumable(tmp_path):
     assert p.stdout.readline().strip() == "started"
     p.send_signal(signal.SIGINT)
     rest = p.stdout.read()
-    assert p.wait(timeout=600) in (0, 130)
-    if p.returncode == 130:
-        assert "interrupted" in rest
-        assert aaslip.Store(db).sweeps()["finished"][0] < 5
+    assert p.wait(timeout=600) == 130, rest
+    assert "interrupted" in rest
+    assert aaslip.Store(db).sweeps()["finished"][0] < 5
     resumed = aaslip.sweep(GRID, db=db, jobs=2, progress=False, alpha=0.0, knots=40)
     full = aaslip.sweep(GRID, db=tmp_path / "full.sqlite", jobs=2, progress=False, alpha=0.0, knots=40)
     pd.testing.assert_frame_equal(resumed, full)
