@@ -22,8 +22,12 @@ pub fn bad_value(name: &str, value: impl std::fmt::Display, why: &str, allowed: 
 /// A library error as a Python exception: bad input is a `ValueError` naming the argument.
 pub fn gait_error(e: GaitError) -> PyErr {
     match e {
-        GaitError::InvalidParameter { name, value, allowed } => bad_value(name, value, "out of range", allowed),
-        GaitError::WarmStartMismatch { .. } => PyValueError::new_err(format!("invalid value for 'warm': {e}")),
+        GaitError::InvalidParameter { name, value, allowed } => {
+            bad_value(name, value, "out of range", allowed)
+        }
+        GaitError::WarmStartMismatch { .. } => {
+            PyValueError::new_err(format!("invalid value for 'warm': {e}"))
+        }
         other => PyValueError::new_err(other.to_string()),
     }
 }
@@ -58,7 +62,9 @@ pub fn sweep_error(path: &str, e: SweepError) -> PyErr {
 /// A float argument: any real number; `-0` becomes `0` (the same setting, as in the CLI).
 pub fn float_arg(name: &str, value: &Bound<'_, PyAny>) -> PyResult<f64> {
     if value.is_instance_of::<PyBool>() {
-        return Err(PyTypeError::new_err(format!("'{name}' must be a number, not bool")));
+        return Err(PyTypeError::new_err(format!(
+            "'{name}' must be a number, not bool"
+        )));
     }
     value
         .extract::<f64>()
@@ -70,7 +76,9 @@ pub fn float_arg(name: &str, value: &Bound<'_, PyAny>) -> PyResult<f64> {
 pub fn int_arg(name: &str, value: &Bound<'_, PyAny>, lo: usize, hi: usize) -> PyResult<usize> {
     let allowed = format!("an integer in [{lo}, {hi}]");
     if value.is_instance_of::<PyBool>() || !value.is_instance_of::<PyInt>() {
-        return Err(PyTypeError::new_err(format!("'{name}' must be an integer ({allowed})")));
+        return Err(PyTypeError::new_err(format!(
+            "'{name}' must be an integer ({allowed})"
+        )));
     }
     match value.extract::<i64>() {
         Ok(n) if n >= 0 && (lo..=hi).contains(&(n as usize)) => Ok(n as usize),
@@ -95,12 +103,26 @@ pub fn transcription(knots: &Bound<'_, PyAny>, method: &str, objective: &str) ->
     let method = match method.to_ascii_lowercase().replace('_', "-").as_str() {
         "trapezoid" => Method::Trapezoid,
         "hermite-simpson" => Method::HermiteSimpson,
-        _ => return Err(bad_value("method", method, "unknown method", "trapezoid, hermite-simpson")),
+        _ => {
+            return Err(bad_value(
+                "method",
+                method,
+                "unknown method",
+                "trapezoid, hermite-simpson",
+            ))
+        }
     };
     let objective = match objective.to_ascii_lowercase().as_str() {
         "slack" => Objective::Slack,
         "smooth" => Objective::Smooth,
-        _ => return Err(bad_value("objective", objective, "unknown objective", "slack, smooth")),
+        _ => {
+            return Err(bad_value(
+                "objective",
+                objective,
+                "unknown objective",
+                "slack, smooth",
+            ))
+        }
     };
     let t = Transcription {
         knots,

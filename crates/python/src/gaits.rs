@@ -14,7 +14,17 @@ use crate::convert::to_py;
 
 /// The knot fields, in the order of the CLI's CSV columns.
 pub const KNOT_FIELDS: [&str; 11] = [
-    "t", "x", "y", "vx", "vy", "r0", "r0_dot", "r0_ddot", "tau", "leg_force", "cop",
+    "t",
+    "x",
+    "y",
+    "vx",
+    "vy",
+    "r0",
+    "r0_dot",
+    "r0_ddot",
+    "tau",
+    "leg_force",
+    "cop",
 ];
 
 /// One solved gait (converged or not: `status` says).
@@ -345,7 +355,10 @@ impl Utility {
     /// Every solve of both models, as dicts (model, start, guess, family, status, cot, …).
     #[getter]
     fn attempts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_py(py, &serde_json::to_value(&self.result.all_attempts).unwrap_or(Value::Null))
+        to_py(
+            py,
+            &serde_json::to_value(&self.result.all_attempts).unwrap_or(Value::Null),
+        )
     }
     /// The result as the CLI's `aaslip utility --json` object, without the settings block.
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {

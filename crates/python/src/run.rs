@@ -85,7 +85,9 @@ pub fn interruptible<R: Send>(
             .spawn_scoped(scope, move || {
                 let _ = tx.send(job(cancel_ref, shared_ref));
             })
-            .map_err(|e| pyo3::exceptions::PyOSError::new_err(format!("cannot start a worker thread: {e}")))?;
+            .map_err(|e| {
+                pyo3::exceptions::PyOSError::new_err(format!("cannot start a worker thread: {e}"))
+            })?;
         let mut pending: Option<PyErr> = None;
         let mut seen = u64::MAX;
         loop {
@@ -108,7 +110,9 @@ pub fn interruptible<R: Send>(
                 Err(mpsc::RecvTimeoutError::Disconnected) => {
                     let _ = worker.join();
                     return Err(pending.unwrap_or_else(|| {
-                        pyo3::exceptions::PyRuntimeError::new_err("the worker thread stopped without a result")
+                        pyo3::exceptions::PyRuntimeError::new_err(
+                            "the worker thread stopped without a result",
+                        )
                     }));
                 }
                 Err(mpsc::RecvTimeoutError::Timeout) => {}

@@ -26,7 +26,10 @@ fn axis(name: &str, spec: &Bound<'_, PyAny>) -> PyResult<Axis> {
     }
     let param = args::param_name(name).map_err(|_| {
         let names: Vec<&str> = study::grid::ParamName::ALL.iter().map(|p| p.column()).collect();
-        bad(&format!("unknown parameter '{name}' (parameters: {})", names.join(", ")))
+        bad(&format!(
+            "unknown parameter '{name}' (parameters: {})",
+            names.join(", ")
+        ))
     })?;
     if let Ok(t) = spec.cast::<PyTuple>() {
         if t.len() != 3 {
@@ -85,7 +88,8 @@ pub fn sweep<'py>(
     for (name, spec) in &items {
         axes.push(axis(name, spec)?);
     }
-    let grid = Grid::new(axes).map_err(|e| PyValueError::new_err(format!("invalid value for 'vary': {e}")))?;
+    let grid =
+        Grid::new(axes).map_err(|e| PyValueError::new_err(format!("invalid value for 'vary': {e}")))?;
     let (params, targets) = args::settings(settings)?;
     let default_knots = gait::Transcription::default().knots.into_pyobject(py)?.into_any();
     let transcription = args::transcription(knots.unwrap_or(&default_knots), method, objective)?;
@@ -103,7 +107,8 @@ pub fn sweep<'py>(
             cancel: Some(cancel.clone()),
             ..RunOptions::default()
         };
-        study::sweep::run_with(&mut store, &spec, jobs, shared, &options).map_err(|e| args::sweep_error(&path, e))
+        study::sweep::run_with(&mut store, &spec, jobs, shared, &options)
+            .map_err(|e| args::sweep_error(&path, e))
     })?;
     to_py(py, &serde_json::to_value(&summary).unwrap_or(Value::Null))
 }
@@ -180,7 +185,8 @@ impl Store {
         let list = {
             let mut guard = self.lock()?;
             let store: &mut study::store::Store = &mut guard;
-            py.detach(move || store.sweeps()).map_err(|e| args::store_error(&self.path, e))?
+            py.detach(move || store.sweeps())
+                .map_err(|e| args::store_error(&self.path, e))?
         };
         let out = PyList::empty(py);
         for s in list {
@@ -207,7 +213,12 @@ impl Store {
     /// The finished points of sweep `sweep_id` as the export's columns: `(header, columns)`,
     /// each column a list of the export's text fields (exact numbers, empty when missing).
     #[pyo3(signature = (sweep_id, times=false))]
-    fn export_columns(&self, py: Python<'_>, sweep_id: i64, times: bool) -> PyResult<(Vec<String>, Vec<Vec<String>>)> {
+    fn export_columns(
+        &self,
+        py: Python<'_>,
+        sweep_id: i64,
+        times: bool,
+    ) -> PyResult<(Vec<String>, Vec<Vec<String>>)> {
         let columns = Columns { times };
         let header = export::header(columns);
         let mut guard = self.lock()?;
@@ -242,7 +253,11 @@ impl Store {
             })
             .map_err(|e| args::store_error(&self.path, e))?;
         Ok(point.and_then(|p| {
-            let outcome = if model == gait::Model::Aslip { p.aslip } else { p.aaslip };
+            let outcome = if model == gait::Model::Aslip {
+                p.aslip
+            } else {
+                p.aaslip
+            };
             outcome.solution.map(|gait| Gait {
                 gait,
                 guess: None,
