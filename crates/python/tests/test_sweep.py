@@ -117,3 +117,14 @@ def test_default_progress_without_tqdm_prints_lines(tmp_path, monkeypatch, capsy
     monkeypatch.setattr(builtins, "__import__", no_tqdm)
     aaslip.sweep({"apex_height": [0.95]}, db=tmp_path / "l.sqlite", progress=True, **FIXED)
     assert "round 0" in capsys.readouterr().err
+
+
+def test_quick_reproduction(tmp_path):
+    calls = []
+    r = aaslip.reproduce(out=tmp_path / "rep", quick=True, jobs=2, progress=lambda d, t, s: calls.append(s))
+    assert r["report"] == tmp_path / "rep" / "REPORT.md" and r["report"].exists()
+    assert r["figures"] and all(f.exists() for f in r["figures"])
+    assert r["runs"] and all(run["total"] >= 1 for run in r["runs"])
+    assert calls
+    st = aaslip.Store(tmp_path / "rep" / "results.sqlite")
+    assert len(st.sweeps()) == len(r["runs"])
