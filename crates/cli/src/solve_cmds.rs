@@ -4,7 +4,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use gait::{GaitSolver, Guess, Sensitivities, SolvedGait, UtilityResult, UtilitySolver, UtilityStart};
+use gait::{GaitSolver, Guess, InitialPoint, Sensitivities, SolvedGait, UtilityResult, UtilitySolver, UtilityStart};
 use serde_json::{json, Value};
 
 use crate::error::{CliError, EXIT_FAILED, EXIT_OK};
@@ -68,8 +68,16 @@ pub struct SolveArgs {
     pub out: Option<PathBuf>,
     /// Solve from every distinct cold guess (standard, grounded, aerial) and keep the best,
     /// instead of from the standard guess only
-    #[arg(long)]
+    #[arg(long, conflicts_with = "initial_point")]
     pub all_guesses: bool,
+    /// Also write the point a direct cold solve starts from (the standard guess on this mesh)
+    /// to FILE, as JSON: the program's variables with their layout, and the gait they belong to
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["initial_point", "all_guesses"])]
+    pub guess_out: Option<PathBuf>,
+    /// Solve directly (no mesh continuation) from the point in FILE (the form --guess-out
+    /// writes), which must belong to the same model, gait and transcription
+    #[arg(long, value_name = "FILE", conflicts_with = "coarse_knots")]
+    pub initial_point: Option<PathBuf>,
 }
 
 /// `aaslip utility`: ASLIP and AASLIP optima and the ankle utility.
@@ -147,22 +155,25 @@ pub fn gait_csv(g: &SolvedGait, settings: &Value) -> String {
     s
 }
 
-/// Starts the `--out` file before any solving, so an unwritable one is found at once (exit 3).
-fn start_out(path: &Path) -> Result<AtomicFile, CliError> {
-    AtomicFile::create(path, &[]).map_err(|e| out_error(path, e))
+/// Starts the `--out` file before any solving, so an unwritable one is found at once (exit 3);
+/// one that would replace an input (`inputs`) is bad input (exit 2).
+fn start_out(path: &Path, inputs: &[PathBuf], flag: &str) -> Result<AtomicFile, CliError> {
+    study::atomic::check_not_input(path, inputs)
+        .map_err(|e| CliError::bad_input(format!("{flag} '{}': {e}", path.display())))?;
+    AtomicFile::create(path, inputs).map_err(|e| out_error(path, e, flag))
 }
 
 /// Writes `contents` into the `--out` file and renames it into place.
-fn finish_out(mut file: AtomicFile, contents: &str) -> Result<(), CliError> {
+fn finish_out(mut file: AtomicFile, contents: &str, flag: &str) -> Result<(), CliError> {
     use std::io::Write as _;
     let path = file.path().to_path_buf();
     file.write_all(contents.as_bytes())
         .and_then(|_| file.commit())
-        .map_err(|e| out_error(&path, e))
+        .map_err(|e| out_error(&path, e, flag))
 }
 
-fn out_error(path: &Path, e: std::io::Error) -> CliError {
-    CliError::io(format!("cannot write '{}' (--out): {e}", path.display()))
+fn out_error(path: &Path, e: std::io::Error, flag: &str) -> CliError {
+    CliError::io(format!("cannot write '{}' ({flag}): {e}", path.display()))
 }
 
 /// Largest apex error of the simulation check a solve is reported without a warning.
@@ -307,32 +318,70 @@ pub fn elasticities_summary(e: &Sensitivities) -> String {
 pub fn run_solve(args: &SolveArgs) -> Result<u8, CliError> {
     args.gait.validate()?;
     let kind = args.out.as_deref().map(out_kind).transpose()?;
-    let out_file = args.out.as_deref().map(start_out).transpose()?;
-    let options = args.solver.options();
     let model: gait::Model = args.model.into();
-    let coarse = args.solver.continuation(args.gait.knots);
+    let (params, targets) = (args.gait.params(), args.gait.targets());
+    let transcription = args.gait.transcription();
+    let point = args
+        .initial_point
+        .as_deref()
+        .map(|path| read_initial_point(path, model, &params, &targets, &transcription))
+        .transpose()?;
+    let inputs: Vec<PathBuf> = args.initial_point.iter().cloned().collect();
+    let out_file = args
+        .out
+        .as_deref()
+        .map(|p| start_out(p, &inputs, "--out"))
+        .transpose()?;
+    if let (Some(guess_out), Some(out)) = (&args.guess_out, &args.out) {
+        if guess_out == out || study::atomic::same_file(guess_out, out) {
+            return Err(CliError::bad_input(format!(
+                "--guess-out and --out name the same file '{}'",
+                out.display()
+            )));
+        }
+    }
+    if let Some(path) = &args.guess_out {
+        write_guess(path, model, &args.gait)?;
+    }
+    let options = args.solver.options();
+    // A solve from a given point is direct: a coarse mesh would not start from it.
+    let coarse = match point {
+        Some(_) => None,
+        None => args.solver.continuation(args.gait.knots),
+    };
     let mut settings = settings_json("solve", &args.gait, Some(model), &options);
     settings["coarse_knots"] = json!(coarse);
-    let mut solver = GaitSolver::new(model, &args.gait.transcription(), options).map_err(gait_error)?;
+    if let Some(path) = &args.initial_point {
+        settings["initial_point"] = json!(path.display().to_string());
+    }
+    let mut solver = GaitSolver::new(model, &transcription, options).map_err(gait_error)?;
     if coarse != gait::default_coarse_knots(args.gait.knots) {
         solver.set_continuation(coarse).map_err(gait_error)?;
     }
-    let (params, targets) = (args.gait.params(), args.gait.targets());
     let guesses = if args.all_guesses {
         Guess::distinct(&params, &targets)
     } else {
         vec![Guess::Standard]
     };
     let mut tried = Vec::with_capacity(guesses.len());
-    for &guess in &guesses {
+    if let Some(point) = &point {
         let g = solver
-            .solve_from_guess(&params, &targets, guess)
+            .solve_from_point(&params, &targets, &point.x)
             .map_err(gait_error)?;
-        tried.push((guess, g));
+        tried.push((Guess::Standard, g));
+    } else {
+        for &guess in &guesses {
+            let g = solver
+                .solve_from_guess(&params, &targets, guess)
+                .map_err(gait_error)?;
+            tried.push((guess, g));
+        }
     }
     // (`guesses` is never empty.)
     let best = gait::best_converged(tried.iter().map(|(_, g)| g)).unwrap_or(0);
     let guess = tried.get(best).map_or(Guess::Standard, |(g, _)| *g);
+    // A given point is no guess of the family.
+    let guess = point.is_none().then_some(guess);
     let summary: Vec<Value> = tried
         .iter()
         .map(|(guess, g)| {
@@ -348,7 +397,7 @@ pub fn run_solve(args: &SolveArgs) -> Result<u8, CliError> {
     let Some((_, g)) = (best < tried.len()).then(|| tried.swap_remove(best)) else {
         return Err(CliError::bad_input("no guess to solve from".to_string()));
     };
-    let mut v = gait_json(&g, Some(guess));
+    let mut v = gait_json(&g, guess);
     let sens = gait::sensitivities(&g).map_err(gait_error)?;
     let elasticities = sens.map(|s| s.elasticities(&g));
     v["sensitivities"] = json!(sens);
@@ -360,8 +409,8 @@ pub fn run_solve(args: &SolveArgs) -> Result<u8, CliError> {
     let text = serde_json::to_string_pretty(&v).unwrap_or_default();
     if let (Some(file), Some(kind)) = (out_file, kind) {
         match kind {
-            OutKind::Json => finish_out(file, &(text.clone() + "\n"))?,
-            OutKind::Csv => finish_out(file, &gait_csv(&g, &settings))?,
+            OutKind::Json => finish_out(file, &(text.clone() + "\n"), "--out")?,
+            OutKind::Csv => finish_out(file, &gait_csv(&g, &settings), "--out")?,
         }
     }
     if args.json {
@@ -385,7 +434,8 @@ pub fn run_solve(args: &SolveArgs) -> Result<u8, CliError> {
                 .collect();
             let _ = writeln!(
                 text,
-                "kept the {guess} guess's optimum, a {} gait (CoT by guess: {})",
+                "kept the {} guess's optimum, a {} gait (CoT by guess: {})",
+                guess.unwrap_or(Guess::Standard),
                 g.family(),
                 each.join(", ")
             );
@@ -409,6 +459,58 @@ pub fn run_solve(args: &SolveArgs) -> Result<u8, CliError> {
         }
         Ok(EXIT_FAILED)
     }
+}
+
+/// The most bytes `--initial-point` reads: far more than the point of the finest mesh takes
+/// (about 30 bytes per variable), few enough to hold in memory.
+const MAX_INITIAL_POINT_BYTES: u64 = 64 << 20;
+
+/// Reads and checks the `--initial-point` file: unreadable is exit 3, not a point of this
+/// program is exit 2.
+fn read_initial_point(
+    path: &Path,
+    model: gait::Model,
+    params: &gait::ModelParams,
+    targets: &gait::GaitTargets,
+    transcription: &gait::Transcription,
+) -> Result<InitialPoint, CliError> {
+    use std::io::Read as _;
+    let shown = path.display();
+    let file = std::fs::File::open(path)
+        .map_err(|e| CliError::io(format!("cannot read '{shown}' (--initial-point): {e}")))?;
+    let mut text = String::new();
+    file.take(MAX_INITIAL_POINT_BYTES + 1)
+        .read_to_string(&mut text)
+        .map_err(|e| CliError::io(format!("cannot read '{shown}' (--initial-point): {e}")))?;
+    if text.len() as u64 > MAX_INITIAL_POINT_BYTES {
+        return Err(CliError::bad_input(format!(
+            "invalid --initial-point '{shown}': larger than {MAX_INITIAL_POINT_BYTES} bytes"
+        )));
+    }
+    let point: InitialPoint = serde_json::from_str(&text).map_err(|e| {
+        CliError::bad_input(format!(
+            "invalid --initial-point '{shown}': not an initial point written by --guess-out: {e}"
+        ))
+    })?;
+    point
+        .check_for(model, params, targets, transcription)
+        .map_err(|e| CliError::bad_input(format!("invalid --initial-point '{shown}': {e}")))?;
+    Ok(point)
+}
+
+/// Writes the `--guess-out` file: the start of a direct cold solve of this gait.
+fn write_guess(path: &Path, model: gait::Model, gait: &GaitArgs) -> Result<(), CliError> {
+    let spec = gait::GaitSpec {
+        model,
+        params: gait.params(),
+        targets: gait.targets(),
+        transcription: gait.transcription(),
+    };
+    let point = InitialPoint::from_guess(&spec, Guess::Standard).map_err(gait_error)?;
+    let text = serde_json::to_string_pretty(&point)
+        .map_err(|e| CliError::io(format!("cannot write '{}' (--guess-out): {e}", path.display())))?;
+    let file = start_out(path, &[], "--guess-out")?;
+    finish_out(file, &(text + "\n"), "--guess-out")
 }
 
 /// The utility result as JSON (gaits without raw points).

@@ -28,6 +28,12 @@ pub enum GaitError {
         /// What went wrong in the evaluation.
         reason: &'static str,
     },
+    /// An initial point ([`crate::InitialPoint`]) is not a start of the program it is to start.
+    #[error("cannot solve from this initial point: {reason}")]
+    InitialPointMismatch {
+        /// Why the point does not fit.
+        reason: String,
+    },
     /// The interior-point solver refuses its options.
     #[error("invalid solver options: {0}")]
     InvalidOptions(#[from] nlp::OptionsError),
@@ -38,7 +44,9 @@ impl GaitError {
     pub fn parameter(&self) -> Option<&'static str> {
         match self {
             GaitError::InvalidParameter { name, .. } => Some(name),
-            GaitError::WarmStartMismatch { .. } | GaitError::GuessNotFinite { .. } => None,
+            GaitError::WarmStartMismatch { .. }
+            | GaitError::InitialPointMismatch { .. }
+            | GaitError::GuessNotFinite { .. } => None,
             GaitError::InvalidOptions(e) => Some(e.option()),
         }
     }

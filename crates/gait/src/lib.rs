@@ -25,6 +25,7 @@ mod collocation;
 mod error;
 mod guess;
 mod hd;
+mod initial_point;
 mod layout;
 mod lcg;
 mod params;
@@ -44,6 +45,7 @@ mod warm;
 
 pub use error::GaitError;
 pub use guess::Guess;
+pub use initial_point::{InitialPoint, VariableLayout, INITIAL_POINT_FORMAT, INITIAL_POINT_VERSION};
 pub use params::{GaitSpec, GaitTargets, Method, Model, ModelParams, Objective, Transcription, MAX_KNOTS};
 pub use program::GaitProblem;
 pub use record::{Family, KnotRecord, RawPoint, SolvedGait, Start, GROUNDED_FLIGHT_TIME};

@@ -160,6 +160,19 @@ impl Stage {
         let (from, guess) = match from {
             Origin::Warm(g) => (Some(g), None),
             Origin::Cold(guess) => (None, Some(guess)),
+            Origin::Point(x) => {
+                if x.len() != self.problem.start.len() {
+                    return Err(GaitError::InitialPointMismatch {
+                        reason: format!(
+                            "{} variables, the program has {}",
+                            x.len(),
+                            self.problem.start.len()
+                        ),
+                    });
+                }
+                self.problem.start.copy_from_slice(x);
+                (None, None)
+            }
         };
         if let Some(guess) = guess.filter(|&g| g != Guess::Standard) {
             // (`set_gait` has set the standard guess's start.)
@@ -187,6 +200,8 @@ enum Origin<'a> {
     Cold(Guess),
     /// From another gait, mapped into the program.
     Warm(&'a SolvedGait),
+    /// From a primal point of the program (multipliers as for a cold start).
+    Point(&'a [f64]),
 }
 
 /// Iterations and seconds spent by the solves of one cold solve so far.
@@ -507,6 +522,24 @@ impl GaitSolver {
             previous = Some(run.stage(stage, previous.as_ref())?);
         }
         run.stage(&mut self.own, previous.as_ref())
+    }
+
+    /// Solve this solver's own program directly (no mesh continuation, no exact first stage of
+    /// the smoothed objective) from the primal point `x` of it, e.g. an
+    /// [`crate::InitialPoint`] checked with [`crate::InitialPoint::check_for`]. The solve begins
+    /// as a cold one does (bound push, least-squares multipliers) and is recorded as
+    /// [`Start::Cold`]; from the point of the standard guess it is the direct cold solve.
+    pub fn solve_from_point(
+        &mut self,
+        params: &ModelParams,
+        targets: &GaitTargets,
+        x: &[f64],
+    ) -> Result<SolvedGait, GaitError> {
+        params.validate()?;
+        targets.validate()?;
+        let limits = self.capped_limits();
+        self.own
+            .attempt(params, targets, Origin::Point(x), &self.options, &limits)
     }
 
     /// Solve warm-started from `from`, a gait with the same collocation method: of the same

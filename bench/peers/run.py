@@ -1,0 +1,577 @@
+#!/usr/bin/env python3
+"""The peer benchmark: our gait NLP solved by our solver, by IPOPT and by FATROP (both through
+CasADi), all from the same initial point, in one run, reported as a Markdown table.
+
+    python3 bench/peers/run.py            # the full benchmark (9 gaits, both models, N = 30 and 300)
+    python3 bench/peers/run.py --quick    # one gait, N = 30, one repetition (what .ci/peers runs)
+
+The script creates its own virtual environment (target/peers-venv) with CasADi from PyPI on the
+first run, builds the `aaslip` binary (cargo, release) and exits 1 when any solve fails or any
+peer's CoT differs from ours by more than 1e-6 relative (the table is written anyway).
+
+The NLP is written here anew from the formulation (../shared/FORMULATION.md, the README's
+*Conventions*) and the program of crates/gait: the same variables in the same order, the same
+constraint rows and bounds, the same objective scale. Our initial point comes from
+`aaslip solve --guess-out`, which also records the layout this script checks.
+"""
+
+import argparse
+import json
+import math
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+VENV = ROOT / "target" / "peers-venv"
+CASADI = "casadi==3.8.2"
+BINARY = ROOT / "target" / "release" / "aaslip"
+COT_RTOL = 1e-6
+MAX_ITER = 3000
+
+# The 9 gaits of the criterion `range` benches (crates/gait/benches/common/mod.rs):
+# apex height, apex velocity, alpha, damping.
+RANGE_GAITS = [
+    (0.6, 1.0, 0.5, 0.4),
+    (0.8, 0.6, 0.0, 0.1),
+    (0.9, 1.6, 1.0, 0.8),
+    (0.95, 1.0, 0.0, 0.4),
+    (0.97, 1.2, 0.5, 0.8),
+    (1.0, 1.0, 0.5, 0.4),
+    (1.05, 0.8, 1.0, 0.1),
+    (1.1, 1.2, 0.0, 0.4),
+    (1.2, 1.0, 0.5, 0.4),
+]
+NOMINAL = (1.0, 1.0, 0.5, 0.4)
+
+# One thread everywhere (BLAS, OpenMP, MUMPS, faer).
+THREAD_ENV = {
+    "OMP_NUM_THREADS": "1",
+    "OPENBLAS_NUM_THREADS": "1",
+    "MKL_NUM_THREADS": "1",
+    "RAYON_NUM_THREADS": "1",
+}
+
+
+def in_venv():
+    return Path(sys.prefix).resolve() == VENV.resolve()
+
+
+def ensure_venv():
+    """Re-runs this script inside its virtual environment, creating it first if need be."""
+    if in_venv():
+        return
+    py = VENV / "bin" / "python"
+    stamp = VENV / ".casadi-installed"
+    if not stamp.exists() or stamp.read_text().strip() != CASADI:
+        print(f"peers: creating {VENV} with {CASADI} from PyPI", file=sys.stderr)
+        subprocess.run([sys.executable, "-m", "venv", str(VENV)], check=True)
+        subprocess.run([str(py), "-m", "pip", "install", "--quiet", "--upgrade", "pip"], check=True)
+        subprocess.run([str(py), "-m", "pip", "install", "--quiet", CASADI], check=True)
+        stamp.write_text(CASADI + "\n")
+    env = dict(os.environ, **THREAD_ENV)
+    os.execve(str(py), [str(py), str(Path(__file__).resolve())] + sys.argv[1:], env)
+
+
+def build_binary():
+    subprocess.run(
+        ["cargo", "build", "--release", "--quiet", "-p", "aaslip"], cwd=ROOT, check=True
+    )
+
+
+def gait_flags(model, gait, knots):
+    h, v, alpha, c = gait
+    return [
+        "--model", model, "--apex-height", repr(h), "--apex-velocity", repr(v),
+        "--alpha", repr(alpha), "--damping", repr(c), "--knots", str(knots),
+    ]
+
+
+def run_ours(args):
+    """One process of `aaslip solve ... --json`; returns the parsed JSON and the exit code."""
+    p = subprocess.run(
+        [str(BINARY), "solve", "--json"] + args,
+        capture_output=True, text=True, env=dict(os.environ, **THREAD_ENV),
+    )
+    if p.returncode not in (0, 1):
+        raise RuntimeError(f"aaslip solve {' '.join(args)} failed ({p.returncode}): {p.stderr.strip()}")
+    return json.loads(p.stdout), p.returncode
+
+
+# ---------------------------------------------------------------------------------------------
+# The NLP, written anew.
+
+def point_functions(ca, spec, z):
+    """The functions of one collocation point of variables `z` (the program's per-point layout)."""
+    p, t = spec["params"], spec["targets"]
+    m, g, k, c = p["mass"], p["gravity"], p["stiffness"], p["damping"]
+    lf, r_leg, r_ankle = p["foot_length"], p["r_leg"], p["r_ankle"]
+    alpha, h = t["alpha"], t["apex_height"]
+    ankle = spec["model"] == "aaslip"
+    x, y, vx, vy, r0, r0d, u = (z[i] for i in range(7))
+    tau = z[7] if ankle else 0
+    s_leg = z[8 if ankle else 7]
+    s_ankle = z[9] if ankle else 0
+    r = ca.sqrt(x * x + y * y)
+    rdot = (x * vx + y * vy) / r
+    force = k * (r0 - r) + c * (r0d - rdot)
+    # m ẍ = F x/r + Fa y/r, m ÿ = F y/r − Fa x/r − m g, Fa = −τ/r.
+    ax = (force * x / r - tau * y / (r * r)) / m
+    ay = (force * y / r + tau * x / (r * r)) / m - g
+    omega = (vx * y - x * vy) / (r * r)
+    leg_term = (1 - alpha) * force * r0d + alpha * r_leg * force * force
+    ankle_term = (1 - alpha) * (-tau * omega) + alpha * r_ankle * tau * tau
+    reach = 0.5 * lf * force * y / r
+    return {
+        "f": [vx, vy, ax, ay, r0d, u],
+        "r": r,
+        "force": force,
+        "tau": tau,
+        "cop_lo": reach + tau,
+        "cop_hi": reach - tau,
+        "gap_leg": s_leg - leg_term,
+        "gap_ankle": s_ankle - ankle_term,
+        "rho": s_leg + s_ankle,
+        "apex": vy * vy - 2 * g * (h - y),
+        "unload": r0 - r,
+    }
+
+
+def check_point(point):
+    spec = point["spec"]
+    tr = spec["transcription"]
+    if tr["method"] != "trapezoid" or tr["objective"] != "slack":
+        raise SystemExit("peers: only the default transcription (trapezoid, slack) is written here")
+    ankle = spec["model"] == "aaslip"
+    names = ["x", "y", "vx", "vy", "r0", "r0_dot", "u"] + (["tau"] if ankle else []) + ["s_leg"] + (
+        ["s_ankle"] if ankle else [])
+    lay = point["layout"]
+    if lay["per_point"] != names or lay["globals"] != ["T", "E", "d"] or lay["points"] != tr["knots"]:
+        raise SystemExit(f"peers: unexpected layout {lay}")
+    if point["objective_scale"] != tr["knots"] - 1:
+        raise SystemExit("peers: unexpected objective scale")
+    return len(names)
+
+
+def bounds_of(spec, nvp, n_points):
+    """Variable bounds of the program, in its layout."""
+    p = spec["params"]
+    inf = math.inf
+    n = n_points * nvp + 3
+    lo, hi = [-inf] * n, [inf] * n
+    ankle = spec["model"] == "aaslip"
+    slacks = [8, 9] if ankle else [7]
+    for pt in range(n_points):
+        lo[pt * nvp + 6], hi[pt * nvp + 6] = -p["gravity"], p["gravity"]
+        for s in slacks:
+            lo[pt * nvp + s] = 0.0
+    last = (n_points - 1) * nvp
+    hi[0] = 0.0          # x at touchdown: the foot ahead of the body
+    hi[3] = 0.0          # ẏ at touchdown ≤ 0
+    lo[last] = 0.0       # x at liftoff
+    lo[last + 3] = 0.0   # ẏ at liftoff ≥ 0
+    unit = math.sqrt(p["leg_length"] / p["gravity"])
+    it = n_points * nvp
+    lo[it], hi[it] = 0.05 * unit, 10.0 * unit
+    lo[it + 2] = 1e-3 * p["leg_length"]
+    return lo, hi
+
+
+def full_nlp(ca, point):
+    """Our NLP exactly: variables, rows (in our order), bounds, objective."""
+    spec = point["spec"]
+    nvp = check_point(point)
+    n_points = point["layout"]["points"]
+    p, t = spec["params"], spec["targets"]
+    ankle = spec["model"] == "aaslip"
+    n = n_points * nvp + 3
+    w = ca.SX.sym("w", n)
+    z = [w[pt * nvp:(pt + 1) * nvp] for pt in range(n_points)]
+    T, E, d = w[n - 3], w[n - 2], w[n - 1]
+    fn = [point_functions(ca, spec, zp) for zp in z]
+    inf = math.inf
+    l0, mg, g, v = p["leg_length"], p["mass"] * p["gravity"], p["gravity"], t["apex_velocity"]
+    rows, lo, hi = [], [], []
+
+    def row(expr, a, b):
+        rows.append(expr)
+        lo.append(a)
+        hi.append(b)
+
+    last = n_points - 1
+    for pt, f in enumerate(fn):
+        row(f["r"], 0.5 * l0, l0)
+        row(f["force"], 0.0, 0.0 if pt == last else 5.0 * mg)
+        if ankle:
+            if pt == last:
+                row(f["tau"], 0.0, 0.0)
+            else:
+                row(f["cop_lo"], 0.0, inf)
+                row(f["cop_hi"], 0.0, inf)
+        row(f["gap_leg"], 0.0, inf)
+        if ankle:
+            row(f["gap_ankle"], 0.0, inf)
+    intervals = n_points - 1
+    for k in range(intervals):
+        for i in range(6):
+            row(z[k + 1][i] - z[k][i] - 0.5 * T / intervals * (fn[k]["f"][i] + fn[k + 1]["f"][i]), 0.0, 0.0)
+    row(z[0][2], v, v)
+    row(fn[0]["apex"], 0.0, 0.0)
+    row(fn[0]["unload"], 0.0, 0.0)
+    row(z[last][2], v, v)
+    row(fn[last]["apex"], 0.0, 0.0)
+    weights = [(0.5 if pt in (0, last) else 1.0) / intervals for pt in range(n_points)]
+    row(E - T * sum(wt * f["rho"] for wt, f in zip(weights, fn)), 0.0, 0.0)
+    row(d + v / g * z[0][3] - z[last][0] + z[0][0] - v / g * z[last][3], 0.0, 0.0)
+    objective = E / (d * (mg / point["objective_scale"]))
+    lbx, ubx = bounds_of(spec, nvp, n_points)
+    nlp = {"x": w, "f": objective, "g": ca.vertcat(*rows)}
+    cot = lambda x: float(x[n - 2]) / (mg * float(x[n - 1]))
+    return nlp, {"lbx": lbx, "ubx": ubx, "lbg": lo, "ubg": hi, "x0": point["x"]}, cot
+
+
+def stagewise_nlp(ca, point):
+    """The same problem, reformulated exactly stage by stage for FATROP.
+
+    Stage k (knots 0..N−1) has the state S_k = (z_k, T_k, A_k, Q_k): knot k's variables z_k, the
+    stance time, the energy accumulated up to knot k and the distance offset
+    Q = −v ẏ_td/g − x_td; the control of stage k < N−1 carries the next knot's variables,
+    W_k = z_{k+1}. The dynamics are the identity map S_{k+1} = (W_k, T_k, A_k + trapezoid
+    share of knot k's and k+1's cost, Q_k) (FATROP's gap-closing constraints), the trapezoidal
+    defect is a stage equality of (z_k, W_k, T_k), and the energy and distance rows become
+    E = A_{N−1} and d = Q + x_lo + v ẏ_lo/g at the last stage, with A_0 = 0 and Q_0's definition at
+    the first. The optimum is ours; the program is not (2 N − 1 copies of the knot variables,
+    no global variables), so its iterations differ from IPOPT's on the original.
+    """
+    spec = point["spec"]
+    nvp = check_point(point)
+    n_points = point["layout"]["points"]
+    p, t = spec["params"], spec["targets"]
+    ankle = spec["model"] == "aaslip"
+    inf = math.inf
+    l0, mg, g, v = p["leg_length"], p["mass"] * p["gravity"], p["gravity"], t["apex_velocity"]
+    x0 = point["x"]
+    zb_lo, zb_hi = bounds_of(spec, nvp, n_points)
+    it = n_points * nvp
+    intervals = n_points - 1
+    last = n_points - 1
+
+    variables, lbx, ubx, start = [], [], [], []
+    rows, lbg, ubg, eq = [], [], [], []
+
+    def row(expr, a, b):
+        rows.append(expr)
+        lbg.append(a)
+        ubg.append(b)
+        eq.append(a == b)
+
+    def var(name, size, lo, hi, init):
+        s = ca.SX.sym(name, size)
+        variables.append(s)
+        lbx.extend(lo)
+        ubx.extend(hi)
+        start.extend(init)
+        return s
+
+    def knot(k):
+        return x0[k * nvp:(k + 1) * nvp]
+
+    def rho0(k):
+        # ρ of the initial point at knot k (the slack objective: the slacks' sum).
+        zk = knot(k)
+        return zk[8] + zk[9] if ankle else zk[7]
+
+    T0 = x0[it]
+    q0 = -v * x0[3] / g - x0[0]
+    acc = 0.0
+    S, W = [], []
+    for k in range(n_points):
+        zlo = zb_lo[k * nvp:(k + 1) * nvp]
+        zhi = zb_hi[k * nvp:(k + 1) * nvp]
+        tlo, thi = ([zb_lo[it]], [zb_hi[it]]) if k == 0 else ([-inf], [inf])
+        s = var(f"S{k}", nvp + 3, zlo + tlo + [-inf, -inf], zhi + thi + [inf, inf], knot(k) + [T0, acc, q0])
+        S.append(s)
+        if k < last:
+            W.append(var(f"W{k}", nvp, [-inf] * nvp, [inf] * nvp, knot(k + 1)))
+            acc += T0 / intervals * 0.5 * (rho0(k) + rho0(k + 1))
+    for k in range(n_points):
+        s = S[k]
+        zk, Tk, Ak, Qk = s[:nvp], s[nvp], s[nvp + 1], s[nvp + 2]
+        fk = point_functions(ca, spec, zk)
+        if k < last:
+            # The gap-closing constraint first, as FATROP's structure detection wants it.
+            wk = W[k]
+            fw = point_functions(ca, spec, wk)
+            share = Tk / intervals * 0.5 * (fk["rho"] + fw["rho"])
+            nxt = ca.vertcat(wk, Tk, Ak + share, Qk)
+            for i in range(nvp + 3):
+                row(S[k + 1][i] - nxt[i], 0.0, 0.0)
+        if k == 0:
+            row(Ak, 0.0, 0.0)
+            row(Qk + v * zk[3] / g + zk[0], 0.0, 0.0)
+            row(zk[2], v, v)
+            row(fk["apex"], 0.0, 0.0)
+            row(fk["unload"], 0.0, 0.0)
+        row(fk["r"], 0.5 * l0, l0)
+        row(fk["force"], 0.0, 0.0 if k == last else 5.0 * mg)
+        if ankle:
+            if k == last:
+                row(fk["tau"], 0.0, 0.0)
+            else:
+                row(fk["cop_lo"], 0.0, inf)
+                row(fk["cop_hi"], 0.0, inf)
+        row(fk["gap_leg"], 0.0, inf)
+        if ankle:
+            row(fk["gap_ankle"], 0.0, inf)
+        if k < last:
+            wk = W[k]
+            fw = point_functions(ca, spec, wk)
+            for i in range(6):
+                row(wk[i] - zk[i] - 0.5 * Tk / intervals * (fk["f"][i] + fw["f"][i]), 0.0, 0.0)
+        else:
+            row(zk[2], v, v)
+            row(fk["apex"], 0.0, 0.0)
+            dist = Qk + zk[0] + v * zk[3] / g
+            row(dist, 1e-3 * l0, inf)
+    s = S[last]
+    dist = s[nvp + 2] + s[0] + v * s[3] / g
+    objective = s[nvp + 1] / (dist * (mg / point["objective_scale"]))
+    w = ca.vertcat(*variables)
+    nlp = {"x": w, "f": objective, "g": ca.vertcat(*rows)}
+    offset = len(start) - (nvp + 3)
+
+    def cot(x):
+        e = float(x[offset + nvp + 1])
+        dd = float(x[offset + nvp + 2]) + float(x[offset]) + v * float(x[offset + 3]) / g
+        return e / (mg * dd)
+
+    return nlp, {"lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg, "x0": start}, cot, eq
+
+
+# ---------------------------------------------------------------------------------------------
+# Solving.
+
+IPOPT_NAMES = [
+    "tol", "constr_viol_tol", "dual_inf_tol", "compl_inf_tol", "max_iter", "mu_init", "mu_min",
+    "acceptable_tol", "acceptable_iter", "acceptable_constr_viol_tol", "acceptable_dual_inf_tol",
+    "acceptable_compl_inf_tol", "barrier_tol_factor", "mu_linear_decrease_factor",
+    "mu_superlinear_decrease_power", "bound_relax_factor", "nlp_scaling_max_gradient",
+    "bound_push", "bound_frac", "constr_mult_init_max",
+]
+
+
+def ipopt_options(ours, tuned):
+    """IPOPT's settings: its defaults with our termination tolerances (`tuned` False), or every
+    setting of ours that IPOPT has (`tuned` True)."""
+    opts = {"print_level": 0, "sb": "yes", "max_iter": MAX_ITER, "tol": ours["tol"],
+            "constr_viol_tol": ours["constr_viol_tol"]}
+    if tuned:
+        for name in IPOPT_NAMES:
+            opts[name] = ours[name]
+        opts["mu_strategy"] = str(ours["mu_strategy"]).lower()
+    return opts
+
+
+SUCCESS = {"Solve_Succeeded", "Solved To Acceptable Level", "Search_Direction_Becomes_Too_Small"}
+
+
+def solve_casadi(ca, solver, data, cot, reps):
+    times, result = [], None
+    for _ in range(reps):
+        res = solver(x0=data["x0"], lbx=data["lbx"], ubx=data["ubx"], lbg=data["lbg"], ubg=data["ubg"])
+        st = solver.stats()
+        times.append(st.get("t_wall_total", float("nan")))
+        result = (res, st)
+    res, st = result
+    status = st.get("return_status", "?")
+    ok = bool(st.get("success", False)) and status not in ("Solved To Acceptable Level",)
+    return {
+        "status": status,
+        "ok": ok,
+        "iterations": int(st.get("iter_count", -1)),
+        "ms": 1e3 * statistics.median(times),
+        "cot": cot(res["x"].full().ravel()),
+    }
+
+
+def solve_one(ca, model, gait, knots, reps, tmp, solvers):
+    flags = gait_flags(model, gait, knots)
+    guess = Path(tmp) / f"guess-{model}-{knots}-{'-'.join(map(str, gait))}.json"
+    _, _ = run_ours(flags + ["--guess-out", str(guess)])
+    point = json.loads(guess.read_text())
+    out = {}
+    times, rec = [], None
+    for _ in range(reps):
+        rec, code = run_ours(flags + ["--initial-point", str(guess)])
+        times.append(rec["solve_seconds"])
+    ours_opts = rec["settings"]["solver"]
+    out["ours"] = {
+        "status": rec["status"],
+        "ok": rec["status"] == "optimal",
+        "iterations": rec["iterations"],
+        "ms": 1e3 * statistics.median(times),
+        "cot": rec["cot"],
+    }
+    nlp, data, cot = full_nlp(ca, point)
+    for name, tuned in (("ipopt", False), ("ipopt-ours", True)):
+        if name not in solvers:
+            continue
+        opts = {"print_time": False, "expand": True, "ipopt": ipopt_options(ours_opts, tuned)}
+        solver = ca.nlpsol("s", "ipopt", nlp, opts)
+        out[name] = solve_casadi(ca, solver, data, cot, reps)
+    if "fatrop" in solvers:
+        snlp, sdata, scot, eq = stagewise_nlp(ca, point)
+        opts = {
+            "print_time": False, "expand": True, "structure_detection": "auto", "equality": eq,
+            "fatrop": {"print_level": 0, "tol": ours_opts["tol"], "max_iter": MAX_ITER},
+        }
+        solver = ca.nlpsol("s", "fatrop", snlp, opts)
+        out["fatrop"] = solve_casadi(ca, solver, sdata, scot, reps)
+    for name, r in out.items():
+        r["rel"] = abs(r["cot"] - out["ours"]["cot"]) / abs(out["ours"]["cot"]) if name != "ours" else 0.0
+        r["flag"] = (not r["ok"]) or not (r["rel"] <= COT_RTOL)
+        r["ms_per_iter"] = r["ms"] / r["iterations"] if r["iterations"] > 0 else float("nan")
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# Report.
+
+LABELS = {"ours": "ours", "ipopt": "IPOPT (defaults)", "ipopt-ours": "IPOPT (our settings)",
+          "fatrop": "FATROP (stage-wise)"}
+
+
+def cell(r):
+    s = f"{r['iterations']} / {r['ms']:.2f} / {r['ms_per_iter']:.3f}"
+    if r["flag"]:
+        why = r["status"] if not r["ok"] else f"CoT off {r['rel']:.1e}"
+        s += f" **FLAGGED: {why}**"
+    return s
+
+
+def machine():
+    cpu = "?"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    load = os.getloadavg() if hasattr(os, "getloadavg") else ("?",) * 3
+    rustc = subprocess.run(["rustc", "--version"], capture_output=True, text=True).stdout.strip()
+    return cpu, os.cpu_count(), load, rustc
+
+
+def report(results, solvers, reps, started, args):
+    import casadi as ca
+    cpu, cores, load, rustc = machine()
+    lines = [
+        "# Peer benchmark",
+        "",
+        f"`python3 bench/peers/run.py{' --quick' if args.quick else ''}` on {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime(started))}: "
+        f"{cpu}, {cores} cores, load average {load[0]:.2f} / {load[1]:.2f} / {load[2]:.2f} at the end; "
+        f"{rustc}; CasADi {ca.__version__} (IPOPT with MUMPS, FATROP), one thread; "
+        f"time per solve the median of {reps} (N = 30) / {max(1, reps // 3)} (N = 300) solves "
+        "(ours: `solve_seconds` of a fresh process each; CasADi: `t_wall_total`). "
+        "Every solver starts from our initial point (`aaslip solve --guess-out`), ours by "
+        f"`--initial-point` (a direct solve). Tolerance 1e-9. Flagged: not converged, or CoT more "
+        f"than {COT_RTOL:g} relative from ours. Each cell: iterations / ms per solve / ms per iteration.",
+        "",
+    ]
+    for (knots, model), rows in results.items():
+        lines.append(f"## {model.upper()}, N = {knots}")
+        lines.append("")
+        head = "| h | v | α | c | CoT (ours) | " + " | ".join(LABELS[s] for s in solvers) + " |"
+        lines.append(head)
+        lines.append("|" + "---|" * (5 + len(solvers)))
+        for gait, out in rows:
+            lines.append(
+                f"| {gait[0]} | {gait[1]} | {gait[2]} | {gait[3]} | {out['ours']['cot']:.6f} | "
+                + " | ".join(cell(out[s]) for s in solvers) + " |"
+            )
+        med = lambda s, key: statistics.median(out[s][key] for _, out in rows)
+        lines.append(
+            "| **median** | | | | | "
+            + " | ".join(f"**{med(s, 'iterations'):g} / {med(s, 'ms'):.2f} / {med(s, 'ms_per_iter'):.3f}**" for s in solvers)
+            + " |"
+        )
+        ratio = lambda s: med(s, "ms") / med("ours", "ms")
+        lines.append(
+            "| **ms ratio to ours** | | | | | "
+            + " | ".join(f"{ratio(s):.1f}×" for s in solvers) + " |"
+        )
+        lines.append("")
+    return "\n".join(lines) + "\n"
+
+
+def write_atomic(path, text):
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--quick", action="store_true", help="one gait (nominal), N = 30, one repetition")
+    ap.add_argument("--reps", type=int, default=None, help="solves per timing at N = 30 (default 5; N = 300 a third)")
+    ap.add_argument("--knots", type=int, nargs="*", default=None, help="meshes (default 30 300)")
+    ap.add_argument("--models", nargs="*", default=["aslip", "aaslip"])
+    ap.add_argument("--solvers", nargs="*", default=["ours", "ipopt", "ipopt-ours", "fatrop"])
+    ap.add_argument("--out", default=str(ROOT / "target" / "peers" / "peers.md"), help="the Markdown table")
+    args = ap.parse_args()
+    ensure_venv()
+    import casadi as ca
+
+    started = time.time()
+    build_binary()
+    gaits = [NOMINAL] if args.quick else RANGE_GAITS
+    knots_list = args.knots or ([30] if args.quick else [30, 300])
+    reps = args.reps or (1 if args.quick else 5)
+    solvers = ["ours"] + [s for s in args.solvers if s != "ours"]
+    results = {}
+    flagged = 0
+    with tempfile.TemporaryDirectory() as tmp:
+        for knots in knots_list:
+            for model in args.models:
+                rows = []
+                for gait in gaits:
+                    r = reps if knots <= 100 else max(1, reps // 3)
+                    out = solve_one(ca, model, gait, knots, r, tmp, solvers)
+                    rows.append((gait, out))
+                    summary = ", ".join(
+                        f"{s} {out[s]['iterations']} it {out[s]['ms']:.1f} ms{' FLAGGED' if out[s]['flag'] else ''}"
+                        for s in solvers
+                    )
+                    print(f"peers: {model} N={knots} {gait}: {summary}", file=sys.stderr, flush=True)
+                    flagged += sum(out[s]["flag"] for s in solvers)
+                results[(knots, model)] = rows
+    text = report(results, solvers, reps, started, args)
+    write_atomic(args.out, text)
+    sys.stdout.write(text)
+    if flagged:
+        print(f"peers: {flagged} solve(s) flagged (not converged, or CoT off by more than {COT_RTOL:g})",
+              file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
