@@ -33,6 +33,9 @@ CASADI = "casadi==3.8.2"
 BINARY = ROOT / "target" / "release" / "aaslip"
 COT_RTOL = 1e-6
 MAX_ITER = 3000
+# A solve taking longer than this many seconds is not repeated (its time is dominated by its
+# iterations, and the benchmark has to end).
+LONG_SOLVE = 2.0
 
 # The 9 gaits of the criterion `range` benches (crates/gait/benches/common/mod.rs):
 # apex height, apex velocity, alpha, damping.
@@ -377,19 +380,30 @@ def ipopt_options(ours, tuned):
     return opts
 
 
-SUCCESS = {"Solve_Succeeded", "Solved To Acceptable Level", "Search_Direction_Becomes_Too_Small"}
+# FATROP's return flags as CasADi 3.8.2 reports them (stats()["fatrop"]["return_flag"]): 0 converged,
+# 1 the iteration limit, 2 stopped at its acceptable level (after `acceptable_iter` iterations
+# there; the unscaled dual infeasibility of this problem stalls near 6e-9 > 1e-9).
+FATROP_FLAGS = {0: "optimal", 1: "iteration_limit", 2: "acceptable"}
 
 
 def solve_casadi(ca, solver, data, cot, reps):
     times, result = [], None
     for _ in range(reps):
+        if times and times[0] > LONG_SOLVE:
+            break
+        clock = time.perf_counter()
         res = solver(x0=data["x0"], lbx=data["lbx"], ubx=data["ubx"], lbg=data["lbg"], ubg=data["ubg"])
+        elapsed = time.perf_counter() - clock
         st = solver.stats()
-        times.append(st.get("t_wall_total", float("nan")))
+        times.append(st.get("t_wall_total", elapsed))
         result = (res, st)
     res, st = result
-    status = st.get("return_status", "?")
-    ok = bool(st.get("success", False)) and status not in ("Solved To Acceptable Level",)
+    if "fatrop" in st:
+        status = FATROP_FLAGS.get(st["fatrop"].get("return_flag"), f"flag {st['fatrop'].get('return_flag')}")
+        ok = status in ("optimal", "acceptable")
+    else:
+        status = st.get("return_status", "?")
+        ok = status == "Solve_Succeeded"
     return {
         "status": status,
         "ok": ok,
@@ -399,7 +413,7 @@ def solve_casadi(ca, solver, data, cot, reps):
     }
 
 
-def solve_one(ca, model, gait, knots, reps, tmp, solvers):
+def solve_one(ca, model, gait, knots, reps, tmp, solvers, fatrop_max_iter):
     flags = gait_flags(model, gait, knots)
     guess = Path(tmp) / f"guess-{model}-{knots}-{'-'.join(map(str, gait))}.json"
     _, _ = run_ours(flags + ["--guess-out", str(guess)])
@@ -421,14 +435,16 @@ def solve_one(ca, model, gait, knots, reps, tmp, solvers):
     for name, tuned in (("ipopt", False), ("ipopt-ours", True)):
         if name not in solvers:
             continue
-        opts = {"print_time": False, "expand": True, "ipopt": ipopt_options(ours_opts, tuned)}
+        opts = {"print_time": False, "record_time": True, "expand": True,
+                "ipopt": ipopt_options(ours_opts, tuned)}
         solver = ca.nlpsol("s", "ipopt", nlp, opts)
         out[name] = solve_casadi(ca, solver, data, cot, reps)
     if "fatrop" in solvers:
         snlp, sdata, scot, eq = stagewise_nlp(ca, point)
         opts = {
-            "print_time": False, "expand": True, "structure_detection": "auto", "equality": eq,
-            "fatrop": {"print_level": 0, "tol": ours_opts["tol"], "max_iter": MAX_ITER},
+            "print_time": False, "record_time": True, "expand": True, "structure_detection": "auto",
+            "equality": eq,
+            "fatrop": {"print_level": 0, "tol": ours_opts["tol"], "max_iter": fatrop_max_iter},
         }
         solver = ca.nlpsol("s", "fatrop", snlp, opts)
         out["fatrop"] = solve_casadi(ca, solver, sdata, scot, reps)
@@ -448,6 +464,8 @@ LABELS = {"ours": "ours", "ipopt": "IPOPT (defaults)", "ipopt-ours": "IPOPT (our
 
 def cell(r):
     s = f"{r['iterations']} / {r['ms']:.2f} / {r['ms_per_iter']:.3f}"
+    if r["ok"] and r["status"] == "acceptable":
+        s += " (acc.)"
     if r["flag"]:
         why = r["status"] if not r["ok"] else f"CoT off {r['rel']:.1e}"
         s += f" **FLAGGED: {why}**"
@@ -474,14 +492,17 @@ def report(results, solvers, reps, started, args):
     lines = [
         "# Peer benchmark",
         "",
-        f"`python3 bench/peers/run.py{' --quick' if args.quick else ''}` on {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime(started))}: "
+        f"`python3 bench/peers/run.py{''.join(' ' + a for a in sys.argv[1:])}` on {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime(started))}: "
         f"{cpu}, {cores} cores, load average {load[0]:.2f} / {load[1]:.2f} / {load[2]:.2f} at the end; "
         f"{rustc}; CasADi {ca.__version__} (IPOPT with MUMPS, FATROP), one thread; "
-        f"time per solve the median of {reps} (N = 30) / {max(1, reps // 3)} (N = 300) solves "
+        f"time per solve the median of {reps} (N = 30) / {max(1, reps // 3)} (N = 300) solves, "
+        f"one where the first took over {LONG_SOLVE:g} s; iteration limit {MAX_ITER} "
+        f"(FATROP {args.fatrop_max_iter}) "
         "(ours: `solve_seconds` of a fresh process each; CasADi: `t_wall_total`). "
         "Every solver starts from our initial point (`aaslip solve --guess-out`), ours by "
         f"`--initial-point` (a direct solve). Tolerance 1e-9. Flagged: not converged, or CoT more "
-        f"than {COT_RTOL:g} relative from ours. Each cell: iterations / ms per solve / ms per iteration.",
+        f"than {COT_RTOL:g} relative from ours; (acc.): FATROP stopped at its acceptable level with "
+        "the CoT agreeing. Each cell: iterations / ms per solve / ms per iteration.",
         "",
     ]
     for (knots, model), rows in results.items():
@@ -535,6 +556,8 @@ def main():
     ap.add_argument("--knots", type=int, nargs="*", default=None, help="meshes (default 30 300)")
     ap.add_argument("--models", nargs="*", default=["aslip", "aaslip"])
     ap.add_argument("--solvers", nargs="*", default=["ours", "ipopt", "ipopt-ours", "fatrop"])
+    ap.add_argument("--fatrop-max-iter", type=int, default=MAX_ITER,
+                    help=f"FATROP's iteration limit (default {MAX_ITER}, as the others')")
     ap.add_argument("--out", default=str(ROOT / "target" / "peers" / "peers.md"), help="the Markdown table")
     args = ap.parse_args()
     ensure_venv()
@@ -554,7 +577,7 @@ def main():
                 rows = []
                 for gait in gaits:
                     r = reps if knots <= 100 else max(1, reps // 3)
-                    out = solve_one(ca, model, gait, knots, r, tmp, solvers)
+                    out = solve_one(ca, model, gait, knots, r, tmp, solvers, args.fatrop_max_iter)
                     rows.append((gait, out))
                     summary = ", ".join(
                         f"{s} {out[s]['iterations']} it {out[s]['ms']:.1f} ms{' FLAGGED' if out[s]['flag'] else ''}"
