@@ -4,7 +4,9 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use gait::{GaitSolver, Guess, InitialPoint, Sensitivities, SolvedGait, UtilityResult, UtilitySolver, UtilityStart};
+use gait::{
+    GaitSolver, Guess, InitialPoint, Sensitivities, SolvedGait, UtilityResult, UtilitySolver, UtilityStart,
+};
 use serde_json::{json, Value};
 
 use crate::error::{CliError, EXIT_FAILED, EXIT_OK};

@@ -34,7 +34,10 @@ fn the_exported_guess_starts_the_same_solve() {
         assert_eq!(a["iterations"], b["iterations"]);
         assert_eq!(a["cot"], b["cot"]);
         assert_eq!(b["settings"]["initial_point"], g);
-        assert!(b.get("guess").is_none(), "a given point is no guess of the family");
+        assert!(
+            b.get("guess").is_none(),
+            "a given point is no guess of the family"
+        );
     }
 }
 
