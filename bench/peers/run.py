@@ -432,11 +432,15 @@ def solve_one(ca, model, gait, knots, reps, tmp, solvers, fatrop_max_iter):
         "cot": rec["cot"],
     }
     nlp, data, cot = full_nlp(ca, point)
-    for name, tuned in (("ipopt", False), ("ipopt-ours", True)):
+    for name, tuned in (("ipopt", False), ("ipopt-ours", True), ("ipopt-lam0", True)):
         if name not in solvers:
             continue
-        opts = {"print_time": False, "record_time": True, "expand": True,
-                "ipopt": ipopt_options(ours_opts, tuned)}
+        ipopt = ipopt_options(ours_opts, tuned)
+        if name == "ipopt-lam0":
+            # Equality multipliers start at 0, as ours do when the sparse LDLᵀ refuses the
+            # least-squares system (the diagnosis of the README's Peer benchmark).
+            ipopt["constr_mult_init_max"] = 0.0
+        opts = {"print_time": False, "record_time": True, "expand": True, "ipopt": ipopt}
         solver = ca.nlpsol("s", "ipopt", nlp, opts)
         out[name] = solve_casadi(ca, solver, data, cot, reps)
     if "fatrop" in solvers:
@@ -459,7 +463,7 @@ def solve_one(ca, model, gait, knots, reps, tmp, solvers, fatrop_max_iter):
 # Report.
 
 LABELS = {"ours": "ours", "ipopt": "IPOPT (defaults)", "ipopt-ours": "IPOPT (our settings)",
-          "fatrop": "FATROP (stage-wise)"}
+          "ipopt-lam0": "IPOPT (our settings, λ0 = 0)", "fatrop": "FATROP (stage-wise)"}
 
 
 def cell(r):
@@ -555,7 +559,9 @@ def main():
     ap.add_argument("--reps", type=int, default=None, help="solves per timing at N = 30 (default 5; N = 300 a third)")
     ap.add_argument("--knots", type=int, nargs="*", default=None, help="meshes (default 30 300)")
     ap.add_argument("--models", nargs="*", default=["aslip", "aaslip"])
-    ap.add_argument("--solvers", nargs="*", default=["ours", "ipopt", "ipopt-ours", "fatrop"])
+    ap.add_argument("--solvers", nargs="*", default=["ours", "ipopt", "ipopt-ours", "fatrop"],
+                    choices=list(LABELS), help="ipopt-lam0 (not run by default): IPOPT with our "
+                    "settings and the equality multipliers started at 0")
     ap.add_argument("--fatrop-max-iter", type=int, default=MAX_ITER,
                     help=f"FATROP's iteration limit (default {MAX_ITER}, as the others')")
     ap.add_argument("--out", default=str(ROOT / "target" / "peers" / "peers.md"), help="the Markdown table")
