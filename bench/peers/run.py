@@ -382,7 +382,7 @@ def ipopt_options(ours, tuned):
 
 # FATROP's return flags as CasADi 3.8.2 reports them (stats()["fatrop"]["return_flag"]): 0 converged,
 # 1 the iteration limit, 2 stopped at its acceptable level (after `acceptable_iter` iterations
-# there; the unscaled dual infeasibility of this problem stalls near 6e-9 > 1e-9).
+# there; its dual infeasibility on this problem stalls near 6e-9 > 1e-9, as its log shows).
 FATROP_FLAGS = {0: "optimal", 1: "iteration_limit", 2: "acceptable"}
 
 
