@@ -592,6 +592,8 @@ def main():
                     print(f"peers: {model} N={knots} {gait}: {summary}", file=sys.stderr, flush=True)
                     flagged += sum(out[s]["flag"] for s in solvers)
                 results[(knots, model)] = rows
+                # The table so far, so that a long run interrupted keeps what it measured.
+                write_atomic(args.out, report(results, solvers, reps, started, args))
     text = report(results, solvers, reps, started, args)
     write_atomic(args.out, text)
     sys.stdout.write(text)
