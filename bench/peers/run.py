@@ -50,7 +50,9 @@ RANGE_GAITS = [
     (1.1, 1.2, 0.0, 0.4),
     (1.2, 1.0, 0.5, 0.4),
 ]
-NOMINAL = (1.0, 1.0, 0.5, 0.4)
+# The gait of --quick: one of the range, where every solver converges quickly for both models
+# (at the nominal gait FATROP needs about 2 700 of its 3 000 AASLIP iterations: a fragile check).
+QUICK = (1.1, 1.2, 0.0, 0.4)
 
 # One thread everywhere (BLAS, OpenMP, MUMPS, faer).
 THREAD_ENV = {
@@ -555,7 +557,7 @@ def write_atomic(path, text):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--quick", action="store_true", help="one gait (nominal), N = 30, one repetition")
+    ap.add_argument("--quick", action="store_true", help="one gait (h 1.1, v 1.2, alpha 0, c 0.4), N = 30, one repetition")
     ap.add_argument("--reps", type=int, default=None, help="solves per timing at N = 30 (default 5; N = 300 a third)")
     ap.add_argument("--knots", type=int, nargs="*", default=None, help="meshes (default 30 300)")
     ap.add_argument("--models", nargs="*", default=["aslip", "aaslip"])
@@ -571,7 +573,7 @@ def main():
 
     started = time.time()
     build_binary()
-    gaits = [NOMINAL] if args.quick else RANGE_GAITS
+    gaits = [QUICK] if args.quick else RANGE_GAITS
     knots_list = args.knots or ([30] if args.quick else [30, 300])
     reps = args.reps or (1 if args.quick else 5)
     solvers = ["ours"] + [s for s in args.solvers if s != "ours"]
