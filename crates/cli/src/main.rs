@@ -5,6 +5,7 @@
 //! stderr naming the flag and the allowed range), 3 a store, file or resource error.
 
 mod error;
+mod explore;
 mod gait_args;
 mod output;
 mod solve_cmds;
@@ -46,6 +47,8 @@ enum Command {
     Sweeps(study_cmds::SweepsArgs),
     /// Recompute every sweep and figure of the paper and write REPORT.md beside them.
     Reproduce(study_cmds::ReproduceArgs),
+    /// Serve a local page where both models re-solve and animate while a slider moves.
+    Explore(explore::ExploreArgs),
 }
 
 fn run(command: Command) -> Result<u8, CliError> {
@@ -58,6 +61,7 @@ fn run(command: Command) -> Result<u8, CliError> {
         Command::Refine(a) => study_cmds::refine(a),
         Command::Sweeps(a) => study_cmds::sweeps(a),
         Command::Reproduce(a) => study_cmds::reproduce(a),
+        Command::Explore(a) => explore::run_explore(&a),
     }
 }
 
