@@ -73,6 +73,8 @@ fn open_browser(url: &str) {
         .stderr(std::process::Stdio::null())
         .spawn();
     if let Err(e) = spawned {
-        eprint_line(&format!("warning: cannot open a browser ({program}: {e}); open {url} yourself"));
+        eprint_line(&format!(
+            "warning: cannot open a browser ({program}: {e}); open {url} yourself"
+        ));
     }
 }

@@ -26,7 +26,10 @@ fn the_page_and_its_assets_come_from_the_binary() {
     let page = s.request("GET", "/", None);
     assert_eq!(page.status, 200);
     assert!(page.header("content-type").unwrap_or("").starts_with("text/html"));
-    assert!(page.header("content-security-policy").unwrap_or("").contains("default-src 'self'"));
+    assert!(page
+        .header("content-security-policy")
+        .unwrap_or("")
+        .contains("default-src 'self'"));
     assert!(page.text().contains("<canvas id=\"anim\""));
     for (path, kind) in [("/app.js", "text/javascript"), ("/style.css", "text/css")] {
         let r = s.request("GET", path, None);
@@ -47,7 +50,17 @@ fn parameters_carry_the_cli_defaults() {
     let names: Vec<&str> = sliders.iter().filter_map(|s| s["name"].as_str()).collect();
     assert_eq!(
         names,
-        ["apex_height", "apex_velocity", "alpha", "damping", "stiffness", "foot_length", "r_leg", "r_ankle", "knots"]
+        [
+            "apex_height",
+            "apex_velocity",
+            "alpha",
+            "damping",
+            "stiffness",
+            "foot_length",
+            "r_leg",
+            "r_ankle",
+            "knots"
+        ]
     );
     // The CLI's own record of its defaults: the settings of a solve with no flags.
     let settings = &cli_json(&["solve", "--json", "--knots", "30"])["settings"];
@@ -75,13 +88,19 @@ fn a_solve_gives_both_models_as_the_cli_does_then_warm_starts() {
         let got = &v[model];
         assert_eq!(got["status"], "optimal", "{model}");
         assert_eq!(got["started"], "cold from the standard guess");
-        let (a, b) = (got["cot"].as_f64().unwrap_or(f64::NAN), cli["cot"].as_f64().unwrap_or(f64::NAN));
+        let (a, b) = (
+            got["cot"].as_f64().unwrap_or(f64::NAN),
+            cli["cot"].as_f64().unwrap_or(f64::NAN),
+        );
         assert!(close(a, b, 1e-9), "{model}: page {a}, cli {b}");
         assert_eq!(got["knots"].as_array().map(Vec::len), Some(30));
         assert!(got["words"].as_str().is_some_and(|w| w.starts_with("optimal")));
     }
     assert_eq!(v["command"], "aaslip utility");
-    let r = s.post("/api/solve", &json!({"page": "t1", "seq": 2, "params": {"apex_height": 0.97, "alpha": 0.4}}));
+    let r = s.post(
+        "/api/solve",
+        &json!({"page": "t1", "seq": 2, "params": {"apex_height": 0.97, "alpha": 0.4}}),
+    );
     let v = r.json();
     for model in ["aslip", "aaslip"] {
         assert_eq!(v[model]["status"], "optimal");
@@ -89,7 +108,12 @@ fn a_solve_gives_both_models_as_the_cli_does_then_warm_starts() {
     }
     assert_eq!(v["command"], "aaslip utility --apex-height 0.97 --alpha 0.4");
     // Another page starts cold.
-    let v = s.post("/api/solve", &json!({"page": "t2", "seq": 1, "params": {"apex_height": 0.97}})).json();
+    let v = s
+        .post(
+            "/api/solve",
+            &json!({"page": "t2", "seq": 1, "params": {"apex_height": 0.97}}),
+        )
+        .json();
     assert_eq!(v["aaslip"]["started"], "cold from the standard guess");
 }
 
@@ -112,7 +136,11 @@ fn invalid_input_is_400_with_the_cli_message() {
         let cli_line = stderr(&cli).trim().trim_start_matches("error: ").to_string();
         let r = s.post("/api/solve", &json!({"page": "p", "params": {*name: value}}));
         assert_eq!(r.status, 400, "{name}");
-        assert_eq!(r.json()["error"].as_str(), Some(cli_line.as_str()), "{name} = {value}");
+        assert_eq!(
+            r.json()["error"].as_str(),
+            Some(cli_line.as_str()),
+            "{name} = {value}"
+        );
     }
     for body in [
         json!({"page": "p", "params": {"colour": 1}}),
@@ -138,34 +166,61 @@ fn invalid_input_is_400_with_the_cli_message() {
     let r = s.request("POST", "/api/solve", Some(big.as_bytes()));
     assert_eq!(r.status, 413);
     // Still serving.
-    assert_eq!(s.post("/api/solve", &json!({"page": "p", "params": {}})).status, 200);
+    assert_eq!(
+        s.post("/api/solve", &json!({"page": "p", "params": {}})).status,
+        200
+    );
 }
 
 #[test]
 fn the_utility_is_what_aaslip_utility_prints() {
     let s = Server::start();
-    let r = s.post("/api/utility", &json!({"page": "u", "seq": 1, "params": {"apex_height": 0.95, "alpha": 0}}));
+    let r = s.post(
+        "/api/utility",
+        &json!({"page": "u", "seq": 1, "params": {"apex_height": 0.95, "alpha": 0}}),
+    );
     assert_eq!(r.status, 200, "{}", r.text());
     let v = r.json();
     let cli = cli_json(&["utility", "--json", "--apex-height", "0.95", "--alpha", "0"]);
     let f = |v: &Value| v.as_f64().unwrap_or(f64::NAN);
-    assert!(close(f(&v["utility_percent"]), f(&cli["utility_percent"]), 1e-7), "{} vs {}", v["utility_percent"], cli["utility_percent"]);
+    assert!(
+        close(f(&v["utility_percent"]), f(&cli["utility_percent"]), 1e-7),
+        "{} vs {}",
+        v["utility_percent"],
+        cli["utility_percent"]
+    );
     for model in ["aslip", "aaslip"] {
         assert!(close(f(&v[model]["cot"]), f(&cli[model]["cot"]), 1e-9), "{model}");
         assert_eq!(v[model]["family"], cli[model]["family"]);
     }
     assert_eq!(v["command"], "aaslip utility --apex-height 0.95 --alpha 0");
     // The page's solver is reused for the next settle; the result does not depend on it.
-    let again = s.post("/api/utility", &json!({"page": "u", "seq": 2, "params": {"apex_height": 0.95, "alpha": 0}})).json();
-    assert!(close(f(&again["utility_percent"]), f(&cli["utility_percent"]), 1e-7));
+    let again = s
+        .post(
+            "/api/utility",
+            &json!({"page": "u", "seq": 2, "params": {"apex_height": 0.95, "alpha": 0}}),
+        )
+        .json();
+    assert!(close(
+        f(&again["utility_percent"]),
+        f(&cli["utility_percent"]),
+        1e-7
+    ));
 }
 
 #[test]
 fn an_overtaken_request_is_dropped_unsolved() {
     let s = Server::start();
-    let v = s.post("/api/solve", &json!({"page": "c", "seq": 5, "params": {}})).json();
+    let v = s
+        .post("/api/solve", &json!({"page": "c", "seq": 5, "params": {}}))
+        .json();
     assert!(v.get("stale").is_none() && v["aaslip"]["status"] == "optimal");
-    let v = s.post("/api/solve", &json!({"page": "c", "seq": 3, "params": {"apex_height": 0.9}})).json();
+    let v = s
+        .post(
+            "/api/solve",
+            &json!({"page": "c", "seq": 3, "params": {"apex_height": 0.9}}),
+        )
+        .json();
     assert_eq!(v, json!({"seq": 3, "stale": true}));
     // A burst of one page: the latest is always solved, the others solved or dropped.
     let addr = s.addr.clone();
@@ -173,8 +228,10 @@ fn an_overtaken_request_is_dropped_unsolved() {
         .map(|seq| {
             let addr = addr.clone();
             std::thread::spawn(move || {
-                let body = json!({"page": "c", "seq": seq, "params": {"apex_height": 0.9 + seq as f64 * 0.002}});
-                let r = request(&addr, "POST", "/api/solve", Some(body.to_string().as_bytes())).expect("reply");
+                let body =
+                    json!({"page": "c", "seq": seq, "params": {"apex_height": 0.9 + seq as f64 * 0.002}});
+                let r =
+                    request(&addr, "POST", "/api/solve", Some(body.to_string().as_bytes())).expect("reply");
                 (seq, r.status, r.json())
             })
         })
@@ -186,13 +243,20 @@ fn an_overtaken_request_is_dropped_unsolved() {
         assert!(v["stale"] == json!(true) || v["aaslip"]["status"].is_string());
     }
     let last = replies.iter().find(|r| r.0 == 29).expect("seq 29");
-    assert!(last.2.get("stale").is_none(), "the latest request is solved: {}", last.2);
+    assert!(
+        last.2.get("stale").is_none(),
+        "the latest request is solved: {}",
+        last.2
+    );
 }
 
 #[test]
 fn the_strip_streams_u_along_apex_height() {
     let s = Server::start();
-    let r = s.post("/api/strip", &json!({"page": "s", "seq": 1, "params": {"knots": 12}}));
+    let r = s.post(
+        "/api/strip",
+        &json!({"page": "s", "seq": 1, "params": {"knots": 12}}),
+    );
     assert_eq!(r.status, 200);
     assert_eq!(r.header("content-type"), Some("application/x-ndjson"));
     let lines: Vec<Value> = r
@@ -209,9 +273,15 @@ fn the_strip_streams_u_along_apex_height() {
         assert_eq!(p["index"], json!(i));
         assert!(p.get("utility_percent").is_some(), "{p}");
     }
-    let h1 = points.iter().find(|p| p["apex_height"] == json!(1.0)).expect("h = 1 in the strip");
+    let h1 = points
+        .iter()
+        .find(|p| p["apex_height"] == json!(1.0))
+        .expect("h = 1 in the strip");
     let cli = cli_json(&["utility", "--json", "--knots", "12"]);
-    let (a, b) = (h1["utility_percent"].as_f64().unwrap_or(f64::NAN), cli["utility_percent"].as_f64().unwrap_or(f64::NAN));
+    let (a, b) = (
+        h1["utility_percent"].as_f64().unwrap_or(f64::NAN),
+        cli["utility_percent"].as_f64().unwrap_or(f64::NAN),
+    );
     assert!(close(a, b, 1e-7), "strip {a}, cli {b}");
 }
 
@@ -224,7 +294,11 @@ fn a_flood_leaves_the_server_responsive_and_bounded() {
     let addr = s.addr.clone();
     let rss_start = s.rss_kb();
     let stop = Arc::new(AtomicBool::new(false));
-    let (answered, busy, failed) = (Arc::new(AtomicUsize::new(0)), Arc::new(AtomicUsize::new(0)), Arc::new(AtomicUsize::new(0)));
+    let (answered, busy, failed) = (
+        Arc::new(AtomicUsize::new(0)),
+        Arc::new(AtomicUsize::new(0)),
+        Arc::new(AtomicUsize::new(0)),
+    );
     let seq = Arc::new(AtomicU64::new(1));
     let clients: Vec<_> = (0..48)
         .map(|c| {
@@ -274,7 +348,11 @@ fn a_flood_leaves_the_server_responsive_and_bounded() {
     let r = s.post("/api/solve", &json!({"page": "after", "seq": 1, "params": {}}));
     assert_eq!(r.status, 200);
     assert_eq!(r.json()["aaslip"]["status"], "optimal");
-    let (answered, busy, failed) = (answered.load(Ordering::Relaxed), busy.load(Ordering::Relaxed), failed.load(Ordering::Relaxed));
+    let (answered, busy, failed) = (
+        answered.load(Ordering::Relaxed),
+        busy.load(Ordering::Relaxed),
+        failed.load(Ordering::Relaxed),
+    );
     eprintln!(
         "flood: {answered} answered, {busy} busy (503), {failed} failed, {probes} probes; RSS {rss_start:?} kB at start, {rss_max} kB at most"
     );

@@ -25,14 +25,19 @@ fn cli_json(args: &[&str]) -> Value {
 }
 
 async fn js(c: &Client, script: &str) -> Value {
-    c.execute(script, vec![]).await.unwrap_or_else(|e| panic!("{script}: {e}"))
+    c.execute(script, vec![])
+        .await
+        .unwrap_or_else(|e| panic!("{script}: {e}"))
 }
 
 /// Polls `script` until it returns true (60 s at most: the machine may be loaded).
 async fn wait_for(c: &Client, what: &str, script: &str) {
     let start = Instant::now();
     while js(c, script).await != json!(true) {
-        assert!(start.elapsed() < Duration::from_secs(60), "timed out waiting for {what}");
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "timed out waiting for {what}"
+        );
         tokio::time::sleep(Duration::from_millis(50)).await;
     }
 }
@@ -41,7 +46,12 @@ const UTILITY_SHOWN: &str = "const s = window.explore && window.explore.state; \
      return !!s && s.utilSeq === s.seq && document.getElementById('source').dataset.kind === 'utility';";
 
 async fn text(c: &Client, id: &str) -> String {
-    c.find(Locator::Id(id)).await.unwrap_or_else(|e| panic!("#{id}: {e}")).text().await.unwrap_or_default()
+    c.find(Locator::Id(id))
+        .await
+        .unwrap_or_else(|e| panic!("#{id}: {e}"))
+        .text()
+        .await
+        .unwrap_or_default()
 }
 
 /// What the page shows against what `aaslip utility --json` prints for `flags`.
@@ -51,7 +61,11 @@ async fn check_against_cli(c: &Client, flags: &[&str]) {
     let cli = cli_json(&args);
     for model in ["aslip", "aaslip"] {
         let expected = format!("{:.6}", cli[model]["cot"].as_f64().unwrap_or(f64::NAN));
-        assert_eq!(text(c, &format!("cot-{model}")).await, expected, "{model} CoT at {flags:?}");
+        assert_eq!(
+            text(c, &format!("cot-{model}")).await,
+            expected,
+            "{model} CoT at {flags:?}"
+        );
     }
     let u = cli["utility_percent"].as_f64().unwrap_or(f64::NAN);
     assert_eq!(text(c, "utility").await, format!("{u:.3} %"), "U at {flags:?}");
@@ -93,30 +107,51 @@ async fn the_page_solves_animates_and_follows_the_slider() {
     check_against_cli(&c, &[]).await;
 
     // Drag the apex-height slider (0.6 to 1.3) towards 0.95, then step to it with the arrow keys.
-    let slider = c.find(Locator::Id("slider-apex_height")).await.expect("the slider");
+    let slider = c
+        .find(Locator::Id("slider-apex_height"))
+        .await
+        .expect("the slider");
     let (x, y, w, h) = slider.rectangle().await.expect("its box");
     let thumb = 8.0; // half a thumb: the track runs from x + thumb to x + w - thumb
     let at = |v: f64| x + thumb + (v - 0.6) / 0.7 * (w - 2.0 * thumb);
     let mut drag = MouseActions::new("mouse".into())
-        .then(PointerAction::MoveTo { duration: None, x: at(1.0), y: y + h / 2.0 })
-        .then(PointerAction::Down { button: MOUSE_BUTTON_LEFT });
+        .then(PointerAction::MoveTo {
+            duration: None,
+            x: at(1.0),
+            y: y + h / 2.0,
+        })
+        .then(PointerAction::Down {
+            button: MOUSE_BUTTON_LEFT,
+        });
     for i in 1..=10 {
         let v = 1.0 - 0.05 * f64::from(i) / 10.0;
-        drag = drag.then(PointerAction::MoveTo { duration: Some(Duration::from_millis(30)), x: at(v), y: y + h / 2.0 });
+        drag = drag.then(PointerAction::MoveTo {
+            duration: Some(Duration::from_millis(30)),
+            x: at(v),
+            y: y + h / 2.0,
+        });
     }
-    drag = drag.then(PointerAction::Up { button: MOUSE_BUTTON_LEFT });
+    drag = drag.then(PointerAction::Up {
+        button: MOUSE_BUTTON_LEFT,
+    });
     c.perform_actions(drag).await.expect("the drag");
     let value = |s: Value| s.as_str().and_then(|s| s.parse::<f64>().ok()).unwrap_or(f64::NAN);
     let read = "return document.getElementById('slider-apex_height').value;";
     let dragged = value(js(&c, read).await);
-    assert!((dragged - 0.95).abs() < 0.05, "the drag moved the slider to {dragged}");
+    assert!(
+        (dragged - 0.95).abs() < 0.05,
+        "the drag moved the slider to {dragged}"
+    );
     for _ in 0..40 {
         let v = value(js(&c, read).await);
         if (v - 0.95).abs() < 1e-9 {
             break;
         }
         let key = if v > 0.95 { Key::Left } else { Key::Right };
-        slider.send_keys(&char::from(key).to_string()).await.expect("a key");
+        slider
+            .send_keys(&char::from(key).to_string())
+            .await
+            .expect("a key");
     }
     assert_eq!(value(js(&c, read).await), 0.95);
     wait_for(&c, "the utility at 0.95", UTILITY_SHOWN).await;
@@ -130,11 +165,19 @@ async fn the_page_solves_animates_and_follows_the_slider() {
     let first = js(&c, pixels).await;
     tokio::time::sleep(Duration::from_millis(400)).await;
     let second = js(&c, pixels).await;
-    assert!(first[1].as_u64().unwrap_or(0) > 1000, "the canvas has ink: {first}");
+    assert!(
+        first[1].as_u64().unwrap_or(0) > 1000,
+        "the canvas has ink: {first}"
+    );
     assert_ne!(first[0], second[0], "the animation moves between frames");
 
     // Wait for the strip, then the screenshot for the README.
-    wait_for(&c, "the strip", "return document.getElementById('strip-status').textContent.startsWith('U against');").await;
+    wait_for(
+        &c,
+        "the strip",
+        "return document.getElementById('strip-status').textContent.startsWith('U against');",
+    )
+    .await;
     let png = c.screenshot().await.expect("a screenshot");
     let shot = std::env::var_os("EXPLORE_SCREENSHOT").map_or_else(
         || PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../target/explore.png"),
@@ -147,10 +190,18 @@ async fn the_page_solves_animates_and_follows_the_slider() {
     js(&c, "window.explore.latencies.length = 0; return true;").await;
     for i in 0..30 {
         let key = if i % 2 == 0 { Key::Right } else { Key::Left };
-        slider.send_keys(&char::from(key).to_string()).await.expect("a key");
+        slider
+            .send_keys(&char::from(key).to_string())
+            .await
+            .expect("a key");
         tokio::time::sleep(Duration::from_millis(150)).await;
     }
-    wait_for(&c, "every input shown", "return window.explore.state.events.length === 0;").await;
+    wait_for(
+        &c,
+        "every input shown",
+        "return window.explore.state.events.length === 0;",
+    )
+    .await;
     let mut lat: Vec<f64> = js(&c, "return window.explore.latencies;")
         .await
         .as_array()

@@ -16,7 +16,12 @@ const MAX_PAGE_ID: usize = 64;
 
 /// The gait flags alone, to parse a request's parameters with the CLI's definitions.
 #[derive(Debug, Parser)]
-#[command(name = "aaslip explore", no_binary_name = true, disable_help_flag = true, disable_version_flag = true)]
+#[command(
+    name = "aaslip explore",
+    no_binary_name = true,
+    disable_help_flag = true,
+    disable_version_flag = true
+)]
 struct GaitOnly {
     #[command(flatten)]
     gait: GaitArgs,
@@ -43,11 +48,16 @@ pub fn parse(body: &[u8]) -> Result<GaitRequest, String> {
     let page = match obj.remove("page") {
         Some(Value::String(s))
             if (1..=MAX_PAGE_ID).contains(&s.len())
-                && s.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'-' || b == b'_') =>
+                && s.bytes()
+                    .all(|b| b.is_ascii_alphanumeric() || b == b'-' || b == b'_') =>
         {
             s
         }
-        _ => return Err(format!("'page' must be 1 to {MAX_PAGE_ID} letters, digits, '-' or '_'")),
+        _ => {
+            return Err(format!(
+                "'page' must be 1 to {MAX_PAGE_ID} letters, digits, '-' or '_'"
+            ))
+        }
     };
     let seq = match obj.remove("seq") {
         Some(Value::Number(n)) => n.as_u64().ok_or("'seq' must be an integer >= 0")?,
@@ -78,12 +88,19 @@ pub fn gait_args(params: &Map<String, Value>) -> Result<GaitArgs, String> {
         let text = match value {
             Value::Number(n) => n.to_string(),
             Value::String(s) if s.len() <= 64 => s.clone(),
-            _ => return Err(format!("invalid value for '--{}': a number or a short string is expected", name.replace('_', "-"))),
+            _ => {
+                return Err(format!(
+                    "invalid value for '--{}': a number or a short string is expected",
+                    name.replace('_', "-")
+                ))
+            }
         };
         argv.push(format!("--{}", name.replace('_', "-")));
         argv.push(text);
     }
-    let gait = GaitOnly::try_parse_from(argv).map_err(|e| clap_one_line(&e))?.gait;
+    let gait = GaitOnly::try_parse_from(argv)
+        .map_err(|e| clap_one_line(&e))?
+        .gait;
     if gait.knots > MAX_EXPLORE_KNOTS {
         return Err(format!(
             "invalid value '{}' for '--knots <N>': out of range, allowed: an integer in [3, {MAX_EXPLORE_KNOTS}] in explore",
@@ -113,10 +130,19 @@ pub fn parameters() -> Value {
     let arg = |name: &str| cmd.get_arguments().find(|a| a.get_id().as_str() == name);
     let default = |name: &str| {
         arg(name)
-            .and_then(|a| a.get_default_values().first().and_then(|d| d.to_str()).map(String::from))
+            .and_then(|a| {
+                a.get_default_values()
+                    .first()
+                    .and_then(|d| d.to_str())
+                    .map(String::from)
+            })
             .unwrap_or_default()
     };
-    let help = |name: &str| arg(name).and_then(|a| a.get_help().map(|h| h.to_string())).unwrap_or_default();
+    let help = |name: &str| {
+        arg(name)
+            .and_then(|a| a.get_help().map(|h| h.to_string()))
+            .unwrap_or_default()
+    };
     let sliders: Vec<Value> = SLIDERS
         .iter()
         .map(|&(name, min, max, step)| {
@@ -153,7 +179,11 @@ pub fn command_line(command: &str, gait: &GaitArgs) -> String {
     let num = crate::output::num;
     macro_rules! f {
         ($field:ident) => {
-            flag(stringify!($field), num(gait.$field), n.map(|d| num(d.$field)))
+            flag(
+                stringify!($field),
+                num(gait.$field),
+                n.map(|d| num(d.$field)),
+            )
         };
     }
     f!(apex_height);
@@ -168,7 +198,9 @@ pub fn command_line(command: &str, gait: &GaitArgs) -> String {
     f!(r_leg);
     f!(r_ankle);
     flag("knots", gait.knots.to_string(), n.map(|d| d.knots.to_string()));
-    let value_name = |v: &dyn Fn() -> Option<clap::builder::PossibleValue>| v().map(|p| p.get_name().to_string()).unwrap_or_default();
+    let value_name = |v: &dyn Fn() -> Option<clap::builder::PossibleValue>| {
+        v().map(|p| p.get_name().to_string()).unwrap_or_default()
+    };
     flag(
         "method",
         value_name(&|| clap::ValueEnum::to_possible_value(&gait.method)),
@@ -192,14 +224,25 @@ mod tests {
 
     #[test]
     fn values_are_read_as_the_cli_reads_them() {
-        let g = gait_args(&params(json!({"apex_height": 0.95, "knots": "40", "method": "hermite-simpson"}))).unwrap();
-        assert_eq!((g.apex_height, g.knots, g.method), (0.95, 40, MethodArg::HermiteSimpson));
+        let g = gait_args(&params(
+            json!({"apex_height": 0.95, "knots": "40", "method": "hermite-simpson"}),
+        ))
+        .unwrap();
+        assert_eq!(
+            (g.apex_height, g.knots, g.method),
+            (0.95, 40, MethodArg::HermiteSimpson)
+        );
         let e = gait_args(&params(json!({"apex_height": -1}))).unwrap_err();
-        assert!(e.contains("'--apex-height <H>'") && e.contains("allowed: a finite number > 0"), "{e}");
+        assert!(
+            e.contains("'--apex-height <H>'") && e.contains("allowed: a finite number > 0"),
+            "{e}"
+        );
         let e = gait_args(&params(json!({"help": 1}))).unwrap_err();
         assert!(e.contains("--help"), "{e}");
         assert!(gait_args(&params(json!({"apex_height=2": 1}))).is_err());
-        assert!(gait_args(&params(json!({"knots": 201}))).unwrap_err().contains("[3, 200]"));
+        assert!(gait_args(&params(json!({"knots": 201})))
+            .unwrap_err()
+            .contains("[3, 200]"));
         assert!(gait_args(&params(json!({"alpha": [1]}))).is_err());
     }
 
@@ -215,7 +258,10 @@ mod tests {
     #[test]
     fn the_command_line_names_changed_flags_only() {
         let g = gait_args(&params(json!({"apex_height": 0.95, "method": "hermite-simpson"}))).unwrap();
-        assert_eq!(command_line("utility", &g), "aaslip utility --apex-height 0.95 --method hermite-simpson");
+        assert_eq!(
+            command_line("utility", &g),
+            "aaslip utility --apex-height 0.95 --method hermite-simpson"
+        );
         let p = parameters();
         assert_eq!(p["sliders"][0]["default"], json!(1.0));
         assert_eq!(p["method"]["default"], json!("trapezoid"));

@@ -52,7 +52,9 @@ pub struct Limits {
 impl Default for Limits {
     fn default() -> Self {
         Self {
-            solve_threads: std::thread::available_parallelism().map_or(1, |n| n.get()).clamp(1, 4),
+            solve_threads: std::thread::available_parallelism()
+                .map_or(1, |n| n.get())
+                .clamp(1, 4),
             max_requests: 64,
             max_pages: 32,
             max_body: 16 * 1024,
@@ -88,8 +90,11 @@ struct App {
     limits: Limits,
     pool: Arc<Semaphore>,
     admission: Arc<Semaphore>,
-    pages: Mutex<(u64, HashMap<String, (u64, Arc<Page>)>)>,
+    pages: Mutex<Pages>,
 }
+
+/// The pages by id, each with when it was last used on a clock counting requests; the clock.
+type Pages = (u64, HashMap<String, (u64, Arc<Page>)>);
 
 impl App {
     /// The page `id`, made if new; the least recently used goes when there are too many.
@@ -103,7 +108,11 @@ impl App {
             return page.clone();
         }
         while pages.len() >= self.limits.max_pages {
-            let Some(oldest) = pages.iter().min_by_key(|(_, (used, _))| *used).map(|(k, _)| k.clone()) else {
+            let Some(oldest) = pages
+                .iter()
+                .min_by_key(|(_, (used, _))| *used)
+                .map(|(k, _)| k.clone())
+            else {
                 break;
             };
             pages.remove(&oldest);
@@ -134,10 +143,22 @@ fn router(limits: Limits) -> Router {
         pages: Mutex::new((0, HashMap::new())),
     });
     Router::new()
-        .route("/", get(|| async { asset("text/html; charset=utf-8", include_str!("assets/index.html")) }))
-        .route("/app.js", get(|| async { asset("text/javascript; charset=utf-8", include_str!("assets/app.js")) }))
-        .route("/style.css", get(|| async { asset("text/css; charset=utf-8", include_str!("assets/style.css")) }))
-        .route("/api/params", get(|| async { json_response(StatusCode::OK, &request::parameters()) }))
+        .route(
+            "/",
+            get(|| async { asset("text/html; charset=utf-8", include_str!("assets/index.html")) }),
+        )
+        .route(
+            "/app.js",
+            get(|| async { asset("text/javascript; charset=utf-8", include_str!("assets/app.js")) }),
+        )
+        .route(
+            "/style.css",
+            get(|| async { asset("text/css; charset=utf-8", include_str!("assets/style.css")) }),
+        )
+        .route(
+            "/api/params",
+            get(|| async { json_response(StatusCode::OK, &request::parameters()) }),
+        )
         .route("/api/solve", post(solve))
         .route("/api/utility", post(utility))
         .route("/api/strip", post(strip))
@@ -154,7 +175,10 @@ fn asset(content_type: &'static str, text: &'static str) -> Response {
         header::CONTENT_SECURITY_POLICY,
         HeaderValue::from_static("default-src 'self'; img-src 'self' blob: data:"),
     );
-    h.insert(header::X_CONTENT_TYPE_OPTIONS, HeaderValue::from_static("nosniff"));
+    h.insert(
+        header::X_CONTENT_TYPE_OPTIONS,
+        HeaderValue::from_static("nosniff"),
+    );
     h.insert(header::CACHE_CONTROL, HeaderValue::from_static("no-store"));
     r
 }
@@ -163,7 +187,8 @@ fn json_response(status: StatusCode, v: &Value) -> Response {
     let mut r = (status, serde_json::to_string(v).unwrap_or_default()).into_response();
     r.headers_mut()
         .insert(header::CONTENT_TYPE, HeaderValue::from_static("application/json"));
-    r.headers_mut().insert(header::CACHE_CONTROL, HeaderValue::from_static("no-store"));
+    r.headers_mut()
+        .insert(header::CACHE_CONTROL, HeaderValue::from_static("no-store"));
     r
 }
 
@@ -200,7 +225,10 @@ fn gait_view(g: &SolvedGait, start: &str) -> Value {
 }
 
 fn internal(e: impl std::fmt::Display) -> Response {
-    error(StatusCode::INTERNAL_SERVER_ERROR, &format!("the solve failed: {e}"))
+    error(
+        StatusCode::INTERNAL_SERVER_ERROR,
+        &format!("the solve failed: {e}"),
+    )
 }
 
 /// `POST /api/solve`: both models, each warm-started from the page's previous solve of it.
@@ -383,7 +411,9 @@ async fn strip(State(app): State<Arc<App>>, body: Bytes) -> Response {
             if page.latest_strip.load(Ordering::SeqCst) != seq || tx.is_closed() {
                 return;
             }
-            let Ok(slot) = pool.clone().acquire_owned().await else { return };
+            let Ok(slot) = pool.clone().acquire_owned().await else {
+                return;
+            };
             let gait = GaitArgs {
                 apex_height: h,
                 ..req.gait.clone()
@@ -410,21 +440,32 @@ async fn strip(State(app): State<Arc<App>>, body: Bytes) -> Response {
                         "aslip_family": u.aslip.family(), "aaslip_family": u.aaslip.family(),
                     })
                 }
-                Ok(Err(e)) => json!({ "seq": seq, "index": index, "count": count, "apex_height": h, "error": e.to_string() }),
-                Err(e) => json!({ "seq": seq, "index": index, "count": count, "apex_height": h, "error": e.to_string() }),
+                Ok(Err(e)) => {
+                    json!({ "seq": seq, "index": index, "count": count, "apex_height": h, "error": e.to_string() })
+                }
+                Err(e) => {
+                    json!({ "seq": seq, "index": index, "count": count, "apex_height": h, "error": e.to_string() })
+                }
             };
             if tx.send(Bytes::from(line.to_string() + "\n")).await.is_err() {
                 return;
             }
         }
-        let _ = tx.send(Bytes::from(json!({ "seq": seq, "done": true }).to_string() + "\n")).await;
+        let _ = tx
+            .send(Bytes::from(
+                json!({ "seq": seq, "done": true }).to_string() + "\n",
+            ))
+            .await;
     });
     let stream = futures_util::stream::unfold(rx, |mut rx| async move {
         rx.recv().await.map(|b| (Ok::<_, std::io::Error>(b), rx))
     });
     let mut r = Response::new(Body::from_stream(stream));
+    r.headers_mut().insert(
+        header::CONTENT_TYPE,
+        HeaderValue::from_static("application/x-ndjson"),
+    );
     r.headers_mut()
-        .insert(header::CONTENT_TYPE, HeaderValue::from_static("application/x-ndjson"));
-    r.headers_mut().insert(header::CACHE_CONTROL, HeaderValue::from_static("no-store"));
+        .insert(header::CACHE_CONTROL, HeaderValue::from_static("no-store"));
     r
 }

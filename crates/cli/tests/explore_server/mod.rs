@@ -84,7 +84,10 @@ pub struct Reply {
 impl Reply {
     /// A header's value.
     pub fn header(&self, name: &str) -> Option<&str> {
-        self.headers.iter().find(|(n, _)| n == name).map(|(_, v)| v.as_str())
+        self.headers
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| v.as_str())
     }
 
     /// The body as text.
@@ -112,7 +115,10 @@ pub fn request(addr: &str, method: &str, path: &str, body: Option<&[u8]>) -> std
     let mut raw = Vec::new();
     s.read_to_end(&mut raw)?;
     let bad = |m: &str| std::io::Error::new(std::io::ErrorKind::InvalidData, m.to_string());
-    let split = raw.windows(4).position(|w| w == b"\r\n\r\n").ok_or_else(|| bad("no header end"))?;
+    let split = raw
+        .windows(4)
+        .position(|w| w == b"\r\n\r\n")
+        .ok_or_else(|| bad("no header end"))?;
     let head = String::from_utf8_lossy(&raw[..split]).into_owned();
     let mut lines = head.lines();
     let status = lines
@@ -125,13 +131,23 @@ pub fn request(addr: &str, method: &str, path: &str, body: Option<&[u8]>) -> std
         .map(|(n, v)| (n.trim().to_ascii_lowercase(), v.trim().to_string()))
         .collect();
     let mut rest = &raw[split + 4..];
-    let chunked = headers.iter().any(|(n, v)| n == "transfer-encoding" && v.contains("chunked"));
+    let chunked = headers
+        .iter()
+        .any(|(n, v)| n == "transfer-encoding" && v.contains("chunked"));
     if !chunked {
-        return Ok(Reply { status, headers, body: rest.to_vec(), chunks: 0 });
+        return Ok(Reply {
+            status,
+            headers,
+            body: rest.to_vec(),
+            chunks: 0,
+        });
     }
     let (mut body, mut chunks) = (Vec::new(), 0);
     loop {
-        let end = rest.windows(2).position(|w| w == b"\r\n").ok_or_else(|| bad("bad chunk"))?;
+        let end = rest
+            .windows(2)
+            .position(|w| w == b"\r\n")
+            .ok_or_else(|| bad("bad chunk"))?;
         let size_text = String::from_utf8_lossy(&rest[..end]).into_owned();
         let size = usize::from_str_radix(size_text.trim(), 16).map_err(|_| bad("bad chunk size"))?;
         rest = &rest[end + 2..];
@@ -142,5 +158,10 @@ pub fn request(addr: &str, method: &str, path: &str, body: Option<&[u8]>) -> std
         rest = rest.get(size + 2..).ok_or_else(|| bad("short chunk"))?;
         chunks += 1;
     }
-    Ok(Reply { status, headers, body, chunks })
+    Ok(Reply {
+        status,
+        headers,
+        body,
+        chunks,
+    })
 }

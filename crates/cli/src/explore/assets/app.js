@@ -198,7 +198,7 @@ function showSource() {
     el.textContent = ok ? fmt(g.cot, 6) : 'failed';
     el.dataset.value = ok ? String(g.cot) : '';
     const st = $(`status-${m}`);
-    st.textContent = `${g.status}: ${g.words}${ok ? `; ${g.family}, ${g.iterations} iterations` : ''}`;
+    st.textContent = ok ? `${g.words}; ${g.family}, ${g.iterations} iterations` : `${g.status}: ${g.words}`;
     st.classList.toggle('bad', !ok);
   }
   const u = src.utility_percent;
@@ -360,7 +360,7 @@ function plot(id, title, key, cycles, stanceT) {
   ctx.fillStyle = '#222'; ctx.font = '12px system-ui, sans-serif';
   ctx.fillText(title, L, 13);
   ctx.fillStyle = '#666'; ctx.font = '10px system-ui, sans-serif';
-  ctx.fillText(ymax.toPrecision(3), 2, Y(ymax) + 4); ctx.fillText(ymin.toPrecision(3), 2, Y(ymin));
+  ctx.fillText(tick(ymax), 2, Y(ymax) + 4); ctx.fillText(tick(ymin), 2, Y(ymin));
   ctx.fillText('0', L, H - 6); ctx.fillText(`stance time ${tmax.toFixed(3)}`, W - R - 100, H - 6);
   ctx.strokeStyle = '#ccc'; ctx.strokeRect(L, T, W - L - R, H - T - B);
   if (ymin < 0 && ymax > 0) { ctx.beginPath(); ctx.moveTo(L, Y(0)); ctx.lineTo(W - R, Y(0)); ctx.stroke(); }
@@ -370,6 +370,11 @@ function plot(id, title, key, cycles, stanceT) {
     ctx.stroke();
   }
   if (stanceT !== null) { ctx.strokeStyle = '#999'; ctx.beginPath(); ctx.moveTo(X(stanceT), T); ctx.lineTo(X(stanceT), H - B); ctx.stroke(); }
+}
+
+// An axis label: three significant digits, rounding-error values as 0.
+function tick(v) {
+  return Math.abs(v) < 1e-9 ? '0' : Number(v.toPrecision(3)).toString();
 }
 
 function drawStrip() {
@@ -384,7 +389,7 @@ function drawStrip() {
   ctx.fillStyle = '#222'; ctx.font = '12px system-ui, sans-serif';
   ctx.fillText('ankle utility U (%) against apex height, the other parameters as set', L, 13);
   ctx.fillStyle = '#666'; ctx.font = '10px system-ui, sans-serif';
-  ctx.fillText(umax.toPrecision(3), 2, Y(umax) + 4); ctx.fillText(umin.toPrecision(3), 2, Y(umin));
+  ctx.fillText(tick(umax), 2, Y(umax) + 4); ctx.fillText(tick(umin), 2, Y(umin));
   for (const h of [0.6, 0.8, 1.0, 1.2]) ctx.fillText(h.toFixed(1), X(h) - 8, H - 8);
   ctx.strokeStyle = '#ccc'; ctx.strokeRect(L, T, W - L - R, H - T - B);
   ctx.beginPath(); ctx.moveTo(L, Y(0)); ctx.lineTo(W - R, Y(0)); ctx.stroke();
