@@ -300,7 +300,7 @@ fn a_flood_leaves_the_server_responsive_and_bounded() {
         Arc::new(AtomicUsize::new(0)),
     );
     let seq = Arc::new(AtomicU64::new(1));
-    let clients: Vec<_> = (0..48)
+    let clients: Vec<_> = (0..96)
         .map(|c| {
             let (addr, stop, answered, busy, failed, seq) =
                 (addr.clone(), stop.clone(), answered.clone(), busy.clone(), failed.clone(), seq.clone());
