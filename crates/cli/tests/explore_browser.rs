@@ -1,6 +1,6 @@
 //! `aaslip explore` in a real browser: headless Chromium driven through chromedriver.
 //!
-//! Needs the `browser-test` feature and a running chromedriver; `.ci/browser` installs both and
+//! `#[ignore]`d: it needs Chromium and a running chromedriver; `.ci/browser` installs both and
 //! runs this (`WEBDRIVER_URL`, default `http://127.0.0.1:9515`; `CHROMIUM`, default
 //! `/usr/bin/chromium`; `EXPLORE_SCREENSHOT`, where to save the screenshot, default
 //! `target/explore.png`).
@@ -8,7 +8,6 @@
 mod common;
 mod explore_server;
 
-use std::io::Write as _;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
@@ -91,7 +90,7 @@ async fn the_page_solves_animates_and_follows_the_slider() {
             "args": [
                 "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
                 "--disable-background-networking", "--disable-component-update", "--disable-sync",
-                format!("--user-data-dir={}", profile.path().display()), "--window-size=1400,1150",
+                format!("--user-data-dir={}", profile.path().display()), "--window-size=1400,1300",
             ],
         }),
     );
