@@ -12,6 +12,9 @@ use std::str::FromStr;
 /// Most points one axis may have; a guard against typos such as a step of `1e-9`.
 pub const MAX_AXIS_POINTS: usize = 100_000;
 
+/// Most axes a grid may have.
+pub const MAX_AXES: usize = 5;
+
 /// Most points a whole grid may have (10⁷), checked from the axes' lengths before anything
 /// is allocated for the grid's points.
 pub const MAX_GRID_POINTS: usize = 10_000_000;
@@ -195,11 +198,14 @@ pub enum GridError {
         /// How many points the axes give together.
         count: f64,
     },
+    /// A `--at` names a parameter the grid does not vary, or a value not on its axis.
+    #[error("{0}")]
+    BadSlice(String),
     /// The same parameter is varied twice.
     #[error("{0} is varied more than once")]
     DuplicateAxis(ParamName),
-    /// More than two axes.
-    #[error("at most two parameters can vary at once, got {0}")]
+    /// More than [`MAX_AXES`] axes.
+    #[error("at most {MAX_AXES} parameters can vary at once, got {0}")]
     TooManyAxes(usize),
 }
 
@@ -396,7 +402,7 @@ pub struct GridPoint {
     pub values: Vec<(ParamName, f64)>,
 }
 
-/// A grid of zero, one or two varied parameters.
+/// A grid of zero to [`MAX_AXES`] varied parameters.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Grid {
     /// The varied parameters, in the order given.
@@ -404,9 +410,9 @@ pub struct Grid {
 }
 
 impl Grid {
-    /// A grid over `axes` (at most two, no parameter twice, none empty).
+    /// A grid over `axes` (at most [`MAX_AXES`], no parameter twice, none empty).
     pub fn new(axes: Vec<Axis>) -> Result<Self, GridError> {
-        if axes.len() > 2 {
+        if axes.len() > MAX_AXES {
             return Err(GridError::TooManyAxes(axes.len()));
         }
         for (i, a) in axes.iter().enumerate() {
@@ -508,6 +514,101 @@ impl Grid {
     }
 }
 
+/// One fixed value of a slice, `NAME=VALUE` (`--at alpha=0.5`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct At {
+    /// The parameter fixed.
+    pub name: ParamName,
+    /// Its value, which must be a value of that axis.
+    pub value: f64,
+}
+
+impl FromStr for At {
+    type Err = GridError;
+
+    fn from_str(text: &str) -> Result<Self, GridError> {
+        let (name, value) = text
+            .split_once('=')
+            .ok_or_else(|| GridError::MissingEquals(text.to_string()))?;
+        let name = ParamName::from_flag(name.trim()).ok_or_else(|| GridError::UnknownName {
+            name: name.trim().to_string(),
+        })?;
+        let value = value
+            .trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| GridError::BadNumber {
+                name,
+                text: value.to_string(),
+            })?;
+        Ok(At { name, value })
+    }
+}
+
+/// A slice of a grid: some axes fixed at one of their values, the others kept in order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Slice {
+    /// The grid of the axes kept.
+    pub grid: Grid,
+    /// The fixed axes and their values, in the full grid's axis order.
+    pub fixed: Vec<(ParamName, f64)>,
+    /// The full grid's index of each point of [`Slice::grid`], in the slice's index order.
+    pub indices: Vec<usize>,
+}
+
+impl Grid {
+    /// The slice of this grid with the axes named in `at` fixed (each at a value of its axis,
+    /// to the grid's tolerance); every other axis is kept.
+    pub fn slice(&self, at: &[At]) -> Result<Slice, GridError> {
+        let mut pos: Vec<Option<usize>> = vec![None; self.axes.len()];
+        for a in at {
+            let Some(k) = self.axes.iter().position(|x| x.name == a.name) else {
+                return Err(GridError::BadSlice(format!(
+                    "--at {}: the sweep does not vary {} (it varies {})",
+                    a.name,
+                    a.name,
+                    self.axes.iter().map(|x| x.name.flag()).collect::<Vec<_>>().join(", ")
+                )));
+            };
+            if pos[k].is_some() {
+                return Err(GridError::BadSlice(format!("--at {} is given twice", a.name)));
+            }
+            let axis = &self.axes[k];
+            let Some(i) = axis.values.iter().position(|v| same_value(*v, a.value)) else {
+                return Err(GridError::BadSlice(format!(
+                    "--at {}={}: not a grid value of {} (its values: {})",
+                    a.name,
+                    a.value,
+                    a.name,
+                    axis.values.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", ")
+                )));
+            };
+            pos[k] = Some(i);
+        }
+        let kept: Vec<usize> = (0..self.axes.len()).filter(|&k| pos[k].is_none()).collect();
+        let grid = Grid {
+            axes: kept.iter().map(|&k| self.axes[k].clone()).collect(),
+        };
+        let fixed = (0..self.axes.len())
+            .filter_map(|k| pos[k].map(|i| (self.axes[k].name, self.axes[k].values[i])))
+            .collect();
+        let mut indices = Vec::with_capacity(grid.len());
+        let mut coords: Vec<usize> = pos.iter().map(|p| p.unwrap_or(0)).collect();
+        for j in 0..grid.len() {
+            for (c, &k) in grid.coords(j).into_iter().zip(&kept) {
+                coords[k] = c;
+            }
+            indices.push(self.index_of(&coords));
+        }
+        Ok(Slice {
+            grid,
+            fixed,
+            indices,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -550,6 +651,37 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn slices_fix_axes_at_grid_values_only() {
+        let g = Grid::new(vec![
+            "apex-height=1:3:1".parse().unwrap(),
+            "alpha=0:1:0.5".parse().unwrap(),
+            "damping=0.1,0.2".parse().unwrap(),
+        ])
+        .unwrap();
+        let s = g.slice(&["alpha=0.5".parse().unwrap()]).unwrap();
+        assert_eq!(s.grid.axes.len(), 2);
+        assert_eq!(s.fixed, vec![(ParamName::Alpha, 0.5)]);
+        assert_eq!(s.indices.len(), 6);
+        for (j, &i) in s.indices.iter().enumerate() {
+            let (sub, full) = (s.grid.point(j).unwrap(), g.point(i).unwrap());
+            assert_eq!(full.values[1], (ParamName::Alpha, 0.5));
+            assert_eq!(vec![full.values[0], full.values[2]], sub.values);
+        }
+        let line = g
+            .slice(&["alpha=1".parse().unwrap(), "damping=0.2".parse().unwrap()])
+            .unwrap();
+        assert_eq!(line.indices, vec![5, 11, 17]);
+        assert_eq!(g.slice(&[]).unwrap().indices, (0..18).collect::<Vec<_>>());
+        let err = |at: &str| g.slice(&[at.parse().unwrap()]).unwrap_err().to_string();
+        assert!(err("alpha=0.4").contains("not a grid value"), "{}", err("alpha=0.4"));
+        assert!(err("mass=1").contains("does not vary"));
+        assert!(g
+            .slice(&["alpha=0".parse().unwrap(), "alpha=0".parse().unwrap()])
+            .is_err());
+        assert!("alpha".parse::<At>().is_err() && "alpha=x".parse::<At>().is_err());
     }
 
     #[test]
@@ -641,15 +773,39 @@ mod tests {
     }
 
     #[test]
-    fn grid_rejects_duplicates_and_three_axes() {
+    fn grid_rejects_duplicates_and_six_axes() {
         let a: Axis = "alpha=0:1:0.5".parse().unwrap();
-        let h: Axis = "apex-height=0.9:1:0.05".parse().unwrap();
-        let v: Axis = "apex-velocity=0.9:1:0.05".parse().unwrap();
         assert!(matches!(
             Grid::new(vec![a.clone(), a.clone()]),
             Err(GridError::DuplicateAxis(_))
         ));
-        assert!(matches!(Grid::new(vec![a, h, v]), Err(GridError::TooManyAxes(3))));
+        let axes: Vec<Axis> = ParamName::ALL[..6]
+            .iter()
+            .map(|p| Axis::new(*p, [1.0, 2.0]))
+            .collect();
+        assert_eq!(Grid::new(axes[..5].to_vec()).unwrap().len(), 32);
+        assert!(matches!(Grid::new(axes), Err(GridError::TooManyAxes(6))));
+    }
+
+    #[test]
+    fn five_axes_index_and_neighbour_on_every_axis() {
+        let axes: Vec<Axis> = ParamName::ALL[..5]
+            .iter()
+            .enumerate()
+            .map(|(k, p)| Axis::new(*p, (0..k + 2).map(|i| 1.0 + i as f64)))
+            .collect();
+        let g = Grid::new(axes).unwrap();
+        assert_eq!(g.len(), 2 * 3 * 4 * 5 * 6);
+        for p in g.points() {
+            assert_eq!(g.index_of(&p.coords), p.index);
+        }
+        let c = g.index_of(&[1, 1, 1, 1, 1]);
+        let near: Vec<Vec<usize>> = g.neighbours_by_distance(c)[..9]
+            .iter()
+            .map(|&j| g.coords(j))
+            .collect();
+        assert_eq!(near[0], vec![0, 1, 1, 1, 1]);
+        assert_eq!(near[8], vec![1, 1, 1, 1, 2]);
     }
 
     #[test]
