@@ -568,7 +568,11 @@ impl Grid {
                     "--at {}: the sweep does not vary {} (it varies {})",
                     a.name,
                     a.name,
-                    self.axes.iter().map(|x| x.name.flag()).collect::<Vec<_>>().join(", ")
+                    self.axes
+                        .iter()
+                        .map(|x| x.name.flag())
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 )));
             };
             if pos[k].is_some() {
@@ -581,7 +585,11 @@ impl Grid {
                     a.name,
                     a.value,
                     a.name,
-                    axis.values.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", ")
+                    axis.values
+                        .iter()
+                        .map(|v| v.to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 )));
             };
             pos[k] = Some(i);
@@ -601,11 +609,7 @@ impl Grid {
             }
             indices.push(self.index_of(&coords));
         }
-        Ok(Slice {
-            grid,
-            fixed,
-            indices,
-        })
+        Ok(Slice { grid, fixed, indices })
     }
 }
 
@@ -676,7 +680,11 @@ mod tests {
         assert_eq!(line.indices, vec![5, 11, 17]);
         assert_eq!(g.slice(&[]).unwrap().indices, (0..18).collect::<Vec<_>>());
         let err = |at: &str| g.slice(&[at.parse().unwrap()]).unwrap_err().to_string();
-        assert!(err("alpha=0.4").contains("not a grid value"), "{}", err("alpha=0.4"));
+        assert!(
+            err("alpha=0.4").contains("not a grid value"),
+            "{}",
+            err("alpha=0.4")
+        );
         assert!(err("mass=1").contains("does not vary"));
         assert!(g
             .slice(&["alpha=0".parse().unwrap(), "alpha=0".parse().unwrap()])

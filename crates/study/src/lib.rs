@@ -35,11 +35,13 @@ pub mod export;
 pub mod figures;
 pub mod grid;
 mod markdown;
+pub mod merge;
 pub mod plot;
 pub mod progress;
 pub mod refine;
 pub mod refined;
 pub mod reproduce;
+pub mod shard;
 pub mod store;
 pub mod sweep;
 

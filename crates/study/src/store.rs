@@ -254,6 +254,23 @@ pub struct SeedRecord {
     pub changed: [bool; 2],
 }
 
+/// A row of `seeds` as stored, for copying between files without decoding it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RawSeed {
+    /// Stable grid index.
+    pub index: usize,
+    /// Both models' outcomes without solutions (JSON).
+    pub state: String,
+    /// Some model improved in the round.
+    pub improved: bool,
+    /// Which models' best was replaced (bit 0 ASLIP, bit 1 AASLIP).
+    pub changed: i64,
+    /// The ASLIP's solution (a compact record), if any.
+    pub gait_aslip: Option<Vec<u8>>,
+    /// The AASLIP's solution, likewise.
+    pub gait_aaslip: Option<Vec<u8>>,
+}
+
 /// A round's progress in `seeds`: how many points it holds, and how many improved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct RoundCount {
@@ -895,6 +912,90 @@ impl Store {
         Ok(n)
     }
 
+    /// Calls `f` with every row of `round` in `seeds`, as stored (bytes, not decoded), in index
+    /// order: what a merge copies.
+    pub fn for_each_raw_seed(
+        &self,
+        sweep: i64,
+        round: u32,
+        mut f: impl FnMut(RawSeed) -> Result<(), StoreError>,
+    ) -> Result<(), StoreError> {
+        let mut stmt = self.conn.prepare(
+            "SELECT grid_index, state, improved, changed, gait_aslip, gait_aaslip FROM seeds
+             WHERE sweep_id = ?1 AND round = ?2 ORDER BY grid_index",
+        )?;
+        let mut rows = stmt.query(params![sweep, round])?;
+        while let Some(r) = rows.next()? {
+            let index: i64 = r.get(0)?;
+            f(RawSeed {
+                index: usize::try_from(index)
+                    .map_err(|_| StoreError::BadRecord(format!("negative grid index {index}")))?,
+                state: r.get(1)?,
+                improved: r.get(2)?,
+                changed: r.get(3)?,
+                gait_aslip: r.get(4)?,
+                gait_aaslip: r.get(5)?,
+            })?;
+        }
+        Ok(())
+    }
+
+    /// Stores a row read by [`Store::for_each_raw_seed`] under `sweep` and `round`, byte for
+    /// byte. Returns `false` if the point's state was already there (it is kept).
+    pub fn put_raw_seed(&self, sweep: i64, round: u32, s: &RawSeed) -> Result<bool, StoreError> {
+        let mut stmt = self.conn.prepare_cached(
+            "INSERT INTO seeds (sweep_id, round, grid_index, state, improved, changed, gait_aslip, gait_aaslip)
+             VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8) ON CONFLICT DO NOTHING",
+        )?;
+        Ok(stmt.execute(params![
+            sweep,
+            round,
+            s.index as i64,
+            s.state,
+            s.improved,
+            s.changed,
+            s.gait_aslip,
+            s.gait_aaslip
+        ])? > 0)
+    }
+
+    /// Runs `f` in one immediate transaction: everything it stores is committed together, or,
+    /// if it fails or the process dies, nothing (the file keeps its previous state).
+    pub fn in_transaction<T, E: From<StoreError>>(
+        &mut self,
+        f: impl FnOnce(&mut Store) -> Result<T, E>,
+    ) -> Result<T, E> {
+        self.conn
+            .execute_batch("BEGIN IMMEDIATE")
+            .map_err(|e| E::from(e.into()))?;
+        match f(self) {
+            Ok(v) => {
+                self.conn.execute_batch("COMMIT").map_err(|e| E::from(e.into()))?;
+                Ok(v)
+            }
+            Err(e) => {
+                // The error that stopped the transaction is the one to report.
+                let _ = self.conn.execute_batch("ROLLBACK");
+                Err(e)
+            }
+        }
+    }
+
+    /// Switches the file to a rollback journal (no `-wal` and `-shm` files): for a file that
+    /// processes on other machines read over a network file system, where WAL does not work.
+    /// The next [`Store::open`] switches it back to WAL.
+    pub fn use_rollback_journal(&self) -> Result<(), StoreError> {
+        let mode: String = self
+            .conn
+            .pragma_update_and_check(None, "journal_mode", "DELETE", |r| r.get(0))?;
+        if !mode.eq_ignore_ascii_case("delete") {
+            return Err(StoreError::BadRecord(format!(
+                "cannot leave WAL mode (journal mode is {mode})"
+            )));
+        }
+        Ok(())
+    }
+
     /// Rows in `seeds` for a sweep.
     pub fn seed_count(&self, sweep: i64) -> Result<usize, StoreError> {
         Ok(self
@@ -936,7 +1037,8 @@ impl Store {
             .zip(&columns)
             .map(|(name, (_, value))| (name.as_str(), value.as_ref()))
             .collect();
-        let tx = self.conn.transaction()?;
+        // A savepoint: its own transaction, or part of an enclosing one (a merge's).
+        let tx = self.conn.savepoint()?;
         if tx.execute(&sql, named.as_slice())? > 0 {
             tx.execute(
                 "INSERT INTO trajectories (sweep_id, grid_index, aslip, aaslip) VALUES (?1, ?2, ?3, ?4)

@@ -116,6 +116,16 @@ pub struct SweepSpec {
     pub max_rounds: u32,
 }
 
+/// The round cap a stored definition names (the `at most N rounds` of its strategy).
+pub fn max_rounds_of(def: &SweepDef) -> Option<u32> {
+    def.strategy
+        .rsplit_once("; at most ")?
+        .1
+        .strip_suffix(" rounds")?
+        .parse()
+        .ok()
+}
+
 /// Value of parameter `name` in `params` / `targets`.
 pub fn param_value(params: &ModelParams, targets: &GaitTargets, name: ParamName) -> f64 {
     let (mut p, mut t) = (*params, *targets);
@@ -315,7 +325,7 @@ pub fn run_with(
         let (last, cap_hit) = run_rounds(store, spec, id, &pool, progress, options, &solves)?;
         // Recorded first: an interrupted finish resumes from the same last round.
         store.set_rounds(id, last, cap_hit)?;
-        finish(store, spec, id, last, progress)?;
+        finish(store, &spec.grid, id, last, progress)?;
         if options.keep_seeds {
             store.drop_seeds_before(id, last)?;
         }
@@ -368,11 +378,39 @@ fn run_rounds(
     }
 }
 
-/// The rounds' store, shared by the worker threads.
-type Shared<'a> = Mutex<&'a mut Store>;
+/// The rounds' stores, shared by the worker threads: the one states are written to, and the one
+/// the previous round is read from (the same store in a local run; a shard reads the merged
+/// results and writes its own file).
+struct Shared<'a> {
+    write: Mutex<&'a mut Store>,
+    read: Option<Mutex<&'a mut Store>>,
+}
 
+/// The store the previous round is read from.
 fn lock<'a, 'b>(shared: &'b Shared<'a>) -> Result<std::sync::MutexGuard<'b, &'a mut Store>, SweepError> {
-    shared.lock().map_err(|_| poisoned())
+    shared
+        .read
+        .as_ref()
+        .unwrap_or(&shared.write)
+        .lock()
+        .map_err(|_| poisoned())
+}
+
+/// The store a round's states are written to.
+fn lock_write<'a, 'b>(
+    shared: &'b Shared<'a>,
+) -> Result<std::sync::MutexGuard<'b, &'a mut Store>, SweepError> {
+    shared.write.lock().map_err(|_| poisoned())
+}
+
+/// Where a round reads from and writes to, and which of its points it computes.
+pub(crate) struct RoundIo<'a> {
+    /// The store the round's states go to, and the sweep's id there.
+    pub write: (&'a mut Store, i64),
+    /// The store holding round − 1's states and the sweep's id there (`None`: the write store).
+    pub read: Option<(&'a mut Store, i64)>,
+    /// The points computed (all when `None`).
+    pub points: Option<&'a (dyn Fn(usize) -> bool + Sync)>,
 }
 
 /// Computes and stores every point of `round` not stored yet.
@@ -387,19 +425,49 @@ fn run_round(
     options: &RunOptions,
     solves: &AtomicUsize,
 ) -> Result<(), SweepError> {
+    let io = RoundIo {
+        write: (store, id),
+        read: None,
+        points: None,
+    };
+    run_round_io(io, spec, round, pool, progress, options, solves)
+}
+
+/// [`run_round`] between the stores of `io`, over its points.
+pub(crate) fn run_round_io(
+    io: RoundIo<'_>,
+    spec: &SweepSpec,
+    round: u32,
+    pool: &rayon::ThreadPool,
+    progress: &dyn Progress,
+    options: &RunOptions,
+    solves: &AtomicUsize,
+) -> Result<(), SweepError> {
     let total = spec.grid.len();
+    let (store, write_id) = io.write;
+    let (mut read, id) = match io.read {
+        Some((r, rid)) => (Some(r), rid),
+        None => (None, write_id),
+    };
+    let wanted = |i: usize| io.points.is_none_or(|f| f(i));
     let mut done = Bits::new(total);
-    store.for_each_seed(id, round, |i, _| done.set(i))?;
+    store.for_each_seed(write_id, round, |i, _| done.set(i))?;
+    // Points not computed here count as done.
+    for i in (0..total).filter(|&i| !wanted(i)) {
+        done.set(i);
+    }
     // Which models' best changed in the previous round (round 0's are all new).
     let mut changed = [Bits::new(total), Bits::new(total)];
     if round > 0 {
-        store.for_each_seed(id, round - 1, |i, c| {
-            for (bits, c) in changed.iter_mut().zip(c) {
-                if c {
-                    bits.set(i);
+        read.as_deref()
+            .unwrap_or(&*store)
+            .for_each_seed(id, round - 1, |i, c| {
+                for (bits, c) in changed.iter_mut().zip(c) {
+                    if c {
+                        bits.set(i);
+                    }
                 }
-            }
-        })?;
+            })?;
     }
     let stage = if round == 0 {
         "round 0 (cold starts)".to_string()
@@ -407,7 +475,10 @@ fn run_round(
         format!("round {round} (warm from neighbours and the other model)")
     };
     progress.begin(&stage, (total - done.count()) as u64);
-    let shared: Shared<'_> = Mutex::new(store);
+    let shared = Shared {
+        write: Mutex::new(store),
+        read: read.take().map(Mutex::new),
+    };
     let (done, changed) = (&done, &changed);
     let new_solver = || UtilitySolver::new(&spec.transcription, spec.solver.clone());
     let result = pool.install(|| {
@@ -435,7 +506,7 @@ fn run_round(
                     SweepError::Gait { source, .. } => SweepError::Gait { at: at(), source },
                     other => other,
                 })?;
-                lock(&shared)?.put_seed(id, &record)?;
+                lock_write(&shared)?.put_seed(write_id, &record)?;
                 progress.advance(1);
                 Ok(())
             })
@@ -732,19 +803,19 @@ fn next_round(
 }
 
 /// Writes every point's best after round `last` to `points` (those not written yet).
-fn finish(
+pub(crate) fn finish(
     store: &mut Store,
-    spec: &SweepSpec,
+    grid: &Grid,
     id: i64,
     last: u32,
     progress: &dyn Progress,
 ) -> Result<(), SweepError> {
-    let total = spec.grid.len();
+    let total = grid.len();
     let mut done = Bits::new(total);
     store.for_each_finished(id, |i| done.set(i))?;
     progress.begin("storing results", (total - done.count()) as u64);
     for i in (0..total).filter(|&i| !done.get(i)) {
-        let point = spec.grid.point(i).ok_or(StoreError::NoSuchSweep(id))?;
+        let point = grid.point(i).ok_or(StoreError::NoSuchSweep(id))?;
         let s = store.seed(id, last, i, true)?.ok_or_else(|| {
             StoreError::BadRecord(format!("sweep {id}: no state of point {i} after round {last}"))
         })?;
@@ -868,6 +939,8 @@ mod tests {
         assert!(def.settings.get("coarse_knots").is_none());
         other.transcription.knots = 150;
         assert_eq!(other.definition().unwrap().settings["coarse_knots"], 30);
+        assert_eq!(max_rounds_of(&def), Some(MAX_ROUNDS));
+        assert_eq!(max_rounds_of(&capped.definition().unwrap()), Some(3));
     }
 
     #[test]
