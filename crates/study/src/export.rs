@@ -1,5 +1,6 @@
 //! CSV export of stored sweeps: one row per finished grid point (columns: README, "Export
-//! columns"), streamed from the store.
+//! columns"), streamed from the store; for a sweep not finished yet (a shard's file), one row
+//! per point of its latest round.
 
 use crate::grid::ParamName;
 use crate::store::{ModelOutcome, PointRecord, Store, StoreError, SweepInfo};
@@ -112,8 +113,33 @@ pub fn row(sweep: &SweepInfo, p: &PointRecord, columns: Columns) -> Vec<String> 
     r
 }
 
+/// The states of a sweep's latest round in `seeds` as points (empty if it has none): what a
+/// shard's file, or an unfinished sweep, holds.
+pub fn round_states(store: &Store, sweep: &SweepInfo) -> Result<Vec<PointRecord>, StoreError> {
+    let Some(last) = store.seed_rounds(sweep.id)?.last().map(|c| c.round) else {
+        return Ok(Vec::new());
+    };
+    let mut indices = Vec::new();
+    store.for_each_seed(sweep.id, last, |i, _| indices.push(i))?;
+    let mut out = Vec::with_capacity(indices.len());
+    for i in indices {
+        let (Some(s), Some(point)) = (store.seed(sweep.id, last, i, false)?, sweep.def.grid.point(i)) else {
+            continue;
+        };
+        out.push(PointRecord {
+            index: i,
+            values: point.values,
+            utility_percent: gait::utility_percent(s.aslip.converged_cot(), s.aaslip.converged_cot()),
+            aslip: s.aslip,
+            aaslip: s.aaslip,
+        });
+    }
+    Ok(out)
+}
+
 /// Writes the finished points of the chosen sweep (or of every sweep) as CSV, returning the
-/// number of rows written.
+/// number of rows written. A sweep with no finished point yet (a shard's file, a sweep in its
+/// rounds) gives the states of its latest round instead.
 pub fn write_csv(
     store: &Store,
     sweep: Option<i64>,
@@ -132,6 +158,14 @@ pub fn write_csv(
     let mut rows = 0;
     for s in &sweeps {
         let mut io = Ok(());
+        if s.finished == 0 {
+            // A shard's file, or a sweep still in its rounds: its latest round's states.
+            for p in round_states(store, s)? {
+                writeln!(out, "{}", row(s, &p, columns).join(","))?;
+                rows += 1;
+            }
+            continue;
+        }
         store.for_each_point(s.id, false, |p| {
             if io.is_ok() {
                 io = writeln!(out, "{}", row(s, &p, columns).join(","));
