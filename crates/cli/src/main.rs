@@ -4,6 +4,7 @@
 //! still written, with its status) or `plot` found nothing to draw, 2 invalid input (one line on
 //! stderr naming the flag and the allowed range), 3 a store, file or resource error.
 
+mod cluster;
 mod error;
 mod gait_args;
 mod output;
@@ -33,8 +34,14 @@ enum Command {
     Solve(solve_cmds::SolveArgs),
     /// Solve the ASLIP and the AASLIP for the same gait and report the ankle utility
     Utility(solve_cmds::UtilityArgs),
-    /// Compute the ankle utility over a 1-D or 2-D grid of parameters into a resumable store.
+    /// Compute the ankle utility over a grid of one to five parameters into a resumable store
+    /// (or one round of one shard of it, --shard).
     Sweep(Box<study_cmds::SweepArgs>),
+    /// Merge the shards of a round into DIR/results.sqlite and say whether another round is needed.
+    Merge(cluster::MergeArgs),
+    /// Run a sharded sweep on a Slurm cluster: submit it, follow it.
+    #[command(subcommand)]
+    Slurm(cluster::SlurmCommand),
     /// Write a store's finished points as CSV, one row per grid point.
     Export(study_cmds::ExportArgs),
     /// Draw the figures of every sweep in a store (PNG and SVG).
@@ -54,6 +61,8 @@ fn run(command: Command) -> Result<u8, CliError> {
         Command::Utility(a) => solve_cmds::run_utility(&a),
         Command::Sweep(a) => study_cmds::sweep(*a),
         Command::Export(a) => study_cmds::export(a),
+        Command::Merge(a) => cluster::merge(a),
+        Command::Slurm(c) => cluster::slurm(c),
         Command::Plot(a) => study_cmds::plot(a),
         Command::Refine(a) => study_cmds::refine(a),
         Command::Sweeps(a) => study_cmds::sweeps(a),

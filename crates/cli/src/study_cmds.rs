@@ -31,7 +31,7 @@ fn sweep_id(text: &str) -> Result<i64, String> {
 #[derive(Debug, Args)]
 pub struct SweepArgs {
     /// A varied parameter: NAME=START:STOP:STEP (STOP included), or several comma-separated
-    /// ranges and values to refine part of the axis. Give once or twice.
+    /// ranges and values to refine part of the axis. Give one to five.
     #[arg(long = "vary", value_name = "NAME=START:STOP:STEP", value_parser = parse_axis, required = true)]
     pub vary: Vec<Axis>,
     /// Results file (SQLite); rerunning the same sweep resumes it.
@@ -47,6 +47,17 @@ pub struct SweepArgs {
     /// they are dropped).
     #[arg(long)]
     pub keep_seeds: bool,
+    /// Compute only shard K of N (K from 0) of one round (--round) into its own file under
+    /// --dir, reading the previous round's merged results there (see `aaslip merge`).
+    #[arg(long, value_name = "K/N", value_parser = crate::cluster::parse_shard, requires_all = ["round", "dir"])]
+    pub shard: Option<study::shard::ShardId>,
+    /// The round a shard computes (0 first; with --shard).
+    #[arg(long, value_name = "R", requires = "shard")]
+    pub round: Option<u32>,
+    /// A sharded sweep's directory (with --shard; replaces --db): DIR/round-R/shard-K-of-N.sqlite
+    /// and the merged DIR/results.sqlite.
+    #[arg(long, value_name = "DIR", requires = "shard", conflicts_with = "db")]
+    pub dir: Option<PathBuf>,
     /// The fixed settings; a varied parameter's flag is overridden by the grid.
     #[command(flatten)]
     pub gait: GaitArgs,
@@ -102,7 +113,7 @@ pub struct ReproduceArgs {
     pub jobs: Option<usize>,
 }
 
-fn default_jobs(jobs: Option<usize>) -> usize {
+pub(crate) fn default_jobs(jobs: Option<usize>) -> usize {
     jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
         .clamp(1, MAX_JOBS)
 }
@@ -113,7 +124,7 @@ fn usage(message: impl std::fmt::Display) -> CliError {
 
 /// A store error of the file `db`: a sweep that is not there is bad input (exit 2), anything
 /// else a store error (exit 3).
-fn store_error(db: &Path, e: StoreError) -> CliError {
+pub(crate) fn store_error(db: &Path, e: StoreError) -> CliError {
     match e {
         StoreError::NoSuchSweep(id) => no_such_sweep(db, id),
         other => {
@@ -138,7 +149,7 @@ fn no_such_sweep(db: &Path, id: i64) -> CliError {
 }
 
 /// The exit code and message of a failed sweep.
-fn sweep_error(db: &Path, e: SweepError) -> CliError {
+pub(crate) fn sweep_error(db: &Path, e: SweepError) -> CliError {
     match e {
         SweepError::Store(e) => store_error(db, e),
         // The fixed flags are checked by their parsers, so a bad value here comes from the grid.
@@ -151,14 +162,23 @@ fn sweep_error(db: &Path, e: SweepError) -> CliError {
     }
 }
 
-/// `aaslip sweep`.
-pub fn sweep(a: SweepArgs) -> Result<u8, CliError> {
-    let grid = Grid::new(a.vary).map_err(|e| usage(format!("invalid value for '--vary': {e}")))?;
-    let mut spec = SweepSpec::new(a.label, grid);
+/// The sweep that `aaslip sweep`'s flags define, checked.
+pub fn sweep_spec(a: &SweepArgs) -> Result<SweepSpec, CliError> {
+    let grid = Grid::new(a.vary.clone()).map_err(|e| usage(format!("invalid value for '--vary': {e}")))?;
+    let mut spec = SweepSpec::new(a.label.clone(), grid);
     spec.params = a.gait.params();
     spec.targets = a.gait.targets();
     spec.transcription = a.gait.transcription();
     spec.validate().map_err(|e| sweep_error(&a.db, e))?;
+    Ok(spec)
+}
+
+/// `aaslip sweep`.
+pub fn sweep(a: SweepArgs) -> Result<u8, CliError> {
+    let spec = sweep_spec(&a)?;
+    if let (Some(shard), Some(round), Some(dir)) = (a.shard, a.round, a.dir.as_deref()) {
+        return crate::cluster::run_shard(&spec, shard, round, dir, default_jobs(a.jobs));
+    }
     let mut store = Store::open(&a.db).map_err(|e| store_error(&a.db, e))?;
     let progress = study::progress::auto();
     let options = study::sweep::RunOptions {

@@ -63,6 +63,8 @@ pub struct MergeOptions {
     pub shards: Option<usize>,
     /// Fail inside the transaction after copying this many shards (nothing is merged).
     pub stop_after_shards: Option<usize>,
+    /// Only check and report (what `aaslip slurm status` shows): nothing is written.
+    pub dry_run: bool,
 }
 
 /// What comes after a merge.
@@ -324,7 +326,8 @@ pub fn merge(dir: &Path, round: u32, options: &MergeOptions) -> Result<MergeRepo
     // Already merged (a rerun after a successful merge): say what follows.
     if let Some((store, s)) = &existing {
         match merged_state(store, s.id, total).map_err(|e| results_err(e.into()))? {
-            Merged::Complete { rounds, cap_hit } if rounds >= round => {
+            // Complete: a merge of its last round or of a round never needed changes nothing.
+            Merged::Complete { rounds, cap_hit } => {
                 return Ok(report(
                     false,
                     true,
@@ -361,7 +364,7 @@ pub fn merge(dir: &Path, round: u32, options: &MergeOptions) -> Result<MergeRepo
             results.display()
         )));
     }
-    if n.is_none() || !missing.is_empty() || !incomplete.is_empty() {
+    if n.is_none() || !missing.is_empty() || !incomplete.is_empty() || options.dry_run {
         return Ok(report(false, false, None, Next::Shards, missing, incomplete));
     }
     drop(existing);

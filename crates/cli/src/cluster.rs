@@ -1,0 +1,697 @@
+//! Sweeps past one machine: `aaslip sweep --shard`, `aaslip merge` and `aaslip slurm`.
+//!
+//! `slurm submit` writes readable job scripts into `DIR/slurm/` and submits, per round, an array
+//! job of the shards and a merge job (`--dependency=afterany`) that runs `aaslip slurm next`:
+//! it merges the round, then resubmits the missing shards (at most [`MAX_ATTEMPTS`] times per
+//! round) or submits the next round, or ends. Everything is read back from the files in `DIR`,
+//! so any step can be rerun by hand.
+
+use clap::{Args, Subcommand};
+use serde::{Deserialize, Serialize};
+use std::ffi::OsString;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use study::merge::{MergeError, MergeOptions, MergeReport, Next};
+use study::shard::{round_dir, ShardError, ShardId, ShardOutcome, RESULTS_FILE};
+
+use crate::error::{CliError, EXIT_OK};
+use crate::gait_args::{jobs_count, GaitArgs};
+use crate::output::{eprint_line, print};
+use crate::study_cmds::{store_error, sweep_error, sweep_spec, SweepArgs};
+
+/// Submissions of one round's shards before `slurm next` gives up and says how to resubmit.
+pub const MAX_ATTEMPTS: u32 = 3;
+
+/// Parses `K/N` for clap.
+pub fn parse_shard(text: &str) -> Result<ShardId, String> {
+    text.parse()
+}
+
+fn shard_error(dir: &Path, e: ShardError) -> CliError {
+    match e {
+        ShardError::Sweep(e) => sweep_error(&dir.join(RESULTS_FILE), e),
+        ShardError::NotReady(m) | ShardError::OtherSweep(m) => CliError::bad_input(m),
+        ShardError::Io { .. } => CliError::io(e.to_string()),
+    }
+}
+
+/// `aaslip sweep … --shard K/N --round R --dir D`.
+pub fn run_shard(
+    spec: &study::sweep::SweepSpec,
+    shard: ShardId,
+    round: u32,
+    dir: &Path,
+    jobs: usize,
+) -> Result<u8, CliError> {
+    let progress = study::progress::auto();
+    let options = study::sweep::RunOptions::default();
+    let outcome = study::shard::run_shard(dir, spec, shard, round, jobs, progress.as_ref(), &options)
+        .map_err(|e| shard_error(dir, e))?;
+    let text = match outcome {
+        ShardOutcome::Done {
+            path,
+            points,
+            computed,
+        } => format!(
+            "shard {shard}, round {round}: {points} points in {} ({computed} computed now)\n",
+            path.display()
+        ),
+        ShardOutcome::AlreadyMerged => {
+            format!("shard {shard}, round {round}: the round is already merged; nothing to do\n")
+        }
+        ShardOutcome::Complete { rounds } => {
+            format!(
+                "shard {shard}, round {round}: the sweep is complete after {rounds} rounds; nothing to do\n"
+            )
+        }
+    };
+    print(&text)?;
+    Ok(EXIT_OK)
+}
+
+/// `aaslip merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The sharded sweep's directory.
+    #[arg(long, value_name = "DIR")]
+    pub dir: PathBuf,
+    /// The round to merge.
+    #[arg(long, value_name = "R")]
+    pub round: u32,
+    /// The number of shards the round must have (default: as the shard files say).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=study::shard::MAX_SHARDS as u64))]
+    pub shards: Option<u64>,
+}
+
+fn merge_error(e: MergeError) -> CliError {
+    match e {
+        MergeError::NotReady(_) => CliError::bad_input(e.to_string()),
+        MergeError::Results { path, source } => sweep_error(&path, source),
+        _ => CliError::io(e.to_string()),
+    }
+}
+
+fn list(v: &[usize]) -> String {
+    v.iter().map(|k| k.to_string()).collect::<Vec<_>>().join(",")
+}
+
+/// The report of a merge, for people; the last line says what comes next.
+fn describe(dir: &Path, r: &MergeReport) -> String {
+    let mut t = String::new();
+    let n = r.shards.map_or("?".to_string(), |n| n.to_string());
+    if r.merged {
+        t.push_str(&format!(
+            "round {}: {n} shards, each of the {} grid points present once; merged into {}\n",
+            r.round,
+            r.total,
+            r.results.display()
+        ));
+    } else if r.already_merged {
+        t.push_str(&format!(
+            "round {}: already merged into {}\n",
+            r.round,
+            r.results.display()
+        ));
+    }
+    if let Some(i) = r.improved {
+        t.push_str(&format!(
+            "round {}: {i} of {} points improved\n",
+            r.round, r.total
+        ));
+    }
+    if !r.missing.is_empty() {
+        t.push_str(&format!("missing shards (of {n}): {}\n", list(&r.missing)));
+    }
+    for (k, have, want) in &r.incomplete {
+        t.push_str(&format!("incomplete shard {k}: {have} of {want} points\n"));
+    }
+    t.push_str(&match r.next {
+        Next::Round(next) => format!(
+            "another round is needed: run round {next} of every shard (--round {next}), then `aaslip merge --dir {} --round {next}`\n",
+            dir.display()
+        ),
+        Next::Done { rounds, cap_hit } => format!(
+            "no further round is needed: the sweep is complete after {rounds} rounds{}; {} reads like any store\n",
+            if cap_hit { " (stopped at the round cap, still improving)" } else { "" },
+            r.results.display()
+        ),
+        Next::Shards if r.shards.is_none() => format!(
+            "no shard files of round {} in {}: run the shards first\n",
+            r.round,
+            round_dir(dir, r.round).display()
+        ),
+        Next::Shards => format!(
+            "round {} is not merged: rerun the missing and incomplete shards (--round {}), then merge again\n",
+            r.round, r.round
+        ),
+    });
+    t
+}
+
+/// `aaslip merge`: exit 0 whether or not another round is needed (or shards are missing).
+pub fn merge(a: MergeArgs) -> Result<u8, CliError> {
+    let options = MergeOptions {
+        shards: a.shards.map(|n| n as usize),
+        ..MergeOptions::default()
+    };
+    let r = study::merge::merge(&a.dir, a.round, &options).map_err(merge_error)?;
+    print(&describe(&a.dir, &r))?;
+    Ok(EXIT_OK)
+}
+
+/// `aaslip slurm`.
+#[derive(Debug, Subcommand)]
+pub enum SlurmCommand {
+    /// Write the job scripts of a sharded sweep into DIR/slurm and submit its first round.
+    Submit(Box<SubmitArgs>),
+    /// Show a sharded sweep's rounds, shards done, failed tasks and how to resubmit them.
+    Status(StatusArgs),
+    /// What the merge job runs: merge round R, then resubmit missing shards or submit the next
+    /// round (run it by hand to resume a sweep).
+    Next(NextArgs),
+}
+
+/// `aaslip slurm submit`.
+#[derive(Debug, Args)]
+pub struct SubmitArgs {
+    /// A varied parameter, as for `aaslip sweep` (one to five).
+    #[arg(long = "vary", value_name = "NAME=START:STOP:STEP", value_parser = |s: &str| s.parse::<study::grid::Axis>().map_err(|e| e.to_string()), required = true)]
+    pub vary: Vec<study::grid::Axis>,
+    /// A name for the sweep.
+    #[arg(long, default_value = "sweep", allow_hyphen_values = true)]
+    pub label: String,
+    /// Worker threads per shard (default: --cpus-per-task).
+    #[arg(long, value_name = "J", value_parser = jobs_count, allow_hyphen_values = true)]
+    pub jobs: Option<usize>,
+    /// The fixed settings, as for `aaslip sweep`.
+    #[command(flatten)]
+    pub gait: GaitArgs,
+    /// Shards per round: the array tasks.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=study::shard::MAX_SHARDS as u64))]
+    pub shards: u64,
+    /// The sweep's directory (on a file system every node sees).
+    #[arg(long, value_name = "DIR")]
+    pub dir: PathBuf,
+    /// Slurm partition.
+    #[arg(long, value_name = "P")]
+    pub partition: Option<String>,
+    /// Time limit of each task (Slurm's --time).
+    #[arg(long, value_name = "T")]
+    pub time: Option<String>,
+    /// Slurm account.
+    #[arg(long, value_name = "A")]
+    pub account: Option<String>,
+    /// CPUs of each task.
+    #[arg(long, value_name = "C", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    pub cpus_per_task: u32,
+    /// Another sbatch option for every job, e.g. --sbatch-arg=--qos=long (repeatable).
+    #[arg(long = "sbatch-arg", value_name = "ARG", allow_hyphen_values = true)]
+    pub sbatch_args: Vec<String>,
+    /// Write the scripts but submit nothing.
+    #[arg(long)]
+    pub no_submit: bool,
+}
+
+/// `aaslip slurm status`.
+#[derive(Debug, Args)]
+pub struct StatusArgs {
+    /// The sweep's directory.
+    #[arg(long, value_name = "DIR")]
+    pub dir: PathBuf,
+}
+
+/// `aaslip slurm next`.
+#[derive(Debug, Args)]
+pub struct NextArgs {
+    /// The sweep's directory.
+    #[arg(long, value_name = "DIR")]
+    pub dir: PathBuf,
+    /// The round to merge.
+    #[arg(long, value_name = "R")]
+    pub round: u32,
+    /// Run by the merge job: give up resubmitting after the attempts' limit.
+    #[arg(long, hide = true)]
+    pub from_job: bool,
+}
+
+/// What `submit` leaves in `DIR/slurm/config.json`, read by `next` and `status`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct Config {
+    shards: usize,
+    /// The sweep flags the shards run with.
+    sweep_args: Vec<String>,
+    /// Submissions per round so far.
+    attempts: std::collections::BTreeMap<u32, u32>,
+    /// Every job submitted: (round, what, job id, array).
+    jobs: Vec<(u32, String, String, String)>,
+}
+
+fn slurm_dir(dir: &Path) -> PathBuf {
+    dir.join("slurm")
+}
+
+fn config_path(dir: &Path) -> PathBuf {
+    slurm_dir(dir).join("config.json")
+}
+
+fn read_config(dir: &Path) -> Result<Config, CliError> {
+    let path = config_path(dir);
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        CliError::io(format!(
+            "{}: {e} (is {} a directory written by `aaslip slurm submit`?)",
+            path.display(),
+            dir.display()
+        ))
+    })?;
+    serde_json::from_str(&text).map_err(|e| CliError::io(format!("{}: {e}", path.display())))
+}
+
+fn write_file(path: &Path, text: &str) -> Result<(), CliError> {
+    study::atomic::write_atomic(path, &[], |w| w.write_all(text.as_bytes()))
+        .map_err(|e| CliError::io(format!("cannot write {}: {e}", path.display())))
+}
+
+fn write_config(dir: &Path, c: &Config) -> Result<(), CliError> {
+    let text = serde_json::to_string_pretty(c).map_err(|e| CliError::io(e.to_string()))?;
+    write_file(&config_path(dir), &(text + "\n"))
+}
+
+/// `text` quoted for a POSIX shell.
+fn quote(text: &str) -> String {
+    if !text.is_empty()
+        && text
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_=./:,+@%".contains(c))
+    {
+        return text.to_string();
+    }
+    format!("'{}'", text.replace('\'', "'\\''"))
+}
+
+/// The sweep flags of `submit`'s command line: every argument after `submit` but the Slurm ones.
+fn sweep_flags(raw: &[OsString]) -> Result<Vec<String>, CliError> {
+    const OWN: [&str; 8] = [
+        "--shards",
+        "--dir",
+        "--partition",
+        "--time",
+        "--account",
+        "--cpus-per-task",
+        "--sbatch-arg",
+        "--no-submit",
+    ];
+    let start = raw
+        .iter()
+        .position(|a| a == "submit")
+        .ok_or_else(|| CliError::bad_input("slurm submit: cannot find its arguments"))?;
+    let mut out = Vec::new();
+    let mut it = raw[start + 1..].iter();
+    while let Some(a) = it.next() {
+        let a = a
+            .to_str()
+            .ok_or_else(|| CliError::bad_input("slurm submit: arguments must be UTF-8"))?;
+        let name = a.split_once('=').map_or(a, |(n, _)| n);
+        if OWN.contains(&name) {
+            if name != "--no-submit" && !a.contains('=') {
+                it.next();
+            }
+            continue;
+        }
+        out.push(a.to_string());
+    }
+    Ok(out)
+}
+
+fn absolute(dir: &Path) -> Result<PathBuf, CliError> {
+    std::fs::create_dir_all(slurm_dir(dir).join("logs"))
+        .map_err(|e| CliError::io(format!("cannot create {}: {e}", slurm_dir(dir).display())))?;
+    dir.canonicalize()
+        .map_err(|e| CliError::io(format!("{}: {e}", dir.display())))
+}
+
+/// The job scripts: a shard task (`shard.sh R`, array index K) and the merge (`merge.sh R`).
+fn scripts(a: &SubmitArgs, dir: &Path, flags: &[String]) -> Result<(String, String), CliError> {
+    let exe = std::env::current_exe()
+        .and_then(|p| p.canonicalize())
+        .map_err(|e| CliError::io(format!("cannot find the aaslip binary: {e}")))?;
+    let exe = quote(&exe.to_string_lossy());
+    let d = quote(&dir.to_string_lossy());
+    let logs = dir.join("slurm").join("logs");
+    let mut common = String::new();
+    for (flag, v) in [
+        ("--partition", &a.partition),
+        ("--time", &a.time),
+        ("--account", &a.account),
+    ] {
+        if let Some(v) = v {
+            common.push_str(&format!("#SBATCH {flag}={v}\n"));
+        }
+    }
+    for x in &a.sbatch_args {
+        common.push_str(&format!("#SBATCH {x}\n"));
+    }
+    let mut sweep: Vec<String> = flags.iter().map(|f| quote(f)).collect();
+    if a.jobs.is_none() {
+        sweep.push(format!("--jobs {}", a.cpus_per_task));
+    }
+    let shard = format!(
+        "#!/bin/bash\n\
+         # One shard of one round of the sweep in {dir}: written by `aaslip slurm submit`.\n\
+         # Submitted as: sbatch --array=0-{last} {dir}/slurm/shard.sh ROUND\n\
+         # A requeued or resubmitted task resumes its shard file and gives the same results.\n\
+         #SBATCH --job-name=aaslip-shard\n\
+         #SBATCH --cpus-per-task={cpus}\n\
+         #SBATCH --requeue\n\
+         #SBATCH --open-mode=append\n\
+         #SBATCH --output={logs}/shard-%A_%a.out\n\
+         {common}\
+         set -euo pipefail\n\
+         exec {exe} sweep {sweep} --shard \"$SLURM_ARRAY_TASK_ID/{n}\" --round \"$1\" --dir {d}\n",
+        dir = dir.display(),
+        last = a.shards - 1,
+        cpus = a.cpus_per_task,
+        logs = logs.display(),
+        sweep = sweep.join(" "),
+        n = a.shards,
+    );
+    let merge = format!(
+        "#!/bin/bash\n\
+         # Merges one round of the sweep in {dir} once its shards ended (--dependency=afterany),\n\
+         # then resubmits missing shards or submits the next round: written by `aaslip slurm submit`.\n\
+         #SBATCH --job-name=aaslip-merge\n\
+         #SBATCH --cpus-per-task=1\n\
+         #SBATCH --requeue\n\
+         #SBATCH --open-mode=append\n\
+         #SBATCH --output={logs}/merge-%j.out\n\
+         {common}\
+         set -euo pipefail\n\
+         exec {exe} slurm next --from-job --dir {d} --round \"$1\"\n",
+        dir = dir.display(),
+        logs = logs.display(),
+    );
+    Ok((shard, merge))
+}
+
+/// Runs `sbatch --parsable ARGS`, returning the job id.
+fn sbatch(args: &[String]) -> Result<String, CliError> {
+    let out = Command::new("sbatch")
+        .arg("--parsable")
+        .args(args)
+        .output()
+        .map_err(|e| CliError::io(format!("cannot run sbatch: {e} (is Slurm installed here?)")))?;
+    if !out.status.success() {
+        return Err(CliError::io(format!(
+            "sbatch {} failed: {}",
+            args.join(" "),
+            String::from_utf8_lossy(&out.stderr).trim()
+        )));
+    }
+    let text = String::from_utf8_lossy(&out.stdout);
+    // `--parsable` prints `id` or `id;cluster`.
+    let id = text.trim().split(';').next().unwrap_or("").to_string();
+    if id.is_empty() || !id.chars().all(|c| c.is_ascii_digit()) {
+        return Err(CliError::io(format!(
+            "sbatch printed no job id: `{}`",
+            text.trim()
+        )));
+    }
+    Ok(id)
+}
+
+/// Submits the shards `array` of `round` and the merge after them; records both jobs.
+fn submit_round(dir: &Path, c: &mut Config, round: u32, array: &str) -> Result<String, CliError> {
+    let s = slurm_dir(dir);
+    let shard_job = sbatch(&[
+        format!("--array={array}"),
+        s.join("shard.sh").display().to_string(),
+        round.to_string(),
+    ])?;
+    let merge_job = sbatch(&[
+        format!("--dependency=afterany:{shard_job}"),
+        s.join("merge.sh").display().to_string(),
+        round.to_string(),
+    ])?;
+    *c.attempts.entry(round).or_insert(0) += 1;
+    c.jobs
+        .push((round, "shards".into(), shard_job.clone(), array.to_string()));
+    c.jobs
+        .push((round, "merge".into(), merge_job.clone(), String::new()));
+    write_config(dir, c)?;
+    Ok(format!(
+        "round {round}: submitted shards {array} as job {shard_job}, merge as job {merge_job}\n"
+    ))
+}
+
+/// `aaslip slurm …`.
+pub fn slurm(c: SlurmCommand) -> Result<u8, CliError> {
+    match c {
+        SlurmCommand::Submit(a) => submit(*a),
+        SlurmCommand::Status(a) => status(a),
+        SlurmCommand::Next(a) => next(a),
+    }
+}
+
+fn submit(a: SubmitArgs) -> Result<u8, CliError> {
+    let raw: Vec<OsString> = std::env::args_os().collect();
+    let flags = sweep_flags(&raw)?;
+    // The sweep the shards will run, checked here before anything is written or submitted.
+    let sweep_args = SweepArgs {
+        vary: a.vary.clone(),
+        db: PathBuf::from("sweep.sqlite"),
+        jobs: a.jobs,
+        label: a.label.clone(),
+        keep_seeds: false,
+        shard: None,
+        round: None,
+        dir: None,
+        gait: a.gait.clone(),
+    };
+    let spec = sweep_spec(&sweep_args)?;
+    let dir = absolute(&a.dir)?;
+    if config_path(&dir).exists() {
+        return Err(CliError::bad_input(format!(
+            "invalid value '{}' for '--dir': it already holds a submitted sweep (`aaslip slurm status --dir {}`); \
+             use a new directory",
+            a.dir.display(),
+            a.dir.display()
+        )));
+    }
+    let (shard, merge) = scripts(&a, &dir, &flags)?;
+    write_file(&slurm_dir(&dir).join("shard.sh"), &shard)?;
+    write_file(&slurm_dir(&dir).join("merge.sh"), &merge)?;
+    let mut config = Config {
+        shards: a.shards as usize,
+        sweep_args: flags,
+        attempts: Default::default(),
+        jobs: Vec::new(),
+    };
+    write_config(&dir, &config)?;
+    let mut text = format!(
+        "sweep `{}`: {} points in {} shards; job scripts in {}\n",
+        spec.label,
+        spec.grid.len(),
+        a.shards,
+        slurm_dir(&dir).display()
+    );
+    if a.no_submit {
+        text.push_str(&format!(
+            "not submitted; to submit round 0: sbatch --array=0-{} {}/shard.sh 0, then \
+             sbatch --dependency=afterany:JOBID {}/merge.sh 0\n",
+            a.shards - 1,
+            slurm_dir(&dir).display(),
+            slurm_dir(&dir).display()
+        ));
+    } else {
+        text.push_str(&submit_round(
+            &dir,
+            &mut config,
+            0,
+            &format!("0-{}", a.shards - 1),
+        )?);
+    }
+    print(&text)?;
+    Ok(EXIT_OK)
+}
+
+fn next(a: NextArgs) -> Result<u8, CliError> {
+    let mut c = read_config(&a.dir)?;
+    let options = MergeOptions {
+        shards: Some(c.shards),
+        ..MergeOptions::default()
+    };
+    let r = study::merge::merge(&a.dir, a.round, &options).map_err(merge_error)?;
+    let mut text = describe(&a.dir, &r);
+    match r.next {
+        Next::Done { .. } => {}
+        Next::Round(round) => {
+            let all = format!("0-{}", c.shards - 1);
+            text.push_str(&submit_round(&a.dir, &mut c, round, &all)?);
+        }
+        Next::Shards => {
+            let mut redo: Vec<usize> = r.missing.clone();
+            redo.extend(r.incomplete.iter().map(|x| x.0));
+            redo.sort_unstable();
+            if redo.is_empty() {
+                redo = (0..c.shards).collect();
+            }
+            let tried = c.attempts.get(&a.round).copied().unwrap_or(0);
+            if a.from_job && tried >= MAX_ATTEMPTS {
+                print(&text)?;
+                return Err(CliError::failed(format!(
+                    "round {}: shards {} still missing after {tried} submissions; see {}/slurm/logs, \
+                     then resubmit with `aaslip slurm next --dir {} --round {}`",
+                    a.round,
+                    list(&redo),
+                    a.dir.display(),
+                    a.dir.display(),
+                    a.round
+                )));
+            }
+            text.push_str(&submit_round(&a.dir, &mut c, a.round, &list(&redo))?);
+        }
+    }
+    print(&text)?;
+    Ok(EXIT_OK)
+}
+
+/// Job ids of the sweep still queued or running (empty if `squeue` is not there).
+fn queued(c: &Config) -> Vec<String> {
+    let ids: Vec<&str> = c.jobs.iter().map(|j| j.2.as_str()).collect();
+    if ids.is_empty() {
+        return Vec::new();
+    }
+    let Ok(out) = Command::new("squeue")
+        .args(["--noheader", "--format=%i %T", "--jobs", &ids.join(",")])
+        .output()
+    else {
+        return Vec::new();
+    };
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| l.trim().to_string())
+        .filter(|l| !l.is_empty())
+        .collect()
+}
+
+fn status(a: StatusArgs) -> Result<u8, CliError> {
+    let c = read_config(&a.dir)?;
+    let results = a.dir.join(RESULTS_FILE);
+    let mut text = format!("{}: {} shards per round\n", a.dir.display(), c.shards);
+    // The state of the merged results: complete, or the last merged round.
+    let mut round = 0;
+    if results.exists() {
+        let store = study::store::Store::open_read_only(&results).map_err(|e| store_error(&results, e))?;
+        let sweeps = store.sweeps().map_err(|e| store_error(&results, e))?;
+        if let Some(s) = sweeps.first() {
+            if let Some(rounds) = s.rounds {
+                text.push_str(&format!(
+                    "complete: {} points after {rounds} rounds{} in {}\n",
+                    s.finished,
+                    if s.round_cap_hit { " (round cap)" } else { "" },
+                    results.display()
+                ));
+                print(&text)?;
+                return Ok(EXIT_OK);
+            }
+            let merged = store.seed_rounds(s.id).map_err(|e| store_error(&results, e))?;
+            if let Some(m) = merged.iter().rfind(|m| m.points >= s.def.grid.len()) {
+                text.push_str(&format!(
+                    "merged: round {} ({} of {} points improved)\n",
+                    m.round,
+                    m.improved,
+                    s.def.grid.len()
+                ));
+                round = m.round + 1;
+            }
+        }
+    } else {
+        text.push_str("merged: nothing yet\n");
+    }
+    let options = MergeOptions {
+        shards: Some(c.shards),
+        dry_run: true,
+        ..MergeOptions::default()
+    };
+    let r = study::merge::merge(&a.dir, round, &options).map_err(merge_error)?;
+    let mut redo: Vec<usize> = r.missing.clone();
+    redo.extend(r.incomplete.iter().map(|x| x.0));
+    redo.sort_unstable();
+    text.push_str(&format!(
+        "round {round}: {} of {} shards done\n",
+        c.shards - redo.len(),
+        c.shards
+    ));
+    for (k, have, want) in &r.incomplete {
+        text.push_str(&format!("  shard {k}: {have} of {want} points\n"));
+    }
+    if !r.missing.is_empty() {
+        text.push_str(&format!("  not started: {}\n", list(&r.missing)));
+    }
+    let live = queued(&c);
+    if !live.is_empty() {
+        text.push_str(&format!("jobs queued or running: {}\n", live.join(", ")));
+    }
+    if let Some((_, _, id, array)) = c.jobs.iter().rev().find(|j| j.0 == round && j.1 == "shards") {
+        text.push_str(&format!(
+            "last submission of round {round}: job {id} (tasks {array})\n"
+        ));
+    }
+    if live.is_empty() && !redo.is_empty() {
+        text.push_str(&format!(
+            "failed tasks: {} (logs in {}/slurm/logs)\nto resubmit them: aaslip slurm next --dir {} --round {round}\n",
+            list(&redo),
+            a.dir.display(),
+            a.dir.display()
+        ));
+    } else if live.is_empty() && redo.is_empty() {
+        text.push_str(&format!(
+            "every shard of round {round} is done; to merge and continue: aaslip slurm next --dir {} --round {round}\n",
+            a.dir.display()
+        ));
+    }
+    print(&text)?;
+    if !c.sweep_args.is_empty() {
+        eprint_line(&format!("sweep flags: {}", c.sweep_args.join(" ")));
+    }
+    Ok(EXIT_OK)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quoting_is_shell_safe() {
+        assert_eq!(quote("apex-height=0.9:1:0.05"), "apex-height=0.9:1:0.05");
+        assert_eq!(quote("a b"), "'a b'");
+        assert_eq!(quote("it's"), "'it'\\''s'");
+        assert_eq!(quote(""), "''");
+    }
+
+    #[test]
+    fn the_slurm_flags_are_taken_out_of_the_sweep_flags() {
+        let raw: Vec<OsString> = [
+            "aaslip",
+            "slurm",
+            "submit",
+            "--vary",
+            "alpha=0:1:0.5",
+            "--shards",
+            "4",
+            "--dir=d",
+            "--sbatch-arg",
+            "--qos=x",
+            "--no-submit",
+            "--knots",
+            "10",
+            "--time",
+            "1:00",
+        ]
+        .map(OsString::from)
+        .to_vec();
+        assert_eq!(
+            sweep_flags(&raw).unwrap(),
+            ["--vary", "alpha=0:1:0.5", "--knots", "10"]
+        );
+    }
+}
