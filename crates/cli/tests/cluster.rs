@@ -1,0 +1,197 @@
+//! Sharded sweeps through the binary: shards and merges by hand equal `aaslip sweep` (export
+//! byte for byte); `aaslip slurm submit` with a stand-in `sbatch` that runs each job at once
+//! (the array's tasks in turn, a task killed on its first run) ends with the same export; a
+//! damaged shard is exit 3. The test against a real Slurm is `.ci/slurm`.
+
+mod common;
+
+use common::aaslip;
+use std::path::Path;
+
+const FLAGS: [&str; 8] = [
+    "--vary",
+    "apex-height=0.9:1.0:0.05",
+    "--vary",
+    "alpha=0:1:0.5",
+    "--knots",
+    "10",
+    "--jobs",
+    "1",
+];
+
+fn ok(c: &mut std::process::Command) -> String {
+    let out = c.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{:?}: {}{}",
+        c,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn export(db: &Path) -> String {
+    ok(aaslip().arg("export").arg("--db").arg(db).args(["--csv", "-"]))
+}
+
+fn local(dir: &Path) -> String {
+    let db = dir.join("local.sqlite");
+    ok(aaslip().arg("sweep").args(FLAGS).arg("--db").arg(&db));
+    export(&db)
+}
+
+#[test]
+fn shards_and_merges_by_hand_equal_a_local_sweep() {
+    let tmp = tempfile::tempdir().unwrap();
+    let expected = local(tmp.path());
+    let d = tmp.path().join("d");
+    let mut round = 0;
+    loop {
+        for k in 0..3 {
+            ok(aaslip()
+                .arg("sweep")
+                .args(FLAGS)
+                .args([
+                    "--shard",
+                    &format!("{k}/3"),
+                    "--round",
+                    &round.to_string(),
+                    "--dir",
+                ])
+                .arg(&d));
+        }
+        let text = ok(aaslip()
+            .args(["merge", "--round", &round.to_string(), "--dir"])
+            .arg(&d));
+        if text.contains("no further round is needed") {
+            break;
+        }
+        assert!(text.contains("another round is needed"), "{text}");
+        round += 1;
+        assert!(round <= 10);
+    }
+    assert_eq!(export(&d.join("results.sqlite")), expected);
+    // A damaged shard is exit 3; a missing one is listed (exit 0).
+    let bad = d.join("round-9");
+    std::fs::create_dir_all(&bad).unwrap();
+    std::fs::write(bad.join("shard-0-of-2.sqlite"), b"garbage").unwrap();
+    let out = aaslip()
+        .args(["merge", "--round", "9", "--dir"])
+        .arg(&d)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let e = tmp.path().join("e");
+    ok(aaslip()
+        .arg("sweep")
+        .args(FLAGS)
+        .args(["--shard", "1/2", "--round", "0", "--dir"])
+        .arg(&e));
+    let text = ok(aaslip().args(["merge", "--round", "0", "--dir"]).arg(&e));
+    assert!(text.contains("missing shards (of 2): 0"), "{text}");
+    // --dir replaces --db.
+    let out = aaslip()
+        .arg("sweep")
+        .args(FLAGS)
+        .args(["--shard", "0/2", "--round", "0", "--db", "x.sqlite", "--dir"])
+        .arg(&e)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}
+
+/// A stand-in for `sbatch --parsable [--array=LIST] [--dependency=…] SCRIPT ROUND`: runs the job
+/// at once (each array task in turn) and prints a job id. Task 1 of the first array is killed.
+const FAKE_SBATCH: &str = r#"#!/bin/bash
+set -euo pipefail
+state="$FAKE_SLURM_STATE"
+n=$(( $(cat "$state/next" 2>/dev/null || echo 100) + 1 )); echo "$n" > "$state/next"
+array=""; args=()
+for a in "$@"; do
+  case "$a" in
+    --parsable|--dependency=*) ;;
+    --array=*) array="${a#--array=}" ;;
+    *) args+=("$a") ;;
+  esac
+done
+echo "$n"
+echo "$n ${array:-job} ${args[*]}" >> "$state/log"
+run() { SLURM_ARRAY_TASK_ID="$1" bash "${args[@]}" >> "$state/out" 2>&1 || true; }
+if [ -z "$array" ]; then run ""; exit 0; fi
+for part in ${array//,/ }; do
+  lo="${part%-*}"; hi="${part#*-}"
+  for ((k = lo; k <= hi; k++)); do
+    if [ "$k" = 1 ] && [ ! -e "$state/killed" ]; then touch "$state/killed"; continue; fi
+    run "$k"
+  done
+done >&2
+"#;
+
+#[test]
+fn slurm_submit_with_a_stand_in_sbatch_ends_like_a_local_sweep() {
+    use std::os::unix::fs::PermissionsExt;
+    let tmp = tempfile::tempdir().unwrap();
+    let expected = local(tmp.path());
+    let bin = tmp.path().join("bin");
+    let state = tmp.path().join("state");
+    std::fs::create_dir_all(&bin).unwrap();
+    std::fs::create_dir_all(&state).unwrap();
+    let sbatch = bin.join("sbatch");
+    std::fs::write(&sbatch, FAKE_SBATCH).unwrap();
+    std::fs::set_permissions(&sbatch, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let path = format!("{}:{}", bin.display(), std::env::var("PATH").unwrap_or_default());
+    let d = tmp.path().join("d");
+    let text = ok(aaslip()
+        .args(["slurm", "submit"])
+        .args(FLAGS)
+        .args([
+            "--shards",
+            "3",
+            "--partition",
+            "debug",
+            "--sbatch-arg=--qos=normal",
+            "--dir",
+        ])
+        .arg(&d)
+        .env("PATH", &path)
+        .env("FAKE_SLURM_STATE", &state));
+    assert!(text.contains("round 0: submitted shards 0-2"), "{text}");
+    let log = std::fs::read_to_string(state.join("log")).unwrap();
+    let out = std::fs::read_to_string(state.join("out")).unwrap_or_default();
+    // Task 1 was killed, so round 0's merge resubmitted it alone.
+    assert!(
+        log.lines().any(|l| l.contains(" 1 ") && l.contains("shard.sh 0")),
+        "{log}\n{out}"
+    );
+    assert!(out.contains("no further round is needed"), "{log}\n{out}");
+    assert_eq!(export(&d.join("results.sqlite")), expected, "{log}\n{out}");
+    let script = std::fs::read_to_string(d.join("slurm/shard.sh")).unwrap();
+    for line in [
+        "#SBATCH --requeue",
+        "#SBATCH --partition=debug",
+        "#SBATCH --qos=normal",
+        "--shard \"$SLURM_ARRAY_TASK_ID/3\"",
+    ] {
+        assert!(script.contains(line), "{line}\n{script}");
+    }
+    let status = ok(aaslip()
+        .args(["slurm", "status", "--dir"])
+        .arg(&d)
+        .env("PATH", &path));
+    assert!(status.contains("complete: 9 points"), "{status}");
+    // A second submit into the same directory is refused.
+    let again = aaslip()
+        .args(["slurm", "submit"])
+        .args(FLAGS)
+        .args(["--shards", "3", "--no-submit", "--dir"])
+        .arg(&d)
+        .output()
+        .unwrap();
+    assert_eq!(again.status.code(), Some(2));
+}
