@@ -544,6 +544,13 @@ pub fn sweep_figures_checked(
     make_dir(dir)?;
     let mut written = Vec::new();
     match sweep.def.grid.axes.len() {
+        n if n > 2 => {
+            return Err(PlotError::NoData(format!(
+                "sweep {} varies {n} parameters: the figures draw 1-D and 2-D sweeps",
+                sweep.id
+            ))
+            .into())
+        }
         0 => {
             let (cycle, stance) = gait_figures(store, sweep)?;
             written.extend(save_checked(&cycle, &dir.join(format!("{stem}-cycle")), inputs)?);

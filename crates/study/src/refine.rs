@@ -1113,6 +1113,15 @@ pub fn refine(
         .iter()
         .position(|a| a.name == ParamName::ApexHeight)
         .ok_or(RefineError::NoApexHeight(sweep))?;
+    if axes.len() > 2 {
+        return Err(RefineError::Settings {
+            sweep,
+            message: format!(
+                "it varies {} parameters; lines are refined in 1-D and 2-D sweeps",
+                axes.len()
+            ),
+        });
+    }
     let other = (axes.len() == 2).then(|| &axes[1 - k]);
     let points = store.points(sweep, true)?;
     let n_lines = other.map_or(1, |o| o.len());
