@@ -161,6 +161,7 @@ fn bad_grids_are_usage_errors() {
         vec!["--vary", "alpha=0:1:0"],
         vec!["--vary", "alpha=0:1:x"],
         vec!["--vary", "alpha=0:1:0.5", "--vary", "alpha=0:1:0.5"],
+        // Six axes: at most five vary at once.
         vec![
             "--vary",
             "alpha=0:1:0.5",
@@ -168,6 +169,12 @@ fn bad_grids_are_usage_errors() {
             "damping=0:1:0.5",
             "--vary",
             "mass=1:2:1",
+            "--vary",
+            "gravity=1:2:1",
+            "--vary",
+            "stiffness=10:20:10",
+            "--vary",
+            "r-leg=0.01:0.02:0.01",
         ],
         vec!["--vary", "alpha=0:1.5:0.5"],
         vec!["--vary", "alpha=0:1:0.5", "--damping", "-1"],
