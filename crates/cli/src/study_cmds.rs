@@ -357,10 +357,10 @@ pub struct RefineArgs {
     #[arg(long, value_name = "FILE")]
     pub db: PathBuf,
     /// Only this sweep (default: every sweep in the file that varies apex height).
-    #[arg(long, value_name = "ID")]
+    #[arg(long, value_name = "ID", value_parser = sweep_id, allow_hyphen_values = true)]
     pub sweep: Option<i64>,
-    /// Lines refined at once (default: all cores); the result does not depend on it.
-    #[arg(long, value_name = "J")]
+    /// Lines refined at once, 1 to 1024 (default: all cores); the result does not depend on it.
+    #[arg(long, value_name = "J", value_parser = jobs_count, allow_hyphen_values = true)]
     pub jobs: Option<usize>,
     /// Print the refined lines as JSON instead of a table.
     #[arg(long)]
@@ -376,6 +376,7 @@ fn refine_error(db: &Path, e: study::refine::RefineError) -> CliError {
             "invalid value '{id}' for '--sweep': sweep {id} does not vary apex height, so it has no line to refine"
         )),
         RefineError::Gait { source, .. } => gait_error(source),
+        e @ RefineError::Unfinished { .. } => usage(format!("invalid value for '--sweep': {}: {e}", db.display())),
         other => CliError::io(format!("{}: {other}", db.display())),
     }
 }

@@ -123,11 +123,22 @@ impl AtomicFile {
         let Some(w) = self.file.take() else {
             return Err(io::Error::other("already committed"));
         };
-        let file = w.into_inner().map_err(|e| e.into_error())?;
-        file.sync_all()?;
-        drop(file);
+        let synced = w
+            .into_inner()
+            .map_err(|e| e.into_error())
+            .and_then(|file| file.sync_all());
+        discard_on_error(&self.temp, synced)?;
         rename_into_place(&self.temp, &self.dest)
     }
+}
+
+/// `r`, with the temporary file `temp` removed if it is an error (a failed flush or sync must
+/// not leave it behind).
+fn discard_on_error<T>(temp: &Path, r: io::Result<T>) -> io::Result<T> {
+    if r.is_err() {
+        let _ = std::fs::remove_file(temp);
+    }
+    r
 }
 
 impl Write for AtomicFile {
@@ -278,5 +289,17 @@ mod tests {
         assert_eq!(file_name_part("", 64), "sweep");
         assert_eq!(file_name_part("é€", 64), "sweep");
         assert_eq!(file_name_part(&"x".repeat(400), 64).len(), 64);
+    }
+
+    #[test]
+    fn a_failed_flush_or_sync_removes_the_temporary_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let temp = dir.path().join(".out.tmp");
+        std::fs::write(&temp, b"partial").unwrap();
+        let kept = discard_on_error(&temp, Ok(()));
+        assert!(kept.is_ok() && temp.exists());
+        let failed = discard_on_error::<()>(&temp, Err(io::Error::other("disk full")));
+        assert!(failed.is_err());
+        assert!(!temp.exists());
     }
 }

@@ -40,6 +40,7 @@ pub mod progress;
 pub mod refine;
 pub mod refined;
 pub mod reproduce;
+pub mod search;
 pub mod store;
 pub mod sweep;
 

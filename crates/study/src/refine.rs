@@ -19,6 +19,7 @@
 use crate::grid::ParamName;
 use crate::progress::Progress;
 use crate::refined::{self, RefinedPoint};
+use crate::search::{self, Poisoned, StartErrors, ThreadsError};
 use crate::store::{Store, StoreError, SweepDef};
 use crate::sweep::{describe_point, set_param};
 use gait::{
@@ -42,11 +43,12 @@ pub const LEVELS: [f64; 2] = [1.0, 5.0];
 pub const JUMP_MIN: f64 = 0.05;
 
 /// Name of the refinement method, stored with every refined point and line: a changed method
-/// never reuses another's points. Version 1: the grid re-evaluated left to right, then family
-/// and jump brackets, the golden-section peak and bisected crossings; each `U(h)` from the
-/// nearest known points on both sides, the cold family and the other model's best, polished to
-/// 1e-10 (or 1e-9).
-pub const METHOD: &str = "refine-v1";
+/// never reuses another's points. Version 1 re-solved every grid point with the cold family;
+/// version 2 takes the grid points as the sweep stored them and starts the points between them
+/// warm from their bracketing neighbours (the cold family only where that does not settle a
+/// model), then the family and jump brackets, the golden-section peak and bisected crossings;
+/// each model also from the other's best until neither changes, polished to 1e-10 (or 1e-9).
+pub const METHOD: &str = "refine-v2";
 
 /// Searches of one line that end in no new probe stop after this many passes.
 const MAX_PASSES: usize = 4;
@@ -712,6 +714,12 @@ pub struct RefinedLine {
     pub probes: usize,
     /// Of them, points where a model did not converge (no utility).
     pub failed: usize,
+    /// Starts that could not be made (an error, not a solver status), skipped.
+    #[serde(default)]
+    pub start_errors: usize,
+    /// The first such error's message.
+    #[serde(default)]
+    pub first_start_error: Option<String>,
 }
 
 impl RefinedLine {
@@ -768,12 +776,20 @@ pub enum RefineError {
         source: GaitError,
     },
     /// A thread pool could not be built.
-    #[error("cannot start {jobs} worker threads: {message}")]
-    Threads {
-        /// Jobs asked for.
-        jobs: usize,
-        /// What rayon said.
-        message: String,
+    #[error(transparent)]
+    Threads(#[from] ThreadsError),
+    /// A worker panicked while it held the store.
+    #[error(transparent)]
+    Poisoned(#[from] Poisoned),
+    /// The sweep is not finished: refining it would read points it has not stored yet.
+    #[error("sweep {sweep} is not finished ({finished} of {total} points stored): run the same sweep again to finish it, then refine")]
+    Unfinished {
+        /// The sweep.
+        sweep: i64,
+        /// Points stored.
+        finished: usize,
+        /// Points of its grid.
+        total: usize,
     },
 }
 
@@ -837,14 +853,16 @@ impl Setup {
     }
 }
 
-/// One line to refine: the other axis's value and the stored grid points along it.
+/// One line to refine: the other axis's value and the grid indices along it.
 struct LineTask {
     line: usize,
     fixed: Option<(ParamName, f64)>,
-    /// Apex height, the stored ASLIP and AASLIP solves usable as warm starts, the stored utility.
-    grid: Vec<GridSolves>,
+    /// Apex height and grid index of each grid point of the line.
+    grid: Vec<(f64, usize)>,
 }
 
+/// A stored grid point of a line: its best solves (with their raw points if the sweep kept its
+/// seeds) and utility.
 struct GridSolves {
     h: f64,
     aslip: Option<SolvedGait>,
@@ -852,50 +870,43 @@ struct GridSolves {
     utility: Option<f64>,
 }
 
-/// A stored solution a solve can start from: converged, with its raw point.
-fn usable(g: Option<&SolvedGait>) -> Option<SolvedGait> {
-    g.filter(|g| g.is_optimal() && !g.raw.x.is_empty()).cloned()
+/// A converged solution with its raw point: one a warm start can be made from.
+fn startable(g: &SolvedGait) -> bool {
+    g.is_optimal() && !g.raw.x.is_empty()
 }
 
-use gait::POLISH_TOLS;
-
-/// `g` polished (kept as it is if it is already, failed, or polishing fails).
-fn polished(solver: &mut GaitSolver, g: SolvedGait) -> SolvedGait {
+/// `g` polished (kept as it is if it is already, failed, or polishing fails; a polish that
+/// fails with an error is counted).
+fn polished(solver: &mut GaitSolver, g: SolvedGait, errors: &mut StartErrors) -> SolvedGait {
     if g.polished || !g.is_optimal() {
         return g;
     }
-    for tol in POLISH_TOLS {
-        if let Ok(Some(q)) = solver.polish(&g, tol) {
-            return q;
-        }
-    }
-    g
+    errors.ok(search::polish(solver, &g)).flatten().unwrap_or(g)
 }
 
-/// A warm solve from `from`, polished; `None` if the start does not fit (another mesh method,
-/// a record without raw point).
+/// A warm solve from `from` (an extra start: capped), polished; `None` if the start could not
+/// be made (its error counted).
 fn warm(
     solver: &mut GaitSolver,
     p: &ModelParams,
     t: &GaitTargets,
-    from: Option<&SolvedGait>,
+    from: &SolvedGait,
+    errors: &mut StartErrors,
 ) -> Option<SolvedGait> {
-    let from = from?;
-    solver.set_iteration_cap(Some(gait::EXTRA_START_MAX_ITER));
-    let g = solver.solve_warm(p, t, from);
-    solver.set_iteration_cap(None);
-    Some(polished(solver, g.ok()?))
+    let g = errors.ok(search::warm_capped(solver, p, t, from))?;
+    Some(polished(solver, g, errors))
 }
 
-/// The best of `candidates` (in order of preference, never empty: the cold solve is always
-/// there) by [`gait::best_converged`].
-fn pick(mut candidates: Vec<(String, SolvedGait)>) -> (String, SolvedGait) {
-    let i = gait::best_converged(candidates.iter().map(|(_, g)| g)).unwrap_or(0);
-    candidates.swap_remove(i)
+/// The best of `candidates` (in order of preference) by [`gait::best_converged`]; `None` if
+/// there are none.
+fn pick(mut candidates: Vec<(String, SolvedGait)>) -> Option<(String, SolvedGait)> {
+    let i = gait::best_converged(candidates.iter().map(|(_, g)| g))?;
+    Some(candidates.swap_remove(i))
 }
 
 /// The neighbours a point at `h` starts from: per model, the nearest known solution below and
-/// above (refined points of this line first at equal distance, then stored grid points).
+/// above with a raw point (refined points of this line first at equal distance, then stored
+/// grid points).
 struct Known<'a> {
     refined: &'a [RefinedPoint],
     grid: &'a [GridSolves],
@@ -904,17 +915,13 @@ struct Known<'a> {
 impl Known<'_> {
     fn nearest(&self, h: f64, model: Model, below: bool) -> Option<&SolvedGait> {
         let side = |x: f64| if below { x < h } else { x > h };
-        let of_refined = self
-            .refined
-            .iter()
-            .filter(|p| side(p.apex_height))
-            .filter_map(|p| {
-                let g = match model {
-                    Model::Aslip => &p.aslip,
-                    Model::Aaslip => &p.aaslip,
-                };
-                (g.is_optimal() && !g.raw.x.is_empty()).then_some((p.apex_height, g))
-            });
+        let of_refined = self.refined.iter().filter(|p| side(p.apex_height)).map(|p| {
+            let g = match model {
+                Model::Aslip => &p.aslip,
+                Model::Aaslip => &p.aaslip,
+            };
+            (p.apex_height, g)
+        });
         let of_grid = self.grid.iter().filter(|p| side(p.h)).filter_map(|p| {
             let g = match model {
                 Model::Aslip => p.aslip.as_ref(),
@@ -923,7 +930,7 @@ impl Known<'_> {
             Some((p.h, g))
         });
         let mut best: Option<(f64, &SolvedGait)> = None;
-        for (x, g) in of_refined.chain(of_grid) {
+        for (x, g) in of_refined.chain(of_grid).filter(|(_, g)| startable(g)) {
             if best.is_none_or(|(b, _)| (x - h).abs() < (b - h).abs()) {
                 best = Some((x, g));
             }
@@ -931,78 +938,135 @@ impl Known<'_> {
         best.map(|(_, g)| g)
     }
 
-    fn here(&self, h: f64, model: Model) -> Option<&SolvedGait> {
-        let p = self.grid.iter().find(|p| p.h == h)?;
-        match model {
-            Model::Aslip => p.aslip.as_ref(),
-            Model::Aaslip => p.aaslip.as_ref(),
-        }
+    fn grid_point(&self, h: f64) -> Option<&GridSolves> {
+        self.grid.iter().find(|p| p.h == h)
     }
 }
 
-/// The utility at apex height `h` of a line: each model's best over the stored grid solve there
-/// (if any), the cold family, warm starts from the nearest known points below and above, and
-/// the other model's best; every candidate polished. A grid point whose stored solves of both
-/// models are usable as warm starts (converged, with their raw point) is taken as stored.
+/// Per model: the candidates found so far, and the families of the solutions it started from.
+#[derive(Default)]
+struct Candidates {
+    list: Vec<(String, SolvedGait)>,
+    source_families: Vec<Family>,
+}
+
+impl Candidates {
+    /// Whether the warm starts settle this model: one converged, to the family of a source.
+    fn settled(&self) -> bool {
+        gait::best_converged(self.list.iter().map(|(_, g)| g))
+            .and_then(|i| self.list.get(i))
+            .is_some_and(|(_, g)| g.converged_cot().is_some() && self.source_families.contains(&g.family()))
+    }
+}
+
+/// The utility at apex height `h` of a line.
+///
+/// - A grid point whose stored best solves (the sweep's, after all its rounds) both have their
+///   raw point is taken as stored: no solve.
+/// - Between grid points, each model is started warm from the nearest known points below and
+///   above (the bracketing neighbours). Only where that does not settle a model (no warm start
+///   converged, or the best is of a family neither neighbour had) the whole cold guess family
+///   ([`gait::UtilitySolver::compute`]) is added.
+/// - A grid point without raw points (a sweep that did not keep its seeds) gets the cold
+///   family, the warm starts and its stored solves as candidates.
+///
+/// Then each model is started from the other's best, again as long as that changes a best
+/// (so the AASLIP is also started from an ASLIP best that was found from the AASLIP). Every
+/// candidate is polished; each model keeps its best.
 fn evaluate(
     u: &mut UtilitySolver,
     p: &ModelParams,
     t: &GaitTargets,
     line: usize,
     known: &Known<'_>,
+    errors: &mut StartErrors,
 ) -> Result<RefinedPoint, GaitError> {
     let h = t.apex_height;
-    // A grid point the store holds in full is the sweep's own best: taken as it is.
-    if let (Some(a), Some(b)) = (known.here(h, Model::Aslip), known.here(h, Model::Aaslip)) {
-        return Ok(RefinedPoint {
-            line,
-            apex_height: h,
-            utility_percent: gait::utility_percent(a.converged_cot(), b.converged_cot()),
-            aslip: a.clone(),
-            aaslip: b.clone(),
-            aslip_start: "grid".into(),
-            aaslip_start: "grid".into(),
-        });
-    }
-    let cold = u.compute(p, t, None)?;
-    let cold_word = serde_json::to_value(cold.aaslip_start)
-        .ok()
-        .and_then(|v| v.as_str().map(str::to_string))
-        .unwrap_or_default();
-    let mut aslip_c: Vec<(String, SolvedGait)> = Vec::new();
-    let mut aaslip_c: Vec<(String, SolvedGait)> = Vec::new();
-    if let Some(g) = known.here(h, Model::Aslip) {
-        aslip_c.push(("grid".into(), polished(u.aslip_solver(), g.clone())));
-    }
-    if let Some(g) = known.here(h, Model::Aaslip) {
-        aaslip_c.push(("grid".into(), polished(u.aaslip_solver(), g.clone())));
-    }
-    aslip_c.push(("cold".into(), cold.aslip));
-    aaslip_c.push((format!("cold:{cold_word}"), cold.aaslip));
-    for (below, word) in [(true, "below"), (false, "above")] {
-        if let Some(g) = warm(u.aslip_solver(), p, t, known.nearest(h, Model::Aslip, below)) {
-            aslip_c.push((word.into(), g));
-        }
-        if let Some(g) = warm(u.aaslip_solver(), p, t, known.nearest(h, Model::Aaslip, below)) {
-            aaslip_c.push((word.into(), g));
+    let grid = known.grid_point(h);
+    if let Some(g) = grid {
+        if let (Some(a), Some(b)) = (g.aslip.as_ref(), g.aaslip.as_ref()) {
+            // The sweep's own best, with its raw point: taken as it is.
+            if startable(a) && startable(b) {
+                return Ok(RefinedPoint {
+                    line,
+                    apex_height: h,
+                    utility_percent: gait::utility_percent(a.converged_cot(), b.converged_cot()),
+                    aslip: a.clone(),
+                    aaslip: b.clone(),
+                    aslip_start: "grid".into(),
+                    aaslip_start: "grid".into(),
+                });
+            }
         }
     }
-    let (sa, a) = pick(aslip_c);
-    let (sb, b) = pick(aaslip_c);
-    // Across models: the AASLIP from the best ASLIP with τ = 0 (the cold ASLIP's was tried by
-    // the utility), the ASLIP from the best AASLIP with τ dropped.
-    let mut aaslip_c = vec![(sb, b)];
-    if sa != "cold" {
-        if let Some(g) = warm(u.aaslip_solver(), p, t, Some(&a)) {
-            aaslip_c.push(("from-aslip".into(), g));
+    let column = ParamName::ApexHeight.column();
+    let mut c = [Candidates::default(), Candidates::default()];
+    if let Some(g) = grid {
+        for (m, stored) in [&g.aslip, &g.aaslip].into_iter().enumerate() {
+            if let Some(s) = stored {
+                c[m].list.push(("grid".into(), s.clone()));
+            }
         }
     }
-    let (sb, b) = pick(aaslip_c);
-    let mut aslip_c = vec![(sa, a)];
-    if let Some(g) = warm(u.aslip_solver(), p, t, Some(&b)) {
-        aslip_c.push(("from-aaslip".into(), g));
+    for (m, model) in [Model::Aslip, Model::Aaslip].into_iter().enumerate() {
+        for below in [true, false] {
+            if let Some(from) = known.nearest(h, model, below) {
+                c[m].source_families.push(from.family());
+                let solver = solver_of(u, model);
+                if let Some(g) = warm(solver, p, t, from, errors) {
+                    c[m].list.push((search::neighbour_word(column, below), g));
+                }
+            }
+        }
     }
-    let (sa, a) = pick(aslip_c);
+    if grid.is_some() || !c.iter().all(Candidates::settled) {
+        let cold = u.compute(p, t, None)?;
+        let (wa, wb) = search::utility_words(&cold);
+        c[0].list.push((wa, cold.aslip));
+        c[1].list.push((wb, cold.aaslip));
+    }
+    let [ca, cb] = c;
+    // (Not settled means the cold family was added, so neither list is empty.)
+    let (mut sa, mut a, mut sb, mut b) = match (pick(ca.list), pick(cb.list)) {
+        (Some((sa, a)), Some((sb, b))) => (sa, a, sb, b),
+        _ => {
+            let cold = u.compute(p, t, None)?;
+            let (wa, wb) = search::utility_words(&cold);
+            (wa, cold.aslip, wb, cold.aaslip)
+        }
+    };
+    // Across models until neither best changes (each source tried once).
+    let (mut tried_a, mut tried_b): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
+    for _ in 0..4 {
+        let mut changed = false;
+        if let Some(ca) = a
+            .converged_cot()
+            .filter(|x| startable(&a) && !tried_a.contains(x))
+        {
+            tried_a.push(ca);
+            if let Some(g) = warm(u.aaslip_solver(), p, t, &a, errors) {
+                if let Some((s, g)) = pick(vec![(sb.clone(), b.clone()), ("from-aslip".into(), g)]) {
+                    changed |= s != sb;
+                    (sb, b) = (s, g);
+                }
+            }
+        }
+        if let Some(cb) = b
+            .converged_cot()
+            .filter(|x| startable(&b) && !tried_b.contains(x))
+        {
+            tried_b.push(cb);
+            if let Some(g) = warm(u.aslip_solver(), p, t, &b, errors) {
+                if let Some((s, g)) = pick(vec![(sa.clone(), a.clone()), ("from-aaslip".into(), g)]) {
+                    changed |= s != sa;
+                    (sa, a) = (s, g);
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
     Ok(RefinedPoint {
         line,
         apex_height: h,
@@ -1014,17 +1078,63 @@ fn evaluate(
     })
 }
 
+fn solver_of(u: &mut UtilitySolver, model: Model) -> &mut GaitSolver {
+    match model {
+        Model::Aslip => u.aslip_solver(),
+        Model::Aaslip => u.aaslip_solver(),
+    }
+}
+
+/// The stored grid points of a line: the sweep's best solves, with their raw points from the
+/// last round's seeds where the sweep kept them.
+fn grid_solves(
+    store: &Store,
+    sweep: i64,
+    seeds: Option<u32>,
+    task: &LineTask,
+) -> Result<Vec<GridSolves>, StoreError> {
+    let mut out = Vec::with_capacity(task.grid.len());
+    for &(h, index) in &task.grid {
+        let stored = store.point(sweep, index)?;
+        let seed = match seeds {
+            Some(round) => store.seed(sweep, round, index, true)?,
+            None => None,
+        };
+        let pick = |m: Model| -> Option<SolvedGait> {
+            let of = |o: &crate::store::ModelOutcome| o.solution.clone().filter(|_| o.is_optimal());
+            let from_seed = seed
+                .as_ref()
+                .and_then(|s| of(if m == Model::Aslip { &s.aslip } else { &s.aaslip }));
+            from_seed.or_else(|| {
+                stored
+                    .as_ref()
+                    .and_then(|p| of(if m == Model::Aslip { &p.aslip } else { &p.aaslip }))
+            })
+        };
+        out.push(GridSolves {
+            h,
+            aslip: pick(Model::Aslip),
+            aaslip: pick(Model::Aaslip),
+            utility: stored.as_ref().and_then(|p| p.utility_percent),
+        });
+    }
+    Ok(out)
+}
+
 /// Refines one line: locates on it, each probe read from the store if there, else evaluated
 /// and stored.
 fn refine_line(
     sweep: i64,
     setup: &Setup,
     task: &LineTask,
+    seeds: Option<u32>,
     u: &mut UtilitySolver,
     store: &Mutex<&mut Store>,
 ) -> Result<RefinedLine, RefineError> {
-    let lock = || store.lock().map_err(|_| poisoned());
+    let lock = || store.lock().map_err(|_| RefineError::Poisoned(Poisoned));
+    let grid = grid_solves(&**lock()?, sweep, seeds, task)?;
     let mut refined: Vec<RefinedPoint> = Vec::new();
+    let mut errors = StartErrors::default();
     let (mut p, mut t) = (setup.params, setup.targets);
     if let Some((name, v)) = task.fixed {
         set_param(&mut p, &mut t, name, v);
@@ -1038,9 +1148,9 @@ fn refine_line(
                 t.apex_height = h;
                 let known = Known {
                     refined: &refined,
-                    grid: &task.grid,
+                    grid: &grid,
                 };
-                let point = evaluate(u, &p, &t, task.line, &known).map_err(|source| {
+                let point = evaluate(u, &p, &t, task.line, &known, &mut errors).map_err(|source| {
                     let mut values = vec![(ParamName::ApexHeight, h)];
                     values.extend(task.fixed);
                     RefineError::Gait {
@@ -1057,15 +1167,15 @@ fn refine_line(
         refined.insert(at, point);
         Ok(probe)
     };
-    let heights: Vec<f64> = task.grid.iter().map(|g| g.h).collect();
+    let heights: Vec<f64> = task.grid.iter().map(|g| g.0).collect();
     let found = locate(&heights, &mut eval)?;
-    let grid_peak = task.grid.iter().filter_map(|g| Some((g.h, g.utility?))).fold(
-        None,
-        |top: Option<(f64, f64)>, (h, u)| match top {
-            Some((_, b)) if b >= u => top,
-            _ => Some((h, u)),
-        },
-    );
+    let grid_peak =
+        grid.iter()
+            .filter_map(|g| Some((g.h, g.utility?)))
+            .fold(None, |top: Option<(f64, f64)>, (h, u)| match top {
+                Some((_, b)) if b >= u => top,
+                _ => Some((h, u)),
+            });
     let above = LEVELS
         .iter()
         .map(|&l| (l, spans(&found.probes, |q| q.utility.map(|u| u > l))))
@@ -1085,13 +1195,25 @@ fn refine_line(
         stretches,
         probes: found.probes.len(),
         failed: found.probes.iter().filter(|q| q.utility.is_none()).count(),
+        start_errors: errors.count,
+        first_start_error: errors.first,
     };
     refined::put_line(&**lock()?, &line)?;
     Ok(line)
 }
 
-fn poisoned() -> RefineError {
-    RefineError::Store(StoreError::Sqlite(rusqlite::Error::InvalidQuery))
+/// The round whose seeds hold a sweep's final best solves with their raw points, if the sweep
+/// kept them ([`crate::sweep::RunOptions::keep_seeds`]) and they are complete.
+fn kept_seeds(store: &Store, sweep: i64, info: &crate::store::SweepInfo) -> Result<Option<u32>, StoreError> {
+    let Some(last) = info.rounds else {
+        return Ok(None);
+    };
+    let total = info.def.grid.len();
+    Ok(store
+        .seed_rounds(sweep)?
+        .into_iter()
+        .any(|c| c.round == last && c.points >= total)
+        .then_some(last))
 }
 
 /// Refines every line along apex height of sweep `sweep` (a 1-D sweep over apex height is one
@@ -1099,6 +1221,10 @@ fn poisoned() -> RefineError {
 /// with `jobs` lines at a time, storing every evaluated point and each line's result
 /// ([`crate::refined`]). Points already stored by an earlier refinement are reused, so a second
 /// run repeats no solve and returns the same lines; the result does not depend on `jobs`.
+///
+/// The grid points' values are the sweep's own; if the sweep kept its seeds, their raw points
+/// start the solves between them and no grid point is solved again. A sweep whose points are
+/// not all stored yet is refused ([`RefineError::Unfinished`]).
 pub fn refine(
     store: &mut Store,
     sweep: i64,
@@ -1107,6 +1233,14 @@ pub fn refine(
 ) -> Result<Vec<RefinedLine>, RefineError> {
     let info = store.sweep(sweep)?;
     let def = &info.def;
+    let total = def.grid.len();
+    if info.finished < total {
+        return Err(RefineError::Unfinished {
+            sweep,
+            finished: info.finished,
+            total,
+        });
+    }
     let setup = Setup::of(sweep, def)?;
     let axes = &def.grid.axes;
     let k = axes
@@ -1114,7 +1248,7 @@ pub fn refine(
         .position(|a| a.name == ParamName::ApexHeight)
         .ok_or(RefineError::NoApexHeight(sweep))?;
     let other = (axes.len() == 2).then(|| &axes[1 - k]);
-    let points = store.points(sweep, true)?;
+    let seeds = kept_seeds(store, sweep, &info)?;
     let n_lines = other.map_or(1, |o| o.len());
     let tasks: Vec<LineTask> = (0..n_lines)
         .map(|j| {
@@ -1125,14 +1259,7 @@ pub fn refine(
                     if other.is_some() {
                         coords[1 - k] = j;
                     }
-                    let index = def.grid.index_of(&coords);
-                    let stored = points.iter().find(|p| p.index == index);
-                    GridSolves {
-                        h: axes[k].values[i],
-                        aslip: stored.and_then(|p| usable(p.aslip.solution.as_ref())),
-                        aaslip: stored.and_then(|p| usable(p.aaslip.solution.as_ref())),
-                        utility: stored.and_then(|p| p.utility_percent),
-                    }
+                    (axes[k].values[i], def.grid.index_of(&coords))
                 })
                 .collect();
             LineTask {
@@ -1142,17 +1269,15 @@ pub fn refine(
             }
         })
         .collect();
-    drop(points);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs.max(1))
-        .build()
-        .map_err(|e| RefineError::Threads {
-            jobs,
-            message: e.to_string(),
-        })?;
+    let pool = search::thread_pool(jobs)?;
     progress.note(&format!(
-        "refining sweep {sweep} `{}`: {n_lines} line(s) along apex height",
-        def.label
+        "refining sweep {sweep} `{}`: {n_lines} line(s) along apex height{}",
+        def.label,
+        if seeds.is_some() {
+            " (grid points from the kept seeds)"
+        } else {
+            " (no kept seeds: grid points solved again)"
+        }
     ));
     progress.begin("refine lines", n_lines as u64);
     let shared = Mutex::new(store);
@@ -1167,7 +1292,7 @@ pub fn refine(
                         at: "the sweep's transcription".into(),
                         source: e.clone(),
                     })?;
-                    let line = refine_line(sweep, setup, task, u, &shared)?;
+                    let line = refine_line(sweep, setup, task, seeds, u, &shared)?;
                     progress.advance(1);
                     Ok(line)
                 },
@@ -1175,6 +1300,12 @@ pub fn refine(
             .collect::<Result<Vec<_>, _>>()
     })?;
     progress.end();
+    let errors: usize = lines.iter().map(|l| l.start_errors).sum();
+    if let Some(first) = lines.iter().find_map(|l| l.first_start_error.as_deref()) {
+        progress.note(&format!(
+            "sweep {sweep}: {errors} start(s) could not be made (skipped); the first: {first}"
+        ));
+    }
     Ok(lines)
 }
 

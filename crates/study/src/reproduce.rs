@@ -163,7 +163,13 @@ pub fn reproduce(
     let mut runs = Vec::new();
     for p in &planned {
         progress.note(&format!("== {}", p.spec.label));
-        runs.push(sweep::run(&mut store, &p.spec, jobs, progress)?);
+        // The last round's seeds (raw optimizer points) start the refinement's solves; they are
+        // dropped once the sweep is refined.
+        let keep = sweep::RunOptions {
+            keep_seeds: p.role != Role::Nominal,
+            ..Default::default()
+        };
+        runs.push(sweep::run_with(&mut store, &p.spec, jobs, progress, &keep)?);
     }
     let mut infos = Vec::new();
     for run in &runs {
@@ -174,6 +180,7 @@ pub fn reproduce(
         if p.role != Role::Nominal {
             progress.note(&format!("== refine {}", p.spec.label));
             crate::refine::refine(&mut store, run.sweep_id, jobs, progress)?;
+            store.clear_seeds(run.sweep_id)?;
         }
     }
     let mut lines = Vec::new();
