@@ -6,6 +6,7 @@
 
 mod error;
 mod gait_args;
+mod migrate_cmd;
 mod output;
 mod solve_cmds;
 mod study_cmds;
@@ -46,6 +47,8 @@ enum Command {
     Sweeps(study_cmds::SweepsArgs),
     /// Recompute every sweep and figure of the paper and write REPORT.md beside them.
     Reproduce(study_cmds::ReproduceArgs),
+    /// Upgrade a store written by an older version to this version's layout.
+    Migrate(migrate_cmd::MigrateArgs),
 }
 
 fn run(command: Command) -> Result<u8, CliError> {
@@ -58,6 +61,7 @@ fn run(command: Command) -> Result<u8, CliError> {
         Command::Refine(a) => study_cmds::refine(a),
         Command::Sweeps(a) => study_cmds::sweeps(a),
         Command::Reproduce(a) => study_cmds::reproduce(a),
+        Command::Migrate(a) => migrate_cmd::migrate(a),
     }
 }
 

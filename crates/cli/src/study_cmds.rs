@@ -146,7 +146,9 @@ fn sweep_error(db: &Path, e: SweepError) -> CliError {
             usage(format!("invalid value for '--vary' at {at}: {source}"))
         }
         SweepError::Gait { source, .. } => gait_error(source),
-        SweepError::Threads { .. } | SweepError::Json(_) => CliError::io(e.to_string()),
+        SweepError::Threads { .. } | SweepError::Json(_) | SweepError::Poisoned(_) => {
+            CliError::io(e.to_string())
+        }
         SweepError::Interrupted => CliError::failed(e.to_string()),
     }
 }

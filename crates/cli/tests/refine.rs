@@ -82,3 +82,40 @@ fn refine_errors_are_one_line_with_the_documented_codes() {
         assert!(stderr(&out).contains("'--sweep'"), "{}", stderr(&out));
     }
 }
+
+#[test]
+fn refine_flags_use_the_shared_parsers() {
+    for (flag, value) in [
+        ("--jobs", "0"),
+        ("--jobs", "2000"),
+        ("--sweep", "x"),
+        ("--sweep", "99999999999999999999"),
+    ] {
+        let out = run(&["refine", "--db", "none.sqlite", flag, value]);
+        assert_eq!(out.status.code(), Some(2), "{flag} {value}: {}", stderr(&out));
+        assert!(stderr(&out).contains(flag), "{}", stderr(&out));
+    }
+}
+
+/// A version 1 store: a reading command says what to run, `aaslip migrate` upgrades it, then it
+/// reads.
+#[test]
+fn a_reading_command_on_an_old_store_says_to_migrate_and_migrate_does() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("old.sqlite");
+    let fixture =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../study/tests/fixtures/store-v1.sqlite");
+    std::fs::copy(fixture, &db).unwrap();
+    let db = db.to_str().unwrap();
+    let out = run(&["export", "--db", db, "--csv", "-"]);
+    assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
+    assert!(stderr(&out).contains("aaslip migrate --db"), "{}", stderr(&out));
+    let out = run(&["migrate", "--db", db]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let out = run(&["export", "--db", db, "--csv", "-"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let missing = dir.path().join("none.sqlite");
+    let out = run(&["migrate", "--db", missing.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(3));
+    assert!(!missing.exists());
+}

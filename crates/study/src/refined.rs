@@ -7,7 +7,8 @@
 //! - `refined_lines`: one row per refined line, its [`RefinedLine`] as JSON.
 //!
 //! Both tables are keyed by [`METHOD`], so a changed refinement never reuses another's points.
-//! Each row is written in its own (autocommit) transaction, like the grid's points.
+//! Each row is written in its own (autocommit) transaction, like the grid's points. The tables
+//! are part of the versioned schema from version 3 ([`crate::store::MIGRATIONS`]).
 
 use crate::refine::{Probe, RefinedLine, METHOD};
 use crate::store::{Store, StoreError};
@@ -83,9 +84,10 @@ impl RefinedPoint {
     }
 }
 
-/// Creates the refinement's tables if the file lacks them.
-fn ensure(store: &Store) -> Result<(), StoreError> {
-    store.conn().execute_batch(SCHEMA)?;
+/// Schema version 3's step ([`crate::store::MIGRATIONS`]): the refinement's tables (a store a
+/// version 2 tool refined already has them, made on demand then).
+pub(crate) fn create_tables(tx: &rusqlite::Transaction<'_>) -> Result<(), StoreError> {
+    tx.execute_batch(SCHEMA)?;
     Ok(())
 }
 
@@ -156,7 +158,6 @@ pub(crate) fn put_point(store: &Store, sweep: i64, point: &RefinedPoint) -> Resu
     if decode(point, &sa, &sb, &ra, &rb).as_ref() != Some(point) {
         return Ok(false);
     }
-    ensure(store)?;
     let probe = point.probe();
     store.conn().execute(
         "INSERT INTO refined (sweep_id, method, line, apex_height, utility_percent, cot_aslip, cot_aaslip,
@@ -342,7 +343,6 @@ pub fn refined_probes(store: &Store, sweep: i64) -> Result<Vec<(usize, Probe)>, 
 
 /// Stores (or replaces) a refined line.
 pub(crate) fn put_line(store: &Store, line: &RefinedLine) -> Result<(), StoreError> {
-    ensure(store)?;
     store.conn().execute(
         "INSERT INTO refined_lines (sweep_id, method, line, data) VALUES (?1, ?2, ?3, ?4)
          ON CONFLICT (sweep_id, method, line) DO UPDATE SET data = excluded.data",
@@ -396,11 +396,11 @@ mod tests {
     }
 
     #[test]
-    fn a_store_without_refinements_reads_empty_and_stays_without_tables() {
+    fn a_new_store_has_the_tables_from_its_schema_and_reads_empty() {
         let s = Store::in_memory().unwrap();
+        assert!(has_tables(&s).unwrap());
         assert!(refined_lines(&s, 1).unwrap().is_empty());
         assert!(refined_points(&s, 1, true).unwrap().is_empty());
         assert!(point(&s, 1, 0, 0.95).unwrap().is_none());
-        assert!(!has_tables(&s).unwrap());
     }
 }

@@ -31,7 +31,7 @@ use std::path::Path;
 use std::time::Duration;
 
 /// Version of the table layout this tool writes; older files are migrated, newer ones refused.
-pub const SCHEMA_VERSION: i64 = 2;
+pub const SCHEMA_VERSION: i64 = 3;
 
 /// Page size of new files, in bytes.
 const PAGE_SIZE: i64 = 1024;
@@ -56,7 +56,7 @@ pub enum StoreError {
     Json(#[from] serde_json::Error),
     /// The file was written by an incompatible version of the tool.
     #[error("results store has schema version {found}, this tool reads and writes version {expected}{}",
-        if *found > *expected { " (written by a newer tool)" } else { " (not a store this tool can migrate)" })]
+        if *found > *expected { " (written by a newer tool)" } else if *found >= 1 { " (written by an older version of this tool: `aaslip migrate --db FILE`, or any command that writes the store, upgrades it)" } else { " (not a store this tool can migrate)" })]
     SchemaVersion {
         /// Version in the file.
         found: i64,
@@ -312,6 +312,10 @@ pub const MIGRATIONS: &[Migration] = &[
     Migration {
         to: 2,
         apply: migrate_v1_to_v2,
+    },
+    Migration {
+        to: 3,
+        apply: crate::refined::create_tables,
     },
 ];
 

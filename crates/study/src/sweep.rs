@@ -30,8 +30,7 @@ use crate::store::{
     add_optimum, ModelOutcome, Optimum, PointRecord, SeedRecord, Store, StoreError, SweepDef,
 };
 use gait::{
-    AaslipStart, GaitError, GaitSolver, GaitTargets, Guess, Model, ModelParams, SolvedGait, Transcription,
-    UtilitySolver, UtilityStart,
+    GaitError, GaitSolver, GaitTargets, Model, ModelParams, SolvedGait, Transcription, UtilitySolver,
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -85,6 +84,9 @@ pub enum SweepError {
     /// The run stopped early, as asked by [`RunOptions::stop_after`].
     #[error("stopped after the requested number of point solves")]
     Interrupted,
+    /// A worker panicked while it held the store.
+    #[error(transparent)]
+    Poisoned(#[from] crate::search::Poisoned),
 }
 
 /// How to run a sweep (nothing here changes its results).
@@ -304,13 +306,10 @@ pub fn run_with(
         total - already_done.min(total)
     ));
     if already_done < total {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(jobs.max(1))
-            .build()
-            .map_err(|e| SweepError::Threads {
-                jobs,
-                message: e.to_string(),
-            })?;
+        let pool = crate::search::thread_pool(jobs).map_err(|e| SweepError::Threads {
+            jobs,
+            message: e.message,
+        })?;
         let solves = AtomicUsize::new(0);
         let (last, cap_hit) = run_rounds(store, spec, id, &pool, progress, options, &solves)?;
         // Recorded first: an interrupted finish resumes from the same last round.
@@ -479,15 +478,8 @@ fn outcome_of(g: &SolvedGait, start: &str, round: u32, seconds: f64) -> ModelOut
     }
 }
 
-/// The start word of a round-0 solve: `cold:<guess>` for a cold guess, else the utility's word
-/// (`from-aslip`, `from-aaslip`).
-fn start_word(start: Option<UtilityStart>, guess: Option<Guess>) -> String {
-    match (guess, start) {
-        (Some(g), _) => format!("cold:{g}"),
-        (None, Some(s)) => s.as_str().to_string(),
-        (None, None) => "cold".to_string(),
-    }
-}
+/// The start word of a round-0 solve (shared with the refinement).
+use crate::search::start_word;
 
 /// Round 0 of a point: the utility solver's cold guesses and cross-model starts. Every converged,
 /// polished solve of a model is one of the optima it has seen.
@@ -498,11 +490,7 @@ fn round_zero(
 ) -> Result<SeedRecord, SweepError> {
     let (p, t) = spec.at(point);
     let u = solver.compute(&p, &t, None).map_err(gait_err)?;
-    let aaslip_start = match u.aaslip_start {
-        AaslipStart::Cold => UtilityStart::Cold,
-        AaslipStart::FromAslip => UtilityStart::FromAslip,
-        AaslipStart::FromNeighbour => UtilityStart::FromNeighbour,
-    };
+    let aaslip_start = crate::search::aaslip_start(u.aaslip_start);
     let model_outcome = |g: &SolvedGait, word: String| {
         let attempts = u.all_attempts.iter().filter(|a| a.model == g.model);
         let seconds = attempts.clone().map(|a| a.solve_seconds).sum::<f64>();
@@ -556,12 +544,7 @@ fn neighbours(spec: &SweepSpec, point: &GridPoint) -> Vec<(String, usize)> {
 
 /// `g` polished to the tightest of [`POLISH_TOLS`] it reaches (`None` if none, or not converged).
 fn polish(solver: &mut GaitSolver, g: &SolvedGait) -> Result<Option<SolvedGait>, SweepError> {
-    for tol in POLISH_TOLS {
-        if let Some(q) = solver.polish(g, tol).map_err(gait_err)? {
-            return Ok(Some(q));
-        }
-    }
-    Ok(None)
+    crate::search::polish(solver, g).map_err(gait_err)
 }
 
 /// The converged solution of a model's outcome, if any (what other solves may start from).
@@ -770,7 +753,7 @@ fn finish(
 }
 
 fn poisoned() -> SweepError {
-    SweepError::Store(StoreError::Sqlite(rusqlite::Error::InvalidQuery))
+    SweepError::Poisoned(crate::search::Poisoned)
 }
 
 fn summarize(

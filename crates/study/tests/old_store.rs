@@ -245,7 +245,18 @@ fn the_version_2_fixture_reads_as_written() {
         export(&store),
         std::fs::read_to_string(fixture("store-v2.csv")).unwrap()
     );
-    assert_eq!(rows(&path, "PRAGMA user_version"), [[Value::Integer(2)]]);
+    // Opening migrates it to this version: the refinement's tables are part of the schema.
+    assert_eq!(
+        rows(&path, "PRAGMA user_version"),
+        [[Value::Integer(SCHEMA_VERSION)]]
+    );
+    assert_eq!(
+        rows(
+            &path,
+            "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name IN ('refined', 'refined_lines')"
+        ),
+        [[Value::Integer(2)]]
+    );
     let info = store.sweep(1).unwrap();
     assert_eq!((info.rounds, info.round_cap_hit), (Some(2), false));
     for info in store.sweeps().unwrap() {

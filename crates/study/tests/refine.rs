@@ -138,3 +138,71 @@ fn a_sweep_without_apex_height_is_refused() {
     assert!(err.contains("does not vary apex height"), "{err}");
     assert!(refine(&mut store, id + 1, 1, &Silent).is_err());
 }
+
+#[test]
+fn an_unfinished_sweep_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut store = Store::open(dir.path().join("u.sqlite")).unwrap();
+    let options = sweep::RunOptions {
+        stop_after: Some(2),
+        ..Default::default()
+    };
+    let stopped = sweep::run_with(&mut store, &spec(), 1, &Silent, &options);
+    assert!(matches!(stopped, Err(sweep::SweepError::Interrupted)));
+    let id = store.sweeps().unwrap()[0].id;
+    match refine(&mut store, id, 1, &Silent) {
+        Err(e @ study::refine::RefineError::Unfinished { .. }) => {
+            assert!(e.to_string().contains("not finished"), "{e}")
+        }
+        other => panic!("refined an unfinished sweep: {other:?}"),
+    }
+    assert!(refined_points(&store, id, false).unwrap().is_empty());
+}
+
+/// With the sweep's seeds kept, the grid points are the sweep's own (no solve, start `grid`,
+/// the stored utility), the points between them start from their neighbours, and every start
+/// word is one of the sweep's.
+#[test]
+fn kept_seeds_give_the_grid_points_as_stored_and_the_sweep_start_words() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut store = Store::open(dir.path().join("k.sqlite")).unwrap();
+    let options = sweep::RunOptions {
+        keep_seeds: true,
+        ..Default::default()
+    };
+    let id = sweep::run_with(&mut store, &spec(), 1, &Silent, &options)
+        .unwrap()
+        .sweep_id;
+    let lines = refine(&mut store, id, 1, &Silent).unwrap();
+    assert_eq!(lines[0].start_errors, 0, "{:?}", lines[0].first_start_error);
+    let grid = store.points(id, false).unwrap();
+    let points = refined_points(&store, id, false).unwrap();
+    for g in &grid {
+        let h = g.values[0].1;
+        let p = points.iter().find(|p| p.apex_height == h).unwrap();
+        assert_eq!(
+            (p.aslip_start.as_str(), p.aaslip_start.as_str()),
+            ("grid", "grid")
+        );
+        assert_eq!(p.utility_percent, g.utility_percent);
+    }
+    assert!(points.len() > grid.len(), "nothing evaluated between grid points");
+    let sweep_word = |w: &str| {
+        w == "grid"
+            || w.starts_with("cold:")
+            || [
+                "from-aslip",
+                "from-aaslip",
+                "neighbour:apex_height-",
+                "neighbour:apex_height+",
+            ]
+            .contains(&w)
+    };
+    for p in &points {
+        assert!(sweep_word(&p.aslip_start), "{}", p.aslip_start);
+        assert!(sweep_word(&p.aaslip_start), "{}", p.aaslip_start);
+    }
+    // The located peak is at least the grid's.
+    let (_, grid_u) = lines[0].grid_peak.unwrap();
+    assert!(lines[0].peak.as_ref().unwrap().utility >= grid_u);
+}
