@@ -21,7 +21,7 @@ use crate::progress::Progress;
 use crate::refined::{self, RefinedPoint};
 use crate::search::{self, Poisoned, StartErrors, ThreadsError};
 use crate::store::{Store, StoreError, SweepDef};
-use crate::sweep::{describe_point, set_param};
+use crate::sweep::{describe_point, set_param, UNPOLISHED_MARGIN};
 use gait::{
     Family, GaitError, GaitSolver, GaitTargets, Model, ModelParams, SolvedGait, Transcription, UtilitySolver,
 };
@@ -884,17 +884,32 @@ fn polished(solver: &mut GaitSolver, g: SolvedGait, errors: &mut StartErrors) ->
     errors.ok(search::polish(solver, &g)).flatten().unwrap_or(g)
 }
 
-/// A warm solve from `from` (an extra start: capped), polished; `None` if the start could not
-/// be made (its error counted).
+/// A warm solve from `from` (an extra start: capped), polished unless it ends more than
+/// [`UNPOLISHED_MARGIN`] above `best` (then it cannot win, as in a sweep's rounds); `None` if
+/// the start could not be made (its error counted).
 fn warm(
     solver: &mut GaitSolver,
     p: &ModelParams,
     t: &GaitTargets,
     from: &SolvedGait,
+    best: Option<f64>,
     errors: &mut StartErrors,
 ) -> Option<SolvedGait> {
     let g = errors.ok(search::warm_capped(solver, p, t, from))?;
+    if let (Some(c), Some(b)) = (g.converged_cot(), best) {
+        if c > b * (1.0 + UNPOLISHED_MARGIN) {
+            return Some(g);
+        }
+    }
     Some(polished(solver, g, errors))
+}
+
+/// The least converged CoT of `candidates`.
+fn least(candidates: &[(String, SolvedGait)]) -> Option<f64> {
+    candidates
+        .iter()
+        .filter_map(|(_, g)| g.converged_cot())
+        .min_by(f64::total_cmp)
 }
 
 /// The best of `candidates` (in order of preference) by [`gait::best_converged`]; `None` if
@@ -1013,7 +1028,8 @@ fn evaluate(
             if let Some(from) = known.nearest(h, model, below) {
                 c[m].source_families.push(from.family());
                 let solver = solver_of(u, model);
-                if let Some(g) = warm(solver, p, t, from, errors) {
+                let best = least(&c[m].list);
+                if let Some(g) = warm(solver, p, t, from, best, errors) {
                     c[m].list.push((search::neighbour_word(column, below), g));
                 }
             }
@@ -1044,7 +1060,7 @@ fn evaluate(
             .filter(|x| startable(&a) && !tried_a.contains(x))
         {
             tried_a.push(ca);
-            if let Some(g) = warm(u.aaslip_solver(), p, t, &a, errors) {
+            if let Some(g) = warm(u.aaslip_solver(), p, t, &a, b.converged_cot(), errors) {
                 if let Some((s, g)) = pick(vec![(sb.clone(), b.clone()), ("from-aslip".into(), g)]) {
                     changed |= s != sb;
                     (sb, b) = (s, g);
@@ -1056,7 +1072,7 @@ fn evaluate(
             .filter(|x| startable(&b) && !tried_b.contains(x))
         {
             tried_b.push(cb);
-            if let Some(g) = warm(u.aslip_solver(), p, t, &b, errors) {
+            if let Some(g) = warm(u.aslip_solver(), p, t, &b, a.converged_cot(), errors) {
                 if let Some((s, g)) = pick(vec![(sa.clone(), a.clone()), ("from-aaslip".into(), g)]) {
                     changed |= s != sa;
                     (sa, a) = (s, g);
