@@ -1747,7 +1747,9 @@ mod tests {
         ));
         let text = err.to_string();
         assert!(
-            text.contains("version 3") && text.contains("version 2") && text.contains("newer"),
+            text.contains(&format!("version {}", SCHEMA_VERSION + 1))
+                && text.contains(&format!("version {SCHEMA_VERSION}"))
+                && text.contains("newer"),
             "{text}"
         );
         // Refused, and left as it was.
