@@ -982,8 +982,8 @@ impl Candidates {
 ///   above (the bracketing neighbours). Only where that does not settle a model (no warm start
 ///   converged, or the best is of a family neither neighbour had) the whole cold guess family
 ///   ([`gait::UtilitySolver::compute`]) is added.
-/// - A grid point without raw points (a sweep that did not keep its seeds) gets the cold
-///   family, the warm starts and its stored solves as candidates.
+/// - A grid point without raw points (a sweep that did not keep its seeds) is solved again: the
+///   cold family and the warm starts (its stored solves, lacking raw points, cannot be kept).
 ///
 /// Then each model is started from the other's best, again as long as that changes a best
 /// (so the AASLIP is also started from an ASLIP best that was found from the AASLIP). Every
@@ -1018,7 +1018,8 @@ fn evaluate(
     let mut c = [Candidates::default(), Candidates::default()];
     if let Some(g) = grid {
         for (m, stored) in [&g.aslip, &g.aaslip].into_iter().enumerate() {
-            if let Some(s) = stored {
+            // Only with its raw point: a refined point keeps its full solutions.
+            if let Some(s) = stored.as_ref().filter(|s| startable(s)) {
                 c[m].list.push(("grid".into(), s.clone()));
             }
         }
