@@ -8,6 +8,7 @@ mod cluster;
 mod error;
 mod explore;
 mod gait_args;
+mod migrate_cmd;
 mod output;
 mod solve_cmds;
 mod study_cmds;
@@ -56,6 +57,8 @@ enum Command {
     Reproduce(study_cmds::ReproduceArgs),
     /// Serve a local page where both models re-solve and animate while a slider moves.
     Explore(explore::ExploreArgs),
+    /// Upgrade a store written by an older version to this version's layout.
+    Migrate(migrate_cmd::MigrateArgs),
 }
 
 fn run(command: Command) -> Result<u8, CliError> {
@@ -71,6 +74,7 @@ fn run(command: Command) -> Result<u8, CliError> {
         Command::Sweeps(a) => study_cmds::sweeps(a),
         Command::Reproduce(a) => study_cmds::reproduce(a),
         Command::Explore(a) => explore::run_explore(&a),
+        Command::Migrate(a) => migrate_cmd::migrate(a),
     }
 }
 
