@@ -21,26 +21,60 @@ pub enum Start {
 }
 
 /// The kind of gait a solution is, computed from the solution itself (never from the guess that
-/// found it): see [`SolvedGait::family`].
+/// found it): see [`SolvedGait::family`]. A stride's flight has two parts, the fall from the
+/// apex to touchdown and the rise from liftoff to the next apex; which of them the gait has is
+/// which of the two boundary bounds `ẏ_td ≤ 0`, `ẏ_lo ≥ 0` are active, so a change of family is
+/// a change of the optimum's active set. [`Family::Grounded`] and the three others (together
+/// *aerial* in the coarse sense, [`Family::has_flight`]) are the families of issue 10; the
+/// split of the aerial one is finer.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Family {
     /// Grounded running: touchdown and liftoff at the apex, no flight phase (flight time below
     /// [`GROUNDED_FLIGHT_TIME`]).
     Grounded,
-    /// Aerial running: a flight phase between liftoff and the next touchdown.
+    /// Aerial running: a flight phase both before touchdown and after liftoff.
     Aerial,
+    /// A flight before touchdown only: the body lifts off at the apex itself (`ẏ_lo = 0`) and
+    /// falls to the next touchdown.
+    LiftoffAtApex,
+    /// A flight after liftoff only: touchdown at the apex itself (`ẏ_td = 0`).
+    TouchdownAtApex,
 }
 
 impl Family {
     /// Every family, in a fixed order.
-    pub const ALL: [Family; 2] = [Family::Grounded, Family::Aerial];
+    pub const ALL: [Family; 4] = [
+        Family::Grounded,
+        Family::Aerial,
+        Family::LiftoffAtApex,
+        Family::TouchdownAtApex,
+    ];
 
-    /// The word used in outputs and stores (`"grounded"`, `"aerial"`).
+    /// The word used in outputs and stores (`"grounded"`, `"aerial"`, `"liftoff-at-apex"`,
+    /// `"touchdown-at-apex"`).
     pub fn as_str(self) -> &'static str {
         match self {
             Family::Grounded => "grounded",
             Family::Aerial => "aerial",
+            Family::LiftoffAtApex => "liftoff-at-apex",
+            Family::TouchdownAtApex => "touchdown-at-apex",
+        }
+    }
+
+    /// Whether the stride has a flight phase (every family but [`Family::Grounded`]): the
+    /// coarse grounded/aerial split.
+    pub fn has_flight(self) -> bool {
+        self != Family::Grounded
+    }
+
+    /// The coarse family: [`Family::Grounded`], or [`Family::Aerial`] for any gait with a
+    /// flight phase.
+    pub fn coarse(self) -> Family {
+        if self.has_flight() {
+            Family::Aerial
+        } else {
+            Family::Grounded
         }
     }
 }
@@ -54,15 +88,15 @@ impl std::fmt::Display for Family {
 impl std::str::FromStr for Family {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Family::ALL
-            .into_iter()
-            .find(|f| f.as_str() == s)
-            .ok_or_else(|| format!("unknown gait family '{s}' (allowed: grounded, aerial)"))
+        Family::ALL.into_iter().find(|f| f.as_str() == s).ok_or_else(|| {
+            format!("unknown gait family '{s}' (allowed: grounded, aerial, liftoff-at-apex, touchdown-at-apex)")
+        })
     }
 }
 
 /// Flight time (apex to touchdown plus liftoff to apex, in units of `sqrt(l0 / g)`) below which a
-/// gait is [`Family::Grounded`].
+/// gait is [`Family::Grounded`]; a part of the flight (the fall to touchdown or the rise from
+/// liftoff) shorter than half of it counts as absent.
 pub const GROUNDED_FLIGHT_TIME: f64 = 1e-6;
 
 /// One knot of a solved gait.
@@ -176,13 +210,32 @@ impl SolvedGait {
         }
     }
 
-    /// The gait's family, from its own flight time: [`Family::Grounded`] below
-    /// [`GROUNDED_FLIGHT_TIME`] `sqrt(l0 / g)`, else [`Family::Aerial`] (also for a record without
-    /// knots).
+    /// The fall from the apex to touchdown and the rise from liftoff to the apex, `(−ẏ_td / g,
+    /// ẏ_lo / g)`, each at least 0 (`NaN` without knots); they sum to [`SolvedGait::flight_time`].
+    pub fn flight_parts(&self) -> (f64, f64) {
+        match (self.knots.first(), self.knots.last()) {
+            (Some(td), Some(lo)) => (
+                (-td.vy).max(0.0) / self.params.gravity,
+                lo.vy.max(0.0) / self.params.gravity,
+            ),
+            _ => (f64::NAN, f64::NAN),
+        }
+    }
+
+    /// The gait's family, from its own flight ([`SolvedGait::flight_parts`]), in units of
+    /// `sqrt(l0 / g)`: [`Family::Grounded`] if the whole flight is below
+    /// [`GROUNDED_FLIGHT_TIME`]; otherwise [`Family::LiftoffAtApex`] if the rise from liftoff
+    /// is below half of it, [`Family::TouchdownAtApex`] if the fall to touchdown is, else
+    /// [`Family::Aerial`] (also for a record without knots).
     pub fn family(&self) -> Family {
-        let unit = (self.params.leg_length / self.params.gravity).sqrt();
-        if self.flight_time() < GROUNDED_FLIGHT_TIME * unit {
+        let eps = GROUNDED_FLIGHT_TIME * (self.params.leg_length / self.params.gravity).sqrt();
+        let (fall, rise) = self.flight_parts();
+        if fall + rise < eps {
             Family::Grounded
+        } else if rise < 0.5 * eps {
+            Family::LiftoffAtApex
+        } else if fall < 0.5 * eps {
+            Family::TouchdownAtApex
         } else {
             Family::Aerial
         }

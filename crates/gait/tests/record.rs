@@ -59,6 +59,24 @@ fn family_from_the_solution() {
     g.knots[0].vy = -1.6e-6;
     g.knots[tr.knots - 1].vy = 1.6e-6;
     assert_eq!(g.family(), gait::Family::Aerial);
+    // One part of the flight alone: lifting off at the apex, or touching down there.
+    g.params.gravity = 1.0;
+    g.knots[0].vy = -0.1;
+    g.knots[tr.knots - 1].vy = 0.2e-6;
+    assert_eq!(g.family(), gait::Family::LiftoffAtApex);
+    assert_eq!(g.flight_parts(), (0.1, 0.2e-6));
+    g.knots[0].vy = -0.2e-6;
+    g.knots[tr.knots - 1].vy = 0.1;
+    assert_eq!(g.family(), gait::Family::TouchdownAtApex);
+    g.knots[0].vy = -0.6e-6;
+    g.knots[tr.knots - 1].vy = 0.6e-6;
+    assert_eq!(g.family(), gait::Family::Aerial);
+    for f in gait::Family::ALL {
+        assert_eq!(f.as_str().parse::<gait::Family>(), Ok(f));
+        assert_eq!(f.has_flight(), f != gait::Family::Grounded);
+        assert_eq!(f.coarse().has_flight(), f.has_flight());
+    }
+    assert_eq!(gait::Family::LiftoffAtApex.coarse(), gait::Family::Aerial);
     assert_eq!("grounded".parse::<gait::Family>(), Ok(gait::Family::Grounded));
     assert!("flying".parse::<gait::Family>().is_err());
 }

@@ -293,15 +293,15 @@ impl LineFacts {
         self.where_families(Family::Aerial, Family::Grounded)
     }
 
-    /// The stretches where the ASLIP's best gait is of family `aslip` and the AASLIP's of
-    /// `aaslip`.
+    /// The stretches where the ASLIP's best gait is of the coarse family ([`Family::coarse`]:
+    /// grounded, or with a flight phase) of `aslip` and the AASLIP's of that of `aaslip`.
     pub fn where_families(&self, aslip: Family, aaslip: Family) -> Vec<(f64, f64)> {
         let s: Vec<(f64, Option<bool>)> = self
             .points
             .iter()
             .map(|p| {
                 let state = match (p.aslip, p.aaslip) {
-                    (Some(a), Some(b)) => Some(a == aslip && b == aaslip),
+                    (Some(a), Some(b)) => Some(a.coarse() == aslip.coarse() && b.coarse() == aaslip.coarse()),
                     _ => None,
                 };
                 (p.h, state)

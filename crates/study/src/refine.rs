@@ -724,12 +724,14 @@ impl RefinedLine {
             .map(|(_, s)| s.iter().map(Span::width).sum())
     }
 
-    /// The stretches where the ASLIP's best is of family `aslip` and the AASLIP's of `aaslip`
-    /// (e.g. the AASLIP grounded while the ASLIP runs aerial).
+    /// The stretches where the ASLIP's best is of the coarse family ([`Family::coarse`]) of
+    /// `aslip` and the AASLIP's of that of `aaslip` (e.g. the AASLIP grounded while the ASLIP
+    /// runs aerial).
     pub fn where_families(&self, aslip: Family, aaslip: Family) -> Vec<Span> {
+        let coarse = |f: Option<Family>| f.map(Family::coarse);
         self.stretches
             .iter()
-            .filter(|s| s.aslip == Some(aslip) && s.aaslip == Some(aaslip))
+            .filter(|s| coarse(s.aslip) == Some(aslip.coarse()) && coarse(s.aaslip) == Some(aaslip.coarse()))
             .map(|s| s.span)
             .collect()
     }
