@@ -366,15 +366,23 @@ fn u_text(u: Option<f64>) -> String {
     u.map_or("n/a".into(), |u| format!("{u:.2} %"))
 }
 
-/// A located family change in words: `the ASLIP's best family changes from aerial to grounded
-/// at h = 0.9653 (U 2.10 % below, 10.62 % above)`.
+/// Widest bracket that counts as located: the refinement's tolerance (with round-off).
+pub const LOCATED: f64 = 1.0001e-4;
+
+/// A family change in words: located (bracket at most [`LOCATED`] wide), `the ASLIP's best
+/// family changes from aerial to grounded at h = 0.9653 (U 2.10 % below, 10.62 % above)`;
+/// otherwise `… between h = 0.9600 and 0.9700 (not located; U …)`.
 pub fn describe_change(c: &FamilyStep) -> String {
+    let at = if c.hi - c.lo <= LOCATED {
+        format!("at h = {:.4} (U", c.h())
+    } else {
+        format!("between h = {:.4} and {:.4} (not located; U", c.lo, c.hi)
+    };
     format!(
-        "the {}'s best family changes from {} to {} at h = {:.4} (U {} below, {} above)",
+        "the {}'s best family changes from {} to {} {at} {} below, {} above)",
         model_name(c.model),
         c.below,
         c.above,
-        c.h(),
         u_text(c.u_lo),
         u_text(c.u_hi)
     )
@@ -465,6 +473,19 @@ pub fn explain_peak_steps(lines: &[LineFacts], name: &str, threshold: f64, toler
         });
     }
     out
+}
+
+impl PeakStep {
+    /// The step as one line of the report: `alpha 0.8 → 0.9: +15.20 points: <explanation>.`, or
+    /// flagged `**unexplained**` (with the note, if any).
+    pub fn sentence(&self, name: &str) -> String {
+        let head = format!("{name} {} → {}: {:+.2} points", self.from, self.to, self.change);
+        match (&self.explanation, &self.note) {
+            (Some(e), _) => format!("{head}: {e}."),
+            (None, Some(n)) => format!("{head}: **unexplained** by a family change; {n}."),
+            (None, None) => format!("{head}: **unexplained**."),
+        }
+    }
 }
 
 /// A same-family jump at either line's peak, in words (for an unexplained step).
@@ -652,6 +673,58 @@ mod tests {
             steps[3].note
         );
         assert!((steps[3].change - 2.0).abs() < 1e-12 && steps[3].from == 0.3 && steps[3].to == 0.4);
+    }
+
+    /// A step the data cannot account for is flagged, in the report's own words; a change known
+    /// only between grid points is said to be not located.
+    #[test]
+    fn an_unexplained_step_is_flagged() {
+        let (g, a) = (Family::Grounded, Family::Aerial);
+        let mut jumpy = line(0.1, (0.95, 9.0), (a, g), vec![]);
+        jumpy.jumps.push(SameFamilyJump {
+            model: Model::Aslip,
+            lo: 0.94995,
+            hi: 0.95005,
+            u_lo: 2.0,
+            u_hi: 9.0,
+        });
+        let lines = vec![
+            line(0.0, (0.95, 3.0), (g, a), vec![]),
+            jumpy,
+            line(0.2, (0.95, 3.0), (Family::LiftoffAtApex, g), vec![]),
+        ];
+        // Families at the peaks as given, none located on these lines: 0 → 0.1 has a family
+        // difference at the peak (explained), 0.1 → 0.2 too; drop the families to leave none.
+        let mut bare = lines.clone();
+        for l in &mut bare {
+            l.peak_families = (None, None);
+        }
+        let steps = explain_peak_steps(&bare, "alpha", 1.0, 2e-4);
+        assert_eq!(steps.len(), 2, "{steps:?}");
+        assert!(steps.iter().all(|s| s.explanation.is_none()));
+        assert_eq!(steps[0].sentence("alpha"), format!(
+            "alpha 0 → 0.1: +6.00 points: **unexplained** by a family change; along alpha = 0.1, the peak sits on a \
+             jump of U within the ASLIP's family at h = 0.9500 (U 2.00 % → 9.00 %)."
+        ));
+        bare[1].jumps.clear();
+        let steps = explain_peak_steps(&bare, "alpha", 1.0, 2e-4);
+        assert_eq!(steps[1].sentence("alpha"), "alpha 0.1 → 0.2: -6.00 points: **unexplained**.");
+        // With the families, the finer family at the last peak explains the second step.
+        let steps = explain_peak_steps(&lines, "alpha", 1.0, 2e-4);
+        let e = steps[1].explanation.as_deref().unwrap();
+        assert!(
+            e.starts_with("the ASLIP's family at the peak is aerial along alpha = 0.1 and liftoff-at-apex along alpha = 0.2"),
+            "{e}"
+        );
+        let wide = FamilyStep {
+            hi: 0.97,
+            ..step(0.96, a, g)
+        };
+        assert!(
+            describe_change(&wide).contains("between h = 0.9600 and 0.9700 (not located; U 2.00 % below"),
+            "{}",
+            describe_change(&wide)
+        );
     }
 
     #[test]

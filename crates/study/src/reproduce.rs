@@ -1000,14 +1000,7 @@ fn map_section(role: Role, info: &SweepInfo, lines: &[LineFacts], claims: &mut C
         blocks.push(Block::List(
             steps
                 .iter()
-                .map(|s| {
-                    let head = format!("{} {} → {}: {:+.2} points", other.flag(), s.from, s.to, s.change);
-                    match (&s.explanation, &s.note) {
-                        (Some(e), _) => format!("{head}: {e}."),
-                        (None, Some(n)) => format!("{head}: **unexplained** by a family change; {n}."),
-                        (None, None) => format!("{head}: **unexplained**."),
-                    }
-                })
+                .map(|s| s.sentence(other.flag()))
                 .collect(),
         ));
     }
