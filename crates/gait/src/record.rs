@@ -89,7 +89,9 @@ impl std::str::FromStr for Family {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         Family::ALL.into_iter().find(|f| f.as_str() == s).ok_or_else(|| {
-            format!("unknown gait family '{s}' (allowed: grounded, aerial, liftoff-at-apex, touchdown-at-apex)")
+            format!(
+                "unknown gait family '{s}' (allowed: grounded, aerial, liftoff-at-apex, touchdown-at-apex)"
+            )
         })
     }
 }

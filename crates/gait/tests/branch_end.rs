@@ -20,7 +20,8 @@ const ABOVE: f64 = 0.9656;
 
 fn utility(h: f64) -> gait::UtilityResult {
     let mut u = UtilitySolver::new(&Transcription::default(), gait::default_solver_options()).unwrap();
-    u.compute(&ModelParams::default(), &targets(h, 1.0, ALPHA), None).unwrap()
+    u.compute(&ModelParams::default(), &targets(h, 1.0, ALPHA), None)
+        .unwrap()
 }
 
 /// Knots where the leg actuator is at `+g` (within 1e-4 g).
@@ -40,7 +41,12 @@ fn the_aslip_liftoff_at_apex_gait_ends_and_the_family_changes() {
     assert_eq!(hi.aslip.family(), Family::Aerial);
     assert_eq!(hi.aaslip.family(), Family::LiftoffAtApex);
     // The ASLIP's CoT jumps (the AASLIP's does not): U steps up across the change.
-    assert!(hi.aslip.cot > 1.2 * lo.aslip.cot, "{} {}", lo.aslip.cot, hi.aslip.cot);
+    assert!(
+        hi.aslip.cot > 1.2 * lo.aslip.cot,
+        "{} {}",
+        lo.aslip.cot,
+        hi.aslip.cot
+    );
     assert!((hi.aaslip.cot - lo.aaslip.cot).abs() < 0.01 * lo.aaslip.cot);
     assert!(hi.utility_percent.unwrap() > lo.utility_percent.unwrap() + 10.0);
     // Below the change the liftoff-at-apex ASLIP still pushes at +g after touchdown.

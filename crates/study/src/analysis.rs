@@ -708,7 +708,10 @@ mod tests {
         ));
         bare[1].jumps.clear();
         let steps = explain_peak_steps(&bare, "alpha", 1.0, 2e-4);
-        assert_eq!(steps[1].sentence("alpha"), "alpha 0.1 → 0.2: -6.00 points: **unexplained**.");
+        assert_eq!(
+            steps[1].sentence("alpha"),
+            "alpha 0.1 → 0.2: -6.00 points: **unexplained**."
+        );
         // With the families, the finer family at the last peak explains the second step.
         let steps = explain_peak_steps(&lines, "alpha", 1.0, 2e-4);
         let e = steps[1].explanation.as_deref().unwrap();

@@ -998,10 +998,7 @@ fn map_section(role: Role, info: &SweepInfo, lines: &[LineFacts], claims: &mut C
             }
         )));
         blocks.push(Block::List(
-            steps
-                .iter()
-                .map(|s| s.sentence(other.flag()))
-                .collect(),
+            steps.iter().map(|s| s.sentence(other.flag())).collect(),
         ));
     }
     let with_peak: Vec<(&LineFacts, (f64, f64))> =
