@@ -557,7 +557,9 @@ fn build_report(
          points on either side of 5 %: the located crossings where refined); “far from the peak” means farther \
          than {FAR} in apex height; the band is “the transition from grounded to aerial running” if each of its \
          stretches holds a change of a model's best family between grounded and aerial. A gait is *grounded* if \
-         its flight time is below {:e} √(l0/g), else *aerial*.",
+         its flight time is below {:e} √(l0/g), else *aerial*; an aerial gait is further *liftoff-at-apex* (no \
+         rise after liftoff), *touchdown-at-apex* (no fall before touchdown) or *aerial* (both), and a change \
+         between these is a family change too.",
         sweep::IMPROVEMENT,
         crate::store::DISTINCT_OPTIMA,
         if located {
@@ -803,7 +805,7 @@ fn apex_section(
     let holds_change = |(a, b): (f64, f64)| {
         line.changes
             .iter()
-            .any(|c| c.hi >= a - ON_CHANGE && c.lo <= b + ON_CHANGE)
+            .any(|c| c.below.coarse() != c.above.coarse() && c.hi >= a - ON_CHANGE && c.lo <= b + ON_CHANGE)
     };
     claims.add(
         "4 (text)",
