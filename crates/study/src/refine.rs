@@ -45,8 +45,9 @@ pub const JUMP_MIN: f64 = 0.05;
 /// never reuses another's points. Version 1: the grid re-evaluated left to right, then family
 /// and jump brackets, the golden-section peak and bisected crossings; each `U(h)` from the
 /// nearest known points on both sides, the cold family and the other model's best, polished to
-/// 1e-10 (or 1e-9).
-pub const METHOD: &str = "refine-v1";
+/// 1e-10 (or 1e-9). Version 2: the same, with the finer gait families of [`gait::Family`] (the
+/// stored points' family words, and so the search's family brackets, differ from version 1's).
+pub const METHOD: &str = "refine-v2";
 
 /// Searches of one line that end in no new probe stop after this many passes.
 const MAX_PASSES: usize = 4;
