@@ -1661,6 +1661,44 @@ mod tests {
         }
     }
 
+    /// A step no located family change accounts for is flagged in the report.
+    #[test]
+    fn map_section_flags_an_unexplained_peak_step() {
+        let spec = SweepSpec::new(
+            "t",
+            Grid::new(vec![
+                axis("apex-height=0.9:1.0:0.05").unwrap(),
+                axis("alpha=0:0.1:0.1").unwrap(),
+            ])
+            .unwrap(),
+        );
+        let info = SweepInfo {
+            id: 1,
+            def: spec.definition().unwrap(),
+            created: String::new(),
+            finished: 0,
+            rounds: None,
+            round_cap_hit: false,
+        };
+        // The same families at both peaks, no change on either line: nothing explains +4 points.
+        let mut lines = vec![
+            located_line(0.0, (0.95, 3.0), vec![]),
+            located_line(0.1, (0.951, 7.0), vec![]),
+        ];
+        for l in &mut lines {
+            l.peak_families = (None, None);
+        }
+        let text: String = map_section(Role::Alpha, &info, &lines, &mut Claims::new())
+            .iter()
+            .map(|b| b.to_string())
+            .collect();
+        assert!(text.contains("0 of 1 explained"), "{text}");
+        assert!(
+            text.contains("- alpha 0 → 0.1: +4.00 points: **unexplained**."),
+            "{text}"
+        );
+    }
+
     #[test]
     fn map_section_states_located_values_and_explains_peak_steps() {
         let spec = SweepSpec::new(
