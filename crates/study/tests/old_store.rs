@@ -253,7 +253,11 @@ fn the_version_2_fixture_reads_as_written() {
             for m in [&p.aslip, &p.aaslip] {
                 assert!(m.solution.is_some() || !m.is_optimal());
                 if let Some(g) = m.solution.as_ref().filter(|_| m.is_optimal()) {
-                    assert_eq!((g.cot, Some(g.family())), (m.cot.unwrap(), m.family));
+                    // Written before the aerial family was split: its words are the coarse ones.
+                    assert_eq!(
+                        (g.cot, Some(g.family().coarse())),
+                        (m.cot.unwrap(), m.family.map(gait::Family::coarse))
+                    );
                 }
             }
         }
