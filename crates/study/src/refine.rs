@@ -44,11 +44,13 @@ pub const JUMP_MIN: f64 = 0.05;
 
 /// Name of the refinement method, stored with every refined point and line: a changed method
 /// never reuses another's points. Version 1 re-solved every grid point with the cold family;
-/// version 2 takes the grid points as the sweep stored them and starts the points between them
-/// warm from their bracketing neighbours (the cold family only where that does not settle a
-/// model), then the family and jump brackets, the golden-section peak and bisected crossings;
-/// each model also from the other's best until neither changes, polished to 1e-10 (or 1e-9).
-pub const METHOD: &str = "refine-v2";
+/// version 2 used the finer gait families of [`gait::Family`] (its family words and so its family
+/// brackets differ from version 1's); version 3 also takes the grid points as the sweep stored
+/// them and starts the points between them warm from their bracketing neighbours (the cold family
+/// only where that does not settle a model), then the family and jump brackets, the
+/// golden-section peak and bisected crossings; each model also from the other's best until
+/// neither changes, polished to 1e-10 (or 1e-9).
+pub const METHOD: &str = "refine-v3";
 
 /// Searches of one line that end in no new probe stop after this many passes.
 const MAX_PASSES: usize = 4;
@@ -732,12 +734,14 @@ impl RefinedLine {
             .map(|(_, s)| s.iter().map(Span::width).sum())
     }
 
-    /// The stretches where the ASLIP's best is of family `aslip` and the AASLIP's of `aaslip`
-    /// (e.g. the AASLIP grounded while the ASLIP runs aerial).
+    /// The stretches where the ASLIP's best is of the coarse family ([`Family::coarse`]) of
+    /// `aslip` and the AASLIP's of that of `aaslip` (e.g. the AASLIP grounded while the ASLIP
+    /// runs aerial).
     pub fn where_families(&self, aslip: Family, aaslip: Family) -> Vec<Span> {
+        let coarse = |f: Option<Family>| f.map(Family::coarse);
         self.stretches
             .iter()
-            .filter(|s| s.aslip == Some(aslip) && s.aaslip == Some(aaslip))
+            .filter(|s| coarse(s.aslip) == Some(aslip.coarse()) && coarse(s.aaslip) == Some(aaslip.coarse()))
             .map(|s| s.span)
             .collect()
     }

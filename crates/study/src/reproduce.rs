@@ -564,7 +564,9 @@ fn build_report(
          points on either side of 5 %: the located crossings where refined); “far from the peak” means farther \
          than {FAR} in apex height; the band is “the transition from grounded to aerial running” if each of its \
          stretches holds a change of a model's best family between grounded and aerial. A gait is *grounded* if \
-         its flight time is below {:e} √(l0/g), else *aerial*.",
+         its flight time is below {:e} √(l0/g), else *aerial*; an aerial gait is further *liftoff-at-apex* (no \
+         rise after liftoff), *touchdown-at-apex* (no fall before touchdown) or *aerial* (both), and a change \
+         between these is a family change too.",
         sweep::IMPROVEMENT,
         crate::store::DISTINCT_OPTIMA,
         if located {
@@ -810,7 +812,7 @@ fn apex_section(
     let holds_change = |(a, b): (f64, f64)| {
         line.changes
             .iter()
-            .any(|c| c.hi >= a - ON_CHANGE && c.lo <= b + ON_CHANGE)
+            .any(|c| c.below.coarse() != c.above.coarse() && c.hi >= a - ON_CHANGE && c.lo <= b + ON_CHANGE)
     };
     claims.add(
         "4 (text)",
@@ -1005,17 +1007,7 @@ fn map_section(role: Role, info: &SweepInfo, lines: &[LineFacts], claims: &mut C
             }
         )));
         blocks.push(Block::List(
-            steps
-                .iter()
-                .map(|s| {
-                    let head = format!("{} {} → {}: {:+.2} points", other.flag(), s.from, s.to, s.change);
-                    match (&s.explanation, &s.note) {
-                        (Some(e), _) => format!("{head}: {e}."),
-                        (None, Some(n)) => format!("{head}: **unexplained** by a family change; {n}."),
-                        (None, None) => format!("{head}: **unexplained**."),
-                    }
-                })
-                .collect(),
+            steps.iter().map(|s| s.sentence(other.flag())).collect(),
         ));
     }
     let with_peak: Vec<(&LineFacts, (f64, f64))> =
@@ -1674,6 +1666,44 @@ mod tests {
             located: true,
             above_levels: vec![],
         }
+    }
+
+    /// A step no located family change accounts for is flagged in the report.
+    #[test]
+    fn map_section_flags_an_unexplained_peak_step() {
+        let spec = SweepSpec::new(
+            "t",
+            Grid::new(vec![
+                axis("apex-height=0.9:1.0:0.05").unwrap(),
+                axis("alpha=0:0.1:0.1").unwrap(),
+            ])
+            .unwrap(),
+        );
+        let info = SweepInfo {
+            id: 1,
+            def: spec.definition().unwrap(),
+            created: String::new(),
+            finished: 0,
+            rounds: None,
+            round_cap_hit: false,
+        };
+        // The same families at both peaks, no change on either line: nothing explains +4 points.
+        let mut lines = vec![
+            located_line(0.0, (0.95, 3.0), vec![]),
+            located_line(0.1, (0.951, 7.0), vec![]),
+        ];
+        for l in &mut lines {
+            l.peak_families = (None, None);
+        }
+        let text: String = map_section(Role::Alpha, &info, &lines, &mut Claims::new())
+            .iter()
+            .map(|b| b.to_string())
+            .collect();
+        assert!(text.contains("0 of 1 explained"), "{text}");
+        assert!(
+            text.contains("- alpha 0 → 0.1: +4.00 points: **unexplained**."),
+            "{text}"
+        );
     }
 
     #[test]
