@@ -53,7 +53,7 @@ pub fn sweep_error(path: &str, e: SweepError) -> PyErr {
             PyValueError::new_err(format!("invalid value for 'vary' at {at}: {source}"))
         }
         SweepError::Gait { source, .. } => gait_error(source),
-        SweepError::Threads { .. } => PyOSError::new_err(e.to_string()),
+        SweepError::Threads { .. } | SweepError::Poisoned(_) => PyOSError::new_err(e.to_string()),
         SweepError::Json(_) => StoreError::new_err(format!("{path}: {e}")),
         SweepError::Interrupted | SweepError::Cancelled => PyKeyboardInterrupt::new_err(e.to_string()),
     }
