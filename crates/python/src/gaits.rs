@@ -102,7 +102,7 @@ impl Gait {
     fn flight_time(&self) -> f64 {
         self.gait.flight_time()
     }
-    /// `"grounded"` or `"aerial"`.
+    /// The gait family: `"grounded"`, `"liftoff-at-apex"`, `"touchdown-at-apex"` or `"aerial"`.
     #[getter]
     fn family(&self) -> &'static str {
         self.gait.family().as_str()

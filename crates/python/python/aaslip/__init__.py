@@ -101,7 +101,7 @@ class Gait:
     distance = property(lambda self: self._g.distance, doc="Distance of one step.")
     stance_time = property(lambda self: self._g.stance_time, doc="Stance time.")
     flight_time = property(lambda self: self._g.flight_time, doc="Flight time (both flight phases).")
-    family = property(lambda self: self._g.family, doc='"grounded" (no flight) or "aerial".')
+    family = property(lambda self: self._g.family, doc='"grounded" (no flight), "liftoff-at-apex", "touchdown-at-apex" or "aerial" (flight on both sides).')
     iterations = property(lambda self: self._g.iterations, doc="Interior-point iterations.")
     solve_seconds = property(lambda self: self._g.solve_seconds, doc="Wall-clock seconds of the solve.")
     max_constraint_violation = property(lambda self: self._g.max_constraint_violation,
