@@ -1067,7 +1067,8 @@ fn evaluate(
             tried_a.push(ca);
             if let Some(g) = warm(u.aaslip_solver(), p, t, &a, b.converged_cot(), errors) {
                 if let Some((s, g)) = pick(vec![(sb.clone(), b.clone()), ("from-aslip".into(), g)]) {
-                    changed |= s != sb;
+                    // By the CoT, not the word: a second from-aslip start can improve the best too.
+                    changed |= g.converged_cot() != b.converged_cot();
                     (sb, b) = (s, g);
                 }
             }
@@ -1079,7 +1080,7 @@ fn evaluate(
             tried_b.push(cb);
             if let Some(g) = warm(u.aslip_solver(), p, t, &b, a.converged_cot(), errors) {
                 if let Some((s, g)) = pick(vec![(sa.clone(), a.clone()), ("from-aaslip".into(), g)]) {
-                    changed |= s != sa;
+                    changed |= g.converged_cot() != a.converged_cot();
                     (sa, a) = (s, g);
                 }
             }
