@@ -58,7 +58,8 @@ pub const MAX_JOBS: usize = 1024;
 
 /// Name of the multi-start strategy, recorded in every sweep definition.
 pub const STRATEGY: &str = "round 0 cold (utility solver), then rounds warm from every axis neighbour's \
-     and the other model's previous best, polished, best kept, until no point improves by more than 1e-7 (v2)";
+     and the other model's previous best, polished, best kept, until no point improves by more than 1e-7 \
+     (v3: gait families split by their flight parts)";
 
 /// What can go wrong running a sweep.
 #[derive(Debug, thiserror::Error)]
