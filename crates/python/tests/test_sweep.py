@@ -116,7 +116,12 @@ def test_default_progress_without_tqdm_prints_lines(tmp_path, monkeypatch, capsy
 
     monkeypatch.setattr(builtins, "__import__", no_tqdm)
     aaslip.sweep({"apex_height": [0.95]}, db=tmp_path / "l.sqlite", progress=True, **FIXED)
-    assert "round 0" in capsys.readouterr().err
+    # Stages shorter than the 50 ms poll may pass unseen; the last state is always reported.
+    lines = capsys.readouterr().err.splitlines()
+    assert lines, "no progress line"
+    stage, _, count = lines[-1].rpartition(": ")
+    done, _, total = count.partition("/")
+    assert stage and done == total and int(total) >= 1, lines
 
 
 def test_quick_reproduction(tmp_path):
