@@ -4,9 +4,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use gait::{
-    GaitSolver, Guess, InitialPoint, Sensitivities, SolvedGait, UtilityResult, UtilitySolver, UtilityStart,
-};
+use gait::{GaitSolver, Guess, InitialPoint, Sensitivities, SolvedGait, UtilitySolver, UtilityStart};
 use serde_json::{json, Value};
 
 use crate::error::{CliError, EXIT_FAILED, EXIT_OK};
@@ -114,19 +112,7 @@ pub fn settings_json(
     s
 }
 
-/// A solved gait as JSON, without the raw optimizer point, with its `family` (from the
-/// solution) and, if a cold guess started it, that `guess`.
-pub fn gait_json(g: &SolvedGait, guess: Option<Guess>) -> Value {
-    let mut v = serde_json::to_value(g).unwrap_or(Value::Null);
-    if let Value::Object(map) = &mut v {
-        map.remove("raw");
-        map.insert("family".into(), json!(g.family()));
-        if let Some(guess) = guess {
-            map.insert("guess".into(), json!(guess));
-        }
-    }
-    v
-}
+pub use study::gait_json::{gait_json, utility_json};
 
 fn tool_fields(v: &mut Value, settings: Value) {
     if let Value::Object(map) = v {
@@ -513,25 +499,6 @@ fn write_guess(path: &Path, model: gait::Model, gait: &GaitArgs) -> Result<(), C
         .map_err(|e| CliError::io(format!("cannot write '{}' (--guess-out): {e}", path.display())))?;
     let file = start_out(path, &[], "--guess-out")?;
     finish_out(file, &(text + "\n"), "--guess-out")
-}
-
-/// The utility result as JSON (gaits without raw points).
-pub fn utility_json(u: &UtilityResult) -> Value {
-    json!({
-        "aslip": gait_json(&u.aslip, u.aslip_guess),
-        "aaslip": gait_json(&u.aaslip, u.aaslip_guess),
-        "utility_percent": u.utility_percent,
-        "aaslip_start": u.aaslip_start,
-        "aaslip_cold_cot": u.aaslip_cold_cot,
-        "aaslip_warm_cot": u.aaslip_warm_cot,
-        "aaslip_neighbour_cot": u.aaslip_neighbour_cot,
-        "attempts": u.attempts,
-        "aslip_start": u.aslip_start,
-        "aslip_guess": u.aslip_guess,
-        "aaslip_guess": u.aaslip_guess,
-        "all_attempts": u.all_attempts,
-        "polish_tol": u.polish_tol,
-    })
 }
 
 /// Run `aaslip utility`; returns the exit code.

@@ -48,15 +48,7 @@ impl Gait {
     /// The gait as the CLI's JSON object: without the raw optimizer point, with its `family`
     /// and, if a cold guess started it, that `guess`.
     pub fn json(&self) -> Value {
-        let mut v = serde_json::to_value(&self.gait).unwrap_or(Value::Null);
-        if let Value::Object(map) = &mut v {
-            map.remove("raw");
-            map.insert("family".into(), json!(self.gait.family()));
-            if let Some(guess) = self.guess {
-                map.insert("guess".into(), json!(guess));
-            }
-        }
-        v
+        study::gait_json::gait_json(&self.gait, self.guess)
     }
 }
 
@@ -372,30 +364,7 @@ impl Utility {
 
 impl Utility {
     fn json(&self) -> Value {
-        let u = &self.result;
-        let gait = |g: &SolvedGait, guess| {
-            Gait {
-                gait: g.clone(),
-                guess,
-                interval: None,
-            }
-            .json()
-        };
-        json!({
-            "aslip": gait(&u.aslip, u.aslip_guess),
-            "aaslip": gait(&u.aaslip, u.aaslip_guess),
-            "utility_percent": u.utility_percent,
-            "aaslip_start": u.aaslip_start,
-            "aaslip_cold_cot": u.aaslip_cold_cot,
-            "aaslip_warm_cot": u.aaslip_warm_cot,
-            "aaslip_neighbour_cot": u.aaslip_neighbour_cot,
-            "attempts": u.attempts,
-            "aslip_start": u.aslip_start,
-            "aslip_guess": u.aslip_guess,
-            "aaslip_guess": u.aaslip_guess,
-            "all_attempts": u.all_attempts,
-            "polish_tol": u.polish_tol,
-        })
+        study::gait_json::utility_json(&self.result)
     }
 }
 

@@ -33,6 +33,7 @@ pub mod analysis;
 pub mod atomic;
 pub mod export;
 pub mod figures;
+pub mod gait_json;
 pub mod grid;
 mod markdown;
 pub mod merge;
