@@ -27,6 +27,10 @@ pub struct ExploreArgs {
     /// Open the page in the default browser
     #[arg(long)]
     pub open: bool,
+    /// API requests in flight at once; more are answered 503 (busy)
+    #[arg(long, value_name = "N", default_value_t = server::MAX_REQUESTS,
+          value_parser = clap::value_parser!(u64).range(1..=4096))]
+    pub max_requests: u64,
 }
 
 /// Run `aaslip explore` until interrupted; returns the exit code.
@@ -50,7 +54,11 @@ pub fn run_explore(args: &ExploreArgs) -> Result<u8, CliError> {
         if args.open {
             open_browser(&url);
         }
-        server::serve(listener, server::Limits::default())
+        let limits = server::Limits {
+            max_requests: usize::try_from(args.max_requests).unwrap_or(usize::MAX),
+            ..server::Limits::default()
+        };
+        server::serve(listener, limits)
             .await
             .map_err(|e| CliError::io(format!("the server stopped: {e}")))
     })?;

@@ -360,3 +360,75 @@ fn a_flood_leaves_the_server_responsive_and_bounded() {
     assert!(answered > 0);
     assert!(rss_max < 512 * 1024, "RSS {rss_max} kB");
 }
+
+/// With `--max-requests 1`, a strip whose stream is held open takes the one place: a solve is
+/// answered 503 with a message, and once the strip's client goes away the solve is served.
+#[test]
+fn past_max_requests_the_answer_is_busy_until_a_place_frees() {
+    use std::io::{Read, Write};
+    let s = Server::start_with(&["--max-requests", "1"]);
+    // At the default 30 knots the strip's 25 utilities take far longer than one request.
+    let body = json!({"page": "b", "seq": 1, "params": {}}).to_string();
+    let mut held = std::net::TcpStream::connect(&s.addr).expect("connects");
+    let head = format!(
+        "POST /api/strip HTTP/1.1\r\nHost: {}\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n",
+        s.addr,
+        body.len()
+    );
+    held.write_all(head.as_bytes()).expect("sends");
+    held.write_all(body.as_bytes()).expect("sends");
+    // The strip's headers come when it is admitted; it holds its place while it streams.
+    let mut seen = Vec::new();
+    let mut byte = [0u8; 1];
+    while !seen.ends_with(b"\r\n\r\n") {
+        let n = held.read(&mut byte).expect("reads the strip's head");
+        assert_eq!(n, 1, "the strip's connection closed early");
+        seen.push(byte[0]);
+    }
+    assert!(
+        seen.starts_with(b"HTTP/1.1 200"),
+        "{}",
+        String::from_utf8_lossy(&seen)
+    );
+    let solve = json!({"page": "b", "seq": 1, "params": {"knots": 12}});
+    let busy = s.post("/api/solve", &solve);
+    assert_eq!(busy.status, 503, "{}", busy.text());
+    assert!(busy.json()["error"].as_str().is_some_and(|m| m.contains("busy")));
+    drop(held);
+    let deadline = Instant::now() + Duration::from_secs(120);
+    loop {
+        let r = s.post("/api/solve", &solve);
+        if r.status == 200 {
+            assert!(r.json()["aslip"]["cot"].is_number(), "{}", r.text());
+            break;
+        }
+        assert_eq!(r.status, 503, "{}", r.text());
+        assert!(Instant::now() < deadline, "the strip's place was never freed");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+/// On the loopback address a request naming another host (a DNS name rebound to 127.0.0.1) is
+/// refused; the names of this machine are served.
+#[test]
+fn a_foreign_host_header_is_refused() {
+    let s = Server::start();
+    let port = s.addr.rsplit(':').next().expect("a port");
+    for host in [
+        "attacker.example",
+        &format!("attacker.example:{port}"),
+        "127.0.0.2:80",
+    ] {
+        let r = explore_server::request_as(&s.addr, host, "GET", "/api/params", None).expect("answered");
+        assert_eq!(r.status, 403, "Host {host}: {}", r.text());
+        assert!(r.json()["error"].as_str().is_some_and(|m| m.contains("Host")));
+    }
+    for host in [
+        s.addr.clone(),
+        format!("localhost:{port}"),
+        format!("LOCALHOST:{port}"),
+    ] {
+        let r = explore_server::request_as(&s.addr, &host, "GET", "/", None).expect("answered");
+        assert_eq!(r.status, 200, "Host {host}");
+    }
+}

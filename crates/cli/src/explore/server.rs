@@ -34,6 +34,9 @@ use super::words::status_words;
 use crate::gait_args::GaitArgs;
 use crate::solve_cmds::{gait_json, utility_json};
 
+/// API requests in flight at once by default (`aaslip explore --max-requests`).
+pub const MAX_REQUESTS: u64 = 64;
+
 /// The server's bounds.
 #[derive(Debug, Clone, Copy)]
 pub struct Limits {
@@ -55,7 +58,7 @@ impl Default for Limits {
             solve_threads: std::thread::available_parallelism()
                 .map_or(1, |n| n.get())
                 .clamp(1, 4),
-            max_requests: 64,
+            max_requests: MAX_REQUESTS as usize,
             max_pages: 32,
             max_body: 16 * 1024,
             solve_seconds: 10.0,
@@ -130,9 +133,41 @@ impl App {
     }
 }
 
-/// Serves the page and its API on `listener` until the listener fails.
+/// Serves the page and its API on `listener` until the listener fails. On a loopback address
+/// only requests naming this machine in `Host` are answered (403 otherwise), so a web page
+/// elsewhere cannot reach the server through a DNS name rebound to 127.0.0.1.
 pub async fn serve(listener: tokio::net::TcpListener, limits: Limits) -> std::io::Result<()> {
-    axum::serve(listener, router(limits)).await
+    let bound = listener.local_addr()?;
+    let mut app = router(limits);
+    if bound.ip().is_loopback() {
+        let port = bound.port();
+        let hosts: Arc<[String]> = ["127.0.0.1", "localhost", "[::1]"]
+            .iter()
+            .flat_map(|h| [format!("{h}:{port}"), (*h).to_string()])
+            .collect::<Vec<_>>()
+            .into();
+        app = app.layer(axum::middleware::from_fn(
+            move |req: axum::extract::Request, next: axum::middleware::Next| {
+                let hosts = hosts.clone();
+                async move {
+                    let named = req
+                        .headers()
+                        .get(header::HOST)
+                        .and_then(|h| h.to_str().ok())
+                        .is_some_and(|h| hosts.iter().any(|a| a.eq_ignore_ascii_case(h)));
+                    if named {
+                        next.run(req).await
+                    } else {
+                        error(
+                            StatusCode::FORBIDDEN,
+                            "the Host header must name this machine (127.0.0.1, localhost or [::1])",
+                        )
+                    }
+                }
+            },
+        ));
+    }
+    axum::serve(listener, app).await
 }
 
 fn router(limits: Limits) -> Router {
@@ -209,6 +244,30 @@ fn admit(app: &App, body: &[u8]) -> Result<(OwnedSemaphorePermit, GaitRequest), 
     Ok((permit, req))
 }
 
+/// Request `seq`'s turn at the page's `state` and a solver thread, in that order. A later
+/// request of the same page that arrives meanwhile makes this one `stale` (so a drag never
+/// queues solves behind each other).
+async fn turn<'a, T>(
+    pool: &Arc<Semaphore>,
+    latest: &AtomicU64,
+    seq: u64,
+    state: &'a tokio::sync::Mutex<T>,
+) -> Result<(tokio::sync::MutexGuard<'a, T>, OwnedSemaphorePermit), Response> {
+    latest.fetch_max(seq, Ordering::SeqCst);
+    let superseded = || latest.load(Ordering::SeqCst) > seq;
+    let guard = state.lock().await;
+    if superseded() {
+        return Err(stale(seq));
+    }
+    let Ok(slot) = pool.clone().acquire_owned().await else {
+        return Err(internal("the solver pool is closed"));
+    };
+    if superseded() {
+        return Err(stale(seq));
+    }
+    Ok((guard, slot))
+}
+
 fn stale(seq: u64) -> Response {
     json_response(StatusCode::OK, &json!({ "seq": seq, "stale": true }))
 }
@@ -239,18 +298,10 @@ async fn solve(State(app): State<Arc<App>>, body: Bytes) -> Response {
     };
     let page = app.page(&req.page);
     let seq = req.seq;
-    page.latest_solve.fetch_max(seq, Ordering::SeqCst);
-    let superseded = || page.latest_solve.load(Ordering::SeqCst) > seq;
-    let mut live = page.live.lock().await;
-    if superseded() {
-        return stale(seq);
-    }
-    let Ok(slot) = app.pool.clone().acquire_owned().await else {
-        return internal("the solver pool is closed");
+    let (mut live, slot) = match turn(&app.pool, &page.latest_solve, seq, &page.live).await {
+        Ok(t) => t,
+        Err(r) => return r,
     };
-    if superseded() {
-        return stale(seq);
-    }
     let state = std::mem::take(&mut *live);
     let options = app.options();
     let gait = req.gait.clone();
@@ -338,18 +389,10 @@ async fn utility(State(app): State<Arc<App>>, body: Bytes) -> Response {
     };
     let page = app.page(&req.page);
     let seq = req.seq;
-    page.latest_utility.fetch_max(seq, Ordering::SeqCst);
-    let superseded = || page.latest_utility.load(Ordering::SeqCst) > seq;
-    let mut cached = page.utility.lock().await;
-    if superseded() {
-        return stale(seq);
-    }
-    let Ok(slot) = app.pool.clone().acquire_owned().await else {
-        return internal("the solver pool is closed");
+    let (mut cached, slot) = match turn(&app.pool, &page.latest_utility, seq, &page.utility).await {
+        Ok(t) => t,
+        Err(r) => return r,
     };
-    if superseded() {
-        return stale(seq);
-    }
     let state = cached.take();
     let options = app.options();
     let gait = req.gait.clone();

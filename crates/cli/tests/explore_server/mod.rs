@@ -17,8 +17,14 @@ pub struct Server {
 impl Server {
     /// Starts the server and reads its address from its first line.
     pub fn start() -> Server {
+        Self::start_with(&[])
+    }
+
+    /// Starts the server with extra `aaslip explore` flags.
+    pub fn start_with(flags: &[&str]) -> Server {
         let mut child = Command::new(env!("CARGO_BIN_EXE_aaslip"))
             .args(["explore", "--port", "0"])
+            .args(flags)
             .stdout(Stdio::piped())
             .stderr(Stdio::inherit())
             .spawn()
@@ -103,11 +109,22 @@ impl Reply {
 
 /// One request to `addr` over a fresh connection.
 pub fn request(addr: &str, method: &str, path: &str, body: Option<&[u8]>) -> std::io::Result<Reply> {
+    request_as(addr, addr, method, path, body)
+}
+
+/// One request to `addr` naming `host` in its `Host` header.
+pub fn request_as(
+    addr: &str,
+    host: &str,
+    method: &str,
+    path: &str,
+    body: Option<&[u8]>,
+) -> std::io::Result<Reply> {
     let mut s = TcpStream::connect(addr)?;
     s.set_read_timeout(Some(Duration::from_secs(120)))?;
     let body = body.unwrap_or_default();
     let head = format!(
-        "{method} {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n",
+        "{method} {path} HTTP/1.1\r\nHost: {host}\r\nConnection: close\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n",
         body.len()
     );
     s.write_all(head.as_bytes())?;
