@@ -147,6 +147,24 @@ def point_functions(ca, spec, z):
     }
 
 
+def point_rows(row, f, is_last, ankle, l0, mg):
+    """One collocation point's path rows, in the program's order: leg length, leg force
+    (zero at liftoff), the ankle's centre-of-pressure pair (zero torque at liftoff), the gaps of
+    the slacks. `row(expr, lo, hi)` appends one."""
+    inf = math.inf
+    row(f["r"], 0.5 * l0, l0)
+    row(f["force"], 0.0, 0.0 if is_last else 5.0 * mg)
+    if ankle:
+        if is_last:
+            row(f["tau"], 0.0, 0.0)
+        else:
+            row(f["cop_lo"], 0.0, inf)
+            row(f["cop_hi"], 0.0, inf)
+    row(f["gap_leg"], 0.0, inf)
+    if ankle:
+        row(f["gap_ankle"], 0.0, inf)
+
+
 def check_point(point):
     spec = point["spec"]
     tr = spec["transcription"]
@@ -199,7 +217,6 @@ def full_nlp(ca, point):
     z = [w[pt * nvp:(pt + 1) * nvp] for pt in range(n_points)]
     T, E, d = w[n - 3], w[n - 2], w[n - 1]
     fn = [point_functions(ca, spec, zp) for zp in z]
-    inf = math.inf
     l0, mg, g, v = p["leg_length"], p["mass"] * p["gravity"], p["gravity"], t["apex_velocity"]
     rows, lo, hi = [], [], []
 
@@ -210,17 +227,7 @@ def full_nlp(ca, point):
 
     last = n_points - 1
     for pt, f in enumerate(fn):
-        row(f["r"], 0.5 * l0, l0)
-        row(f["force"], 0.0, 0.0 if pt == last else 5.0 * mg)
-        if ankle:
-            if pt == last:
-                row(f["tau"], 0.0, 0.0)
-            else:
-                row(f["cop_lo"], 0.0, inf)
-                row(f["cop_hi"], 0.0, inf)
-        row(f["gap_leg"], 0.0, inf)
-        if ankle:
-            row(f["gap_ankle"], 0.0, inf)
+        point_rows(row, f, pt == last, ankle, l0, mg)
     intervals = n_points - 1
     for k in range(intervals):
         for i in range(6):
@@ -322,17 +329,7 @@ def stagewise_nlp(ca, point):
             row(zk[2], v, v)
             row(fk["apex"], 0.0, 0.0)
             row(fk["unload"], 0.0, 0.0)
-        row(fk["r"], 0.5 * l0, l0)
-        row(fk["force"], 0.0, 0.0 if k == last else 5.0 * mg)
-        if ankle:
-            if k == last:
-                row(fk["tau"], 0.0, 0.0)
-            else:
-                row(fk["cop_lo"], 0.0, inf)
-                row(fk["cop_hi"], 0.0, inf)
-        row(fk["gap_leg"], 0.0, inf)
-        if ankle:
-            row(fk["gap_ankle"], 0.0, inf)
+        point_rows(row, fk, k == last, ankle, l0, mg)
         if k < last:
             wk = W[k]
             fw = point_functions(ca, spec, wk)
