@@ -18,8 +18,9 @@ constraint rows and bounds, the same objective scale. Our initial point comes fr
 import argparse
 import json
 import math
+import multiprocessing
 import os
-import platform
+import shutil
 import statistics
 import subprocess
 import sys
@@ -33,6 +34,11 @@ CASADI = "casadi==3.8.2"
 BINARY = ROOT / "target" / "release" / "aaslip"
 COT_RTOL = 1e-6
 MAX_ITER = 3000
+# FATROP's iteration limit: where it fails it creeps on for ever (see the README), and at
+# N = 300 each of its iterations costs about 0.2 s.
+FATROP_MAX_ITER = 1000
+# A CasADi solve taking longer than this many seconds is stopped (and flagged).
+WALL_LIMIT = 120.0
 # A solve taking longer than this many seconds is not repeated (its time is dominated by its
 # iterations, and the benchmark has to end).
 LONG_SOLVE = 2.0
@@ -385,7 +391,7 @@ def ipopt_options(ours, tuned):
 FATROP_FLAGS = {0: "optimal", 1: "iteration_limit", 2: "acceptable"}
 
 
-def solve_casadi(ca, solver, data, cot, reps):
+def solve_casadi(solver, data, cot, reps):
     times, result = [], None
     for _ in range(reps):
         if times and times[0] > LONG_SOLVE:
@@ -412,7 +418,54 @@ def solve_casadi(ca, solver, data, cot, reps):
     }
 
 
-def solve_one(ca, model, gait, knots, reps, tmp, solvers, fatrop_max_iter):
+def solve_limited(solver, data, cot, reps, wall_limit):
+    """`solve_casadi` in a forked child that is killed after `wall_limit` seconds (neither
+    CasADi nor FATROP has a time limit of its own), so that one stalled solve cannot hold up
+    the run. A solve stopped so is reported as such, with the limit as its time."""
+    if not wall_limit:
+        return solve_casadi(solver, data, cot, reps)
+    ctx = multiprocessing.get_context("fork")
+    receive, send = ctx.Pipe(duplex=False)
+
+    def child():
+        try:
+            send.send(("ok", solve_casadi(solver, data, cot, reps)))
+        except BaseException as err:  # reported by the parent
+            send.send(("error", repr(err)))
+
+    proc = ctx.Process(target=child)
+    proc.start()
+    send.close()
+    kind, value = ("timeout", None)
+    try:
+        if receive.poll(wall_limit):
+            kind, value = receive.recv()
+    except EOFError:
+        kind, value = ("error", f"the solving process ended with code {proc.exitcode}")
+    finally:
+        if proc.is_alive():
+            proc.kill()
+        proc.join()
+        receive.close()
+    if kind == "ok":
+        return value
+    if kind == "error":
+        raise RuntimeError(value)
+    return {"status": f"wall limit {wall_limit:g} s", "ok": False, "timeout": True,
+            "iterations": -1, "ms": 1e3 * wall_limit, "cot": math.nan}
+
+
+def jit_options():
+    """CasADi's JIT through its `shell` compiler: the generated C built by the system's C
+    compiler (gcc from Debian), loaded as a shared library."""
+    cc = shutil.which("gcc") or shutil.which("cc")
+    if cc is None:
+        raise SystemExit("peers: --fatrop-jit needs a C compiler (apt-get install gcc)")
+    return {"jit": True, "compiler": "shell",
+            "jit_options": {"compiler": cc, "flags": ["-O1"], "verbose": False}}
+
+
+def solve_one(ca, model, gait, knots, reps, tmp, solvers, args):
     flags = gait_flags(model, gait, knots)
     guess = Path(tmp) / f"guess-{model}-{knots}-{'-'.join(map(str, gait))}.json"
     _, _ = run_ours(flags + ["--guess-out", str(guess)])
@@ -441,20 +494,23 @@ def solve_one(ca, model, gait, knots, reps, tmp, solvers, fatrop_max_iter):
             ipopt["constr_mult_init_max"] = 0.0
         opts = {"print_time": False, "record_time": True, "expand": True, "ipopt": ipopt}
         solver = ca.nlpsol("s", "ipopt", nlp, opts)
-        out[name] = solve_casadi(ca, solver, data, cot, reps)
+        out[name] = solve_limited(solver, data, cot, reps, args.wall_limit)
     if "fatrop" in solvers:
         snlp, sdata, scot, eq = stagewise_nlp(ca, point)
         opts = {
             "print_time": False, "record_time": True, "expand": True, "structure_detection": "auto",
             "equality": eq,
-            "fatrop": {"print_level": 0, "tol": ours_opts["tol"], "max_iter": fatrop_max_iter},
+            "fatrop": {"print_level": 0, "tol": ours_opts["tol"], "max_iter": args.fatrop_max_iter},
         }
+        if args.fatrop_jit:
+            opts.update(jit_options())
         solver = ca.nlpsol("s", "fatrop", snlp, opts)
-        out["fatrop"] = solve_casadi(ca, solver, sdata, scot, reps)
+        out["fatrop"] = solve_limited(solver, sdata, scot, reps, args.wall_limit)
     for name, r in out.items():
-        r["rel"] = abs(r["cot"] - out["ours"]["cot"]) / abs(out["ours"]["cot"]) if name != "ours" else 0.0
-        r["flag"] = (not r["ok"]) or not (r["rel"] <= COT_RTOL)
-        r["ms_per_iter"] = r["ms"] / r["iterations"] if r["iterations"] > 0 else float("nan")
+        # Signed: the peer's CoT minus ours, relative to ours.
+        r["rel"] = (r["cot"] - out["ours"]["cot"]) / abs(out["ours"]["cot"]) if name != "ours" else 0.0
+        r["flag"] = (not r["ok"]) or not (abs(r["rel"]) <= COT_RTOL)
+        r["ms_per_iter"] = r["ms"] / r["iterations"] if r["iterations"] > 0 else math.nan
     return out
 
 
@@ -465,14 +521,34 @@ LABELS = {"ours": "ours", "ipopt": "IPOPT (defaults)", "ipopt-ours": "IPOPT (our
           "ipopt-lam0": "IPOPT (our settings, λ0 = 0)", "fatrop": "FATROP (stage-wise)"}
 
 
-def cell(r):
+def fmt_rel(rel):
+    return "0" if rel == 0 else f"{rel:+.1e}"
+
+
+def cell(r, peer):
+    """iterations / ms per solve / ms per iteration, and for a peer its CoT relative to ours."""
+    if r.get("timeout"):
+        return f"> {r['ms'] / 1e3:g} s **FLAGGED: {r['status']}**"
     s = f"{r['iterations']} / {r['ms']:.2f} / {r['ms_per_iter']:.3f}"
+    if peer:
+        s += " / " + (fmt_rel(r["rel"]) if math.isfinite(r["rel"]) else "–")
     if r["ok"] and r["status"] == "acceptable":
         s += " (acc.)"
     if r["flag"]:
-        why = r["status"] if not r["ok"] else f"CoT off {r['rel']:.1e}"
+        why = r["status"] if not r["ok"] else f"CoT off {fmt_rel(r['rel'])}"
         s += f" **FLAGGED: {why}**"
     return s
+
+
+def medians(rows, s):
+    """Medians of iterations, ms per solve and ms per iteration of solver `s` over the gaits.
+    A solve stopped at the wall limit counts as slower than every other in the ms per solve
+    (its time is at least the limit) and is left out of the other two (they are unknown)."""
+    done = [out[s] for _, out in rows if not out[s].get("timeout")]
+    ms = sorted(out[s]["ms"] if not out[s].get("timeout") else math.inf for _, out in rows)
+    it = statistics.median(r["iterations"] for r in done) if done else math.nan
+    mpi = statistics.median(r["ms_per_iter"] for r in done) if done else math.nan
+    return it, statistics.median(ms), mpi, len(done)
 
 
 def machine():
@@ -484,52 +560,73 @@ def machine():
                 break
     except OSError:
         pass
-    load = os.getloadavg() if hasattr(os, "getloadavg") else ("?",) * 3
     rustc = subprocess.run(["rustc", "--version"], capture_output=True, text=True).stdout.strip()
-    return cpu, os.cpu_count(), load, rustc
+    return cpu, os.cpu_count(), rustc
 
 
-def report(results, solvers, reps, started, args):
+def load_average():
+    return os.getloadavg() if hasattr(os, "getloadavg") else (math.nan,) * 3
+
+
+def report(results, solvers, reps, started, load_start, args, finished=None):
+    """The run's tables in the README's form (section *Against the peers*)."""
     import casadi as ca
-    cpu, cores, load, rustc = machine()
+    cpu, cores, rustc = machine()
+    load_end = load_average()
+    end = finished or time.time()
+    fmt_load = lambda la: " / ".join(f"{x:.1f}" for x in la)
+    state = (f"in {(end - started) / 60:.1f} min" if finished else
+             f"interrupted or in progress after {(end - started) / 60:.1f} min")
     lines = [
-        "# Peer benchmark",
-        "",
-        f"`python3 bench/peers/run.py{''.join(' ' + a for a in sys.argv[1:])}` on {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime(started))}: "
-        f"{cpu}, {cores} cores, load average {load[0]:.2f} / {load[1]:.2f} / {load[2]:.2f} at the end; "
-        f"{rustc}; CasADi {ca.__version__} (IPOPT with MUMPS, FATROP), one thread; "
-        f"time per solve the median of {reps} (N = 30) / {max(1, reps // 3)} (N = 300) solves, "
-        f"one where the first took over {LONG_SOLVE:g} s; iteration limit {MAX_ITER} "
-        f"(FATROP {args.fatrop_max_iter}) "
-        "(ours: `solve_seconds` of a fresh process each; CasADi: `t_wall_total`). "
-        "Every solver starts from our initial point (`aaslip solve --guess-out`), ours by "
-        f"`--initial-point` (a direct solve). Tolerance 1e-9. Flagged: not converged, or CoT more "
-        f"than {COT_RTOL:g} relative from ours; (acc.): FATROP stopped at its acceptable level with "
-        "the CoT agreeing. Each cell: iterations / ms per solve / ms per iteration.",
+        f"`python3 bench/peers/run.py{''.join(' ' + a for a in sys.argv[1:])}`, "
+        f"{time.strftime('%Y-%m-%d %H:%M', time.gmtime(started))}–{time.strftime('%H:%M UTC', time.gmtime(end))} "
+        f"({state}): {cpu}, {cores} cores; load average (1 / 5 / 15 min) {fmt_load(load_start)} "
+        f"at the start, {fmt_load(load_end)} at the end; {rustc}; CasADi {ca.__version__} "
+        f"(IPOPT with MUMPS; FATROP {'with' if args.fatrop_jit else 'without'} JIT), one thread. "
+        f"Time per solve: the median of {reps} (N = 30) / {max(1, reps // 3)} (N = 300) solves, one "
+        f"where the first took over {LONG_SOLVE:g} s (ours: `solve_seconds` of a fresh process; "
+        f"CasADi: `t_wall_total`). Iteration limit {MAX_ITER} (FATROP {args.fatrop_max_iter}); "
+        + (f"a CasADi solve is stopped after {args.wall_limit:g} s. " if args.wall_limit else "")
+        + "Every solver starts from our initial point (`aaslip solve --guess-out`), ours by "
+        "`--initial-point` (a direct solve); tolerance 1e-9. Each cell: iterations / ms per solve "
+        "/ ms per iteration / the peer's CoT relative to ours (signed). **FLAGGED**: not converged, "
+        f"or CoT more than {COT_RTOL:g} relative from ours; (acc.): FATROP stopped at its "
+        "acceptable level with the CoT agreeing.",
         "",
     ]
     for (knots, model), rows in results.items():
-        lines.append(f"## {model.upper()}, N = {knots}")
+        lines.append(f"**{model.upper()}, N = {knots}** (iterations / ms per solve / ms per "
+                     "iteration / CoT relative to ours)")
         lines.append("")
-        head = "| h | v | α | c | CoT (ours) | " + " | ".join(LABELS[s] for s in solvers) + " |"
-        lines.append(head)
-        lines.append("|" + "---|" * (5 + len(solvers)))
+        lines.append("| h, v, α, c | CoT (ours) | " + " | ".join(LABELS[s] for s in solvers) + " |")
+        lines.append("|" + "---|" * (2 + len(solvers)))
         for gait, out in rows:
             lines.append(
-                f"| {gait[0]} | {gait[1]} | {gait[2]} | {gait[3]} | {out['ours']['cot']:.6f} | "
-                + " | ".join(cell(out[s]) for s in solvers) + " |"
+                f"| {', '.join(str(x) for x in gait)} | {out['ours']['cot']:.9g} | "
+                + " | ".join(cell(out[s], s != "ours") for s in solvers) + " |"
             )
-        med = lambda s, key: statistics.median(out[s][key] for _, out in rows)
-        lines.append(
-            "| **median** | | | | | "
-            + " | ".join(f"**{med(s, 'iterations'):g} / {med(s, 'ms'):.2f} / {med(s, 'ms_per_iter'):.3f}**" for s in solvers)
-            + " |"
-        )
-        ratio = lambda s: med(s, "ms") / med("ours", "ms")
-        lines.append(
-            "| **ms ratio to ours** | | | | | "
-            + " | ".join(f"{ratio(s):.1f}×" for s in solvers) + " |"
-        )
+        med = {s: medians(rows, s) for s in solvers}
+
+        def med_cell(s):
+            it, ms, mpi, n = med[s]
+            text = f"{it:g} / " + (f"{ms:.2f}" if math.isfinite(ms) else "–") + f" / {mpi:.3f}"
+            return f"**{text}**" + (f" ({n} of {len(rows)} finished)" if n < len(rows) else "")
+
+        lines.append("| **median** | | " + " | ".join(med_cell(s) for s in solvers) + " |")
+
+        def ratio(s, i):
+            x = med[s][i] / med["ours"][i]
+            return f"{x:.1f}×" if math.isfinite(x) else "–"
+
+        lines.append("| **ratio to ours, per solve** | | " + " | ".join(ratio(s, 1) for s in solvers) + " |")
+        lines.append("| **ratio to ours, per iteration** | | " + " | ".join(ratio(s, 2) for s in solvers) + " |")
+
+        def worst(s):
+            rels = [abs(out[s]["rel"]) for _, out in rows if out[s]["ok"]]
+            return f"{max(rels):.1e}" if rels else "–"
+
+        lines.append("| **largest \\|CoT − ours\\| / ours (converged)** | | – | "
+                     + " | ".join(worst(s) for s in solvers if s != "ours") + " |")
         lines.append("")
     return "\n".join(lines) + "\n"
 
@@ -561,14 +658,21 @@ def main():
     ap.add_argument("--solvers", nargs="*", default=["ours", "ipopt", "ipopt-ours", "fatrop"],
                     choices=list(LABELS), help="ipopt-lam0 (not run by default): IPOPT with our "
                     "settings and the equality multipliers started at 0")
-    ap.add_argument("--fatrop-max-iter", type=int, default=MAX_ITER,
-                    help=f"FATROP's iteration limit (default {MAX_ITER}, as the others')")
+    ap.add_argument("--fatrop-max-iter", type=int, default=FATROP_MAX_ITER,
+                    help=f"FATROP's iteration limit (default {FATROP_MAX_ITER}; where it fails it "
+                    "creeps, see the README)")
+    ap.add_argument("--wall-limit", type=float, default=WALL_LIMIT,
+                    help=f"seconds after which a CasADi solve (its repetitions together) is stopped "
+                    f"and flagged (default {WALL_LIMIT:g}; 0: none)")
+    ap.add_argument("--fatrop-jit", action="store_true",
+                    help="compile FATROP's functions with CasADi's JIT (needs gcc)")
     ap.add_argument("--out", default=str(ROOT / "target" / "peers" / "peers.md"), help="the Markdown table")
     args = ap.parse_args()
     ensure_venv()
     import casadi as ca
 
     started = time.time()
+    load_start = load_average()
     build_binary()
     gaits = [QUICK] if args.quick else RANGE_GAITS
     knots_list = args.knots or ([30] if args.quick else [30, 300])
@@ -582,7 +686,7 @@ def main():
                 rows = []
                 for gait in gaits:
                     r = reps if knots <= 100 else max(1, reps // 3)
-                    out = solve_one(ca, model, gait, knots, r, tmp, solvers, args.fatrop_max_iter)
+                    out = solve_one(ca, model, gait, knots, r, tmp, solvers, args)
                     rows.append((gait, out))
                     summary = ", ".join(
                         f"{s} {out[s]['iterations']} it {out[s]['ms']:.1f} ms{' FLAGGED' if out[s]['flag'] else ''}"
@@ -592,10 +696,13 @@ def main():
                     flagged += sum(out[s]["flag"] for s in solvers)
                 results[(knots, model)] = rows
                 # The table so far, so that a long run interrupted keeps what it measured.
-                write_atomic(args.out, report(results, solvers, reps, started, args))
-    text = report(results, solvers, reps, started, args)
+                write_atomic(args.out, report(results, solvers, reps, started, load_start, args))
+    finished = time.time()
+    text = report(results, solvers, reps, started, load_start, args, finished)
     write_atomic(args.out, text)
     sys.stdout.write(text)
+    print(f"peers: the run took {(finished - started) / 60:.1f} min; the table is in {args.out}",
+          file=sys.stderr)
     if flagged:
         print(f"peers: {flagged} solve(s) flagged (not converged, or CoT off by more than {COT_RTOL:g})",
               file=sys.stderr)
