@@ -591,7 +591,7 @@ def report(results, solvers, reps, started, load_start, args, finished=None):
         "`--initial-point` (a direct solve); tolerance 1e-9. Each cell: iterations / ms per solve "
         "/ ms per iteration / the peer's CoT relative to ours (signed). **FLAGGED**: not converged, "
         f"or CoT more than {COT_RTOL:g} relative from ours; (acc.): FATROP stopped at its "
-        "acceptable level with the CoT agreeing.",
+        "acceptable level (flagged only when its CoT is off).",
         "",
     ]
     for (knots, model), rows in results.items():
