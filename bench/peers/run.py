@@ -609,7 +609,8 @@ def report(results, solvers, reps, started, load_start, args, finished=None):
 
         def med_cell(s):
             it, ms, mpi, n = med[s]
-            text = f"{it:g} / " + (f"{ms:.2f}" if math.isfinite(ms) else "–") + f" / {mpi:.3f}"
+            num = lambda x, f: format(x, f) if math.isfinite(x) else "–"
+            text = f"{num(it, 'g')} / {num(ms, '.2f')} / {num(mpi, '.3f')}"
             return f"**{text}**" + (f" ({n} of {len(rows)} finished)" if n < len(rows) else "")
 
         lines.append("| **median** | | " + " | ".join(med_cell(s) for s in solvers) + " |")
