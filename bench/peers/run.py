@@ -74,7 +74,8 @@ def in_venv():
 
 
 def ensure_venv():
-    """Re-runs this script inside its virtual environment, creating it first if need be."""
+    """Re-runs the running script (this one, or precision.py) inside the virtual environment,
+    creating it first if need be."""
     if in_venv():
         return
     py = VENV / "bin" / "python"
@@ -86,7 +87,7 @@ def ensure_venv():
         subprocess.run([str(py), "-m", "pip", "install", "--quiet", CASADI], check=True)
         stamp.write_text(CASADI + "\n")
     env = dict(os.environ, **THREAD_ENV)
-    os.execve(str(py), [str(py), str(Path(__file__).resolve())] + sys.argv[1:], env)
+    os.execve(str(py), [str(py), str(Path(sys.argv[0]).resolve())] + sys.argv[1:], env)
 
 
 def build_binary():
