@@ -673,9 +673,10 @@ def main():
     ensure_venv()
     import casadi as ca
 
+    build_binary()
+    # The run's clock and load start after the build (which may wait for cargo's lock).
     started = time.time()
     load_start = load_average()
-    build_binary()
     gaits = [QUICK] if args.quick else RANGE_GAITS
     knots_list = args.knots or ([30] if args.quick else [30, 300])
     reps = args.reps or (1 if args.quick else 5)
