@@ -198,9 +198,11 @@ impl Stance {
         let need = p.mass * (g * t - 2.0 * vy_td);
         let plain = -vy_td * t / PI;
         let (lo, hi) = (-0.9 * plain, (y_td - plain - SHORTEST_LEG * l0).max(-0.9 * plain));
+        // The samples' sines depend on the stance time only: once for the whole root search.
+        let trig = stance.impulse_trig();
         stance.dip = root_in(lo, hi, |dip| {
             stance.dip = dip;
-            stance.impulse(p) - need
+            stance.impulse(p, &trig) - need
         });
         stance
     }
@@ -211,31 +213,50 @@ impl Stance {
 
     /// `(x, y, ẋ, ẏ, ÿ)` at time `s`.
     fn state_kin(&self, s: f64) -> (f64, f64, f64, f64, f64) {
+        self.state_kin_with(s, trig_at(self.omega(), s))
+    }
+
+    /// [`Stance::state_kin`] given `trig_at(ω, s)`.
+    #[inline]
+    fn state_kin_with(&self, s: f64, [sn, cs, sn2, cs2]: [f64; 4]) -> (f64, f64, f64, f64, f64) {
         let w = self.omega();
-        let (sn, cs) = ((w * s).sin(), (w * s).cos());
         let y = self.y_td + self.vy_td / w * sn - self.dip * sn * sn;
-        let vy = self.vy_td * cs - self.dip * w * (2.0 * w * s).sin();
-        let ay = -self.vy_td * w * sn - 2.0 * self.dip * w * w * (2.0 * w * s).cos();
+        let vy = self.vy_td * cs - self.dip * w * sn2;
+        let ay = -self.vy_td * w * sn - 2.0 * self.dip * w * w * cs2;
         let q = self.decel / (2.0 * w);
-        let x = self.x_td + self.v * s + q * ((2.0 * w * s).sin() / (2.0 * w) - s);
-        let vx = self.v + q * ((2.0 * w * s).cos() - 1.0);
+        let x = self.x_td + self.v * s + q * (sn2 / (2.0 * w) - s);
+        let vx = self.v + q * (cs2 - 1.0);
         (x, y, vx, vy, ay)
+    }
+
+    /// Time of sample `i` of the impulse quadrature.
+    fn impulse_sample(&self, i: usize) -> f64 {
+        (i as f64 + 0.5) / SAMPLES as f64 * self.t
+    }
+
+    /// `trig_at` at every sample of the impulse quadrature.
+    fn impulse_trig(&self) -> [[f64; 4]; SAMPLES] {
+        let w = self.omega();
+        std::array::from_fn(|i| trig_at(w, self.impulse_sample(i)))
     }
 
     /// The guessed state and leg acceleration at time `s`.
     pub fn at(&self, s: f64) -> (State<f64>, f64) {
-        let (x, y, vx, vy, _) = self.state_kin(s);
-        (
-            State {
-                x,
-                y,
-                vx,
-                vy,
-                r0: self.r_td + self.b * s * s,
-                r0_dot: 2.0 * self.b * s,
-            },
-            2.0 * self.b,
-        )
+        (self.state_with(s, trig_at(self.omega(), s)), 2.0 * self.b)
+    }
+
+    /// The guessed state at time `s` given `trig_at(ω, s)`.
+    #[inline]
+    fn state_with(&self, s: f64, trig: [f64; 4]) -> State<f64> {
+        let (x, y, vx, vy, _) = self.state_kin_with(s, trig);
+        State {
+            x,
+            y,
+            vx,
+            vy,
+            r0: self.r_td + self.b * s * s,
+            r0_dot: 2.0 * self.b * s,
+        }
     }
 
     /// The guessed leg force at time `s`.
@@ -244,11 +265,12 @@ impl Stance {
         physics::leg_force(p, &st, &physics::leg(&st))
     }
 
-    fn impulse(&self, p: &ModelParams) -> f64 {
+    /// `∫ F y/r dt` by the midpoint rule, given `self.impulse_trig()`.
+    fn impulse(&self, p: &ModelParams, trig: &[[f64; 4]; SAMPLES]) -> f64 {
         let mut total = 0.0;
-        for i in 0..SAMPLES {
-            let s = (i as f64 + 0.5) / SAMPLES as f64 * self.t;
-            let (st, _) = self.at(s);
+        for (i, &tr) in trig.iter().enumerate() {
+            let s = self.impulse_sample(i);
+            let st = self.state_with(s, tr);
             let l = physics::leg(&st);
             total += physics::leg_force(p, &st, &l) * st.y * l.inv_r;
         }
@@ -275,6 +297,17 @@ impl Stance {
             && self.shortest_leg() >= SHORTEST_LEG * p.leg_length
             && 2.0 * self.b.abs() <= 0.9 * limits::U_MAX * p.gravity
     }
+}
+
+/// `sin(ωs), cos(ωs), sin(2ωs), cos(2ωs)`.
+#[inline]
+fn trig_at(w: f64, s: f64) -> [f64; 4] {
+    [
+        (w * s).sin(),
+        (w * s).cos(),
+        (2.0 * w * s).sin(),
+        (2.0 * w * s).cos(),
+    ]
 }
 
 /// A root of the increasing function `f` in `[lo, hi]` by the Illinois variant of regula falsi
