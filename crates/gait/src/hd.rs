@@ -41,18 +41,24 @@ pub struct Hd {
     pub h: [f64; NT],
     /// The number depends on variables `0..n` only.
     n: usize,
+    /// Whether the Hessian may be nonzero (`false`: a constant or affine number, whose Hessian
+    /// is exactly zero, so that products skip its terms).
+    curved: bool,
 }
 
 /// Run `$kernel::<K>(args)` with `K` the smallest width class holding `$n` variables: the
 /// kernels' loops then have constant trip counts and unroll into straight-line code.
 macro_rules! by_width {
     ($n:expr, $kernel:ident($($arg:expr),*)) => {
+        by_width!($n, $kernel[]($($arg),*))
+    };
+    ($n:expr, $kernel:ident[$($extra:expr),*]($($arg:expr),*)) => {
         match $n {
-            0..=2 => $kernel::<2>($($arg),*),
-            3..=4 => $kernel::<4>($($arg),*),
-            5..=6 => $kernel::<6>($($arg),*),
-            7 => $kernel::<7>($($arg),*),
-            _ => $kernel::<NG>($($arg),*),
+            0..=2 => $kernel::<2, $($extra),*>($($arg),*),
+            3..=4 => $kernel::<4, $($extra),*>($($arg),*),
+            5..=6 => $kernel::<6, $($extra),*>($($arg),*),
+            7 => $kernel::<7, $($extra),*>($($arg),*),
+            _ => $kernel::<NG, $($extra),*>($($arg),*),
         }
     };
 }
@@ -67,16 +73,24 @@ const fn rows(k: usize) -> usize {
     }
 }
 
-/// `out = s · o` on the first `K` variables (`out` holds zeros beyond them).
+/// `out = s · o` on the first `K` variables (`out` holds zeros beyond them); `SC` / `OC`:
+/// whether `s` / `o` is curved. The Hessian terms of an uncurved factor are exact zeros that
+/// lead the sum, so leaving them out changes no rounding.
 #[inline(always)]
-fn mul_k<const K: usize>(s: &Hd, o: &Hd, out: &mut Hd) {
+fn mul_k<const K: usize, const SC: bool, const OC: bool>(s: &Hd, o: &Hd, out: &mut Hd) {
     for a in 0..K {
         out.g[a] = s.g[a] * o.re + o.g[a] * s.re;
     }
     for a in 0..rows(K) {
         for b in 0..=a {
             let k = packed(a, b);
-            out.h[k] = s.h[k] * o.re + o.h[k] * s.re + s.g[a] * o.g[b] + o.g[a] * s.g[b];
+            let cross = s.g[a] * o.g[b];
+            out.h[k] = match (SC, OC) {
+                (true, true) => s.h[k] * o.re + o.h[k] * s.re + cross + o.g[a] * s.g[b],
+                (true, false) => s.h[k] * o.re + cross + o.g[a] * s.g[b],
+                (false, true) => o.h[k] * s.re + cross + o.g[a] * s.g[b],
+                (false, false) => cross + o.g[a] * s.g[b],
+            };
         }
     }
 }
@@ -127,6 +141,7 @@ impl Hd {
             g: [0.0; NG],
             h: [0.0; NT],
             n: 0,
+            curved: false,
         }
     }
 
@@ -144,6 +159,7 @@ impl Hd {
     fn chain(mut self, f0: f64, f1: f64, f2: f64) -> Self {
         self.re = f0;
         by_width!(self.n, chain_k(&mut self, f1, f2));
+        self.curved |= self.n > 0;
         self
     }
 
@@ -161,6 +177,7 @@ impl Hd {
         self.re += s * o.re;
         by_width!(o.n, add_scaled_k(&mut self, o, s));
         self.n = self.n.max(o.n);
+        self.curved |= o.curved;
         self
     }
 }
@@ -203,7 +220,13 @@ impl Mul for Hd {
         }
         let mut out = Self::constant(self.re * o.re);
         out.n = self.n.max(o.n);
-        by_width!(out.n, mul_k(&self, &o, &mut out));
+        out.curved = true;
+        match (self.curved, o.curved) {
+            (true, true) => by_width!(out.n, mul_k[true, true](&self, &o, &mut out)),
+            (true, false) => by_width!(out.n, mul_k[true, false](&self, &o, &mut out)),
+            (false, true) => by_width!(out.n, mul_k[false, true](&self, &o, &mut out)),
+            (false, false) => by_width!(out.n, mul_k[false, false](&self, &o, &mut out)),
+        }
         out
     }
 }
