@@ -29,7 +29,11 @@ pub struct GaitProblem {
     pub(crate) ctx: Ctx,
     pub(crate) rows: Rows,
     pub(crate) st: Structure,
+    /// The start point (`initial_point`); the standard guess of the gait unless set otherwise.
     pub(crate) start: Vec<f64>,
+    /// `start` is not yet the standard guess of the current gait (a solve that sets its own
+    /// start, or a warm one, need not build it): [`GaitProblem::ensure_start`] builds it.
+    start_stale: bool,
     /// The Jacobian's constant part (the linear entries; zero elsewhere), the starting values
     /// of every Jacobian evaluation.
     jac_base: Vec<f64>,
@@ -80,6 +84,19 @@ impl GaitProblem {
         params: &ModelParams,
         targets: &GaitTargets,
     ) -> Self {
+        let mut me = Self::new_without_start(model, transcription, params, targets);
+        me.ensure_start();
+        me
+    }
+
+    /// [`GaitProblem::new_unchecked`] without building the start (for a solver that sets the
+    /// gait before every solve).
+    pub(crate) fn new_without_start(
+        model: Model,
+        transcription: &Transcription,
+        params: &ModelParams,
+        targets: &GaitTargets,
+    ) -> Self {
         let lay = Layout::new(model, transcription);
         let ctx = Ctx {
             params: *params,
@@ -98,6 +115,7 @@ impl GaitProblem {
             rows,
             st,
             start: vec![0.0; n],
+            start_stale: true,
             jac_base: Vec::new(),
             val_x: vec![0.0; n],
             val_ok: false,
@@ -110,21 +128,42 @@ impl GaitProblem {
             hess_weights: vec![[0.0; out::COUNT]; pts],
             tcross_weights: vec![[0.0; out::COUNT]; pts],
         };
-        me.start = start::cold(&me.lay, &me.ctx);
         me.set_jac_base();
         me
     }
 
     /// Switch to another gait of the same shape (same structure, new values).
     pub(crate) fn set_gait(&mut self, params: &ModelParams, targets: &GaitTargets) {
+        self.set_gait_without_start(params, targets);
+        self.ensure_start();
+    }
+
+    /// [`GaitProblem::set_gait`] without building the standard guess (built when the start is
+    /// next read through [`GaitProblem::ensure_start`] or `initial_point`, or replaced by
+    /// [`GaitProblem::set_start`]).
+    pub(crate) fn set_gait_without_start(&mut self, params: &ModelParams, targets: &GaitTargets) {
         self.ctx.params = *params;
         self.ctx.targets = *targets;
         build_rows(&self.lay, &self.ctx, &mut self.rows);
         self.st.copy_coefs(&self.rows);
         self.set_jac_base();
-        self.start = start::cold(&self.lay, &self.ctx);
+        self.start_stale = true;
         self.val_ok = false;
         self.jac_ok = false;
+    }
+
+    /// Makes `start` the standard guess of the current gait if it is stale.
+    pub(crate) fn ensure_start(&mut self) {
+        if self.start_stale {
+            self.start = start::cold(&self.lay, &self.ctx);
+            self.start_stale = false;
+        }
+    }
+
+    /// Sets the start point (of the program's length).
+    pub(crate) fn set_start(&mut self, x: &[f64]) {
+        self.start.copy_from_slice(x);
+        self.start_stale = false;
     }
 
     /// The Jacobian's linear entries, from the rows.
@@ -260,7 +299,11 @@ impl Problem for GaitProblem {
     }
 
     fn initial_point(&self, x: &mut [f64]) {
-        x.copy_from_slice(&self.start);
+        if self.start_stale {
+            x.copy_from_slice(&start::cold(&self.lay, &self.ctx));
+        } else {
+            x.copy_from_slice(&self.start);
+        }
     }
 
     fn jacobian_structure(&self) -> Vec<(usize, usize)> {

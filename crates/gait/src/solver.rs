@@ -119,7 +119,8 @@ impl Stage {
         coarse: bool,
     ) -> Result<Self, GaitError> {
         Ok(Self {
-            problem: GaitProblem::new_unchecked(
+            // `attempt_at_mu` sets the gait and the start before every solve.
+            problem: GaitProblem::new_without_start(
                 model,
                 transcription,
                 &ModelParams::default(),
@@ -156,7 +157,8 @@ impl Stage {
         options: &nlp::Options,
         limits: &Limits,
     ) -> Result<SolvedGait, GaitError> {
-        self.problem.set_gait(params, targets);
+        // The start is built below for the origin that needs one (a warm start needs none).
+        self.problem.set_gait_without_start(params, targets);
         let (from, guess) = match from {
             Origin::Warm(g) => (Some(g), None),
             Origin::Cold(guess) => (None, Some(guess)),
@@ -170,13 +172,13 @@ impl Stage {
                         ),
                     });
                 }
-                self.problem.start.copy_from_slice(x);
+                self.problem.set_start(x);
                 (None, None)
             }
         };
-        if let Some(guess) = guess.filter(|&g| g != Guess::Standard) {
-            // (`set_gait` has set the standard guess's start.)
-            self.problem.start = start::cold_from(&self.problem.lay, &self.problem.ctx, guess);
+        if let Some(guess) = guess {
+            let x = start::cold_from(&self.problem.lay, &self.problem.ctx, guess);
+            self.problem.set_start(&x);
         }
         let mut warm = from.map(|f| self.problem.warm_start_from(f)).transpose()?;
         if let (Some(w), Some(mu)) = (warm.as_mut(), mu) {
@@ -481,6 +483,7 @@ impl GaitSolver {
 
     /// The program, set to the last gait solved or guessed.
     pub fn problem(&mut self) -> &mut GaitProblem {
+        self.own.problem.ensure_start();
         &mut self.own.problem
     }
 
