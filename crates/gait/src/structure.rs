@@ -3,6 +3,7 @@
 //! the per-point derivative blocks into them.
 
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 
 use num_dual::Dual2SVec64;
 
@@ -53,16 +54,38 @@ pub(crate) struct Structure {
     pub hess_obj: Vec<(usize, usize, usize)>,
 }
 
+/// A multiplicative hash of the `(row, column)` keys: the structure is built at every solver's
+/// start, and SipHash (which no adversary needs here) cost as much as the rest of the build.
+#[derive(Default)]
+struct PairHasher(u64);
+
+impl Hasher for PairHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
+        }
+    }
+    fn write_u64(&mut self, i: u64) {
+        self.0 = (self.0.rotate_left(5) ^ i).wrapping_mul(0x51_7cc1_b727_220a_95);
+    }
+    fn write_usize(&mut self, i: usize) {
+        self.write_u64(i as u64);
+    }
+}
+
 struct Slots {
-    map: HashMap<(usize, usize), usize>,
+    map: HashMap<(usize, usize), usize, BuildHasherDefault<PairHasher>>,
     positions: Vec<(usize, usize)>,
 }
 
 impl Slots {
-    fn new() -> Self {
+    fn with_capacity(n: usize) -> Self {
         Self {
-            map: HashMap::new(),
-            positions: Vec::new(),
+            map: HashMap::with_capacity_and_hasher(n, BuildHasherDefault::default()),
+            positions: Vec::with_capacity(n),
         }
     }
     fn slot(&mut self, row: usize, col: usize) -> usize {
@@ -126,7 +149,7 @@ impl Structure {
         }
 
         // Jacobian.
-        let mut js = Slots::new();
+        let mut js = Slots::with_capacity(rows.lin.len() + rows.terms.len() * 4);
         let mut jac_lin = Vec::with_capacity(rows.lin.len());
         for (i, e) in rows.lin.iter().enumerate() {
             jac_lin.push((js.slot(e.row, e.var), i));
@@ -157,7 +180,7 @@ impl Structure {
         }
 
         // Hessian (lower triangle).
-        let mut hs = Slots::new();
+        let mut hs = Slots::with_capacity(lay.points * (NT + NJ));
         let lower = |a: usize, b: usize, hs: &mut Slots| hs.slot(a.max(b), a.min(b));
         let mut hess_block = vec![Vec::new(); lay.points];
         let mut hess_tcross = vec![Vec::new(); lay.points];
