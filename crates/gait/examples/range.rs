@@ -2,12 +2,23 @@
 //! (development aid):
 //! `KNOTS=300 [COARSE=60|0] valgrind --tool=callgrind --collect-atstart=no
 //! --toggle-collect='*measured_solve*' target/release/examples/range [aaslip]`
-//! (`COARSE=0`: a direct solve; unset: the default mesh continuation).
+//! (`COARSE=0`: a direct solve; unset: the default mesh continuation). `WARM=1` measures warm
+//! starts instead: each gait from its optimum 0.005 lower in apex height (as the `warm` bench).
 use gait::{GaitError, GaitSolver, GaitTargets, Model, ModelParams, Transcription};
 
 #[path = "../benches/common/mod.rs"]
 mod common;
 use common::{gait, RANGE_GAITS};
+
+#[inline(never)]
+fn measured_warm_solve(
+    s: &mut GaitSolver,
+    p: &ModelParams,
+    t: &GaitTargets,
+    from: &gait::SolvedGait,
+) -> Result<usize, GaitError> {
+    s.solve_warm(p, t, from).map(|g| g.iterations)
+}
 
 #[inline(never)]
 fn measured_solve(s: &mut GaitSolver, p: &ModelParams, t: &GaitTargets) -> Result<usize, GaitError> {
@@ -33,6 +44,18 @@ fn main() -> Result<(), GaitError> {
     s.solve(&ModelParams::default(), &GaitTargets::default())?;
     for (h, v, alpha, damping) in RANGE_GAITS {
         let (p, t) = gait(h, v, alpha, damping);
+        if env("WARM").is_some_and(|w| w > 0) {
+            let below = GaitTargets {
+                apex_height: h - 0.005,
+                ..t
+            };
+            let from = s.solve(&p, &below)?;
+            println!(
+                "h {h} v {v} α {alpha} c {damping}: {} warm iterations",
+                measured_warm_solve(&mut s, &p, &t, &from)?
+            );
+            continue;
+        }
         println!(
             "h {h} v {v} α {alpha} c {damping}: {} iterations",
             measured_solve(&mut s, &p, &t)?
