@@ -4,6 +4,7 @@
 //! --toggle-collect='*measured_solve*' target/release/examples/range [aaslip]`
 //! (`COARSE=0`: a direct solve; unset: the default mesh continuation). `WARM=1` measures warm
 //! starts instead: each gait from its optimum 0.005 lower in apex height (as the `warm` bench).
+//! `ONLY=i` solves only the `i`-th gait (0–8), for per-gait counts.
 use gait::{GaitError, GaitSolver, GaitTargets, Model, ModelParams, Transcription};
 
 #[path = "../benches/common/mod.rs"]
@@ -42,7 +43,10 @@ fn main() -> Result<(), GaitError> {
     }
     // Outside the measured calls: the structures and symbolic analyses.
     s.solve(&ModelParams::default(), &GaitTargets::default())?;
-    for (h, v, alpha, damping) in RANGE_GAITS {
+    for (i, (h, v, alpha, damping)) in RANGE_GAITS.into_iter().enumerate() {
+        if env("ONLY").is_some_and(|only| only != i) {
+            continue;
+        }
         let (p, t) = gait(h, v, alpha, damping);
         if env("WARM").is_some_and(|w| w > 0) {
             let below = GaitTargets {
