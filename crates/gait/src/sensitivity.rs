@@ -285,7 +285,8 @@ pub fn sensitivities(gait: &SolvedGait) -> Result<Option<Sensitivities>, GaitErr
             *slot(&mut p, &mut t, k) += sign * h;
             // Values past a parameter's range (`c < 0`, `α < 0`) are fine here: at fixed `x` the
             // program is the same formula on either side.
-            prob.set_gait(&p, &t);
+            // (The values at `raw.x` need no start point: none is built.)
+            prob.set_gait_without_start(&p, &t);
             parts(&mut prob, &raw.x)
         };
         let (plus, minus) = match (eval(1.0), eval(-1.0)) {
