@@ -89,6 +89,10 @@ pub struct PlotArgs {
     /// Directory for the figures.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// Draw the 1-D or 2-D slice of each sweep with this parameter fixed at one of its grid
+    /// values (repeatable: `--at alpha=0.5 --at damping=0.4`).
+    #[arg(long, value_name = "NAME=VALUE")]
+    pub at: Vec<study::grid::At>,
 }
 
 /// `aaslip sweeps`.
@@ -316,8 +320,9 @@ pub fn sweeps(a: SweepsArgs) -> Result<u8, CliError> {
 pub fn plot(a: PlotArgs) -> Result<u8, CliError> {
     let store = open_existing(&a.db)?;
     let inputs = atomic::store_files(&a.db);
-    let done = study::figures::all_figures(&store, &a.out, &inputs).map_err(|e| match e {
+    let done = study::figures::all_figures_at(&store, &a.out, &inputs, &a.at).map_err(|e| match e {
         FigureError::Store(e) => store_error(&a.db, e),
+        FigureError::Slice(e) => usage(format!("invalid value for '--at': {e}")),
         other => CliError::io(other.to_string()),
     })?;
     for s in &done.skipped {
@@ -387,6 +392,10 @@ pub struct RefineArgs {
     /// Print the refined lines as JSON instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Refine only the lines of the slice with this parameter fixed at one of its grid values
+    /// (repeatable); a sweep of more than two axes needs all but one other axis fixed.
+    #[arg(long, value_name = "NAME=VALUE")]
+    pub at: Vec<study::grid::At>,
 }
 
 /// The exit code and message of a failed refinement.
@@ -399,6 +408,7 @@ fn refine_error(db: &Path, e: study::refine::RefineError) -> CliError {
         )),
         RefineError::Gait { source, .. } => gait_error(source),
         e @ RefineError::Unfinished { .. } => usage(format!("invalid value for '--sweep': {}: {e}", db.display())),
+        RefineError::Slice(e) => usage(format!("invalid value for '--at': {e}")),
         other => CliError::io(format!("{}: {other}", db.display())),
     }
 }
@@ -432,7 +442,7 @@ pub fn refine(a: RefineArgs) -> Result<u8, CliError> {
     let progress = study::progress::auto();
     let mut lines = Vec::new();
     for id in ids {
-        let found = study::refine::refine(&mut store, id, default_jobs(a.jobs), progress.as_ref())
+        let found = study::refine::refine_at(&mut store, id, &a.at, default_jobs(a.jobs), progress.as_ref())
             .map_err(|e| refine_error(&a.db, e))?;
         lines.extend(found);
     }

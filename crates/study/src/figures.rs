@@ -2,7 +2,7 @@
 //! trajectories, a 1-D sweep the utility curve, a 2-D sweep the utility map.
 
 use crate::analysis::{FamilyStep, LineFacts, LinePoint, SameFamilyJump};
-use crate::grid::ParamName;
+use crate::grid::{At, GridError, ParamName};
 use crate::plot::{
     save_checked, ContourMap, Edge, FamilyCot, GaitCycle, PlotError, RidgeFigure, RidgePanel, RidgeRow,
     StanceTrajectories, UtilityCurve, UTILITY_LEVELS,
@@ -28,6 +28,9 @@ pub enum FigureError {
     /// Drawing failed.
     #[error(transparent)]
     Plot(#[from] PlotError),
+    /// A slice (`--at`) that is not of the sweep's grid.
+    #[error(transparent)]
+    Slice(#[from] GridError),
     /// The output directory could not be created.
     #[error("creating {path}: {source}")]
     Io {
@@ -546,8 +549,10 @@ pub fn sweep_figures_checked(
     match sweep.def.grid.axes.len() {
         n if n > 2 => {
             return Err(PlotError::NoData(format!(
-                "sweep {} varies {n} parameters: the figures draw 1-D and 2-D sweeps",
-                sweep.id
+                "sweep {} varies {n} parameters: the figures draw 1-D and 2-D sweeps (draw a slice with --at, e.g. --at {}={})",
+                sweep.id,
+                sweep.def.grid.axes[n - 1].name.flag(),
+                sweep.def.grid.axes[n - 1].values.first().copied().unwrap_or_default()
             ))
             .into())
         }
@@ -576,6 +581,38 @@ pub fn sweep_figures_checked(
         )?),
     }
     Ok(written)
+}
+
+/// The slice of a sweep at `at` (each a grid value of a varied axis, else
+/// [`FigureError::Slice`] naming the axis and its values) as a sweep of its own, in a store in
+/// memory: the kept axes as its grid, the fixed ones among its fixed parameters, and its
+/// finished points renumbered in the slice's order, so it is drawn exactly as a sweep of the
+/// kept axes with those values fixed. Refined lines are not carried over.
+pub fn slice_sweep(store: &Store, sweep: &SweepInfo, at: &[At]) -> Result<(Store, SweepInfo), FigureError> {
+    let slice = sweep.def.grid.slice(at)?;
+    let mut def = sweep.def.clone();
+    def.fixed.extend(slice.fixed.iter().copied());
+    def.grid = slice.grid;
+    let mut out = Store::in_memory()?;
+    let id = out.sweep_id(&def)?;
+    // Trajectories are read only for a 0-D slice (its gait figures).
+    let with_solutions = def.grid.axes.is_empty();
+    for (j, &i) in slice.indices.iter().enumerate() {
+        if let Some(mut p) = store.point(sweep.id, i)? {
+            p.index = j;
+            p.values.retain(|(n, _)| def.grid.varies(*n));
+            if !with_solutions {
+                p.aslip.solution = None;
+                p.aaslip.solution = None;
+            }
+            out.put_point(id, &p)?;
+        }
+    }
+    if let Some(rounds) = sweep.rounds {
+        out.set_rounds(id, rounds, sweep.round_cap_hit)?;
+    }
+    let info = out.sweep(id)?;
+    Ok((out, info))
 }
 
 /// Most characters of a sweep's label that go into its figures' file names.
@@ -610,15 +647,54 @@ pub struct AllFigures {
 /// converged yet, or its files cannot be written) is reported and the others are still drawn;
 /// only a store that cannot be read or a folder that cannot be made stops it.
 pub fn all_figures(store: &Store, dir: &Path, inputs: &[PathBuf]) -> Result<AllFigures, FigureError> {
+    all_figures_at(store, dir, inputs, &[])
+}
+
+/// [`all_figures`] of the slices at `at` (`--at alpha=0.5`, see [`slice_sweep`]) of the sweeps
+/// that vary every parameter `at` names; the others are skipped with a note. A value that is
+/// not a grid value of its axis is an error ([`FigureError::Slice`]), as is an `at` that no
+/// sweep can take. Slices' files are named `<stem>-at-<name><value>…`.
+pub fn all_figures_at(
+    store: &Store,
+    dir: &Path,
+    inputs: &[PathBuf],
+    at: &[At],
+) -> Result<AllFigures, FigureError> {
     let mut out = AllFigures::default();
     let sweeps = store.sweeps()?;
     out.sweeps = sweeps.len();
     if sweeps.is_empty() {
         return Ok(out);
     }
+    let varies_all = |s: &SweepInfo| at.iter().all(|a| s.def.grid.varies(a.name));
+    if !at.is_empty() && !sweeps.iter().any(varies_all) {
+        // No sweep can take the slice: the first sweep's grid says why.
+        sweeps[0].def.grid.slice(at)?;
+    }
     make_dir(dir)?;
     for sweep in sweeps {
-        let stem = figure_stem(&sweep);
+        if !varies_all(&sweep) {
+            out.skipped.push(format!(
+                "sweep {}: it does not vary every parameter of --at",
+                sweep.id
+            ));
+            continue;
+        }
+        let mut stem = figure_stem(&sweep);
+        let sliced;
+        let (store, sweep) = if at.is_empty() {
+            (store, sweep)
+        } else {
+            let (s, info) = slice_sweep(store, &sweep, at)?;
+            for a in at {
+                stem.push_str(&format!(
+                    "-at-{}",
+                    crate::atomic::file_name_part(&format!("{}{}", a.name.flag(), a.value), 32)
+                ));
+            }
+            sliced = s;
+            (&sliced, info)
+        };
         match sweep_figures_checked(store, &sweep, dir, &stem, inputs) {
             Ok(files) => out.written.extend(files),
             Err(FigureError::Plot(PlotError::NoData(why))) => out.skipped.push(why),
@@ -690,6 +766,136 @@ mod tests {
         }
         let (ridge, edges) = overlays(&lines);
         assert!(ridge.is_empty() && edges.is_empty());
+    }
+
+    use crate::grid::{Axis, Grid};
+    use crate::store::{ModelOutcome, SweepDef};
+
+    fn sweep_def(axes: &[&str], fixed: &[(ParamName, f64)]) -> SweepDef {
+        let grid = Grid::new(axes.iter().map(|a| a.parse::<Axis>().unwrap()).collect()).unwrap();
+        SweepDef {
+            tool: "aaslip test".into(),
+            label: "slice".into(),
+            fixed: ParamName::ALL
+                .iter()
+                .filter(|p| !grid.varies(**p))
+                .map(|p| (*p, fixed.iter().find(|f| f.0 == *p).map_or(1.0, |f| f.1)))
+                .collect(),
+            grid,
+            settings: serde_json::json!({}),
+            strategy: "rounds".into(),
+        }
+    }
+
+    /// A point's made-up result from its values: both models optimal (but one failed
+    /// point), the utility a function of every value.
+    fn point(index: usize, values: Vec<(ParamName, f64)>, def: &SweepDef) -> PointRecord {
+        let weight = |n: ParamName| ParamName::ALL.iter().position(|x| *x == n).unwrap_or(0) as f64 + 1.7;
+        // Summed in one order of the parameters, whichever are varied.
+        let mut all: Vec<(ParamName, f64)> = values
+            .iter()
+            .copied()
+            .chain(def.fixed.iter().map(|(n, x)| (*n, *x)))
+            .collect();
+        all.sort_by(|a, b| weight(a.0).total_cmp(&weight(b.0)));
+        let v: f64 = all.iter().map(|(n, x)| x * weight(*n)).sum();
+        let outcome = |cot: f64| ModelOutcome {
+            status: nlp::Status::Optimal,
+            cot: Some(cot),
+            iterations: 10,
+            seconds: 0.1,
+            start: Some("cold:standard".into()),
+            round: Some(0),
+            family: Some(Family::Aerial),
+            optima: vec![],
+            solution: None,
+        };
+        let (a, b) = (outcome(0.05 + v / 50.0), outcome(0.049 + v / 70.0));
+        let failed = (v * 1000.0).round() as i64 % 7 == 0;
+        PointRecord {
+            index,
+            values,
+            utility_percent: if failed {
+                None
+            } else {
+                gait::utility_percent(a.cot, b.cot)
+            },
+            aslip: a,
+            aaslip: b,
+        }
+    }
+
+    fn fill(store: &mut Store, def: &SweepDef) -> SweepInfo {
+        let id = store.sweep_id(def).unwrap();
+        for i in 0..def.grid.len() {
+            let p = def.grid.point(i).unwrap();
+            store.put_point(id, &point(i, p.values, def)).unwrap();
+        }
+        store.sweep(id).unwrap()
+    }
+
+    /// `--at alpha=0.5` of an apex height × α × damping sweep draws what a sweep over apex
+    /// height and damping at α = 0.5 draws, and a 1-D slice what a 1-D sweep draws.
+    #[test]
+    fn a_slice_draws_the_same_figures_as_a_sweep_of_its_axes() {
+        let mut store = Store::in_memory().unwrap();
+        let three = fill(
+            &mut store,
+            &sweep_def(
+                &["apex-height=0.9:1.0:0.05", "alpha=0:1:0.5", "damping=0.2:0.6:0.2"],
+                &[],
+            ),
+        );
+        let two = fill(
+            &mut store,
+            &sweep_def(
+                &["apex-height=0.9:1.0:0.05", "damping=0.2:0.6:0.2"],
+                &[(ParamName::Alpha, 0.5)],
+            ),
+        );
+        let one = fill(
+            &mut store,
+            &sweep_def(
+                &["apex-height=0.9:1.0:0.05"],
+                &[(ParamName::Alpha, 1.0), (ParamName::Damping, 0.4)],
+            ),
+        );
+        let at = |s: &str| -> Vec<At> { s.split(' ').map(|a| a.parse().unwrap()).collect() };
+        let (sliced, info) = slice_sweep(&store, &three, &at("alpha=0.5")).unwrap();
+        let map = map_figure(&sliced, &info, &[]).unwrap();
+        assert_eq!(map, map_figure(&store, &two, &[]).unwrap());
+        assert!(map.z.iter().any(Option::is_none) && map.z.iter().any(Option::is_some));
+        let (sliced, info) = slice_sweep(&store, &three, &at("damping=0.4 alpha=1")).unwrap();
+        let curve = curve_figure(&sliced, &info, None, vec![]).unwrap();
+        assert_eq!(curve, curve_figure(&store, &one, None, vec![]).unwrap());
+        // A value off the grid, an axis not varied, an axis twice: errors naming the axis.
+        for (bad, says) in [
+            ("alpha=0.25", "its values: 0, 0.5, 1"),
+            ("mass=1", "does not vary mass"),
+            ("alpha=0 alpha=0", "given twice"),
+        ] {
+            let e = slice_sweep(&store, &three, &at(bad)).unwrap_err().to_string();
+            assert!(
+                e.contains(says) && e.contains(bad.split('=').next().unwrap()),
+                "{bad}: {e}"
+            );
+        }
+        // The files: the slice's own names; a sweep that does not vary α is skipped.
+        let dir = tempfile::tempdir().unwrap();
+        let done = all_figures_at(&store, dir.path(), &[], &at("alpha=0.5")).unwrap();
+        assert_eq!(done.written.len(), 2, "{:?}", done.written);
+        assert!(
+            done.written[0]
+                .to_string_lossy()
+                .contains("sweep1-slice-at-alpha0-5-map"),
+            "{:?}",
+            done.written
+        );
+        assert_eq!(done.skipped.len(), 2);
+        assert!(matches!(
+            all_figures_at(&store, dir.path(), &[], &at("alpha=0.3")),
+            Err(FigureError::Slice(_))
+        ));
     }
 
     #[test]

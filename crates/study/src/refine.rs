@@ -785,6 +785,9 @@ pub enum RefineError {
     /// A worker panicked while it held the store.
     #[error(transparent)]
     Poisoned(#[from] Poisoned),
+    /// A slice (`--at`) that is not of the sweep's grid.
+    #[error(transparent)]
+    Slice(#[from] crate::grid::GridError),
     /// The sweep is not finished: refining it would read points it has not stored yet.
     #[error("sweep {sweep} is not finished ({finished} of {total} points stored): run the same sweep again to finish it, then refine")]
     Unfinished {
@@ -1253,6 +1256,21 @@ pub fn refine(
     jobs: usize,
     progress: &dyn Progress,
 ) -> Result<Vec<RefinedLine>, RefineError> {
+    refine_at(store, sweep, &[], jobs, progress)
+}
+
+/// [`refine`] of the lines in the slice of the sweep at `at` (`--at alpha=0.5`; each a grid
+/// value of a varied axis other than apex height), which must be 1-D or 2-D: the only way to
+/// refine a sweep of more than two axes. A line's number is its index over the sweep's axes
+/// other than apex height (row-major), so a line has the same number, and reuses the same
+/// stored points, in every slice that holds it.
+pub fn refine_at(
+    store: &mut Store,
+    sweep: i64,
+    at: &[crate::grid::At],
+    jobs: usize,
+    progress: &dyn Progress,
+) -> Result<Vec<RefinedLine>, RefineError> {
     let info = store.sweep(sweep)?;
     let def = &info.def;
     let total = def.grid.len();
@@ -1263,8 +1281,16 @@ pub fn refine(
             total,
         });
     }
-    let setup = Setup::of(sweep, def)?;
-    let axes = &def.grid.axes;
+    let mut setup = Setup::of(sweep, def)?;
+    if !def.grid.varies(ParamName::ApexHeight) {
+        return Err(RefineError::NoApexHeight(sweep));
+    }
+    // The lines are those of the slice; its fixed values are the lines' settings.
+    let slice = def.grid.slice(at)?;
+    for &(name, v) in &slice.fixed {
+        set_param(&mut setup.params, &mut setup.targets, name, v);
+    }
+    let axes = &slice.grid.axes;
     let k = axes
         .iter()
         .position(|a| a.name == ParamName::ApexHeight)
@@ -1273,29 +1299,35 @@ pub fn refine(
         return Err(RefineError::Settings {
             sweep,
             message: format!(
-                "it varies {} parameters; lines are refined in 1-D and 2-D sweeps",
-                axes.len()
+                "it varies {} parameters; lines are refined in 1-D and 2-D sweeps or slices: fix all but one of {} with --at",
+                def.grid.axes.len(),
+                def.grid.axes.iter().filter(|a| a.name != ParamName::ApexHeight).map(|a| a.name.flag()).collect::<Vec<_>>().join(", ")
             ),
         });
     }
     let other = (axes.len() == 2).then(|| &axes[1 - k]);
+    // A 1-D slice of a 2-D sweep is one of its lines, named by the fixed axis as there.
+    let full_other = (def.grid.axes.len() == 2)
+        .then(|| def.grid.axes.iter().find(|a| a.name != ParamName::ApexHeight))
+        .flatten()
+        .and_then(|a| slice.fixed.iter().find(|f| f.0 == a.name).copied());
     let seeds = kept_seeds(store, sweep, &info)?;
     let n_lines = other.map_or(1, |o| o.len());
     let tasks: Vec<LineTask> = (0..n_lines)
         .map(|j| {
-            let grid = (0..axes[k].len())
+            let grid: Vec<(f64, usize)> = (0..axes[k].len())
                 .map(|i| {
                     let mut coords = vec![0; axes.len()];
                     coords[k] = i;
                     if other.is_some() {
                         coords[1 - k] = j;
                     }
-                    (axes[k].values[i], def.grid.index_of(&coords))
+                    (axes[k].values[i], slice.indices[slice.grid.index_of(&coords)])
                 })
                 .collect();
             LineTask {
-                line: j,
-                fixed: other.map(|o| (o.name, o.values[j])),
+                line: line_number(&def.grid, grid.first().map_or(0, |g| g.1)),
+                fixed: other.map(|o| (o.name, o.values[j])).or(full_other),
                 grid,
             }
         })
@@ -1338,6 +1370,16 @@ pub fn refine(
         ));
     }
     Ok(lines)
+}
+
+/// The number of the line through grid point `index`: its index over the grid's axes other
+/// than apex height, row-major (the other axis's index in a 2-D sweep, 0 in a 1-D one).
+fn line_number(grid: &crate::grid::Grid, index: usize) -> usize {
+    grid.coords(index)
+        .into_iter()
+        .zip(&grid.axes)
+        .filter(|(_, a)| a.name != ParamName::ApexHeight)
+        .fold(0, |n, (c, a)| n * a.len() + c)
 }
 
 /// Apex height to four decimals.
