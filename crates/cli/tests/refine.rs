@@ -119,3 +119,79 @@ fn a_reading_command_on_an_old_store_says_to_migrate_and_migrate_does() {
     assert_eq!(out.status.code(), Some(3));
     assert!(!missing.exists());
 }
+
+/// `refine --at` of a sweep with more axes gives the lines that refining a sweep of the slice's
+/// axes gives; a value off the grid is exit 2 naming the axis and its values.
+#[test]
+fn refine_at_a_slice_locates_what_the_sweep_of_its_axes_does() {
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = |db: &str, extra: &[&str]| {
+        let mut args = vec![
+            "sweep",
+            "--vary",
+            "apex-height=0.94:0.96:0.01",
+            "--knots",
+            "12",
+            "--db",
+            db,
+            "--jobs",
+            "1",
+        ];
+        args.extend_from_slice(extra);
+        let out = run(&args);
+        assert!(out.status.success(), "{}", stderr(&out));
+    };
+    let refine = |db: &str, at: &[&str]| -> serde_json::Value {
+        let mut args = vec!["refine", "--db", db, "--jobs", "1", "--json"];
+        for a in at {
+            args.extend_from_slice(&["--at", a]);
+        }
+        let out = run(&args);
+        assert!(out.status.success(), "{}", stderr(&out));
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    // Apex height × α × damping, α and damping at one value each (so that no neighbour along
+    // them changes a point), against apex height × damping at that α.
+    let three = dir.path().join("three.sqlite");
+    let three = three.to_str().unwrap();
+    sweep(three, &["--vary", "alpha=0", "--vary", "damping=0.4"]);
+    let two = dir.path().join("two.sqlite");
+    let two = two.to_str().unwrap();
+    sweep(two, &["--alpha", "0", "--vary", "damping=0.4"]);
+    // Without --at a three-axis sweep is refused, and says what to do.
+    let out = run(&["refine", "--db", three, "--jobs", "1"]);
+    assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
+    assert!(stderr(&out).contains("--at"), "{}", stderr(&out));
+    let sliced = refine(three, &["alpha=0"]);
+    let whole = refine(two, &[]);
+    let located = |v: &serde_json::Value| -> Vec<serde_json::Value> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|l| {
+                let mut l = l.clone();
+                l.as_object_mut().unwrap().remove("sweep_id");
+                l
+            })
+            .collect()
+    };
+    assert_eq!(located(&sliced), located(&whole));
+    assert!(sliced[0]["peak"]["h"].as_f64().is_some(), "{sliced}");
+    // The 1-D slice is the same line (its stored points reused): the same located values.
+    let line = refine(three, &["alpha=0", "damping=0.4"]);
+    assert_eq!(line[0]["peak"], whole[0]["peak"]);
+    assert_eq!(line[0]["crossings"], whole[0]["crossings"]);
+    for (at, says) in [
+        ("alpha=0.5", "its values: 0"),
+        ("mass=1", "does not vary mass"),
+        ("alpha", "alpha"),
+    ] {
+        let out = run(&["refine", "--db", three, "--at", at]);
+        assert_eq!(out.status.code(), Some(2), "{at}: {}", stderr(&out));
+        assert!(
+            stderr(&out).contains(says) && stderr(&out).contains("--at"),
+            "{at}: {}",
+            stderr(&out)
+        );
+    }
+}
