@@ -4,17 +4,18 @@
 //! The merge checks before it changes anything: every shard file of the round present, each
 //! of the same sweep definition (and the results' own, if any), each holding exactly its own
 //! points (grid index `K` modulo `N`) of the round, so that every grid point is present exactly
-//! once. Missing or incomplete shards are listed and nothing is merged. Then, in one SQLite
-//! transaction on `D/results.sqlite` (a crash mid-merge leaves the previous state), the round's
-//! states are copied byte for byte, the previous round's are dropped, and, if the round ends
+//! once. Missing or incomplete shards are listed and nothing is merged. Then the new results
+//! are written to a temporary file beside `D/results.sqlite` and renamed over it (a crash
+//! mid-merge leaves the previous state): the sweep, the round's states copied byte for byte
+//! in grid-index order (the previous round's are not carried over), and, if the round ends
 //! the sweep (no point improved by more than [`crate::sweep::IMPROVEMENT`] in a round ≥ 1, or
-//! the round cap), the best of each model is written to `points`, exactly as a local run
-//! finishes: the results then equal a local run's.
+//! the round cap), instead the best of each model in `points`, exactly as a local run
+//! finishes: the results then equal a local run's. Writing a fresh file once, in index order,
+//! is what makes a merge of a million rows take seconds rather than half an hour.
 
-use crate::progress::Silent;
 use crate::shard::{round_dir, ShardId, RESULTS_FILE};
-use crate::store::{Store, StoreError, SweepDef};
-use crate::sweep::{finish, max_rounds_of, SweepError};
+use crate::store::{ModelOutcome, PointRecord, SeedRecord, Store, StoreError, SweepDef};
+use crate::sweep::{max_rounds_of, SweepError};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -51,7 +52,7 @@ pub enum MergeError {
         /// What the system said.
         source: std::io::Error,
     },
-    /// Stopped inside the merge's transaction, as asked by [`MergeOptions::stop_after_shards`].
+    /// Stopped while writing the new results, as asked by [`MergeOptions::stop_after_shards`].
     #[error("merge stopped after copying the requested number of shards")]
     Interrupted,
 }
@@ -61,10 +62,13 @@ pub enum MergeError {
 pub struct MergeOptions {
     /// The shard count the round must have (otherwise taken from the files).
     pub shards: Option<usize>,
-    /// Fail inside the transaction after copying this many shards (nothing is merged).
+    /// Fail after copying this many shards' worth of rows (nothing is merged).
     pub stop_after_shards: Option<usize>,
     /// Only check and report (what `aaslip slurm status` shows): nothing is written.
     pub dry_run: bool,
+    /// Keep the last round's states when the sweep ends (as `sweep --keep-seeds` does), for
+    /// `refine` to start from.
+    pub keep_seeds: bool,
 }
 
 /// What comes after a merge.
@@ -208,6 +212,14 @@ pub fn merge(dir: &Path, round: u32, options: &MergeOptions) -> Result<MergeRepo
         )));
     }
     let n = options.shards.or(counts.first().copied());
+    // Results left in WAL mode (by a writer killed before it switched back, or opened by a
+    // writing command): checkpoint them and leave no journal files, so that nodes can read
+    // them over a network file system and the rename below leaves no stale log behind.
+    if !options.dry_run && side_file(&results, "-wal").exists() && results.exists() {
+        Store::open(&results)
+            .and_then(|s| s.use_rollback_journal())
+            .map_err(|e| results_err(e.into()))?;
+    }
     // The results' sweep, if any: every shard must be of it.
     let existing = if results.exists() {
         let store = Store::open_read_only(&results).map_err(|e| results_err(e.into()))?;
@@ -367,56 +379,176 @@ pub fn merge(dir: &Path, round: u32, options: &MergeOptions) -> Result<MergeRepo
     if n.is_none() || !missing.is_empty() || !incomplete.is_empty() || options.dry_run {
         return Ok(report(false, false, None, Next::Shards, missing, incomplete));
     }
+    // Whether the round ends the sweep: from the shards' own counts, before anything is written.
+    let mut improved = 0;
+    for (_, path, shard, sid) in &opened {
+        improved += shard
+            .seed_rounds(*sid)
+            .map_err(|e| damaged(path, e))?
+            .iter()
+            .find(|c| c.round == round)
+            .map_or(0, |c| c.improved);
+    }
+    let next = after(round, improved, cap);
+    // The new results are written to a file of their own and renamed over the old ones: a
+    // crash leaves the previous state, and the file is written once, in index order, with
+    // no journal to replay and no dropped rows to vacuum.
+    let temp = crate::atomic::temp_path(&results, "");
+    let built = build(
+        &temp,
+        existing.as_ref().map(|(store, s)| (store, s.id)),
+        &def,
+        &opened,
+        round,
+        next,
+        options,
+    );
+    let synced = built.and_then(|()| {
+        std::fs::File::open(&temp)
+            .and_then(|f| f.sync_all())
+            .map_err(|source| MergeError::Io {
+                path: temp.clone(),
+                source,
+            })
+    });
     drop(existing);
-    let mut store = Store::open(&results).map_err(|e| results_err(e.into()))?;
-    let (next, improved) = store.in_transaction(|st| -> Result<(Next, usize), MergeError> {
-        let rid = st.sweep_id(&def).map_err(|e| results_err(e.into()))?;
-        for (copied, (_, path, shard, sid)) in opened.iter().enumerate() {
-            if options.stop_after_shards == Some(copied) {
+    if let Err(e) = synced {
+        remove_with_side_files(&temp);
+        return Err(e);
+    }
+    crate::atomic::rename_into_place(&temp, &results).map_err(|source| MergeError::Io {
+        path: results.clone(),
+        source,
+    })?;
+    Ok(report(true, false, Some(improved), next, Vec::new(), Vec::new()))
+}
+
+/// Rows read from the shards and written at a time (a batch holds at most this many states).
+const BATCH: usize = 512;
+
+/// Writes the results after round `round` into the new file `temp`: the sweep (copied from
+/// the previous results, if any), the round's states unless the sweep ends (then its points,
+/// as a local run's finish writes them, and its states only with `keep_seeds`).
+fn build(
+    temp: &Path,
+    previous: Option<(&Store, i64)>,
+    def: &SweepDef,
+    shards: &[(ShardId, PathBuf, Store, i64)],
+    round: u32,
+    next: Next,
+    options: &MergeOptions,
+) -> Result<(), MergeError> {
+    let results_err = |e: StoreError| MergeError::Results {
+        path: temp.to_path_buf(),
+        source: e.into(),
+    };
+    let mut st = Store::open(temp).map_err(results_err)?;
+    st.begin_bulk_load(64).map_err(results_err)?;
+    let total = def.grid.len();
+    let done = matches!(next, Next::Done { .. });
+    let seeds = !done || options.keep_seeds;
+    // Where a test asks the merge to stop: after this many shards' worth of rows.
+    let stop = options
+        .stop_after_shards
+        .filter(|&s| s < shards.len())
+        .map(|s| s * total / shards.len().max(1));
+    st.in_transaction(|st| -> Result<(), MergeError> {
+        let rid = match previous {
+            Some((from, id)) => {
+                st.copy_sweep(from, id).map_err(results_err)?;
+                id
+            }
+            None => st.sweep_id(def).map_err(results_err)?,
+        };
+        let mut batch = Vec::with_capacity(BATCH);
+        for lo in (0..total).step_by(BATCH) {
+            if stop.is_some_and(|s| lo >= s) {
                 return Err(MergeError::Interrupted);
             }
-            let mut dup = None;
-            shard
-                .for_each_raw_seed(*sid, round, |raw| {
-                    if !st.put_raw_seed(rid, round, &raw)? {
-                        dup = Some(raw.index);
-                    }
-                    Ok(())
-                })
-                .map_err(|e| damaged(path, e))?;
-            if let Some(i) = dup {
+            let hi = (lo + BATCH).min(total);
+            batch.clear();
+            for (_, path, shard, sid) in shards {
+                shard
+                    .for_each_raw_seed_in(*sid, round, lo..hi, |raw| {
+                        batch.push((raw, path));
+                        Ok(())
+                    })
+                    .map_err(|e| damaged(path, e))?;
+            }
+            batch.sort_by_key(|(raw, _)| raw.index);
+            // Every point of the range exactly once (the checks before saw each shard hold
+            // only its own points; this sees them all together).
+            if let Some(w) = batch.windows(2).find(|w| w[0].0.index == w[1].0.index) {
                 return Err(damaged(
-                    path,
-                    format!("point {i} of round {round} is in two shards"),
+                    w[1].1,
+                    format!("point {} of round {round} is in two shards", w[1].0.index),
                 ));
             }
+            if batch.len() != hi - lo {
+                return Err(MergeError::Mismatch(format!(
+                    "round {round}: {} of the {} points {lo}..{hi} in the shards",
+                    batch.len(),
+                    hi - lo
+                )));
+            }
+            for (raw, path) in &batch {
+                if seeds {
+                    st.put_raw_seed(rid, round, raw).map_err(results_err)?;
+                }
+                if done {
+                    let record = point_record(&def.grid, raw.decode(round).map_err(|e| damaged(path, e))?)
+                        .map_err(|e| damaged(path, e))?;
+                    st.put_point(rid, &record).map_err(results_err)?;
+                }
+            }
         }
-        let count = st
-            .seed_rounds(rid)
-            .map_err(|e| results_err(e.into()))?
-            .into_iter()
-            .find(|c| c.round == round);
-        let Some(c) = count.filter(|c| c.points == total) else {
-            return Err(MergeError::Mismatch(format!(
-                "round {round}: {} of {total} points after the merge",
-                count.map_or(0, |c| c.points)
-            )));
-        };
-        st.drop_seeds_before(rid, round)
-            .map_err(|e| results_err(e.into()))?;
-        let next = after(round, c.improved, cap);
+        if stop.is_some() {
+            return Err(MergeError::Interrupted);
+        }
         if let Next::Done { rounds, cap_hit } = next {
-            st.set_rounds(rid, rounds, cap_hit)
-                .map_err(|e| results_err(e.into()))?;
-            finish(st, &def.grid, rid, round, &Silent).map_err(results_err)?;
-            st.clear_seeds(rid).map_err(|e| results_err(e.into()))?;
+            st.set_rounds(rid, rounds, cap_hit).map_err(results_err)?;
         }
-        Ok((next, c.improved))
+        Ok(())
     })?;
-    store.reclaim().map_err(|e| results_err(e.into()))?;
-    // Shards on other machines read the results next: leave no WAL behind.
-    store.use_rollback_journal().map_err(|e| results_err(e.into()))?;
-    Ok(report(true, false, Some(improved), next, Vec::new(), Vec::new()))
+    st.use_rollback_journal().map_err(results_err)?;
+    Ok(())
+}
+
+/// A point's result from its state after the last round, exactly as a local run's finish
+/// ([`crate::sweep`]) stores it: the best of each model without its optimizer point, and the
+/// utility of the two.
+fn point_record(grid: &crate::grid::Grid, s: SeedRecord) -> Result<PointRecord, StoreError> {
+    let point = grid
+        .point(s.index)
+        .ok_or_else(|| StoreError::BadRecord(format!("point {} is not of the grid", s.index)))?;
+    let strip = |mut m: ModelOutcome| {
+        if let Some(g) = m.solution.as_mut() {
+            g.raw = gait::RawPoint::default();
+        }
+        m
+    };
+    let (aslip, aaslip) = (strip(s.aslip), strip(s.aaslip));
+    Ok(PointRecord {
+        index: s.index,
+        values: point.values,
+        utility_percent: gait::utility_percent(aslip.converged_cot(), aaslip.converged_cot()),
+        aslip,
+        aaslip,
+    })
+}
+
+/// `path` with `suffix` appended to its name (SQLite's side files: `-wal`, `-shm`, `-journal`).
+fn side_file(path: &Path, suffix: &str) -> PathBuf {
+    let mut p = path.as_os_str().to_owned();
+    p.push(suffix);
+    PathBuf::from(p)
+}
+
+/// Removes a store file and its journal side files (a merge's unfinished results).
+fn remove_with_side_files(path: &Path) {
+    for suffix in ["", "-journal", "-wal", "-shm"] {
+        let _ = std::fs::remove_file(side_file(path, suffix));
+    }
 }
 
 /// A store error of the results' transaction itself (its begin or commit).

@@ -271,6 +271,27 @@ pub struct RawSeed {
     pub gait_aaslip: Option<Vec<u8>>,
 }
 
+impl RawSeed {
+    /// The state this row holds, as [`Store::seed`] reads it (solutions with their optimizer
+    /// points, where stored).
+    pub fn decode(&self, round: u32) -> Result<SeedRecord, StoreError> {
+        let (mut aslip, mut aaslip): (ModelOutcome, ModelOutcome) = {
+            let s: SeedStateOwned = serde_json::from_str(&self.state)?;
+            (s.aslip, s.aaslip)
+        };
+        aslip.solution = self.gait_aslip.as_deref().map(decode_gait).transpose()?;
+        aaslip.solution = self.gait_aaslip.as_deref().map(decode_gait).transpose()?;
+        Ok(SeedRecord {
+            index: self.index,
+            round,
+            aslip,
+            aaslip,
+            improved: self.improved,
+            changed: [self.changed & 1 != 0, self.changed & 2 != 0],
+        })
+    }
+}
+
 /// A round's progress in `seeds`: how many points it holds, and how many improved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct RoundCount {
@@ -877,23 +898,18 @@ impl Store {
                 },
             )
             .optional()?;
-        let Some((state, improved, changed, ga, gb)) = row else {
+        let Some((state, improved, changed, gait_aslip, gait_aaslip)) = row else {
             return Ok(None);
         };
-        let (mut aslip, mut aaslip): (ModelOutcome, ModelOutcome) = {
-            let s: SeedStateOwned = serde_json::from_str(&state)?;
-            (s.aslip, s.aaslip)
-        };
-        aslip.solution = ga.as_deref().map(decode_gait).transpose()?;
-        aaslip.solution = gb.as_deref().map(decode_gait).transpose()?;
-        Ok(Some(SeedRecord {
+        let raw = RawSeed {
             index,
-            round,
-            aslip,
-            aaslip,
+            state,
             improved,
-            changed: [changed & 1 != 0, changed & 2 != 0],
-        }))
+            changed,
+            gait_aslip,
+            gait_aaslip,
+        };
+        raw.decode(round).map(Some)
     }
 
     /// Drops a sweep's seeds of rounds before `round` (they are no longer read), returning how
@@ -922,13 +938,26 @@ impl Store {
         &self,
         sweep: i64,
         round: u32,
+        f: impl FnMut(RawSeed) -> Result<(), StoreError>,
+    ) -> Result<(), StoreError> {
+        self.for_each_raw_seed_in(sweep, round, 0..usize::MAX, f)
+    }
+
+    /// [`Store::for_each_raw_seed`] for the grid indices in `range` only (a merge reads its
+    /// shards a range at a time, to write the results in index order).
+    pub fn for_each_raw_seed_in(
+        &self,
+        sweep: i64,
+        round: u32,
+        range: std::ops::Range<usize>,
         mut f: impl FnMut(RawSeed) -> Result<(), StoreError>,
     ) -> Result<(), StoreError> {
-        let mut stmt = self.conn.prepare(
+        let mut stmt = self.conn.prepare_cached(
             "SELECT grid_index, state, improved, changed, gait_aslip, gait_aaslip FROM seeds
-             WHERE sweep_id = ?1 AND round = ?2 ORDER BY grid_index",
+             WHERE sweep_id = ?1 AND round = ?2 AND grid_index >= ?3 AND grid_index < ?4 ORDER BY grid_index",
         )?;
-        let mut rows = stmt.query(params![sweep, round])?;
+        let bound = |i: usize| i64::try_from(i).unwrap_or(i64::MAX);
+        let mut rows = stmt.query(params![sweep, round, bound(range.start), bound(range.end)])?;
         while let Some(r) = rows.next()? {
             let index: i64 = r.get(0)?;
             f(RawSeed {
@@ -1000,6 +1029,33 @@ impl Store {
         Ok(())
     }
 
+    /// Prepares a new file that is written once and then renamed into place (a merge's
+    /// results): no write-ahead log, no sync (the caller syncs the closed file), and a cache
+    /// of `cache_mb` MB. A crash leaves a broken file, which is never renamed into place.
+    pub fn begin_bulk_load(&self, cache_mb: u32) -> Result<(), StoreError> {
+        self.conn
+            .pragma_update_and_check(None, "journal_mode", "MEMORY", |_| Ok(()))?;
+        self.conn.pragma_update(None, "synchronous", "OFF")?;
+        self.conn
+            .pragma_update(None, "cache_size", -(i64::from(cache_mb) * 1024))?;
+        Ok(())
+    }
+
+    /// Copies sweep `id` of `from` (its id, definition, label, creation time and rounds) into
+    /// this store, which must not hold it yet.
+    pub fn copy_sweep(&self, from: &Store, id: i64) -> Result<(), StoreError> {
+        let row: (String, String, String, Option<i64>, bool) = from.conn.query_row(
+            "SELECT definition, label, created, rounds, round_cap_hit FROM sweeps WHERE id = ?1",
+            [id],
+            |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?, r.get(4)?)),
+        )?;
+        self.conn.execute(
+            "INSERT INTO sweeps (id, definition, label, created, rounds, round_cap_hit) VALUES (?1, ?2, ?3, ?4, ?5, ?6)",
+            params![id, row.0, row.1, row.2, row.3, row.4],
+        )?;
+        Ok(())
+    }
+
     /// Rows in `seeds` for a sweep.
     pub fn seed_count(&self, sweep: i64) -> Result<usize, StoreError> {
         Ok(self
@@ -1043,12 +1099,18 @@ impl Store {
             .collect();
         // A savepoint: its own transaction, or part of an enclosing one (a merge's).
         let tx = self.conn.savepoint()?;
-        if tx.execute(&sql, named.as_slice())? > 0 {
-            tx.execute(
+        // Cached: a merge stores a million points with these two statements.
+        if tx.prepare_cached(&sql)?.execute(named.as_slice())? > 0 {
+            tx.prepare_cached(
                 "INSERT INTO trajectories (sweep_id, grid_index, aslip, aaslip) VALUES (?1, ?2, ?3, ?4)
                  ON CONFLICT (sweep_id, grid_index) DO NOTHING",
-                params![sweep, p.index as i64, trajectory(&p.aslip), trajectory(&p.aaslip)],
-            )?;
+            )?
+            .execute(params![
+                sweep,
+                p.index as i64,
+                trajectory(&p.aslip),
+                trajectory(&p.aaslip)
+            ])?;
         }
         tx.commit()?;
         Ok(())
