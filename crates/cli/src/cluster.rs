@@ -81,6 +81,9 @@ pub struct MergeArgs {
     /// The number of shards the round must have (default: as the shard files say).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=study::shard::MAX_SHARDS as u64))]
     pub shards: Option<u64>,
+    /// When this round ends the sweep, keep its seeds in the results (as `sweep --keep-seeds`).
+    #[arg(long)]
+    pub keep_seeds: bool,
 }
 
 fn merge_error(e: MergeError) -> CliError {
@@ -152,6 +155,7 @@ fn describe(dir: &Path, r: &MergeReport) -> String {
 pub fn merge(a: MergeArgs) -> Result<u8, CliError> {
     let options = MergeOptions {
         shards: a.shards.map(|n| n as usize),
+        keep_seeds: a.keep_seeds,
         ..MergeOptions::default()
     };
     let r = study::merge::merge(&a.dir, a.round, &options).map_err(merge_error)?;
@@ -210,6 +214,9 @@ pub struct SubmitArgs {
     /// Write the scripts but submit nothing.
     #[arg(long)]
     pub no_submit: bool,
+    /// Keep the last round's seeds in the results (as `sweep --keep-seeds`), for `refine`.
+    #[arg(long)]
+    pub keep_seeds: bool,
 }
 
 /// `aaslip slurm status`.
@@ -244,6 +251,9 @@ struct Config {
     attempts: std::collections::BTreeMap<u32, u32>,
     /// Every job submitted: (round, what, job id, array).
     jobs: Vec<(u32, String, String, String)>,
+    /// The last merge keeps the last round's seeds.
+    #[serde(default)]
+    keep_seeds: bool,
 }
 
 fn slurm_dir(dir: &Path) -> PathBuf {
@@ -288,9 +298,43 @@ fn quote(text: &str) -> String {
     format!("'{}'", text.replace('\'', "'\\''"))
 }
 
+/// Refuses `--partition/--time/--account/--sbatch-arg` values that would break the `#SBATCH`
+/// lines they are written into: a newline or other control character would end the line
+/// (and could start a shell command), and values other than options are not options.
+fn check_sbatch_values(a: &SubmitArgs) -> Result<(), CliError> {
+    let named = [
+        ("--partition", &a.partition),
+        ("--time", &a.time),
+        ("--account", &a.account),
+    ];
+    for (flag, v) in named {
+        if let Some(v) = v {
+            // Slurm's names and times: letters, digits and a few separators.
+            if v.is_empty()
+                || !v
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || "-_.:,+@".contains(c))
+            {
+                return Err(CliError::bad_input(format!(
+                    "invalid value {v:?} for '{flag}': only ASCII letters, digits and - _ . : , + @ are allowed"
+                )));
+            }
+        }
+    }
+    for v in &a.sbatch_args {
+        if !v.starts_with('-') || v.chars().any(|c| c.is_control()) || v.trim() != v {
+            return Err(CliError::bad_input(format!(
+                "invalid value {v:?} for '--sbatch-arg': an sbatch option (starting with -) on one line, \
+                 without control characters or surrounding spaces"
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// The sweep flags of `submit`'s command line: every argument after `submit` but the Slurm ones.
 fn sweep_flags(raw: &[OsString]) -> Result<Vec<String>, CliError> {
-    const OWN: [&str; 8] = [
+    const OWN: [&str; 9] = [
         "--shards",
         "--dir",
         "--partition",
@@ -299,7 +343,9 @@ fn sweep_flags(raw: &[OsString]) -> Result<Vec<String>, CliError> {
         "--cpus-per-task",
         "--sbatch-arg",
         "--no-submit",
+        "--keep-seeds",
     ];
+    const SWITCHES: [&str; 2] = ["--no-submit", "--keep-seeds"];
     let start = raw
         .iter()
         .position(|a| a == "submit")
@@ -312,7 +358,7 @@ fn sweep_flags(raw: &[OsString]) -> Result<Vec<String>, CliError> {
             .ok_or_else(|| CliError::bad_input("slurm submit: arguments must be UTF-8"))?;
         let name = a.split_once('=').map_or(a, |(n, _)| n);
         if OWN.contains(&name) {
-            if name != "--no-submit" && !a.contains('=') {
+            if !SWITCHES.contains(&name) && !a.contains('=') {
                 it.next();
             }
             continue;
@@ -418,25 +464,95 @@ fn sbatch(args: &[String]) -> Result<String, CliError> {
     Ok(id)
 }
 
-/// Submits the shards `array` of `round` and the merge after them; records both jobs.
-fn submit_round(dir: &Path, c: &mut Config, round: u32, array: &str) -> Result<String, CliError> {
+/// The job id of a submission recorded before `sbatch` returned it.
+const PENDING: &str = "pending";
+
+/// Holds `DIR/slurm/lock` (an advisory lock, released when dropped): every change of
+/// `config.json` reads, changes and writes it under the lock, so two writers in one
+/// directory (a merge job and a user's `slurm next`) never lose each other's updates.
+fn lock(dir: &Path) -> Result<std::fs::File, CliError> {
+    let path = slurm_dir(dir).join("lock");
+    let file = std::fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .map_err(|e| CliError::io(format!("cannot open {}: {e}", path.display())))?;
+    file.lock()
+        .map_err(|e| CliError::io(format!("cannot lock {}: {e}", path.display())))?;
+    Ok(file)
+}
+
+/// Reads the configuration, changes it with `f` and writes it back, under the lock.
+fn update_config<T>(dir: &Path, f: impl FnOnce(&mut Config) -> T) -> Result<T, CliError> {
+    let _lock = lock(dir)?;
+    let mut c = read_config(dir)?;
+    let out = f(&mut c);
+    write_config(dir, &c)?;
+    Ok(out)
+}
+
+/// Submits the shards `array` of `round` and the merge after them and records both jobs,
+/// unless `skip` finds a reason in the recorded state (then it returns that reason). The
+/// submission is recorded, under the lock, before `sbatch` runs (and removed if it fails), so
+/// a second `slurm next` of the same round (a requeued merge job) sees it and submits nothing.
+fn submit_round(
+    dir: &Path,
+    round: u32,
+    array: &str,
+    skip: impl FnOnce(&Config) -> Option<String>,
+) -> Result<String, CliError> {
+    let reserved = update_config(dir, |c| {
+        if let Some(why) = skip(c) {
+            return Some(why);
+        }
+        *c.attempts.entry(round).or_insert(0) += 1;
+        c.jobs
+            .push((round, "shards".into(), PENDING.into(), array.to_string()));
+        None
+    })?;
+    if let Some(why) = reserved {
+        return Ok(why);
+    }
+    let is_ours =
+        |j: &(u32, String, String, String)| j.0 == round && j.1 == "shards" && j.2 == PENDING && j.3 == array;
     let s = slurm_dir(dir);
-    let shard_job = sbatch(&[
+    let submitted = sbatch(&[
         format!("--array={array}"),
         s.join("shard.sh").display().to_string(),
         round.to_string(),
-    ])?;
-    let merge_job = sbatch(&[
-        format!("--dependency=afterany:{shard_job}"),
-        s.join("merge.sh").display().to_string(),
-        round.to_string(),
-    ])?;
-    *c.attempts.entry(round).or_insert(0) += 1;
-    c.jobs
-        .push((round, "shards".into(), shard_job.clone(), array.to_string()));
-    c.jobs
-        .push((round, "merge".into(), merge_job.clone(), String::new()));
-    write_config(dir, c)?;
+    ])
+    .and_then(|shard_job| {
+        let merge_job = sbatch(&[
+            format!("--dependency=afterany:{shard_job}"),
+            s.join("merge.sh").display().to_string(),
+            round.to_string(),
+        ])?;
+        Ok((shard_job, merge_job))
+    });
+    let (shard_job, merge_job) = match submitted {
+        Ok(jobs) => jobs,
+        Err(e) => {
+            // Nothing was submitted (or only shards without their merge): forget it, so that
+            // the next attempt submits again.
+            update_config(dir, |c| {
+                if let Some(i) = c.jobs.iter().rposition(is_ours) {
+                    c.jobs.remove(i);
+                }
+            })?;
+            return Err(e);
+        }
+    };
+    update_config(dir, |c| {
+        match c.jobs.iter_mut().rev().find(|j| is_ours(j)) {
+            Some(j) => j.2 = shard_job.clone(),
+            None => c
+                .jobs
+                .push((round, "shards".into(), shard_job.clone(), array.to_string())),
+        }
+        c.jobs
+            .push((round, "merge".into(), merge_job.clone(), String::new()));
+    })?;
     Ok(format!(
         "round {round}: submitted shards {array} as job {shard_job}, merge as job {merge_job}\n"
     ))
@@ -467,7 +583,9 @@ fn submit(a: SubmitArgs) -> Result<u8, CliError> {
         gait: a.gait.clone(),
     };
     let spec = sweep_spec(&sweep_args)?;
+    check_sbatch_values(&a)?;
     let dir = absolute(&a.dir)?;
+    let held = lock(&dir)?;
     if config_path(&dir).exists() {
         return Err(CliError::bad_input(format!(
             "invalid value '{}' for '--dir': it already holds a submitted sweep (`aaslip slurm status --dir {}`); \
@@ -479,13 +597,15 @@ fn submit(a: SubmitArgs) -> Result<u8, CliError> {
     let (shard, merge) = scripts(&a, &dir, &flags)?;
     write_file(&slurm_dir(&dir).join("shard.sh"), &shard)?;
     write_file(&slurm_dir(&dir).join("merge.sh"), &merge)?;
-    let mut config = Config {
+    let config = Config {
         shards: a.shards as usize,
         sweep_args: flags,
         attempts: Default::default(),
         jobs: Vec::new(),
+        keep_seeds: a.keep_seeds,
     };
     write_config(&dir, &config)?;
+    drop(held);
     let mut text = format!(
         "sweep `{}`: {} points in {} shards; job scripts in {}\n",
         spec.label,
@@ -502,30 +622,50 @@ fn submit(a: SubmitArgs) -> Result<u8, CliError> {
             slurm_dir(&dir).display()
         ));
     } else {
-        text.push_str(&submit_round(
-            &dir,
-            &mut config,
-            0,
-            &format!("0-{}", a.shards - 1),
-        )?);
+        text.push_str(&submit_round(&dir, 0, &format!("0-{}", a.shards - 1), |_| None)?);
     }
     print(&text)?;
     Ok(EXIT_OK)
 }
 
 fn next(a: NextArgs) -> Result<u8, CliError> {
-    let mut c = read_config(&a.dir)?;
+    let c = read_config(&a.dir)?;
     let options = MergeOptions {
         shards: Some(c.shards),
+        keep_seeds: c.keep_seeds,
         ..MergeOptions::default()
     };
     let r = study::merge::merge(&a.dir, a.round, &options).map_err(merge_error)?;
     let mut text = describe(&a.dir, &r);
+    // The merge job's own id: a requeued merge job whose round has a later merge job leaves
+    // the submitting to that one.
+    let me = std::env::var("SLURM_JOB_ID").ok().filter(|_| a.from_job);
+    let superseded = move |c: &Config| -> Option<String> {
+        let me = me.as_deref()?;
+        let mine = c.jobs.iter().position(|j| j.1 == "merge" && j.2 == me)?;
+        let later = c.jobs[mine + 1..]
+            .iter()
+            .find(|j| j.1 == "merge" && j.0 >= a.round)?;
+        Some(format!(
+            "nothing submitted: merge job {} (round {}) came after this one ({me}) and submits what follows\n",
+            later.2, later.0
+        ))
+    };
     match r.next {
         Next::Done { .. } => {}
         Next::Round(round) => {
             let all = format!("0-{}", c.shards - 1);
-            text.push_str(&submit_round(&a.dir, &mut c, round, &all)?);
+            text.push_str(&submit_round(&a.dir, round, &all, |c| {
+                if let Some(why) = superseded(c) {
+                    return Some(why);
+                }
+                c.jobs.iter().find(|j| j.0 == round && j.1 == "shards").map(|j| {
+                    format!(
+                        "round {round} was already submitted (job {}): nothing submitted\n",
+                        j.2
+                    )
+                })
+            })?);
         }
         Next::Shards => {
             let mut redo: Vec<usize> = r.missing.clone();
@@ -547,16 +687,51 @@ fn next(a: NextArgs) -> Result<u8, CliError> {
                     a.round
                 )));
             }
-            text.push_str(&submit_round(&a.dir, &mut c, a.round, &list(&redo))?);
+            // Shards of this round still queued or running will finish what is missing.
+            let live = live_shard_jobs(&c, a.round);
+            if !live.is_empty() {
+                text.push_str(&format!(
+                    "shards of round {} are still queued or running (job {}): nothing submitted\n",
+                    a.round,
+                    live.join(", ")
+                ));
+            } else {
+                text.push_str(&submit_round(&a.dir, a.round, &list(&redo), superseded)?);
+            }
         }
     }
     print(&text)?;
     Ok(EXIT_OK)
 }
 
+/// The recorded shard jobs of `round` that `squeue` still lists (empty without `squeue`).
+fn live_shard_jobs(c: &Config, round: u32) -> Vec<String> {
+    let ours: Vec<&str> = c
+        .jobs
+        .iter()
+        .filter(|j| j.0 == round && j.1 == "shards" && j.2 != PENDING)
+        .map(|j| j.2.as_str())
+        .collect();
+    let live = queued(c);
+    ours.into_iter()
+        .filter(|id| {
+            live.iter().any(|l| {
+                let job = l.split_whitespace().next().unwrap_or("");
+                job == *id || job.strip_prefix(*id).is_some_and(|rest| rest.starts_with('_'))
+            })
+        })
+        .map(str::to_string)
+        .collect()
+}
+
 /// Job ids of the sweep still queued or running (empty if `squeue` is not there).
 fn queued(c: &Config) -> Vec<String> {
-    let ids: Vec<&str> = c.jobs.iter().map(|j| j.2.as_str()).collect();
+    let ids: Vec<&str> = c
+        .jobs
+        .iter()
+        .map(|j| j.2.as_str())
+        .filter(|id| *id != PENDING)
+        .collect();
     if ids.is_empty() {
         return Vec::new();
     }
@@ -571,6 +746,56 @@ fn queued(c: &Config) -> Vec<String> {
         .map(|l| l.trim().to_string())
         .filter(|l| !l.is_empty())
         .collect()
+}
+
+/// Slurm's states of a task that ended without finishing its work.
+const FAILED_STATES: [&str; 8] = [
+    "FAILED",
+    "PREEMPTED",
+    "NODE_FAIL",
+    "TIMEOUT",
+    "OUT_OF_MEMORY",
+    "CANCELLED",
+    "BOOT_FAIL",
+    "DEADLINE",
+];
+
+/// The sweep's tasks that `sacct` reports failed, preempted, timed out or cancelled, as
+/// `JOBID_TASK STATE (exit CODE)`; `None` if `sacct` is not there or fails (no accounting).
+fn sacct_failures(c: &Config) -> Option<Vec<String>> {
+    let ids: Vec<&str> = c
+        .jobs
+        .iter()
+        .map(|j| j.2.as_str())
+        .filter(|id| *id != PENDING)
+        .collect();
+    if ids.is_empty() {
+        return Some(Vec::new());
+    }
+    let out = Command::new("sacct")
+        .args([
+            "--noheader",
+            "--parsable2",
+            "--format=JobID,State,ExitCode",
+            "--jobs",
+            &ids.join(","),
+        ])
+        .output()
+        .ok()
+        .filter(|o| o.status.success())?;
+    Some(
+        String::from_utf8_lossy(&out.stdout)
+            .lines()
+            .filter_map(|l| {
+                let mut f = l.split('|');
+                let (id, state, code) = (f.next()?.trim(), f.next()?.trim(), f.next().unwrap_or("").trim());
+                // A job's steps (`.batch`, `.extern`) repeat its state.
+                let word = state.split_whitespace().next().unwrap_or("");
+                (!id.contains('.') && FAILED_STATES.contains(&word))
+                    .then(|| format!("{id} {state} (exit {code})"))
+            })
+            .collect(),
+    )
 }
 
 fn status(a: StatusArgs) -> Result<u8, CliError> {
@@ -636,6 +861,14 @@ fn status(a: StatusArgs) -> Result<u8, CliError> {
             "last submission of round {round}: job {id} (tasks {array})\n"
         ));
     }
+    match sacct_failures(&c) {
+        Some(failed) if !failed.is_empty() => text.push_str(&format!(
+            "sacct: tasks that failed, were preempted or were cancelled (requeued ones rerun with the same results): {}\n",
+            failed.join(", ")
+        )),
+        Some(_) => {}
+        None => text.push_str("sacct: not available (no job accounting here); failed tasks are found from the shard files\n"),
+    }
     if live.is_empty() && !redo.is_empty() {
         text.push_str(&format!(
             "failed tasks: {} (logs in {}/slurm/logs)\nto resubmit them: aaslip slurm next --dir {} --round {round}\n",
@@ -682,6 +915,7 @@ mod tests {
             "--sbatch-arg",
             "--qos=x",
             "--no-submit",
+            "--keep-seeds",
             "--knots",
             "10",
             "--time",

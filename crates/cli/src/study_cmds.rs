@@ -182,6 +182,14 @@ pub fn sweep_spec(a: &SweepArgs) -> Result<SweepSpec, CliError> {
 /// `aaslip sweep`.
 pub fn sweep(a: SweepArgs) -> Result<u8, CliError> {
     let spec = sweep_spec(&a)?;
+    if a.shard.is_some() && a.keep_seeds {
+        // A shard keeps its round's states in its own file anyway; which states the results
+        // keep is the merge's choice.
+        return Err(usage(
+            "invalid value for '--keep-seeds': a shard ignores it; pass --keep-seeds to `aaslip merge` \
+             (or `aaslip slurm submit`), which keeps the last round's seeds in the results",
+        ));
+    }
     if let (Some(shard), Some(round), Some(dir)) = (a.shard, a.round, a.dir.as_deref()) {
         return crate::cluster::run_shard(&spec, shard, round, dir, default_jobs(a.jobs));
     }

@@ -195,3 +195,134 @@ fn slurm_submit_with_a_stand_in_sbatch_ends_like_a_local_sweep() {
         .unwrap();
     assert_eq!(again.status.code(), Some(2));
 }
+
+/// Stand-ins that only record: `sbatch` prints a job id and logs its arguments, `squeue`
+/// lists nothing, `sacct` reports task 1 of job 101 preempted and task 0 failed.
+const RECORDING_SBATCH: &str = r#"#!/bin/bash
+set -euo pipefail
+state="$FAKE_SLURM_STATE"
+n=$(( $(cat "$state/next" 2>/dev/null || echo 100) + 1 )); echo "$n" > "$state/next"
+echo "$n"
+echo "$n $*" >> "$state/log"
+"#;
+const EMPTY_SQUEUE: &str = "#!/bin/bash\nexit 0\n";
+const FAKE_SACCT: &str = "#!/bin/bash\nprintf '101_0|FAILED|1:0\\n101_0.batch|FAILED|1:0\\n101_1|PREEMPTED|0:0\\n101_2|COMPLETED|0:0\\n'\n";
+
+const SMALL: [&str; 6] = [
+    "--vary",
+    "apex-height=0.9:0.95:0.05",
+    "--knots",
+    "10",
+    "--jobs",
+    "1",
+];
+
+#[test]
+fn slurm_next_twice_submits_once_status_reads_sacct_and_bad_values_are_refused() {
+    use std::os::unix::fs::PermissionsExt;
+    let tmp = tempfile::tempdir().unwrap();
+    let bin = tmp.path().join("bin");
+    let state = tmp.path().join("state");
+    std::fs::create_dir_all(&bin).unwrap();
+    std::fs::create_dir_all(&state).unwrap();
+    for (name, text) in [
+        ("sbatch", RECORDING_SBATCH),
+        ("squeue", EMPTY_SQUEUE),
+        ("sacct", FAKE_SACCT),
+    ] {
+        std::fs::write(bin.join(name), text).unwrap();
+        std::fs::set_permissions(bin.join(name), std::fs::Permissions::from_mode(0o755)).unwrap();
+    }
+    let path = format!("{}:{}", bin.display(), std::env::var("PATH").unwrap_or_default());
+    let slurm = |args: &[&str]| {
+        let mut c = aaslip();
+        c.arg("slurm")
+            .args(args)
+            .env("PATH", &path)
+            .env("FAKE_SLURM_STATE", &state);
+        c
+    };
+    let d = tmp.path().join("d");
+    // Values that would break the #SBATCH lines are refused before anything is written.
+    for bad in [
+        ["--partition", "debug\n#SBATCH --x"],
+        ["--time", "1:00 0"],
+        ["--account", ""],
+        ["--sbatch-arg", "qos=x"],
+        ["--sbatch-arg", "--qos=x\nrm -rf /"],
+    ] {
+        let out = slurm(&["submit"])
+            .args(SMALL)
+            .args(["--shards", "2", "--no-submit"])
+            .args(bad)
+            .arg("--dir")
+            .arg(&d)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{bad:?}");
+        assert!(String::from_utf8_lossy(&out.stderr).contains(bad[0]), "{bad:?}");
+        assert!(!d.exists(), "{bad:?}");
+    }
+    // A shard refuses --keep-seeds (the merge keeps seeds), saying where it goes.
+    let out = aaslip()
+        .arg("sweep")
+        .args(SMALL)
+        .args(["--keep-seeds", "--shard", "0/2", "--round", "0", "--dir"])
+        .arg(&d)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("aaslip merge"));
+    ok(slurm(&["submit"])
+        .args(SMALL)
+        .args(["--shards", "2", "--no-submit", "--keep-seeds", "--dir"])
+        .arg(&d));
+    for k in 0..2 {
+        ok(aaslip()
+            .arg("sweep")
+            .args(SMALL)
+            .args(["--shard", &format!("{k}/2"), "--round", "0", "--dir"])
+            .arg(&d));
+    }
+    // `next` holds the directory's lock: while another process holds it, it waits.
+    let held = std::fs::OpenOptions::new()
+        .write(true)
+        .open(d.join("slurm/lock"))
+        .unwrap();
+    held.lock().unwrap();
+    let mut waiting = slurm(&["next", "--round", "0", "--dir"])
+        .arg(&d)
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    assert!(
+        waiting.try_wait().unwrap().is_none(),
+        "next did not wait for the lock"
+    );
+    drop(held);
+    let first = waiting.wait_with_output().unwrap();
+    assert!(first.status.success());
+    let first = String::from_utf8(first.stdout).unwrap();
+    assert!(first.contains("round 1: submitted shards 0-1"), "{first}");
+    // A second `next` of the same round (a requeued merge job) submits nothing.
+    let second = ok(slurm(&["next", "--round", "0", "--dir"]).arg(&d));
+    assert!(second.contains("round 1 was already submitted"), "{second}");
+    let log = std::fs::read_to_string(state.join("log")).unwrap();
+    assert_eq!(
+        log.lines().filter(|l| l.contains("shard.sh 1")).count(),
+        1,
+        "{log}"
+    );
+    let config = std::fs::read_to_string(d.join("slurm/config.json")).unwrap();
+    assert!(
+        config.contains("\"keep_seeds\": true") && !config.contains("pending"),
+        "{config}"
+    );
+    // Status shows what sacct says failed or was preempted.
+    let status = ok(slurm(&["status", "--dir"]).arg(&d));
+    assert!(
+        status.contains("101_0 FAILED (exit 1:0), 101_1 PREEMPTED (exit 0:0)") && !status.contains("101_2"),
+        "{status}"
+    );
+}

@@ -256,6 +256,9 @@ pub fn run_shard(
         path: folder.display().to_string(),
         source,
     })?;
+    if !path.exists() {
+        create_shard_file(&path, &def)?;
+    }
     let mut store = Store::open(&path)?;
     only_sweep(&store, &def, &path)?;
     let id = store.sweep_id(&def)?;
@@ -300,6 +303,33 @@ pub fn run_shard(
         points,
         computed: after - before,
     })
+}
+
+/// Creates the shard file `path` holding sweep `def` and nothing else, under a temporary name
+/// linked into place once initialised: a task killed while creating it leaves no empty or
+/// half-made shard file for the merge to find.
+fn create_shard_file(path: &Path, def: &SweepDef) -> Result<(), ShardError> {
+    let temp = crate::atomic::temp_path(path, "");
+    let made = Store::open(&temp).and_then(|store| {
+        store.sweep_id(def)?;
+        // Nodes read it over a network file system: no write-ahead log.
+        store.use_rollback_journal()
+    });
+    if let Err(e) = made {
+        let _ = std::fs::remove_file(&temp);
+        return Err(e.into());
+    }
+    // A link, not a rename: it never replaces a file another run of the same shard made
+    // meanwhile (and may be writing), it finds it there and uses it.
+    let linked = std::fs::hard_link(&temp, path);
+    let _ = std::fs::remove_file(&temp);
+    match linked {
+        Err(e) if e.kind() != std::io::ErrorKind::AlreadyExists => Err(ShardError::Io {
+            path: path.display().to_string(),
+            source: e,
+        }),
+        _ => Ok(()),
+    }
 }
 
 /// Points of `round` in a store's `seeds` for sweep `id`.

@@ -132,6 +132,20 @@ fn a_killed_shard_resumes_and_a_missing_one_is_listed() {
         matches!(err, study::shard::ShardError::Sweep(SweepError::Interrupted)),
         "{err}"
     );
+    // A shard file is made under a temporary name and linked into place once initialised,
+    // so a task killed while making it leaves only a hidden temporary file (as here), which
+    // the merge does not take for a (damaged) shard.
+    let round0 = study::shard::round_dir(&dir, 0);
+    let files = |d: &Path| -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(files(&round0), ["shard-1-of-2.sqlite"]);
+    std::fs::write(round0.join(".shard-0-of-2.sqlite.tmp-999-0"), b"").unwrap();
     let r: MergeReport = merge(
         &dir,
         0,
@@ -145,6 +159,7 @@ fn a_killed_shard_resumes_and_a_missing_one_is_listed() {
         (r.merged, r.next, r.missing.clone()),
         (false, Next::Shards, vec![0])
     );
+    std::fs::remove_file(round0.join(".shard-0-of-2.sqlite.tmp-999-0")).unwrap();
     assert_eq!(r.incomplete, vec![(1, 1, 2)]);
     assert!(!dir.join(RESULTS_FILE).exists(), "nothing merged");
     // The rest, and the rerun of shard 1 (it computes only the point it had not stored).
@@ -209,6 +224,18 @@ fn an_interrupted_merge_leaves_the_previous_state_and_reruns() {
         .unwrap_err();
         assert!(matches!(err, MergeError::Interrupted), "{err}");
         assert_eq!(state(&dir.join(RESULTS_FILE)), before, "stopped after {stop}");
+        // The failed merge leaves the results as they were: no journal files beside them
+        // (so not in WAL mode), and nothing of its own.
+        let mut left: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        left.sort();
+        assert_eq!(
+            left,
+            ["results.sqlite", "round-0", "round-1"],
+            "stopped after {stop}"
+        );
     }
     let mut round = 1;
     loop {
