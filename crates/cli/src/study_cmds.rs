@@ -260,6 +260,15 @@ pub fn export(a: ExportArgs) -> Result<u8, CliError> {
         ExportError::Store(e) => store_error(&a.db, e),
         ExportError::Io(e) => CliError::io(format!("writing {}: {e}", a.csv.display())),
     };
+    // Rows that are not final results are said so on stderr too (the file's first lines say
+    // it as comments).
+    for s in store.sweeps().map_err(|e| store_error(&a.db, e))? {
+        if a.sweep.is_none_or(|id| id == s.id) {
+            if let Some(note) = study::export::unfinished(&store, &s).map_err(|e| store_error(&a.db, e))? {
+                eprint_line(&format!("note: {note}"));
+            }
+        }
+    }
     if to_stdout {
         let mut out = std::io::stdout().lock();
         return match study::export::write_csv(&store, a.sweep, columns, &mut out) {

@@ -284,6 +284,25 @@ fn slurm_next_twice_submits_once_status_reads_sacct_and_bad_values_are_refused()
             .args(["--shard", &format!("{k}/2"), "--round", "0", "--dir"])
             .arg(&d));
     }
+    // A shard's export says, in its first line and on stderr, that its rows are not final.
+    let out = aaslip()
+        .args(["export", "--csv", "-", "--db"])
+        .arg(d.join("round-0/shard-0-of-2.sqlite"))
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let (csv, err) = (
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8(out.stderr).unwrap(),
+    );
+    assert!(
+        csv.starts_with("# sweep 1 `sweep` is not finished") && csv.contains("\nsweep_id,"),
+        "{csv}"
+    );
+    assert!(
+        err.contains("note: sweep 1 `sweep` is not finished") && err.contains("not final"),
+        "{err}"
+    );
     // `next` holds the directory's lock: while another process holds it, it waits.
     let held = std::fs::OpenOptions::new()
         .write(true)

@@ -4,7 +4,8 @@
 //! cap set to 0, so the merge also writes every point), the way the last round's merge does.
 //!
 //! Run with `cargo run --release -p aaslip-study --example merge_rows [-- ROWS [SHARDS [DIR]]]`
-//! (default 1 000 000 rows in 64 shards, in a temporary folder).
+//! (default 1 000 000 rows in 64 shards, in a temporary folder). It prints the merge's wall
+//! time and, on Linux, its CPU time (load-independent, unlike the wall time).
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -36,6 +37,16 @@ fn outcome(i: usize, model: usize) -> ModelOutcome {
         ],
         solution: None,
     }
+}
+
+/// CPU seconds (user + system) this process has used so far, where Linux's `/proc/self/stat`
+/// says (at its usual 100 ticks per second); `None` elsewhere.
+fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // The fields after the command name, which is in parentheses and may hold spaces.
+    let fields: Vec<&str> = stat.rsplit_once(')')?.1.split_whitespace().collect();
+    let ticks = |i: usize| fields.get(i)?.parse::<f64>().ok();
+    Some((ticks(11)? + ticks(12)?) / 100.0)
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -92,12 +103,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .map(|m| m.len())
         .sum();
     let clock = Instant::now();
+    let cpu = cpu_seconds();
     let report = merge(&dir, 0, &MergeOptions::default())?;
     let merged = clock.elapsed().as_secs_f64();
+    let cpu = match (cpu, cpu_seconds()) {
+        (Some(a), Some(b)) => format!("{:.1} s of CPU", b - a),
+        _ => "CPU time unknown".into(),
+    };
     let results = std::fs::metadata(dir.join(study::shard::RESULTS_FILE))?.len();
     println!(
         "{total} rows in {shards} shards ({:.0} MB) written in {written:.1} s; merged and finished in {merged:.1} s \
-         ({:.1} µs per row; results {:.0} MB); next: {:?}",
+         wall, {cpu} ({:.1} µs per row; results {:.0} MB); next: {:?}",
         bytes as f64 / 1e6,
         merged / total as f64 * 1e6,
         results as f64 / 1e6,

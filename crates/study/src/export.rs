@@ -137,9 +137,35 @@ pub fn round_states(store: &Store, sweep: &SweepInfo) -> Result<Vec<PointRecord>
     Ok(out)
 }
 
+/// What is not final in the export of `sweep`, one sentence, or `None` for a complete sweep:
+/// a sweep still in its rounds (a shard's file, an interrupted local run) exports its latest
+/// round's states, which a later round may still improve.
+pub fn unfinished(store: &Store, sweep: &SweepInfo) -> Result<Option<String>, StoreError> {
+    let total = sweep.def.grid.len();
+    if sweep.finished >= total {
+        return Ok(None);
+    }
+    let what = format!("sweep {} `{}` is not finished", sweep.id, sweep.def.label);
+    if sweep.finished > 0 {
+        return Ok(Some(format!(
+            "{what}: only {} of its {total} points are stored, the others have no row",
+            sweep.finished
+        )));
+    }
+    Ok(Some(match store.seed_rounds(sweep.id)?.last() {
+        Some(c) => format!(
+            "{what}: its rows are the states of {} of its {total} points after round {}, not final \
+             results (a later round may still improve them)",
+            c.points, c.round
+        ),
+        None => format!("{what}: no point has a result yet"),
+    }))
+}
+
 /// Writes the finished points of the chosen sweep (or of every sweep) as CSV, returning the
 /// number of rows written. A sweep with no finished point yet (a shard's file, a sweep in its
-/// rounds) gives the states of its latest round instead.
+/// rounds) gives the states of its latest round instead, and the file then starts with a
+/// comment line (`# …`, see [`unfinished`]) per such sweep, saying its rows are not final.
 pub fn write_csv(
     store: &Store,
     sweep: Option<i64>,
@@ -154,6 +180,11 @@ pub fn write_csv(
             .ok_or(ExportError::NoSuchSweep(id))?],
         None => store.sweeps()?,
     };
+    for s in &sweeps {
+        if let Some(note) = unfinished(store, s)? {
+            writeln!(out, "# {note}")?;
+        }
+    }
     writeln!(out, "{}", header(columns).join(","))?;
     let mut rows = 0;
     for s in &sweeps {

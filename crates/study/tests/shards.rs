@@ -303,7 +303,15 @@ fn a_shard_file_exports_on_its_own() {
         panic!("not done")
     };
     let text = csv(&path);
-    let rows: Vec<&str> = text.lines().skip(1).collect();
+    // Its rows are a round's states, not final results, and the file says so first.
+    let mut lines = text.lines();
+    let note = lines.next().unwrap();
+    assert!(
+        note.starts_with("# sweep 1 `shards` is not finished") && note.contains("after round 0, not final"),
+        "{note}"
+    );
+    assert!(lines.next().unwrap().starts_with("sweep_id,"));
+    let rows: Vec<&str> = lines.collect();
     assert_eq!(rows.len(), points);
     assert!(rows[0].starts_with("1,shards,1,"), "{}", rows[0]);
 }
