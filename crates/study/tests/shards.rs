@@ -315,3 +315,41 @@ fn a_shard_file_exports_on_its_own() {
     assert_eq!(rows.len(), points);
     assert!(rows[0].starts_with("1,shards,1,"), "{}", rows[0]);
 }
+
+/// `MergeOptions::keep_seeds` keeps the last round's seeds as `sweep --keep-seeds` does: the
+/// same rows, byte for byte.
+#[test]
+fn a_merge_with_keep_seeds_keeps_what_a_local_run_keeps() {
+    let spec = spec(&["apex-height=0.9:1.0:0.05"]);
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("local.sqlite");
+    let mut store = Store::open(&path).unwrap();
+    let keep = RunOptions {
+        keep_seeds: true,
+        ..RunOptions::default()
+    };
+    sweep::run_with(&mut store, &spec, 1, &Silent, &keep).unwrap();
+    drop(store);
+    let dir = tmp.path().join("d");
+    let n = 2;
+    let options = MergeOptions {
+        keep_seeds: true,
+        ..MergeOptions::default()
+    };
+    let mut round = 0;
+    loop {
+        for k in 0..n {
+            shard(&dir, &spec, k, n, round);
+        }
+        match merge(&dir, round, &options).unwrap().next {
+            Next::Round(r) => round = r,
+            Next::Done { .. } => break,
+            Next::Shards => panic!("shards missing"),
+        }
+    }
+    // Past the first line (the sweeps, with their creation times): the seeds and the export.
+    let rest = |p: &Path| state(p).split_once('\n').unwrap().1.to_string();
+    let merged = rest(&dir.join(RESULTS_FILE));
+    assert_eq!(merged, rest(&path));
+    assert!(merged.contains("RawSeed"), "{merged}");
+}
