@@ -347,9 +347,27 @@ fn a_merge_with_keep_seeds_keeps_what_a_local_run_keeps() {
             Next::Shards => panic!("shards missing"),
         }
     }
-    // Past the first line (the sweeps, with their creation times): the seeds and the export.
-    let rest = |p: &Path| state(p).split_once('\n').unwrap().1.to_string();
-    let merged = rest(&dir.join(RESULTS_FILE));
-    assert_eq!(merged, rest(&path));
-    assert!(merged.contains("RawSeed"), "{merged}");
+    // The same rounds and points kept, with the same best CoTs (their solve times differ
+    // from run to run), and the same export.
+    let kept = |p: &Path| {
+        let store = Store::open_read_only(p).unwrap();
+        let id = store.sweeps().unwrap()[0].id;
+        let mut out = format!("{:?}\n", store.seed_rounds(id).unwrap());
+        for c in store.seed_rounds(id).unwrap() {
+            store
+                .for_each_raw_seed(id, c.round, |r| {
+                    let s = r.decode(c.round)?;
+                    out.push_str(&format!(
+                        "{} {:?} {:?} {} {:?}\n",
+                        s.index, s.aslip.cot, s.aaslip.cot, s.improved, s.changed
+                    ));
+                    Ok(())
+                })
+                .unwrap();
+        }
+        out + &csv(p)
+    };
+    let merged = kept(&dir.join(RESULTS_FILE));
+    assert_eq!(merged, kept(&path));
+    assert!(merged.lines().count() > 2 + spec.grid.len(), "{merged}");
 }
