@@ -184,6 +184,7 @@ fn refine_at_a_slice_locates_what_the_sweep_of_its_axes_does() {
     for (at, says) in [
         ("alpha=0.5", "its values: 0"),
         ("mass=1", "does not vary mass"),
+        ("apex-height=0.95", "lines run along apex height"),
         ("alpha", "alpha"),
     ] {
         let out = run(&["refine", "--db", three, "--at", at]);

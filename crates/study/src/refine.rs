@@ -1285,6 +1285,12 @@ pub fn refine_at(
     if !def.grid.varies(ParamName::ApexHeight) {
         return Err(RefineError::NoApexHeight(sweep));
     }
+    if at.iter().any(|a| a.name == ParamName::ApexHeight) {
+        return Err(crate::grid::GridError::BadSlice(
+            "--at apex-height: the lines run along apex height; fix other axes".into(),
+        )
+        .into());
+    }
     // The lines are those of the slice; its fixed values are the lines' settings.
     let slice = def.grid.slice(at)?;
     for &(name, v) in &slice.fixed {
