@@ -181,6 +181,19 @@ fn refine_at_a_slice_locates_what_the_sweep_of_its_axes_does() {
     let line = refine(three, &["alpha=0", "damping=0.4"]);
     assert_eq!(line[0]["peak"], whole[0]["peak"]);
     assert_eq!(line[0]["crossings"], whole[0]["crossings"]);
+    // `plot --at` draws the slice (a sweep of three axes is drawn only through one).
+    let figs = dir.path().join("figs");
+    let figs_arg = figs.to_str().unwrap();
+    let out = run(&["plot", "--db", three, "--out", figs_arg]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(stderr(&out).contains("--at"), "{}", stderr(&out));
+    let out = run(&["plot", "--db", three, "--out", figs_arg, "--at", "alpha=0"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let listed = String::from_utf8(out.stdout).unwrap();
+    assert!(listed.contains("-at-alpha0-map.png"), "{listed}");
+    let out = run(&["plot", "--db", three, "--out", figs_arg, "--at", "alpha=0.5"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("its values: 0"), "{}", stderr(&out));
     for (at, says) in [
         ("alpha=0.5", "its values: 0"),
         ("mass=1", "does not vary mass"),
