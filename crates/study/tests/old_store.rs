@@ -36,7 +36,8 @@ fn export(store: &Store) -> String {
 
 /// The rows of a CSV (no quoted fields in these files), each a map from column to field.
 fn table(csv: &str) -> Vec<BTreeMap<String, String>> {
-    let mut lines = csv.lines();
+    // Past the comment lines that mark unfinished sweeps.
+    let mut lines = csv.lines().skip_while(|l| l.starts_with('#'));
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     lines
         .map(|l| {
@@ -114,7 +115,13 @@ fn a_version_1_store_is_migrated_and_reads_as_it_was() {
     );
 
     let before = table(&std::fs::read_to_string(fixture("store-v1.csv")).unwrap());
-    let now = table(&export(&store));
+    let exported = export(&store);
+    // Sweep 2 of the fixture has 2 of its 3 points: the export says so first.
+    assert!(
+        exported.starts_with("# sweep 2 `fixture: failures` is not finished: only 2 of its 3 points"),
+        "{exported}"
+    );
+    let now = table(&exported);
     assert_eq!(before.len(), 8);
     assert_eq!(now.len(), before.len());
     for (b, n) in before.iter().zip(&now) {
