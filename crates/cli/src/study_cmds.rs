@@ -89,6 +89,10 @@ pub struct PlotArgs {
     /// Directory for the figures.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// Draw the 1-D or 2-D slice of each sweep with this parameter fixed at one of its grid
+    /// values (repeatable: `--at alpha=0.5 --at damping=0.4`).
+    #[arg(long, value_name = "NAME=VALUE")]
+    pub at: Vec<study::grid::At>,
 }
 
 /// `aaslip sweeps`.
@@ -178,6 +182,14 @@ pub fn sweep_spec(a: &SweepArgs) -> Result<SweepSpec, CliError> {
 /// `aaslip sweep`.
 pub fn sweep(a: SweepArgs) -> Result<u8, CliError> {
     let spec = sweep_spec(&a)?;
+    if a.shard.is_some() && a.keep_seeds {
+        // A shard keeps its round's states in its own file anyway; which states the results
+        // keep is the merge's choice.
+        return Err(usage(
+            "invalid value for '--keep-seeds': a shard ignores it; pass --keep-seeds to `aaslip merge` \
+             (or `aaslip slurm submit`), which keeps the last round's seeds in the results",
+        ));
+    }
     if let (Some(shard), Some(round), Some(dir)) = (a.shard, a.round, a.dir.as_deref()) {
         return crate::cluster::run_shard(&spec, shard, round, dir, default_jobs(a.jobs));
     }
@@ -248,6 +260,15 @@ pub fn export(a: ExportArgs) -> Result<u8, CliError> {
         ExportError::Store(e) => store_error(&a.db, e),
         ExportError::Io(e) => CliError::io(format!("writing {}: {e}", a.csv.display())),
     };
+    // Rows that are not final results are said so on stderr too (the file's first lines say
+    // it as comments).
+    for s in store.sweeps().map_err(|e| store_error(&a.db, e))? {
+        if a.sweep.is_none_or(|id| id == s.id) {
+            if let Some(note) = study::export::unfinished(&store, &s).map_err(|e| store_error(&a.db, e))? {
+                eprint_line(&format!("note: {note}"));
+            }
+        }
+    }
     if to_stdout {
         let mut out = std::io::stdout().lock();
         return match study::export::write_csv(&store, a.sweep, columns, &mut out) {
@@ -316,8 +337,9 @@ pub fn sweeps(a: SweepsArgs) -> Result<u8, CliError> {
 pub fn plot(a: PlotArgs) -> Result<u8, CliError> {
     let store = open_existing(&a.db)?;
     let inputs = atomic::store_files(&a.db);
-    let done = study::figures::all_figures(&store, &a.out, &inputs).map_err(|e| match e {
+    let done = study::figures::all_figures_at(&store, &a.out, &inputs, &a.at).map_err(|e| match e {
         FigureError::Store(e) => store_error(&a.db, e),
+        FigureError::Slice(e) => usage(format!("invalid value for '--at': {e}")),
         other => CliError::io(other.to_string()),
     })?;
     for s in &done.skipped {
@@ -387,6 +409,10 @@ pub struct RefineArgs {
     /// Print the refined lines as JSON instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Refine only the lines of the slice with this parameter fixed at one of its grid values
+    /// (repeatable); a sweep of more than two axes needs all but one other axis fixed.
+    #[arg(long, value_name = "NAME=VALUE")]
+    pub at: Vec<study::grid::At>,
 }
 
 /// The exit code and message of a failed refinement.
@@ -399,6 +425,7 @@ fn refine_error(db: &Path, e: study::refine::RefineError) -> CliError {
         )),
         RefineError::Gait { source, .. } => gait_error(source),
         e @ RefineError::Unfinished { .. } => usage(format!("invalid value for '--sweep': {}: {e}", db.display())),
+        RefineError::Slice(e) => usage(format!("invalid value for '--at': {e}")),
         other => CliError::io(format!("{}: {other}", db.display())),
     }
 }
@@ -432,7 +459,7 @@ pub fn refine(a: RefineArgs) -> Result<u8, CliError> {
     let progress = study::progress::auto();
     let mut lines = Vec::new();
     for id in ids {
-        let found = study::refine::refine(&mut store, id, default_jobs(a.jobs), progress.as_ref())
+        let found = study::refine::refine_at(&mut store, id, &a.at, default_jobs(a.jobs), progress.as_ref())
             .map_err(|e| refine_error(&a.db, e))?;
         lines.extend(found);
     }

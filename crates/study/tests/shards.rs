@@ -132,6 +132,20 @@ fn a_killed_shard_resumes_and_a_missing_one_is_listed() {
         matches!(err, study::shard::ShardError::Sweep(SweepError::Interrupted)),
         "{err}"
     );
+    // A shard file is made under a temporary name and linked into place once initialised,
+    // so a task killed while making it leaves only a hidden temporary file (as here), which
+    // the merge does not take for a (damaged) shard.
+    let round0 = study::shard::round_dir(&dir, 0);
+    let files = |d: &Path| -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(files(&round0), ["shard-1-of-2.sqlite"]);
+    std::fs::write(round0.join(".shard-0-of-2.sqlite.tmp-999-0"), b"").unwrap();
     let r: MergeReport = merge(
         &dir,
         0,
@@ -145,6 +159,7 @@ fn a_killed_shard_resumes_and_a_missing_one_is_listed() {
         (r.merged, r.next, r.missing.clone()),
         (false, Next::Shards, vec![0])
     );
+    std::fs::remove_file(round0.join(".shard-0-of-2.sqlite.tmp-999-0")).unwrap();
     assert_eq!(r.incomplete, vec![(1, 1, 2)]);
     assert!(!dir.join(RESULTS_FILE).exists(), "nothing merged");
     // The rest, and the rerun of shard 1 (it computes only the point it had not stored).
@@ -209,6 +224,18 @@ fn an_interrupted_merge_leaves_the_previous_state_and_reruns() {
         .unwrap_err();
         assert!(matches!(err, MergeError::Interrupted), "{err}");
         assert_eq!(state(&dir.join(RESULTS_FILE)), before, "stopped after {stop}");
+        // The failed merge leaves the results as they were: no journal files beside them
+        // (so not in WAL mode), and nothing of its own.
+        let mut left: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        left.sort();
+        assert_eq!(
+            left,
+            ["results.sqlite", "round-0", "round-1"],
+            "stopped after {stop}"
+        );
     }
     let mut round = 1;
     loop {
@@ -276,7 +303,71 @@ fn a_shard_file_exports_on_its_own() {
         panic!("not done")
     };
     let text = csv(&path);
-    let rows: Vec<&str> = text.lines().skip(1).collect();
+    // Its rows are a round's states, not final results, and the file says so first.
+    let mut lines = text.lines();
+    let note = lines.next().unwrap();
+    assert!(
+        note.starts_with("# sweep 1 `shards` is not finished") && note.contains("after round 0, not final"),
+        "{note}"
+    );
+    assert!(lines.next().unwrap().starts_with("sweep_id,"));
+    let rows: Vec<&str> = lines.collect();
     assert_eq!(rows.len(), points);
     assert!(rows[0].starts_with("1,shards,1,"), "{}", rows[0]);
+}
+
+/// `MergeOptions::keep_seeds` keeps the last round's seeds as `sweep --keep-seeds` does: the
+/// same rows, byte for byte.
+#[test]
+fn a_merge_with_keep_seeds_keeps_what_a_local_run_keeps() {
+    let spec = spec(&["apex-height=0.9:1.0:0.05"]);
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("local.sqlite");
+    let mut store = Store::open(&path).unwrap();
+    let keep = RunOptions {
+        keep_seeds: true,
+        ..RunOptions::default()
+    };
+    sweep::run_with(&mut store, &spec, 1, &Silent, &keep).unwrap();
+    drop(store);
+    let dir = tmp.path().join("d");
+    let n = 2;
+    let options = MergeOptions {
+        keep_seeds: true,
+        ..MergeOptions::default()
+    };
+    let mut round = 0;
+    loop {
+        for k in 0..n {
+            shard(&dir, &spec, k, n, round);
+        }
+        match merge(&dir, round, &options).unwrap().next {
+            Next::Round(r) => round = r,
+            Next::Done { .. } => break,
+            Next::Shards => panic!("shards missing"),
+        }
+    }
+    // The same rounds and points kept, with the same best CoTs (their solve times differ
+    // from run to run), and the same export.
+    let kept = |p: &Path| {
+        let store = Store::open_read_only(p).unwrap();
+        let id = store.sweeps().unwrap()[0].id;
+        let mut out = format!("{:?}\n", store.seed_rounds(id).unwrap());
+        for c in store.seed_rounds(id).unwrap() {
+            store
+                .for_each_raw_seed(id, c.round, |r| {
+                    let s = r.decode(c.round)?;
+                    out.push_str(&format!(
+                        "{} {:?} {:?} {} {:?}\n",
+                        s.index, s.aslip.cot, s.aaslip.cot, s.improved, s.changed
+                    ));
+                    Ok(())
+                })
+                .unwrap();
+        }
+        out + &csv(p)
+    };
+    let merged = kept(&dir.join(RESULTS_FILE));
+    assert_eq!(merged, kept(&path));
+    assert!(merged.lines().count() > 2 + spec.grid.len(), "{merged}");
 }
