@@ -6,8 +6,10 @@
 //!
 //! - [`locate`], a pure function over a closure `h ↦` [`Probe`] (the utility and both models'
 //!   families at `h`). It brackets from the grid and then searches: golden section on `U` for the
-//!   peak, bisection for the crossings, bisection on a model's family for a family change, and
-//!   bisection keeping the half of larger `|ΔU|` for a jump within one family.
+//!   peak, the chord of `U` for the crossings and the vanishing flight time for a change between
+//!   a grounded gait and one flying to or from the apex only (both guarded by bisection), plain
+//!   bisection on a model's family for other family changes, and bisection keeping the half of
+//!   larger `|ΔU|` for a jump within one family.
 //! - [`refine`], the driver: each evaluation of `U(h)` is a full utility computation at `h`
 //!   warm-started from the nearest known points on both sides (the stored grid points, the points
 //!   already evaluated on this line) and, for honesty, also from the whole cold guess family of
@@ -49,7 +51,9 @@ pub const JUMP_MIN: f64 = 0.05;
 /// them and starts the points between them warm from their bracketing neighbours (the cold family
 /// only where that does not settle a model), then the family and jump brackets, the
 /// golden-section peak and bisected crossings; each model also from the other's best until
-/// neither changes, polished to 1e-10 (or 1e-9).
+/// neither changes, polished to 1e-10 (or 1e-9). Since then the crossings and the changes to and
+/// from a grounded gait aim their steps (`guided`) instead of bisecting: that changes which apex
+/// heights are probed, not how a point is evaluated, so the name (and every stored point) stays.
 pub const METHOD: &str = "refine-v3";
 
 /// Searches of one line that end in no new probe stop after this many passes.
@@ -84,6 +88,14 @@ pub struct Probe {
 }
 
 impl Probe {
+    /// The flight time of `model`'s best optimum.
+    pub fn flight(&self, model: Model) -> Option<f64> {
+        match model {
+            Model::Aslip => self.flight_aslip,
+            Model::Aaslip => self.flight_aaslip,
+        }
+    }
+
     /// The family of `model`'s best optimum.
     pub fn family(&self, model: Model) -> Option<Family> {
         match model {
@@ -371,10 +383,44 @@ fn bisect<E>(
     })
 }
 
-/// Brackets the change of `model`'s family between `a` and `b`.
+/// Brackets the change of `model`'s family between `a` and `b`. Where one side is grounded and
+/// the other flies to or from the apex only (`liftoff-at-apex`, `touchdown-at-apex`), the flight
+/// time shrinks to zero at the change: the steps aim where the line through the two nearest
+/// probes of the flying side reaches zero flight ([`guided`]); other changes (an `aerial` gait
+/// takes over, a jump) are bisected.
 fn bisect_family<E>(probes: &mut Probes<'_, E>, a: Probe, b: Probe, model: Model) -> Result<Bracket, E> {
     let keep = move |a: &Probe, m: &Probe, _: &Probe| m.family(model).map(|f| Some(f) != a.family(model));
-    bisect(probes, a, b, &keep)
+    let guess = move |list: &[Probe], a: &Probe, b: &Probe| zero_flight(list, a, b, model);
+    guided(probes, a, b, &keep, &guess)
+}
+
+/// Where `model`'s flight time reaches zero between `a` and `b`, extrapolated linearly from the
+/// flying end and the next probe beyond it of the same family (`None` unless one end is
+/// grounded and the other flies to or from the apex only, or if the line leaves `(a, b)`).
+fn zero_flight(list: &[Probe], a: &Probe, b: &Probe, model: Model) -> Option<f64> {
+    let flies = |p: &Probe| {
+        matches!(
+            p.family(model),
+            Some(Family::LiftoffAtApex | Family::TouchdownAtApex)
+        )
+    };
+    let (end, upward) = match (a.family(model), b.family(model)) {
+        (Some(Family::Grounded), _) if flies(b) => (b, true),
+        (_, Some(Family::Grounded)) if flies(a) => (a, false),
+        _ => return None,
+    };
+    let beyond = if upward {
+        list.iter().find(|p| p.h > end.h)
+    } else {
+        list.iter().rev().find(|p| p.h < end.h)
+    }
+    .filter(|p| p.family(model) == end.family(model))?;
+    let (f1, f2) = (end.flight(model)?, beyond.flight(model)?);
+    if !(f1 > 0.0 && f2 != f1) {
+        return None;
+    }
+    let x = end.h - f1 * (end.h - beyond.h) / (f1 - f2);
+    (x > a.h && x < b.h).then_some(x)
 }
 
 /// Brackets a jump of `U` between `a` and `b`: the half with the larger `|ΔU|` is kept.
@@ -383,13 +429,109 @@ fn bisect_jump<E>(probes: &mut Probes<'_, E>, a: Probe, b: Probe) -> Result<Brac
     bisect(probes, a, b, &keep)
 }
 
-/// Brackets the crossing of `level` between `a` and `b`.
+/// Brackets the crossing of `level` between `a` and `b`: the steps aim where the chord through
+/// the bracket's ends crosses the level ([`guided`]).
 fn bisect_level<E>(probes: &mut Probes<'_, E>, a: Probe, b: Probe, level: f64) -> Result<Bracket, E> {
     let keep = move |a: &Probe, m: &Probe, _: &Probe| match (a.utility, m.utility) {
         (Some(ua), Some(um)) => Some((ua < level) != (um < level)),
         _ => None,
     };
-    bisect(probes, a, b, &keep)
+    let chord = move |_: &[Probe], a: &Probe, b: &Probe| {
+        let (ua, ub) = (a.utility?, b.utility?);
+        // (`ua` and `ub` lie on either side of the level, so they differ.)
+        Some(a.h + (level - ua) / (ub - ua) * (b.h - a.h))
+    };
+    guided(probes, a, b, &keep, &chord)
+}
+
+/// Shrinks `[a, b]` to at most [`TOLERANCE`] like [`bisect`] (`keep_lower` as there), but each
+/// step probes at `guess`'s estimate of where the change lies, moved `0.45 ×` [`TOLERANCE`] on
+/// towards the end that did not move last (twice that if it did not move the time before
+/// either, and so on), so that a good estimate is soon bracketed from both sides: three to five
+/// probes from a grid bracket of 0.01 where bisection takes seven. It
+/// bisects where `guess` has none, and where two steps did not halve the bracket (a kink or a
+/// jump inside), so it never takes much more than twice bisection's probes.
+///
+/// The bracket four times as wide as the final one (around it, inside `[a, b]`) is where a jump
+/// would be judged ([`jump_at`]), as a bisection's bracket two halvings before; its ends are
+/// probed only if `U` changes across the final bracket by more than [`JUMP_MIN`], the least
+/// step a jump can have.
+fn guided<E>(
+    probes: &mut Probes<'_, E>,
+    mut a: Probe,
+    mut b: Probe,
+    keep_lower: &dyn Fn(&Probe, &Probe, &Probe) -> Option<bool>,
+    guess: &dyn Fn(&[Probe], &Probe, &Probe) -> Option<f64>,
+) -> Result<Bracket, E> {
+    let mut history = vec![(a.h, b.h)];
+    // Which end the last probe replaced (`Some(true)`: the lower), and how many times in a row.
+    let mut moved_lo: Option<bool> = None;
+    let mut streak = 0;
+    let mut guessed = false;
+    for _ in 0..MAX_STEPS {
+        let w = b.h - a.h;
+        if w <= TOLERANCE {
+            break;
+        }
+        let (lo2, hi2) = history[history.len().saturating_sub(3)];
+        let slow = history.len() >= 3 && w > 0.5 * (hi2 - lo2);
+        let mid = 0.5 * (a.h + b.h);
+        let x = match guess(&probes.list, &a, &b).filter(|x| x.is_finite() && !slow) {
+            Some(g) => {
+                guessed = true;
+                // Doubled each time the same end moves again (an estimate biased to one side,
+                // as a chord of a convex `U` is).
+                let step = 0.45 * TOLERANCE * f64::from(1u32 << streak.min(10));
+                let nudge = match moved_lo {
+                    Some(true) => step,
+                    Some(false) => -step,
+                    None => 0.0,
+                };
+                let margin = 0.25 * TOLERANCE.min(w);
+                (g + nudge).clamp(a.h + margin, b.h - margin)
+            }
+            None => mid,
+        };
+        if !(x > a.h && x < b.h) {
+            break;
+        }
+        let m = probes.at(x)?;
+        let lower = match keep_lower(&a, &m, &b) {
+            Some(true) => {
+                b = m;
+                false
+            }
+            Some(false) => {
+                a = m;
+                true
+            }
+            None => break,
+        };
+        streak = if moved_lo == Some(lower) { streak + 1 } else { 0 };
+        moved_lo = Some(lower);
+        history.push((a.h, b.h));
+    }
+    // A search that only bisected ends as `bisect` does, its bracket two halvings before as wide.
+    if !guessed {
+        return Ok(Bracket {
+            lo: a.h,
+            hi: b.h,
+            wide: history[history.len().saturating_sub(3)],
+        });
+    }
+    let (w, mid) = (b.h - a.h, 0.5 * (a.h + b.h));
+    let (first_lo, first_hi) = history[0];
+    let wide = ((mid - 2.0 * w).max(first_lo), (mid + 2.0 * w).min(first_hi));
+    if w <= TOLERANCE && du(&a, &b) > JUMP_MIN {
+        for h in [wide.0, wide.1] {
+            probes.at(h)?;
+        }
+    }
+    Ok(Bracket {
+        lo: a.h,
+        hi: b.h,
+        wide,
+    })
 }
 
 /// Grid intervals where `U` steps by more than [`JUMP_MIN`], at least three times as steeply as
@@ -1754,6 +1896,92 @@ mod tests {
         let peak = found.peak.unwrap();
         assert!((peak.h - 0.9512).abs() <= 2.0 * TOLERANCE, "{peak:?}");
         assert!(found.probes.iter().any(|p| p.utility.is_none()));
+    }
+
+    /// Runs `search` on a fresh set of probes of `f` that holds `start`, counting evaluations.
+    fn count<T>(
+        start: &[f64],
+        f: impl Fn(f64) -> Probe,
+        search: impl FnOnce(&mut Probes<'_, Infallible>) -> Result<T, Infallible>,
+    ) -> (T, usize) {
+        let mut n = 0;
+        let mut eval = |h: f64| -> Result<Probe, Infallible> {
+            n += 1;
+            Ok(f(h))
+        };
+        let mut probes = Probes {
+            list: Vec::new(),
+            eval: &mut eval,
+        };
+        for &h in start {
+            let Ok(_) = probes.at(h);
+        }
+        let Ok(out) = search(&mut probes);
+        (out, n - start.len())
+    }
+
+    #[test]
+    fn a_smooth_crossing_takes_fewer_probes_than_bisection() {
+        // Level 5, crossed convexly, concavely, and falling: a chord alone would creep up on the
+        // first two from one side.
+        let hump = |h: f64| 7.0 - 6.0 * ((h - 0.95) / 0.05).powi(2);
+        let cases: [(&dyn Fn(f64) -> f64, f64, f64); 3] = [
+            (
+                &|h: f64| 0.5 + 1.0e4 * (h - 0.9).powi(2),
+                0.9 + 4.5e-4f64.sqrt(),
+                0.92,
+            ),
+            (&hump, 0.95 - 0.05 / 3f64.sqrt(), 0.92),
+            (&hump, 0.95 + 0.05 / 3f64.sqrt(), 0.97),
+        ];
+        for (u, x, lo) in cases {
+            let hi = lo + 0.01;
+            let (b, n) = count(
+                &[lo, hi],
+                |h| probe(h, u(h), Aerial, Aerial),
+                |p| {
+                    let (a, c) = (p.at(lo)?, p.at(hi)?);
+                    bisect_level(p, a, c, 5.0)
+                },
+            );
+            assert!(b.hi - b.lo <= TOLERANCE && b.lo <= x && x <= b.hi, "{b:?} vs {x}");
+            assert!(n <= 5, "{n} probes at {x}; bisection takes 7");
+        }
+    }
+
+    #[test]
+    fn a_change_to_flight_at_the_apex_is_aimed_where_the_flight_time_vanishes() {
+        // The ASLIP is grounded below 0.9437 and lifts off at the apex above it, with a flight
+        // time growing linearly from zero; the AASLIP flies throughout.
+        let z = 0.943_7;
+        let f = |h: f64| {
+            let grounded = h < z;
+            let mut p = probe(
+                h,
+                2.0,
+                if grounded { Grounded } else { Family::LiftoffAtApex },
+                Aerial,
+            );
+            p.flight_aslip = Some(if grounded { 0.0 } else { 0.4 * (h - z) });
+            p
+        };
+        let (b, n) = count(&[0.94, 0.95, 0.96], f, |p| {
+            let (a, c) = (p.at(0.94)?, p.at(0.95)?);
+            bisect_family(p, a, c, Model::Aslip)
+        });
+        assert!(b.hi - b.lo <= TOLERANCE && b.lo < z && z <= b.hi, "{b:?}");
+        assert!(n <= 3, "{n} probes; bisection takes 7");
+        // Without the flight times (or another kind of change) it bisects, as before.
+        let g = |h: f64| Probe {
+            flight_aslip: None,
+            ..f(h)
+        };
+        let (b, n) = count(&[0.94, 0.95, 0.96], g, |p| {
+            let (a, c) = (p.at(0.94)?, p.at(0.95)?);
+            bisect_family(p, a, c, Model::Aslip)
+        });
+        assert!(b.hi - b.lo <= TOLERANCE && b.lo < z && z <= b.hi, "{b:?}");
+        assert_eq!(n, 7);
     }
 
     #[test]
