@@ -1668,25 +1668,30 @@ mod tests {
         }
     }
 
-    /// A step no located family change accounts for is flagged in the report.
-    #[test]
-    fn map_section_flags_an_unexplained_peak_step() {
+    /// An unfinished sweep over apex height 0.9–1.0 and `alpha` (an axis), as the store gives it.
+    fn alpha_map(alpha: &str) -> SweepInfo {
         let spec = SweepSpec::new(
             "t",
             Grid::new(vec![
                 axis("apex-height=0.9:1.0:0.05").unwrap(),
-                axis("alpha=0:0.1:0.1").unwrap(),
+                axis(alpha).unwrap(),
             ])
             .unwrap(),
         );
-        let info = SweepInfo {
+        SweepInfo {
             id: 1,
             def: spec.definition().unwrap(),
             created: String::new(),
             finished: 0,
             rounds: None,
             round_cap_hit: false,
-        };
+        }
+    }
+
+    /// A step no located family change accounts for is flagged in the report.
+    #[test]
+    fn map_section_flags_an_unexplained_peak_step() {
+        let info = alpha_map("alpha=0:0.1:0.1");
         // The same families at both peaks, no change on either line: nothing explains +4 points.
         let mut lines = vec![
             located_line(0.0, (0.95, 3.0), vec![]),
@@ -1708,22 +1713,7 @@ mod tests {
 
     #[test]
     fn map_section_states_located_values_and_explains_peak_steps() {
-        let spec = SweepSpec::new(
-            "t",
-            Grid::new(vec![
-                axis("apex-height=0.9:1.0:0.05").unwrap(),
-                axis("alpha=0:0.2:0.1").unwrap(),
-            ])
-            .unwrap(),
-        );
-        let info = SweepInfo {
-            id: 1,
-            def: spec.definition().unwrap(),
-            created: String::new(),
-            finished: 0,
-            rounds: None,
-            round_cap_hit: false,
-        };
+        let info = alpha_map("alpha=0:0.2:0.1");
         let change = FamilyStep {
             model: Model::Aslip,
             lo: 0.96115,
