@@ -15,6 +15,11 @@ use common::{solver, targets};
 use gait::{Family, GaitTargets, Guess, Model, ModelParams, SolvedGait, Transcription, UtilitySolver};
 
 const ALPHA: f64 = 0.9;
+// Inputs, not results: two apex heights 2e-4 apart on either side of the change that the
+// refinement brackets there (Fig. 5a's jump near 0.9655). The test does not trust them: it
+// asserts the families on both sides itself, so a change that moved out of [BELOW, ABOVE]
+// fails the first test rather than passing unnoticed. Locating the change here instead would
+// take a bisection of full utility solves (about fourteen) for the same two points.
 const BELOW: f64 = 0.9654;
 const ABOVE: f64 = 0.9656;
 
