@@ -416,11 +416,15 @@ fn zero_flight(list: &[Probe], a: &Probe, b: &Probe, model: Model) -> Option<f64
     }
     .filter(|p| p.family(model) == end.family(model))?;
     let (f1, f2) = (end.flight(model)?, beyond.flight(model)?);
-    if !(f1 > 0.0 && f2 != f1) {
+    if f1 <= 0.0 {
+        // The flight vanishes at the end itself: the change is just beside it.
+        return Some(end.h);
+    }
+    if f2 == f1 {
         return None;
     }
     let x = end.h - f1 * (end.h - beyond.h) / (f1 - f2);
-    (x > a.h && x < b.h).then_some(x)
+    (x >= a.h && x <= b.h).then_some(x)
 }
 
 /// Brackets a jump of `U` between `a` and `b`: the half with the larger `|ΔU|` is kept.
@@ -444,6 +448,10 @@ fn bisect_level<E>(probes: &mut Probes<'_, E>, a: Probe, b: Probe, level: f64) -
     guided(probes, a, b, &keep, &chord)
 }
 
+/// Where a search estimates the change between the bracket's ends `a` and `b` lies, from every
+/// probe so far (`None`: no estimate).
+type Estimate<'g> = dyn Fn(&[Probe], &Probe, &Probe) -> Option<f64> + 'g;
+
 /// Shrinks `[a, b]` to at most [`TOLERANCE`] like [`bisect`] (`keep_lower` as there), but each
 /// step probes at `guess`'s estimate of where the change lies, moved `0.45 ×` [`TOLERANCE`] on
 /// towards the end that did not move last (twice that if it did not move the time before
@@ -461,7 +469,7 @@ fn guided<E>(
     mut a: Probe,
     mut b: Probe,
     keep_lower: &dyn Fn(&Probe, &Probe, &Probe) -> Option<bool>,
-    guess: &dyn Fn(&[Probe], &Probe, &Probe) -> Option<f64>,
+    guess: &Estimate<'_>,
 ) -> Result<Bracket, E> {
     let mut history = vec![(a.h, b.h)];
     // Which end the last probe replaced (`Some(true)`: the lower), and how many times in a row.
