@@ -1933,7 +1933,8 @@ mod tests {
         // Level 5, crossed convexly, concavely, and falling: a chord alone would creep up on the
         // first two from one side.
         let hump = |h: f64| 7.0 - 6.0 * ((h - 0.95) / 0.05).powi(2);
-        let cases: [(&dyn Fn(f64) -> f64, f64, f64); 3] = [
+        type Line<'a> = &'a dyn Fn(f64) -> f64;
+        let cases: [(Line<'_>, f64, f64); 3] = [
             (
                 &|h: f64| 0.5 + 1.0e4 * (h - 0.9).powi(2),
                 0.9 + 4.5e-4f64.sqrt(),
