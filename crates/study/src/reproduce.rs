@@ -347,13 +347,27 @@ fn variation(lines: &[LineFacts]) -> (f64, f64) {
             v.iter().sum::<f64>() / v.len() as f64
         }
     };
+    // The grid's apex heights are those of every line; a refined point is of its line only.
+    let heights: Vec<f64> = lines.first().map_or(Vec::new(), |first| {
+        first
+            .points
+            .iter()
+            .map(|p| p.h)
+            .filter(|h| lines.iter().all(|l| l.points.iter().any(|p| p.h == *h)))
+            .collect()
+    });
     let along_h: Vec<f64> = lines
         .iter()
-        .filter_map(|l| range(l.points.iter().filter_map(|p| p.u).collect()))
+        .filter_map(|l| {
+            range(
+                l.points
+                    .iter()
+                    .filter(|p| heights.contains(&p.h))
+                    .filter_map(|p| p.u)
+                    .collect(),
+            )
+        })
         .collect();
-    let heights: Vec<f64> = lines
-        .first()
-        .map_or(Vec::new(), |l| l.points.iter().map(|p| p.h).collect());
     let along_other: Vec<f64> = heights
         .iter()
         .filter_map(|h| {
@@ -1630,6 +1644,12 @@ mod tests {
             .collect();
         let (along_h, along_other) = variation(&lines);
         assert!(along_h > 5.0 && along_other < 0.5, "{along_h} {along_other}");
+        // A refined point of one line is not a grid point: it changes neither measure.
+        let mut refined = lines.clone();
+        let mut extra = refined[0].points[0];
+        (extra.h, extra.u) = (0.951, Some(40.0));
+        refined[0].points.insert(2, extra);
+        assert_eq!(variation(&refined), (along_h, along_other));
         assert_eq!(lines[0].above(SIGNIFICANT), vec![(0.925, 0.975)]);
         assert_eq!(
             lines[0].max_outside(&lines[0].above(SIGNIFICANT)).map(|p| p.1),
