@@ -724,14 +724,18 @@ fn live_shard_jobs(c: &Config, round: u32) -> Vec<String> {
         .collect()
 }
 
-/// Job ids of the sweep still queued or running (empty if `squeue` is not there).
-fn queued(c: &Config) -> Vec<String> {
-    let ids: Vec<&str> = c
-        .jobs
+/// Ids of the sweep's jobs that `sbatch` accepted (not those still being submitted).
+fn submitted_ids(c: &Config) -> Vec<&str> {
+    c.jobs
         .iter()
         .map(|j| j.2.as_str())
         .filter(|id| *id != PENDING)
-        .collect();
+        .collect()
+}
+
+/// Job ids of the sweep still queued or running (empty if `squeue` is not there).
+fn queued(c: &Config) -> Vec<String> {
+    let ids = submitted_ids(c);
     if ids.is_empty() {
         return Vec::new();
     }
@@ -763,12 +767,7 @@ const FAILED_STATES: [&str; 8] = [
 /// The sweep's tasks that `sacct` reports failed, preempted, timed out or cancelled, as
 /// `JOBID_TASK STATE (exit CODE)`; `None` if `sacct` is not there or fails (no accounting).
 fn sacct_failures(c: &Config) -> Option<Vec<String>> {
-    let ids: Vec<&str> = c
-        .jobs
-        .iter()
-        .map(|j| j.2.as_str())
-        .filter(|id| *id != PENDING)
-        .collect();
+    let ids = submitted_ids(c);
     if ids.is_empty() {
         return Some(Vec::new());
     }
