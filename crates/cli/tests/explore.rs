@@ -432,3 +432,14 @@ fn a_foreign_host_header_is_refused() {
         assert_eq!(r.status, 200, "Host {host}");
     }
 }
+
+/// Served on another loopback address, the page answers requests naming that address.
+#[test]
+fn the_loopback_address_served_is_a_name_of_this_machine() {
+    let s = Server::start_with(&["--host", "127.0.0.2"]);
+    assert!(s.addr.starts_with("127.0.0.2:"), "{}", s.addr);
+    let r = explore_server::request_as(&s.addr, &s.addr, "GET", "/", None).expect("answered");
+    assert_eq!(r.status, 200);
+    let r = explore_server::request_as(&s.addr, "attacker.example", "GET", "/", None).expect("answered");
+    assert_eq!(r.status, 403);
+}

@@ -549,10 +549,13 @@ pub fn sweep_figures_checked(
     match sweep.def.grid.axes.len() {
         n if n > 2 => {
             return Err(PlotError::NoData(format!(
-                "sweep {} varies {n} parameters: the figures draw 1-D and 2-D sweeps (draw a slice with --at, e.g. --at {}={})",
+                "sweep {} varies {n} parameters: the figures draw 1-D and 2-D sweeps (draw a slice with --at, e.g. {})",
                 sweep.id,
-                sweep.def.grid.axes[n - 1].name.flag(),
-                sweep.def.grid.axes[n - 1].values.first().copied().unwrap_or_default()
+                sweep.def.grid.axes[2..]
+                    .iter()
+                    .map(|a| format!("--at {}={}", a.name.flag(), a.values.first().copied().unwrap_or_default()))
+                    .collect::<Vec<_>>()
+                    .join(" ")
             ))
             .into())
         }

@@ -141,7 +141,10 @@ pub async fn serve(listener: tokio::net::TcpListener, limits: Limits) -> std::io
     let mut app = router(limits);
     if bound.ip().is_loopback() {
         let port = bound.port();
-        let hosts: Arc<[String]> = ["127.0.0.1", "localhost", "[::1]"]
+        // `SocketAddr`'s form brackets an IPv6 address, as a Host header does.
+        let own = bound.to_string();
+        let own_ip = own.rsplit_once(':').map_or(own.clone(), |(ip, _)| ip.to_string());
+        let hosts: Arc<[String]> = ["127.0.0.1", "localhost", "[::1]", own_ip.as_str()]
             .iter()
             .flat_map(|h| [format!("{h}:{port}"), (*h).to_string()])
             .collect::<Vec<_>>()
@@ -160,7 +163,7 @@ pub async fn serve(listener: tokio::net::TcpListener, limits: Limits) -> std::io
                     } else {
                         error(
                             StatusCode::FORBIDDEN,
-                            "the Host header must name this machine (127.0.0.1, localhost or [::1])",
+                            "the Host header must name this machine (127.0.0.1, localhost, [::1] or the address served)",
                         )
                     }
                 }
