@@ -464,8 +464,32 @@ fn sbatch(args: &[String]) -> Result<String, CliError> {
     Ok(id)
 }
 
-/// The job id of a submission recorded before `sbatch` returned it.
+/// The job id of a submission recorded before `sbatch` returned it: `pending@SECONDS`, the Unix
+/// time it was recorded.
 const PENDING: &str = "pending";
+
+/// How long a recorded submission may wait for `sbatch`; an older one was left by a process
+/// that died in between (a killed merge job), and no longer stops another submission.
+const PENDING_STALE_SECONDS: u64 = 600;
+
+fn unix_now() -> u64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs())
+}
+
+fn is_pending(id: &str) -> bool {
+    id.starts_with(PENDING)
+}
+
+/// Whether `id` is a recorded submission that `sbatch` can no longer be answering.
+fn is_stale_pending(id: &str, now: u64) -> bool {
+    is_pending(id)
+        && id
+            .strip_prefix("pending@")
+            .and_then(|t| t.parse::<u64>().ok())
+            .is_none_or(|t| now.saturating_sub(t) > PENDING_STALE_SECONDS)
+}
 
 /// Holds `DIR/slurm/lock` (an advisory lock, released when dropped): every change of
 /// `config.json` reads, changes and writes it under the lock, so two writers in one
@@ -502,20 +526,23 @@ fn submit_round(
     array: &str,
     skip: impl FnOnce(&Config) -> Option<String>,
 ) -> Result<String, CliError> {
+    let now = unix_now();
+    let pending = format!("{PENDING}@{now}");
     let reserved = update_config(dir, |c| {
+        c.jobs.retain(|j| !is_stale_pending(&j.2, now));
         if let Some(why) = skip(c) {
             return Some(why);
         }
         *c.attempts.entry(round).or_insert(0) += 1;
         c.jobs
-            .push((round, "shards".into(), PENDING.into(), array.to_string()));
+            .push((round, "shards".into(), pending.clone(), array.to_string()));
         None
     })?;
     if let Some(why) = reserved {
         return Ok(why);
     }
     let is_ours =
-        |j: &(u32, String, String, String)| j.0 == round && j.1 == "shards" && j.2 == PENDING && j.3 == array;
+        |j: &(u32, String, String, String)| j.0 == round && j.1 == "shards" && j.2 == pending && j.3 == array;
     let s = slurm_dir(dir);
     let submitted = sbatch(&[
         format!("--array={array}"),
@@ -709,7 +736,7 @@ fn live_shard_jobs(c: &Config, round: u32) -> Vec<String> {
     let ours: Vec<&str> = c
         .jobs
         .iter()
-        .filter(|j| j.0 == round && j.1 == "shards" && j.2 != PENDING)
+        .filter(|j| j.0 == round && j.1 == "shards" && !is_pending(&j.2))
         .map(|j| j.2.as_str())
         .collect();
     let live = queued(c);
@@ -729,7 +756,7 @@ fn submitted_ids(c: &Config) -> Vec<&str> {
     c.jobs
         .iter()
         .map(|j| j.2.as_str())
-        .filter(|id| *id != PENDING)
+        .filter(|id| !is_pending(id))
         .collect()
 }
 

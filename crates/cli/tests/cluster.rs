@@ -333,6 +333,35 @@ fn slurm_next_twice_submits_once_status_reads_sacct_and_bad_values_are_refused()
         1,
         "{log}"
     );
+    // A submission recorded but never answered by sbatch (its process killed in between) stops
+    // another while it is recent, and not once it is stale.
+    let config_path = d.join("slurm/config.json");
+    let original = std::fs::read_to_string(&config_path).unwrap();
+    let reserve = |stamp: u64| {
+        let mut v: serde_json::Value = serde_json::from_str(&original).unwrap();
+        let jobs = v["jobs"].as_array_mut().unwrap();
+        jobs.retain(|j| !(j[0] == 1 && j[1] == "merge"));
+        for j in jobs.iter_mut().filter(|j| j[0] == 1 && j[1] == "shards") {
+            j[2] = serde_json::json!(format!("pending@{stamp}"));
+        }
+        std::fs::write(&config_path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    };
+    let now = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap()
+        .as_secs();
+    reserve(now);
+    let recent = ok(slurm(&["next", "--round", "0", "--dir"]).arg(&d));
+    assert!(recent.contains("round 1 was already submitted"), "{recent}");
+    reserve(now - 3600);
+    let stale = ok(slurm(&["next", "--round", "0", "--dir"]).arg(&d));
+    assert!(stale.contains("round 1: submitted shards 0-1"), "{stale}");
+    let log = std::fs::read_to_string(state.join("log")).unwrap();
+    assert_eq!(
+        log.lines().filter(|l| l.contains("shard.sh 1")).count(),
+        2,
+        "{log}"
+    );
     let config = std::fs::read_to_string(d.join("slurm/config.json")).unwrap();
     assert!(
         config.contains("\"keep_seeds\": true") && !config.contains("pending"),
