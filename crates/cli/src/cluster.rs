@@ -554,14 +554,18 @@ fn submit_round(
             format!("--dependency=afterany:{shard_job}"),
             s.join("merge.sh").display().to_string(),
             round.to_string(),
-        ])?;
+        ])
+        .inspect_err(|_| {
+            // Shards without their merge would run unrecorded beside the next attempt's.
+            let _ = Command::new("scancel").arg(&shard_job).status();
+        })?;
         Ok((shard_job, merge_job))
     });
     let (shard_job, merge_job) = match submitted {
         Ok(jobs) => jobs,
         Err(e) => {
-            // Nothing was submitted (or only shards without their merge): forget it, so that
-            // the next attempt submits again.
+            // Nothing was submitted (or shards, cancelled, without their merge): forget it, so
+            // that the next attempt submits again.
             update_config(dir, |c| {
                 if let Some(i) = c.jobs.iter().rposition(is_ours) {
                     c.jobs.remove(i);

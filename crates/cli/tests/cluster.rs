@@ -202,9 +202,11 @@ const RECORDING_SBATCH: &str = r#"#!/bin/bash
 set -euo pipefail
 state="$FAKE_SLURM_STATE"
 n=$(( $(cat "$state/next" 2>/dev/null || echo 100) + 1 )); echo "$n" > "$state/next"
+if [[ -e "$state/fail-merge" && "$*" == *merge.sh* ]]; then echo "sbatch: error: refused" >&2; exit 1; fi
 echo "$n"
 echo "$n $*" >> "$state/log"
 "#;
+const LOGGING_SCANCEL: &str = "#!/bin/bash\necho \"scancel $*\" >> \"$FAKE_SLURM_STATE/log\"\n";
 const EMPTY_SQUEUE: &str = "#!/bin/bash\nexit 0\n";
 const FAKE_SACCT: &str = "#!/bin/bash\nprintf '101_0|FAILED|1:0\\n101_0.batch|FAILED|1:0\\n101_1|PREEMPTED|0:0\\n101_2|COMPLETED|0:0\\n'\n";
 
@@ -229,6 +231,7 @@ fn slurm_next_twice_submits_once_status_reads_sacct_and_bad_values_are_refused()
         ("sbatch", RECORDING_SBATCH),
         ("squeue", EMPTY_SQUEUE),
         ("sacct", FAKE_SACCT),
+        ("scancel", LOGGING_SCANCEL),
     ] {
         std::fs::write(bin.join(name), text).unwrap();
         std::fs::set_permissions(bin.join(name), std::fs::Permissions::from_mode(0o755)).unwrap();
@@ -372,5 +375,27 @@ fn slurm_next_twice_submits_once_status_reads_sacct_and_bad_values_are_refused()
     assert!(
         status.contains("101_0 FAILED (exit 1:0), 101_1 PREEMPTED (exit 0:0)") && !status.contains("101_2"),
         "{status}"
+    );
+    // Shards whose merge sbatch refuses are cancelled and forgotten, so a later attempt does
+    // not run beside them.
+    std::fs::write(state.join("fail-merge"), "").unwrap();
+    let original = std::fs::read_to_string(&config_path).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&original).unwrap();
+    let jobs = v["jobs"].as_array_mut().unwrap();
+    jobs.retain(|j| j[0] != 1);
+    std::fs::write(&config_path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    let out = slurm(&["next", "--round", "0", "--dir"])
+        .arg(&d)
+        .output()
+        .unwrap();
+    assert!(!out.status.success(), "{}", String::from_utf8_lossy(&out.stdout));
+    let next_id = std::fs::read_to_string(state.join("next")).unwrap();
+    let shard_job: u64 = next_id.trim().parse::<u64>().unwrap() - 1;
+    let log = std::fs::read_to_string(state.join("log")).unwrap();
+    assert!(log.contains(&format!("scancel {shard_job}")), "{log}");
+    let config = std::fs::read_to_string(&config_path).unwrap();
+    assert!(
+        !config.contains("pending") && !config.contains(&format!("\"{shard_job}\"")),
+        "{config}"
     );
 }
