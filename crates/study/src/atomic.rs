@@ -79,6 +79,20 @@ pub struct AtomicFile {
 
 static COUNTER: AtomicU64 = AtomicU64::new(0);
 
+/// A number drawn once per process from the clock, so that processes of the same id on
+/// different machines (cluster nodes writing to one shared folder) do not share temporary names.
+fn process_token() -> u32 {
+    static TOKEN: std::sync::OnceLock<u32> = std::sync::OnceLock::new();
+    *TOKEN.get_or_init(|| {
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos());
+        // Fold the 128 bits so that every one of them counts.
+        let x = nanos ^ (nanos >> 64);
+        (x ^ (x >> 32)) as u32
+    })
+}
+
 /// A fresh temporary path in the folder of `dest`, hidden, ending in `extension` (plotters
 /// chooses the image format from it).
 pub fn temp_path(dest: &Path, extension: &str) -> PathBuf {
@@ -89,7 +103,11 @@ pub fn temp_path(dest: &Path, extension: &str) -> PathBuf {
     // Bounded, so that a long destination name cannot make the temporary name too long.
     let short: String = name.chars().take(100).collect();
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-    let temp = format!(".{short}.tmp-{}-{n}{extension}", std::process::id());
+    let temp = format!(
+        ".{short}.tmp-{}-{:08x}-{n}{extension}",
+        std::process::id(),
+        process_token()
+    );
     match dest.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.join(temp),
         _ => PathBuf::from(temp),
