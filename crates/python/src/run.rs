@@ -18,6 +18,9 @@ const POLL: Duration = Duration::from_millis(50);
 pub struct Shared {
     stage: Mutex<String>,
     notes: Mutex<Vec<String>>,
+    /// Stages ended since the last report, with their last counts: a stage shorter than a
+    /// poll is still reported once.
+    ended: Mutex<Vec<(String, u64, u64)>>,
     total: AtomicU64,
     done: AtomicU64,
     /// Bumped on every change, so the poller calls back only when something changed.
@@ -38,6 +41,14 @@ impl Progress for Shared {
         self.version.fetch_add(1, Ordering::SeqCst);
     }
     fn end(&self) {
+        let stage = self.stage.lock().map(|s| s.clone()).unwrap_or_default();
+        let counts = (
+            self.done.load(Ordering::SeqCst),
+            self.total.load(Ordering::SeqCst),
+        );
+        if let Ok(mut e) = self.ended.lock() {
+            e.push((stage, counts.0, counts.1));
+        }
         self.version.fetch_add(1, Ordering::SeqCst);
     }
     fn note(&self, line: &str) {
@@ -49,18 +60,34 @@ impl Progress for Shared {
 }
 
 impl Shared {
-    /// Calls `callback(done, total, stage, notes)` with the notes since the last call.
+    /// Calls `callback(done, total, stage, notes)` for each stage ended since the last call (its
+    /// last counts), then for the current state unless that is the last one just reported; the
+    /// notes since the last call go with the first.
     fn report(&self, py: Python<'_>, callback: &Bound<'_, PyAny>) -> PyResult<()> {
-        let stage = self.stage.lock().map(|s| s.clone()).unwrap_or_default();
-        let notes: Vec<String> = self
+        let _ = py;
+        let mut notes: Vec<String> = self
             .notes
             .lock()
             .map(|mut n| std::mem::take(&mut *n))
             .unwrap_or_default();
-        let done = self.done.load(Ordering::SeqCst);
-        let total = self.total.load(Ordering::SeqCst);
-        let _ = py;
-        callback.call1((done, total, stage, notes))?;
+        let ended: Vec<(String, u64, u64)> = self
+            .ended
+            .lock()
+            .map(|mut e| std::mem::take(&mut *e))
+            .unwrap_or_default();
+        let current = (
+            self.stage.lock().map(|s| s.clone()).unwrap_or_default(),
+            self.done.load(Ordering::SeqCst),
+            self.total.load(Ordering::SeqCst),
+        );
+        let repeat = ended.last() == Some(&current);
+        for (stage, done, total) in ended {
+            callback.call1((done, total, stage, std::mem::take(&mut notes)))?;
+        }
+        if !repeat {
+            let (stage, done, total) = current;
+            callback.call1((done, total, stage, notes))?;
+        }
         Ok(())
     }
 }
