@@ -4,25 +4,30 @@ mod common;
 
 use common::{run, stderr};
 
-#[test]
-fn refine_prints_located_heights_and_json() {
-    let dir = tempfile::tempdir().unwrap();
-    let db = dir.path().join("r.sqlite");
-    let db = db.to_str().unwrap();
-    let out = run(&[
+/// A sweep over apex height 0.94–0.96 at 12 knots into `db`, with `extra` flags.
+fn small_sweep(db: &str, extra: &[&str]) {
+    let mut args = vec![
         "sweep",
         "--vary",
         "apex-height=0.94:0.96:0.01",
-        "--alpha",
-        "0",
         "--knots",
         "12",
         "--db",
         db,
         "--jobs",
         "1",
-    ]);
+    ];
+    args.extend_from_slice(extra);
+    let out = run(&args);
     assert!(out.status.success(), "{}", stderr(&out));
+}
+
+#[test]
+fn refine_prints_located_heights_and_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("r.sqlite");
+    let db = db.to_str().unwrap();
+    small_sweep(db, &["--alpha", "0"]);
     let out = run(&["refine", "--db", db, "--jobs", "1"]);
     assert!(out.status.success(), "{}", stderr(&out));
     let text = String::from_utf8(out.stdout).unwrap();
@@ -125,22 +130,7 @@ fn a_reading_command_on_an_old_store_says_to_migrate_and_migrate_does() {
 #[test]
 fn refine_at_a_slice_locates_what_the_sweep_of_its_axes_does() {
     let dir = tempfile::tempdir().unwrap();
-    let sweep = |db: &str, extra: &[&str]| {
-        let mut args = vec![
-            "sweep",
-            "--vary",
-            "apex-height=0.94:0.96:0.01",
-            "--knots",
-            "12",
-            "--db",
-            db,
-            "--jobs",
-            "1",
-        ];
-        args.extend_from_slice(extra);
-        let out = run(&args);
-        assert!(out.status.success(), "{}", stderr(&out));
-    };
+    let sweep = small_sweep;
     let refine = |db: &str, at: &[&str]| -> serde_json::Value {
         let mut args = vec!["refine", "--db", db, "--jobs", "1", "--json"];
         for a in at {
