@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PySequence, PyString, PyTuple};
 use serde_json::Value;
@@ -126,11 +126,14 @@ pub fn reproduce<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let jobs = args::jobs(jobs)?;
     let path = out.display().to_string();
-    let outcome = interruptible(py, progress, |_cancel, shared| {
-        study::reproduce::reproduce(&out, quick, jobs, shared).map_err(|e| match e {
+    let outcome = interruptible(py, progress, |cancel, shared| {
+        study::reproduce::reproduce_with(&out, quick, jobs, shared, Some(cancel)).map_err(|e| match e {
             ReproduceError::Sweep(e) => args::sweep_error(&path, e),
             ReproduceError::Store(e) => args::store_error(&path, e),
             ReproduceError::Grid(e) => PyRuntimeError::new_err(e.to_string()),
+            ReproduceError::Refine(e @ study::refine::RefineError::Cancelled) => {
+                PyKeyboardInterrupt::new_err(e.to_string())
+            }
             other => StoreError::new_err(format!("{path}: {other}")),
         })
     })?;

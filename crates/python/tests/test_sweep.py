@@ -133,3 +133,18 @@ def test_quick_reproduction(tmp_path):
     assert calls
     st = aaslip.Store(tmp_path / "rep" / "results.sqlite")
     assert len(st.sweeps()) == len(r["runs"])
+
+
+def test_ctrl_c_during_the_reproduction_s_refinement_stops_it(tmp_path):
+    out = tmp_path / "r"
+    stages = []
+
+    def interrupt(done, total, stage):
+        stages.append(stage)
+        if stage.startswith("refine"):
+            signal.raise_signal(signal.SIGINT)
+
+    with pytest.raises(KeyboardInterrupt):
+        aaslip.reproduce(out=out, quick=True, jobs=1, progress=interrupt)
+    assert any(s.startswith("refine") for s in stages)
+    assert not (out / "REPORT.md").exists()

@@ -23,6 +23,7 @@ use crate::progress::Progress;
 use crate::refined::{self, RefinedPoint};
 use crate::search::{self, Poisoned, StartErrors, ThreadsError};
 use crate::store::{Store, StoreError, SweepDef};
+use crate::sweep::CancelFlag;
 use crate::sweep::{describe_point, set_param, UNPOLISHED_MARGIN};
 use gait::{
     Family, GaitError, GaitSolver, GaitTargets, Model, ModelParams, SolvedGait, Transcription, UtilitySolver,
@@ -938,6 +939,10 @@ pub enum RefineError {
     /// A slice (`--at`) that is not of the sweep's grid.
     #[error(transparent)]
     Slice(#[from] crate::grid::GridError),
+    /// The refinement stopped early because its cancel flag was set; every evaluated point is
+    /// stored, so refining again resumes where it stopped.
+    #[error("cancelled; every evaluated point is stored, refine again to resume")]
+    Cancelled,
     /// The sweep is not finished: refining it would read points it has not stored yet.
     #[error("sweep {sweep} is not finished ({finished} of {total} points stored): run the same sweep again to finish it, then refine")]
     Unfinished {
@@ -1305,6 +1310,7 @@ fn refine_line(
     seeds: Option<u32>,
     u: &mut UtilitySolver,
     store: &Mutex<&mut Store>,
+    cancel: Option<&CancelFlag>,
 ) -> Result<RefinedLine, RefineError> {
     let lock = || store.lock().map_err(|_| RefineError::Poisoned(Poisoned));
     let grid = grid_solves(&**lock()?, sweep, seeds, task)?;
@@ -1319,6 +1325,9 @@ fn refine_line(
         let point = match stored {
             Some(point) => point,
             None => {
+                if cancel.is_some_and(CancelFlag::is_cancelled) {
+                    return Err(RefineError::Cancelled);
+                }
                 let mut t = t;
                 t.apex_height = h;
                 let known = Known {
@@ -1421,6 +1430,19 @@ pub fn refine_at(
     jobs: usize,
     progress: &dyn Progress,
 ) -> Result<Vec<RefinedLine>, RefineError> {
+    refine_at_with(store, sweep, at, jobs, progress, None)
+}
+
+/// [`refine_at`] that stops with [`RefineError::Cancelled`] before its next solve once `cancel`
+/// is set (points in flight finish and are stored).
+pub fn refine_at_with(
+    store: &mut Store,
+    sweep: i64,
+    at: &[crate::grid::At],
+    jobs: usize,
+    progress: &dyn Progress,
+    cancel: Option<&CancelFlag>,
+) -> Result<Vec<RefinedLine>, RefineError> {
     let info = store.sweep(sweep)?;
     let def = &info.def;
     let total = def.grid.len();
@@ -1511,7 +1533,7 @@ pub fn refine_at(
                         at: "the sweep's transcription".into(),
                         source: e.clone(),
                     })?;
-                    let line = refine_line(sweep, setup, task, seeds, u, &shared)?;
+                    let line = refine_line(sweep, setup, task, seeds, u, &shared, cancel)?;
                     progress.advance(1);
                     Ok(line)
                 },

@@ -153,6 +153,19 @@ pub fn reproduce(
     jobs: usize,
     progress: &dyn Progress,
 ) -> Result<Outcome, ReproduceError> {
+    reproduce_with(out, quick, jobs, progress, None)
+}
+
+/// [`reproduce`] that stops before its next solve once `cancel` is set, with the sweep's or
+/// the refinement's `Cancelled` error; every finished solve is stored, so running it again
+/// resumes.
+pub fn reproduce_with(
+    out: &Path,
+    quick: bool,
+    jobs: usize,
+    progress: &dyn Progress,
+    cancel: Option<&sweep::CancelFlag>,
+) -> Result<Outcome, ReproduceError> {
     let clock = Instant::now();
     std::fs::create_dir_all(out).map_err(|source| ReproduceError::Io {
         path: out.display().to_string(),
@@ -167,6 +180,7 @@ pub fn reproduce(
         // dropped once the sweep is refined.
         let keep = sweep::RunOptions {
             keep_seeds: p.role != Role::Nominal,
+            cancel: cancel.cloned(),
             ..Default::default()
         };
         runs.push(sweep::run_with(&mut store, &p.spec, jobs, progress, &keep)?);
@@ -179,7 +193,7 @@ pub fn reproduce(
     for (p, run) in planned.iter().zip(&runs) {
         if p.role != Role::Nominal {
             progress.note(&format!("== refine {}", p.spec.label));
-            crate::refine::refine(&mut store, run.sweep_id, jobs, progress)?;
+            crate::refine::refine_at_with(&mut store, run.sweep_id, &[], jobs, progress, cancel)?;
             store.clear_seeds(run.sweep_id)?;
         }
     }
@@ -1612,6 +1626,22 @@ mod tests {
             let labels: std::collections::HashSet<&str> = p.iter().map(|s| s.spec.label.as_str()).collect();
             assert_eq!(labels.len(), 5);
         }
+    }
+
+    /// A set cancel flag stops the reproduction before its first solve, with no report.
+    #[test]
+    fn a_cancelled_reproduction_stops_before_solving() {
+        let dir = tempfile::tempdir().unwrap();
+        let cancel = sweep::CancelFlag::new();
+        cancel.cancel();
+        let err = reproduce_with(dir.path(), true, 1, &crate::progress::Silent, Some(&cancel)).unwrap_err();
+        assert!(
+            matches!(err, ReproduceError::Sweep(SweepError::Cancelled)),
+            "{err}"
+        );
+        assert!(!dir.path().join(REPORT_FILE).exists());
+        let store = Store::open(dir.path().join(STORE_FILE)).unwrap();
+        assert!(store.sweeps().unwrap().iter().all(|s| s.finished == 0));
     }
 
     #[test]

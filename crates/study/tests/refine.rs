@@ -206,3 +206,25 @@ fn kept_seeds_give_the_grid_points_as_stored_and_the_sweep_start_words() {
     let (_, grid_u) = lines[0].grid_peak.unwrap();
     assert!(lines[0].peak.as_ref().unwrap().utility >= grid_u);
 }
+
+/// A refinement whose cancel flag is set stops before its first solve, stores no line, and a
+/// refinement run afterwards gives the lines of one never cancelled.
+#[test]
+fn a_cancelled_refinement_solves_nothing_and_a_rerun_completes_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut spec = spec();
+    spec.transcription.knots = 12;
+    let (mut store, id) = swept(&dir.path().join("c.sqlite"), &spec, 1);
+    let cancel = study::sweep::CancelFlag::new();
+    cancel.cancel();
+    let err = study::refine::refine_at_with(&mut store, id, &[], 1, &Silent, Some(&cancel)).unwrap_err();
+    assert!(matches!(err, study::refine::RefineError::Cancelled), "{err}");
+    assert!(refined_points(&store, id, false).unwrap().is_empty());
+    assert!(refined_lines(&store, id).unwrap().is_empty());
+    let resumed = refine(&mut store, id, 1, &Silent).unwrap();
+    let (mut fresh, id2) = swept(&dir.path().join("f.sqlite"), &spec, 1);
+    assert_eq!(
+        strip_id(resumed),
+        strip_id(refine(&mut fresh, id2, 1, &Silent).unwrap())
+    );
+}
