@@ -316,7 +316,10 @@ fn create_shard_file(path: &Path, def: &SweepDef) -> Result<(), ShardError> {
         store.use_rollback_journal()
     });
     if let Err(e) = made {
-        let _ = std::fs::remove_file(&temp);
+        // With its side files: SQLite may have made a write-ahead log before failing.
+        for f in crate::atomic::store_files(&temp) {
+            let _ = std::fs::remove_file(f);
+        }
         return Err(e.into());
     }
     // A link, not a rename: it never replaces a file another run of the same shard made
