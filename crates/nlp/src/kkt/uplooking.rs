@@ -19,17 +19,27 @@ pub(super) struct UpLooking {
     /// Row of each entry of `L`, increasing within a column.
     row_idx: Vec<u32>,
     /// Rows of the strict lower part of `L`: for row `k`, `row_ptr[k]..row_ptr[k + 1]` indexes
-    /// `row_col` (the columns `j < k` with `L_kj ≠ 0`, increasing) and `row_pos` (where `L_kj`
-    /// is stored in `values`).
+    /// `row_entries`, one per column `j < k` with `L_kj ≠ 0`, increasing in `j`.
     row_ptr: Vec<u32>,
-    row_col: Vec<u32>,
-    row_pos: Vec<u32>,
+    row_entries: Vec<RowEntry>,
     /// Entries of `L`, with `D_kk` at `col_ptr[k]`.
     values: Vec<f64>,
     /// `1 / D_kk`.
     d_inv: Vec<f64>,
     /// Dense accumulator, all zero between rows.
     work: Vec<f64>,
+    /// `work` may hold a stopped factorization's leftovers.
+    dirty: bool,
+}
+
+/// Entry `L_kj` of a row of `L`: its column, where column `j`'s entries below the diagonal
+/// start in `values`, and its own position there (the entries of column `j` above row `k` are
+/// `start..pos`). Kept together so that the factorization reads one stream per row.
+#[derive(Clone, Copy)]
+struct RowEntry {
+    col: u32,
+    start: u32,
+    pos: u32,
 }
 
 /// A pivot came out exactly zero or not finite.
@@ -66,23 +76,33 @@ impl UpLooking {
             row_ptr[k + 1] += row_ptr[k];
         }
         let n_off = nnz - n;
-        let mut row_col = vec![0u32; n_off];
-        let mut row_pos = vec![0u32; n_off];
+        let mut row_entries = vec![
+            RowEntry {
+                col: 0,
+                start: 0,
+                pos: 0
+            };
+            n_off
+        ];
         let mut next: Vec<u32> = row_ptr[..n].to_vec();
         for j in 0..n {
             let (c0, c1) = (col_ptr[j] + 1, col_ptr[j + 1]);
             for (p, &i) in (c0..c1).zip(&row_idx[c0..c1]) {
                 let q = next[i] as usize;
-                row_col[q] = j as u32;
-                row_pos[q] = p as u32;
+                // In range: `nnz` fits in u32 (checked above).
+                row_entries[q] = RowEntry {
+                    col: j as u32,
+                    start: c0 as u32,
+                    pos: p as u32,
+                };
                 next[i] += 1;
             }
         }
         // What the unchecked factorization relies on (true of any valid factor structure).
         for k in 0..n {
-            for q in row_ptr[k] as usize..row_ptr[k + 1] as usize {
-                let (j, p) = (row_col[q] as usize, row_pos[q] as usize);
-                if j >= k || p <= col_ptr[j] || p >= col_ptr[j + 1] {
+            for e in &row_entries[row_ptr[k] as usize..row_ptr[k + 1] as usize] {
+                let (j, c0, p) = (e.col as usize, e.start as usize, e.pos as usize);
+                if j >= k || c0 != col_ptr[j] + 1 || p < c0 || p >= col_ptr[j + 1] {
                     return Err(LinearSolverError::InvalidStructure(
                         "inconsistent row patterns of the symbolic factor".into(),
                     ));
@@ -94,11 +114,11 @@ impl UpLooking {
             col_ptr: col_ptr.iter().map(|&p| p as u32).collect(),
             row_idx: row_idx.iter().map(|&i| i as u32).collect(),
             row_ptr,
-            row_col,
-            row_pos,
+            row_entries,
             values: vec![0.0; nnz],
             d_inv: vec![0.0; n],
             work: vec![0.0; n],
+            dirty: false,
         })
     }
 
@@ -116,42 +136,33 @@ impl UpLooking {
         a_values: &[f64],
         magnitude: &mut [f64],
     ) -> Result<(), ZeroPivot> {
-        let x = &mut self.work[..self.n];
+        let n = self.n;
         // A previous factorization may have stopped halfway.
-        x.fill(0.0);
-        for k in 0..self.n {
+        if self.dirty {
+            self.work.fill(0.0);
+        }
+        self.dirty = true;
+        let (a_col_ptr, magnitude) = (&a_col_ptr[..n + 1], &mut magnitude[..n]);
+        for k in 0..n {
             let (a0, a1) = (a_col_ptr[k], a_col_ptr[k + 1]);
+            let x = &mut self.work[..n];
             for (&i, &v) in a_row_idx[a0..a1].iter().zip(&a_values[a0..a1]) {
                 x[i] += v;
             }
-            // Only a_kk lands on x[k]: the updates below touch rows < k.
-            let mut d = x[k];
-            x[k] = 0.0;
-            let mut mag = d.abs();
             let (r0, r1) = (self.row_ptr[k] as usize, self.row_ptr[k + 1] as usize);
-            for (&j, &p) in self.row_col[r0..r1].iter().zip(&self.row_pos[r0..r1]) {
-                let (j, p) = (j as usize, p as usize);
-                // SAFETY: `new` checked every `j < k < n`, `col_ptr[j] < p < values.len()` and
-                // every row of `L` below `n`; `x`, `d_inv` have `n` entries and `col_ptr` `n + 1`.
-                // (Per entry of `L` these checks cost as much as the short updates themselves.)
-                unsafe {
-                    let xj = *x.get_unchecked(j);
-                    *x.get_unchecked_mut(j) = 0.0;
-                    // Entries of column j above row k (they precede L_kj in storage).
-                    let c0 = *self.col_ptr.get_unchecked(j) as usize + 1;
-                    axpy_scatter(
-                        x,
-                        self.row_idx.get_unchecked(c0..p),
-                        self.values.get_unchecked(c0..p),
-                        -xj,
-                    );
-                    let lkj = xj * *self.d_inv.get_unchecked(j);
-                    let t = lkj * xj;
-                    d -= t;
-                    mag += t.abs();
-                    *self.values.get_unchecked_mut(p) = lkj;
-                }
-            }
+            // SAFETY: `new` checked for every entry `j < k < n` and
+            // `col_ptr[j] < start ≤ pos < col_ptr[j + 1] ≤ values.len()`, and every row of `L`
+            // below `n`; `work` and `d_inv` have `n` entries.
+            let (d, mag) = unsafe {
+                factor_row(
+                    &mut self.work,
+                    &mut self.values,
+                    &self.d_inv,
+                    &self.row_idx,
+                    self.row_entries.get_unchecked(r0..r1),
+                    k,
+                )
+            };
             if d == 0.0 || !d.is_finite() {
                 return Err(ZeroPivot);
             }
@@ -159,6 +170,7 @@ impl UpLooking {
             self.d_inv[k] = d.recip();
             magnitude[k] = mag;
         }
+        self.dirty = false;
         Ok(())
     }
 
@@ -188,6 +200,48 @@ impl UpLooking {
             // SAFETY: as in `factorize`.
             x[j] -= unsafe { dot_gather(x, &self.row_idx[c0..c1], &self.values[c0..c1]) };
         }
+    }
+}
+
+/// Row `k` of the factorization: the sparse triangular solve of the row's entries scattered in
+/// `x`, leaving `x` zero. Returns the pivot `d_kk` and its magnitude `|a_kk| + Σ_j |L_kj² d_j|`.
+///
+/// The updates of each `x[i]` and of `d` come in increasing column order, as in any up-looking
+/// LDLᵀ, so the arithmetic is that of the textbook kernel operation for operation.
+///
+/// # Safety
+/// Every entry must have `col < k`, `start ≤ pos < values.len()`, `start..pos` within
+/// `row_idx`, every `row_idx` below `x.len()`, `k < x.len()` and `d_inv.len() ≥ x.len()`.
+#[inline(always)]
+unsafe fn factor_row(
+    x: &mut [f64],
+    values: &mut [f64],
+    d_inv: &[f64],
+    row_idx: &[u32],
+    entries: &[RowEntry],
+    k: usize,
+) -> (f64, f64) {
+    // SAFETY: the caller guarantees every index below is in range.
+    unsafe {
+        // Only a_kk lands on x[k]: the updates below touch rows < k.
+        let xk = x.get_unchecked_mut(k);
+        let mut d = *xk;
+        *xk = 0.0;
+        let mut mag = d.abs();
+        for e in entries {
+            let (j, c0, p) = (e.col as usize, e.start as usize, e.pos as usize);
+            let xj_ref = x.get_unchecked_mut(j);
+            let xj = *xj_ref;
+            *xj_ref = 0.0;
+            // Entries of column j above row k (they precede L_kj in storage).
+            axpy_scatter(x, row_idx.get_unchecked(c0..p), values.get_unchecked(c0..p), -xj);
+            let lkj = xj * *d_inv.get_unchecked(j);
+            let t = lkj * xj;
+            d -= t;
+            mag += t.abs();
+            *values.get_unchecked_mut(p) = lkj;
+        }
+        (d, mag)
     }
 }
 
@@ -296,5 +350,175 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// Upper triangle of a random KKT matrix and `faer`'s simplicial symbolic factor of it, in
+    /// the identity order.
+    fn setup(
+        rng: &mut Rng,
+        n: usize,
+        m: usize,
+        kind: Kind,
+    ) -> (SparseColMat<usize, f64>, SymbolicSimplicialCholesky<usize>) {
+        let t = random_kkt(rng, n, m, kind);
+        let triplets: Vec<_> = t
+            .rows
+            .iter()
+            .zip(&t.cols)
+            .zip(&t.vals)
+            .map(|((&r, &c), &v)| Triplet::new(c, r, v))
+            .collect();
+        let a = SparseColMat::<usize, f64>::try_new_from_triplets(t.dim, t.dim, &triplets).unwrap();
+        let params = CholeskySymbolicParams {
+            supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SIMPLICIAL,
+            ..Default::default()
+        };
+        let symbolic =
+            factorize_symbolic_cholesky(a.symbolic(), Side::Upper, SymmetricOrdering::Identity, params)
+                .unwrap();
+        let SymbolicCholeskyRaw::Simplicial(s) = symbolic.raw() else {
+            panic!("not simplicial")
+        };
+        (a, s.clone())
+    }
+
+    /// The textbook up-looking LDLᵀ on the same structure, written plainly: for each row `k`,
+    /// the columns `j < k` of its pattern in increasing order, each updating the rows of column
+    /// `j` between `j` and `k`. Returns the values of `L` (with `D` on the diagonal) and the
+    /// pivot magnitudes.
+    fn reference(
+        s: &SymbolicSimplicialCholesky<usize>,
+        a: &SparseColMat<usize, f64>,
+    ) -> (Vec<f64>, Vec<f64>) {
+        let n = s.nrows();
+        let (lp, li) = (s.col_ptr(), s.row_idx());
+        let (ap, ai) = (a.symbolic().col_ptr(), a.symbolic().row_idx());
+        let mut l = vec![0.0; li.len()];
+        let mut d_inv = vec![0.0; n];
+        let mut mag = vec![0.0; n];
+        let mut x = vec![0.0; n];
+        for k in 0..n {
+            for p in ap[k]..ap[k + 1] {
+                x[ai[p]] += a.val()[p];
+            }
+            let mut d = x[k];
+            x[k] = 0.0;
+            mag[k] = d.abs();
+            for j in 0..k {
+                let Some(pk) = (lp[j] + 1..lp[j + 1]).find(|&p| li[p] == k) else {
+                    continue;
+                };
+                let xj = x[j];
+                x[j] = 0.0;
+                for p in lp[j] + 1..pk {
+                    x[li[p]] -= xj * l[p];
+                }
+                let lkj = xj * d_inv[j];
+                let t = lkj * xj;
+                d -= t;
+                mag[k] += t.abs();
+                l[pk] = lkj;
+            }
+            l[lp[k]] = d;
+            d_inv[k] = d.recip();
+        }
+        (l, mag)
+    }
+
+    /// Equal as numbers and in every bit, but for the sign of a zero.
+    fn same(a: f64, b: f64) -> bool {
+        a.to_bits() == b.to_bits() || (a == 0.0 && b == 0.0)
+    }
+
+    /// The kernel does the textbook arithmetic operation for operation: every entry of the
+    /// factor and every magnitude is bit for bit the reference's, so a faster kernel cannot
+    /// change an optimum.
+    #[test]
+    fn bitwise_equal_to_the_textbook_kernel() {
+        let mut rng = Rng::new(22);
+        for &(n, m, kind) in &[
+            (30, 12, Kind::QuasiDefinite),
+            (120, 70, Kind::QuasiDefinite),
+            (200, 150, Kind::QuasiDefinite),
+            (80, 40, Kind::Indefinite),
+            (150, 60, Kind::Indefinite),
+        ] {
+            let (a, s) = setup(&mut rng, n, m, kind);
+            let (want, want_mag) = reference(&s, &a);
+            let mut kernel = UpLooking::new(&s).unwrap();
+            let mut magnitude = vec![0.0; s.nrows()];
+            let (col_ptr, row_idx) = (a.symbolic().col_ptr(), a.symbolic().row_idx());
+            // A pivot of the reference may be zero; then the kernel must say so.
+            let ok = kernel
+                .factorize(col_ptr, row_idx, a.val(), &mut magnitude)
+                .is_ok();
+            assert_eq!(ok, s.col_ptr()[..s.nrows()].iter().all(|&p| want[p] != 0.0));
+            if !ok {
+                continue;
+            }
+            for (p, (&got, &w)) in kernel.values.iter().zip(&want).enumerate() {
+                assert!(same(got, w), "n={n} m={m} entry {p}: {got:e} vs {w:e}");
+            }
+            for (k, (&got, &w)) in magnitude.iter().zip(&want_mag).enumerate() {
+                assert!(same(got, w), "n={n} m={m} magnitude {k}: {got:e} vs {w:e}");
+            }
+            let b: Vec<f64> = (0..s.nrows()).map(|_| rng.range(-1.0, 1.0)).collect();
+            let mut x = b.clone();
+            kernel.solve(&mut x);
+            let mut y = b;
+            reference_solve(&s, &want, &mut y);
+            for (i, (&got, &w)) in x.iter().zip(&y).enumerate() {
+                assert!(same(got, w), "n={n} m={m} solution {i}: {got:e} vs {w:e}");
+            }
+        }
+    }
+
+    /// `L D Lᵀ x = b` by columns forward, by rows backward, in the kernel's order.
+    fn reference_solve(s: &SymbolicSimplicialCholesky<usize>, l: &[f64], x: &mut [f64]) {
+        let n = s.nrows();
+        let (lp, li) = (s.col_ptr(), s.row_idx());
+        for j in 0..n {
+            let xj = x[j];
+            if xj != 0.0 {
+                for p in lp[j] + 1..lp[j + 1] {
+                    x[li[p]] -= xj * l[p];
+                }
+            }
+        }
+        for j in 0..n {
+            x[j] *= l[lp[j]].recip();
+        }
+        for j in (0..n).rev() {
+            let mut dot = 0.0;
+            for p in lp[j] + 1..lp[j + 1] {
+                dot += l[p] * x[li[p]];
+            }
+            x[j] -= dot;
+        }
+    }
+
+    /// A factorization stopped by a zero pivot leaves nothing behind that changes the next one.
+    #[test]
+    fn a_failed_factorization_does_not_spoil_the_next() {
+        let mut rng = Rng::new(23);
+        let (a, s) = setup(&mut rng, 100, 60, Kind::QuasiDefinite);
+        let (col_ptr, row_idx) = (a.symbolic().col_ptr(), a.symbolic().row_idx());
+        let mut fresh = UpLooking::new(&s).unwrap();
+        let mut magnitude = vec![0.0; s.nrows()];
+        assert!(fresh.factorize(col_ptr, row_idx, a.val(), &mut magnitude).is_ok());
+        // Zero a whole column and row halfway down: its pivot is exactly zero.
+        let k = s.nrows() / 2;
+        let mut bad = a.val().to_vec();
+        for c in 0..s.nrows() {
+            for p in col_ptr[c]..col_ptr[c + 1] {
+                if c == k || row_idx[p] == k {
+                    bad[p] = 0.0;
+                }
+            }
+        }
+        let mut used = UpLooking::new(&s).unwrap();
+        assert!(used.factorize(col_ptr, row_idx, &bad, &mut magnitude).is_err());
+        assert!(used.factorize(col_ptr, row_idx, a.val(), &mut magnitude).is_ok());
+        assert!(used.values.iter().zip(&fresh.values).all(|(&x, &y)| same(x, y)));
     }
 }
