@@ -248,17 +248,55 @@ unsafe fn factor_row(
 /// `x[idx[t]] += a · val[t]` for every `t`. Skipping the per-entry bounds check matters: this
 /// loop is most of the factorization.
 ///
+/// On x86-64 (where SSE2 is part of the base instruction set) two entries at a time share one
+/// packed product and one packed sum; the rows of a column are distinct, so the two scattered
+/// targets are too. Each lane does the scalar loop's two roundings, so the result is the same
+/// bit for bit.
+///
 /// # Safety
-/// Every `idx[t]` must be below `x.len()`. The callers pass rows of `L`, checked in
-/// [`UpLooking::new`] to be below `n`, and an `x` of length `n`.
+/// Every `idx[t]` must be below `x.len()`, and `idx` and `val` of equal length. The callers
+/// pass rows of `L`, checked in [`UpLooking::new`] to be below `n` and distinct within a
+/// column, and an `x` of length `n`.
 #[inline(always)]
 unsafe fn axpy_scatter(x: &mut [f64], idx: &[u32], val: &[f64], a: f64) {
     debug_assert!(idx.iter().all(|&i| (i as usize) < x.len()));
-    for (&i, &l) in idx.iter().zip(val) {
+    debug_assert_eq!(idx.len(), val.len());
+    let len = idx.len();
+    let (xp, ip, vp) = (x.as_mut_ptr(), idx.as_ptr(), val.as_ptr());
+    let mut t = 0;
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: `pair(t)` is called with `t + 1 < len` only, and the caller's guarantees keep
+    // every access in range; the two targets differ, so the two stores do not overlap.
+    unsafe {
+        use std::arch::x86_64::{
+            _mm_add_pd, _mm_load_sd, _mm_loadh_pd, _mm_loadu_pd, _mm_mul_pd, _mm_set1_pd, _mm_storeh_pd,
+            _mm_storel_pd,
+        };
+        let av = _mm_set1_pd(a);
+        let pair = |t: usize| {
+            let (i0, i1) = (*ip.add(t) as usize, *ip.add(t + 1) as usize);
+            let prod = _mm_mul_pd(_mm_loadu_pd(vp.add(t)), av);
+            let sum = _mm_add_pd(_mm_loadh_pd(_mm_load_sd(xp.add(i0)), xp.add(i1)), prod);
+            _mm_storel_pd(xp.add(i0), sum);
+            _mm_storeh_pd(xp.add(i1), sum);
+        };
+        // Two pairs per turn: the loop's own bookkeeping is a third of a short loop's work.
+        while t + 3 < len {
+            pair(t);
+            pair(t + 2);
+            t += 4;
+        }
+        if t + 1 < len {
+            pair(t);
+            t += 2;
+        }
+    }
+    while t < len {
         // SAFETY: the caller guarantees the index is in range.
         unsafe {
-            *x.get_unchecked_mut(i as usize) += a * l;
+            *xp.add(*ip.add(t) as usize) += *vp.add(t) * a;
         }
+        t += 1;
     }
 }
 
