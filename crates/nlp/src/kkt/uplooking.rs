@@ -35,11 +35,86 @@ pub(super) struct UpLooking {
 /// Entry `L_kj` of a row of `L`: its column, where column `j`'s entries below the diagonal
 /// start in `values`, and its own position there (the entries of column `j` above row `k` are
 /// `start..pos`). Kept together so that the factorization reads one stream per row.
+///
+/// With `width = w > 1` it stands for the `w` entries of row `k` in the columns `col..col + w`
+/// of a [piece](MAX_WIDTH) that ends above row `k`; `start` and `pos` are then those of its last
+/// column, whose entries `start..pos` are the rows the piece's columns share above row `k`.
 #[derive(Clone, Copy)]
 struct RowEntry {
     col: u32,
+    width: u32,
     start: u32,
     pos: u32,
+}
+
+/// Widest piece: a run of consecutive columns of `L` in which each column's pattern is the
+/// next column plus the next one's pattern (a fundamental supernode, cut into pieces of at most
+/// this many columns). A row updates the rows a piece's columns share in one pass: one index
+/// and one load and store of the target per row for all `w` columns, instead of `w` of each.
+const MAX_WIDTH: usize = 4;
+
+/// The rows' entries with each piece's entries merged into one (see [`RowEntry`]), and the
+/// new row pointers. `row_entries` must be valid single entries (checked in [`UpLooking::new`]);
+/// a merged entry is made only where the positions it implies are those of the single entries
+/// it replaces, so the kernel stays within the bounds checked for them.
+fn group_pieces(
+    col_ptr: &[usize],
+    row_idx: &[usize],
+    row_ptr: &[u32],
+    row_entries: &[RowEntry],
+) -> (Vec<u32>, Vec<RowEntry>) {
+    let n = col_ptr.len() - 1;
+    let pattern = |j: usize| &row_idx[col_ptr[j] + 1..col_ptr[j + 1]];
+    // Does column j's pattern continue into column j + 1?
+    let continues =
+        |j: usize| j + 1 < n && pattern(j).first() == Some(&(j + 1)) && pattern(j)[1..] == *pattern(j + 1);
+    // Width of the piece starting at each column (0 inside a piece).
+    let mut width = vec![0usize; n];
+    let mut j = 0;
+    while j < n {
+        let mut w = 1;
+        while w < MAX_WIDTH && continues(j + w - 1) {
+            w += 1;
+        }
+        width[j] = w;
+        j += w;
+    }
+    let mut new_ptr = Vec::with_capacity(n + 1);
+    let mut merged = Vec::with_capacity(row_entries.len());
+    new_ptr.push(0u32);
+    for k in 0..n {
+        let row = &row_entries[row_ptr[k] as usize..row_ptr[k + 1] as usize];
+        let mut t = 0;
+        while t < row.len() {
+            let e = row[t];
+            let (j0, w) = (e.col as usize, width[e.col as usize]);
+            if w > 1 && j0 + w <= k && t + w <= row.len() {
+                let last = row[t + w - 1];
+                let m = (last.pos - last.start) as usize;
+                let fits = (0..w).all(|q| {
+                    let r = row[t + q];
+                    r.col as usize == j0 + q
+                        && r.start as usize == col_ptr[j0 + q] + 1
+                        && r.pos as usize == r.start as usize + (w - 1 - q) + m
+                });
+                if fits {
+                    merged.push(RowEntry {
+                        col: e.col,
+                        width: w as u32,
+                        start: last.start,
+                        pos: last.pos,
+                    });
+                    t += w;
+                    continue;
+                }
+            }
+            merged.push(e);
+            t += 1;
+        }
+        // Fewer entries than before: fits in u32.
+        new_ptr.push(merged.len() as u32);
+    }
+    (new_ptr, merged)
 }
 
 /// A pivot came out exactly zero or not finite.
@@ -79,6 +154,7 @@ impl UpLooking {
         let mut row_entries = vec![
             RowEntry {
                 col: 0,
+                width: 1,
                 start: 0,
                 pos: 0
             };
@@ -92,6 +168,7 @@ impl UpLooking {
                 // In range: `nnz` fits in u32 (checked above).
                 row_entries[q] = RowEntry {
                     col: j as u32,
+                    width: 1,
                     start: c0 as u32,
                     pos: p as u32,
                 };
@@ -109,6 +186,7 @@ impl UpLooking {
                 }
             }
         }
+        let (row_ptr, row_entries) = group_pieces(col_ptr, row_idx, &row_ptr, &row_entries);
         Ok(Self {
             n,
             col_ptr: col_ptr.iter().map(|&p| p as u32).collect(),
@@ -159,6 +237,7 @@ impl UpLooking {
                     &mut self.values,
                     &self.d_inv,
                     &self.row_idx,
+                    &self.col_ptr,
                     self.row_entries.get_unchecked(r0..r1),
                     k,
                 )
@@ -218,6 +297,7 @@ unsafe fn factor_row(
     values: &mut [f64],
     d_inv: &[f64],
     row_idx: &[u32],
+    col_ptr: &[u32],
     entries: &[RowEntry],
     k: usize,
 ) -> (f64, f64) {
@@ -229,6 +309,21 @@ unsafe fn factor_row(
         *xk = 0.0;
         let mut mag = d.abs();
         for e in entries {
+            match e.width {
+                1 => {}
+                2 => {
+                    factor_piece::<2>(x, values, d_inv, row_idx, col_ptr, e, &mut d, &mut mag);
+                    continue;
+                }
+                3 => {
+                    factor_piece::<3>(x, values, d_inv, row_idx, col_ptr, e, &mut d, &mut mag);
+                    continue;
+                }
+                _ => {
+                    factor_piece::<MAX_WIDTH>(x, values, d_inv, row_idx, col_ptr, e, &mut d, &mut mag);
+                    continue;
+                }
+            }
             let (j, c0, p) = (e.col as usize, e.start as usize, e.pos as usize);
             let xj_ref = x.get_unchecked_mut(j);
             let xj = *xj_ref;
@@ -242,6 +337,64 @@ unsafe fn factor_row(
             *values.get_unchecked_mut(p) = lkj;
         }
         (d, mag)
+    }
+}
+
+/// The entries of row `k` in the `W` columns of a piece (`e.width == W`), as [`factor_row`]
+/// would do them one by one: each column's updates of the piece's later rows and its entry
+/// `L_kj`, then the shared rows above `k`, each updated by the `W` columns in increasing order
+/// (the same operations on each target in the same order, only interleaved differently).
+///
+/// # Safety
+/// As for [`factor_row`], and `e` made by [`group_pieces`] (so every position used is one of
+/// the merged entries' checked ranges).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+unsafe fn factor_piece<const W: usize>(
+    x: &mut [f64],
+    values: &mut [f64],
+    d_inv: &[f64],
+    row_idx: &[u32],
+    col_ptr: &[u32],
+    e: &RowEntry,
+    d: &mut f64,
+    mag: &mut f64,
+) {
+    // SAFETY: the caller guarantees every index below is in range (see `group_pieces`).
+    unsafe {
+        let j0 = e.col as usize;
+        let m = (e.pos - e.start) as usize;
+        // Offsets of each column's shared rows in `values`.
+        let mut shared = [0usize; W];
+        let mut a = [0.0; W];
+        for q in 0..W {
+            let j = j0 + q;
+            let c = *col_ptr.get_unchecked(j) as usize + 1;
+            let xj_ref = x.get_unchecked_mut(j);
+            let xj = *xj_ref;
+            *xj_ref = 0.0;
+            // The piece's rows below column j: j + 1, …, j0 + W − 1, stored first.
+            for t in 0..W - 1 - q {
+                *x.get_unchecked_mut(j + 1 + t) += *values.get_unchecked(c + t) * -xj;
+            }
+            a[q] = -xj;
+            shared[q] = c + W - 1 - q;
+            let lkj = xj * *d_inv.get_unchecked(j);
+            let t = lkj * xj;
+            *d -= t;
+            *mag += t.abs();
+            *values.get_unchecked_mut(c + W - 1 - q + m) = lkj;
+        }
+        let rows = row_idx.get_unchecked(e.start as usize..e.pos as usize);
+        let vp = values.as_ptr();
+        for (r, &i) in rows.iter().enumerate() {
+            let xi = x.get_unchecked_mut(i as usize);
+            let mut acc = *xi;
+            for q in 0..W {
+                acc += *vp.add(shared[q] + r) * a[q];
+            }
+            *xi = acc;
+        }
     }
 }
 
@@ -406,7 +559,52 @@ mod tests {
             .zip(&t.vals)
             .map(|((&r, &c), &v)| Triplet::new(c, r, v))
             .collect();
-        let a = SparseColMat::<usize, f64>::try_new_from_triplets(t.dim, t.dim, &triplets).unwrap();
+        symbolic_of(t.dim, &triplets)
+    }
+
+    /// A banded matrix of dense `block × block` diagonal blocks, each coupled to the next, and
+    /// `arrow` dense last rows and columns (like the gait problems' final time): its factor
+    /// has runs of columns sharing a pattern, so the kernel merges entries into pieces.
+    fn block_arrow(
+        rng: &mut Rng,
+        blocks: usize,
+        block: usize,
+        arrow: usize,
+    ) -> (SparseColMat<usize, f64>, SymbolicSimplicialCholesky<usize>) {
+        let dim = blocks * block + arrow;
+        let mut triplets = Vec::new();
+        for b in 0..blocks {
+            for i in 0..block {
+                let r = b * block + i;
+                for j in i..2 * block {
+                    let c = b * block + j;
+                    if c < blocks * block && rng.range(0.0, 1.0) < 0.8 {
+                        let v = if c == r { 20.0 } else { rng.range(-1.0, 1.0) };
+                        triplets.push(Triplet::new(r, c, v));
+                    }
+                }
+                for c in blocks * block..dim {
+                    triplets.push(Triplet::new(r, c, rng.range(-1.0, 1.0)));
+                }
+            }
+        }
+        for r in blocks * block..dim {
+            for c in r..dim {
+                // The arrow's own block is negative definite: the matrix is indefinite.
+                let v = if c == r { -30.0 } else { rng.range(-1.0, 1.0) };
+                triplets.push(Triplet::new(r, c, v));
+            }
+        }
+        symbolic_of(dim, &triplets)
+    }
+
+    /// The matrix with the given upper-triangle triplets and its simplicial symbolic factor in
+    /// the identity order.
+    fn symbolic_of(
+        dim: usize,
+        triplets: &[Triplet<usize, usize, f64>],
+    ) -> (SparseColMat<usize, f64>, SymbolicSimplicialCholesky<usize>) {
+        let a = SparseColMat::<usize, f64>::try_new_from_triplets(dim, dim, triplets).unwrap();
         let params = CholeskySymbolicParams {
             supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SIMPLICIAL,
             ..Default::default()
@@ -474,6 +672,7 @@ mod tests {
     #[test]
     fn bitwise_equal_to_the_textbook_kernel() {
         let mut rng = Rng::new(22);
+        let mut cases = Vec::new();
         for &(n, m, kind) in &[
             (30, 12, Kind::QuasiDefinite),
             (120, 70, Kind::QuasiDefinite),
@@ -481,9 +680,22 @@ mod tests {
             (80, 40, Kind::Indefinite),
             (150, 60, Kind::Indefinite),
         ] {
-            let (a, s) = setup(&mut rng, n, m, kind);
+            cases.push((setup(&mut rng, n, m, kind), false));
+        }
+        for &(blocks, block, arrow) in &[(10, 6, 3), (20, 9, 5), (4, 2, 1), (6, 12, 0)] {
+            cases.push((block_arrow(&mut rng, blocks, block, arrow), true));
+        }
+        // Piece widths the kernel merged, over the block matrices.
+        let mut widths = [false; MAX_WIDTH + 1];
+        for (case, ((a, s), pieces)) in cases.into_iter().enumerate() {
+            let (n, m) = (s.nrows(), case);
             let (want, want_mag) = reference(&s, &a);
             let mut kernel = UpLooking::new(&s).unwrap();
+            if pieces {
+                for e in &kernel.row_entries {
+                    widths[e.width as usize] = true;
+                }
+            }
             let mut magnitude = vec![0.0; s.nrows()];
             let (col_ptr, row_idx) = (a.symbolic().col_ptr(), a.symbolic().row_idx());
             // A pivot of the reference may be zero; then the kernel must say so.
@@ -495,10 +707,10 @@ mod tests {
                 continue;
             }
             for (p, (&got, &w)) in kernel.values.iter().zip(&want).enumerate() {
-                assert!(same(got, w), "n={n} m={m} entry {p}: {got:e} vs {w:e}");
+                assert!(same(got, w), "n={n} case {m} entry {p}: {got:e} vs {w:e}");
             }
             for (k, (&got, &w)) in magnitude.iter().zip(&want_mag).enumerate() {
-                assert!(same(got, w), "n={n} m={m} magnitude {k}: {got:e} vs {w:e}");
+                assert!(same(got, w), "n={n} case {m} magnitude {k}: {got:e} vs {w:e}");
             }
             let b: Vec<f64> = (0..s.nrows()).map(|_| rng.range(-1.0, 1.0)).collect();
             let mut x = b.clone();
@@ -506,9 +718,13 @@ mod tests {
             let mut y = b;
             reference_solve(&s, &want, &mut y);
             for (i, (&got, &w)) in x.iter().zip(&y).enumerate() {
-                assert!(same(got, w), "n={n} m={m} solution {i}: {got:e} vs {w:e}");
+                assert!(same(got, w), "n={n} case {m} solution {i}: {got:e} vs {w:e}");
             }
         }
+        assert!(
+            widths[2..].iter().all(|&w| w),
+            "pieces of every width: {widths:?}"
+        );
     }
 
     /// `L D Lᵀ x = b` by columns forward, by rows backward, in the kernel's order.
