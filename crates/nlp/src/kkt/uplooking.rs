@@ -5,6 +5,11 @@
 //! analysis once, and the row patterns are stored with the positions their entries take in the
 //! columns of `L`, so a factorization is a single pass of scatter, sparse triangular solve per
 //! row and store. The pivot magnitudes used for zero-pivot detection are accumulated on the way.
+//!
+//! A row's entries in a run of columns sharing a pattern (a [piece](MAX_WIDTH)) are done
+//! together, which saves index reads and loads and stores of the targets, not arithmetic: each
+//! entry of the factor gets the operations of the textbook up-looking LDLᵀ in the same order,
+//! so the factor is the same bit for bit (tested against one), whatever the ordering.
 
 use faer::sparse::linalg::cholesky::simplicial::SymbolicSimplicialCholesky;
 
@@ -47,9 +52,9 @@ struct RowEntry {
     pos: u32,
 }
 
-/// Widest piece: a run of consecutive columns of `L` in which each column's pattern is the
-/// next column plus the next one's pattern (a fundamental supernode, cut into pieces of at most
-/// this many columns). A row updates the rows a piece's columns share in one pass: one index
+/// Widest piece: a run of consecutive columns of `L` in which each column's pattern is the next
+/// column followed by that column's pattern (a fundamental supernode, cut into pieces of at most
+/// this many columns; wider ones spill registers and were slower). A row updates the rows a piece's columns share in one pass: one index
 /// and one load and store of the target per row for all `w` columns, instead of `w` of each.
 const MAX_WIDTH: usize = 4;
 
