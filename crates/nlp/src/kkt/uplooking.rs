@@ -5,6 +5,11 @@
 //! analysis once, and the row patterns are stored with the positions their entries take in the
 //! columns of `L`, so a factorization is a single pass of scatter, sparse triangular solve per
 //! row and store. The pivot magnitudes used for zero-pivot detection are accumulated on the way.
+//!
+//! A row's entries in a run of columns sharing a pattern (a [piece](MAX_WIDTH)) are done
+//! together, which saves index reads and loads and stores of the targets, not arithmetic: each
+//! entry of the factor gets the operations of the textbook up-looking LDLᵀ in the same order,
+//! so the factor is the same bit for bit (tested against one), whatever the ordering.
 
 use faer::sparse::linalg::cholesky::simplicial::SymbolicSimplicialCholesky;
 
@@ -19,17 +24,102 @@ pub(super) struct UpLooking {
     /// Row of each entry of `L`, increasing within a column.
     row_idx: Vec<u32>,
     /// Rows of the strict lower part of `L`: for row `k`, `row_ptr[k]..row_ptr[k + 1]` indexes
-    /// `row_col` (the columns `j < k` with `L_kj ≠ 0`, increasing) and `row_pos` (where `L_kj`
-    /// is stored in `values`).
+    /// `row_entries`, one per column `j < k` with `L_kj ≠ 0`, increasing in `j`.
     row_ptr: Vec<u32>,
-    row_col: Vec<u32>,
-    row_pos: Vec<u32>,
+    row_entries: Vec<RowEntry>,
     /// Entries of `L`, with `D_kk` at `col_ptr[k]`.
     values: Vec<f64>,
     /// `1 / D_kk`.
     d_inv: Vec<f64>,
     /// Dense accumulator, all zero between rows.
     work: Vec<f64>,
+    /// `work` may hold a stopped factorization's leftovers.
+    dirty: bool,
+}
+
+/// Entry `L_kj` of a row of `L`: its column, where column `j`'s entries below the diagonal
+/// start in `values`, and its own position there (the entries of column `j` above row `k` are
+/// `start..pos`). Kept together so that the factorization reads one stream per row.
+///
+/// With `width = w > 1` it stands for the `w` entries of row `k` in the columns `col..col + w`
+/// of a [piece](MAX_WIDTH) that ends above row `k`; `start` and `pos` are then those of its last
+/// column, whose entries `start..pos` are the rows the piece's columns share above row `k`.
+#[derive(Clone, Copy)]
+struct RowEntry {
+    col: u32,
+    width: u32,
+    start: u32,
+    pos: u32,
+}
+
+/// Widest piece: a run of consecutive columns of `L` in which each column's pattern is the next
+/// column followed by that column's pattern (a fundamental supernode, cut into pieces of at most
+/// this many columns; wider ones spill registers and were slower). A row updates the rows a piece's columns share in one pass: one index
+/// and one load and store of the target per row for all `w` columns, instead of `w` of each.
+const MAX_WIDTH: usize = 4;
+
+/// The rows' entries with each piece's entries merged into one (see [`RowEntry`]), and the
+/// new row pointers. `row_entries` must be valid single entries (checked in [`UpLooking::new`]);
+/// a merged entry is made only where the positions it implies are those of the single entries
+/// it replaces, so the kernel stays within the bounds checked for them.
+fn group_pieces(
+    col_ptr: &[usize],
+    row_idx: &[usize],
+    row_ptr: &[u32],
+    row_entries: &[RowEntry],
+) -> (Vec<u32>, Vec<RowEntry>) {
+    let n = col_ptr.len() - 1;
+    let pattern = |j: usize| &row_idx[col_ptr[j] + 1..col_ptr[j + 1]];
+    // Does column j's pattern continue into column j + 1?
+    let continues =
+        |j: usize| j + 1 < n && pattern(j).first() == Some(&(j + 1)) && pattern(j)[1..] == *pattern(j + 1);
+    // Width of the piece starting at each column (0 inside a piece).
+    let mut width = vec![0usize; n];
+    let mut j = 0;
+    while j < n {
+        let mut w = 1;
+        while w < MAX_WIDTH && continues(j + w - 1) {
+            w += 1;
+        }
+        width[j] = w;
+        j += w;
+    }
+    let mut new_ptr = Vec::with_capacity(n + 1);
+    let mut merged = Vec::with_capacity(row_entries.len());
+    new_ptr.push(0u32);
+    for k in 0..n {
+        let row = &row_entries[row_ptr[k] as usize..row_ptr[k + 1] as usize];
+        let mut t = 0;
+        while t < row.len() {
+            let e = row[t];
+            let (j0, w) = (e.col as usize, width[e.col as usize]);
+            if w > 1 && j0 + w <= k && t + w <= row.len() {
+                let last = row[t + w - 1];
+                let m = (last.pos - last.start) as usize;
+                let fits = (0..w).all(|q| {
+                    let r = row[t + q];
+                    r.col as usize == j0 + q
+                        && r.start as usize == col_ptr[j0 + q] + 1
+                        && r.pos as usize == r.start as usize + (w - 1 - q) + m
+                });
+                if fits {
+                    merged.push(RowEntry {
+                        col: e.col,
+                        width: w as u32,
+                        start: last.start,
+                        pos: last.pos,
+                    });
+                    t += w;
+                    continue;
+                }
+            }
+            merged.push(e);
+            t += 1;
+        }
+        // Fewer entries than before: fits in u32.
+        new_ptr.push(merged.len() as u32);
+    }
+    (new_ptr, merged)
 }
 
 /// A pivot came out exactly zero or not finite.
@@ -66,39 +156,52 @@ impl UpLooking {
             row_ptr[k + 1] += row_ptr[k];
         }
         let n_off = nnz - n;
-        let mut row_col = vec![0u32; n_off];
-        let mut row_pos = vec![0u32; n_off];
+        let mut row_entries = vec![
+            RowEntry {
+                col: 0,
+                width: 1,
+                start: 0,
+                pos: 0
+            };
+            n_off
+        ];
         let mut next: Vec<u32> = row_ptr[..n].to_vec();
         for j in 0..n {
             let (c0, c1) = (col_ptr[j] + 1, col_ptr[j + 1]);
             for (p, &i) in (c0..c1).zip(&row_idx[c0..c1]) {
                 let q = next[i] as usize;
-                row_col[q] = j as u32;
-                row_pos[q] = p as u32;
+                // In range: `nnz` fits in u32 (checked above).
+                row_entries[q] = RowEntry {
+                    col: j as u32,
+                    width: 1,
+                    start: c0 as u32,
+                    pos: p as u32,
+                };
                 next[i] += 1;
             }
         }
         // What the unchecked factorization relies on (true of any valid factor structure).
         for k in 0..n {
-            for q in row_ptr[k] as usize..row_ptr[k + 1] as usize {
-                let (j, p) = (row_col[q] as usize, row_pos[q] as usize);
-                if j >= k || p <= col_ptr[j] || p >= col_ptr[j + 1] {
+            for e in &row_entries[row_ptr[k] as usize..row_ptr[k + 1] as usize] {
+                let (j, c0, p) = (e.col as usize, e.start as usize, e.pos as usize);
+                if j >= k || c0 != col_ptr[j] + 1 || p < c0 || p >= col_ptr[j + 1] {
                     return Err(LinearSolverError::InvalidStructure(
                         "inconsistent row patterns of the symbolic factor".into(),
                     ));
                 }
             }
         }
+        let (row_ptr, row_entries) = group_pieces(col_ptr, row_idx, &row_ptr, &row_entries);
         Ok(Self {
             n,
             col_ptr: col_ptr.iter().map(|&p| p as u32).collect(),
             row_idx: row_idx.iter().map(|&i| i as u32).collect(),
             row_ptr,
-            row_col,
-            row_pos,
+            row_entries,
             values: vec![0.0; nnz],
             d_inv: vec![0.0; n],
             work: vec![0.0; n],
+            dirty: false,
         })
     }
 
@@ -116,42 +219,34 @@ impl UpLooking {
         a_values: &[f64],
         magnitude: &mut [f64],
     ) -> Result<(), ZeroPivot> {
-        let x = &mut self.work[..self.n];
+        let n = self.n;
         // A previous factorization may have stopped halfway.
-        x.fill(0.0);
-        for k in 0..self.n {
+        if self.dirty {
+            self.work.fill(0.0);
+        }
+        self.dirty = true;
+        let (a_col_ptr, magnitude) = (&a_col_ptr[..n + 1], &mut magnitude[..n]);
+        for k in 0..n {
             let (a0, a1) = (a_col_ptr[k], a_col_ptr[k + 1]);
+            let x = &mut self.work[..n];
             for (&i, &v) in a_row_idx[a0..a1].iter().zip(&a_values[a0..a1]) {
                 x[i] += v;
             }
-            // Only a_kk lands on x[k]: the updates below touch rows < k.
-            let mut d = x[k];
-            x[k] = 0.0;
-            let mut mag = d.abs();
             let (r0, r1) = (self.row_ptr[k] as usize, self.row_ptr[k + 1] as usize);
-            for (&j, &p) in self.row_col[r0..r1].iter().zip(&self.row_pos[r0..r1]) {
-                let (j, p) = (j as usize, p as usize);
-                // SAFETY: `new` checked every `j < k < n`, `col_ptr[j] < p < values.len()` and
-                // every row of `L` below `n`; `x`, `d_inv` have `n` entries and `col_ptr` `n + 1`.
-                // (Per entry of `L` these checks cost as much as the short updates themselves.)
-                unsafe {
-                    let xj = *x.get_unchecked(j);
-                    *x.get_unchecked_mut(j) = 0.0;
-                    // Entries of column j above row k (they precede L_kj in storage).
-                    let c0 = *self.col_ptr.get_unchecked(j) as usize + 1;
-                    axpy_scatter(
-                        x,
-                        self.row_idx.get_unchecked(c0..p),
-                        self.values.get_unchecked(c0..p),
-                        -xj,
-                    );
-                    let lkj = xj * *self.d_inv.get_unchecked(j);
-                    let t = lkj * xj;
-                    d -= t;
-                    mag += t.abs();
-                    *self.values.get_unchecked_mut(p) = lkj;
-                }
-            }
+            // SAFETY: `new` checked for every entry `j < k < n` and
+            // `col_ptr[j] < start ≤ pos < col_ptr[j + 1] ≤ values.len()`, and every row of `L`
+            // below `n`; `work` and `d_inv` have `n` entries.
+            let (d, mag) = unsafe {
+                factor_row(
+                    &mut self.work,
+                    &mut self.values,
+                    &self.d_inv,
+                    &self.row_idx,
+                    &self.col_ptr,
+                    self.row_entries.get_unchecked(r0..r1),
+                    k,
+                )
+            };
             if d == 0.0 || !d.is_finite() {
                 return Err(ZeroPivot);
             }
@@ -159,6 +254,7 @@ impl UpLooking {
             self.d_inv[k] = d.recip();
             magnitude[k] = mag;
         }
+        self.dirty = false;
         Ok(())
     }
 
@@ -191,20 +287,174 @@ impl UpLooking {
     }
 }
 
+/// Row `k` of the factorization: the sparse triangular solve of the row's entries scattered in
+/// `x`, leaving `x` zero. Returns the pivot `d_kk` and its magnitude `|a_kk| + Σ_j |L_kj² d_j|`.
+///
+/// The updates of each `x[i]` and of `d` come in increasing column order, as in any up-looking
+/// LDLᵀ, so the arithmetic is that of the textbook kernel operation for operation.
+///
+/// # Safety
+/// Every entry must have `col < k`, `start ≤ pos < values.len()`, `start..pos` within
+/// `row_idx`, every `row_idx` below `x.len()`, `k < x.len()` and `d_inv.len() ≥ x.len()`.
+#[inline(always)]
+unsafe fn factor_row(
+    x: &mut [f64],
+    values: &mut [f64],
+    d_inv: &[f64],
+    row_idx: &[u32],
+    col_ptr: &[u32],
+    entries: &[RowEntry],
+    k: usize,
+) -> (f64, f64) {
+    // SAFETY: the caller guarantees every index below is in range.
+    unsafe {
+        // Only a_kk lands on x[k]: the updates below touch rows < k.
+        let xk = x.get_unchecked_mut(k);
+        let mut d = *xk;
+        *xk = 0.0;
+        let mut mag = d.abs();
+        for e in entries {
+            match e.width {
+                1 => {}
+                2 => {
+                    factor_piece::<2>(x, values, d_inv, row_idx, col_ptr, e, &mut d, &mut mag);
+                    continue;
+                }
+                3 => {
+                    factor_piece::<3>(x, values, d_inv, row_idx, col_ptr, e, &mut d, &mut mag);
+                    continue;
+                }
+                _ => {
+                    factor_piece::<MAX_WIDTH>(x, values, d_inv, row_idx, col_ptr, e, &mut d, &mut mag);
+                    continue;
+                }
+            }
+            let (j, c0, p) = (e.col as usize, e.start as usize, e.pos as usize);
+            let xj_ref = x.get_unchecked_mut(j);
+            let xj = *xj_ref;
+            *xj_ref = 0.0;
+            // Entries of column j above row k (they precede L_kj in storage).
+            axpy_scatter(x, row_idx.get_unchecked(c0..p), values.get_unchecked(c0..p), -xj);
+            let lkj = xj * *d_inv.get_unchecked(j);
+            let t = lkj * xj;
+            d -= t;
+            mag += t.abs();
+            *values.get_unchecked_mut(p) = lkj;
+        }
+        (d, mag)
+    }
+}
+
+/// The entries of row `k` in the `W` columns of a piece (`e.width == W`), as [`factor_row`]
+/// would do them one by one: each column's updates of the piece's later rows and its entry
+/// `L_kj`, then the shared rows above `k`, each updated by the `W` columns in increasing order
+/// (the same operations on each target in the same order, only interleaved differently).
+///
+/// # Safety
+/// As for [`factor_row`], and `e` made by [`group_pieces`] (so every position used is one of
+/// the merged entries' checked ranges).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+unsafe fn factor_piece<const W: usize>(
+    x: &mut [f64],
+    values: &mut [f64],
+    d_inv: &[f64],
+    row_idx: &[u32],
+    col_ptr: &[u32],
+    e: &RowEntry,
+    d: &mut f64,
+    mag: &mut f64,
+) {
+    // SAFETY: the caller guarantees every index below is in range (see `group_pieces`).
+    unsafe {
+        let j0 = e.col as usize;
+        let m = (e.pos - e.start) as usize;
+        // Offsets of each column's shared rows in `values`.
+        let mut shared = [0usize; W];
+        let mut a = [0.0; W];
+        for q in 0..W {
+            let j = j0 + q;
+            let c = *col_ptr.get_unchecked(j) as usize + 1;
+            let xj_ref = x.get_unchecked_mut(j);
+            let xj = *xj_ref;
+            *xj_ref = 0.0;
+            // The piece's rows below column j: j + 1, …, j0 + W − 1, stored first.
+            for t in 0..W - 1 - q {
+                *x.get_unchecked_mut(j + 1 + t) += *values.get_unchecked(c + t) * -xj;
+            }
+            a[q] = -xj;
+            shared[q] = c + W - 1 - q;
+            let lkj = xj * *d_inv.get_unchecked(j);
+            let t = lkj * xj;
+            *d -= t;
+            *mag += t.abs();
+            *values.get_unchecked_mut(c + W - 1 - q + m) = lkj;
+        }
+        let rows = row_idx.get_unchecked(e.start as usize..e.pos as usize);
+        let vp = values.as_ptr();
+        for (r, &i) in rows.iter().enumerate() {
+            let xi = x.get_unchecked_mut(i as usize);
+            let mut acc = *xi;
+            for q in 0..W {
+                acc += *vp.add(shared[q] + r) * a[q];
+            }
+            *xi = acc;
+        }
+    }
+}
+
 /// `x[idx[t]] += a · val[t]` for every `t`. Skipping the per-entry bounds check matters: this
 /// loop is most of the factorization.
 ///
+/// On x86-64 (where SSE2 is part of the base instruction set) two entries at a time share one
+/// packed product and one packed sum; the rows of a column are distinct, so the two scattered
+/// targets are too. Each lane does the scalar loop's two roundings, so the result is the same
+/// bit for bit.
+///
 /// # Safety
-/// Every `idx[t]` must be below `x.len()`. The callers pass rows of `L`, checked in
-/// [`UpLooking::new`] to be below `n`, and an `x` of length `n`.
+/// Every `idx[t]` must be below `x.len()`, and `idx` and `val` of equal length. The callers
+/// pass rows of `L`, checked in [`UpLooking::new`] to be below `n` and distinct within a
+/// column, and an `x` of length `n`.
 #[inline(always)]
 unsafe fn axpy_scatter(x: &mut [f64], idx: &[u32], val: &[f64], a: f64) {
     debug_assert!(idx.iter().all(|&i| (i as usize) < x.len()));
-    for (&i, &l) in idx.iter().zip(val) {
+    debug_assert_eq!(idx.len(), val.len());
+    let len = idx.len();
+    let (xp, ip, vp) = (x.as_mut_ptr(), idx.as_ptr(), val.as_ptr());
+    let mut t = 0;
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: `pair(t)` is called with `t + 1 < len` only, and the caller's guarantees keep
+    // every access in range; the two targets differ, so the two stores do not overlap.
+    unsafe {
+        use std::arch::x86_64::{
+            _mm_add_pd, _mm_load_sd, _mm_loadh_pd, _mm_loadu_pd, _mm_mul_pd, _mm_set1_pd, _mm_storeh_pd,
+            _mm_storel_pd,
+        };
+        let av = _mm_set1_pd(a);
+        let pair = |t: usize| {
+            let (i0, i1) = (*ip.add(t) as usize, *ip.add(t + 1) as usize);
+            let prod = _mm_mul_pd(_mm_loadu_pd(vp.add(t)), av);
+            let sum = _mm_add_pd(_mm_loadh_pd(_mm_load_sd(xp.add(i0)), xp.add(i1)), prod);
+            _mm_storel_pd(xp.add(i0), sum);
+            _mm_storeh_pd(xp.add(i1), sum);
+        };
+        // Two pairs per turn: the loop's own bookkeeping is a third of a short loop's work.
+        while t + 3 < len {
+            pair(t);
+            pair(t + 2);
+            t += 4;
+        }
+        if t + 1 < len {
+            pair(t);
+            t += 2;
+        }
+    }
+    while t < len {
         // SAFETY: the caller guarantees the index is in range.
         unsafe {
-            *x.get_unchecked_mut(i as usize) += a * l;
+            *xp.add(*ip.add(t) as usize) += *vp.add(t) * a;
         }
+        t += 1;
     }
 }
 
@@ -296,5 +546,238 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// Upper triangle of a random KKT matrix and `faer`'s simplicial symbolic factor of it, in
+    /// the identity order.
+    fn setup(
+        rng: &mut Rng,
+        n: usize,
+        m: usize,
+        kind: Kind,
+    ) -> (SparseColMat<usize, f64>, SymbolicSimplicialCholesky<usize>) {
+        let t = random_kkt(rng, n, m, kind);
+        let triplets: Vec<_> = t
+            .rows
+            .iter()
+            .zip(&t.cols)
+            .zip(&t.vals)
+            .map(|((&r, &c), &v)| Triplet::new(c, r, v))
+            .collect();
+        symbolic_of(t.dim, &triplets)
+    }
+
+    /// A banded matrix of dense `block × block` diagonal blocks, each coupled to the next, and
+    /// `arrow` dense last rows and columns (like the gait problems' final time): its factor
+    /// has runs of columns sharing a pattern, so the kernel merges entries into pieces.
+    fn block_arrow(
+        rng: &mut Rng,
+        blocks: usize,
+        block: usize,
+        arrow: usize,
+    ) -> (SparseColMat<usize, f64>, SymbolicSimplicialCholesky<usize>) {
+        let dim = blocks * block + arrow;
+        let mut triplets = Vec::new();
+        for b in 0..blocks {
+            for i in 0..block {
+                let r = b * block + i;
+                for j in i..2 * block {
+                    let c = b * block + j;
+                    if c < blocks * block && rng.range(0.0, 1.0) < 0.8 {
+                        let v = if c == r { 20.0 } else { rng.range(-1.0, 1.0) };
+                        triplets.push(Triplet::new(r, c, v));
+                    }
+                }
+                for c in blocks * block..dim {
+                    triplets.push(Triplet::new(r, c, rng.range(-1.0, 1.0)));
+                }
+            }
+        }
+        for r in blocks * block..dim {
+            for c in r..dim {
+                // The arrow's own block is negative definite: the matrix is indefinite.
+                let v = if c == r { -30.0 } else { rng.range(-1.0, 1.0) };
+                triplets.push(Triplet::new(r, c, v));
+            }
+        }
+        symbolic_of(dim, &triplets)
+    }
+
+    /// The matrix with the given upper-triangle triplets and its simplicial symbolic factor in
+    /// the identity order.
+    fn symbolic_of(
+        dim: usize,
+        triplets: &[Triplet<usize, usize, f64>],
+    ) -> (SparseColMat<usize, f64>, SymbolicSimplicialCholesky<usize>) {
+        let a = SparseColMat::<usize, f64>::try_new_from_triplets(dim, dim, triplets).unwrap();
+        let params = CholeskySymbolicParams {
+            supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SIMPLICIAL,
+            ..Default::default()
+        };
+        let symbolic =
+            factorize_symbolic_cholesky(a.symbolic(), Side::Upper, SymmetricOrdering::Identity, params)
+                .unwrap();
+        let SymbolicCholeskyRaw::Simplicial(s) = symbolic.raw() else {
+            panic!("not simplicial")
+        };
+        (a, s.clone())
+    }
+
+    /// The textbook up-looking LDLᵀ on the same structure, written plainly: for each row `k`,
+    /// the columns `j < k` of its pattern in increasing order, each updating the rows of column
+    /// `j` between `j` and `k`. Returns the values of `L` (with `D` on the diagonal) and the
+    /// pivot magnitudes.
+    fn reference(
+        s: &SymbolicSimplicialCholesky<usize>,
+        a: &SparseColMat<usize, f64>,
+    ) -> (Vec<f64>, Vec<f64>) {
+        let n = s.nrows();
+        let (lp, li) = (s.col_ptr(), s.row_idx());
+        let (ap, ai) = (a.symbolic().col_ptr(), a.symbolic().row_idx());
+        let mut l = vec![0.0; li.len()];
+        let mut d_inv = vec![0.0; n];
+        let mut mag = vec![0.0; n];
+        let mut x = vec![0.0; n];
+        for k in 0..n {
+            for p in ap[k]..ap[k + 1] {
+                x[ai[p]] += a.val()[p];
+            }
+            let mut d = x[k];
+            x[k] = 0.0;
+            mag[k] = d.abs();
+            for j in 0..k {
+                let Some(pk) = (lp[j] + 1..lp[j + 1]).find(|&p| li[p] == k) else {
+                    continue;
+                };
+                let xj = x[j];
+                x[j] = 0.0;
+                for p in lp[j] + 1..pk {
+                    x[li[p]] -= xj * l[p];
+                }
+                let lkj = xj * d_inv[j];
+                let t = lkj * xj;
+                d -= t;
+                mag[k] += t.abs();
+                l[pk] = lkj;
+            }
+            l[lp[k]] = d;
+            d_inv[k] = d.recip();
+        }
+        (l, mag)
+    }
+
+    /// Equal as numbers and in every bit, but for the sign of a zero.
+    fn same(a: f64, b: f64) -> bool {
+        a.to_bits() == b.to_bits() || (a == 0.0 && b == 0.0)
+    }
+
+    /// The kernel does the textbook arithmetic operation for operation: every entry of the
+    /// factor and every magnitude is bit for bit the reference's, so a faster kernel cannot
+    /// change an optimum.
+    #[test]
+    fn bitwise_equal_to_the_textbook_kernel() {
+        let mut rng = Rng::new(22);
+        let mut cases = Vec::new();
+        for &(n, m, kind) in &[
+            (30, 12, Kind::QuasiDefinite),
+            (120, 70, Kind::QuasiDefinite),
+            (200, 150, Kind::QuasiDefinite),
+            (80, 40, Kind::Indefinite),
+            (150, 60, Kind::Indefinite),
+        ] {
+            cases.push((setup(&mut rng, n, m, kind), false));
+        }
+        for &(blocks, block, arrow) in &[(10, 6, 3), (20, 9, 5), (4, 2, 1), (6, 12, 0)] {
+            cases.push((block_arrow(&mut rng, blocks, block, arrow), true));
+        }
+        // Piece widths the kernel merged, over the block matrices.
+        let mut widths = [false; MAX_WIDTH + 1];
+        for (case, ((a, s), pieces)) in cases.into_iter().enumerate() {
+            let (n, m) = (s.nrows(), case);
+            let (want, want_mag) = reference(&s, &a);
+            let mut kernel = UpLooking::new(&s).unwrap();
+            if pieces {
+                for e in &kernel.row_entries {
+                    widths[e.width as usize] = true;
+                }
+            }
+            let mut magnitude = vec![0.0; s.nrows()];
+            let (col_ptr, row_idx) = (a.symbolic().col_ptr(), a.symbolic().row_idx());
+            // A pivot of the reference may be zero; then the kernel must say so.
+            let ok = kernel
+                .factorize(col_ptr, row_idx, a.val(), &mut magnitude)
+                .is_ok();
+            assert_eq!(ok, s.col_ptr()[..s.nrows()].iter().all(|&p| want[p] != 0.0));
+            if !ok {
+                continue;
+            }
+            for (p, (&got, &w)) in kernel.values.iter().zip(&want).enumerate() {
+                assert!(same(got, w), "n={n} case {m} entry {p}: {got:e} vs {w:e}");
+            }
+            for (k, (&got, &w)) in magnitude.iter().zip(&want_mag).enumerate() {
+                assert!(same(got, w), "n={n} case {m} magnitude {k}: {got:e} vs {w:e}");
+            }
+            let b: Vec<f64> = (0..s.nrows()).map(|_| rng.range(-1.0, 1.0)).collect();
+            let mut x = b.clone();
+            kernel.solve(&mut x);
+            let mut y = b;
+            reference_solve(&s, &want, &mut y);
+            for (i, (&got, &w)) in x.iter().zip(&y).enumerate() {
+                assert!(same(got, w), "n={n} case {m} solution {i}: {got:e} vs {w:e}");
+            }
+        }
+        assert!(
+            widths[2..].iter().all(|&w| w),
+            "pieces of every width: {widths:?}"
+        );
+    }
+
+    /// `L D Lᵀ x = b` by columns forward, by rows backward, in the kernel's order.
+    fn reference_solve(s: &SymbolicSimplicialCholesky<usize>, l: &[f64], x: &mut [f64]) {
+        let n = s.nrows();
+        let (lp, li) = (s.col_ptr(), s.row_idx());
+        for j in 0..n {
+            let xj = x[j];
+            if xj != 0.0 {
+                for p in lp[j] + 1..lp[j + 1] {
+                    x[li[p]] -= xj * l[p];
+                }
+            }
+        }
+        for j in 0..n {
+            x[j] *= l[lp[j]].recip();
+        }
+        for j in (0..n).rev() {
+            let mut dot = 0.0;
+            for p in lp[j] + 1..lp[j + 1] {
+                dot += l[p] * x[li[p]];
+            }
+            x[j] -= dot;
+        }
+    }
+
+    /// A factorization stopped by a zero pivot leaves nothing behind that changes the next one.
+    #[test]
+    fn a_failed_factorization_does_not_spoil_the_next() {
+        let mut rng = Rng::new(23);
+        let (a, s) = setup(&mut rng, 100, 60, Kind::QuasiDefinite);
+        let (col_ptr, row_idx) = (a.symbolic().col_ptr(), a.symbolic().row_idx());
+        let mut fresh = UpLooking::new(&s).unwrap();
+        let mut magnitude = vec![0.0; s.nrows()];
+        assert!(fresh.factorize(col_ptr, row_idx, a.val(), &mut magnitude).is_ok());
+        // Zero a whole column and row halfway down: its pivot is exactly zero.
+        let k = s.nrows() / 2;
+        let mut bad = a.val().to_vec();
+        for c in 0..s.nrows() {
+            for p in col_ptr[c]..col_ptr[c + 1] {
+                if c == k || row_idx[p] == k {
+                    bad[p] = 0.0;
+                }
+            }
+        }
+        let mut used = UpLooking::new(&s).unwrap();
+        assert!(used.factorize(col_ptr, row_idx, &bad, &mut magnitude).is_err());
+        assert!(used.factorize(col_ptr, row_idx, a.val(), &mut magnitude).is_ok());
+        assert!(used.values.iter().zip(&fresh.values).all(|(&x, &y)| same(x, y)));
     }
 }
