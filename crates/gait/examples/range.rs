@@ -4,7 +4,8 @@
 //! --toggle-collect='*measured_solve*' target/release/examples/range [aaslip]`
 //! (`COARSE=0`: a direct solve; unset: the default mesh continuation). `WARM=1` measures warm
 //! starts instead: each gait from its optimum 0.005 lower in apex height (as the `warm` bench).
-//! `ONLY=i` solves only the `i`-th gait (0–8), for per-gait counts.
+//! `ONLY=i` solves only the `i`-th gait (0–8), for per-gait counts. Each line gives the
+//! iterations and the CoT in full precision, to diff against another build.
 use gait::{GaitError, GaitSolver, GaitTargets, Model, ModelParams, Transcription};
 
 #[path = "../benches/common/mod.rs"]
@@ -17,13 +18,17 @@ fn measured_warm_solve(
     p: &ModelParams,
     t: &GaitTargets,
     from: &gait::SolvedGait,
-) -> Result<usize, GaitError> {
-    s.solve_warm(p, t, from).map(|g| g.iterations)
+) -> Result<gait::SolvedGait, GaitError> {
+    s.solve_warm(p, t, from)
 }
 
 #[inline(never)]
-fn measured_solve(s: &mut GaitSolver, p: &ModelParams, t: &GaitTargets) -> Result<usize, GaitError> {
-    s.solve(p, t).map(|g| g.iterations)
+fn measured_solve(
+    s: &mut GaitSolver,
+    p: &ModelParams,
+    t: &GaitTargets,
+) -> Result<gait::SolvedGait, GaitError> {
+    s.solve(p, t)
 }
 
 fn main() -> Result<(), GaitError> {
@@ -54,15 +59,17 @@ fn main() -> Result<(), GaitError> {
                 ..t
             };
             let from = s.solve(&p, &below)?;
+            let g = measured_warm_solve(&mut s, &p, &t, &from)?;
             println!(
-                "h {h} v {v} α {alpha} c {damping}: {} warm iterations",
-                measured_warm_solve(&mut s, &p, &t, &from)?
+                "h {h} v {v} α {alpha} c {damping}: {} warm iterations, CoT {:e}",
+                g.iterations, g.cot
             );
             continue;
         }
+        let g = measured_solve(&mut s, &p, &t)?;
         println!(
-            "h {h} v {v} α {alpha} c {damping}: {} iterations",
-            measured_solve(&mut s, &p, &t)?
+            "h {h} v {v} α {alpha} c {damping}: {} iterations, CoT {:e}",
+            g.iterations, g.cot
         );
     }
     Ok(())
