@@ -173,7 +173,60 @@ pub(crate) fn derivative_pass(
     grads: &mut [[f64; NJ]; out::COUNT],
     hess: &mut [[f64; NT]; out::COUNT],
 ) {
-    let v: PointVars<Hd> = PointVars::of(lay, xp, |x, l| Hd::variable(x, lay.slot[l]));
+    match (lay.tau.is_some(), lay.s_leg.is_some()) {
+        (false, false) => derivative_pass_of::<false, false>(c, xp, vals, grads, hess),
+        (false, true) => derivative_pass_of::<false, true>(c, xp, vals, grads, hess),
+        (true, false) => derivative_pass_of::<true, false>(c, xp, vals, grads, hess),
+        (true, true) => derivative_pass_of::<true, true>(c, xp, vals, grads, hess),
+    }
+}
+
+/// Local index and derivative slot of the torque, the leg slack, the ankle slack and `u` in
+/// the point layout with (`ANKLE`) or without the ankle, with (`SLACK`) or without slacks, as
+/// [`Layout::new`] places them (a test checks it).
+const fn fixed_places(ankle: bool, slack: bool) -> [(usize, usize); 4] {
+    let u = local::U;
+    match (ankle, slack) {
+        (false, false) => [(NJ, NJ), (NJ, NJ), (NJ, NJ), (u, 6)],
+        (false, true) => [(NJ, NJ), (7, 7), (NJ, NJ), (u, 6)],
+        (true, false) => [(7, 6), (NJ, NJ), (NJ, NJ), (u, 7)],
+        (true, true) => [(7, 6), (8, 8), (9, 9), (u, 7)],
+    }
+}
+
+/// [`derivative_pass`] for one point layout, whose variables' derivative slots are then
+/// constants: every width of the forward-mode numbers is known at compile time (and the
+/// ASLIP's zero torque folds away), so the width dispatch of each operation disappears.
+#[inline(always)]
+fn derivative_pass_of<const ANKLE: bool, const SLACK: bool>(
+    c: &Ctx,
+    xp: &[f64],
+    vals: &mut [f64; out::COUNT],
+    grads: &mut [[f64; NJ]; out::COUNT],
+    hess: &mut [[f64; NT]; out::COUNT],
+) {
+    let [tau, s_leg, s_ankle, u] = const { fixed_places(ANKLE, SLACK) };
+    let var = |(l, slot): (usize, usize)| {
+        if l < NJ {
+            Hd::variable(xp[l], slot)
+        } else {
+            Hd::constant(0.0)
+        }
+    };
+    let v = PointVars {
+        state: State {
+            x: var((local::X, 0)),
+            y: var((local::Y, 1)),
+            vx: var((local::VX, 2)),
+            vy: var((local::VY, 3)),
+            r0: var((local::R0, 4)),
+            r0_dot: var((local::R0_DOT, 5)),
+        },
+        u: var(u),
+        tau: var(tau),
+        s_leg: var(s_leg),
+        s_ankle: var(s_ankle),
+    };
     let o = point_outputs(c, &v);
     for j in 0..out::COUNT {
         vals[j] = o[j].re;
@@ -307,6 +360,27 @@ mod tests {
                             close(a, b[i][k], &format!("{model:?} {objective:?} hessian ({i},{k})"));
                         }
                     }
+                }
+            }
+        }
+    }
+
+    /// The constant places of the derivative pass are the layouts' own.
+    #[test]
+    fn fixed_places_are_the_layouts() {
+        for model in [Model::Aaslip, Model::Aslip] {
+            for objective in [Objective::Slack, Objective::Smooth] {
+                let tr = Transcription {
+                    objective,
+                    ..Transcription::default()
+                };
+                let lay = Layout::new(model, &tr);
+                let places = fixed_places(lay.tau.is_some(), lay.s_leg.is_some());
+                let expect = [lay.tau, lay.s_leg, lay.s_ankle, Some(local::U)]
+                    .map(|l| l.map_or((NJ, NJ), |l| (l, lay.slot[l])));
+                assert_eq!(places, expect, "{model:?} {objective:?}");
+                for l in local::X..=local::R0_DOT {
+                    assert_eq!(lay.slot[l], l);
                 }
             }
         }
