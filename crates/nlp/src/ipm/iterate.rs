@@ -87,6 +87,14 @@ pub(crate) struct Iterate<'a> {
     pub grad_phi: Vec<f64>,
     /// Dual infeasibility of the current iterate, once computed.
     dual_cache: Option<f64>,
+    /// Constraint violation of the current iterate, once computed.
+    primal_cache: Option<f64>,
+    /// Complementarity of the current iterate at the `μ` it was last computed for.
+    compl_cache: Option<(f64, f64)>,
+    /// The optimality error's scales `(s_d, s_c)` at the current iterate, once computed.
+    scales_cache: Option<(f64, f64)>,
+    /// Number of bounds (lower and upper) of `bounds`.
+    bound_count: usize,
     /// `Jᵀλ` over the variables (zero at fixed ones) and `−λ` over the slacks, at the current
     /// iterate once [`Iterate::ensure_jtl`] ran: both the dual infeasibility and the Newton
     /// right-hand side need it.
@@ -103,6 +111,8 @@ impl<'a> Iterate<'a> {
     /// of each failed evaluation.
     pub(crate) fn new(lay: &'a Layout, bounds: Bounds, print_failures: bool) -> Self {
         let (n, m, nw) = (lay.n, lay.m, lay.nw());
+        let bound_count = (0..nw).filter(|&i| bounds.has_lower[i]).count()
+            + (0..nw).filter(|&i| bounds.has_upper[i]).count();
         Self {
             lay,
             bounds,
@@ -118,6 +128,10 @@ impl<'a> Iterate<'a> {
             hess: vec![0.0; lay.hess_rows.len()],
             grad_phi: vec![0.0; nw],
             dual_cache: None,
+            primal_cache: None,
+            compl_cache: None,
+            scales_cache: None,
+            bound_count,
             jtl: vec![0.0; nw],
             jtl_ok: false,
             scratch: vec![0.0; nw],
@@ -188,6 +202,9 @@ impl<'a> Iterate<'a> {
     /// The iterate or its multipliers changed: drop what was computed from them.
     pub(crate) fn invalidate_duals(&mut self) {
         self.dual_cache = None;
+        self.primal_cache = None;
+        self.compl_cache = None;
+        self.scales_cache = None;
         self.jtl_ok = false;
     }
 
@@ -246,17 +263,26 @@ impl<'a> Iterate<'a> {
                 d
             }
         };
-        let primal = max_abs(&self.cres);
-        let b = &self.bounds;
-        let mut compl = 0.0f64;
-        for i in 0..self.w.len() {
-            if b.has_lower[i] {
-                compl = compl.max(((self.w[i] - b.lower[i]) * self.zl[i] - mu).abs());
+        // The iterate's errors are asked for up to four times (the log, the convergence
+        // check, the barrier update): each is computed once per iterate (and `μ`).
+        let primal = *self.primal_cache.get_or_insert_with(|| max_abs(&self.cres));
+        let compl = match self.compl_cache {
+            Some((m, c)) if m.to_bits() == mu.to_bits() => c,
+            _ => {
+                let b = &self.bounds;
+                let mut compl = 0.0f64;
+                for i in 0..self.w.len() {
+                    if b.has_lower[i] {
+                        compl = compl.max(((self.w[i] - b.lower[i]) * self.zl[i] - mu).abs());
+                    }
+                    if b.has_upper[i] {
+                        compl = compl.max(((b.upper[i] - self.w[i]) * self.zu[i] - mu).abs());
+                    }
+                }
+                self.compl_cache = Some((mu, compl));
+                compl
             }
-            if b.has_upper[i] {
-                compl = compl.max(((b.upper[i] - self.w[i]) * self.zu[i] - mu).abs());
-            }
-        }
+        };
         (dual, primal, compl)
     }
 
@@ -268,14 +294,16 @@ impl<'a> Iterate<'a> {
     }
 
     /// The scales `s_d`, `s_c` of the dual infeasibility and the complementarity in `E_μ`.
-    fn error_scales(&self) -> (f64, f64) {
-        let nw = self.nw();
-        let nb = (0..nw).filter(|&i| self.bounds.has_lower[i]).count()
-            + (0..nw).filter(|&i| self.bounds.has_upper[i]).count();
+    fn error_scales(&mut self) -> (f64, f64) {
+        if let Some(s) = self.scales_cache {
+            return s;
+        }
+        let nb = self.bound_count;
         let zsum: f64 = self.zl.iter().chain(&self.zu).map(|v| v.abs()).sum();
         let lsum: f64 = self.lam.iter().map(|v| v.abs()).sum();
         let sd = ((lsum + zsum) / ((self.lay.m + nb).max(1) as f64)).max(S_MAX) / S_MAX;
         let sc = (zsum / (nb.max(1) as f64)).max(S_MAX) / S_MAX;
+        self.scales_cache = Some((sd, sc));
         (sd, sc)
     }
 
