@@ -131,9 +131,8 @@ pub fn reproduce<'py>(
             ReproduceError::Sweep(e) => args::sweep_error(&path, e),
             ReproduceError::Store(e) => args::store_error(&path, e),
             ReproduceError::Grid(e) => PyRuntimeError::new_err(e.to_string()),
-            ReproduceError::Refine(e @ study::refine::RefineError::Cancelled) => {
-                PyKeyboardInterrupt::new_err(e.to_string())
-            }
+            e @ (ReproduceError::Refine(study::refine::RefineError::Cancelled)
+            | ReproduceError::Cancelled) => PyKeyboardInterrupt::new_err(e.to_string()),
             other => StoreError::new_err(format!("{path}: {other}")),
         })
     })?;

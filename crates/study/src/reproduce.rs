@@ -38,6 +38,10 @@ pub enum ReproduceError {
     /// The refinement failed.
     #[error(transparent)]
     Refine(#[from] crate::refine::RefineError),
+    /// The cancel flag was set after the refinement, before the sensitivities' solves; every
+    /// sweep and refinement is stored, so running again finishes the reproduction.
+    #[error("cancelled; every sweep and refinement is stored, run again to finish")]
+    Cancelled,
     /// A built-in grid is invalid (a bug).
     #[error("built-in grid: {0}")]
     Grid(#[from] GridError),
@@ -156,8 +160,9 @@ pub fn reproduce(
     reproduce_with(out, quick, jobs, progress, None)
 }
 
-/// [`reproduce`] that stops before its next solve once `cancel` is set, with the sweep's or
-/// the refinement's `Cancelled` error; every finished solve is stored, so running it again
+/// [`reproduce`] that, once `cancel` is set, stops before the next solve of its sweeps or
+/// refinement (with their `Cancelled` error) or before its sensitivities
+/// ([`ReproduceError::Cancelled`]); every finished solve is stored, so running it again
 /// resumes.
 pub fn reproduce_with(
     out: &Path,
@@ -232,6 +237,10 @@ pub fn reproduce_with(
         Ok(files) => figures_written.extend(files),
         Err(FigureError::Plot(e)) => figure_problems.push(format!("fig6: {e}")),
         Err(e) => return Err(e.into()),
+    }
+    // The sensitivities solve gaits again: a cancel stops before them too.
+    if cancel.is_some_and(sweep::CancelFlag::is_cancelled) {
+        return Err(ReproduceError::Cancelled);
     }
     progress.note("== sensitivities");
     let sens = sensitivity_points(&store, &planned, &infos, &lines);
@@ -1642,6 +1651,44 @@ mod tests {
         assert!(!dir.path().join(REPORT_FILE).exists());
         let store = Store::open(dir.path().join(STORE_FILE)).unwrap();
         assert!(store.sweeps().unwrap().iter().all(|s| s.finished == 0));
+    }
+
+    /// Sets the flag when the figures start: after every sweep and refinement.
+    struct CancelAtFigures(sweep::CancelFlag);
+
+    impl crate::progress::Progress for CancelAtFigures {
+        fn begin(&self, _: &str, _: u64) {}
+        fn advance(&self, _: u64) {}
+        fn end(&self) {}
+        fn note(&self, line: &str) {
+            if line == "== figures" {
+                self.0.cancel();
+            }
+        }
+    }
+
+    /// A cancel after the refinement stops before the sensitivities' solves, with no report;
+    /// the next run finishes from the store.
+    #[test]
+    fn a_reproduction_cancelled_after_its_refinement_stops_before_the_sensitivities() {
+        let dir = tempfile::tempdir().unwrap();
+        let cancel = sweep::CancelFlag::new();
+        let err = reproduce_with(
+            dir.path(),
+            true,
+            2,
+            &CancelAtFigures(cancel.clone()),
+            Some(&cancel),
+        )
+        .unwrap_err();
+        assert!(matches!(err, ReproduceError::Cancelled), "{err}");
+        assert!(!dir.path().join(REPORT_FILE).exists());
+        let done = reproduce(dir.path(), true, 2, &crate::progress::Silent).unwrap();
+        assert!(done.report.exists());
+        assert!(
+            done.runs.iter().all(|r| r.computed == 0),
+            "every point was stored"
+        );
     }
 
     #[test]

@@ -33,7 +33,8 @@ pub(super) struct UpLooking {
     d_inv: Vec<f64>,
     /// Dense accumulator, all zero between rows.
     work: Vec<f64>,
-    /// `work` may hold a stopped factorization's leftovers.
+    /// `work` may hold leftovers of a factorization that did not end: one stopped by a zero
+    /// pivot leaves it clean, so only a panic part-way through a row can.
     dirty: bool,
 }
 
@@ -54,8 +55,9 @@ struct RowEntry {
 
 /// Widest piece: a run of consecutive columns of `L` in which each column's pattern is the next
 /// column followed by that column's pattern (a fundamental supernode, cut into pieces of at most
-/// this many columns; wider ones spill registers and were slower). A row updates the rows a piece's columns share in one pass: one index
-/// and one load and store of the target per row for all `w` columns, instead of `w` of each.
+/// this many columns; wider ones spill registers and were slower). A row updates the rows a
+/// piece's columns share in one pass: one index and one load and store of the target per row
+/// for all `w` columns, instead of `w` of each.
 const MAX_WIDTH: usize = 4;
 
 /// The rows' entries with each piece's entries merged into one (see [`RowEntry`]), and the
@@ -220,7 +222,7 @@ impl UpLooking {
         magnitude: &mut [f64],
     ) -> Result<(), ZeroPivot> {
         let n = self.n;
-        // A previous factorization may have stopped halfway.
+        // A previous factorization may have stopped halfway (see `dirty`).
         if self.dirty {
             self.work.fill(0.0);
         }

@@ -431,8 +431,9 @@ def reproduce(out: str = "reproduction", quick: bool = False, jobs: Optional[int
               progress: Progress = True) -> Dict[str, Any]:
     """Every sweep and figure of the paper and ``REPORT.md`` into ``out``, as ``aaslip
     reproduce``; returns ``{"report": path, "figures": [paths], "runs": [summaries]}``. A
-    second run reuses the store. Ctrl-C stops it before its next solve (every finished solve is
-    stored) and raises ``KeyboardInterrupt``; calling it again resumes.
+    second run reuses the store. Ctrl-C stops it before the next solve of its sweeps or
+    refinement, or before its sensitivities (every finished solve is stored), and raises
+    ``KeyboardInterrupt``; calling it again resumes.
 
     >>> r = aaslip.reproduce(out="reproduction", quick=True)          # doctest: +SKIP
     """
