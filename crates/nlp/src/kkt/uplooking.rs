@@ -497,40 +497,22 @@ mod tests {
     fn matches_faer_simplicial_kernel() {
         let mut rng = Rng::new(21);
         for &(n, m) in &[(40, 15), (120, 70), (300, 200)] {
-            let t = random_kkt(&mut rng, n, m, Kind::QuasiDefinite);
-            // Upper triangle, duplicates summed by faer.
-            let triplets: Vec<_> = t
-                .rows
-                .iter()
-                .zip(&t.cols)
-                .zip(&t.vals)
-                .map(|((&r, &c), &v)| Triplet::new(c, r, v))
-                .collect();
-            let a = SparseColMat::<usize, f64>::try_new_from_triplets(t.dim, t.dim, &triplets).unwrap();
-            let params = CholeskySymbolicParams {
-                supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SIMPLICIAL,
-                ..Default::default()
-            };
-            let symbolic =
-                factorize_symbolic_cholesky(a.symbolic(), Side::Upper, SymmetricOrdering::Identity, params)
-                    .unwrap();
-            let SymbolicCholeskyRaw::Simplicial(s) = symbolic.raw() else {
-                panic!("not simplicial")
-            };
+            let (a, s) = setup(&mut rng, n, m, Kind::QuasiDefinite);
+            let dim = a.nrows();
             let mut expected = vec![0.0; s.len_val()];
             let mut mem =
-                MemBuffer::new(simplicial::factorize_simplicial_numeric_ldlt_scratch::<usize, f64>(t.dim));
+                MemBuffer::new(simplicial::factorize_simplicial_numeric_ldlt_scratch::<usize, f64>(dim));
             simplicial::factorize_simplicial_numeric_ldlt(
                 &mut expected,
                 a.as_ref(),
                 LdltRegularization::default(),
-                s,
+                &s,
                 MemStack::new(&mut mem),
             )
             .unwrap();
 
-            let mut kernel = UpLooking::new(s).unwrap();
-            let mut magnitude = vec![0.0; t.dim];
+            let mut kernel = UpLooking::new(&s).unwrap();
+            let mut magnitude = vec![0.0; dim];
             let (col_ptr, row_idx) = (a.symbolic().col_ptr(), a.symbolic().row_idx());
             assert!(kernel
                 .factorize(col_ptr, row_idx, a.val(), &mut magnitude)
