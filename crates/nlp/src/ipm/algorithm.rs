@@ -225,7 +225,7 @@ impl<'a, K: KktSolver + ?Sized> Algorithm<'a, K> {
                 least_squares_multipliers(&mut self.it, &mut self.newton, self.stats, o.constr_mult_init_max)
             }
         }
-        self.it.invalidate_duals();
+        self.it.invalidate();
         self.barrier.start_mu_max(self.it.average_complementarity());
         self.filter.start(theta(&self.it.cres));
         Ok(())

@@ -115,8 +115,20 @@ pub(crate) fn least_squares_multipliers<K: KktSolver + ?Sized>(
     stats: &mut Statistics,
     max: f64,
 ) {
-    it.invalidate_duals();
     it.lam.fill(0.0);
+    estimate_multipliers(it, newton, stats, max);
+    // After λ's last change, whichever way the estimate ended.
+    it.invalidate();
+}
+
+/// Sets `it.lam` to the least-squares estimate if it can be computed and is at most `max`
+/// (it is left at zero otherwise).
+fn estimate_multipliers<K: KktSolver + ?Sized>(
+    it: &mut Iterate,
+    newton: &mut NewtonSystem<'_, K>,
+    stats: &mut Statistics,
+    max: f64,
+) {
     let (n, m, nw) = (it.lay.n, it.lay.m, it.nw());
     if m == 0 {
         return;

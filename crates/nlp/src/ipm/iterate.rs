@@ -85,14 +85,8 @@ pub(crate) struct Iterate<'a> {
     pub hess: Vec<f64>,
     /// `∇φ_μ` at the `μ` of the last [`Iterate::barrier_gradient`].
     pub grad_phi: Vec<f64>,
-    /// Dual infeasibility of the current iterate, once computed.
-    dual_cache: Option<f64>,
-    /// Constraint violation of the current iterate, once computed.
-    primal_cache: Option<f64>,
-    /// Complementarity of the current iterate at the `μ` it was last computed for.
-    compl_cache: Option<(f64, f64)>,
-    /// The optimality error's scales `(s_d, s_c)` at the current iterate, once computed.
-    scales_cache: Option<(f64, f64)>,
+    /// The current iterate's error measures, each once computed.
+    measures: Measures,
     /// Number of bounds (lower and upper) of `bounds`.
     bound_count: usize,
     /// `Jᵀλ` over the variables (zero at fixed ones) and `−λ` over the slacks, at the current
@@ -104,6 +98,20 @@ pub(crate) struct Iterate<'a> {
     scratch: Vec<f64>,
     /// Log the reason of each failed evaluation (the options' `print_log`).
     pub(crate) print_failures: bool,
+}
+
+/// Error measures of one iterate, computed when first asked for: the log, the convergence test
+/// and the barrier update each ask.
+#[derive(Default)]
+struct Measures {
+    /// Dual infeasibility.
+    dual: Option<f64>,
+    /// Constraint violation.
+    primal: Option<f64>,
+    /// Complementarity at the `μ` it was computed for: `(μ, value)`.
+    compl: Option<(f64, f64)>,
+    /// The optimality error's scales `(s_d, s_c)`.
+    scales: Option<(f64, f64)>,
 }
 
 impl<'a> Iterate<'a> {
@@ -127,10 +135,7 @@ impl<'a> Iterate<'a> {
             jac: vec![0.0; lay.jac_rows.len()],
             hess: vec![0.0; lay.hess_rows.len()],
             grad_phi: vec![0.0; nw],
-            dual_cache: None,
-            primal_cache: None,
-            compl_cache: None,
-            scales_cache: None,
+            measures: Measures::default(),
             bound_count,
             jtl: vec![0.0; nw],
             jtl_ok: false,
@@ -152,7 +157,7 @@ impl<'a> Iterate<'a> {
             None => return false,
         }
         self.lay.residual(&self.w, &self.g, &mut self.cres);
-        self.invalidate_duals();
+        self.invalidate();
         self.evaluate_derivatives(p, stats)
     }
 
@@ -200,11 +205,8 @@ impl<'a> Iterate<'a> {
     // ----- calculated quantities ---------------------------------------------------------
 
     /// The iterate or its multipliers changed: drop what was computed from them.
-    pub(crate) fn invalidate_duals(&mut self) {
-        self.dual_cache = None;
-        self.primal_cache = None;
-        self.compl_cache = None;
-        self.scales_cache = None;
+    pub(crate) fn invalidate(&mut self) {
+        self.measures = Measures::default();
         self.jtl_ok = false;
     }
 
@@ -252,21 +254,21 @@ impl<'a> Iterate<'a> {
     /// Dual infeasibility, constraint violation and complementarity (max norms) at `mu`.
     pub(crate) fn errors(&mut self, mu: f64) -> (f64, f64, f64) {
         // The dual infeasibility is the costly part; it is asked for several times per iterate.
-        let dual = match self.dual_cache {
+        let dual = match self.measures.dual {
             Some(d) => d,
             None => {
                 let mut lg = std::mem::take(&mut self.scratch);
                 self.lagrangian_gradient(&mut lg);
                 let d = max_abs(&lg);
                 self.scratch = lg;
-                self.dual_cache = Some(d);
+                self.measures.dual = Some(d);
                 d
             }
         };
         // The iterate's errors are asked for up to four times (the log, the convergence
         // check, the barrier update): each is computed once per iterate (and `μ`).
-        let primal = *self.primal_cache.get_or_insert_with(|| max_abs(&self.cres));
-        let compl = match self.compl_cache {
+        let primal = *self.measures.primal.get_or_insert_with(|| max_abs(&self.cres));
+        let compl = match self.measures.compl {
             Some((m, c)) if m.to_bits() == mu.to_bits() => c,
             _ => {
                 let b = &self.bounds;
@@ -279,7 +281,7 @@ impl<'a> Iterate<'a> {
                         compl = compl.max(((b.upper[i] - self.w[i]) * self.zu[i] - mu).abs());
                     }
                 }
-                self.compl_cache = Some((mu, compl));
+                self.measures.compl = Some((mu, compl));
                 compl
             }
         };
@@ -295,7 +297,7 @@ impl<'a> Iterate<'a> {
 
     /// The scales `s_d`, `s_c` of the dual infeasibility and the complementarity in `E_μ`.
     fn error_scales(&mut self) -> (f64, f64) {
-        if let Some(s) = self.scales_cache {
+        if let Some(s) = self.measures.scales {
             return s;
         }
         let nb = self.bound_count;
@@ -303,7 +305,7 @@ impl<'a> Iterate<'a> {
         let lsum: f64 = self.lam.iter().map(|v| v.abs()).sum();
         let sd = ((lsum + zsum) / ((self.lay.m + nb).max(1) as f64)).max(S_MAX) / S_MAX;
         let sc = (zsum / (nb.max(1) as f64)).max(S_MAX) / S_MAX;
-        self.scales_cache = Some((sd, sc));
+        self.measures.scales = Some((sd, sc));
         (sd, sc)
     }
 

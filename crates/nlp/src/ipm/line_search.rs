@@ -265,7 +265,7 @@ impl LineSearch {
             }
         }
         it.lay.residual(&it.w, &it.g, &mut it.cres);
-        it.invalidate_duals();
+        it.invalidate();
         if !it.evaluate_derivatives(p, stats) {
             self.derivatives_failed = true;
             return None;
