@@ -330,12 +330,13 @@ fn slurm_next_twice_submits_once_status_reads_sacct_and_bad_values_are_refused()
     // A second `next` of the same round (a requeued merge job) submits nothing.
     let second = ok(slurm(&["next", "--round", "0", "--dir"]).arg(&d));
     assert!(second.contains("round 1 was already submitted"), "{second}");
-    let log = std::fs::read_to_string(state.join("log")).unwrap();
-    assert_eq!(
-        log.lines().filter(|l| l.contains("shard.sh 1")).count(),
-        1,
-        "{log}"
-    );
+    // The stand-in sbatch's log: how many times round 1's shards were submitted.
+    let round_1_submissions = || {
+        let log = std::fs::read_to_string(state.join("log")).unwrap();
+        (log.lines().filter(|l| l.contains("shard.sh 1")).count(), log)
+    };
+    let (n, log) = round_1_submissions();
+    assert_eq!(n, 1, "{log}");
     // A submission recorded but never answered by sbatch (its process killed in between) stops
     // another while it is recent, and not once it is stale.
     let config_path = d.join("slurm/config.json");
@@ -359,12 +360,8 @@ fn slurm_next_twice_submits_once_status_reads_sacct_and_bad_values_are_refused()
     reserve(now - 3600);
     let stale = ok(slurm(&["next", "--round", "0", "--dir"]).arg(&d));
     assert!(stale.contains("round 1: submitted shards 0-1"), "{stale}");
-    let log = std::fs::read_to_string(state.join("log")).unwrap();
-    assert_eq!(
-        log.lines().filter(|l| l.contains("shard.sh 1")).count(),
-        2,
-        "{log}"
-    );
+    let (n, log) = round_1_submissions();
+    assert_eq!(n, 2, "{log}");
     let config = std::fs::read_to_string(d.join("slurm/config.json")).unwrap();
     assert!(
         config.contains("\"keep_seeds\": true") && !config.contains("pending"),
