@@ -161,16 +161,39 @@ fn refine_at_a_slice_locates_what_the_sweep_of_its_axes_does() {
             .map(|l| {
                 let mut l = l.clone();
                 l.as_object_mut().unwrap().remove("sweep_id");
+                l.as_object_mut().unwrap().remove("slice");
                 l
             })
             .collect()
     };
     assert_eq!(located(&sliced), located(&whole));
     assert!(sliced[0]["peak"]["h"].as_f64().is_some(), "{sliced}");
-    // The 1-D slice is the same line (its stored points reused): the same located values.
+    // A line of the slice names what the slice fixed; the 2-D sweep's line has nothing more.
+    assert_eq!(sliced[0]["slice"], serde_json::json!([["alpha", 0.0]]));
+    assert!(whole[0].get("slice").is_none(), "{whole}");
+    // The 1-D slice is the same line (its stored points reused): the same located values,
+    // named by both fixed values.
     let line = refine(three, &["alpha=0", "damping=0.4"]);
     assert_eq!(line[0]["peak"], whole[0]["peak"]);
     assert_eq!(line[0]["crossings"], whole[0]["crossings"]);
+    assert_eq!(
+        line[0]["slice"],
+        serde_json::json!([["alpha", 0.0], ["damping", 0.4]])
+    );
+    let out = run(&[
+        "refine",
+        "--db",
+        three,
+        "--jobs",
+        "1",
+        "--at",
+        "alpha=0",
+        "--at",
+        "damping=0.4",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("alpha = 0, damping = 0.4"), "{text}");
     // `plot --at` draws the slice (a sweep of three axes is drawn only through one).
     let figs = dir.path().join("figs");
     let figs_arg = figs.to_str().unwrap();

@@ -544,6 +544,23 @@ pub fn sweep_figures_checked(
     stem: &str,
     inputs: &[PathBuf],
 ) -> Result<Vec<PathBuf>, FigureError> {
+    figures_with_lines(store, sweep, dir, stem, inputs, None)
+}
+
+/// [`sweep_figures_checked`] with the refined lines given (`None`: the sweep's own, read from
+/// `store`), as a slice takes them from the sweep it was cut from.
+fn figures_with_lines(
+    store: &Store,
+    sweep: &SweepInfo,
+    dir: &Path,
+    stem: &str,
+    inputs: &[PathBuf],
+    refined: Option<Vec<LineFacts>>,
+) -> Result<Vec<PathBuf>, FigureError> {
+    let refined = |store: &Store| match refined {
+        Some(lines) => Ok(lines),
+        None => refined_lines(store, sweep),
+    };
     make_dir(dir)?;
     let mut written = Vec::new();
     match sweep.def.grid.axes.len() {
@@ -570,7 +587,7 @@ pub fn sweep_figures_checked(
         }
         1 => {
             let families = family_series(grid_optima(store, sweep)?);
-            let lines = refined_lines(store, sweep)?;
+            let lines = refined(store)?;
             written.extend(save_checked(
                 &curve_figure(store, sweep, lines.first(), families)?,
                 &dir.join(format!("{stem}-utility")),
@@ -578,7 +595,7 @@ pub fn sweep_figures_checked(
             )?)
         }
         _ => written.extend(save_checked(
-            &map_figure(store, sweep, &refined_lines(store, sweep)?)?,
+            &map_figure(store, sweep, &refined(store)?)?,
             &dir.join(format!("{stem}-map")),
             inputs,
         )?),
@@ -590,7 +607,8 @@ pub fn sweep_figures_checked(
 /// [`FigureError::Slice`] naming the axis and its values) as a sweep of its own, in a store in
 /// memory: the kept axes as its grid, the fixed ones among its fixed parameters, and its
 /// finished points renumbered in the slice's order, so it is drawn exactly as a sweep of the
-/// kept axes with those values fixed. Refined lines are not carried over.
+/// kept axes with those values fixed. Refined lines are not carried over; [`slice_lines`] gives
+/// them.
 pub fn slice_sweep(store: &Store, sweep: &SweepInfo, at: &[At]) -> Result<(Store, SweepInfo), FigureError> {
     let slice = sweep.def.grid.slice(at)?;
     let mut def = sweep.def.clone();
@@ -616,6 +634,52 @@ pub fn slice_sweep(store: &Store, sweep: &SweepInfo, at: &[At]) -> Result<(Store
     }
     let info = out.sweep(id)?;
     Ok((out, info))
+}
+
+/// The refined lines of `sweep` that lie in its slice at `at` (see [`slice_sweep`]), as the
+/// slice's own lines: in its line order, each valued by the slice's axis other than apex height
+/// (0 for a 1-D slice), as [`refined_lines`] gives them for a sweep of the slice's axes. A
+/// stored line's `fixed` names the other axis of the slice it was refined in, which in a sweep
+/// of three or more axes need not be this slice's, so its place is read from its number.
+pub fn slice_lines(store: &Store, sweep: &SweepInfo, at: &[At]) -> Result<Vec<LineFacts>, FigureError> {
+    let full = &sweep.def.grid;
+    let slice = full.slice(at)?;
+    let stored = crate::refined::refined_lines(store, sweep.id)?;
+    if stored.is_empty() || !full.varies(ParamName::ApexHeight) {
+        return Ok(Vec::new());
+    }
+    let probes = crate::refined::refined_probes(store, sweep.id)?;
+    let kept_other = slice
+        .grid
+        .axes
+        .iter()
+        .position(|a| a.name != ParamName::ApexHeight);
+    let mut out = Vec::new();
+    for line in &stored {
+        // A line's number is its index over the axes other than apex height, row-major; its
+        // first grid point (apex height's first value) tells whether the slice holds it.
+        let mut coords = vec![0; full.axes.len()];
+        let mut rest = line.line;
+        for (k, axis) in full.axes.iter().enumerate().rev() {
+            if axis.name != ParamName::ApexHeight {
+                coords[k] = rest % axis.len().max(1);
+                rest /= axis.len().max(1);
+            }
+        }
+        let first = full.index_of(&coords);
+        let Some(j) = slice.indices.iter().position(|&i| i == first) else {
+            continue;
+        };
+        let own: Vec<crate::refine::Probe> = probes
+            .iter()
+            .filter(|(i, _)| *i == line.line)
+            .map(|(_, p)| *p)
+            .collect();
+        let mut facts = line_facts(line, &own);
+        facts.value = kept_other.map_or(0.0, |k| slice.grid.axes[k].values[slice.grid.coords(j)[k]]);
+        out.push(facts);
+    }
+    Ok(out)
 }
 
 /// Most characters of a sweep's label that go into its figures' file names.
@@ -685,9 +749,10 @@ pub fn all_figures_at(
         }
         let mut stem = figure_stem(&sweep);
         let sliced;
-        let (store, sweep) = if at.is_empty() {
-            (store, sweep)
+        let (store, sweep, lines) = if at.is_empty() {
+            (store, sweep, None)
         } else {
+            let lines = slice_lines(store, &sweep, at)?;
             let (s, info) = slice_sweep(store, &sweep, at)?;
             for a in at {
                 stem.push_str(&format!(
@@ -696,9 +761,9 @@ pub fn all_figures_at(
                 ));
             }
             sliced = s;
-            (&sliced, info)
+            (&sliced, info, Some(lines))
         };
-        match sweep_figures_checked(store, &sweep, dir, &stem, inputs) {
+        match figures_with_lines(store, &sweep, dir, &stem, inputs, lines) {
             Ok(files) => out.written.extend(files),
             Err(FigureError::Plot(PlotError::NoData(why))) => out.skipped.push(why),
             Err(e) => out.failed.push(format!("sweep {}: {e}", sweep.id)),
@@ -899,6 +964,103 @@ mod tests {
             all_figures_at(&store, dir.path(), &[], &at("alpha=0.3")),
             Err(FigureError::Slice(_))
         ));
+    }
+
+    /// A refined line of `sweep` with its peak at `(h, u)`, stored as the refinement stores it;
+    /// `fixed` as a slice's refinement names it.
+    fn store_line(store: &Store, sweep: i64, line: usize, fixed: (ParamName, f64), peak: (f64, f64)) {
+        let l = RefinedLine {
+            sweep_id: sweep,
+            line,
+            fixed: Some(fixed),
+            slice: vec![],
+            grid: vec![0.9, 0.95, 1.0],
+            grid_peak: None,
+            peak: Some(crate::refine::Peak {
+                h: peak.0,
+                utility: peak.1,
+                lo: peak.0,
+                hi: peak.0,
+                interior: true,
+                aslip: None,
+                aaslip: None,
+                flight_aslip: None,
+                flight_aaslip: None,
+            }),
+            crossings: vec![],
+            above: vec![],
+            jumps: vec![],
+            family_changes: vec![],
+            stretches: vec![],
+            probes: 0,
+            failed: 0,
+            start_errors: 0,
+            first_start_error: None,
+        };
+        crate::refined::put_line(store, &l).unwrap();
+    }
+
+    /// A slice of a 3-axis sweep takes the refined lines it holds, each valued by the slice's
+    /// own other axis whichever slice refined it, and draws their peaks on its map.
+    #[test]
+    fn a_slice_draws_the_refined_lines_it_holds() {
+        let mut store = Store::in_memory().unwrap();
+        let three = fill(
+            &mut store,
+            &sweep_def(
+                &["apex-height=0.9:1.0:0.05", "alpha=0:1:0.5", "damping=0.2:0.6:0.2"],
+                &[],
+            ),
+        );
+        let at = |s: &str| -> Vec<At> { s.split(' ').map(|a| a.parse().unwrap()).collect() };
+        // Line number = 3 × (α index) + (damping index). The lines at damping = 0.4 were refined
+        // by `--at damping=0.4` (named by α), line (α 0.5, damping 0.6) by `--at alpha=0.5`.
+        for (i, alpha) in [0.0, 0.5, 1.0].into_iter().enumerate() {
+            store_line(
+                &store,
+                three.id,
+                3 * i + 1,
+                (ParamName::Alpha, alpha),
+                (0.95, 5.0 + i as f64),
+            );
+        }
+        store_line(&store, three.id, 5, (ParamName::Damping, 0.6), (0.96, 9.0));
+        let peaks = |lines: &[LineFacts]| -> Vec<(f64, Option<(f64, f64)>)> {
+            lines.iter().map(|l| (l.value, l.peak)).collect()
+        };
+        let lines = slice_lines(&store, &three, &at("damping=0.4")).unwrap();
+        assert_eq!(
+            peaks(&lines),
+            [
+                (0.0, Some((0.95, 5.0))),
+                (0.5, Some((0.95, 6.0))),
+                (1.0, Some((0.95, 7.0)))
+            ]
+        );
+        // The other way: line 4 (α 0.5, damping 0.4) is named by α where it was refined, but in
+        // this slice its value is its damping.
+        let lines = slice_lines(&store, &three, &at("alpha=0.5")).unwrap();
+        assert_eq!(
+            peaks(&lines),
+            [(0.4, Some((0.95, 6.0))), (0.6, Some((0.96, 9.0)))]
+        );
+        // A 1-D slice holds one line, valued 0 as a 1-D sweep's; a line never refined, none.
+        let lines = slice_lines(&store, &three, &at("alpha=1 damping=0.4")).unwrap();
+        assert_eq!(peaks(&lines), [(0.0, Some((0.95, 7.0)))]);
+        assert!(slice_lines(&store, &three, &at("alpha=1 damping=0.2"))
+            .unwrap()
+            .is_empty());
+        // The map of the slice carries them: its ridge runs through the three peaks.
+        let (sliced, info) = slice_sweep(&store, &three, &at("damping=0.4")).unwrap();
+        let with = map_figure(
+            &sliced,
+            &info,
+            &slice_lines(&store, &three, &at("damping=0.4")).unwrap(),
+        )
+        .unwrap();
+        assert_ne!(with, map_figure(&sliced, &info, &[]).unwrap());
+        let (ridge, _) = overlays(&slice_lines(&store, &three, &at("damping=0.4")).unwrap());
+        assert_eq!(ridge, [(0.95, 0.0, 5.0), (0.95, 0.5, 6.0), (0.95, 1.0, 7.0)]);
     }
 
     #[test]

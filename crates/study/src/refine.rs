@@ -846,6 +846,11 @@ pub struct RefinedLine {
     /// The other axis's value on this line (`None` for a 1-D sweep); every other parameter has
     /// the sweep's fixed value.
     pub fixed: Option<(ParamName, f64)>,
+    /// The values the slice it was refined in (`refine --at`) fixed besides `fixed`, in the
+    /// sweep's axis order: empty but for sweeps of three or more axes, whose other axes the
+    /// slice fixes.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub slice: Vec<(ParamName, f64)>,
     /// The grid's apex heights on this line.
     pub grid: Vec<f64>,
     /// The largest utility the stored grid points have (apex height, percent), before refining.
@@ -898,9 +903,16 @@ impl RefinedLine {
     }
 
     fn describe(&self) -> String {
-        match self.fixed {
-            Some((name, v)) => format!("{name} = {v}"),
-            None => "1-D".to_string(),
+        let all: Vec<String> = self
+            .fixed
+            .iter()
+            .chain(&self.slice)
+            .map(|(name, v)| format!("{name} = {v}"))
+            .collect();
+        if all.is_empty() {
+            "1-D".to_string()
+        } else {
+            all.join(", ")
         }
     }
 }
@@ -1019,6 +1031,8 @@ impl Setup {
 struct LineTask {
     line: usize,
     fixed: Option<(ParamName, f64)>,
+    /// See [`RefinedLine::slice`].
+    slice: Vec<(ParamName, f64)>,
     /// Apex height and grid index of each grid point of the line.
     grid: Vec<(f64, usize)>,
 }
@@ -1337,6 +1351,7 @@ fn refine_line(
                 let point = evaluate(u, &p, &t, task.line, &known, &mut errors).map_err(|source| {
                     let mut values = vec![(ParamName::ApexHeight, h)];
                     values.extend(task.fixed);
+                    values.extend(task.slice.iter().copied());
                     RefineError::Gait {
                         at: describe_point(&values),
                         source,
@@ -1369,6 +1384,7 @@ fn refine_line(
         sweep_id: sweep,
         line: task.line,
         fixed: task.fixed,
+        slice: task.slice.clone(),
         grid: heights,
         grid_peak,
         peak: found.peak,
@@ -1489,6 +1505,12 @@ pub fn refine_at_with(
         .then(|| def.grid.axes.iter().find(|a| a.name != ParamName::ApexHeight))
         .flatten()
         .and_then(|a| slice.fixed.iter().find(|f| f.0 == a.name).copied());
+    // (A 2-D sweep's 1-D slice fixes only the axis `full_other` names already.)
+    let slice_fixed = if def.grid.axes.len() > 2 {
+        slice.fixed.clone()
+    } else {
+        Vec::new()
+    };
     let seeds = kept_seeds(store, sweep, &info)?;
     let n_lines = other.map_or(1, |o| o.len());
     let tasks: Vec<LineTask> = (0..n_lines)
@@ -1506,6 +1528,7 @@ pub fn refine_at_with(
             LineTask {
                 line: line_number(&def.grid, grid.first().map_or(0, |g| g.1)),
                 fixed: other.map(|o| (o.name, o.values[j])).or(full_other),
+                slice: slice_fixed.clone(),
                 grid,
             }
         })
