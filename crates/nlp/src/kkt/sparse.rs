@@ -107,8 +107,10 @@ struct Analysis {
     /// supernodal one (what each kernel reads), rows sorted, no duplicates.
     a_structure: SymbolicSparseColMat<usize>,
     a_values: Vec<f64>,
-    /// Slot in `a_values` of each input triplet.
-    slot: Vec<usize>,
+    /// The first input triplet of each slot of `a_values` (every slot has one).
+    first: Vec<usize>,
+    /// `(slot, triplet)` for the other triplets of repeated entries, in the input's order.
+    repeats: Vec<(usize, usize)>,
     /// `|a_kk| + Σ_j L_kj² |d_j|`: the size of the terms pivot `k` is computed from.
     magnitude: Vec<f64>,
     kernel: Kernel,
@@ -300,7 +302,19 @@ impl Analysis {
             a_col_ptr[j + 1] += a_col_ptr[j];
         }
         let a_structure = SymbolicSparseColMat::new_checked(dim, dim, a_col_ptr, None, a_row_idx);
-        let slot = distinct.iter().map(|&p| distinct_slot[p]).collect();
+        // Each slot is written from its first triplet and the repeats are added after, in the
+        // input's order: the same sums, in the same order, as adding every triplet to a zeroed
+        // slot, without zeroing the slots or reading them back.
+        let mut first = vec![NONE; n_distinct];
+        let mut repeats = Vec::new();
+        for (t, &p) in distinct.iter().enumerate() {
+            let s = distinct_slot[p];
+            if first[s] == NONE {
+                first[s] = t;
+            } else {
+                repeats.push((s, t));
+            }
+        }
 
         let kernel = match symbolic.raw() {
             SymbolicCholeskyRaw::Simplicial(s) => Kernel::Simplicial(UpLooking::new(s)?),
@@ -339,7 +353,8 @@ impl Analysis {
             perm_inv,
             a_structure,
             a_values: vec![0.0; n_distinct],
-            slot,
+            first,
+            repeats,
             magnitude: vec![0.0; dim],
             kernel,
             x: vec![0.0; dim],
@@ -355,10 +370,13 @@ impl Analysis {
             )));
         }
         // Local slices: writing through `self` makes the compiler reload the pointers per entry.
-        let (a, slot) = (&mut self.a_values[..], &self.slot[..]);
-        a.fill(0.0);
-        for (&s, &v) in slot.iter().zip(values) {
-            a[s] += v;
+        let a = &mut self.a_values[..];
+        for (x, &t) in a.iter_mut().zip(&self.first) {
+            // `0.0 +` as in a sum into a zeroed slot: a `−0.0` entry becomes `+0.0`.
+            *x = 0.0 + values[t];
+        }
+        for &(s, t) in &self.repeats {
+            a[s] += values[t];
         }
         if !a.iter().fold(true, |ok, v| ok & v.is_finite()) {
             return Err(LinearSolverError::Singular);
