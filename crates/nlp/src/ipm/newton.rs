@@ -26,6 +26,9 @@ pub(crate) struct NewtonSystem<'a, K: KktSolver + ?Sized> {
     rows: Vec<usize>,
     cols: Vec<usize>,
     vals: Vec<f64>,
+    /// Number of Hessian triplets, which lead the structure: the only off-diagonal-block
+    /// triplets that can lie on the diagonal.
+    nh: usize,
     /// Right-hand side, set by [`NewtonSystem::set_rhs`] (or directly).
     pub rhs: Vec<f64>,
     /// Solution of the last [`NewtonSystem::solve_refined`].
@@ -46,6 +49,7 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
             rows,
             cols,
             vals: vec![0.0; nnz],
+            nh: lay.hess_rows.len(),
             rhs: vec![0.0; dim],
             sol: vec![0.0; dim],
             res: vec![0.0; dim],
@@ -172,12 +176,19 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
         res.copy_from_slice(&self.rhs);
         // The structure ends with the whole diagonal (see `Layout::kkt_structure`).
         let d0 = self.vals.len() - res.len();
-        let (rows, cols, vals) = (&self.rows[..d0], &self.cols[..d0], &self.vals[..d0]);
+        let nh = self.nh;
+        let (rows, cols, vals) = (&self.rows[..nh], &self.cols[..nh], &self.vals[..nh]);
         for ((&r, &c), &v) in rows.iter().zip(cols).zip(vals) {
             res[r] -= v * sol[c];
             if r != c {
                 res[c] -= v * sol[r];
             }
+        }
+        // The Jacobian's and the slacks' triplets lie below the diagonal (row ≥ nw > column).
+        let (rows, cols, vals) = (&self.rows[nh..d0], &self.cols[nh..d0], &self.vals[nh..d0]);
+        for ((&r, &c), &v) in rows.iter().zip(cols).zip(vals) {
+            res[r] -= v * sol[c];
+            res[c] -= v * sol[r];
         }
         for ((ri, &v), &x) in res.iter_mut().zip(&self.vals[d0..]).zip(sol.iter()) {
             *ri -= v * x;
