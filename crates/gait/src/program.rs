@@ -21,6 +21,24 @@ use crate::structure::Structure;
 use crate::warm;
 use crate::{GaitError, GaitSpec, GaitTargets, Model, ModelParams, SolvedGait, Transcription};
 
+/// Whether every entry of `v` is finite. `x · 0` is NaN exactly for a non-finite `x`, and a NaN
+/// survives any order of summation, so four independent sums (which vectorize) decide it
+/// without branches.
+fn all_finite(v: &[f64]) -> bool {
+    let mut s = [0.0f64; 4];
+    let chunks = v.chunks_exact(4);
+    let tail = chunks.remainder();
+    for c in chunks {
+        for (si, &x) in s.iter_mut().zip(c) {
+            *si += x * 0.0;
+        }
+    }
+    for &x in tail {
+        s[0] += x * 0.0;
+    }
+    !(s[0] + s[1] + s[2] + s[3]).is_nan()
+}
+
 /// The gait program for one shape (model and transcription); the gait (parameters and targets)
 /// can be changed between solves without changing the structure.
 #[derive(Debug, Clone)]
@@ -211,12 +229,7 @@ impl GaitProblem {
             let xp = self.lay.point(x, p);
             let (vals, grads, hess) = (&mut self.jac_vals[p], &mut self.grads[p], &mut self.hess[p]);
             derivative_pass(&self.lay, &self.ctx, xp, vals, grads, hess);
-            // `v · 0` is NaN exactly for a non-finite `v`; one sum checks all without branches.
-            let nan = vals
-                .iter()
-                .chain(grads.as_flattened())
-                .fold(0.0, |acc, v| acc + v * 0.0);
-            if nan.is_nan() {
+            if !all_finite(vals) || !all_finite(grads.as_flattened()) {
                 self.jac_ok = false;
                 self.val_ok = false;
                 return Err(EvalError::new("a point's derivatives are not finite"));
@@ -427,7 +440,7 @@ impl Problem for GaitProblem {
                 }
             }
         }
-        if values.iter().any(|v| !v.is_finite()) {
+        if !all_finite(values) {
             return Err(EvalError::new("a Hessian value is not finite"));
         }
         Ok(())

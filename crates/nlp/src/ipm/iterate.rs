@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use super::layout::{Bounds, Layout};
 use super::log;
-use super::max_abs;
+use super::{all_finite, max_abs};
 use crate::{EvalError, Problem, Statistics};
 
 /// Scale of the optimality error's multipliers (IPOPT's `s_max`).
@@ -62,8 +62,8 @@ pub(crate) fn evaluate_fg<P: Problem + ?Sized>(
         stats.constraint_evals += 1;
         let f = p.objective(&w[..n]).map_err(EvalError::reason)?;
         p.constraints(&w[..n], g).map_err(EvalError::reason)?;
-        let all_finite = f.is_finite() && g.iter().all(|v| v.is_finite());
-        finite(f, all_finite, "the objective or a constraint is not finite")
+        let ok = f.is_finite() && all_finite(g);
+        finite(f, ok, "the objective or a constraint is not finite")
     });
     counted(stats, print, f)
 }
@@ -174,10 +174,10 @@ impl<'a> Iterate<'a> {
             stats.jacobian_evals += 1;
             p.gradient(&w[..n], grad).map_err(EvalError::reason)?;
             p.jacobian_values(&w[..n], jac).map_err(EvalError::reason)?;
-            let all_finite = grad.iter().chain(jac.iter()).all(|v| v.is_finite());
+            let ok = all_finite(grad) && all_finite(jac);
             finite(
                 (),
-                all_finite,
+                ok,
                 "the gradient or the Jacobian has a non-finite entry",
             )
         });
@@ -196,8 +196,8 @@ impl<'a> Iterate<'a> {
             stats.hessian_evals += 1;
             p.hessian_values(&w[..n], 1.0, lam, hess)
                 .map_err(EvalError::reason)?;
-            let all_finite = hess.iter().all(|v| v.is_finite());
-            finite((), all_finite, "the Hessian has a non-finite entry")
+            let ok = all_finite(hess);
+            finite((), ok, "the Hessian has a non-finite entry")
         });
         counted(stats, self.print_failures, r).is_some()
     }

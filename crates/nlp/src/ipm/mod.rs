@@ -368,9 +368,43 @@ pub(crate) fn max_abs(v: &[f64]) -> f64 {
     m.into_iter().fold(0.0, |a, x| if x > a { x } else { a })
 }
 
+/// Whether every entry of `v` is finite. `x · 0` is NaN exactly for a non-finite `x`, and a NaN
+/// survives any order of summation, so four independent sums (which vectorize) decide it.
+#[inline]
+pub(crate) fn all_finite(v: &[f64]) -> bool {
+    let mut s = [0.0f64; 4];
+    let chunks = v.chunks_exact(4);
+    let tail = chunks.remainder();
+    for c in chunks {
+        for (si, &x) in s.iter_mut().zip(c) {
+            *si += x * 0.0;
+        }
+    }
+    for &x in tail {
+        s[0] += x * 0.0;
+    }
+    !(s[0] + s[1] + s[2] + s[3]).is_nan()
+}
+
 #[cfg(test)]
 mod tests {
-    use super::max_abs;
+    use super::{all_finite, max_abs};
+
+    #[test]
+    fn all_finite_finds_any_infinity_or_nan() {
+        assert!(all_finite(&[]));
+        for len in 1..12 {
+            let v: Vec<f64> = (0..len).map(|i| (i as f64 - 3.5) * 1e300).collect();
+            assert!(all_finite(&v), "len {len}");
+            for at in 0..len {
+                for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+                    let mut w = v.clone();
+                    w[at] = bad;
+                    assert!(!all_finite(&w), "len {len}, at {at}, {bad}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn max_abs_is_the_largest_magnitude() {

@@ -378,7 +378,7 @@ impl Analysis {
         for &(s, t) in &self.repeats {
             a[s] += values[t];
         }
-        if !a.iter().fold(true, |ok, v| ok & v.is_finite()) {
+        if !crate::ipm::all_finite(a) {
             return Err(LinearSolverError::Singular);
         }
         let mut inertia = Inertia::default();
