@@ -9,7 +9,9 @@ pub(crate) struct Scaled<'a, P: ?Sized> {
     pub obj_scale: f64,
     pub con_scale: Vec<f64>,
     lambda_buf: Vec<f64>,
-    jac_rows: Vec<usize>,
+    /// `con_scale` of each Jacobian entry's row (empty for the unit scaling): one vectorizable
+    /// product per entry instead of a lookup through the row.
+    jac_scale: Vec<f64>,
 }
 
 impl<'a, P: Problem + ?Sized> Scaled<'a, P> {
@@ -21,7 +23,7 @@ impl<'a, P: Problem + ?Sized> Scaled<'a, P> {
             obj_scale: 1.0,
             con_scale: vec![1.0; m],
             lambda_buf: vec![0.0; m],
-            jac_rows: Vec::new(),
+            jac_scale: Vec::new(),
         }
     }
 
@@ -35,7 +37,6 @@ impl<'a, P: Problem + ?Sized> Scaled<'a, P> {
         min_factor: f64,
     ) -> Self {
         let mut s = Self::identity(inner);
-        s.jac_rows = jac_rows.to_vec();
         let n = s.inner.num_variables();
         let mut grad = vec![0.0; n];
         if s.inner.gradient(x0, &mut grad).is_ok() {
@@ -56,6 +57,7 @@ impl<'a, P: Problem + ?Sized> Scaled<'a, P> {
                 }
             }
         }
+        s.jac_scale = jac_rows.iter().map(|&r| s.con_scale[r]).collect();
         s
     }
 }
@@ -98,8 +100,8 @@ impl<P: Problem + ?Sized> Problem for Scaled<'_, P> {
     }
     fn jacobian_values(&mut self, x: &[f64], values: &mut [f64]) -> EvalResult {
         self.inner.jacobian_values(x, values)?;
-        for (v, &r) in values.iter_mut().zip(&self.jac_rows) {
-            *v *= self.con_scale[r];
+        for (v, &c) in values.iter_mut().zip(&self.jac_scale) {
+            *v *= c;
         }
         Ok(())
     }
