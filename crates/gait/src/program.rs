@@ -363,17 +363,38 @@ impl Problem for GaitProblem {
 
     fn jacobian_values(&mut self, x: &[f64], values: &mut [f64]) -> EvalResult {
         self.ensure_jacobian(x)?;
-        values.copy_from_slice(&self.jac_base);
+        // `base + Σ terms`, summed as after a copy of `base`, but each slot's first term starts
+        // from `base` itself (see `Structure::jac_first`): no copy of the whole constant part.
+        let base = &self.jac_base;
+        for &s in &self.st.jac_base_only {
+            values[s] = base[s];
+        }
         let t = x[self.lay.idx_t];
         let grads = self.grads.as_flattened().as_flattened();
-        for e in &self.st.jac_grad {
+        let [n_grad, n_grad_t, n_tcol] = self.st.jac_first;
+        let (first, rest) = self.st.jac_grad.split_at(n_grad);
+        for e in first {
+            let s = e.slot as usize;
+            values[s] = base[s] + e.coef * grads[e.src as usize];
+        }
+        for e in rest {
             values[e.slot as usize] += e.coef * grads[e.src as usize];
         }
-        for e in &self.st.jac_grad_t {
+        let (first, rest) = self.st.jac_grad_t.split_at(n_grad_t);
+        for e in first {
+            let s = e.slot as usize;
+            values[s] = base[s] + e.coef * t * grads[e.src as usize];
+        }
+        for e in rest {
             values[e.slot as usize] += e.coef * t * grads[e.src as usize];
         }
         let vals = self.jac_vals.as_flattened();
-        for e in &self.st.jac_tcol {
+        let (first, rest) = self.st.jac_tcol.split_at(n_tcol);
+        for e in first {
+            let s = e.slot as usize;
+            values[s] = base[s] + e.coef * vals[e.src as usize];
+        }
+        for e in rest {
             values[e.slot as usize] += e.coef * vals[e.src as usize];
         }
         Ok(())

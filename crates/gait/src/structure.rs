@@ -28,6 +28,19 @@ pub(crate) struct JacTerm {
     pub coef: f64,
 }
 
+/// Moves the entries of `list` whose slot is not `seen` yet (the first to write it) to the front,
+/// both parts in their order, marks their slots seen, and returns how many there are. Each slot's
+/// entries keep their order, so its sum is unchanged.
+fn partition_first(list: &mut Vec<JacTerm>, seen: &mut [bool]) -> usize {
+    let (mut first, rest): (Vec<JacTerm>, Vec<JacTerm>) = list
+        .iter()
+        .partition(|e| !std::mem::replace(&mut seen[e.slot as usize], true));
+    let n = first.len();
+    first.extend(rest);
+    *list = first;
+    n
+}
+
 /// The sparsity structure and the plans that scatter per-point blocks into it.
 #[derive(Debug, Clone)]
 pub(crate) struct Structure {
@@ -41,6 +54,12 @@ pub(crate) struct Structure {
     pub jac_grad_t: Vec<JacTerm>,
     /// `coef out` in the `T` column, from the flattened value cache.
     pub jac_tcol: Vec<JacTerm>,
+    /// How many entries lead `jac_grad`, `jac_grad_t` and `jac_tcol`: those that write their
+    /// slot first (in the order the three are summed), which start from the constant part
+    /// instead of adding to a copy of it.
+    pub jac_first: [usize; 3],
+    /// The slots no term writes: only the constant part.
+    pub jac_base_only: Vec<usize>,
     pub hess_positions: Vec<(usize, usize)>,
     /// Per point: `(slot, k)` with `k` the packed index of nonlinear indices `a ≥ b`.
     pub hess_block: Vec<Vec<(usize, usize)>>,
@@ -228,12 +247,21 @@ impl Structure {
                 }
             }
         }
+        let mut seen = vec![false; js.positions.len()];
+        let jac_first = [
+            partition_first(&mut jac_grad, &mut seen),
+            partition_first(&mut jac_grad_t, &mut seen),
+            partition_first(&mut jac_tcol, &mut seen),
+        ];
+        let jac_base_only = (0..seen.len()).filter(|&s| !seen[s]).collect();
         Self {
             jac_positions: js.positions,
             jac_lin,
             jac_grad,
             jac_grad_t,
             jac_tcol,
+            jac_first,
+            jac_base_only,
             hess_positions: hs.positions,
             hess_block,
             hess_outs,
