@@ -408,7 +408,8 @@ impl Problem for GaitProblem {
         values: &mut [f64],
     ) -> EvalResult {
         self.ensure_jacobian(x)?;
-        values.fill(0.0);
+        // Each slot's first entry sets it (`0.0 +` as into a zeroed slot; see
+        // `Structure::hess_first`), the others add: no zeroing of `values` first.
         let t = x[self.lay.idx_t];
         for (hw, tw) in self.hess_weights.iter_mut().zip(self.tcross_weights.iter_mut()) {
             *hw = [0.0; out::COUNT];
@@ -435,7 +436,12 @@ impl Problem for GaitProblem {
                     }
                 }
             }
-            for &(slot, k) in &self.st.hess_block[p] {
+            let [n_block, n_tcross] = self.st.hess_first[p];
+            let (first, rest) = self.st.hess_block[p].split_at(n_block);
+            for &(slot, k) in first {
+                values[slot] = 0.0 + h[k];
+            }
+            for &(slot, k) in rest {
                 values[slot] += h[k];
             }
             // The (T, z) cross terms: the weighted gradient of the T-multiplied outputs.
@@ -446,19 +452,35 @@ impl Problem for GaitProblem {
                     *gs += tw[j] * gj;
                 }
             }
-            for &(slot, s) in &self.st.hess_tcross[p] {
+            let (first, rest) = self.st.hess_tcross[p].split_at(n_tcross);
+            for &(slot, s) in first {
+                values[slot] = 0.0 + gt[s];
+            }
+            for &(slot, s) in rest {
                 values[slot] += gt[s];
             }
         }
+        let (first, rest) = self.st.hess_obj.split_at(self.st.hess_obj_first);
+        let mut objective_set = false;
         if obj_factor != 0.0 {
             let (e, d) = (x[self.lay.idx_e], x[self.lay.idx_d]);
             let ed = Dual2SVec64::<2>::from_re(e).derivative(0);
             let dd = Dual2SVec64::<2>::from_re(d).derivative(1);
             let f = objective_of(&self.ctx.params, self.lay.objective_scale(), ed, dd);
             if let Some(m) = &f.v2.0 {
-                for &(slot, a, b) in &self.st.hess_obj {
+                for &(slot, a, b) in first {
+                    values[slot] = 0.0 + obj_factor * m[(a, b)];
+                }
+                for &(slot, a, b) in rest {
                     values[slot] += obj_factor * m[(a, b)];
                 }
+                objective_set = true;
+            }
+        }
+        if !objective_set {
+            // The slots only the objective writes.
+            for &(slot, ..) in first {
+                values[slot] = 0.0;
             }
         }
         if !all_finite(values) {

@@ -31,10 +31,10 @@ pub(crate) struct JacTerm {
 /// Moves the entries of `list` whose slot is not `seen` yet (the first to write it) to the front,
 /// both parts in their order, marks their slots seen, and returns how many there are. Each slot's
 /// entries keep their order, so its sum is unchanged.
-fn partition_first(list: &mut Vec<JacTerm>, seen: &mut [bool]) -> usize {
-    let (mut first, rest): (Vec<JacTerm>, Vec<JacTerm>) = list
+fn partition_first<T: Copy>(list: &mut Vec<T>, seen: &mut [bool], slot: impl Fn(&T) -> usize) -> usize {
+    let (mut first, rest): (Vec<T>, Vec<T>) = list
         .iter()
-        .partition(|e| !std::mem::replace(&mut seen[e.slot as usize], true));
+        .partition(|e| !std::mem::replace(&mut seen[slot(e)], true));
     let n = first.len();
     first.extend(rest);
     *list = first;
@@ -71,6 +71,11 @@ pub(crate) struct Structure {
     pub tcross_outs: Vec<usize>,
     /// `(slot, a, b)` over `(E, d)` of the objective Hessian.
     pub hess_obj: Vec<(usize, usize, usize)>,
+    /// Per point, how many entries lead `hess_block` and `hess_tcross`: those that write their
+    /// slot first (in the order the plans are summed), which set it instead of adding to it.
+    pub hess_first: Vec<[usize; 2]>,
+    /// The same for `hess_obj`.
+    pub hess_obj_first: usize,
 }
 
 /// A multiplicative hash of the `(row, column)` keys: the structure is built at every solver's
@@ -249,11 +254,22 @@ impl Structure {
         }
         let mut seen = vec![false; js.positions.len()];
         let jac_first = [
-            partition_first(&mut jac_grad, &mut seen),
-            partition_first(&mut jac_grad_t, &mut seen),
-            partition_first(&mut jac_tcol, &mut seen),
+            partition_first(&mut jac_grad, &mut seen, |e| e.slot as usize),
+            partition_first(&mut jac_grad_t, &mut seen, |e| e.slot as usize),
+            partition_first(&mut jac_tcol, &mut seen, |e| e.slot as usize),
         ];
         let jac_base_only = (0..seen.len()).filter(|&s| !seen[s]).collect();
+        // The Hessian's plans alike, in the order `GaitProblem::hessian_values` sums them.
+        let mut seen = vec![false; hs.positions.len()];
+        let mut hess_first = Vec::with_capacity(lay.points);
+        for (block, tcross) in hess_block.iter_mut().zip(&mut hess_tcross) {
+            hess_first.push([
+                partition_first(block, &mut seen, |e| e.0),
+                partition_first(tcross, &mut seen, |e| e.0),
+            ]);
+        }
+        let hess_obj_first = partition_first(&mut hess_obj, &mut seen, |e| e.0);
+        debug_assert!(seen.iter().all(|&s| s));
         Self {
             jac_positions: js.positions,
             jac_lin,
@@ -268,6 +284,8 @@ impl Structure {
             hess_tcross,
             tcross_outs,
             hess_obj,
+            hess_first,
+            hess_obj_first,
         }
     }
 }
