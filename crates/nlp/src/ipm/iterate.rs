@@ -239,8 +239,8 @@ impl<'a> Iterate<'a> {
         let lay = self.lay;
         out[..lay.n].copy_from_slice(&self.grad);
         out[lay.n..].fill(0.0);
-        for i in 0..self.nw() {
-            out[i] += self.jtl[i] + self.zu[i] - self.zl[i];
+        for (((o, &j), &u), &l) in out.iter_mut().zip(&self.jtl).zip(&self.zu).zip(&self.zl) {
+            *o += j + u - l;
         }
         if lay.any_fixed {
             for i in 0..lay.n {
@@ -272,13 +272,18 @@ impl<'a> Iterate<'a> {
             Some((m, c)) if m.to_bits() == mu.to_bits() => c,
             _ => {
                 let b = &self.bounds;
+                // Every array sliced to the iterate's length: no bounds checks in the loop.
+                let nw = self.w.len();
+                let (w, zl, zu) = (&self.w[..], &self.zl[..nw], &self.zu[..nw]);
+                let (lower, upper) = (&b.lower[..nw], &b.upper[..nw]);
+                let (has_lower, has_upper) = (&b.has_lower[..nw], &b.has_upper[..nw]);
                 let mut compl = 0.0f64;
-                for i in 0..self.w.len() {
-                    if b.has_lower[i] {
-                        compl = compl.max(((self.w[i] - b.lower[i]) * self.zl[i] - mu).abs());
+                for i in 0..nw {
+                    if has_lower[i] {
+                        compl = compl.max(((w[i] - lower[i]) * zl[i] - mu).abs());
                     }
-                    if b.has_upper[i] {
-                        compl = compl.max(((b.upper[i] - self.w[i]) * self.zu[i] - mu).abs());
+                    if has_upper[i] {
+                        compl = compl.max(((upper[i] - w[i]) * zu[i] - mu).abs());
                     }
                 }
                 self.measures.compl = Some((mu, compl));
@@ -351,16 +356,21 @@ impl Direction {
         self.dw.copy_from_slice(&sol[..nw]);
         self.dlam.copy_from_slice(&sol[nw..]);
         let b = &it.bounds;
+        // Every array sliced to `nw`: no bounds checks in the loop.
+        let (dw, dzl, dzu) = (&self.dw[..], &mut self.dzl[..nw], &mut self.dzu[..nw]);
+        let (w, zl, zu) = (&it.w[..nw], &it.zl[..nw], &it.zu[..nw]);
+        let (lower, upper) = (&b.lower[..nw], &b.upper[..nw]);
+        let (has_lower, has_upper) = (&b.has_lower[..nw], &b.has_upper[..nw]);
         for i in 0..nw {
-            self.dzl[i] = if b.has_lower[i] {
-                let s = it.w[i] - b.lower[i];
-                (mu - it.zl[i] * (s + self.dw[i])) / s
+            dzl[i] = if has_lower[i] {
+                let s = w[i] - lower[i];
+                (mu - zl[i] * (s + dw[i])) / s
             } else {
                 0.0
             };
-            self.dzu[i] = if b.has_upper[i] {
-                let s = b.upper[i] - it.w[i];
-                (mu - it.zu[i] * (s - self.dw[i])) / s
+            dzu[i] = if has_upper[i] {
+                let s = upper[i] - w[i];
+                (mu - zu[i] * (s - dw[i])) / s
             } else {
                 0.0
             };
@@ -371,13 +381,18 @@ impl Direction {
     /// value (the fraction to the boundary).
     pub(crate) fn max_primal_step(dw: &[f64], it: &Iterate, tau: f64) -> f64 {
         let b = &it.bounds;
+        // Every array sliced to `nw`: no bounds checks in the loop.
+        let nw = it.nw();
+        let (dw, w) = (&dw[..nw], &it.w[..]);
+        let (lower, upper) = (&b.lower[..nw], &b.upper[..nw]);
+        let (has_lower, has_upper) = (&b.has_lower[..nw], &b.has_upper[..nw]);
         let mut a = 1.0f64;
-        for i in 0..it.nw() {
-            if b.has_lower[i] && dw[i] < 0.0 {
-                a = a.min(-tau * (it.w[i] - b.lower[i]) / dw[i]);
+        for i in 0..nw {
+            if has_lower[i] && dw[i] < 0.0 {
+                a = a.min(-tau * (w[i] - lower[i]) / dw[i]);
             }
-            if b.has_upper[i] && dw[i] > 0.0 {
-                a = a.min(tau * (b.upper[i] - it.w[i]) / dw[i]);
+            if has_upper[i] && dw[i] > 0.0 {
+                a = a.min(tau * (upper[i] - w[i]) / dw[i]);
             }
         }
         a
@@ -386,13 +401,17 @@ impl Direction {
     /// Largest step in `(0, 1]` along `dz` keeping the bound multipliers above `(1 − τ)` of
     /// their values.
     pub(crate) fn max_dual_step(&self, it: &Iterate, tau: f64) -> f64 {
+        // Every array sliced to `nw`: no bounds checks in the loop.
+        let nw = it.nw();
+        let (dzl, dzu, zl, zu) = (&self.dzl[..nw], &self.dzu[..nw], &it.zl[..nw], &it.zu[..nw]);
+        let (has_lower, has_upper) = (&it.bounds.has_lower[..nw], &it.bounds.has_upper[..nw]);
         let mut a = 1.0f64;
-        for i in 0..it.nw() {
-            if it.bounds.has_lower[i] && self.dzl[i] < 0.0 {
-                a = a.min(-tau * it.zl[i] / self.dzl[i]);
+        for i in 0..nw {
+            if has_lower[i] && dzl[i] < 0.0 {
+                a = a.min(-tau * zl[i] / dzl[i]);
             }
-            if it.bounds.has_upper[i] && self.dzu[i] < 0.0 {
-                a = a.min(-tau * it.zu[i] / self.dzu[i]);
+            if has_upper[i] && dzu[i] < 0.0 {
+                a = a.min(-tau * zu[i] / dzu[i]);
             }
         }
         a
