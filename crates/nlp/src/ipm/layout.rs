@@ -235,17 +235,21 @@ impl Bounds {
     /// The barrier function `f − μ Σ ln(slacks) + κ_d μ Σ (one-sided slacks)`.
     pub(crate) fn barrier(&self, f: f64, w: &[f64], mu: f64) -> f64 {
         let mut phi = f;
-        for i in 0..w.len() {
-            let (hl, hu) = (self.has_lower[i], self.has_upper[i]);
+        // Every array sliced to `w`'s length: no bounds checks in the loop.
+        let nw = w.len();
+        let (lower, upper) = (&self.lower[..nw], &self.upper[..nw]);
+        let (has_lower, has_upper) = (&self.has_lower[..nw], &self.has_upper[..nw]);
+        for i in 0..nw {
+            let (hl, hu) = (has_lower[i], has_upper[i]);
             if hl {
-                let d = w[i] - self.lower[i];
+                let d = w[i] - lower[i];
                 phi -= mu * d.ln();
                 if !hu {
                     phi += KAPPA_D * mu * d;
                 }
             }
             if hu {
-                let d = self.upper[i] - w[i];
+                let d = upper[i] - w[i];
                 phi -= mu * d.ln();
                 if !hl {
                     phi += KAPPA_D * mu * d;
@@ -259,17 +263,21 @@ impl Bounds {
     /// variables).
     pub(crate) fn barrier_gradient(&self, lay: &Layout, grad: &[f64], w: &[f64], mu: f64, out: &mut [f64]) {
         let n = lay.n;
-        for i in 0..out.len() {
+        // Every array sliced to `out`'s length: no bounds checks in the loop.
+        let nw = out.len();
+        let (w, lower, upper) = (&w[..nw], &self.lower[..nw], &self.upper[..nw]);
+        let (has_lower, has_upper) = (&self.has_lower[..nw], &self.has_upper[..nw]);
+        for i in 0..nw {
             let mut v = if i < n { grad[i] } else { 0.0 };
-            let (hl, hu) = (self.has_lower[i], self.has_upper[i]);
+            let (hl, hu) = (has_lower[i], has_upper[i]);
             if hl {
-                v -= mu / (w[i] - self.lower[i]);
+                v -= mu / (w[i] - lower[i]);
                 if !hu {
                     v += KAPPA_D * mu;
                 }
             }
             if hu {
-                v += mu / (self.upper[i] - w[i]);
+                v += mu / (upper[i] - w[i]);
                 if !hl {
                     v -= KAPPA_D * mu;
                 }

@@ -113,8 +113,8 @@ impl LineSearch {
         loop {
             trials += 1;
             let it = &*cx.it;
-            for i in 0..nw {
-                self.w_t[i] = it.w[i] + alpha * cx.dir.dw[i];
+            for ((t, &w), &d) in self.w_t[..nw].iter_mut().zip(&it.w).zip(&cx.dir.dw) {
+                *t = w + alpha * d;
             }
             let passed = if tiny {
                 self.tiny_steps += 1;
@@ -188,8 +188,8 @@ impl LineSearch {
             let it = &*cx.it;
             let dw_soc = &cx.newton.sol[..nw];
             let a_soc = Direction::max_primal_step(dw_soc, it, cx.tau);
-            for i in 0..nw {
-                self.w_t[i] = it.w[i] + a_soc * dw_soc[i];
+            for ((t, &w), &d) in self.w_t[..nw].iter_mut().zip(&it.w).zip(dw_soc) {
+                *t = w + a_soc * d;
             }
             let f_t = evaluate_fg(p, stats, it.print_failures, &self.w_t, n, &mut self.g_t)?;
             it.lay.residual(&self.w_t, &self.g_t, &mut self.c_t);
@@ -248,20 +248,26 @@ impl LineSearch {
         std::mem::swap(&mut it.w, &mut self.w_t);
         std::mem::swap(&mut it.g, &mut self.g_t);
         it.f = f_t;
-        for j in 0..it.lay.m {
-            it.lam[j] += alpha * dir.dlam[j];
+        for (l, &d) in it.lam[..it.lay.m].iter_mut().zip(&dir.dlam) {
+            *l += alpha * d;
         }
         let b = &it.bounds;
-        for i in 0..it.w.len() {
-            if b.has_lower[i] {
-                let s = it.w[i] - b.lower[i];
-                let z = it.zl[i] + alpha_du * dir.dzl[i];
-                it.zl[i] = z.min(KAPPA_SIGMA * mu / s).max(mu / (KAPPA_SIGMA * s));
+        // Every array sliced to the iterate's length: no bounds checks in the loop.
+        let nw = it.w.len();
+        let (w, zl, zu) = (&it.w[..], &mut it.zl[..nw], &mut it.zu[..nw]);
+        let (dzl, dzu) = (&dir.dzl[..nw], &dir.dzu[..nw]);
+        let (lower, upper) = (&b.lower[..nw], &b.upper[..nw]);
+        let (has_lower, has_upper) = (&b.has_lower[..nw], &b.has_upper[..nw]);
+        for i in 0..nw {
+            if has_lower[i] {
+                let s = w[i] - lower[i];
+                let z = zl[i] + alpha_du * dzl[i];
+                zl[i] = z.min(KAPPA_SIGMA * mu / s).max(mu / (KAPPA_SIGMA * s));
             }
-            if b.has_upper[i] {
-                let s = b.upper[i] - it.w[i];
-                let z = it.zu[i] + alpha_du * dir.dzu[i];
-                it.zu[i] = z.min(KAPPA_SIGMA * mu / s).max(mu / (KAPPA_SIGMA * s));
+            if has_upper[i] {
+                let s = upper[i] - w[i];
+                let z = zu[i] + alpha_du * dzu[i];
+                zu[i] = z.min(KAPPA_SIGMA * mu / s).max(mu / (KAPPA_SIGMA * s));
             }
         }
         it.lay.residual(&it.w, &it.g, &mut it.cres);
