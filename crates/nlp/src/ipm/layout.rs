@@ -47,10 +47,13 @@ impl Layout {
 
     /// `c̃(w)` from `g(x)` and the slacks.
     pub(crate) fn residual(&self, w: &[f64], g: &[f64], c: &mut [f64]) {
-        for j in 0..self.m {
-            let k = self.slack_of[j];
+        let m = self.m;
+        // Sliced to `m`: only the slack's index is checked in the loop.
+        let (c, g, g_lower, slack_of) = (&mut c[..m], &g[..m], &self.g_lower[..m], &self.slack_of[..m]);
+        for j in 0..m {
+            let k = slack_of[j];
             c[j] = if k == usize::MAX {
-                g[j] - self.g_lower[j]
+                g[j] - g_lower[j]
             } else {
                 g[j] - w[self.n + k]
             };

@@ -97,16 +97,21 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
         v[nh + nj..nh + nj + ns].fill(-1.0);
         let d0 = nh + nj + ns;
         let b = &it.bounds;
+        // Every array sliced to its length in the loop: no bounds checks.
+        let (diag, fixed) = (&mut v[d0..d0 + nw], &lay.fixed[..n]);
+        let (w, zl, zu) = (&it.w[..nw], &it.zl[..nw], &it.zu[..nw]);
+        let (lower, upper) = (&b.lower[..nw], &b.upper[..nw]);
+        let (has_lower, has_upper) = (&b.has_lower[..nw], &b.has_upper[..nw]);
         for i in 0..nw {
-            v[d0 + i] = if (i < n && lay.fixed[i]) || identity_block {
+            diag[i] = if (i < n && fixed[i]) || identity_block {
                 1.0
             } else {
                 let mut s = d.delta_w;
-                if b.has_lower[i] {
-                    s += it.zl[i] / (it.w[i] - b.lower[i]);
+                if has_lower[i] {
+                    s += zl[i] / (w[i] - lower[i]);
                 }
-                if b.has_upper[i] {
-                    s += it.zu[i] / (b.upper[i] - it.w[i]);
+                if has_upper[i] {
+                    s += zu[i] / (upper[i] - w[i]);
                 }
                 s
             };
