@@ -175,11 +175,7 @@ impl<'a> Iterate<'a> {
             p.gradient(&w[..n], grad).map_err(EvalError::reason)?;
             p.jacobian_values(&w[..n], jac).map_err(EvalError::reason)?;
             let ok = all_finite(grad) && all_finite(jac);
-            finite(
-                (),
-                ok,
-                "the gradient or the Jacobian has a non-finite entry",
-            )
+            finite((), ok, "the gradient or the Jacobian has a non-finite entry")
         });
         counted(stats, self.print_failures, r).is_some()
     }
