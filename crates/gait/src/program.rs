@@ -612,6 +612,48 @@ mod tests {
         }
     }
 
+    /// The Jacobian and Hessian callbacks set every entry whatever the buffer held (each slot
+    /// starts from its first term, not from a zeroed buffer), with and without the objective.
+    #[test]
+    fn callbacks_overwrite_the_whole_buffer() {
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let (params, targets) = (ModelParams::default(), GaitTargets::default());
+        for (model, tr) in specs() {
+            let mut p = GaitProblem::new_unchecked(model, &tr, &params, &targets);
+            let x = test_point(&p, 3);
+            let mut rng = Lcg(5);
+            let lambda: Vec<f64> = (0..p.num_constraints()).map(|_| rng.next(-1.0, 1.0)).collect();
+            let nj = p.jacobian_structure().len();
+            let (mut zeroed, mut stale) = (vec![0.0; nj], vec![f64::NAN; nj]);
+            p.jacobian_values(&x, &mut zeroed).unwrap();
+            p.jacobian_values(&x, &mut stale).unwrap();
+            assert_eq!(bits(&zeroed), bits(&stale), "{model:?} {tr:?} Jacobian");
+            let nh = p.hessian_structure().len();
+            for sigma in [0.7, 0.0] {
+                let (mut zeroed, mut stale) = (vec![0.0; nh], vec![f64::NAN; nh]);
+                p.hessian_values(&x, sigma, &lambda, &mut zeroed).unwrap();
+                p.hessian_values(&x, sigma, &lambda, &mut stale).unwrap();
+                assert_eq!(bits(&zeroed), bits(&stale), "{model:?} {tr:?} Hessian, σ {sigma}");
+            }
+        }
+    }
+
+    #[test]
+    fn all_finite_finds_any_infinity_or_nan() {
+        assert!(all_finite(&[]));
+        for len in 1..12 {
+            let v: Vec<f64> = (0..len).map(|i| (i as f64 - 3.5) * 1e300).collect();
+            assert!(all_finite(&v), "len {len}");
+            for at in 0..len {
+                for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+                    let mut w = v.clone();
+                    w[at] = bad;
+                    assert!(!all_finite(&w), "len {len}, at {at}, {bad}");
+                }
+            }
+        }
+    }
+
     #[test]
     fn structure_does_not_depend_on_the_gait() {
         let tr = Transcription::default();
