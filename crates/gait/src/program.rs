@@ -21,6 +21,24 @@ use crate::structure::Structure;
 use crate::warm;
 use crate::{GaitError, GaitSpec, GaitTargets, Model, ModelParams, SolvedGait, Transcription};
 
+/// Whether every entry of `v` is finite. `x · 0` is NaN exactly for a non-finite `x`, and a NaN
+/// survives any order of summation, so four independent sums (which vectorize) decide it
+/// without branches.
+fn all_finite(v: &[f64]) -> bool {
+    let mut s = [0.0f64; 4];
+    let chunks = v.chunks_exact(4);
+    let tail = chunks.remainder();
+    for c in chunks {
+        for (si, &x) in s.iter_mut().zip(c) {
+            *si += x * 0.0;
+        }
+    }
+    for &x in tail {
+        s[0] += x * 0.0;
+    }
+    !(s[0] + s[1] + s[2] + s[3]).is_nan()
+}
+
 /// The gait program for one shape (model and transcription); the gait (parameters and targets)
 /// can be changed between solves without changing the structure.
 #[derive(Debug, Clone)]
@@ -211,12 +229,7 @@ impl GaitProblem {
             let xp = self.lay.point(x, p);
             let (vals, grads, hess) = (&mut self.jac_vals[p], &mut self.grads[p], &mut self.hess[p]);
             derivative_pass(&self.lay, &self.ctx, xp, vals, grads, hess);
-            // `v · 0` is NaN exactly for a non-finite `v`; one sum checks all without branches.
-            let nan = vals
-                .iter()
-                .chain(grads.as_flattened())
-                .fold(0.0, |acc, v| acc + v * 0.0);
-            if nan.is_nan() {
+            if !all_finite(vals) || !all_finite(grads.as_flattened()) {
                 self.jac_ok = false;
                 self.val_ok = false;
                 return Err(EvalError::new("a point's derivatives are not finite"));
@@ -350,17 +363,38 @@ impl Problem for GaitProblem {
 
     fn jacobian_values(&mut self, x: &[f64], values: &mut [f64]) -> EvalResult {
         self.ensure_jacobian(x)?;
-        values.copy_from_slice(&self.jac_base);
+        // `base + Σ terms`, summed as after a copy of `base`, but each slot's first term starts
+        // from `base` itself (see `Structure::jac_first`): no copy of the whole constant part.
+        let base = &self.jac_base;
+        for &s in &self.st.jac_base_only {
+            values[s] = base[s];
+        }
         let t = x[self.lay.idx_t];
         let grads = self.grads.as_flattened().as_flattened();
-        for e in &self.st.jac_grad {
+        let [n_grad, n_grad_t, n_tcol] = self.st.jac_first;
+        let (first, rest) = self.st.jac_grad.split_at(n_grad);
+        for e in first {
+            let s = e.slot as usize;
+            values[s] = base[s] + e.coef * grads[e.src as usize];
+        }
+        for e in rest {
             values[e.slot as usize] += e.coef * grads[e.src as usize];
         }
-        for e in &self.st.jac_grad_t {
+        let (first, rest) = self.st.jac_grad_t.split_at(n_grad_t);
+        for e in first {
+            let s = e.slot as usize;
+            values[s] = base[s] + e.coef * t * grads[e.src as usize];
+        }
+        for e in rest {
             values[e.slot as usize] += e.coef * t * grads[e.src as usize];
         }
         let vals = self.jac_vals.as_flattened();
-        for e in &self.st.jac_tcol {
+        let (first, rest) = self.st.jac_tcol.split_at(n_tcol);
+        for e in first {
+            let s = e.slot as usize;
+            values[s] = base[s] + e.coef * vals[e.src as usize];
+        }
+        for e in rest {
             values[e.slot as usize] += e.coef * vals[e.src as usize];
         }
         Ok(())
@@ -374,7 +408,8 @@ impl Problem for GaitProblem {
         values: &mut [f64],
     ) -> EvalResult {
         self.ensure_jacobian(x)?;
-        values.fill(0.0);
+        // Each slot's first entry sets it (`0.0 +` as into a zeroed slot; see
+        // `Structure::hess_first`), the others add: no zeroing of `values` first.
         let t = x[self.lay.idx_t];
         for (hw, tw) in self.hess_weights.iter_mut().zip(self.tcross_weights.iter_mut()) {
             *hw = [0.0; out::COUNT];
@@ -401,7 +436,12 @@ impl Problem for GaitProblem {
                     }
                 }
             }
-            for &(slot, k) in &self.st.hess_block[p] {
+            let [n_block, n_tcross] = self.st.hess_first[p];
+            let (first, rest) = self.st.hess_block[p].split_at(n_block);
+            for &(slot, k) in first {
+                values[slot] = 0.0 + h[k];
+            }
+            for &(slot, k) in rest {
                 values[slot] += h[k];
             }
             // The (T, z) cross terms: the weighted gradient of the T-multiplied outputs.
@@ -412,22 +452,38 @@ impl Problem for GaitProblem {
                     *gs += tw[j] * gj;
                 }
             }
-            for &(slot, s) in &self.st.hess_tcross[p] {
+            let (first, rest) = self.st.hess_tcross[p].split_at(n_tcross);
+            for &(slot, s) in first {
+                values[slot] = 0.0 + gt[s];
+            }
+            for &(slot, s) in rest {
                 values[slot] += gt[s];
             }
         }
+        let (first, rest) = self.st.hess_obj.split_at(self.st.hess_obj_first);
+        let mut objective_set = false;
         if obj_factor != 0.0 {
             let (e, d) = (x[self.lay.idx_e], x[self.lay.idx_d]);
             let ed = Dual2SVec64::<2>::from_re(e).derivative(0);
             let dd = Dual2SVec64::<2>::from_re(d).derivative(1);
             let f = objective_of(&self.ctx.params, self.lay.objective_scale(), ed, dd);
             if let Some(m) = &f.v2.0 {
-                for &(slot, a, b) in &self.st.hess_obj {
+                for &(slot, a, b) in first {
+                    values[slot] = 0.0 + obj_factor * m[(a, b)];
+                }
+                for &(slot, a, b) in rest {
                     values[slot] += obj_factor * m[(a, b)];
                 }
+                objective_set = true;
             }
         }
-        if values.iter().any(|v| !v.is_finite()) {
+        if !objective_set {
+            // The slots only the objective writes.
+            for &(slot, ..) in first {
+                values[slot] = 0.0;
+            }
+        }
+        if !all_finite(values) {
             return Err(EvalError::new("a Hessian value is not finite"));
         }
         Ok(())
@@ -551,6 +607,48 @@ mod tests {
                 for i in j..n {
                     let fd = (lp[i] - lm[i]) / (2.0 * h);
                     close(hess[i][j], fd, &format!("{model:?} {tr:?} hessian ({i}, {j})"));
+                }
+            }
+        }
+    }
+
+    /// The Jacobian and Hessian callbacks set every entry whatever the buffer held (each slot
+    /// starts from its first term, not from a zeroed buffer), with and without the objective.
+    #[test]
+    fn callbacks_overwrite_the_whole_buffer() {
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let (params, targets) = (ModelParams::default(), GaitTargets::default());
+        for (model, tr) in specs() {
+            let mut p = GaitProblem::new_unchecked(model, &tr, &params, &targets);
+            let x = test_point(&p, 3);
+            let mut rng = Lcg(5);
+            let lambda: Vec<f64> = (0..p.num_constraints()).map(|_| rng.next(-1.0, 1.0)).collect();
+            let nj = p.jacobian_structure().len();
+            let (mut zeroed, mut stale) = (vec![0.0; nj], vec![f64::NAN; nj]);
+            p.jacobian_values(&x, &mut zeroed).unwrap();
+            p.jacobian_values(&x, &mut stale).unwrap();
+            assert_eq!(bits(&zeroed), bits(&stale), "{model:?} {tr:?} Jacobian");
+            let nh = p.hessian_structure().len();
+            for sigma in [0.7, 0.0] {
+                let (mut zeroed, mut stale) = (vec![0.0; nh], vec![f64::NAN; nh]);
+                p.hessian_values(&x, sigma, &lambda, &mut zeroed).unwrap();
+                p.hessian_values(&x, sigma, &lambda, &mut stale).unwrap();
+                assert_eq!(bits(&zeroed), bits(&stale), "{model:?} {tr:?} Hessian, σ {sigma}");
+            }
+        }
+    }
+
+    #[test]
+    fn all_finite_finds_any_infinity_or_nan() {
+        assert!(all_finite(&[]));
+        for len in 1..12 {
+            let v: Vec<f64> = (0..len).map(|i| (i as f64 - 3.5) * 1e300).collect();
+            assert!(all_finite(&v), "len {len}");
+            for at in 0..len {
+                for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+                    let mut w = v.clone();
+                    w[at] = bad;
+                    assert!(!all_finite(&w), "len {len}, at {at}, {bad}");
                 }
             }
         }

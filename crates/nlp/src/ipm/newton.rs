@@ -26,6 +26,9 @@ pub(crate) struct NewtonSystem<'a, K: KktSolver + ?Sized> {
     rows: Vec<usize>,
     cols: Vec<usize>,
     vals: Vec<f64>,
+    /// Number of Hessian triplets, which lead the structure: the only off-diagonal-block
+    /// triplets that can lie on the diagonal.
+    nh: usize,
     /// Right-hand side, set by [`NewtonSystem::set_rhs`] (or directly).
     pub rhs: Vec<f64>,
     /// Solution of the last [`NewtonSystem::solve_refined`].
@@ -46,6 +49,7 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
             rows,
             cols,
             vals: vec![0.0; nnz],
+            nh: lay.hess_rows.len(),
             rhs: vec![0.0; dim],
             sol: vec![0.0; dim],
             res: vec![0.0; dim],
@@ -93,16 +97,21 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
         v[nh + nj..nh + nj + ns].fill(-1.0);
         let d0 = nh + nj + ns;
         let b = &it.bounds;
+        // Every array sliced to its length in the loop: no bounds checks.
+        let (diag, fixed) = (&mut v[d0..d0 + nw], &lay.fixed[..n]);
+        let (w, zl, zu) = (&it.w[..nw], &it.zl[..nw], &it.zu[..nw]);
+        let (lower, upper) = (&b.lower[..nw], &b.upper[..nw]);
+        let (has_lower, has_upper) = (&b.has_lower[..nw], &b.has_upper[..nw]);
         for i in 0..nw {
-            v[d0 + i] = if (i < n && lay.fixed[i]) || identity_block {
+            diag[i] = if (i < n && fixed[i]) || identity_block {
                 1.0
             } else {
                 let mut s = d.delta_w;
-                if b.has_lower[i] {
-                    s += it.zl[i] / (it.w[i] - b.lower[i]);
+                if has_lower[i] {
+                    s += zl[i] / (w[i] - lower[i]);
                 }
-                if b.has_upper[i] {
-                    s += it.zu[i] / (b.upper[i] - it.w[i]);
+                if has_upper[i] {
+                    s += zu[i] / (upper[i] - w[i]);
                 }
                 s
             };
@@ -172,12 +181,19 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
         res.copy_from_slice(&self.rhs);
         // The structure ends with the whole diagonal (see `Layout::kkt_structure`).
         let d0 = self.vals.len() - res.len();
-        let (rows, cols, vals) = (&self.rows[..d0], &self.cols[..d0], &self.vals[..d0]);
+        let nh = self.nh;
+        let (rows, cols, vals) = (&self.rows[..nh], &self.cols[..nh], &self.vals[..nh]);
         for ((&r, &c), &v) in rows.iter().zip(cols).zip(vals) {
             res[r] -= v * sol[c];
             if r != c {
                 res[c] -= v * sol[r];
             }
+        }
+        // The Jacobian's and the slacks' triplets lie below the diagonal (row ≥ nw > column).
+        let (rows, cols, vals) = (&self.rows[nh..d0], &self.cols[nh..d0], &self.vals[nh..d0]);
+        for ((&r, &c), &v) in rows.iter().zip(cols).zip(vals) {
+            res[r] -= v * sol[c];
+            res[c] -= v * sol[r];
         }
         for ((ri, &v), &x) in res.iter_mut().zip(&self.vals[d0..]).zip(sol.iter()) {
             *ri -= v * x;
