@@ -161,6 +161,18 @@ pub struct Statistics {
     /// reason on a line of its own.
     #[serde(default)]
     pub failed_evaluations: usize,
+    /// Factorizations (of those in `factorizations`) that the sparse solver's fixed-order
+    /// kernel could not do because it met a zero pivot, and that its pivoting fallback did
+    /// (see [`SparseLdlt`](crate::SparseLdlt)); always 0 with the dense solver, which pivots
+    /// anyway. The log's `piv` column counts them per iteration.
+    #[serde(default)]
+    pub pivoting_factorizations: usize,
+    /// Least-squares estimates of the constraint multipliers that were dropped (`λ = 0`
+    /// instead), as IPOPT drops them: the matrix `[I Jᵀ; J 0]` did not have the inertia
+    /// `(n + m_ineq, m, 0)` (`J` rank-deficient) or its solve failed, or the estimate was larger
+    /// than `Options::constr_mult_init_max`.
+    #[serde(default)]
+    pub multiplier_estimates_dropped: usize,
 }
 
 /// The result of a solve: the final point, its multipliers and how the solve ended.

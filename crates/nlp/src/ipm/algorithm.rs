@@ -156,8 +156,14 @@ impl<'a, K: KktSolver + ?Sized> Algorithm<'a, K> {
             let e0 = self.it.optimality_error(0.0);
             let iteration = self.settings.iteration_offset + iter;
             let mu = self.barrier.mu();
-            self.log
-                .line(&mut self.it, iteration, mu, self.perturbation.delta_w(), &step);
+            self.log.line(
+                &mut self.it,
+                iteration,
+                mu,
+                self.perturbation.delta_w(),
+                &step,
+                self.stats,
+            );
             let at_acceptable_level =
                 match self
                     .convergence

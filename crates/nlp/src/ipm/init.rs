@@ -121,18 +121,27 @@ pub(crate) fn least_squares_multipliers<K: KktSolver + ?Sized>(
     it.invalidate();
 }
 
-/// Sets `it.lam` to the least-squares estimate if it can be computed and is at most `max`
-/// (it is left at zero otherwise).
+/// Sets `it.lam` to the least-squares estimate if it can be computed and is at most `max`;
+/// otherwise it is left at zero and counted in `stats.multiplier_estimates_dropped`.
 fn estimate_multipliers<K: KktSolver + ?Sized>(
     it: &mut Iterate,
     newton: &mut NewtonSystem<'_, K>,
     stats: &mut Statistics,
     max: f64,
 ) {
-    let (n, m, nw) = (it.lay.n, it.lay.m, it.nw());
-    if m == 0 {
-        return;
+    if it.lay.m > 0 && !estimate_into(it, newton, stats, max) {
+        stats.multiplier_estimates_dropped += 1;
     }
+}
+
+/// The estimate of [`estimate_multipliers`]; `false` if it was dropped.
+fn estimate_into<K: KktSolver + ?Sized>(
+    it: &mut Iterate,
+    newton: &mut NewtonSystem<'_, K>,
+    stats: &mut Statistics,
+    max: f64,
+) -> bool {
+    let (n, m, nw) = (it.lay.n, it.lay.m, it.nw());
     let none = Perturbation {
         delta_w: 0.0,
         delta_c: 0.0,
@@ -143,7 +152,7 @@ fn estimate_multipliers<K: KktSolver + ?Sized>(
         Err(_) => false,
     };
     if !ok {
-        return;
+        return false;
     }
     for i in 0..nw {
         let gf = if i < n { it.grad[i] } else { 0.0 };
@@ -154,10 +163,12 @@ fn estimate_multipliers<K: KktSolver + ?Sized>(
     }
     newton.rhs[nw..].fill(0.0);
     if newton.solve_refined(stats).is_err() {
-        return;
+        return false;
     }
     let big = max_abs(&newton.sol[nw..]);
-    if big.is_finite() && big <= max {
-        it.lam.copy_from_slice(&newton.sol[nw..]);
+    if !(big.is_finite() && big <= max) {
+        return false;
     }
+    it.lam.copy_from_slice(&newton.sol[nw..]);
+    true
 }

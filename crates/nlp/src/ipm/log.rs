@@ -1,6 +1,9 @@
 //! The iteration log on standard error (IPOPT's `IpOrigIterationOutput`).
 
+use std::cell::Cell;
+
 use super::iterate::Iterate;
+use crate::Statistics;
 
 /// What the log reports of the step that led to an iterate.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -18,6 +21,8 @@ pub(crate) struct Log {
     restoration: bool,
     /// Divides the internal objective back to the user's.
     obj_scale: f64,
+    /// `Statistics::pivoting_factorizations` at the last line.
+    pivoting: Cell<usize>,
 }
 
 impl Log {
@@ -26,18 +31,30 @@ impl Log {
             enabled,
             restoration,
             obj_scale,
+            pivoting: Cell::new(0),
         }
     }
 
     /// The column titles (once per solve: not again for the restoration phase).
     pub(crate) fn header(&self) {
         if self.enabled && !self.restoration {
-            eprintln!("iter    objective    inf_pr   inf_du lg(mu)  ||d||  lg(rg) alpha_du alpha_pr  ls");
+            eprintln!("iter    objective    inf_pr   inf_du lg(mu)  ||d||  lg(rg) alpha_du alpha_pr  ls piv");
         }
     }
 
-    /// One line for iterate `it` of iteration `iter`, reached by `step`.
-    pub(crate) fn line(&self, it: &mut Iterate, iter: usize, mu: f64, delta_w: f64, step: &StepReport) {
+    /// One line for iterate `it` of iteration `iter`, reached by `step`; its last column
+    /// (`piv`) counts the factorizations since the last line that needed the sparse solver's
+    /// pivoting fallback.
+    pub(crate) fn line(
+        &self,
+        it: &mut Iterate,
+        iter: usize,
+        mu: f64,
+        delta_w: f64,
+        step: &StepReport,
+        stats: &Statistics,
+    ) {
+        let pivoting = stats.pivoting_factorizations - self.pivoting.replace(stats.pivoting_factorizations);
         if !self.enabled {
             return;
         }
@@ -50,7 +67,7 @@ impl Log {
             }
         };
         emit(format!(
-            "{:4}{} {:13.7e} {:8.2e} {:8.2e} {:5.1} {:8.2e} {} {:8.2e} {:8.2e} {:3}",
+            "{:4}{} {:13.7e} {:8.2e} {:8.2e} {:5.1} {:8.2e} {} {:8.2e} {:8.2e} {:3} {:3}",
             iter,
             if self.restoration { 'r' } else { ' ' },
             it.f / self.obj_scale,
@@ -61,7 +78,8 @@ impl Log {
             lg(delta_w),
             step.alpha_dual,
             step.alpha_primal,
-            step.trials
+            step.trials,
+            pivoting
         ));
     }
 }
@@ -103,7 +121,8 @@ mod tests {
             .with(|l| l.borrow().clone())
             .into_iter()
             .partition(|l| l.starts_with("evaluation failed"));
-        let ls = |line: &str| line.split_whitespace().last().map(str::to_owned);
+        // `ls` is the last column but one (`piv` the last).
+        let ls = |line: &str| line.split_whitespace().rev().nth(1).map(str::to_owned);
         assert_eq!(lines.len(), s.stats.iterations + 1, "{lines:#?}");
         assert_eq!(ls(&lines[0]).as_deref(), Some("0"), "{lines:#?}");
         assert_eq!(ls(&lines[1]).as_deref(), Some("3"), "{lines:#?}");

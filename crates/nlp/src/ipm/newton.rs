@@ -117,6 +117,9 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
         stats.factorizations += 1;
         let r = self.kkt.factorize(&self.vals);
         stats.factor_seconds += t.elapsed().as_secs_f64();
+        if r.is_ok() && self.kkt.last_factorization_pivoted() {
+            stats.pivoting_factorizations += 1;
+        }
         r
     }
 

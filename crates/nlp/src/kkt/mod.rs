@@ -21,6 +21,7 @@
 //! usually to the same optimum.
 
 mod dense;
+mod pivoting;
 mod sparse;
 #[cfg(test)]
 mod test_support;
@@ -85,6 +86,11 @@ pub trait KktSolver {
     fn factorize(&mut self, values: &[f64]) -> Result<Inertia, LinearSolverError>;
     /// Solve `K x = rhs` in place with the last factorization.
     fn solve(&mut self, rhs: &mut [f64]) -> Result<(), LinearSolverError>;
+    /// Whether the last successful factorization needed a pivoting fallback (the sparse
+    /// solver's fixed order met a zero pivot and the matrix was refactored with pivoting).
+    fn last_factorization_pivoted(&self) -> bool {
+        false
+    }
 }
 
 /// Check that the triplets are in the lower triangle of a `dim × dim` matrix.

@@ -41,6 +41,7 @@ use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side, Spec};
 
+use super::pivoting::Pivoting;
 use super::uplooking::UpLooking;
 use super::{check_lower_triplets, Inertia, KktSolver, LinearSolverError, DEFAULT_ZERO_PIVOT_TOLERANCE};
 
@@ -114,6 +115,10 @@ struct Analysis {
     kernel: Kernel,
     /// Permuted right-hand side.
     x: Vec<f64>,
+    /// The pivoting fallback, built the first time the fixed order meets a zero pivot.
+    pivoting: Option<Pivoting>,
+    /// The last factorization is the fallback's.
+    pivoted: bool,
 }
 
 /// The numeric factorization and its storage.
@@ -343,6 +348,8 @@ impl Analysis {
             magnitude: vec![0.0; dim],
             kernel,
             x: vec![0.0; dim],
+            pivoting: None,
+            pivoted: false,
         })
     }
 
@@ -363,6 +370,26 @@ impl Analysis {
         if !a.iter().fold(true, |ok, v| ok & v.is_finite()) {
             return Err(LinearSolverError::Singular);
         }
+        self.pivoted = false;
+        match self.factorize_fixed(zero_pivot_tol) {
+            Ok(inertia) if inertia.zero == 0 => Ok(inertia),
+            // A zero pivot in the fixed order: the same matrix again, with pivoting.
+            Ok(_) | Err(LinearSolverError::Singular) => {
+                let a = self.a_structure.as_ref();
+                let upper = matches!(self.kernel, Kernel::Simplicial(_));
+                let kernel = self
+                    .pivoting
+                    .get_or_insert_with(|| Pivoting::new(self.dim, a.col_ptr(), a.row_idx(), upper));
+                let inertia = kernel.factorize(&self.a_values, zero_pivot_tol)?;
+                self.pivoted = true;
+                Ok(inertia)
+            }
+            Err(e) => Err(e),
+        }
+    }
+
+    /// The fixed-order factorization of the scattered values.
+    fn factorize_fixed(&mut self, zero_pivot_tol: f64) -> Result<Inertia, LinearSolverError> {
         let mut inertia = Inertia::default();
         let mut count = |d: f64, mag: f64| {
             if d.abs() <= zero_pivot_tol * mag {
@@ -424,6 +451,13 @@ impl Analysis {
             *x = rhs[f];
         }
         match &mut self.kernel {
+            _ if self.pivoted => {
+                let kernel = self
+                    .pivoting
+                    .as_ref()
+                    .ok_or(LinearSolverError::NotReady("inconsistent factorization"))?;
+                kernel.solve(&mut self.x);
+            }
             Kernel::Simplicial(k) => k.solve(&mut self.x),
             Kernel::Supernodal(k) => {
                 let SymbolicCholeskyRaw::Supernodal(s) = k.symbolic.raw() else {
@@ -490,6 +524,10 @@ impl KktSolver for SparseLdlt {
         let inertia = analysis.factorize(values, self.zero_pivot_tol)?;
         self.factorized = true;
         Ok(inertia)
+    }
+
+    fn last_factorization_pivoted(&self) -> bool {
+        self.factorized && self.analysis.as_ref().is_some_and(|a| a.pivoted)
     }
 
     fn solve(&mut self, rhs: &mut [f64]) -> Result<(), LinearSolverError> {

@@ -25,7 +25,7 @@ pub(crate) struct Triplets {
 }
 
 impl Triplets {
-    fn new(dim: usize) -> Self {
+    pub(crate) fn new(dim: usize) -> Self {
         Self {
             dim,
             rows: Vec::new(),
