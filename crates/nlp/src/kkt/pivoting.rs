@@ -84,7 +84,7 @@ pub(super) struct Pivoting {
     blocks: Vec<Block>,
     l_rows: Vec<usize>,
     l_vals: Vec<f64>,
-    /// Pivots delayed at least once in the last factorization.
+    /// Delays in the last factorization (a pivot delayed twice counts twice).
     delayed: usize,
 }
 
@@ -299,9 +299,11 @@ impl Pivoting {
     /// children's update matrices (popped from the stack); returns the number of fully summed
     /// variables.
     fn assemble(&mut self, j: usize, a: &[f64]) -> usize {
+        // The delayed pivots first: they are tried first, each in a 2×2 pivot with the
+        // largest entry of its column if need be; trying `j` first would eliminate it alone
+        // and leave a delayed constraint row with a small diagonal and no partner, delayed
+        // again.
         self.idx.clear();
-        self.idx.push(j);
-        self.pos[j] = 0;
         let first = self.stack.len() - self.n_children[j];
         for u in &self.stack[first..] {
             for &i in &self.stack_idx[u.idx..u.idx + u.delayed] {
@@ -309,6 +311,9 @@ impl Pivoting {
                 self.idx.push(i);
             }
         }
+        let pj = self.idx.len();
+        self.pos[j] = pj;
+        self.idx.push(j);
         let nfs = self.idx.len();
         let lower = self.col_ptr[j]..self.col_ptr[j + 1];
         for &i in &self.row[lower.clone()] {
@@ -331,9 +336,9 @@ impl Pivoting {
         let f = &mut self.front;
         for p in lower {
             let (pi, v) = (self.pos[self.row[p]], a[self.slot[p]]);
-            f[pi] += v;
-            if pi != 0 {
-                f[pi * nf] += v;
+            f[pj * nf + pi] += v;
+            if pi != pj {
+                f[pi * nf + pj] += v;
             }
         }
         for u in &self.stack[first..] {
@@ -642,7 +647,7 @@ enum Choice {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use proptest::prelude::*;
 
     use super::super::test_support::{
@@ -719,6 +724,11 @@ mod tests {
         dense.factorize(&t.vals).unwrap()
     }
 
+    /// Bound on the relative residual of a solve. Bunch–Kaufman bounds the growth of the
+    /// entries by 2.57 per elimination step and its tests ask for 1e-13; the threshold test
+    /// with `u = 0.01` only by `1 + 1/u = 101`, and draws reach 1.1e-13 (n = 54, m = 53).
+    pub(in crate::kkt) const RESIDUAL: f64 = 1e-12;
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(200))]
         /// Nonsingular KKT matrices with `δc = 0` on about half the constraint rows and an
@@ -735,7 +745,7 @@ mod tests {
             for order in [constraints_first(n, m), (0..n + m).collect()] {
                 let (found, residual, _) = factor_and_solve(&t, &order, &mut rng);
                 prop_assert_eq!(found, reference);
-                prop_assert!(residual < 1e-13, "residual {:e}", residual);
+                prop_assert!(residual < RESIDUAL, "residual {:e}", residual);
             }
         }
     }
@@ -760,7 +770,7 @@ mod tests {
             let (found, residual, d) = factor_and_solve(&t, &constraints_first(n, m), &mut rng);
             assert_eq!(found, reference);
             assert_eq!(dense_inertia(&t), reference);
-            assert!(residual < 1e-13, "residual {residual:e}");
+            assert!(residual < RESIDUAL, "residual {residual:e}");
             delayed += d;
         }
         // The constraint rows come first with zero diagonals: they must have been delayed.

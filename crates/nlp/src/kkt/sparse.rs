@@ -545,8 +545,10 @@ impl KktSolver for SparseLdlt {
 
 #[cfg(test)]
 mod tests {
+    use super::super::pivoting::tests::RESIDUAL;
     use super::super::test_support::{
         check_misuse, eigen_inertia, factor_and_solve, inertia, random_kkt, refactor_and_solve, Kind, Rng,
+        Triplets,
     };
     use super::super::DenseBunchKaufman;
     use super::*;
@@ -607,12 +609,12 @@ mod tests {
     }
 
     #[test]
-    fn unregularized_constraint_block_is_right_or_reported_singular() {
+    fn unregularized_constraint_block_factors_with_the_right_inertia() {
         // With δc = 0 a constraint row may be eliminated before any of its variables and give
-        // an exactly zero pivot although the matrix is nonsingular: that must come back as
-        // Singular (or zero pivots), never as a wrong found.
+        // an exactly zero pivot in the fixed order although the matrix is nonsingular: the
+        // pivoting fallback must then factor it, with the inertia of the eigenvalues.
         let mut rng = Rng::new(5);
-        let (mut right, mut singular) = (0, 0);
+        let (mut checked, mut pivoted) = (0, 0);
         for trial in 0..40 {
             let n = 5 + rng.below(80);
             let m = 1 + rng.below(n);
@@ -629,22 +631,112 @@ mod tests {
             );
             for method in METHODS {
                 let mut solver = SparseLdlt::with_method(method);
-                solver.analyze(t.dim, &t.rows, &t.cols).unwrap();
-                match solver.factorize(&t.vals) {
-                    Err(LinearSolverError::Singular) => singular += 1,
-                    Ok(found) if found.zero > 0 => singular += 1,
-                    Ok(found) => {
-                        assert_eq!(found, reference, "trial {trial} {method:?}");
-                        right += 1;
-                    }
-                    Err(e) => panic!("{e}"),
-                }
+                let (found, residual) = factor_and_solve(&mut solver, &t, &mut rng);
+                assert_eq!(found, reference, "trial {trial} {method:?}");
+                assert!(residual < 1e-9, "trial {trial} {method:?}: residual {residual:e}");
+                checked += 1;
+                pivoted += usize::from(solver.last_factorization_pivoted());
             }
         }
         assert!(
-            right > 0 && right + singular >= 60,
-            "right {right}, singular {singular}"
+            checked >= 60 && pivoted > 0,
+            "checked {checked}, pivoted {pivoted}"
         );
+    }
+
+    /// A KKT matrix whose constraint rows AMD eliminates first: each constraint touches one or
+    /// two variables (degree ≤ 2) and each variable has four Hessian neighbours on a cycle
+    /// (degree ≥ 5), so with `δc = 0` the fixed order's first pivot is an exact zero. The
+    /// Hessian is indefinite, with some zero diagonal entries.
+    fn constraints_first_by_amd(rng: &mut Rng, n: usize, m: usize, delta_c: bool) -> Triplets {
+        let mut t = Triplets::new(n + m);
+        for i in 0..n {
+            let d = if rng.uniform() < 0.2 {
+                0.0
+            } else {
+                rng.range(-2.0, 2.0)
+            };
+            t.push(i, i, d);
+            for k in 1..=2 {
+                t.push(i, (i + k) % n, rng.range(-1.0, 1.0));
+            }
+        }
+        for k in 0..m {
+            let j = (k * n) / m;
+            t.push(n + k, j, rng.range(0.5, 2.0));
+            if rng.uniform() < 0.5 {
+                t.push(n + k, (j + 1) % n, rng.range(-2.0, 2.0));
+            }
+            let dc = if delta_c && rng.uniform() < 0.5 {
+                rng.range(0.0, 0.5)
+            } else {
+                0.0
+            };
+            t.push(n + k, n + k, -dc);
+        }
+        t
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(100))]
+        /// Constraint rows first in AMD's order, `δc = 0` on all (or about half) of them: every
+        /// nonsingular draw factors (through the fallback when all are zero) with the inertia
+        /// of Bunch–Kaufman and the eigenvalues and solves to the residual of the pivoting
+        /// kernel's tests.
+        #[test]
+        fn constraint_first_matrices_factor_through_the_fallback(
+            seed in 0u64..1 << 40,
+            n in 5usize..60,
+            frac in 0.05f64..1.0,
+            delta_c in proptest::bool::ANY,
+        ) {
+            let mut rng = Rng::new(seed);
+            let m = ((n as f64 * frac) as usize).clamp(1, n);
+            let t = constraints_first_by_amd(&mut rng, n, m, delta_c);
+            let (reference, min_rel) = eigen_inertia(&t.dense(), 1e-12);
+            proptest::prop_assume!(min_rel > 1e-8);
+            let mut dense = DenseBunchKaufman::new();
+            proptest::prop_assert_eq!(factor_and_solve(&mut dense, &t, &mut rng).0, reference);
+            for method in METHODS {
+                let mut solver = SparseLdlt::with_method(method);
+                let (found, residual) = factor_and_solve(&mut solver, &t, &mut rng);
+                proptest::prop_assert_eq!(found, reference, "{:?}", method);
+                proptest::prop_assert!(residual < RESIDUAL, "{:?}: residual {:e}", method, residual);
+                if !delta_c {
+                    proptest::prop_assert!(solver.last_factorization_pivoted(), "{:?}", method);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn rank_deficient_constraint_first_matrices_are_singular() {
+        let mut rng = Rng::new(9);
+        for _ in 0..20 {
+            let (n, m) = (30, 10);
+            let mut t = constraints_first_by_amd(&mut rng, n, m, false);
+            // Constraint m − 1 repeats constraint 0 (J rank-deficient, δc = 0).
+            let row0: Vec<(usize, f64)> = (0..t.rows.len())
+                .filter(|&k| t.rows[k] == n && t.cols[k] < n)
+                .map(|k| (t.cols[k], t.vals[k]))
+                .collect();
+            for k in 0..t.rows.len() {
+                if t.rows[k] == n + m - 1 && t.cols[k] < n {
+                    t.vals[k] = 0.0;
+                }
+            }
+            for (j, v) in row0 {
+                t.push(n + m - 1, j, v);
+            }
+            for method in METHODS {
+                let mut solver = SparseLdlt::with_method(method);
+                solver.analyze(t.dim, &t.rows, &t.cols).unwrap();
+                match solver.factorize(&t.vals) {
+                    Ok(found) => assert!(found.zero >= 1, "{method:?}: {found:?}"),
+                    Err(e) => assert_eq!(e, LinearSolverError::Singular),
+                }
+            }
+        }
     }
 
     #[test]
