@@ -197,7 +197,9 @@ fn faster_barrier_update_reaches_the_same_optima() {
 /// A solver reused on the same structure remembers that its KKT matrix needs the `δc`
 /// regularization: the second solve takes the same path (iterations, optimum; rounding can
 /// differ in the last bit) with no more factorizations, and one fewer wherever the first had
-/// to discover it.
+/// to discover it. Since the sparse solver pivots past the zero pivots of constraints ordered
+/// before their variables, only a rank-deficient Jacobian needs `δc`, and no problem of the
+/// suite has one at its start, so none saves a factorization.
 #[test]
 fn reused_solver_remembers_the_constraint_regularization() {
     let mut saved = 0;
@@ -221,5 +223,5 @@ fn reused_solver_remembers_the_constraint_regularization() {
         );
         saved += first.stats.factorizations - second.stats.factorizations;
     }
-    assert!(saved > 0, "no problem of the suite needed the regularization");
+    assert_eq!(saved, 0, "a problem of the suite needed the regularization");
 }
