@@ -78,6 +78,8 @@ pub(super) struct Pivoting {
     /// The current front: its indices and its values (full, column-major).
     idx: Vec<usize>,
     front: Vec<f64>,
+    /// A child's indices as positions in the current front.
+    map: Vec<usize>,
     stack_idx: Vec<usize>,
     stack_vals: Vec<f64>,
     stack: Vec<Update>,
@@ -182,6 +184,7 @@ impl Pivoting {
             pos: vec![NONE; dim],
             idx: Vec::new(),
             front: Vec::new(),
+            map: Vec::new(),
             stack_idx: Vec::new(),
             stack_vals: Vec::new(),
             stack: Vec::new(),
@@ -229,6 +232,7 @@ impl Pivoting {
             pending.push(idx[1..].to_vec());
         }
         self.idx.reserve(max_front);
+        self.map.reserve(max_front);
         self.front.reserve(max_front * max_front);
         self.stack_idx.reserve(max_stack_idx);
         self.stack_vals.reserve(max_stack_vals);
@@ -346,10 +350,13 @@ impl Pivoting {
                 &self.stack_idx[u.idx..u.idx + u.n],
                 &self.stack_vals[u.vals..u.vals + u.n * u.n],
             );
-            for (c, col) in vals.chunks_exact(u.n).enumerate() {
-                let fc = self.pos[ix[c]] * nf;
-                for (&i, &v) in ix.iter().zip(col) {
-                    f[fc + self.pos[i]] += v;
+            // The child's indices as positions in this front, looked up once.
+            self.map.clear();
+            self.map.extend(ix.iter().map(|&i| self.pos[i]));
+            for (&pc, col) in self.map.iter().zip(vals.chunks_exact(u.n)) {
+                let fcol = &mut f[pc * nf..(pc + 1) * nf];
+                for (&pi, &v) in self.map.iter().zip(col) {
+                    fcol[pi] += v;
                 }
             }
         }
@@ -431,12 +438,12 @@ impl Pivoting {
             let col = &f[c * nf..(c + 1) * nf];
             let sc = s(c);
             // γ_c, and whether the whole column is numerically zero.
+            // (Squared: `|a_ic| ≤ tol √(s_i s_c)` without a square root per entry.)
             let (mut gamma, mut zero) = (0.0f64, true);
+            let tol_c = tol * tol * sc;
             for i in k..nf {
                 let v = col[i].abs();
-                if v > tol * (s(i) * sc).sqrt() {
-                    zero = false;
-                }
+                zero &= v * v <= tol_c * s(i);
                 if i != c {
                     gamma = gamma.max(v);
                 }
