@@ -5,12 +5,12 @@
 //! derivatives so that their positions and values come from one piece of code. See the
 //! crate's README for an example.
 //!
-//! The KKT systems are factorized by a sparse LDLᵀ without pivoting (this crate's up-looking
-//! kernel, or `faer`'s supernodal one for factors with dense blocks, both on `faer`'s AMD
-//! ordering and symbolic analysis) or, with [`LinearSolverKind::DenseBunchKaufman`], by
-//! `faer`'s dense Bunch–Kaufman LBLᵀ, which pivots. The choice changes the algorithm's path,
-//! not only its speed: the two report zero pivots and inertia differently, so the inertia
-//! correction (`δw`, `δc`), and with it the steps and iteration counts, differ.
+//! The KKT systems are factorized by a sparse LDLᵀ (this crate's up-looking kernel, or
+//! `faer`'s supernodal one for factors with dense blocks, both on `faer`'s AMD ordering and
+//! symbolic analysis, without pivoting; where that meets a zero pivot, a pivoting multifrontal
+//! LDLᵀ in the same order) or, with [`LinearSolverKind::DenseBunchKaufman`], by `faer`'s dense
+//! Bunch–Kaufman LBLᵀ. Both factorize every nonsingular KKT matrix; they judge zero pivots and
+//! round differently, so the steps and iteration counts may differ.
 #![warn(missing_docs)]
 
 pub mod check;

@@ -5,20 +5,25 @@
 //! [`Options::linear_solver`](crate::Options::linear_solver); both are internal, not a plug-in
 //! point:
 //!
-//! * [`SparseLdlt`] (the default): LDLᵀ **without pivoting** in the order of an AMD
+//! * [`SparseLdlt`] (the default): first LDLᵀ **without pivoting** in the order of an AMD
 //!   fill-reducing permutation. `faer` supplies the ordering and the symbolic analysis; the
 //!   numeric factorization is this crate's up-looking kernel (`uplooking.rs`) for very sparse
 //!   factors such as the gait problems', or `faer`'s supernodal one where `faer`'s heuristic
-//!   finds dense blocks.
+//!   finds dense blocks. When that fixed order meets a zero pivot (a constraint eliminated
+//!   before its variables with `δc = 0` gives an exact one), the same matrix is refactored by
+//!   a **pivoting** multifrontal LDLᵀ (`pivoting.rs`: threshold 1×1 and 2×2 pivots, delayed
+//!   pivots; MA57's scheme), so every nonsingular matrix is factorized with its true inertia,
+//!   and what it still finds zero is a true zero pivot. The fallback is counted
+//!   ([`KktSolver::last_factorization_pivoted`], `Statistics::pivoting_factorizations`) and
+//!   logged (the log's `piv` column); it costs about 20 times the fixed-order factorization
+//!   on the gait matrices.
 //! * [`DenseBunchKaufman`]: `faer`'s dense LBLᵀ with Bunch–Kaufman pivoting, `O(dim³)`: for
-//!   small problems and as the reference of the tests. Nothing falls back to it.
+//!   small problems and as the reference of the tests.
 //!
-//! They do not only differ in speed. Without pivoting, a constraint eliminated before its
-//! variables gives an exactly zero pivot, the matrix is reported singular and the core adds
-//! `δc > 0` (and keeps it); Bunch–Kaufman pivots past such a zero and factorizes the matrix
-//! with `δc = 0`. Zero pivots and inertia are judged differently too, so the inertia
-//! corrections differ and a solve takes another path: other steps and iteration counts,
-//! usually to the same optimum.
+//! Both now factorize a KKT matrix with `δc = 0` whenever it is nonsingular, so the core adds
+//! `δc > 0` only for a truly singular one (a rank-deficient Jacobian). They still judge zero
+//! pivots differently, and their rounding differs, so a solve may take another path (other
+//! steps, occasionally other iteration counts) to the same optimum.
 
 mod dense;
 mod pivoting;

@@ -27,6 +27,10 @@
 //! [`Pivoting::new`]; delays make fronts larger than that, and then the buffers grow (the only
 //! allocations of a factorization; they keep their capacity for the next one).
 
+// Index loops over a front's rows, with their indices and scales beside, read more clearly
+// than zipped iterators here.
+#![allow(clippy::needless_range_loop)]
+
 use super::{Inertia, LinearSolverError};
 
 /// The threshold `u` of the pivot tests (MA57's default).

@@ -1,4 +1,5 @@
-//! Sparse LDLᵀ factorization, without pivoting, on `faer`'s symbolic analysis.
+//! Sparse LDLᵀ factorization on `faer`'s symbolic analysis: without pivoting first, with
+//! pivoting where that meets a zero pivot.
 //!
 //! [`KktSolver::analyze`] computes an AMD fill-reducing ordering `P` and the symbolic factor of
 //! `P K Pᵀ` with `faer`, and the map from each input triplet to its slot in the permuted matrix;
@@ -13,11 +14,22 @@
 //!   simplicial kernel does (about twice as fast on these matrices);
 //! - *supernodal*, for factors with dense blocks: `faer`'s supernodal LDLᵀ.
 //!
-//! **No pivoting happens.** The elimination order is fixed by the symbolic analysis, so a pivot
-//! can come out tiny or zero even when the matrix is well conditioned: with `δc = 0` a
+//! **These kernels do not pivot.** The elimination order is fixed by the symbolic analysis, so
+//! a pivot can come out tiny or zero even when the matrix is well conditioned: with `δc = 0` a
 //! constraint row that AMD eliminates before any of its variables (a low-degree row, such as a
-//! boundary condition on one variable) has an exactly zero pivot, and the matrix is reported
-//! [`LinearSolverError::Singular`] although it is not. For the regularized IPOPT matrix
+//! boundary condition on one variable) has an exactly zero pivot although the matrix is
+//! nonsingular. Then (a kernel error, or a pivot counted zero) the same scattered values are
+//! factorized again by the pivoting multifrontal kernel of `pivoting.rs` (threshold partial
+//! pivoting with 1×1 and 2×2 pivots and delays, on the elimination tree of the same order),
+//! whose inertia is right for every nonsingular matrix; only what it finds zero is reported
+//! (as zero pivots). [`KktSolver::solve`] uses whichever factorization was made last. Every
+//! factorization tries the fixed order first, so matrices it can do (all of those with
+//! `δc > 0` in practice) keep its speed and its result bit for bit; a structure that failed
+//! once is not sent straight to the fallback, because the next matrix (another `δc`, or the
+//! Newton matrix after the least-squares one) may well succeed and the failed attempt stops
+//! at its first zero pivot (about 1% of the fallback's cost on the gait matrices). The fallback
+//! is built on its first use and may allocate when delays make its fronts larger than the
+//! analysis planned. For the regularized IPOPT matrix
 //! `[W + Σ + δw I, Jᵀ; J, −δc I]` the factorization is safe when the matrix is quasi-definite
 //! (`W + Σ + δw I ≻ 0`, `δc > 0`): every symmetric ordering then has an LDLᵀ factorization; with
 //! `δc > 0` it exists generically for other inertias too. The caller therefore keeps `δc > 0`
@@ -58,17 +70,20 @@ pub enum SparseLdltMethod {
     Supernodal,
 }
 
-/// Sparse LDLᵀ solver (AMD ordering, no pivoting): `faer`'s ordering and symbolic analysis,
-/// this crate's up-looking numeric kernel or `faer`'s supernodal one (see the module docs).
+/// Sparse LDLᵀ solver (AMD ordering): `faer`'s ordering and symbolic analysis, this crate's
+/// up-looking numeric kernel or `faer`'s supernodal one, without pivoting, and a pivoting
+/// multifrontal kernel where those meet a zero pivot (see the module docs).
 ///
-/// The inertia is read from the signs of `D`. A pivot lost to cancellation (see
-/// [`DEFAULT_ZERO_PIVOT_TOLERANCE`]) is counted as zero; an exactly zero or non-finite pivot,
-/// or a non-finite matrix entry, makes [`KktSolver::factorize`] return
-/// [`LinearSolverError::Singular`]. After a factorization that counted zero pivots,
-/// [`KktSolver::solve`] still runs, but its result is meaningless for the singular directions.
+/// The inertia is read from the signs of `D` (and the 2×2 blocks of the pivoting kernel). A
+/// pivot lost to cancellation (see [`DEFAULT_ZERO_PIVOT_TOLERANCE`]) is counted as zero; so is
+/// a column the pivoting kernel finds numerically zero. A non-finite matrix entry makes
+/// [`KktSolver::factorize`] return [`LinearSolverError::Singular`]. After a factorization that
+/// counted zero pivots, [`KktSolver::solve`] still runs, but its result is meaningless for the
+/// singular directions.
 ///
-/// `factorize` and `solve` do not allocate; the supernodal kernel's dense products may set up a
-/// per-thread buffer on their first use in a thread.
+/// The fixed-order `factorize` and `solve` do not allocate; the supernodal kernel's dense
+/// products may set up a per-thread buffer on their first use in a thread. The pivoting
+/// fallback is built on its first use and may grow its buffers when pivots are delayed.
 pub struct SparseLdlt {
     method: SparseLdltMethod,
     zero_pivot_tol: f64,
