@@ -15,8 +15,8 @@
 //!   pivots; MA57's scheme), so every nonsingular matrix is factorized with its true inertia,
 //!   and what it still finds zero is a true zero pivot. The fallback is counted
 //!   ([`KktSolver::last_factorization_pivoted`], `Statistics::pivoting_factorizations`) and
-//!   logged (the log's `piv` column); it costs about 20 times the fixed-order factorization
-//!   on the gait matrices.
+//!   logged (the log's `piv` column); on the gait matrices it costs 17 (N = 30) to 43
+//!   (N = 300) times the fixed-order factorization.
 //! * [`DenseBunchKaufman`]: `faer`'s dense LBLᵀ with Bunch–Kaufman pivoting, `O(dim³)`: for
 //!   small problems and as the reference of the tests.
 //!
