@@ -129,6 +129,89 @@ mod tests {
         assert_eq!(failures.len(), 1, "{failures:#?}");
     }
 
+    /// `min x₀x₁ + x₀x₂ + x₁x₂ + x₁ + x₂ + x₁² + x₂²` subject to `x₀ = 1`: the constraint row
+    /// has one entry and every variable two or more neighbours, so AMD eliminates it first and
+    /// every KKT matrix with `δc = 0` has a zero pivot in the fixed order.
+    struct BoundaryRow;
+
+    impl crate::Problem for BoundaryRow {
+        fn num_variables(&self) -> usize {
+            3
+        }
+        fn num_constraints(&self) -> usize {
+            1
+        }
+        fn bounds(&self, xl: &mut [f64], xu: &mut [f64], gl: &mut [f64], gu: &mut [f64]) {
+            xl.fill(f64::NEG_INFINITY);
+            xu.fill(f64::INFINITY);
+            gl[0] = 1.0;
+            gu[0] = 1.0;
+        }
+        fn initial_point(&self, x: &mut [f64]) {
+            x.copy_from_slice(&[0.5, 1.0, -1.0]);
+        }
+        fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+            vec![(0, 0)]
+        }
+        fn hessian_structure(&self) -> Vec<(usize, usize)> {
+            vec![(1, 0), (2, 0), (2, 1), (1, 1), (2, 2)]
+        }
+        fn objective(&mut self, x: &[f64]) -> crate::EvalResult<f64> {
+            Ok(x[0] * x[1] + x[0] * x[2] + x[1] * x[2] + x[1] + x[2] + x[1] * x[1] + x[2] * x[2])
+        }
+        fn gradient(&mut self, x: &[f64], g: &mut [f64]) -> crate::EvalResult {
+            g[0] = x[1] + x[2];
+            g[1] = x[0] + x[2] + 1.0 + 2.0 * x[1];
+            g[2] = x[0] + x[1] + 1.0 + 2.0 * x[2];
+            Ok(())
+        }
+        fn constraints(&mut self, x: &[f64], g: &mut [f64]) -> crate::EvalResult {
+            g[0] = x[0];
+            Ok(())
+        }
+        fn jacobian_values(&mut self, _x: &[f64], v: &mut [f64]) -> crate::EvalResult {
+            v[0] = 1.0;
+            Ok(())
+        }
+        fn hessian_values(&mut self, _x: &[f64], s: f64, _lam: &[f64], v: &mut [f64]) -> crate::EvalResult {
+            v.copy_from_slice(&[s, s, s, 2.0 * s, 2.0 * s]);
+            Ok(())
+        }
+    }
+
+    /// The `piv` column counts the factorizations that needed the pivoting fallback, and all
+    /// of them up to the last line are in it.
+    #[test]
+    fn the_log_counts_the_pivoting_factorizations() {
+        LINES.with(|l| l.borrow_mut().clear());
+        let options = Options {
+            print_log: true,
+            ..Options::default()
+        };
+        let s = Solver::new(options).unwrap().solve(&mut BoundaryRow);
+        assert!(s.status.is_optimal(), "{:?}", s.status);
+        // x₀ = 1, then x₁ = x₂ = −2/3.
+        assert!((s.x[1] + 2.0 / 3.0).abs() < 1e-8, "{:?}", s.x);
+        let lines = LINES.with(|l| l.borrow().clone());
+        let piv: usize = lines
+            .iter()
+            .map(|l| l.split_whitespace().last().and_then(|p| p.parse::<usize>().ok()))
+            .sum::<Option<usize>>()
+            .unwrap_or_else(|| panic!("{lines:#?}"));
+        assert!(piv > 0, "{lines:#?}");
+        assert!(piv <= s.stats.pivoting_factorizations, "{piv} {:?}", s.stats);
+        assert_eq!(s.stats.multiplier_estimates_dropped, 0);
+        // The dense solver pivots anyway: nothing to count.
+        let dense = Solver::new(Options {
+            linear_solver: crate::LinearSolverKind::DenseBunchKaufman,
+            ..Options::default()
+        })
+        .unwrap()
+        .solve(&mut BoundaryRow);
+        assert_eq!(dense.stats.pivoting_factorizations, 0);
+        assert_eq!(dense.stats.iterations, s.stats.iterations);
+    }
+
     /// A failed evaluation is logged with its reason, between the iterations it falls in.
     #[test]
     fn the_log_gives_the_reason_of_a_failed_evaluation() {
