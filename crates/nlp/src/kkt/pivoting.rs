@@ -21,9 +21,12 @@
 //! pivot, counted in [`Inertia::zero`] with `D_kk = 0` (its solution component is set to zero).
 //! The inertia is read from the 1×1 pivots' signs and the 2×2 blocks' determinants.
 //!
-//! Cost and memory: fronts are dense, so this costs about twice the flops of the fixed-order
-//! kernels plus the extend-adds; it runs only after those failed. Its buffers (front, stack of
-//! update matrices, factor) are sized from a symbolic pass without delays in
+//! Cost and memory: every front is a dense matrix of one column and its pattern (no
+//! supernodes), zeroed, assembled, updated and copied to the stack, and every candidate pivot
+//! scans its column; measured on the gait KKT matrices a factorization takes 17 (N = 30) to 43
+//! (N = 300) times the instructions of the up-looking kernel. It runs only after the
+//! fixed-order kernels failed. Its buffers (front, stack of update matrices, factor) are
+//! sized from a symbolic pass without delays in
 //! [`Pivoting::new`]; delays make fronts larger than that, and then the buffers grow (the only
 //! allocations of a factorization; they keep their capacity for the next one).
 
@@ -246,7 +249,7 @@ impl Pivoting {
         self.l_vals.reserve(factor);
     }
 
-    /// Pivots delayed to a parent front in the last factorization.
+    /// Delays in the last factorization (a pivot delayed twice counts twice).
     #[cfg(test)]
     pub(super) fn delayed(&self) -> usize {
         self.delayed
