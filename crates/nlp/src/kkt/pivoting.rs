@@ -41,6 +41,9 @@ pub(super) const THRESHOLD: f64 = 0.01;
 
 const NONE: usize = usize::MAX;
 
+/// `α²` of Bunch–Kaufman's `α = (1 + √17) / 8`.
+const BK_ALPHA_SQ: f64 = 0.410_097_050_800_551_9;
+
 /// One pivot block of `D` and its column(s) of `L`.
 #[derive(Debug, Clone, Copy)]
 struct Block {
@@ -484,7 +487,11 @@ impl Pivoting {
             }
             let (a, b, e) = (col[c], col[r], colr[r]);
             let det = (a * e - b * b).abs();
-            if det > tol * sc * s(r)
+            // Bunch–Kaufman's bound `|a e| ≤ α² b²` (α = (1 + √17) / 8): the determinant
+            // does not come from cancellation, so its sign (the inertia) and inverse are
+            // accurate.
+            if (a * e).abs() <= BK_ALPHA_SQ * b * b
+                && det > tol * sc * s(r)
                 && THRESHOLD * (e.abs() * gc + b.abs() * gr) <= det
                 && THRESHOLD * (b.abs() * gc + a.abs() * gr) <= det
             {
