@@ -1,4 +1,5 @@
-//! Sparse LDLᵀ factorization, without pivoting, on `faer`'s symbolic analysis.
+//! Sparse LDLᵀ factorization on `faer`'s symbolic analysis: without pivoting first, with
+//! pivoting where that meets a zero pivot.
 //!
 //! [`KktSolver::analyze`] computes an AMD fill-reducing ordering `P` and the symbolic factor of
 //! `P K Pᵀ` with `faer`, and the map from each input triplet to its slot in the permuted matrix;
@@ -13,11 +14,22 @@
 //!   simplicial kernel does (about twice as fast on these matrices);
 //! - *supernodal*, for factors with dense blocks: `faer`'s supernodal LDLᵀ.
 //!
-//! **No pivoting happens.** The elimination order is fixed by the symbolic analysis, so a pivot
-//! can come out tiny or zero even when the matrix is well conditioned: with `δc = 0` a
+//! **These kernels do not pivot.** The elimination order is fixed by the symbolic analysis, so
+//! a pivot can come out tiny or zero even when the matrix is well conditioned: with `δc = 0` a
 //! constraint row that AMD eliminates before any of its variables (a low-degree row, such as a
-//! boundary condition on one variable) has an exactly zero pivot, and the matrix is reported
-//! [`LinearSolverError::Singular`] although it is not. For the regularized IPOPT matrix
+//! boundary condition on one variable) has an exactly zero pivot although the matrix is
+//! nonsingular. Then (a kernel error, or a pivot counted zero) the same scattered values are
+//! factorized again by the pivoting multifrontal kernel of `pivoting.rs` (threshold partial
+//! pivoting with 1×1 and 2×2 pivots and delays, on the elimination tree of the same order),
+//! whose inertia is right for every nonsingular matrix; only what it finds zero is reported
+//! (as zero pivots). [`KktSolver::solve`] uses whichever factorization was made last. Every
+//! factorization tries the fixed order first, so matrices it can do (all of those with
+//! `δc > 0` in practice) keep its speed and its result bit for bit; a structure that failed
+//! once is not sent straight to the fallback, because the next matrix (another `δc`, or the
+//! Newton matrix after the least-squares one) may well succeed and the failed attempt stops
+//! at its first zero pivot (about 1% of the fallback's cost on the gait matrices). The fallback
+//! is built on its first use and may allocate when delays make its fronts larger than the
+//! analysis planned. For the regularized IPOPT matrix
 //! `[W + Σ + δw I, Jᵀ; J, −δc I]` the factorization is safe when the matrix is quasi-definite
 //! (`W + Σ + δw I ≻ 0`, `δc > 0`): every symmetric ordering then has an LDLᵀ factorization; with
 //! `δc > 0` it exists generically for other inertias too. The caller therefore keeps `δc > 0`
@@ -41,6 +53,7 @@ use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side, Spec};
 
+use super::pivoting::Pivoting;
 use super::uplooking::UpLooking;
 use super::{check_lower_triplets, Inertia, KktSolver, LinearSolverError, DEFAULT_ZERO_PIVOT_TOLERANCE};
 
@@ -57,17 +70,20 @@ pub enum SparseLdltMethod {
     Supernodal,
 }
 
-/// Sparse LDLᵀ solver (AMD ordering, no pivoting): `faer`'s ordering and symbolic analysis,
-/// this crate's up-looking numeric kernel or `faer`'s supernodal one (see the module docs).
+/// Sparse LDLᵀ solver (AMD ordering): `faer`'s ordering and symbolic analysis, this crate's
+/// up-looking numeric kernel or `faer`'s supernodal one, without pivoting, and a pivoting
+/// multifrontal kernel where those meet a zero pivot (see the module docs).
 ///
-/// The inertia is read from the signs of `D`. A pivot lost to cancellation (see
-/// [`DEFAULT_ZERO_PIVOT_TOLERANCE`]) is counted as zero; an exactly zero or non-finite pivot,
-/// or a non-finite matrix entry, makes [`KktSolver::factorize`] return
-/// [`LinearSolverError::Singular`]. After a factorization that counted zero pivots,
-/// [`KktSolver::solve`] still runs, but its result is meaningless for the singular directions.
+/// The inertia is read from the signs of `D` (and the 2×2 blocks of the pivoting kernel). A
+/// pivot lost to cancellation (see [`DEFAULT_ZERO_PIVOT_TOLERANCE`]) is counted as zero; so is
+/// a column the pivoting kernel finds numerically zero. A non-finite matrix entry makes
+/// [`KktSolver::factorize`] return [`LinearSolverError::Singular`]. After a factorization that
+/// counted zero pivots, [`KktSolver::solve`] still runs, but its result is meaningless for the
+/// singular directions.
 ///
-/// `factorize` and `solve` do not allocate; the supernodal kernel's dense products may set up a
-/// per-thread buffer on their first use in a thread.
+/// The fixed-order `factorize` and `solve` do not allocate; the supernodal kernel's dense
+/// products may set up a per-thread buffer on their first use in a thread. The pivoting
+/// fallback is built on its first use and may grow its buffers when pivots are delayed.
 pub struct SparseLdlt {
     method: SparseLdltMethod,
     zero_pivot_tol: f64,
@@ -116,6 +132,10 @@ struct Analysis {
     kernel: Kernel,
     /// Permuted right-hand side.
     x: Vec<f64>,
+    /// The pivoting fallback, built the first time the fixed order meets a zero pivot.
+    pivoting: Option<Pivoting>,
+    /// The last factorization is the fallback's.
+    pivoted: bool,
 }
 
 /// The numeric factorization and its storage.
@@ -358,6 +378,8 @@ impl Analysis {
             magnitude: vec![0.0; dim],
             kernel,
             x: vec![0.0; dim],
+            pivoting: None,
+            pivoted: false,
         })
     }
 
@@ -381,6 +403,26 @@ impl Analysis {
         if !crate::ipm::all_finite(a) {
             return Err(LinearSolverError::Singular);
         }
+        self.pivoted = false;
+        match self.factorize_fixed(zero_pivot_tol) {
+            Ok(inertia) if inertia.zero == 0 => Ok(inertia),
+            // A zero pivot in the fixed order: the same matrix again, with pivoting.
+            Ok(_) | Err(LinearSolverError::Singular) => {
+                let a = self.a_structure.as_ref();
+                let upper = matches!(self.kernel, Kernel::Simplicial(_));
+                let kernel = self
+                    .pivoting
+                    .get_or_insert_with(|| Pivoting::new(self.dim, a.col_ptr(), a.row_idx(), upper));
+                let inertia = kernel.factorize(&self.a_values, zero_pivot_tol)?;
+                self.pivoted = true;
+                Ok(inertia)
+            }
+            Err(e) => Err(e),
+        }
+    }
+
+    /// The fixed-order factorization of the scattered values.
+    fn factorize_fixed(&mut self, zero_pivot_tol: f64) -> Result<Inertia, LinearSolverError> {
         let mut inertia = Inertia::default();
         let mut count = |d: f64, mag: f64| {
             if d.abs() <= zero_pivot_tol * mag {
@@ -442,6 +484,13 @@ impl Analysis {
             *x = rhs[f];
         }
         match &mut self.kernel {
+            _ if self.pivoted => {
+                let kernel = self
+                    .pivoting
+                    .as_ref()
+                    .ok_or(LinearSolverError::NotReady("inconsistent factorization"))?;
+                kernel.solve(&mut self.x);
+            }
             Kernel::Simplicial(k) => k.solve(&mut self.x),
             Kernel::Supernodal(k) => {
                 let SymbolicCholeskyRaw::Supernodal(s) = k.symbolic.raw() else {
@@ -510,6 +559,10 @@ impl KktSolver for SparseLdlt {
         Ok(inertia)
     }
 
+    fn last_factorization_pivoted(&self) -> bool {
+        self.factorized && self.analysis.as_ref().is_some_and(|a| a.pivoted)
+    }
+
     fn solve(&mut self, rhs: &mut [f64]) -> Result<(), LinearSolverError> {
         if !self.factorized {
             return Err(LinearSolverError::NotReady(
@@ -525,8 +578,10 @@ impl KktSolver for SparseLdlt {
 
 #[cfg(test)]
 mod tests {
+    use super::super::pivoting::tests::RESIDUAL;
     use super::super::test_support::{
         check_misuse, eigen_inertia, factor_and_solve, inertia, random_kkt, refactor_and_solve, Kind, Rng,
+        Triplets,
     };
     use super::super::DenseBunchKaufman;
     use super::*;
@@ -587,12 +642,12 @@ mod tests {
     }
 
     #[test]
-    fn unregularized_constraint_block_is_right_or_reported_singular() {
+    fn unregularized_constraint_block_factors_with_the_right_inertia() {
         // With δc = 0 a constraint row may be eliminated before any of its variables and give
-        // an exactly zero pivot although the matrix is nonsingular: that must come back as
-        // Singular (or zero pivots), never as a wrong found.
+        // an exactly zero pivot in the fixed order although the matrix is nonsingular: the
+        // pivoting fallback must then factor it, with the inertia of the eigenvalues.
         let mut rng = Rng::new(5);
-        let (mut right, mut singular) = (0, 0);
+        let (mut checked, mut pivoted) = (0, 0);
         for trial in 0..40 {
             let n = 5 + rng.below(80);
             let m = 1 + rng.below(n);
@@ -609,22 +664,112 @@ mod tests {
             );
             for method in METHODS {
                 let mut solver = SparseLdlt::with_method(method);
-                solver.analyze(t.dim, &t.rows, &t.cols).unwrap();
-                match solver.factorize(&t.vals) {
-                    Err(LinearSolverError::Singular) => singular += 1,
-                    Ok(found) if found.zero > 0 => singular += 1,
-                    Ok(found) => {
-                        assert_eq!(found, reference, "trial {trial} {method:?}");
-                        right += 1;
-                    }
-                    Err(e) => panic!("{e}"),
-                }
+                let (found, residual) = factor_and_solve(&mut solver, &t, &mut rng);
+                assert_eq!(found, reference, "trial {trial} {method:?}");
+                assert!(residual < 1e-9, "trial {trial} {method:?}: residual {residual:e}");
+                checked += 1;
+                pivoted += usize::from(solver.last_factorization_pivoted());
             }
         }
         assert!(
-            right > 0 && right + singular >= 60,
-            "right {right}, singular {singular}"
+            checked >= 60 && pivoted > 0,
+            "checked {checked}, pivoted {pivoted}"
         );
+    }
+
+    /// A KKT matrix whose constraint rows AMD eliminates first: each constraint touches one or
+    /// two variables (degree ≤ 2) and each variable has four Hessian neighbours on a cycle
+    /// (degree ≥ 5), so with `δc = 0` the fixed order's first pivot is an exact zero. The
+    /// Hessian is indefinite, with some zero diagonal entries.
+    fn constraints_first_by_amd(rng: &mut Rng, n: usize, m: usize, delta_c: bool) -> Triplets {
+        let mut t = Triplets::new(n + m);
+        for i in 0..n {
+            let d = if rng.uniform() < 0.2 {
+                0.0
+            } else {
+                rng.range(-2.0, 2.0)
+            };
+            t.push(i, i, d);
+            for k in 1..=2 {
+                t.push(i, (i + k) % n, rng.range(-1.0, 1.0));
+            }
+        }
+        for k in 0..m {
+            let j = (k * n) / m;
+            t.push(n + k, j, rng.range(0.5, 2.0));
+            if rng.uniform() < 0.5 {
+                t.push(n + k, (j + 1) % n, rng.range(-2.0, 2.0));
+            }
+            let dc = if delta_c && rng.uniform() < 0.5 {
+                rng.range(0.0, 0.5)
+            } else {
+                0.0
+            };
+            t.push(n + k, n + k, -dc);
+        }
+        t
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(100))]
+        /// Constraint rows first in AMD's order, `δc = 0` on all (or about half) of them: every
+        /// nonsingular draw factors (through the fallback when all are zero) with the inertia
+        /// of Bunch–Kaufman and the eigenvalues and solves to the residual of the pivoting
+        /// kernel's tests.
+        #[test]
+        fn constraint_first_matrices_factor_through_the_fallback(
+            seed in 0u64..1 << 40,
+            n in 5usize..60,
+            frac in 0.05f64..1.0,
+            delta_c in proptest::bool::ANY,
+        ) {
+            let mut rng = Rng::new(seed);
+            let m = ((n as f64 * frac) as usize).clamp(1, n);
+            let t = constraints_first_by_amd(&mut rng, n, m, delta_c);
+            let (reference, min_rel) = eigen_inertia(&t.dense(), 1e-12);
+            proptest::prop_assume!(min_rel > 1e-8);
+            let mut dense = DenseBunchKaufman::new();
+            proptest::prop_assert_eq!(factor_and_solve(&mut dense, &t, &mut rng).0, reference);
+            for method in METHODS {
+                let mut solver = SparseLdlt::with_method(method);
+                let (found, residual) = factor_and_solve(&mut solver, &t, &mut rng);
+                proptest::prop_assert_eq!(found, reference, "{:?}", method);
+                proptest::prop_assert!(residual < RESIDUAL, "{:?}: residual {:e}", method, residual);
+                if !delta_c {
+                    proptest::prop_assert!(solver.last_factorization_pivoted(), "{:?}", method);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn rank_deficient_constraint_first_matrices_are_singular() {
+        let mut rng = Rng::new(9);
+        for _ in 0..20 {
+            let (n, m) = (30, 10);
+            let mut t = constraints_first_by_amd(&mut rng, n, m, false);
+            // Constraint m − 1 repeats constraint 0 (J rank-deficient, δc = 0).
+            let row0: Vec<(usize, f64)> = (0..t.rows.len())
+                .filter(|&k| t.rows[k] == n && t.cols[k] < n)
+                .map(|k| (t.cols[k], t.vals[k]))
+                .collect();
+            for k in 0..t.rows.len() {
+                if t.rows[k] == n + m - 1 && t.cols[k] < n {
+                    t.vals[k] = 0.0;
+                }
+            }
+            for (j, v) in row0 {
+                t.push(n + m - 1, j, v);
+            }
+            for method in METHODS {
+                let mut solver = SparseLdlt::with_method(method);
+                solver.analyze(t.dim, &t.rows, &t.cols).unwrap();
+                match solver.factorize(&t.vals) {
+                    Ok(found) => assert!(found.zero >= 1, "{method:?}: {found:?}"),
+                    Err(e) => assert_eq!(e, LinearSolverError::Singular),
+                }
+            }
+        }
     }
 
     #[test]
