@@ -25,6 +25,15 @@ pub enum LinearSolverKind {
     SparseLdlt,
     /// Dense Bunch–Kaufman (pivoting LBLᵀ); for small problems and tests.
     DenseBunchKaufman,
+    /// The sparse LDLᵀ in its fixed order only, without the pivoting fallback: a zero pivot
+    /// met in that order (a constraint eliminated before its variables, with `δc = 0`) makes
+    /// the matrix count as singular, so the core regularizes the Newton matrix with `δc > 0`
+    /// and drops the least-squares multiplier estimate (counted in
+    /// `Statistics::multiplier_estimates_dropped`). For problems on which that path converges
+    /// as well and the fallback would cost more: the gait problems, whose Newton matrices meet
+    /// such a zero at every `δc = 0` and whose solves the fallback makes 5–13× dearer for the
+    /// same iterations (see the repository README).
+    SparseLdltFixedOrder,
 }
 
 /// Settings of the interior-point solver. Defaults follow IPOPT's.

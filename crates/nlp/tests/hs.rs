@@ -197,14 +197,32 @@ fn faster_barrier_update_reaches_the_same_optima() {
 /// A solver reused on the same structure remembers that its KKT matrix needs the `δc`
 /// regularization: the second solve takes the same path (iterations, optimum; rounding can
 /// differ in the last bit) with no more factorizations, and one fewer wherever the first had
-/// to discover it. Since the sparse solver pivots past the zero pivots of constraints ordered
-/// before their variables, only a rank-deficient Jacobian needs `δc`, and no problem of the
-/// suite has one at its start, so none saves a factorization.
+/// to discover it. The default sparse solver pivots past the zero pivots of constraints ordered
+/// before their variables, so there only a rank-deficient Jacobian needs `δc`, and no problem of
+/// the suite has one at its start: none saves a factorization. In the fixed order only
+/// (`SparseLdltFixedOrder`, as the gait problems solve) those zero pivots need `δc`, and some
+/// problems save the factorization that discovers it.
 #[test]
 fn reused_solver_remembers_the_constraint_regularization() {
+    for (kind, saves) in [
+        (nlp::LinearSolverKind::SparseLdlt, false),
+        (nlp::LinearSolverKind::SparseLdltFixedOrder, true),
+    ] {
+        let saved = reuse_savings(kind);
+        assert_eq!(saved > 0, saves, "{kind:?}: {saved} factorizations saved");
+    }
+}
+
+/// Factorizations a second solve of each HS problem with the same solver saves (see
+/// [`reused_solver_remembers_the_constraint_regularization`]).
+fn reuse_savings(kind: nlp::LinearSolverKind) -> usize {
     let mut saved = 0;
     for def in hs::all() {
-        let mut solver = nlp::Solver::new(nlp::Options::default()).unwrap();
+        let options = nlp::Options {
+            linear_solver: kind,
+            ..nlp::Options::default()
+        };
+        let mut solver = nlp::Solver::new(options).unwrap();
         let first = solver.solve(&mut DefProblem::new(&def));
         let second = solver.solve(&mut DefProblem::new(&def));
         assert_eq!(first.status, second.status, "{}", def.name);
@@ -223,5 +241,5 @@ fn reused_solver_remembers_the_constraint_regularization() {
         );
         saved += first.stats.factorizations - second.stats.factorizations;
     }
-    assert_eq!(saved, 0, "a problem of the suite needed the regularization");
+    saved
 }

@@ -169,6 +169,19 @@ fn compare(links: usize) {
     assert_eq!(dense.stats.pivoting_factorizations, 0);
     assert_eq!(sparse.stats.multiplier_estimates_dropped, 0, "{:?}", sparse.stats);
     assert_eq!(dense.stats.multiplier_estimates_dropped, 0, "{:?}", dense.stats);
+    // In the fixed order only, the same zero pivot drops the estimate (counted, not silent),
+    // nothing pivots, and the solve still converges to the same objective, in more iterations.
+    let fixed = solve(links, LinearSolverKind::SparseLdltFixedOrder);
+    assert_eq!(fixed.status, Status::Optimal, "{:?}", fixed.stats);
+    assert!((fixed.objective - dense.objective).abs() < 1e-8 * dense.objective.abs());
+    assert_eq!(fixed.stats.pivoting_factorizations, 0, "{:?}", fixed.stats);
+    assert_eq!(fixed.stats.multiplier_estimates_dropped, 1, "{:?}", fixed.stats);
+    assert!(
+        fixed.stats.iterations > sparse.stats.iterations,
+        "fixed order {} iterations, with the fallback {}",
+        fixed.stats.iterations,
+        sparse.stats.iterations
+    );
 }
 
 #[test]

@@ -63,6 +63,7 @@ impl KktCache {
             let t = Instant::now();
             let mut solver: Box<dyn KktSolver + Send> = match kind {
                 LinearSolverKind::SparseLdlt => Box::new(SparseLdlt::default()),
+                LinearSolverKind::SparseLdltFixedOrder => Box::new(SparseLdlt::fixed_order()),
                 LinearSolverKind::DenseBunchKaufman => Box::new(DenseBunchKaufman::default()),
             };
             let analysed = solver.analyze(dim, &rows, &cols);

@@ -86,6 +86,8 @@ pub enum SparseLdltMethod {
 /// fallback is built on its first use and may grow its buffers when pivots are delayed.
 pub struct SparseLdlt {
     method: SparseLdltMethod,
+    /// Refactor with pivoting where the fixed order meets a zero pivot (else report it).
+    fallback: bool,
     zero_pivot_tol: f64,
     analysis: Option<Analysis>,
     factorized: bool,
@@ -170,9 +172,20 @@ impl SparseLdlt {
     pub fn with_method(method: SparseLdltMethod) -> Self {
         Self {
             method,
+            fallback: true,
             zero_pivot_tol: DEFAULT_ZERO_PIVOT_TOLERANCE,
             analysis: None,
             factorized: false,
+        }
+    }
+
+    /// A solver in the fixed order only, without the pivoting fallback: a zero pivot is
+    /// reported (as [`LinearSolverError::Singular`] or through `Inertia::zero`) as it is met.
+    /// See [`LinearSolverKind::SparseLdltFixedOrder`](crate::LinearSolverKind::SparseLdltFixedOrder).
+    pub fn fixed_order() -> Self {
+        Self {
+            fallback: false,
+            ..Self::new()
         }
     }
 
@@ -383,7 +396,12 @@ impl Analysis {
         })
     }
 
-    fn factorize(&mut self, values: &[f64], zero_pivot_tol: f64) -> Result<Inertia, LinearSolverError> {
+    fn factorize(
+        &mut self,
+        values: &[f64],
+        zero_pivot_tol: f64,
+        fallback: bool,
+    ) -> Result<Inertia, LinearSolverError> {
         if values.len() != self.n_entries {
             return Err(LinearSolverError::InvalidStructure(format!(
                 "{} values for a structure of {} entries",
@@ -405,7 +423,8 @@ impl Analysis {
         }
         self.pivoted = false;
         match self.factorize_fixed(zero_pivot_tol) {
-            Ok(inertia) if inertia.zero == 0 => Ok(inertia),
+            Ok(inertia) if inertia.zero == 0 || !fallback => Ok(inertia),
+            Err(LinearSolverError::Singular) if !fallback => Err(LinearSolverError::Singular),
             // A zero pivot in the fixed order: the same matrix again, with pivoting.
             Ok(_) | Err(LinearSolverError::Singular) => {
                 let a = self.a_structure.as_ref();
@@ -554,7 +573,7 @@ impl KktSolver for SparseLdlt {
             .analysis
             .as_mut()
             .ok_or(LinearSolverError::NotReady("factorize before analyze"))?;
-        let inertia = analysis.factorize(values, self.zero_pivot_tol)?;
+        let inertia = analysis.factorize(values, self.zero_pivot_tol, self.fallback)?;
         self.factorized = true;
         Ok(inertia)
     }
