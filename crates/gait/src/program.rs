@@ -21,24 +21,6 @@ use crate::structure::Structure;
 use crate::warm;
 use crate::{GaitError, GaitSpec, GaitTargets, Model, ModelParams, SolvedGait, Transcription};
 
-/// Whether every entry of `v` is finite. `x · 0` is NaN exactly for a non-finite `x`, and a NaN
-/// survives any order of summation, so four independent sums (which vectorize) decide it
-/// without branches.
-fn all_finite(v: &[f64]) -> bool {
-    let mut s = [0.0f64; 4];
-    let chunks = v.chunks_exact(4);
-    let tail = chunks.remainder();
-    for c in chunks {
-        for (si, &x) in s.iter_mut().zip(c) {
-            *si += x * 0.0;
-        }
-    }
-    for &x in tail {
-        s[0] += x * 0.0;
-    }
-    !(s[0] + s[1] + s[2] + s[3]).is_nan()
-}
-
 /// The gait program for one shape (model and transcription); the gait (parameters and targets)
 /// can be changed between solves without changing the structure.
 #[derive(Debug, Clone)]
@@ -229,7 +211,7 @@ impl GaitProblem {
             let xp = self.lay.point(x, p);
             let (vals, grads, hess) = (&mut self.jac_vals[p], &mut self.grads[p], &mut self.hess[p]);
             derivative_pass(&self.lay, &self.ctx, xp, vals, grads, hess);
-            if !all_finite(vals) || !all_finite(grads.as_flattened()) {
+            if !nlp::all_finite(vals) || !nlp::all_finite(grads.as_flattened()) {
                 self.jac_ok = false;
                 self.val_ok = false;
                 return Err(EvalError::new("a point's derivatives are not finite"));
@@ -483,7 +465,7 @@ impl Problem for GaitProblem {
                 values[slot] = 0.0;
             }
         }
-        if !all_finite(values) {
+        if !nlp::all_finite(values) {
             return Err(EvalError::new("a Hessian value is not finite"));
         }
         Ok(())
@@ -634,22 +616,6 @@ mod tests {
                 p.hessian_values(&x, sigma, &lambda, &mut zeroed).unwrap();
                 p.hessian_values(&x, sigma, &lambda, &mut stale).unwrap();
                 assert_eq!(bits(&zeroed), bits(&stale), "{model:?} {tr:?} Hessian, σ {sigma}");
-            }
-        }
-    }
-
-    #[test]
-    fn all_finite_finds_any_infinity_or_nan() {
-        assert!(all_finite(&[]));
-        for len in 1..12 {
-            let v: Vec<f64> = (0..len).map(|i| (i as f64 - 3.5) * 1e300).collect();
-            assert!(all_finite(&v), "len {len}");
-            for at in 0..len {
-                for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
-                    let mut w = v.clone();
-                    w[at] = bad;
-                    assert!(!all_finite(&w), "len {len}, at {at}, {bad}");
-                }
             }
         }
     }

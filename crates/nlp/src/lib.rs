@@ -23,7 +23,7 @@ mod rng;
 mod solution;
 mod triplets;
 
-pub use ipm::{solve, Solver};
+pub use ipm::{all_finite, solve, Solver};
 pub use limits::Limits;
 pub use options::{LinearSolverKind, MuStrategy, Options, OptionsError};
 pub use problem::{EvalError, EvalResult, Problem};

@@ -902,18 +902,28 @@ mod tests {
         store.sweep(id).unwrap()
     }
 
+    /// An apex height × α × damping sweep (3 × 3 × 3 points) in `store`.
+    fn three_axes(store: &mut Store) -> SweepInfo {
+        fill(
+            store,
+            &sweep_def(
+                &["apex-height=0.9:1.0:0.05", "alpha=0:1:0.5", "damping=0.2:0.6:0.2"],
+                &[],
+            ),
+        )
+    }
+
+    /// `--at` values: `at("alpha=0.5 damping=0.4")`.
+    fn at(s: &str) -> Vec<At> {
+        s.split(' ').map(|a| a.parse().unwrap()).collect()
+    }
+
     /// `--at alpha=0.5` of an apex height × α × damping sweep draws what a sweep over apex
     /// height and damping at α = 0.5 draws, and a 1-D slice what a 1-D sweep draws.
     #[test]
     fn a_slice_draws_the_same_figures_as_a_sweep_of_its_axes() {
         let mut store = Store::in_memory().unwrap();
-        let three = fill(
-            &mut store,
-            &sweep_def(
-                &["apex-height=0.9:1.0:0.05", "alpha=0:1:0.5", "damping=0.2:0.6:0.2"],
-                &[],
-            ),
-        );
+        let three = three_axes(&mut store);
         let two = fill(
             &mut store,
             &sweep_def(
@@ -928,7 +938,6 @@ mod tests {
                 &[(ParamName::Alpha, 1.0), (ParamName::Damping, 0.4)],
             ),
         );
-        let at = |s: &str| -> Vec<At> { s.split(' ').map(|a| a.parse().unwrap()).collect() };
         let (sliced, info) = slice_sweep(&store, &three, &at("alpha=0.5")).unwrap();
         let map = map_figure(&sliced, &info, &[]).unwrap();
         assert_eq!(map, map_figure(&store, &two, &[]).unwrap());
@@ -1005,14 +1014,7 @@ mod tests {
     #[test]
     fn a_slice_draws_the_refined_lines_it_holds() {
         let mut store = Store::in_memory().unwrap();
-        let three = fill(
-            &mut store,
-            &sweep_def(
-                &["apex-height=0.9:1.0:0.05", "alpha=0:1:0.5", "damping=0.2:0.6:0.2"],
-                &[],
-            ),
-        );
-        let at = |s: &str| -> Vec<At> { s.split(' ').map(|a| a.parse().unwrap()).collect() };
+        let three = three_axes(&mut store);
         // Line number = 3 × (α index) + (damping index). The lines at damping = 0.4 were refined
         // by `--at damping=0.4` (named by α), line (α 0.5, damping 0.6) by `--at alpha=0.5`.
         for (i, alpha) in [0.0, 0.5, 1.0].into_iter().enumerate() {

@@ -371,8 +371,9 @@ pub(crate) fn max_abs(v: &[f64]) -> f64 {
 
 /// Whether every entry of `v` is finite. `x · 0` is NaN exactly for a non-finite `x`, and a NaN
 /// survives any order of summation, so four independent sums (which vectorize) decide it.
+/// (Public for callbacks that check their values the same way, as the gait problems do.)
 #[inline]
-pub(crate) fn all_finite(v: &[f64]) -> bool {
+pub fn all_finite(v: &[f64]) -> bool {
     let mut s = [0.0f64; 4];
     let chunks = v.chunks_exact(4);
     let tail = chunks.remainder();
