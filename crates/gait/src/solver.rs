@@ -25,20 +25,20 @@ pub(crate) const POLISH_MAX_ITER: usize = 15;
 ///   iterations. Over cold solves spanning the paper's ranges (both models, coarse and fine
 ///   meshes) this takes fewer iterations and reaches the same optima (the README's *Solver
 ///   settings* gives the figures);
-/// - the sparse LDLᵀ in its fixed order only ([`nlp::LinearSolverKind::SparseLdltFixedOrder`]):
+/// - the sparse LDLᵀ in its fixed order only ([`nlp::LinearSolverKind::SparseLdlt`]):
 ///   every Newton matrix of a gait meets a zero pivot in that order at `δc = 0`, and the
-///   pivoting fallback that factors it costs 5–13× the solve's instructions for the same
-///   iterations (over the 9 range gaits, N = 30 and 300), where the fixed order's `δc > 0`
-///   reaches the same optima (CoT within 5e-8).
+///   pivoting fallback of the default [`nlp::LinearSolverKind::SparseLdltPivoting`] that
+///   factors it makes the solves several times dearer for about as many iterations, where the
+///   fixed order's `δc > 0` reaches the same optima (the repository README's *A factorization
+///   that never fails* gives the figures).
 pub fn default_solver_options() -> nlp::Options {
     nlp::Options {
         tol: 1e-9,
         mu_init: 1e-2,
         barrier_tol_factor: 300.0,
         mu_superlinear_decrease_power: 1.7,
-        // The pivoting fallback reproduces the dense Bunch–Kaufman path here, in as many
-        // iterations at 5–13× the instructions; the fixed order's δc > 0 converges as well.
-        linear_solver: nlp::LinearSolverKind::SparseLdltFixedOrder,
+        // The fixed order (see above); also the name stored sweeps' settings have.
+        linear_solver: nlp::LinearSolverKind::SparseLdlt,
         ..nlp::Options::default()
     }
 }

@@ -20,20 +20,22 @@ pub enum MuStrategy {
 /// Which factorization solves the KKT systems.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 pub enum LinearSolverKind {
-    /// `faer`'s sparse LDLᵀ with an AMD ordering; symbolic analysis done once per structure.
+    /// `faer`'s sparse LDLᵀ with an AMD ordering (symbolic analysis done once per structure),
+    /// refactored with pivoting where its fixed order meets a zero pivot, so that every
+    /// nonsingular KKT matrix is factorized with its inertia (the default).
     #[default]
-    SparseLdlt,
+    SparseLdltPivoting,
     /// Dense Bunch–Kaufman (pivoting LBLᵀ); for small problems and tests.
     DenseBunchKaufman,
-    /// The sparse LDLᵀ in its fixed order only, without the pivoting fallback: a zero pivot
-    /// met in that order (a constraint eliminated before its variables, with `δc = 0`) makes
-    /// the matrix count as singular, so the core regularizes the Newton matrix with `δc > 0`
-    /// and drops the least-squares multiplier estimate (counted in
+    /// The same sparse LDLᵀ in its fixed order only, without the pivoting fallback (what this
+    /// name meant before the fallback existed, so stored settings keep their meaning): a zero
+    /// pivot met in that order (a constraint eliminated before its variables, with `δc = 0`)
+    /// makes the matrix count as singular, so the core regularizes the Newton matrix with
+    /// `δc > 0` and drops the least-squares multiplier estimate (counted in
     /// `Statistics::multiplier_estimates_dropped`). For problems on which that path converges
-    /// as well and the fallback would cost more: the gait problems, whose Newton matrices meet
-    /// such a zero at every `δc = 0` and whose solves the fallback makes 5–13× dearer for the
-    /// same iterations (see the repository README).
-    SparseLdltFixedOrder,
+    /// as well and the fallback costs more: the gait problems (see the repository README's
+    /// *A factorization that never fails*).
+    SparseLdlt,
 }
 
 /// Settings of the interior-point solver. Defaults follow IPOPT's.
@@ -221,7 +223,7 @@ impl Default for Options {
             bound_frac: 1e-2,
             constr_mult_init_max: 1e3,
             warm_start_bound_push: 1e-9,
-            linear_solver: LinearSolverKind::SparseLdlt,
+            linear_solver: LinearSolverKind::SparseLdltPivoting,
             print_log: false,
         }
     }

@@ -163,7 +163,7 @@ pub struct Statistics {
     pub failed_evaluations: usize,
     /// Factorizations (of those in `factorizations`) that the sparse solver's fixed-order
     /// kernel could not do because it met a zero pivot, and that its pivoting fallback did
-    /// ([`LinearSolverKind::SparseLdlt`](crate::LinearSolverKind::SparseLdlt)); always 0 with the dense solver, which pivots
+    /// ([`LinearSolverKind::SparseLdltPivoting`](crate::LinearSolverKind::SparseLdltPivoting)); always 0 with the dense solver, which pivots
     /// anyway. The log's `piv` column counts them per iteration.
     #[serde(default)]
     pub pivoting_factorizations: usize,

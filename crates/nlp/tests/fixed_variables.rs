@@ -39,7 +39,10 @@ fn coupled(fix: Option<f64>) -> Def {
 /// did hold it.
 #[test]
 fn a_fixed_variable_stays_at_its_value() {
-    for kind in [LinearSolverKind::SparseLdlt, LinearSolverKind::DenseBunchKaufman] {
+    for kind in [
+        LinearSolverKind::SparseLdltPivoting,
+        LinearSolverKind::DenseBunchKaufman,
+    ] {
         let options = Options {
             linear_solver: kind,
             ..Options::default()

@@ -200,13 +200,13 @@ fn faster_barrier_update_reaches_the_same_optima() {
 /// to discover it. The default sparse solver pivots past the zero pivots of constraints ordered
 /// before their variables, so there only a rank-deficient Jacobian needs `δc`, and no problem of
 /// the suite has one at its start: none saves a factorization. In the fixed order only
-/// (`SparseLdltFixedOrder`, as the gait problems solve) those zero pivots need `δc`, and some
+/// (`SparseLdlt`, as the gait problems solve) those zero pivots need `δc`, and some
 /// problems save the factorization that discovers it.
 #[test]
 fn reused_solver_remembers_the_constraint_regularization() {
     for (kind, saves) in [
-        (nlp::LinearSolverKind::SparseLdlt, false),
-        (nlp::LinearSolverKind::SparseLdltFixedOrder, true),
+        (nlp::LinearSolverKind::SparseLdltPivoting, false),
+        (nlp::LinearSolverKind::SparseLdlt, true),
     ] {
         let saved = reuse_savings(kind);
         assert_eq!(saved > 0, saves, "{kind:?}: {saved} factorizations saved");

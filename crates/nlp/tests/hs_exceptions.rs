@@ -13,7 +13,10 @@ use common::hs_problems as hs;
 use common::{max_violation, solve, FEAS_TOL};
 use nlp::{LinearSolverKind, Status};
 
-const KINDS: [LinearSolverKind; 2] = [LinearSolverKind::SparseLdlt, LinearSolverKind::DenseBunchKaufman];
+const KINDS: [LinearSolverKind; 2] = [
+    LinearSolverKind::SparseLdltPivoting,
+    LinearSolverKind::DenseBunchKaufman,
+];
 
 #[test]
 fn hs016_reaches_the_vertex_local_minimum() {

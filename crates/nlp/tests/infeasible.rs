@@ -164,7 +164,10 @@ fn assert_detected(def: &Def) {
         panic!("{e}");
     }
     let mut failures = Vec::new();
-    for kind in [LinearSolverKind::SparseLdlt, LinearSolverKind::DenseBunchKaufman] {
+    for kind in [
+        LinearSolverKind::SparseLdltPivoting,
+        LinearSolverKind::DenseBunchKaufman,
+    ] {
         let sol = solve(def, kind, false);
         let ok = matches!(sol.status, Status::LocallyInfeasible | Status::RestorationFailed);
         if !ok {

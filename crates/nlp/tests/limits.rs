@@ -31,7 +31,10 @@ fn limit_sets() -> Vec<Limits> {
 #[test]
 fn solve_with_limits_equals_a_solve_with_options_set_to_them() {
     let mut restored = 0;
-    for kind in [LinearSolverKind::SparseLdlt, LinearSolverKind::DenseBunchKaufman] {
+    for kind in [
+        LinearSolverKind::SparseLdltPivoting,
+        LinearSolverKind::DenseBunchKaufman,
+    ] {
         let base = Options {
             linear_solver: kind,
             ..Options::default()

@@ -185,7 +185,11 @@ fn allocations_for(kind: LinearSolverKind, max_iter: usize) -> (usize, usize) {
 
 #[test]
 fn iterations_allocate_nothing() {
-    for kind in [LinearSolverKind::SparseLdlt, LinearSolverKind::DenseBunchKaufman] {
+    for kind in [
+        LinearSolverKind::SparseLdltPivoting,
+        LinearSolverKind::SparseLdlt,
+        LinearSolverKind::DenseBunchKaufman,
+    ] {
         // Libraries initialise some global state (e.g. cache sizes) on first use.
         allocations_for(kind, 1);
         let (few, it_few) = allocations_for(kind, 3);

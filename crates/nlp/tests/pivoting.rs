@@ -148,7 +148,7 @@ fn solve(links: usize, kind: LinearSolverKind) -> Solution {
 /// objective, the sparse one in no more iterations, its fixed order having failed (so the test
 /// exercises the fallback) and its least-squares multipliers kept.
 fn compare(links: usize) {
-    let sparse = solve(links, LinearSolverKind::SparseLdlt);
+    let sparse = solve(links, LinearSolverKind::SparseLdltPivoting);
     let dense = solve(links, LinearSolverKind::DenseBunchKaufman);
     assert_eq!(sparse.status, Status::Optimal, "{:?}", sparse.stats);
     assert_eq!(dense.status, Status::Optimal, "{:?}", dense.stats);
@@ -171,7 +171,7 @@ fn compare(links: usize) {
     assert_eq!(dense.stats.multiplier_estimates_dropped, 0, "{:?}", dense.stats);
     // In the fixed order only, the same zero pivot drops the estimate (counted, not silent),
     // nothing pivots, and the solve still converges to the same objective, in more iterations.
-    let fixed = solve(links, LinearSolverKind::SparseLdltFixedOrder);
+    let fixed = solve(links, LinearSolverKind::SparseLdlt);
     assert_eq!(fixed.status, Status::Optimal, "{:?}", fixed.stats);
     assert!((fixed.objective - dense.objective).abs() < 1e-8 * dense.objective.abs());
     assert_eq!(fixed.stats.pivoting_factorizations, 0, "{:?}", fixed.stats);

@@ -112,9 +112,12 @@ fn run_case<P: Problem>(
 #[test]
 fn hs071_warm_start_after_changing_the_radius() {
     let (base, perturbed) = (hs071_with_radius2(40.0), hs071_with_radius2(40.5));
-    let cases = [LinearSolverKind::SparseLdlt, LinearSolverKind::DenseBunchKaufman]
-        .into_iter()
-        .flat_map(|k| [(k, MuStrategy::Monotone), (k, MuStrategy::Adaptive)]);
+    let cases = [
+        LinearSolverKind::SparseLdltPivoting,
+        LinearSolverKind::DenseBunchKaufman,
+    ]
+    .into_iter()
+    .flat_map(|k| [(k, MuStrategy::Monotone), (k, MuStrategy::Adaptive)]);
     for (kind, mu_strategy) in cases {
         let make = || (DefProblem::new(&base), DefProblem::new(&perturbed));
         run_case(
@@ -151,7 +154,10 @@ fn van_der_pol_derivatives() {
 #[test]
 fn van_der_pol_warm_start_after_changing_the_initial_state() {
     let intervals = 100;
-    for kind in [LinearSolverKind::SparseLdlt, LinearSolverKind::DenseBunchKaufman] {
+    for kind in [
+        LinearSolverKind::SparseLdltPivoting,
+        LinearSolverKind::DenseBunchKaufman,
+    ] {
         let make = || {
             (
                 VanDerPol::new(intervals),

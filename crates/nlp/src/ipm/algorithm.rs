@@ -132,7 +132,12 @@ impl<'a, K: KktSolver + ?Sized> Algorithm<'a, K> {
             filter: FilterAcceptor::new(),
             line_search: LineSearch::new(lay.nw(), lay.m),
             convergence: ConvergenceCheck::default(),
-            log: Log::new(o.print_log, settings.is_restoration, settings.obj_scale),
+            log: Log::new(
+                o.print_log,
+                settings.is_restoration,
+                settings.obj_scale,
+                stats.pivoting_factorizations,
+            ),
             settings,
             stats,
         }

@@ -26,12 +26,14 @@ pub(crate) struct Log {
 }
 
 impl Log {
-    pub(crate) fn new(enabled: bool, restoration: bool, obj_scale: f64) -> Self {
+    /// `pivoting`: the solve's pivoting factorizations so far (a restoration phase's log starts
+    /// within a solve).
+    pub(crate) fn new(enabled: bool, restoration: bool, obj_scale: f64, pivoting: usize) -> Self {
         Self {
             enabled,
             restoration,
             obj_scale,
-            pivoting: Cell::new(0),
+            pivoting: Cell::new(pivoting),
         }
     }
 

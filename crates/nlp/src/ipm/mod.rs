@@ -62,8 +62,8 @@ impl KktCache {
             self.0 = None;
             let t = Instant::now();
             let mut solver: Box<dyn KktSolver + Send> = match kind {
-                LinearSolverKind::SparseLdlt => Box::new(SparseLdlt::default()),
-                LinearSolverKind::SparseLdltFixedOrder => Box::new(SparseLdlt::fixed_order()),
+                LinearSolverKind::SparseLdltPivoting => Box::new(SparseLdlt::default()),
+                LinearSolverKind::SparseLdlt => Box::new(SparseLdlt::fixed_order()),
                 LinearSolverKind::DenseBunchKaufman => Box::new(DenseBunchKaufman::default()),
             };
             let analysed = solver.analyze(dim, &rows, &cols);

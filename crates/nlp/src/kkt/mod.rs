@@ -17,7 +17,7 @@
 //!   ([`KktSolver::last_factorization_pivoted`], `Statistics::pivoting_factorizations`) and
 //!   logged (the log's `piv` column); on the gait matrices it costs 17 (N = 30) to 43
 //!   (N = 300) times the fixed-order factorization. [`SparseLdlt::fixed_order`]
-//!   (`LinearSolverKind::SparseLdltFixedOrder`, which the gait problems choose for that cost)
+//!   (`LinearSolverKind::SparseLdlt`, which the gait problems choose for that cost)
 //!   leaves the fallback out and reports the zero pivot.
 //! * [`DenseBunchKaufman`]: `faer`'s dense LBLᵀ with Bunch–Kaufman pivoting, `O(dim³)`: for
 //!   small problems and as the reference of the tests.

@@ -519,7 +519,8 @@ impl Pivoting {
         }
         let (a, b, e) = (f[bc * nf + bc], f[bc * nf + bi], f[bi * nf + bi]);
         if a * e - b * b == 0.0 {
-            return Choice::Zero(k);
+            // |a e| = b² with |b| the largest entry: |a| = |b| > 0, a 1×1 pivot as good.
+            return Choice::One(bc);
         }
         Choice::Two(bc, bi)
     }

@@ -181,7 +181,7 @@ impl SparseLdlt {
 
     /// A solver in the fixed order only, without the pivoting fallback: a zero pivot is
     /// reported (as [`LinearSolverError::Singular`] or through `Inertia::zero`) as it is met.
-    /// See [`LinearSolverKind::SparseLdltFixedOrder`](crate::LinearSolverKind::SparseLdltFixedOrder).
+    /// See [`LinearSolverKind::SparseLdlt`](crate::LinearSolverKind::SparseLdlt).
     pub fn fixed_order() -> Self {
         Self {
             fallback: false,
@@ -190,8 +190,9 @@ impl SparseLdlt {
     }
 
     /// Set the relative threshold under which a pivot counts as zero (see
-    /// [`DEFAULT_ZERO_PIVOT_TOLERANCE`]). `0` leaves only exact zeros, which are reported as
-    /// [`LinearSolverError::Singular`].
+    /// [`DEFAULT_ZERO_PIVOT_TOLERANCE`]). `0` leaves only exact zeros, which the fixed order
+    /// reports as [`LinearSolverError::Singular`] (and the pivoting fallback, where it is on,
+    /// then pivots past).
     #[cfg(test)]
     pub fn set_zero_pivot_tolerance(&mut self, tol: f64) {
         self.zero_pivot_tol = tol.max(0.0);
@@ -783,10 +784,10 @@ mod tests {
             for method in METHODS {
                 let mut solver = SparseLdlt::with_method(method);
                 solver.analyze(t.dim, &t.rows, &t.cols).unwrap();
-                match solver.factorize(&t.vals) {
-                    Ok(found) => assert!(found.zero >= 1, "{method:?}: {found:?}"),
-                    Err(e) => assert_eq!(e, LinearSolverError::Singular),
-                }
+                // The fixed order fails first, so the fallback must find the true zero pivot.
+                let found = solver.factorize(&t.vals).unwrap();
+                assert!(found.zero >= 1, "{method:?}: {found:?}");
+                assert!(solver.last_factorization_pivoted(), "{method:?}");
             }
         }
     }

@@ -403,7 +403,10 @@ pub fn run(def: &Def) {
     if let Err(e) = verify_derivatives(def) {
         failures.push(e);
     }
-    for kind in [LinearSolverKind::SparseLdlt, LinearSolverKind::DenseBunchKaufman] {
+    for kind in [
+        LinearSolverKind::SparseLdltPivoting,
+        LinearSolverKind::DenseBunchKaufman,
+    ] {
         let sol = solve(def, kind, false);
         if let Err(e) = verify_solution(def, &sol) {
             eprintln!("===== {} with {kind:?}: {e}\n===== solver log:", def.name);
