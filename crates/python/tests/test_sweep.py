@@ -60,7 +60,11 @@ def test_progress_callback(tmp_path):
 
 
 def test_an_interrupted_sweep_resumes_to_the_uninterrupted_result(tmp_path):
-    full = aaslip.sweep(GRID, db=tmp_path / "full.sqlite", jobs=2, progress=False, **FIXED)
+    # 41 points: progress is polled every 50 ms, and a 5-point grid at 12 knots can be done by
+    # the first poll, before the interrupt has anything left to stop.
+    grid = {"apex_height": (0.9, 1.0, 0.0025)}
+    full = aaslip.sweep(grid, db=tmp_path / "full.sqlite", jobs=2, progress=False, **FIXED)
+    assert len(full) == 41
     db = tmp_path / "cut.sqlite"
 
     def interrupt(done, total, stage):
@@ -69,9 +73,9 @@ def test_an_interrupted_sweep_resumes_to_the_uninterrupted_result(tmp_path):
             signal.raise_signal(signal.SIGINT)
 
     with pytest.raises(KeyboardInterrupt):
-        aaslip.sweep(GRID, db=db, jobs=2, progress=interrupt, **FIXED)
-    assert aaslip.Store(db).sweeps()["finished"][0] < 5, "stopped before the sweep was complete"
-    resumed = aaslip.sweep(GRID, db=db, jobs=1, progress=False, **FIXED)
+        aaslip.sweep(grid, db=db, jobs=2, progress=interrupt, **FIXED)
+    assert aaslip.Store(db).sweeps()["finished"][0] < 41, "stopped before the sweep was complete"
+    resumed = aaslip.sweep(grid, db=db, jobs=1, progress=False, **FIXED)
     pd.testing.assert_frame_equal(resumed, full)
 
 
