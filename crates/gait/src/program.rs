@@ -17,9 +17,32 @@ use crate::layout::{Layout, NJ};
 use crate::point::{derivative_pass, objective_of, out, point_outputs, Ctx, PointVars};
 use crate::rows::{build_rows, variable_bounds, Rows};
 use crate::start;
-use crate::structure::Structure;
+use crate::structure::{JacTerm, Structure};
 use crate::warm;
 use crate::{GaitError, GaitSpec, GaitTargets, Model, ModelParams, SolvedGait, Transcription};
+
+/// Adds `value(e)` into slot `slot(e)` of `values` for each entry of `list`, except that the
+/// first `n_first` entries (each the first to write its slot, see `Structure::jac_first` and
+/// `Structure::hess_first`) set their slot to `start(slot) + value(e)`: the sums of adding every
+/// entry to slots holding `start`, in the same order, without setting the slots first.
+#[inline(always)]
+fn scatter<T>(
+    values: &mut [f64],
+    list: &[T],
+    n_first: usize,
+    slot: impl Fn(&T) -> usize,
+    start: impl Fn(usize) -> f64,
+    value: impl Fn(&T) -> f64,
+) {
+    let (first, rest) = list.split_at(n_first);
+    for e in first {
+        let s = slot(e);
+        values[s] = start(s) + value(e);
+    }
+    for e in rest {
+        values[slot(e)] += value(e);
+    }
+}
 
 /// The gait program for one shape (model and transcription); the gait (parameters and targets)
 /// can be changed between solves without changing the structure.
@@ -354,31 +377,18 @@ impl Problem for GaitProblem {
         let t = x[self.lay.idx_t];
         let grads = self.grads.as_flattened().as_flattened();
         let [n_grad, n_grad_t, n_tcol] = self.st.jac_first;
-        let (first, rest) = self.st.jac_grad.split_at(n_grad);
-        for e in first {
-            let s = e.slot as usize;
-            values[s] = base[s] + e.coef * grads[e.src as usize];
-        }
-        for e in rest {
-            values[e.slot as usize] += e.coef * grads[e.src as usize];
-        }
-        let (first, rest) = self.st.jac_grad_t.split_at(n_grad_t);
-        for e in first {
-            let s = e.slot as usize;
-            values[s] = base[s] + e.coef * t * grads[e.src as usize];
-        }
-        for e in rest {
-            values[e.slot as usize] += e.coef * t * grads[e.src as usize];
-        }
+        let slot = |e: &JacTerm| e.slot as usize;
+        let from_base = |s: usize| base[s];
+        scatter(values, &self.st.jac_grad, n_grad, slot, from_base, |e| {
+            e.coef * grads[e.src as usize]
+        });
+        scatter(values, &self.st.jac_grad_t, n_grad_t, slot, from_base, |e| {
+            e.coef * t * grads[e.src as usize]
+        });
         let vals = self.jac_vals.as_flattened();
-        let (first, rest) = self.st.jac_tcol.split_at(n_tcol);
-        for e in first {
-            let s = e.slot as usize;
-            values[s] = base[s] + e.coef * vals[e.src as usize];
-        }
-        for e in rest {
-            values[e.slot as usize] += e.coef * vals[e.src as usize];
-        }
+        scatter(values, &self.st.jac_tcol, n_tcol, slot, from_base, |e| {
+            e.coef * vals[e.src as usize]
+        });
         Ok(())
     }
 
@@ -419,13 +429,14 @@ impl Problem for GaitProblem {
                 }
             }
             let [n_block, n_tcross] = self.st.hess_first[p];
-            let (first, rest) = self.st.hess_block[p].split_at(n_block);
-            for &(slot, k) in first {
-                values[slot] = 0.0 + h[k];
-            }
-            for &(slot, k) in rest {
-                values[slot] += h[k];
-            }
+            scatter(
+                values,
+                &self.st.hess_block[p],
+                n_block,
+                |e| e.0,
+                |_| 0.0,
+                |e| h[e.1],
+            );
             // The (T, z) cross terms: the weighted gradient of the T-multiplied outputs.
             let (tw, grads) = (&self.tcross_weights[p], &self.grads[p]);
             let mut gt = [0.0; NJ];
@@ -434,15 +445,16 @@ impl Problem for GaitProblem {
                     *gs += tw[j] * gj;
                 }
             }
-            let (first, rest) = self.st.hess_tcross[p].split_at(n_tcross);
-            for &(slot, s) in first {
-                values[slot] = 0.0 + gt[s];
-            }
-            for &(slot, s) in rest {
-                values[slot] += gt[s];
-            }
+            scatter(
+                values,
+                &self.st.hess_tcross[p],
+                n_tcross,
+                |e| e.0,
+                |_| 0.0,
+                |e| gt[e.1],
+            );
         }
-        let (first, rest) = self.st.hess_obj.split_at(self.st.hess_obj_first);
+        let (obj, n_obj) = (&self.st.hess_obj, self.st.hess_obj_first);
         let mut objective_set = false;
         if obj_factor != 0.0 {
             let (e, d) = (x[self.lay.idx_e], x[self.lay.idx_d]);
@@ -450,18 +462,20 @@ impl Problem for GaitProblem {
             let dd = Dual2SVec64::<2>::from_re(d).derivative(1);
             let f = objective_of(&self.ctx.params, self.lay.objective_scale(), ed, dd);
             if let Some(m) = &f.v2.0 {
-                for &(slot, a, b) in first {
-                    values[slot] = 0.0 + obj_factor * m[(a, b)];
-                }
-                for &(slot, a, b) in rest {
-                    values[slot] += obj_factor * m[(a, b)];
-                }
+                scatter(
+                    values,
+                    obj,
+                    n_obj,
+                    |e| e.0,
+                    |_| 0.0,
+                    |e| obj_factor * m[(e.1, e.2)],
+                );
                 objective_set = true;
             }
         }
         if !objective_set {
             // The slots only the objective writes.
-            for &(slot, ..) in first {
+            for &(slot, ..) in &obj[..n_obj] {
                 values[slot] = 0.0;
             }
         }
