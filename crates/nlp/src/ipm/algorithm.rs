@@ -367,6 +367,7 @@ impl<'a, K: KktSolver + ?Sized> Algorithm<'a, K> {
             } => (w, z_lower, z_upper, iterations),
             RestorationReply::Failed { status, iterations } => return Err((status, iterations)),
         };
+        self.log.reported(self.stats);
         let it = &mut self.it;
         it.w.copy_from_slice(&w);
         for i in 0..it.w.len() {

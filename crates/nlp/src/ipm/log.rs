@@ -37,6 +37,12 @@ impl Log {
         }
     }
 
+    /// Takes the pivoting factorizations so far as reported: a restoration phase's own lines
+    /// reported those it made.
+    pub(crate) fn reported(&self, stats: &Statistics) {
+        self.pivoting.set(stats.pivoting_factorizations);
+    }
+
     /// The column titles (once per solve: not again for the restoration phase).
     pub(crate) fn header(&self) {
         if self.enabled && !self.restoration {
@@ -201,7 +207,7 @@ mod tests {
             .sum::<Option<usize>>()
             .unwrap_or_else(|| panic!("{lines:#?}"));
         assert!(piv > 0, "{lines:#?}");
-        assert!(piv <= s.stats.pivoting_factorizations, "{piv} {:?}", s.stats);
+        assert_eq!(piv, s.stats.pivoting_factorizations, "{:?}", s.stats);
         assert_eq!(s.stats.multiplier_estimates_dropped, 0);
         // The dense solver pivots anyway: nothing to count.
         let dense = Solver::new(Options {

@@ -424,10 +424,9 @@ impl Analysis {
         }
         self.pivoted = false;
         match self.factorize_fixed(zero_pivot_tol) {
-            Ok(inertia) if inertia.zero == 0 || !fallback => Ok(inertia),
-            Err(LinearSolverError::Singular) if !fallback => Err(LinearSolverError::Singular),
+            Ok(inertia) if inertia.zero == 0 => Ok(inertia),
             // A zero pivot in the fixed order: the same matrix again, with pivoting.
-            Ok(_) | Err(LinearSolverError::Singular) => {
+            Ok(_) | Err(LinearSolverError::Singular) if fallback => {
                 let a = self.a_structure.as_ref();
                 let upper = matches!(self.kernel, Kernel::Simplicial(_));
                 let kernel = self
@@ -437,7 +436,7 @@ impl Analysis {
                 self.pivoted = true;
                 Ok(inertia)
             }
-            Err(e) => Err(e),
+            fixed => fixed,
         }
     }
 
