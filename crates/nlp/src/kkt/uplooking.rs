@@ -227,34 +227,47 @@ impl UpLooking {
             self.work.fill(0.0);
         }
         self.dirty = true;
-        let (a_col_ptr, magnitude) = (&a_col_ptr[..n + 1], &mut magnitude[..n]);
+        let Self {
+            col_ptr,
+            row_idx,
+            row_ptr,
+            row_entries,
+            values,
+            d_inv,
+            work,
+            ..
+        } = self;
+        let (x, a_col_ptr, magnitude) = (&mut work[..n], &a_col_ptr[..n + 1], &mut magnitude[..n]);
         for k in 0..n {
             let (a0, a1) = (a_col_ptr[k], a_col_ptr[k + 1]);
-            let x = &mut self.work[..n];
             for (&i, &v) in a_row_idx[a0..a1].iter().zip(&a_values[a0..a1]) {
                 x[i] += v;
             }
-            let (r0, r1) = (self.row_ptr[k] as usize, self.row_ptr[k + 1] as usize);
             // SAFETY: `new` checked for every entry `j < k < n` and
             // `col_ptr[j] < start ≤ pos < col_ptr[j + 1] ≤ values.len()`, and every row of `L`
-            // below `n`; `work` and `d_inv` have `n` entries.
-            let (d, mag) = unsafe {
-                factor_row(
-                    &mut self.work,
-                    &mut self.values,
-                    &self.d_inv,
-                    &self.row_idx,
-                    &self.col_ptr,
-                    self.row_entries.get_unchecked(r0..r1),
+            // below `n`; `work` and `d_inv` have `n` entries; `row_ptr` has `n + 1` entries,
+            // increasing up to `row_entries.len()`, and each column has its diagonal entry
+            // first, so `col_ptr[k] < col_ptr[k + 1] ≤ values.len()`.
+            unsafe {
+                let (r0, r1) = (*row_ptr.get_unchecked(k), *row_ptr.get_unchecked(k + 1));
+                let (d, mag) = factor_row(
+                    x,
+                    values,
+                    d_inv,
+                    row_idx,
+                    col_ptr,
+                    row_entries.get_unchecked(r0 as usize..r1 as usize),
                     k,
-                )
-            };
-            if d == 0.0 || !d.is_finite() {
-                return Err(ZeroPivot);
+                );
+                // Zero, or infinite or NaN (then `d - d` is NaN).
+                #[allow(clippy::eq_op)]
+                if d == 0.0 || d - d != 0.0 {
+                    return Err(ZeroPivot);
+                }
+                *values.get_unchecked_mut(*col_ptr.get_unchecked(k) as usize) = d;
+                *d_inv.get_unchecked_mut(k) = d.recip();
+                *magnitude.get_unchecked_mut(k) = mag;
             }
-            self.values[self.col_ptr[k] as usize] = d;
-            self.d_inv[k] = d.recip();
-            magnitude[k] = mag;
         }
         self.dirty = false;
         Ok(())
@@ -393,14 +406,38 @@ unsafe fn factor_piece<const W: usize>(
             *values.get_unchecked_mut(c + W - 1 - q + m) = lkj;
         }
         let rows = row_idx.get_unchecked(e.start as usize..e.pos as usize);
-        let vp = values.as_ptr();
-        for (r, &i) in rows.iter().enumerate() {
-            let xi = x.get_unchecked_mut(i as usize);
+        let (xp, ip, vp) = (x.as_mut_ptr(), rows.as_ptr(), values.as_ptr());
+        let mut r = 0;
+        // Two shared rows at a time in the two lanes: rows `r` and `r + 1` of a column are
+        // adjacent in `values`, so one load gives both; each lane does the scalar loop's
+        // operations in its order, so the result is the same bit for bit.
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{
+                _mm_add_pd, _mm_load_sd, _mm_loadh_pd, _mm_loadu_pd, _mm_mul_pd, _mm_set1_pd, _mm_storeh_pd,
+                _mm_storel_pd,
+            };
+            let av = a.map(|v| _mm_set1_pd(v));
+            // The rows of a column are distinct, so the two targets are.
+            while r + 1 < rows.len() {
+                let (i0, i1) = (*ip.add(r) as usize, *ip.add(r + 1) as usize);
+                let mut acc = _mm_loadh_pd(_mm_load_sd(xp.add(i0)), xp.add(i1));
+                for q in 0..W {
+                    acc = _mm_add_pd(acc, _mm_mul_pd(_mm_loadu_pd(vp.add(shared[q] + r)), av[q]));
+                }
+                _mm_storel_pd(xp.add(i0), acc);
+                _mm_storeh_pd(xp.add(i1), acc);
+                r += 2;
+            }
+        }
+        while r < rows.len() {
+            let xi = xp.add(*ip.add(r) as usize);
             let mut acc = *xi;
             for q in 0..W {
                 acc += *vp.add(shared[q] + r) * a[q];
             }
             *xi = acc;
+            r += 1;
         }
     }
 }
