@@ -6,8 +6,8 @@
 //! columns of `L`, so a factorization is a single pass of scatter, sparse triangular solve per
 //! row and store. The pivot magnitudes used for zero-pivot detection are accumulated on the way.
 //!
-//! A row's entries in a run of columns sharing a pattern (a [piece](MAX_WIDTH)) are done
-//! together, which saves index reads and loads and stores of the targets, not arithmetic: each
+//! A row's entries in a run of columns sharing their rows above it (a [group](group_entries))
+//! are done together, which saves index reads and loads and stores of the targets, not arithmetic: each
 //! entry of the factor gets the operations of the textbook up-looking LDLᵀ in the same order,
 //! so the factor is the same bit for bit (tested against one), whatever the ordering.
 
@@ -42,9 +42,8 @@ pub(super) struct UpLooking {
 /// start in `values`, and its own position there (the entries of column `j` above row `k` are
 /// `start..pos`). Kept together so that the factorization reads one stream per row.
 ///
-/// With `width = w > 1` it stands for the `w` entries of row `k` in the columns `col..col + w`
-/// of a [piece](MAX_WIDTH) that ends above row `k`; `start` and `pos` are then those of its last
-/// column, whose entries `start..pos` are the rows the piece's columns share above row `k`.
+/// `width` says how the kernel does it: 1 alone, `w` or `FLAT | w` as the first of a chain or
+/// flat [group](group_entries) of `w` entries, 0 as a later entry of a group.
 #[derive(Clone, Copy)]
 struct RowEntry {
     col: u32,
@@ -53,75 +52,72 @@ struct RowEntry {
     pos: u32,
 }
 
-/// Widest piece: a run of consecutive columns of `L` in which each column's pattern is the next
-/// column followed by that column's pattern (a fundamental supernode, cut into pieces of at most
-/// this many columns; wider ones spill registers and were slower). A row updates the rows a
-/// piece's columns share in one pass: one index and one load and store of the target per row
-/// for all `w` columns, instead of `w` of each.
+/// Widest group (see [`group_entries`]): wider ones spill registers and were slower.
 const MAX_WIDTH: usize = 4;
 
-/// The rows' entries with each piece's entries merged into one (see [`RowEntry`]), and the
-/// new row pointers. `row_entries` must be valid single entries (checked in [`UpLooking::new`]);
-/// a merged entry is made only where the positions it implies are those of the single entries
-/// it replaces, so the kernel stays within the bounds checked for them.
-fn group_pieces(
-    col_ptr: &[usize],
-    row_idx: &[usize],
-    row_ptr: &[u32],
-    row_entries: &[RowEntry],
-) -> (Vec<u32>, Vec<RowEntry>) {
-    let n = col_ptr.len() - 1;
-    let pattern = |j: usize| &row_idx[col_ptr[j] + 1..col_ptr[j + 1]];
-    // Does column j's pattern continue into column j + 1?
-    let continues =
-        |j: usize| j + 1 < n && pattern(j).first() == Some(&(j + 1)) && pattern(j)[1..] == *pattern(j + 1);
-    // Width of the piece starting at each column (0 inside a piece).
-    let mut width = vec![0usize; n];
-    let mut j = 0;
-    while j < n {
-        let mut w = 1;
-        while w < MAX_WIDTH && continues(j + w - 1) {
-            w += 1;
-        }
-        width[j] = w;
-        j += w;
-    }
-    let mut new_ptr = Vec::with_capacity(n + 1);
-    let mut merged = Vec::with_capacity(row_entries.len());
-    new_ptr.push(0u32);
+/// Marks a flat group in [`RowEntry::width`] (see [`group_entries`]).
+const FLAT: u32 = 8;
+
+/// The rows' entries, with each group's first entry marked by the group's width and the
+/// others by 0 (see [`RowEntry`]). `row_entries` must be valid single entries (checked in
+/// [`UpLooking::new`]); grouping only marks them, so the kernel stays within the bounds checked
+/// for them.
+///
+/// The entries `L_kj` of row `k` in columns `j_0 < … < j_{w−1}`, consecutive in the row, form a
+/// group when each column's rows above `k` that come after `j_{w−1}` (the rows `S` of the last
+/// column) are the same: they end each column's entries above `k`, and what precedes them are
+/// rows among the group's own columns. A row then updates `S` in one pass for all `w` columns
+/// (one index, one load and one store of each target instead of `w`), as runs of columns of a
+/// supernode do, but also columns with equal patterns that are not a chain.
+fn group_entries(row_idx: &[usize], row_ptr: &[u32], row_entries: &mut [RowEntry]) {
+    let n = row_ptr.len() - 1;
+    // Positions of the rows above `k` of an entry's column.
+    let above = |e: &RowEntry| e.start as usize..e.pos as usize;
     for k in 0..n {
-        let row = &row_entries[row_ptr[k] as usize..row_ptr[k + 1] as usize];
+        let row = &mut row_entries[row_ptr[k] as usize..row_ptr[k + 1] as usize];
         let mut t = 0;
         while t < row.len() {
-            let e = row[t];
-            let (j0, w) = (e.col as usize, width[e.col as usize]);
-            if w > 1 && j0 + w <= k && t + w <= row.len() {
-                let last = row[t + w - 1];
-                let m = (last.pos - last.start) as usize;
-                let fits = (0..w).all(|q| {
-                    let r = row[t + q];
-                    r.col as usize == j0 + q
-                        && r.start as usize == col_ptr[j0 + q] + 1
-                        && r.pos as usize == r.start as usize + (w - 1 - q) + m
+            let mut w = 1;
+            // A chain (each column's rows include all the group's later columns) or flat (no
+            // column's rows include another's), as the kernel does only those two.
+            let mut chain = false;
+            while w < MAX_WIDTH && t + w < row.len() {
+                let last = above(&row[t + w]);
+                let shared = &row_idx[last.clone()];
+                let fits = row[t..t + w].iter().all(|e| {
+                    let r = above(e);
+                    r.len() >= shared.len() && row_idx[r.end - shared.len()..r.end] == *shared
                 });
-                if fits {
-                    merged.push(RowEntry {
-                        col: e.col,
-                        width: w as u32,
-                        start: last.start,
-                        pos: last.pos,
-                    });
-                    t += w;
-                    continue;
+                if !fits {
+                    break;
                 }
+                // Rows of column `q` before the shared ones.
+                let internal = |q: usize| {
+                    let r = above(&row[t + q]);
+                    &row_idx[r.start..r.end - shared.len()]
+                };
+                let is_chain = (0..w).all(|q| {
+                    let later = row[t + q + 1..=t + w].iter().map(|e| e.col as usize);
+                    internal(q).iter().copied().eq(later)
+                });
+                let is_flat = (0..w).all(|q| internal(q).is_empty());
+                if !(is_chain && (w == 1 || chain) || is_flat && !chain) {
+                    break;
+                }
+                chain = is_chain;
+                w += 1;
             }
-            merged.push(e);
-            t += 1;
+            row[t].width = match w {
+                1 => 1,
+                _ if chain => w as u32,
+                _ => FLAT | w as u32,
+            };
+            for e in &mut row[t + 1..t + w] {
+                e.width = 0;
+            }
+            t += w;
         }
-        // Fewer entries than before: fits in u32.
-        new_ptr.push(merged.len() as u32);
     }
-    (new_ptr, merged)
 }
 
 /// A pivot came out exactly zero or not finite.
@@ -193,7 +189,7 @@ impl UpLooking {
                 }
             }
         }
-        let (row_ptr, row_entries) = group_pieces(col_ptr, row_idx, &row_ptr, &row_entries);
+        group_entries(row_idx, &row_ptr, &mut row_entries);
         Ok(Self {
             n,
             col_ptr: col_ptr.iter().map(|&p| p as u32).collect(),
@@ -255,7 +251,6 @@ impl UpLooking {
                     values,
                     d_inv,
                     row_idx,
-                    col_ptr,
                     row_entries.get_unchecked(r0 as usize..r1 as usize),
                     k,
                 );
@@ -317,7 +312,6 @@ unsafe fn factor_row(
     values: &mut [f64],
     d_inv: &[f64],
     row_idx: &[u32],
-    col_ptr: &[u32],
     entries: &[RowEntry],
     k: usize,
 ) -> (f64, f64) {
@@ -328,22 +322,27 @@ unsafe fn factor_row(
         let mut d = *xk;
         *xk = 0.0;
         let mut mag = d.abs();
-        for e in entries {
+        let mut t = 0;
+        while t < entries.len() {
+            let e = entries.get_unchecked(t);
+            macro_rules! group {
+                ($w:expr, $chain:expr) => {{
+                    let g = entries.get_unchecked(t..t + $w);
+                    factor_group::<$w, $chain>(x, values, d_inv, row_idx, g, &mut d, &mut mag);
+                    t += $w;
+                    continue;
+                }};
+            }
             match e.width {
                 1 => {}
-                2 => {
-                    factor_piece::<2>(x, values, d_inv, row_idx, col_ptr, e, &mut d, &mut mag);
-                    continue;
-                }
-                3 => {
-                    factor_piece::<3>(x, values, d_inv, row_idx, col_ptr, e, &mut d, &mut mag);
-                    continue;
-                }
-                _ => {
-                    factor_piece::<MAX_WIDTH>(x, values, d_inv, row_idx, col_ptr, e, &mut d, &mut mag);
-                    continue;
-                }
+                2 => group!(2, true),
+                3 => group!(3, true),
+                4 => group!(4, true),
+                10 => group!(2, false),
+                11 => group!(3, false),
+                _ => group!(4, false),
             }
+            t += 1;
             let (j, c0, p) = (e.col as usize, e.start as usize, e.pos as usize);
             let xj_ref = x.get_unchecked_mut(j);
             let xj = *xj_ref;
@@ -360,50 +359,51 @@ unsafe fn factor_row(
     }
 }
 
-/// The entries of row `k` in the `W` columns of a piece (`e.width == W`), as [`factor_row`]
-/// would do them one by one: each column's updates of the piece's later rows and its entry
-/// `L_kj`, then the shared rows above `k`, each updated by the `W` columns in increasing order
-/// (the same operations on each target in the same order, only interleaved differently).
+/// The `W` entries of a group of row `k` (see [`group_entries`]), as [`factor_row`] would do
+/// them one by one: each column's updates of the group's later columns and its entry `L_kj`,
+/// then the shared rows above `k`, each updated by the `W` columns in increasing order (the
+/// same operations on each target in the same order, only interleaved differently).
 ///
 /// # Safety
-/// As for [`factor_row`], and `e` made by [`group_pieces`] (so every position used is one of
-/// the merged entries' checked ranges).
+/// As for [`factor_row`], and `entries` a group marked by [`group_entries`] (so each column has
+/// at least as many entries above `k` as the last).
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-unsafe fn factor_piece<const W: usize>(
+unsafe fn factor_group<const W: usize, const CHAIN: bool>(
     x: &mut [f64],
     values: &mut [f64],
     d_inv: &[f64],
     row_idx: &[u32],
-    col_ptr: &[u32],
-    e: &RowEntry,
+    entries: &[RowEntry],
     d: &mut f64,
     mag: &mut f64,
 ) {
-    // SAFETY: the caller guarantees every index below is in range (see `group_pieces`).
+    // SAFETY: the caller guarantees every index below is in range (see `group_entries`).
     unsafe {
-        let j0 = e.col as usize;
+        let e = entries.get_unchecked(W - 1);
         let m = (e.pos - e.start) as usize;
         // Offsets of each column's shared rows in `values`.
         let mut shared = [0usize; W];
         let mut a = [0.0; W];
         for q in 0..W {
-            let j = j0 + q;
-            let c = *col_ptr.get_unchecked(j) as usize + 1;
+            let e = entries.get_unchecked(q);
+            let (j, c0, p) = (e.col as usize, e.start as usize, e.pos as usize);
             let xj_ref = x.get_unchecked_mut(j);
             let xj = *xj_ref;
             *xj_ref = 0.0;
-            // The piece's rows below column j: j + 1, …, j0 + W − 1, stored first.
-            for t in 0..W - 1 - q {
-                *x.get_unchecked_mut(j + 1 + t) += *values.get_unchecked(c + t) * -xj;
+            // A chain's later columns are this column's first rows (a flat group has none).
+            if CHAIN {
+                for t in q + 1..W {
+                    let i = entries.get_unchecked(t).col as usize;
+                    *x.get_unchecked_mut(i) += *values.get_unchecked(c0 + t - q - 1) * -xj;
+                }
             }
             a[q] = -xj;
-            shared[q] = c + W - 1 - q;
+            shared[q] = p - m;
             let lkj = xj * *d_inv.get_unchecked(j);
             let t = lkj * xj;
             *d -= t;
             *mag += t.abs();
-            *values.get_unchecked_mut(c + W - 1 - q + m) = lkj;
+            *values.get_unchecked_mut(p) = lkj;
         }
         let rows = row_idx.get_unchecked(e.start as usize..e.pos as usize);
         let (xp, ip, vp) = (x.as_mut_ptr(), rows.as_ptr(), values.as_ptr());
@@ -590,12 +590,15 @@ mod tests {
 
     /// A banded matrix of dense `block × block` diagonal blocks, each coupled to the next, and
     /// `arrow` dense last rows and columns (like the gait problems' final time): its factor
-    /// has runs of columns sharing a pattern, so the kernel merges entries into pieces.
+    /// has runs of columns sharing a pattern, so the kernel groups entries into chains. With
+    /// `fill = 0` the blocks are diagonal: columns with equal patterns that are not a chain, so
+    /// the arrow's rows group them flat.
     fn block_arrow(
         rng: &mut Rng,
         blocks: usize,
         block: usize,
         arrow: usize,
+        fill: f64,
     ) -> (SparseColMat<usize, f64>, SymbolicSimplicialCholesky<usize>) {
         let dim = blocks * block + arrow;
         let mut triplets = Vec::new();
@@ -604,7 +607,12 @@ mod tests {
                 let r = b * block + i;
                 for j in i..2 * block {
                     let c = b * block + j;
-                    if c < blocks * block && rng.range(0.0, 1.0) < 0.8 {
+                    let keep = if fill > 0.0 {
+                        rng.range(0.0, 1.0) < fill
+                    } else {
+                        c == r
+                    };
+                    if c < blocks * block && keep {
                         let v = if c == r { 20.0 } else { rng.range(-1.0, 1.0) };
                         triplets.push(Triplet::new(r, c, v));
                     }
@@ -706,21 +714,26 @@ mod tests {
             (80, 40, Kind::Indefinite),
             (150, 60, Kind::Indefinite),
         ] {
-            cases.push((setup(&mut rng, n, m, kind), false));
+            cases.push(setup(&mut rng, n, m, kind));
         }
-        for &(blocks, block, arrow) in &[(10, 6, 3), (20, 9, 5), (4, 2, 1), (6, 12, 0)] {
-            cases.push((block_arrow(&mut rng, blocks, block, arrow), true));
+        for &(blocks, block, arrow, fill) in &[
+            (10, 6, 3, 0.8),
+            (20, 9, 5, 0.8),
+            (4, 2, 1, 0.8),
+            (6, 12, 0, 0.8),
+            (3, 7, 4, 0.0),
+        ] {
+            cases.push(block_arrow(&mut rng, blocks, block, arrow, fill));
         }
-        // Piece widths the kernel merged, over the block matrices.
-        let mut widths = [false; MAX_WIDTH + 1];
-        for (case, ((a, s), pieces)) in cases.into_iter().enumerate() {
+        // Group widths the kernel used, chains and flat groups, over all the matrices.
+        let mut widths = [[false; MAX_WIDTH + 1]; 2];
+        for (case, (a, s)) in cases.into_iter().enumerate() {
             let (n, m) = (s.nrows(), case);
             let (want, want_mag) = reference(&s, &a);
             let mut kernel = UpLooking::new(&s).unwrap();
-            if pieces {
-                for e in &kernel.row_entries {
-                    widths[e.width as usize] = true;
-                }
+            for e in &kernel.row_entries {
+                let w = (e.width & !FLAT) as usize;
+                widths[usize::from(e.width & FLAT != 0)][w] = true;
             }
             let mut magnitude = vec![0.0; s.nrows()];
             let (col_ptr, row_idx) = (a.symbolic().col_ptr(), a.symbolic().row_idx());
@@ -748,8 +761,8 @@ mod tests {
             }
         }
         assert!(
-            widths[2..].iter().all(|&w| w),
-            "pieces of every width: {widths:?}"
+            widths.iter().all(|w| w[2..].iter().all(|&w| w)),
+            "groups of every width and kind: {widths:?}"
         );
     }
 
