@@ -278,21 +278,33 @@ impl UpLooking {
         let n = self.n;
         // The kernels below rely on `x` having exactly `n` entries.
         let x = &mut x[..n];
-        for j in 0..n {
-            let xj = x[j];
+        let (row_idx, values) = (&self.row_idx[..], &self.values[..]);
+        // SAFETY (both loops): `new` checked that each column of `L` starts with its diagonal
+        // entry, within `row_idx` (as long as `values`), and that its rows are below `n`;
+        // `j < n = x.len()`.
+        for (j, c) in self.col_ptr.windows(2).enumerate() {
+            let xj = unsafe { *x.get_unchecked(j) };
             if xj != 0.0 {
-                let (c0, c1) = (self.col_ptr[j] as usize + 1, self.col_ptr[j + 1] as usize);
-                // SAFETY: as in `factorize`.
-                unsafe { axpy_scatter(x, &self.row_idx[c0..c1], &self.values[c0..c1], -xj) };
+                let (c0, c1) = (c[0] as usize + 1, c[1] as usize);
+                unsafe {
+                    axpy_scatter(
+                        x,
+                        row_idx.get_unchecked(c0..c1),
+                        values.get_unchecked(c0..c1),
+                        -xj,
+                    )
+                };
             }
         }
         for (xj, &d) in x.iter_mut().zip(&self.d_inv) {
             *xj *= d;
         }
-        for j in (0..n).rev() {
-            let (c0, c1) = (self.col_ptr[j] as usize + 1, self.col_ptr[j + 1] as usize);
-            // SAFETY: as in `factorize`.
-            x[j] -= unsafe { dot_gather(x, &self.row_idx[c0..c1], &self.values[c0..c1]) };
+        for (j, c) in self.col_ptr.windows(2).enumerate().rev() {
+            let (c0, c1) = (c[0] as usize + 1, c[1] as usize);
+            unsafe {
+                let dot = dot_gather(x, row_idx.get_unchecked(c0..c1), values.get_unchecked(c0..c1));
+                *x.get_unchecked_mut(j) -= dot;
+            }
         }
     }
 }
