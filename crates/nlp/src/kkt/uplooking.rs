@@ -27,6 +27,8 @@ pub(super) struct UpLooking {
     /// `row_entries`, one per column `j < k` with `L_kj ≠ 0`, increasing in `j`.
     row_ptr: Vec<u32>,
     row_entries: Vec<RowEntry>,
+    /// The columns in the forward solve's order, grouped (see [`column_groups`]).
+    col_groups: Vec<ColGroup>,
     /// Entries of `L`, with `D_kk` at `col_ptr[k]`.
     values: Vec<f64>,
     /// `1 / D_kk`.
@@ -120,6 +122,54 @@ fn group_entries(row_idx: &[usize], row_ptr: &[u32], row_entries: &mut [RowEntry
     }
 }
 
+/// Consecutive columns `j_0, …, j_0 + w − 1` of `L` whose patterns end with the same rows
+/// `S` (the last column's pattern), preceded by the group's later columns (a chain, as in a
+/// supernode) or by nothing (flat): the forward solve updates `S` in one pass for all `w`.
+/// `width` is 1, `w` or `FLAT | w`.
+#[derive(Clone, Copy)]
+struct ColGroup {
+    col: u32,
+    width: u32,
+}
+
+/// The columns of `L` in groups of at most [`MAX_WIDTH`] (see [`ColGroup`]), in order.
+fn column_groups(col_ptr: &[usize], row_idx: &[usize]) -> Vec<ColGroup> {
+    let n = col_ptr.len() - 1;
+    let pattern = |j: usize| &row_idx[col_ptr[j] + 1..col_ptr[j + 1]];
+    let mut groups = Vec::new();
+    let mut j = 0;
+    while j < n {
+        let (mut w, mut chain) = (1, false);
+        while w < MAX_WIDTH && j + w < n {
+            let last = pattern(j + w);
+            let fits = |chain: bool| {
+                (0..w).all(|q| {
+                    let p = pattern(j + q);
+                    let internal = if chain { w - q } else { 0 };
+                    p.len() == internal + last.len()
+                        && p[internal..] == *last
+                        && (!chain || p[..internal].iter().copied().eq(j + q + 1..=j + w))
+                })
+            };
+            if fits(true) && (w == 1 || chain) {
+                chain = true;
+            } else if !(fits(false) && !chain) {
+                break;
+            }
+            w += 1;
+        }
+        let width = match w {
+            1 => 1,
+            _ if chain => w as u32,
+            _ => FLAT | w as u32,
+        };
+        // `n` fits in u32: the factor's entry count does (checked in `new`).
+        groups.push(ColGroup { col: j as u32, width });
+        j += w;
+    }
+    groups
+}
+
 /// A pivot came out exactly zero or not finite.
 pub(super) struct ZeroPivot;
 
@@ -190,12 +240,14 @@ impl UpLooking {
             }
         }
         group_entries(row_idx, &row_ptr, &mut row_entries);
+        let col_groups = column_groups(col_ptr, row_idx);
         Ok(Self {
             n,
             col_ptr: col_ptr.iter().map(|&p| p as u32).collect(),
             row_idx: row_idx.iter().map(|&i| i as u32).collect(),
             row_ptr,
             row_entries,
+            col_groups,
             values: vec![0.0; nnz],
             d_inv: vec![0.0; n],
             work: vec![0.0; n],
@@ -282,22 +334,38 @@ impl UpLooking {
         // SAFETY (both loops): `new` checked that each column of `L` starts with its diagonal
         // entry, within `row_idx` (as long as `values`), and that its rows are below `n`;
         // `j < n = x.len()`.
-        for (j, c) in self.col_ptr.windows(2).enumerate() {
-            let xj = unsafe { *x.get_unchecked(j) };
-            if xj != 0.0 {
-                let (c0, c1) = (c[0] as usize + 1, c[1] as usize);
-                unsafe {
-                    axpy_scatter(
-                        x,
-                        row_idx.get_unchecked(c0..c1),
-                        values.get_unchecked(c0..c1),
-                        -xj,
-                    )
+        let (col_ptr, d_inv) = (&self.col_ptr[..], &self.d_inv[..]);
+        for g in &self.col_groups {
+            let j = g.col as usize;
+            macro_rules! group {
+                ($w:expr, $chain:expr) => {
+                    unsafe { forward_group::<$w, $chain>(x, col_ptr, row_idx, values, d_inv, j) }
                 };
             }
-        }
-        for (xj, &d) in x.iter_mut().zip(&self.d_inv) {
-            *xj *= d;
+            match g.width {
+                1 => unsafe {
+                    let xj = *x.get_unchecked(j);
+                    if xj != 0.0 {
+                        let (c0, c1) = (
+                            *col_ptr.get_unchecked(j) as usize + 1,
+                            *col_ptr.get_unchecked(j + 1) as usize,
+                        );
+                        axpy_scatter(
+                            x,
+                            row_idx.get_unchecked(c0..c1),
+                            values.get_unchecked(c0..c1),
+                            -xj,
+                        );
+                    }
+                    *x.get_unchecked_mut(j) = xj * *d_inv.get_unchecked(j);
+                },
+                2 => group!(2, true),
+                3 => group!(3, true),
+                4 => group!(4, true),
+                10 => group!(2, false),
+                11 => group!(3, false),
+                _ => group!(4, false),
+            }
         }
         for (j, c) in self.col_ptr.windows(2).enumerate().rev() {
             let (c0, c1) = (c[0] as usize + 1, c[1] as usize);
@@ -305,6 +373,58 @@ impl UpLooking {
                 let dot = dot_gather(x, row_idx.get_unchecked(c0..c1), values.get_unchecked(c0..c1));
                 *x.get_unchecked_mut(j) -= dot;
             }
+        }
+    }
+}
+
+/// The forward solve's columns `j0..j0 + W` (a [`ColGroup`]), as column by column: each
+/// nonzero `x_j` updates the group's later columns, then the shared rows (in one pass when all
+/// are nonzero, which keeps each target's updates in column order), and `x_j` is scaled by
+/// `1 / D_jj`.
+///
+/// # Safety
+/// As for the solve's loops, and `j0` a group made by [`column_groups`].
+#[inline(always)]
+unsafe fn forward_group<const W: usize, const CHAIN: bool>(
+    x: &mut [f64],
+    col_ptr: &[u32],
+    row_idx: &[u32],
+    values: &[f64],
+    d_inv: &[f64],
+    j0: usize,
+) {
+    // SAFETY: the caller guarantees every index below is in range (see `column_groups`).
+    unsafe {
+        let mut xs = [0.0; W];
+        for (q, xq) in xs.iter_mut().enumerate() {
+            *xq = *x.get_unchecked(j0 + q);
+        }
+        let end = |q: usize| *col_ptr.get_unchecked(j0 + q + 1) as usize;
+        let (c0, c1) = (*col_ptr.get_unchecked(j0 + W - 1) as usize + 1, end(W - 1));
+        let m = c1 - c0;
+        if CHAIN {
+            for q in 0..W {
+                let (xj, first) = (xs[q], *col_ptr.get_unchecked(j0 + q) as usize + 1);
+                if xj != 0.0 {
+                    for t in q + 1..W {
+                        xs[t] += *values.get_unchecked(first + t - q - 1) * -xj;
+                    }
+                }
+            }
+        }
+        let rows = row_idx.get_unchecked(c0..c1);
+        if xs.iter().all(|&v| v != 0.0) {
+            let shared: [usize; W] = std::array::from_fn(|q| end(q) - m);
+            shared_rows::<W>(x, rows, values, &shared, &xs.map(|v| -v));
+        } else {
+            for (q, &xj) in xs.iter().enumerate() {
+                if xj != 0.0 {
+                    axpy_scatter(x, rows, values.get_unchecked(end(q) - m..end(q)), -xj);
+                }
+            }
+        }
+        for (q, &xj) in xs.iter().enumerate() {
+            *x.get_unchecked_mut(j0 + q) = xj * *d_inv.get_unchecked(j0 + q);
         }
     }
 }
@@ -418,11 +538,31 @@ unsafe fn factor_group<const W: usize, const CHAIN: bool>(
             *values.get_unchecked_mut(p) = lkj;
         }
         let rows = row_idx.get_unchecked(e.start as usize..e.pos as usize);
+        shared_rows::<W>(x, rows, values, &shared, &a);
+    }
+}
+
+/// `x[rows[r]] += Σ_q values[shared[q] + r] · a[q]` for every `r`, the terms added one by one
+/// in increasing `q`: the updates of the rows `W` columns share, by those columns in order.
+///
+/// # Safety
+/// Every `rows[r]` must be below `x.len()` and distinct, and `shared[q] + rows.len()` at most
+/// `values.len()`.
+#[inline(always)]
+unsafe fn shared_rows<const W: usize>(
+    x: &mut [f64],
+    rows: &[u32],
+    values: &[f64],
+    shared: &[usize; W],
+    a: &[f64; W],
+) {
+    // SAFETY: the caller guarantees every access is in range.
+    unsafe {
         let (xp, ip, vp) = (x.as_mut_ptr(), rows.as_ptr(), values.as_ptr());
         let mut r = 0;
-        // Two shared rows at a time in the two lanes: rows `r` and `r + 1` of a column are
-        // adjacent in `values`, so one load gives both; each lane does the scalar loop's
-        // operations in its order, so the result is the same bit for bit.
+        // Two rows at a time in the two lanes: rows `r` and `r + 1` of a column are adjacent in
+        // `values`, so one load gives both; each lane does the scalar loop's operations in its
+        // order, so the result is the same bit for bit.
         #[cfg(target_arch = "x86_64")]
         {
             use std::arch::x86_64::{
@@ -430,7 +570,7 @@ unsafe fn factor_group<const W: usize, const CHAIN: bool>(
                 _mm_storel_pd,
             };
             let av = a.map(|v| _mm_set1_pd(v));
-            // The rows of a column are distinct, so the two targets are.
+            // The rows are distinct, so the two targets are.
             while r + 1 < rows.len() {
                 let (i0, i1) = (*ip.add(r) as usize, *ip.add(r + 1) as usize);
                 let mut acc = _mm_loadh_pd(_mm_load_sd(xp.add(i0)), xp.add(i1));
@@ -734,11 +874,15 @@ mod tests {
             (4, 2, 1, 0.8),
             (6, 12, 0, 0.8),
             (3, 7, 4, 0.0),
+            (2, 3, 2, 0.0),
+            (1, 7, 3, 0.0),
         ] {
             cases.push(block_arrow(&mut rng, blocks, block, arrow, fill));
         }
-        // Group widths the kernel used, chains and flat groups, over all the matrices.
+        // Group widths the kernel used, chains and flat groups, over all the matrices, in the
+        // factorization and in the forward solve.
         let mut widths = [[false; MAX_WIDTH + 1]; 2];
+        let mut col_widths = [[false; MAX_WIDTH + 1]; 2];
         for (case, (a, s)) in cases.into_iter().enumerate() {
             let (n, m) = (s.nrows(), case);
             let (want, want_mag) = reference(&s, &a);
@@ -746,6 +890,10 @@ mod tests {
             for e in &kernel.row_entries {
                 let w = (e.width & !FLAT) as usize;
                 widths[usize::from(e.width & FLAT != 0)][w] = true;
+            }
+            for g in &kernel.col_groups {
+                let w = (g.width & !FLAT) as usize;
+                col_widths[usize::from(g.width & FLAT != 0)][w] = true;
             }
             let mut magnitude = vec![0.0; s.nrows()];
             let (col_ptr, row_idx) = (a.symbolic().col_ptr(), a.symbolic().row_idx());
@@ -763,18 +911,34 @@ mod tests {
             for (k, (&got, &w)) in magnitude.iter().zip(&want_mag).enumerate() {
                 assert!(same(got, w), "n={n} case {m} magnitude {k}: {got:e} vs {w:e}");
             }
-            let b: Vec<f64> = (0..s.nrows()).map(|_| rng.range(-1.0, 1.0)).collect();
-            let mut x = b.clone();
-            kernel.solve(&mut x);
-            let mut y = b;
-            reference_solve(&s, &want, &mut y);
-            for (i, (&got, &w)) in x.iter().zip(&y).enumerate() {
-                assert!(same(got, w), "n={n} case {m} solution {i}: {got:e} vs {w:e}");
+            // A right-hand side with exact zeros too: the solves skip a column whose `x_j` is
+            // zero, and a group with one does its columns one by one.
+            for zeros in [0.0, 0.5] {
+                let b: Vec<f64> = (0..s.nrows())
+                    .map(|_| {
+                        if rng.range(0.0, 1.0) < zeros {
+                            0.0
+                        } else {
+                            rng.range(-1.0, 1.0)
+                        }
+                    })
+                    .collect();
+                let mut x = b.clone();
+                kernel.solve(&mut x);
+                let mut y = b;
+                reference_solve(&s, &want, &mut y);
+                for (i, (&got, &w)) in x.iter().zip(&y).enumerate() {
+                    assert!(same(got, w), "n={n} case {m} solution {i}: {got:e} vs {w:e}");
+                }
             }
         }
         assert!(
             widths.iter().all(|w| w[2..].iter().all(|&w| w)),
             "groups of every width and kind: {widths:?}"
+        );
+        assert!(
+            col_widths.iter().all(|w| w[2..].iter().all(|&w| w)),
+            "column groups of every width and kind: {col_widths:?}"
         );
     }
 
