@@ -153,7 +153,7 @@ fn column_groups(col_ptr: &[usize], row_idx: &[usize]) -> Vec<ColGroup> {
             };
             if fits(true) && (w == 1 || chain) {
                 chain = true;
-            } else if !(fits(false) && !chain) {
+            } else if chain || !fits(false) {
                 break;
             }
             w += 1;
@@ -406,8 +406,8 @@ unsafe fn forward_group<const W: usize, const CHAIN: bool>(
             for q in 0..W {
                 let (xj, first) = (xs[q], *col_ptr.get_unchecked(j0 + q) as usize + 1);
                 if xj != 0.0 {
-                    for t in q + 1..W {
-                        xs[t] += *values.get_unchecked(first + t - q - 1) * -xj;
+                    for (t, xt) in xs.iter_mut().enumerate().skip(q + 1) {
+                        *xt += *values.get_unchecked(first + t - q - 1) * -xj;
                     }
                 }
             }
