@@ -57,8 +57,10 @@ struct RowEntry {
 /// Widest group (see [`group_entries`]): wider ones spill registers and were slower.
 const MAX_WIDTH: usize = 4;
 
-/// Marks a flat group in [`RowEntry::width`] (see [`group_entries`]).
+/// Marks a flat group in [`RowEntry::width`] and [`ColGroup::width`] (see [`group_entries`]).
 const FLAT: u32 = 8;
+const FLAT_2: u32 = FLAT | 2;
+const FLAT_3: u32 = FLAT | 3;
 
 /// The rows' entries, with each group's first entry marked by the group's width and the
 /// others by 0 (see [`RowEntry`]). `row_entries` must be valid single entries (checked in
@@ -70,7 +72,9 @@ const FLAT: u32 = 8;
 /// column) are the same: they end each column's entries above `k`, and what precedes them are
 /// rows among the group's own columns. A row then updates `S` in one pass for all `w` columns
 /// (one index, one load and one store of each target instead of `w`), as runs of columns of a
-/// supernode do, but also columns with equal patterns that are not a chain.
+/// supernode do, but also columns with equal patterns that are not a chain. The kernel does
+/// two kinds, checked here: chains, where what precedes `S` in each column is all the group's
+/// later columns, and flat groups, where nothing does.
 fn group_entries(row_idx: &[usize], row_ptr: &[u32], row_entries: &mut [RowEntry]) {
     let n = row_ptr.len() - 1;
     // Positions of the rows above `k` of an entry's column.
@@ -333,7 +337,8 @@ impl UpLooking {
         let (row_idx, values) = (&self.row_idx[..], &self.values[..]);
         // SAFETY (both loops): `new` checked that each column of `L` starts with its diagonal
         // entry, within `row_idx` (as long as `values`), and that its rows are below `n`;
-        // `j < n = x.len()`.
+        // `j < n = x.len() = d_inv.len()`, and the groups, made by `column_groups` from those
+        // columns, end by `n` and have the patterns `forward_group` relies on.
         let (col_ptr, d_inv) = (&self.col_ptr[..], &self.d_inv[..]);
         for g in &self.col_groups {
             let j = g.col as usize;
@@ -362,8 +367,8 @@ impl UpLooking {
                 2 => group!(2, true),
                 3 => group!(3, true),
                 4 => group!(4, true),
-                10 => group!(2, false),
-                11 => group!(3, false),
+                FLAT_2 => group!(2, false),
+                FLAT_3 => group!(3, false),
                 _ => group!(4, false),
             }
         }
@@ -470,8 +475,8 @@ unsafe fn factor_row(
                 2 => group!(2, true),
                 3 => group!(3, true),
                 4 => group!(4, true),
-                10 => group!(2, false),
-                11 => group!(3, false),
+                FLAT_2 => group!(2, false),
+                FLAT_3 => group!(3, false),
                 _ => group!(4, false),
             }
             t += 1;
