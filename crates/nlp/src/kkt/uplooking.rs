@@ -6,8 +6,8 @@
 //! columns of `L`, so a factorization is a single pass of scatter, sparse triangular solve per
 //! row and store. The pivot magnitudes used for zero-pivot detection are accumulated on the way.
 //!
-//! A row's entries in a run of columns sharing a pattern (a [piece](MAX_WIDTH)) are done
-//! together, which saves index reads and loads and stores of the targets, not arithmetic: each
+//! A row's entries in a run of columns sharing their rows above it (a [group](group_entries))
+//! are done together, which saves index reads and loads and stores of the targets, not arithmetic: each
 //! entry of the factor gets the operations of the textbook up-looking LDLᵀ in the same order,
 //! so the factor is the same bit for bit (tested against one), whatever the ordering.
 
@@ -27,6 +27,8 @@ pub(super) struct UpLooking {
     /// `row_entries`, one per column `j < k` with `L_kj ≠ 0`, increasing in `j`.
     row_ptr: Vec<u32>,
     row_entries: Vec<RowEntry>,
+    /// The columns in the forward solve's order, grouped (see [`column_groups`]).
+    col_groups: Vec<ColGroup>,
     /// Entries of `L`, with `D_kk` at `col_ptr[k]`.
     values: Vec<f64>,
     /// `1 / D_kk`.
@@ -42,9 +44,8 @@ pub(super) struct UpLooking {
 /// start in `values`, and its own position there (the entries of column `j` above row `k` are
 /// `start..pos`). Kept together so that the factorization reads one stream per row.
 ///
-/// With `width = w > 1` it stands for the `w` entries of row `k` in the columns `col..col + w`
-/// of a [piece](MAX_WIDTH) that ends above row `k`; `start` and `pos` are then those of its last
-/// column, whose entries `start..pos` are the rows the piece's columns share above row `k`.
+/// `width` says how the kernel does it: 1 alone, `w` or `FLAT | w` as the first of a chain or
+/// flat [group](group_entries) of `w` entries, 0 as a later entry of a group.
 #[derive(Clone, Copy)]
 struct RowEntry {
     col: u32,
@@ -53,75 +54,124 @@ struct RowEntry {
     pos: u32,
 }
 
-/// Widest piece: a run of consecutive columns of `L` in which each column's pattern is the next
-/// column followed by that column's pattern (a fundamental supernode, cut into pieces of at most
-/// this many columns; wider ones spill registers and were slower). A row updates the rows a
-/// piece's columns share in one pass: one index and one load and store of the target per row
-/// for all `w` columns, instead of `w` of each.
+/// Widest group (see [`group_entries`]): wider ones spill registers and were slower.
 const MAX_WIDTH: usize = 4;
 
-/// The rows' entries with each piece's entries merged into one (see [`RowEntry`]), and the
-/// new row pointers. `row_entries` must be valid single entries (checked in [`UpLooking::new`]);
-/// a merged entry is made only where the positions it implies are those of the single entries
-/// it replaces, so the kernel stays within the bounds checked for them.
-fn group_pieces(
-    col_ptr: &[usize],
-    row_idx: &[usize],
-    row_ptr: &[u32],
-    row_entries: &[RowEntry],
-) -> (Vec<u32>, Vec<RowEntry>) {
-    let n = col_ptr.len() - 1;
-    let pattern = |j: usize| &row_idx[col_ptr[j] + 1..col_ptr[j + 1]];
-    // Does column j's pattern continue into column j + 1?
-    let continues =
-        |j: usize| j + 1 < n && pattern(j).first() == Some(&(j + 1)) && pattern(j)[1..] == *pattern(j + 1);
-    // Width of the piece starting at each column (0 inside a piece).
-    let mut width = vec![0usize; n];
-    let mut j = 0;
-    while j < n {
-        let mut w = 1;
-        while w < MAX_WIDTH && continues(j + w - 1) {
-            w += 1;
-        }
-        width[j] = w;
-        j += w;
-    }
-    let mut new_ptr = Vec::with_capacity(n + 1);
-    let mut merged = Vec::with_capacity(row_entries.len());
-    new_ptr.push(0u32);
+/// Marks a flat group in [`RowEntry::width`] and [`ColGroup::width`] (see [`group_entries`]).
+const FLAT: u32 = 8;
+const FLAT_2: u32 = FLAT | 2;
+const FLAT_3: u32 = FLAT | 3;
+
+/// The rows' entries, with each group's first entry marked by the group's width and the
+/// others by 0 (see [`RowEntry`]). `row_entries` must be valid single entries (checked in
+/// [`UpLooking::new`]); grouping only marks them, so the kernel stays within the bounds checked
+/// for them.
+///
+/// The entries `L_kj` of row `k` in columns `j_0 < … < j_{w−1}`, consecutive in the row, form a
+/// group when each column's rows above `k` that come after `j_{w−1}` (the rows `S` of the last
+/// column) are the same: they end each column's entries above `k`, and what precedes them are
+/// rows among the group's own columns. A row then updates `S` in one pass for all `w` columns
+/// (one index, one load and one store of each target instead of `w`), as runs of columns of a
+/// supernode do, but also columns with equal patterns that are not a chain. The kernel does
+/// two kinds, checked here: chains, where what precedes `S` in each column is all the group's
+/// later columns, and flat groups, where nothing does.
+fn group_entries(row_idx: &[usize], row_ptr: &[u32], row_entries: &mut [RowEntry]) {
+    let n = row_ptr.len() - 1;
+    // Positions of the rows above `k` of an entry's column.
+    let above = |e: &RowEntry| e.start as usize..e.pos as usize;
     for k in 0..n {
-        let row = &row_entries[row_ptr[k] as usize..row_ptr[k + 1] as usize];
+        let row = &mut row_entries[row_ptr[k] as usize..row_ptr[k + 1] as usize];
         let mut t = 0;
         while t < row.len() {
-            let e = row[t];
-            let (j0, w) = (e.col as usize, width[e.col as usize]);
-            if w > 1 && j0 + w <= k && t + w <= row.len() {
-                let last = row[t + w - 1];
-                let m = (last.pos - last.start) as usize;
-                let fits = (0..w).all(|q| {
-                    let r = row[t + q];
-                    r.col as usize == j0 + q
-                        && r.start as usize == col_ptr[j0 + q] + 1
-                        && r.pos as usize == r.start as usize + (w - 1 - q) + m
+            let mut w = 1;
+            // A chain (each column's rows include all the group's later columns) or flat (no
+            // column's rows include another's), as the kernel does only those two.
+            let mut chain = false;
+            while w < MAX_WIDTH && t + w < row.len() {
+                let last = above(&row[t + w]);
+                let shared = &row_idx[last.clone()];
+                let fits = row[t..t + w].iter().all(|e| {
+                    let r = above(e);
+                    r.len() >= shared.len() && row_idx[r.end - shared.len()..r.end] == *shared
                 });
-                if fits {
-                    merged.push(RowEntry {
-                        col: e.col,
-                        width: w as u32,
-                        start: last.start,
-                        pos: last.pos,
-                    });
-                    t += w;
-                    continue;
+                if !fits {
+                    break;
                 }
+                // Rows of column `q` before the shared ones.
+                let internal = |q: usize| {
+                    let r = above(&row[t + q]);
+                    &row_idx[r.start..r.end - shared.len()]
+                };
+                let is_chain = (0..w).all(|q| {
+                    let later = row[t + q + 1..=t + w].iter().map(|e| e.col as usize);
+                    internal(q).iter().copied().eq(later)
+                });
+                let is_flat = (0..w).all(|q| internal(q).is_empty());
+                if !(is_chain && (w == 1 || chain) || is_flat && !chain) {
+                    break;
+                }
+                chain = is_chain;
+                w += 1;
             }
-            merged.push(e);
-            t += 1;
+            row[t].width = match w {
+                1 => 1,
+                _ if chain => w as u32,
+                _ => FLAT | w as u32,
+            };
+            for e in &mut row[t + 1..t + w] {
+                e.width = 0;
+            }
+            t += w;
         }
-        // Fewer entries than before: fits in u32.
-        new_ptr.push(merged.len() as u32);
     }
-    (new_ptr, merged)
+}
+
+/// Consecutive columns `j_0, …, j_0 + w − 1` of `L` whose patterns end with the same rows
+/// `S` (the last column's pattern), preceded by the group's later columns (a chain, as in a
+/// supernode) or by nothing (flat): the forward solve updates `S` in one pass for all `w`.
+/// `width` is 1, `w` or `FLAT | w`.
+#[derive(Clone, Copy)]
+struct ColGroup {
+    col: u32,
+    width: u32,
+}
+
+/// The columns of `L` in groups of at most [`MAX_WIDTH`] (see [`ColGroup`]), in order.
+fn column_groups(col_ptr: &[usize], row_idx: &[usize]) -> Vec<ColGroup> {
+    let n = col_ptr.len() - 1;
+    let pattern = |j: usize| &row_idx[col_ptr[j] + 1..col_ptr[j + 1]];
+    let mut groups = Vec::new();
+    let mut j = 0;
+    while j < n {
+        let (mut w, mut chain) = (1, false);
+        while w < MAX_WIDTH && j + w < n {
+            let last = pattern(j + w);
+            let fits = |chain: bool| {
+                (0..w).all(|q| {
+                    let p = pattern(j + q);
+                    let internal = if chain { w - q } else { 0 };
+                    p.len() == internal + last.len()
+                        && p[internal..] == *last
+                        && (!chain || p[..internal].iter().copied().eq(j + q + 1..=j + w))
+                })
+            };
+            if fits(true) && (w == 1 || chain) {
+                chain = true;
+            } else if chain || !fits(false) {
+                break;
+            }
+            w += 1;
+        }
+        let width = match w {
+            1 => 1,
+            _ if chain => w as u32,
+            _ => FLAT | w as u32,
+        };
+        // `n` fits in u32: the factor's entry count does (checked in `new`).
+        groups.push(ColGroup { col: j as u32, width });
+        j += w;
+    }
+    groups
 }
 
 /// A pivot came out exactly zero or not finite.
@@ -193,13 +243,15 @@ impl UpLooking {
                 }
             }
         }
-        let (row_ptr, row_entries) = group_pieces(col_ptr, row_idx, &row_ptr, &row_entries);
+        group_entries(row_idx, &row_ptr, &mut row_entries);
+        let col_groups = column_groups(col_ptr, row_idx);
         Ok(Self {
             n,
             col_ptr: col_ptr.iter().map(|&p| p as u32).collect(),
             row_idx: row_idx.iter().map(|&i| i as u32).collect(),
             row_ptr,
             row_entries,
+            col_groups,
             values: vec![0.0; nnz],
             d_inv: vec![0.0; n],
             work: vec![0.0; n],
@@ -227,34 +279,46 @@ impl UpLooking {
             self.work.fill(0.0);
         }
         self.dirty = true;
-        let (a_col_ptr, magnitude) = (&a_col_ptr[..n + 1], &mut magnitude[..n]);
+        let Self {
+            col_ptr,
+            row_idx,
+            row_ptr,
+            row_entries,
+            values,
+            d_inv,
+            work,
+            ..
+        } = self;
+        let (x, a_col_ptr, magnitude) = (&mut work[..n], &a_col_ptr[..n + 1], &mut magnitude[..n]);
         for k in 0..n {
             let (a0, a1) = (a_col_ptr[k], a_col_ptr[k + 1]);
-            let x = &mut self.work[..n];
             for (&i, &v) in a_row_idx[a0..a1].iter().zip(&a_values[a0..a1]) {
                 x[i] += v;
             }
-            let (r0, r1) = (self.row_ptr[k] as usize, self.row_ptr[k + 1] as usize);
             // SAFETY: `new` checked for every entry `j < k < n` and
             // `col_ptr[j] < start ≤ pos < col_ptr[j + 1] ≤ values.len()`, and every row of `L`
-            // below `n`; `work` and `d_inv` have `n` entries.
-            let (d, mag) = unsafe {
-                factor_row(
-                    &mut self.work,
-                    &mut self.values,
-                    &self.d_inv,
-                    &self.row_idx,
-                    &self.col_ptr,
-                    self.row_entries.get_unchecked(r0..r1),
+            // below `n`; `work` and `d_inv` have `n` entries; `row_ptr` has `n + 1` entries,
+            // increasing up to `row_entries.len()`, and each column has its diagonal entry
+            // first, so `col_ptr[k] < col_ptr[k + 1] ≤ values.len()`.
+            unsafe {
+                let (r0, r1) = (*row_ptr.get_unchecked(k), *row_ptr.get_unchecked(k + 1));
+                let (d, mag) = factor_row(
+                    x,
+                    values,
+                    d_inv,
+                    row_idx,
+                    row_entries.get_unchecked(r0 as usize..r1 as usize),
                     k,
-                )
-            };
-            if d == 0.0 || !d.is_finite() {
-                return Err(ZeroPivot);
+                );
+                // Zero, or infinite or NaN (then `d - d` is NaN).
+                #[allow(clippy::eq_op)]
+                if d == 0.0 || d - d != 0.0 {
+                    return Err(ZeroPivot);
+                }
+                *values.get_unchecked_mut(*col_ptr.get_unchecked(k) as usize) = d;
+                *d_inv.get_unchecked_mut(k) = d.recip();
+                *magnitude.get_unchecked_mut(k) = mag;
             }
-            self.values[self.col_ptr[k] as usize] = d;
-            self.d_inv[k] = d.recip();
-            magnitude[k] = mag;
         }
         self.dirty = false;
         Ok(())
@@ -270,21 +334,102 @@ impl UpLooking {
         let n = self.n;
         // The kernels below rely on `x` having exactly `n` entries.
         let x = &mut x[..n];
-        for j in 0..n {
-            let xj = x[j];
-            if xj != 0.0 {
-                let (c0, c1) = (self.col_ptr[j] as usize + 1, self.col_ptr[j + 1] as usize);
-                // SAFETY: as in `factorize`.
-                unsafe { axpy_scatter(x, &self.row_idx[c0..c1], &self.values[c0..c1], -xj) };
+        let (row_idx, values) = (&self.row_idx[..], &self.values[..]);
+        // SAFETY (both loops): `new` checked that each column of `L` starts with its diagonal
+        // entry, within `row_idx` (as long as `values`), and that its rows are below `n`;
+        // `j < n = x.len() = d_inv.len()`, and the groups, made by `column_groups` from those
+        // columns, end by `n` and have the patterns `forward_group` relies on.
+        let (col_ptr, d_inv) = (&self.col_ptr[..], &self.d_inv[..]);
+        for g in &self.col_groups {
+            let j = g.col as usize;
+            macro_rules! group {
+                ($w:expr, $chain:expr) => {
+                    unsafe { forward_group::<$w, $chain>(x, col_ptr, row_idx, values, d_inv, j) }
+                };
+            }
+            match g.width {
+                1 => unsafe {
+                    let xj = *x.get_unchecked(j);
+                    if xj != 0.0 {
+                        let (c0, c1) = (
+                            *col_ptr.get_unchecked(j) as usize + 1,
+                            *col_ptr.get_unchecked(j + 1) as usize,
+                        );
+                        axpy_scatter(
+                            x,
+                            row_idx.get_unchecked(c0..c1),
+                            values.get_unchecked(c0..c1),
+                            -xj,
+                        );
+                    }
+                    *x.get_unchecked_mut(j) = xj * *d_inv.get_unchecked(j);
+                },
+                2 => group!(2, true),
+                3 => group!(3, true),
+                4 => group!(4, true),
+                FLAT_2 => group!(2, false),
+                FLAT_3 => group!(3, false),
+                _ => group!(4, false),
             }
         }
-        for (xj, &d) in x.iter_mut().zip(&self.d_inv) {
-            *xj *= d;
+        for (j, c) in self.col_ptr.windows(2).enumerate().rev() {
+            let (c0, c1) = (c[0] as usize + 1, c[1] as usize);
+            unsafe {
+                let dot = dot_gather(x, row_idx.get_unchecked(c0..c1), values.get_unchecked(c0..c1));
+                *x.get_unchecked_mut(j) -= dot;
+            }
         }
-        for j in (0..n).rev() {
-            let (c0, c1) = (self.col_ptr[j] as usize + 1, self.col_ptr[j + 1] as usize);
-            // SAFETY: as in `factorize`.
-            x[j] -= unsafe { dot_gather(x, &self.row_idx[c0..c1], &self.values[c0..c1]) };
+    }
+}
+
+/// The forward solve's columns `j0..j0 + W` (a [`ColGroup`]), as column by column: each
+/// nonzero `x_j` updates the group's later columns, then the shared rows (in one pass when all
+/// are nonzero, which keeps each target's updates in column order), and `x_j` is scaled by
+/// `1 / D_jj`.
+///
+/// # Safety
+/// As for the solve's loops, and `j0` a group made by [`column_groups`].
+#[inline(always)]
+unsafe fn forward_group<const W: usize, const CHAIN: bool>(
+    x: &mut [f64],
+    col_ptr: &[u32],
+    row_idx: &[u32],
+    values: &[f64],
+    d_inv: &[f64],
+    j0: usize,
+) {
+    // SAFETY: the caller guarantees every index below is in range (see `column_groups`).
+    unsafe {
+        let mut xs = [0.0; W];
+        for (q, xq) in xs.iter_mut().enumerate() {
+            *xq = *x.get_unchecked(j0 + q);
+        }
+        let end = |q: usize| *col_ptr.get_unchecked(j0 + q + 1) as usize;
+        let (c0, c1) = (*col_ptr.get_unchecked(j0 + W - 1) as usize + 1, end(W - 1));
+        let m = c1 - c0;
+        if CHAIN {
+            for q in 0..W {
+                let (xj, first) = (xs[q], *col_ptr.get_unchecked(j0 + q) as usize + 1);
+                if xj != 0.0 {
+                    for (t, xt) in xs.iter_mut().enumerate().skip(q + 1) {
+                        *xt += *values.get_unchecked(first + t - q - 1) * -xj;
+                    }
+                }
+            }
+        }
+        let rows = row_idx.get_unchecked(c0..c1);
+        if xs.iter().all(|&v| v != 0.0) {
+            let shared: [usize; W] = std::array::from_fn(|q| end(q) - m);
+            shared_rows::<W>(x, rows, values, &shared, &xs.map(|v| -v));
+        } else {
+            for (q, &xj) in xs.iter().enumerate() {
+                if xj != 0.0 {
+                    axpy_scatter(x, rows, values.get_unchecked(end(q) - m..end(q)), -xj);
+                }
+            }
+        }
+        for (q, &xj) in xs.iter().enumerate() {
+            *x.get_unchecked_mut(j0 + q) = xj * *d_inv.get_unchecked(j0 + q);
         }
     }
 }
@@ -304,7 +449,6 @@ unsafe fn factor_row(
     values: &mut [f64],
     d_inv: &[f64],
     row_idx: &[u32],
-    col_ptr: &[u32],
     entries: &[RowEntry],
     k: usize,
 ) -> (f64, f64) {
@@ -315,22 +459,27 @@ unsafe fn factor_row(
         let mut d = *xk;
         *xk = 0.0;
         let mut mag = d.abs();
-        for e in entries {
+        let mut t = 0;
+        while t < entries.len() {
+            let e = entries.get_unchecked(t);
+            macro_rules! group {
+                ($w:expr, $chain:expr) => {{
+                    let g = entries.get_unchecked(t..t + $w);
+                    factor_group::<$w, $chain>(x, values, d_inv, row_idx, g, &mut d, &mut mag);
+                    t += $w;
+                    continue;
+                }};
+            }
             match e.width {
                 1 => {}
-                2 => {
-                    factor_piece::<2>(x, values, d_inv, row_idx, col_ptr, e, &mut d, &mut mag);
-                    continue;
-                }
-                3 => {
-                    factor_piece::<3>(x, values, d_inv, row_idx, col_ptr, e, &mut d, &mut mag);
-                    continue;
-                }
-                _ => {
-                    factor_piece::<MAX_WIDTH>(x, values, d_inv, row_idx, col_ptr, e, &mut d, &mut mag);
-                    continue;
-                }
+                2 => group!(2, true),
+                3 => group!(3, true),
+                4 => group!(4, true),
+                FLAT_2 => group!(2, false),
+                FLAT_3 => group!(3, false),
+                _ => group!(4, false),
             }
+            t += 1;
             let (j, c0, p) = (e.col as usize, e.start as usize, e.pos as usize);
             let xj_ref = x.get_unchecked_mut(j);
             let xj = *xj_ref;
@@ -347,60 +496,105 @@ unsafe fn factor_row(
     }
 }
 
-/// The entries of row `k` in the `W` columns of a piece (`e.width == W`), as [`factor_row`]
-/// would do them one by one: each column's updates of the piece's later rows and its entry
-/// `L_kj`, then the shared rows above `k`, each updated by the `W` columns in increasing order
-/// (the same operations on each target in the same order, only interleaved differently).
+/// The `W` entries of a group of row `k` (see [`group_entries`]), as [`factor_row`] would do
+/// them one by one: each column's updates of the group's later columns and its entry `L_kj`,
+/// then the shared rows above `k`, each updated by the `W` columns in increasing order (the
+/// same operations on each target in the same order, only interleaved differently).
 ///
 /// # Safety
-/// As for [`factor_row`], and `e` made by [`group_pieces`] (so every position used is one of
-/// the merged entries' checked ranges).
+/// As for [`factor_row`], and `entries` a group marked by [`group_entries`] (so each column has
+/// at least as many entries above `k` as the last).
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-unsafe fn factor_piece<const W: usize>(
+unsafe fn factor_group<const W: usize, const CHAIN: bool>(
     x: &mut [f64],
     values: &mut [f64],
     d_inv: &[f64],
     row_idx: &[u32],
-    col_ptr: &[u32],
-    e: &RowEntry,
+    entries: &[RowEntry],
     d: &mut f64,
     mag: &mut f64,
 ) {
-    // SAFETY: the caller guarantees every index below is in range (see `group_pieces`).
+    // SAFETY: the caller guarantees every index below is in range (see `group_entries`).
     unsafe {
-        let j0 = e.col as usize;
+        let e = entries.get_unchecked(W - 1);
         let m = (e.pos - e.start) as usize;
         // Offsets of each column's shared rows in `values`.
         let mut shared = [0usize; W];
         let mut a = [0.0; W];
         for q in 0..W {
-            let j = j0 + q;
-            let c = *col_ptr.get_unchecked(j) as usize + 1;
+            let e = entries.get_unchecked(q);
+            let (j, c0, p) = (e.col as usize, e.start as usize, e.pos as usize);
             let xj_ref = x.get_unchecked_mut(j);
             let xj = *xj_ref;
             *xj_ref = 0.0;
-            // The piece's rows below column j: j + 1, …, j0 + W − 1, stored first.
-            for t in 0..W - 1 - q {
-                *x.get_unchecked_mut(j + 1 + t) += *values.get_unchecked(c + t) * -xj;
+            // A chain's later columns are this column's first rows (a flat group has none).
+            if CHAIN {
+                for t in q + 1..W {
+                    let i = entries.get_unchecked(t).col as usize;
+                    *x.get_unchecked_mut(i) += *values.get_unchecked(c0 + t - q - 1) * -xj;
+                }
             }
             a[q] = -xj;
-            shared[q] = c + W - 1 - q;
+            shared[q] = p - m;
             let lkj = xj * *d_inv.get_unchecked(j);
             let t = lkj * xj;
             *d -= t;
             *mag += t.abs();
-            *values.get_unchecked_mut(c + W - 1 - q + m) = lkj;
+            *values.get_unchecked_mut(p) = lkj;
         }
         let rows = row_idx.get_unchecked(e.start as usize..e.pos as usize);
-        let vp = values.as_ptr();
-        for (r, &i) in rows.iter().enumerate() {
-            let xi = x.get_unchecked_mut(i as usize);
+        shared_rows::<W>(x, rows, values, &shared, &a);
+    }
+}
+
+/// `x[rows[r]] += Σ_q values[shared[q] + r] · a[q]` for every `r`, the terms added one by one
+/// in increasing `q`: the updates of the rows `W` columns share, by those columns in order.
+///
+/// # Safety
+/// Every `rows[r]` must be below `x.len()` and distinct, and `shared[q] + rows.len()` at most
+/// `values.len()`.
+#[inline(always)]
+unsafe fn shared_rows<const W: usize>(
+    x: &mut [f64],
+    rows: &[u32],
+    values: &[f64],
+    shared: &[usize; W],
+    a: &[f64; W],
+) {
+    // SAFETY: the caller guarantees every access is in range.
+    unsafe {
+        let (xp, ip, vp) = (x.as_mut_ptr(), rows.as_ptr(), values.as_ptr());
+        let mut r = 0;
+        // Two rows at a time in the two lanes: rows `r` and `r + 1` of a column are adjacent in
+        // `values`, so one load gives both; each lane does the scalar loop's operations in its
+        // order, so the result is the same bit for bit.
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{
+                _mm_add_pd, _mm_load_sd, _mm_loadh_pd, _mm_loadu_pd, _mm_mul_pd, _mm_set1_pd, _mm_storeh_pd,
+                _mm_storel_pd,
+            };
+            let av = a.map(|v| _mm_set1_pd(v));
+            // The rows are distinct, so the two targets are.
+            while r + 1 < rows.len() {
+                let (i0, i1) = (*ip.add(r) as usize, *ip.add(r + 1) as usize);
+                let mut acc = _mm_loadh_pd(_mm_load_sd(xp.add(i0)), xp.add(i1));
+                for q in 0..W {
+                    acc = _mm_add_pd(acc, _mm_mul_pd(_mm_loadu_pd(vp.add(shared[q] + r)), av[q]));
+                }
+                _mm_storel_pd(xp.add(i0), acc);
+                _mm_storeh_pd(xp.add(i1), acc);
+                r += 2;
+            }
+        }
+        while r < rows.len() {
+            let xi = xp.add(*ip.add(r) as usize);
             let mut acc = *xi;
             for q in 0..W {
                 acc += *vp.add(shared[q] + r) * a[q];
             }
             *xi = acc;
+            r += 1;
         }
     }
 }
@@ -553,12 +747,15 @@ mod tests {
 
     /// A banded matrix of dense `block × block` diagonal blocks, each coupled to the next, and
     /// `arrow` dense last rows and columns (like the gait problems' final time): its factor
-    /// has runs of columns sharing a pattern, so the kernel merges entries into pieces.
+    /// has runs of columns sharing a pattern, so the kernel groups entries into chains. With
+    /// `fill = 0` the blocks are diagonal: columns with equal patterns that are not a chain, so
+    /// the arrow's rows group them flat.
     fn block_arrow(
         rng: &mut Rng,
         blocks: usize,
         block: usize,
         arrow: usize,
+        fill: f64,
     ) -> (SparseColMat<usize, f64>, SymbolicSimplicialCholesky<usize>) {
         let dim = blocks * block + arrow;
         let mut triplets = Vec::new();
@@ -567,7 +764,12 @@ mod tests {
                 let r = b * block + i;
                 for j in i..2 * block {
                     let c = b * block + j;
-                    if c < blocks * block && rng.range(0.0, 1.0) < 0.8 {
+                    let keep = if fill > 0.0 {
+                        rng.range(0.0, 1.0) < fill
+                    } else {
+                        c == r
+                    };
+                    if c < blocks * block && keep {
                         let v = if c == r { 20.0 } else { rng.range(-1.0, 1.0) };
                         triplets.push(Triplet::new(r, c, v));
                     }
@@ -669,21 +871,34 @@ mod tests {
             (80, 40, Kind::Indefinite),
             (150, 60, Kind::Indefinite),
         ] {
-            cases.push((setup(&mut rng, n, m, kind), false));
+            cases.push(setup(&mut rng, n, m, kind));
         }
-        for &(blocks, block, arrow) in &[(10, 6, 3), (20, 9, 5), (4, 2, 1), (6, 12, 0)] {
-            cases.push((block_arrow(&mut rng, blocks, block, arrow), true));
+        for &(blocks, block, arrow, fill) in &[
+            (10, 6, 3, 0.8),
+            (20, 9, 5, 0.8),
+            (4, 2, 1, 0.8),
+            (6, 12, 0, 0.8),
+            (3, 7, 4, 0.0),
+            (2, 3, 2, 0.0),
+            (1, 7, 3, 0.0),
+        ] {
+            cases.push(block_arrow(&mut rng, blocks, block, arrow, fill));
         }
-        // Piece widths the kernel merged, over the block matrices.
-        let mut widths = [false; MAX_WIDTH + 1];
-        for (case, ((a, s), pieces)) in cases.into_iter().enumerate() {
+        // Group widths the kernel used, chains and flat groups, over all the matrices, in the
+        // factorization and in the forward solve.
+        let mut widths = [[false; MAX_WIDTH + 1]; 2];
+        let mut col_widths = [[false; MAX_WIDTH + 1]; 2];
+        for (case, (a, s)) in cases.into_iter().enumerate() {
             let (n, m) = (s.nrows(), case);
             let (want, want_mag) = reference(&s, &a);
             let mut kernel = UpLooking::new(&s).unwrap();
-            if pieces {
-                for e in &kernel.row_entries {
-                    widths[e.width as usize] = true;
-                }
+            for e in &kernel.row_entries {
+                let w = (e.width & !FLAT) as usize;
+                widths[usize::from(e.width & FLAT != 0)][w] = true;
+            }
+            for g in &kernel.col_groups {
+                let w = (g.width & !FLAT) as usize;
+                col_widths[usize::from(g.width & FLAT != 0)][w] = true;
             }
             let mut magnitude = vec![0.0; s.nrows()];
             let (col_ptr, row_idx) = (a.symbolic().col_ptr(), a.symbolic().row_idx());
@@ -701,18 +916,34 @@ mod tests {
             for (k, (&got, &w)) in magnitude.iter().zip(&want_mag).enumerate() {
                 assert!(same(got, w), "n={n} case {m} magnitude {k}: {got:e} vs {w:e}");
             }
-            let b: Vec<f64> = (0..s.nrows()).map(|_| rng.range(-1.0, 1.0)).collect();
-            let mut x = b.clone();
-            kernel.solve(&mut x);
-            let mut y = b;
-            reference_solve(&s, &want, &mut y);
-            for (i, (&got, &w)) in x.iter().zip(&y).enumerate() {
-                assert!(same(got, w), "n={n} case {m} solution {i}: {got:e} vs {w:e}");
+            // A right-hand side with exact zeros too: the solves skip a column whose `x_j` is
+            // zero, and a group with one does its columns one by one.
+            for zeros in [0.0, 0.5] {
+                let b: Vec<f64> = (0..s.nrows())
+                    .map(|_| {
+                        if rng.range(0.0, 1.0) < zeros {
+                            0.0
+                        } else {
+                            rng.range(-1.0, 1.0)
+                        }
+                    })
+                    .collect();
+                let mut x = b.clone();
+                kernel.solve(&mut x);
+                let mut y = b;
+                reference_solve(&s, &want, &mut y);
+                for (i, (&got, &w)) in x.iter().zip(&y).enumerate() {
+                    assert!(same(got, w), "n={n} case {m} solution {i}: {got:e} vs {w:e}");
+                }
             }
         }
         assert!(
-            widths[2..].iter().all(|&w| w),
-            "pieces of every width: {widths:?}"
+            widths.iter().all(|w| w[2..].iter().all(|&w| w)),
+            "groups of every width and kind: {widths:?}"
+        );
+        assert!(
+            col_widths.iter().all(|w| w[2..].iter().all(|&w| w)),
+            "column groups of every width and kind: {col_widths:?}"
         );
     }
 
