@@ -259,7 +259,7 @@ impl<'a, K: KktSolver + ?Sized> Algorithm<'a, K> {
     /// `μ`, and solves for the direction. `false` if there is none.
     fn compute_search_direction(&mut self) -> bool {
         let factorized = self.newton.factorize_with_correction(
-            &self.it,
+            &mut self.it,
             &mut self.perturbation,
             self.barrier.mu(),
             self.stats,
@@ -276,7 +276,7 @@ impl<'a, K: KktSolver + ?Sized> Algorithm<'a, K> {
         self.it.barrier_gradient(mu);
         let solved = factorized && {
             self.newton.set_rhs(&mut self.it, None);
-            self.newton.solve_refined(self.stats).is_ok()
+            self.newton.solve_refined(&self.it, self.stats).is_ok()
         };
         if solved {
             self.dir.unpack(&self.newton.sol, &self.it, mu);

@@ -177,7 +177,7 @@ fn probe_mu<K: KktSolver + ?Sized>(
     let avg = it.average_complementarity()?;
     it.barrier_gradient(0.0);
     newton.set_rhs(it, None);
-    if newton.solve_refined(stats).is_err() {
+    if newton.solve_refined(it, stats).is_err() {
         return None;
     }
     dir.unpack(&newton.sol, it, 0.0);

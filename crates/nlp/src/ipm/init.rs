@@ -147,7 +147,7 @@ fn estimate_into<K: KktSolver + ?Sized>(
         delta_c: 0.0,
     };
     newton.assemble(it, none, true, stats);
-    let ok = match newton.factorize(stats) {
+    let ok = match newton.factorize(it, stats) {
         Ok(inertia) => inertia.positive == nw && inertia.negative == m,
         Err(_) => false,
     };
@@ -162,7 +162,7 @@ fn estimate_into<K: KktSolver + ?Sized>(
         }
     }
     newton.rhs[nw..].fill(0.0);
-    if newton.solve_refined(stats).is_err() {
+    if newton.solve_refined(it, stats).is_err() {
         return false;
     }
     let big = max_abs(&newton.sol[nw..]);

@@ -81,8 +81,11 @@ pub(crate) struct Iterate<'a> {
     pub g: Vec<f64>,
     /// `c̃(w)`.
     pub cres: Vec<f64>,
-    pub jac: Vec<f64>,
-    pub hess: Vec<f64>,
+    /// The values of the Newton matrix in the order of [`Layout::kkt_structure`]: the Hessian
+    /// and the Jacobian are evaluated in place (the Newton system masks them in place), the
+    /// slacks' `−1` are written once, the diagonal by each assembly; the factorization reads
+    /// them without a copy.
+    pub kkt: Vec<f64>,
     /// `∇φ_μ` at the `μ` of the last [`Iterate::barrier_gradient`].
     pub grad_phi: Vec<f64>,
     /// The current iterate's error measures, each once computed.
@@ -132,8 +135,12 @@ impl<'a> Iterate<'a> {
             grad: vec![0.0; n],
             g: vec![0.0; m],
             cres: vec![0.0; m],
-            jac: vec![0.0; lay.jac_rows.len()],
-            hess: vec![0.0; lay.hess_rows.len()],
+            kkt: {
+                let (nh, nj, ns) = (lay.hess_rows.len(), lay.jac_rows.len(), lay.ineq.len());
+                let mut kkt = vec![0.0; nh + nj + ns + nw + m];
+                kkt[nh + nj..nh + nj + ns].fill(-1.0);
+                kkt
+            },
             grad_phi: vec![0.0; nw],
             measures: Measures::default(),
             bound_count,
@@ -167,8 +174,8 @@ impl<'a> Iterate<'a> {
         p: &mut P,
         stats: &mut Statistics,
     ) -> bool {
-        let n = self.lay.n;
-        let (w, grad, jac) = (&self.w, &mut self.grad, &mut self.jac);
+        let (n, nh, nj) = (self.lay.n, self.lay.hess_rows.len(), self.lay.jac_rows.len());
+        let (w, grad, jac) = (&self.w, &mut self.grad, &mut self.kkt[nh..nh + nj]);
         let r = timed(stats, |stats| {
             stats.gradient_evals += 1;
             stats.jacobian_evals += 1;
@@ -186,8 +193,8 @@ impl<'a> Iterate<'a> {
         p: &mut P,
         stats: &mut Statistics,
     ) -> bool {
-        let n = self.lay.n;
-        let (w, lam, hess) = (&self.w, &self.lam, &mut self.hess);
+        let (n, nh) = (self.lay.n, self.lay.hess_rows.len());
+        let (w, lam, hess) = (&self.w, &self.lam, &mut self.kkt[..nh]);
         let r = timed(stats, |stats| {
             stats.hessian_evals += 1;
             p.hessian_values(&w[..n], 1.0, lam, hess)
@@ -210,9 +217,10 @@ impl<'a> Iterate<'a> {
     pub(crate) fn ensure_jtl(&mut self) {
         if !self.jtl_ok {
             let lay = self.lay;
-            let (jtl, lam) = (&mut self.jtl, &self.lam);
+            let nh = lay.hess_rows.len();
+            let (jtl, lam, jac) = (&mut self.jtl, &self.lam, &self.kkt[nh..nh + lay.jac_rows.len()]);
             jtl.fill(0.0);
-            for ((&r, &c), &v) in lay.jac_rows.iter().zip(&lay.jac_cols).zip(&self.jac) {
+            for ((&r, &c), &v) in lay.jac_rows.iter().zip(&lay.jac_cols).zip(jac) {
                 jtl[c] += v * lam[r];
             }
             if lay.any_fixed {

@@ -182,7 +182,7 @@ impl LineSearch {
         let mut theta_old = theta(&self.c_t);
         for k in 0..MAX_SOC {
             cx.newton.set_rhs(cx.it, Some(&self.c_soc));
-            if cx.newton.solve_refined(stats).is_err() {
+            if cx.newton.solve_refined(cx.it, stats).is_err() {
                 return None;
             }
             let it = &*cx.it;

@@ -20,12 +20,14 @@ const RESIDUAL_RATIO_SINGULAR: f64 = 1e-5;
 
 /// The KKT matrix `[W + Σ + δ_w I, Ãᵀ; Ã, −δ_c I]` (lower triangle, in the order of
 /// [`Layout::kkt_structure`]), its factorization and the right-hand side and solution of one
-/// system. Everything is allocated in [`NewtonSystem::new`].
+/// system. The matrix's values are the iterate's [`Iterate::kkt`]: between an assembly and the
+/// solves with its factorization the iterate's derivatives must not be re-evaluated (they are
+/// not: the line search evaluates only `f` and `g` before it accepts a point). Everything is
+/// allocated in [`NewtonSystem::new`].
 pub(crate) struct NewtonSystem<'a, K: KktSolver + ?Sized> {
     kkt: &'a mut K,
     rows: Vec<usize>,
     cols: Vec<usize>,
-    vals: Vec<f64>,
     /// Number of Hessian triplets, which lead the structure: the only off-diagonal-block
     /// triplets that can lie on the diagonal.
     nh: usize,
@@ -43,12 +45,10 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
     /// `kkt` must already have analysed `lay.kkt_structure()`.
     pub(crate) fn new(kkt: &'a mut K, lay: &Layout) -> Self {
         let (dim, rows, cols) = lay.kkt_structure();
-        let nnz = rows.len();
         Self {
             kkt,
             rows,
             cols,
-            vals: vec![0.0; nnz],
             nh: lay.hess_rows.len(),
             rhs: vec![0.0; dim],
             sol: vec![0.0; dim],
@@ -58,11 +58,14 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
         }
     }
 
-    /// Fills the KKT values at `it`: `[W + Σ + δ_w I, Ãᵀ; Ã, −δ_c I]`, or `[I, Ãᵀ; Ã, 0]`
-    /// (`identity_block`) for the least-squares multipliers.
+    /// Fills the KKT values at `it` (in [`Iterate::kkt`], around its derivatives):
+    /// `[W + Σ + δ_w I, Ãᵀ; Ã, −δ_c I]`, or `[I, Ãᵀ; Ã, 0]` (`identity_block`, which zeroes the
+    /// Hessian's values) for the least-squares multipliers. Entries of fixed variables are
+    /// zeroed in place (again at every assembly; the Jacobian's only meet `Jᵀλ` at columns it
+    /// zeroes too).
     pub(crate) fn assemble(
         &mut self,
-        it: &Iterate,
+        it: &mut Iterate,
         d: Perturbation,
         identity_block: bool,
         stats: &mut Statistics,
@@ -71,16 +74,13 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
         let lay = it.lay;
         let n = lay.n;
         let nw = it.nw();
-        let nh = it.hess.len();
-        let nj = it.jac.len();
+        let nh = lay.hess_rows.len();
+        let nj = lay.jac_rows.len();
         self.norm = None;
-        let v = &mut self.vals;
+        let v = &mut it.kkt;
         if identity_block {
             v[..nh].fill(0.0);
-        } else {
-            v[..nh].copy_from_slice(&it.hess);
         }
-        v[nh..nh + nj].copy_from_slice(&it.jac);
         if lay.any_fixed {
             for k in 0..nh {
                 if lay.fixed[lay.hess_rows[k]] || lay.fixed[lay.hess_cols[k]] {
@@ -93,9 +93,8 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
                 }
             }
         }
-        let ns = lay.ineq.len();
-        v[nh + nj..nh + nj + ns].fill(-1.0);
-        let d0 = nh + nj + ns;
+        // The slacks' `−1` were written with the iterate.
+        let d0 = nh + nj + lay.ineq.len();
         let b = &it.bounds;
         // Every array sliced to its length in the loop: no bounds checks.
         let (diag, fixed) = (&mut v[d0..d0 + nw], &lay.fixed[..n]);
@@ -120,11 +119,15 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
         stats.assembly_seconds += t.elapsed().as_secs_f64();
     }
 
-    /// Factorizes the assembled matrix.
-    pub(crate) fn factorize(&mut self, stats: &mut Statistics) -> Result<Inertia, LinearSolverError> {
+    /// Factorizes the matrix assembled at `it`.
+    pub(crate) fn factorize(
+        &mut self,
+        it: &Iterate,
+        stats: &mut Statistics,
+    ) -> Result<Inertia, LinearSolverError> {
         let t = Instant::now();
         stats.factorizations += 1;
-        let r = self.kkt.factorize(&self.vals);
+        let r = self.kkt.factorize(&it.kkt);
         stats.factor_seconds += t.elapsed().as_secs_f64();
         if r.is_ok() && self.kkt.last_factorization_pivoted() {
             stats.pivoting_factorizations += 1;
@@ -136,7 +139,7 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
     /// inertia is `(nw, m, 0)`. `false` if no regularization gives it.
     pub(crate) fn factorize_with_correction(
         &mut self,
-        it: &Iterate,
+        it: &mut Iterate,
         handler: &mut PerturbationHandler,
         mu: f64,
         stats: &mut Statistics,
@@ -145,7 +148,7 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
         let mut d = handler.first(mu, want_neg > 0);
         loop {
             self.assemble(it, d, false, stats);
-            let (good, singular) = match self.factorize(stats) {
+            let (good, singular) = match self.factorize(it, stats) {
                 Ok(i) => (
                     i.positive == want_pos && i.negative == want_neg && i.zero == 0,
                     i.zero > 0,
@@ -178,48 +181,53 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
         }
     }
 
-    /// `res = rhs − K sol` over the assembled triplets.
-    fn residual(&mut self) {
+    /// `res = rhs − K sol` over the triplets assembled in `vals`.
+    fn residual(&mut self, vals: &[f64]) {
         let (res, sol) = (&mut self.res, &self.sol);
         res.copy_from_slice(&self.rhs);
         // The structure ends with the whole diagonal (see `Layout::kkt_structure`).
-        let d0 = self.vals.len() - res.len();
+        let d0 = vals.len() - res.len();
         let nh = self.nh;
-        let (rows, cols, vals) = (&self.rows[..nh], &self.cols[..nh], &self.vals[..nh]);
-        for ((&r, &c), &v) in rows.iter().zip(cols).zip(vals) {
+        let (rows, cols, vals_h) = (&self.rows[..nh], &self.cols[..nh], &vals[..nh]);
+        for ((&r, &c), &v) in rows.iter().zip(cols).zip(vals_h) {
             res[r] -= v * sol[c];
             if r != c {
                 res[c] -= v * sol[r];
             }
         }
         // The Jacobian's and the slacks' triplets lie below the diagonal (row ≥ nw > column).
-        let (rows, cols, vals) = (&self.rows[nh..d0], &self.cols[nh..d0], &self.vals[nh..d0]);
-        for ((&r, &c), &v) in rows.iter().zip(cols).zip(vals) {
+        let (rows, cols, vals_j) = (&self.rows[nh..d0], &self.cols[nh..d0], &vals[nh..d0]);
+        for ((&r, &c), &v) in rows.iter().zip(cols).zip(vals_j) {
             res[r] -= v * sol[c];
             res[c] -= v * sol[r];
         }
-        for ((ri, &v), &x) in res.iter_mut().zip(&self.vals[d0..]).zip(sol.iter()) {
+        for ((ri, &v), &x) in res.iter_mut().zip(&vals[d0..]).zip(sol.iter()) {
             *ri -= v * x;
         }
     }
 
-    /// Solves `K sol = rhs` with iterative refinement against the assembled matrix, until the
-    /// residual ratio `‖r‖ / (‖K‖‖sol‖ + ‖rhs‖)` is below IPOPT's `residual_ratio_max`.
-    pub(crate) fn solve_refined(&mut self, stats: &mut Statistics) -> Result<(), LinearSolverError> {
+    /// Solves `K sol = rhs` with iterative refinement against the matrix assembled at `it`,
+    /// until the residual ratio `‖r‖ / (‖K‖‖sol‖ + ‖rhs‖)` is below IPOPT's
+    /// `residual_ratio_max`.
+    pub(crate) fn solve_refined(
+        &mut self,
+        it: &Iterate,
+        stats: &mut Statistics,
+    ) -> Result<(), LinearSolverError> {
         let t = Instant::now();
-        let r = self.solve_refined_inner();
+        let r = self.solve_refined_inner(&it.kkt);
         stats.solve_seconds += t.elapsed().as_secs_f64();
         r
     }
 
-    fn solve_refined_inner(&mut self) -> Result<(), LinearSolverError> {
+    fn solve_refined_inner(&mut self, vals: &[f64]) -> Result<(), LinearSolverError> {
         self.sol.copy_from_slice(&self.rhs);
         self.kkt.solve(&mut self.sol)?;
-        let norm_k = *self.norm.get_or_insert_with(|| max_abs(&self.vals));
+        let norm_k = *self.norm.get_or_insert_with(|| max_abs(vals));
         let norm_b = max_abs(&self.rhs);
         let mut last = f64::INFINITY;
         for step in 0..=MAX_REFINEMENT {
-            self.residual();
+            self.residual(vals);
             let r = max_abs(&self.res);
             let norm_x = max_abs(&self.sol);
             let ratio = r / (norm_k * norm_x + norm_b).max(f64::MIN_POSITIVE);
