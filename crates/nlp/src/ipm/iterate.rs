@@ -99,6 +99,12 @@ pub(crate) struct Iterate<'a> {
     jtl_ok: bool,
     /// Work space of the Lagrangian gradient.
     scratch: Vec<f64>,
+    /// `ln` of each bound's slack at `w` (where it has the bound), valid when `logs_ok`: the
+    /// line search computes them for the trial point it accepts, so the barrier function at
+    /// the new iterate needs no logarithm.
+    pub ln_lower: Vec<f64>,
+    pub ln_upper: Vec<f64>,
+    pub logs_ok: bool,
     /// Log the reason of each failed evaluation (the options' `print_log`).
     pub(crate) print_failures: bool,
 }
@@ -147,6 +153,9 @@ impl<'a> Iterate<'a> {
             jtl: vec![0.0; nw],
             jtl_ok: false,
             scratch: vec![0.0; nw],
+            ln_lower: vec![0.0; nw],
+            ln_upper: vec![0.0; nw],
+            logs_ok: false,
             print_failures,
         }
     }
@@ -165,6 +174,8 @@ impl<'a> Iterate<'a> {
         }
         self.lay.residual(&self.w, &self.g, &mut self.cres);
         self.invalidate();
+        // A new point from outside the line search: its logarithms are not known.
+        self.logs_ok = false;
         self.evaluate_derivatives(p, stats)
     }
 
@@ -329,9 +340,15 @@ impl<'a> Iterate<'a> {
             .barrier_gradient(self.lay, &self.grad, &self.w, mu, &mut self.grad_phi);
     }
 
-    /// The barrier function at the iterate.
-    pub(crate) fn barrier(&self, mu: f64) -> f64 {
-        self.bounds.barrier(self.f, &self.w, mu)
+    /// The barrier function at the iterate (from the logarithms kept at `w`, if any).
+    pub(crate) fn barrier(&mut self, mu: f64) -> f64 {
+        let (b, f, w) = (&self.bounds, self.f, &self.w);
+        if self.logs_ok {
+            b.barrier_from_logs(f, w, mu, &self.ln_lower, &self.ln_upper)
+        } else {
+            self.logs_ok = true;
+            b.barrier_keeping_logs(f, w, mu, &mut self.ln_lower, &mut self.ln_upper)
+        }
     }
 }
 

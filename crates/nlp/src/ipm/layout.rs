@@ -237,6 +237,56 @@ impl Bounds {
 
     /// The barrier function `f − μ Σ ln(slacks) + κ_d μ Σ (one-sided slacks)`.
     pub(crate) fn barrier(&self, f: f64, w: &[f64], mu: f64) -> f64 {
+        self.barrier_with(f, w, mu, |_, _, d| d.ln())
+    }
+
+    /// [`Bounds::barrier`], keeping the logarithm of each bound's slack in `ln_lower` and
+    /// `ln_upper` (length `w.len()`) for [`Bounds::barrier_from_logs`] at the same `w`.
+    pub(crate) fn barrier_keeping_logs(
+        &self,
+        f: f64,
+        w: &[f64],
+        mu: f64,
+        ln_lower: &mut [f64],
+        ln_upper: &mut [f64],
+    ) -> f64 {
+        let nw = w.len();
+        let (ln_lower, ln_upper) = (&mut ln_lower[..nw], &mut ln_upper[..nw]);
+        self.barrier_with(f, w, mu, |i, upper, d| {
+            let l = d.ln();
+            if upper {
+                ln_upper[i] = l;
+            } else {
+                ln_lower[i] = l;
+            }
+            l
+        })
+    }
+
+    /// [`Bounds::barrier`] at the `w` the logarithms were kept at by
+    /// [`Bounds::barrier_keeping_logs`] (for another `μ`): the same value without a logarithm.
+    pub(crate) fn barrier_from_logs(
+        &self,
+        f: f64,
+        w: &[f64],
+        mu: f64,
+        ln_lower: &[f64],
+        ln_upper: &[f64],
+    ) -> f64 {
+        let nw = w.len();
+        let (ln_lower, ln_upper) = (&ln_lower[..nw], &ln_upper[..nw]);
+        self.barrier_with(
+            f,
+            w,
+            mu,
+            |i, upper, _| if upper { ln_upper[i] } else { ln_lower[i] },
+        )
+    }
+
+    /// The barrier function with `ln(i, upper, d)` the logarithm of bound slack `d` of
+    /// component `i`: one sum, in one order, for every way of getting the logarithms.
+    #[inline(always)]
+    fn barrier_with(&self, f: f64, w: &[f64], mu: f64, mut ln: impl FnMut(usize, bool, f64) -> f64) -> f64 {
         let mut phi = f;
         // Every array sliced to `w`'s length: no bounds checks in the loop.
         let nw = w.len();
@@ -246,14 +296,14 @@ impl Bounds {
             let (hl, hu) = (has_lower[i], has_upper[i]);
             if hl {
                 let d = w[i] - lower[i];
-                phi -= mu * d.ln();
+                phi -= mu * ln(i, false, d);
                 if !hu {
                     phi += KAPPA_D * mu * d;
                 }
             }
             if hu {
                 let d = upper[i] - w[i];
-                phi -= mu * d.ln();
+                phi -= mu * ln(i, true, d);
                 if !hl {
                     phi += KAPPA_D * mu * d;
                 }

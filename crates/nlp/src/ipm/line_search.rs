@@ -48,6 +48,11 @@ pub(crate) struct LineSearch {
     g_t: Vec<f64>,
     c_t: Vec<f64>,
     c_soc: Vec<f64>,
+    /// `ln` of the bound slacks at `w_t`, valid when `logs_ok` (the barrier function was
+    /// evaluated there): they pass to the iterate with `w_t`.
+    ln_lower: Vec<f64>,
+    ln_upper: Vec<f64>,
+    logs_ok: bool,
     /// Consecutive tiny steps (the monotone barrier update decreases `μ` after two).
     tiny_steps: usize,
     /// The last step moved the iterate but its derivatives failed to evaluate.
@@ -61,6 +66,9 @@ impl LineSearch {
             g_t: vec![0.0; m],
             c_t: vec![0.0; m],
             c_soc: vec![0.0; m],
+            ln_lower: vec![0.0; nw],
+            ln_upper: vec![0.0; nw],
+            logs_ok: false,
             tiny_steps: 0,
             derivatives_failed: false,
         }
@@ -116,6 +124,7 @@ impl LineSearch {
             for ((t, &w), &d) in self.w_t[..nw].iter_mut().zip(&it.w).zip(&cx.dir.dw) {
                 *t = w + alpha * d;
             }
+            self.logs_ok = false;
             let passed = if tiny {
                 self.tiny_steps += 1;
                 evaluate_fg(p, stats, it.print_failures, &self.w_t, n, &mut self.g_t)
@@ -142,6 +151,13 @@ impl LineSearch {
         }
     }
 
+    /// The barrier function at `w_t` (objective `f_t`), keeping its logarithms.
+    fn barrier_keeping_logs(&mut self, it: &Iterate, f_t: f64, mu: f64) -> f64 {
+        self.logs_ok = true;
+        it.bounds
+            .barrier_keeping_logs(f_t, &self.w_t, mu, &mut self.ln_lower, &mut self.ln_upper)
+    }
+
     /// Evaluates the trial point `w_t` and applies the filter test. Returns the objective and
     /// the kind of step, if it passes.
     fn try_point<P: Problem + ?Sized, K: KktSolver + ?Sized>(
@@ -159,7 +175,7 @@ impl LineSearch {
         };
         it.lay.residual(&self.w_t, &self.g_t, &mut self.c_t);
         let theta_t = theta(&self.c_t);
-        let phi_t = it.bounds.barrier(f_t, &self.w_t, cx.mu);
+        let phi_t = self.barrier_keeping_logs(it, f_t, cx.mu);
         cx.filter
             .test(alpha, cx.theta, cx.phi, gd, theta_t, phi_t)
             .map(|kind| (f_t, kind))
@@ -191,10 +207,11 @@ impl LineSearch {
             for ((t, &w), &d) in self.w_t[..nw].iter_mut().zip(&it.w).zip(dw_soc) {
                 *t = w + a_soc * d;
             }
+            self.logs_ok = false;
             let f_t = evaluate_fg(p, stats, it.print_failures, &self.w_t, n, &mut self.g_t)?;
             it.lay.residual(&self.w_t, &self.g_t, &mut self.c_t);
             let theta_t = theta(&self.c_t);
-            let phi_t = it.bounds.barrier(f_t, &self.w_t, cx.mu);
+            let phi_t = self.barrier_keeping_logs(it, f_t, cx.mu);
             if let Some(kind) = cx.filter.test(alpha, cx.theta, cx.phi, gd, theta_t, phi_t) {
                 cx.filter.taken(kind, cx.theta, cx.phi);
                 cx.dir.unpack(&cx.newton.sol, cx.it, cx.mu);
@@ -247,6 +264,12 @@ impl LineSearch {
         self.derivatives_failed = false;
         std::mem::swap(&mut it.w, &mut self.w_t);
         std::mem::swap(&mut it.g, &mut self.g_t);
+        if self.logs_ok {
+            std::mem::swap(&mut it.ln_lower, &mut self.ln_lower);
+            std::mem::swap(&mut it.ln_upper, &mut self.ln_upper);
+        }
+        it.logs_ok = self.logs_ok;
+        self.logs_ok = false;
         it.f = f_t;
         for (l, &d) in it.lam[..it.lay.m].iter_mut().zip(&dir.dlam) {
             *l += alpha * d;
