@@ -105,6 +105,8 @@ pub(crate) struct Iterate<'a> {
     pub ln_lower: Vec<f64>,
     pub ln_upper: Vec<f64>,
     pub logs_ok: bool,
+    /// `(μ, φ_μ)` at the iterate, if known (from the line search's trial point).
+    pub phi: Option<(f64, f64)>,
     /// Log the reason of each failed evaluation (the options' `print_log`).
     pub(crate) print_failures: bool,
 }
@@ -156,6 +158,7 @@ impl<'a> Iterate<'a> {
             ln_lower: vec![0.0; nw],
             ln_upper: vec![0.0; nw],
             logs_ok: false,
+            phi: None,
             print_failures,
         }
     }
@@ -176,6 +179,7 @@ impl<'a> Iterate<'a> {
         self.invalidate();
         // A new point from outside the line search: its logarithms are not known.
         self.logs_ok = false;
+        self.phi = None;
         self.evaluate_derivatives(p, stats)
     }
 
@@ -340,8 +344,14 @@ impl<'a> Iterate<'a> {
             .barrier_gradient(self.lay, &self.grad, &self.w, mu, &mut self.grad_phi);
     }
 
-    /// The barrier function at the iterate (from the logarithms kept at `w`, if any).
+    /// The barrier function at the iterate (known for the `μ` of the step to it, else from the
+    /// logarithms kept at `w`, if any).
     pub(crate) fn barrier(&mut self, mu: f64) -> f64 {
+        if let Some((m, phi)) = self.phi {
+            if m.to_bits() == mu.to_bits() {
+                return phi;
+            }
+        }
         let (b, f, w) = (&self.bounds, self.f, &self.w);
         if self.logs_ok {
             b.barrier_from_logs(f, w, mu, &self.ln_lower, &self.ln_upper)

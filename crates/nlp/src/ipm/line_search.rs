@@ -48,11 +48,12 @@ pub(crate) struct LineSearch {
     g_t: Vec<f64>,
     c_t: Vec<f64>,
     c_soc: Vec<f64>,
-    /// `ln` of the bound slacks at `w_t`, valid when `logs_ok` (the barrier function was
-    /// evaluated there): they pass to the iterate with `w_t`.
+    /// `ln` of the bound slacks at `w_t`, valid when `phi_t` is known (the barrier function
+    /// was evaluated there): they pass to the iterate with `w_t`.
     ln_lower: Vec<f64>,
     ln_upper: Vec<f64>,
-    logs_ok: bool,
+    /// `(μ, φ_μ(w_t))` of the last barrier function at `w_t`.
+    phi_t: Option<(f64, f64)>,
     /// Consecutive tiny steps (the monotone barrier update decreases `μ` after two).
     tiny_steps: usize,
     /// The last step moved the iterate but its derivatives failed to evaluate.
@@ -68,7 +69,7 @@ impl LineSearch {
             c_soc: vec![0.0; m],
             ln_lower: vec![0.0; nw],
             ln_upper: vec![0.0; nw],
-            logs_ok: false,
+            phi_t: None,
             tiny_steps: 0,
             derivatives_failed: false,
         }
@@ -124,7 +125,7 @@ impl LineSearch {
             for ((t, &w), &d) in self.w_t[..nw].iter_mut().zip(&it.w).zip(&cx.dir.dw) {
                 *t = w + alpha * d;
             }
-            self.logs_ok = false;
+            self.phi_t = None;
             let passed = if tiny {
                 self.tiny_steps += 1;
                 evaluate_fg(p, stats, it.print_failures, &self.w_t, n, &mut self.g_t)
@@ -153,9 +154,11 @@ impl LineSearch {
 
     /// The barrier function at `w_t` (objective `f_t`), keeping its logarithms.
     fn barrier_keeping_logs(&mut self, it: &Iterate, f_t: f64, mu: f64) -> f64 {
-        self.logs_ok = true;
-        it.bounds
-            .barrier_keeping_logs(f_t, &self.w_t, mu, &mut self.ln_lower, &mut self.ln_upper)
+        let phi = it
+            .bounds
+            .barrier_keeping_logs(f_t, &self.w_t, mu, &mut self.ln_lower, &mut self.ln_upper);
+        self.phi_t = Some((mu, phi));
+        phi
     }
 
     /// Evaluates the trial point `w_t` and applies the filter test. Returns the objective and
@@ -207,7 +210,7 @@ impl LineSearch {
             for ((t, &w), &d) in self.w_t[..nw].iter_mut().zip(&it.w).zip(dw_soc) {
                 *t = w + a_soc * d;
             }
-            self.logs_ok = false;
+            self.phi_t = None;
             let f_t = evaluate_fg(p, stats, it.print_failures, &self.w_t, n, &mut self.g_t)?;
             it.lay.residual(&self.w_t, &self.g_t, &mut self.c_t);
             let theta_t = theta(&self.c_t);
@@ -264,12 +267,12 @@ impl LineSearch {
         self.derivatives_failed = false;
         std::mem::swap(&mut it.w, &mut self.w_t);
         std::mem::swap(&mut it.g, &mut self.g_t);
-        if self.logs_ok {
+        if self.phi_t.is_some() {
             std::mem::swap(&mut it.ln_lower, &mut self.ln_lower);
             std::mem::swap(&mut it.ln_upper, &mut self.ln_upper);
         }
-        it.logs_ok = self.logs_ok;
-        self.logs_ok = false;
+        it.logs_ok = self.phi_t.is_some();
+        it.phi = self.phi_t.take();
         it.f = f_t;
         for (l, &d) in it.lam[..it.lay.m].iter_mut().zip(&dir.dlam) {
             *l += alpha * d;
