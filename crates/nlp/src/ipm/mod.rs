@@ -34,8 +34,9 @@ use crate::{
 /// A KKT solver with the structure it analysed.
 pub(crate) struct KktAnalysis {
     kind: LinearSolverKind,
-    rows: Vec<usize>,
-    cols: Vec<usize>,
+    /// The analysed structure ([`Layout::kkt_structure`]).
+    pub rows: Vec<usize>,
+    pub cols: Vec<usize>,
     pub solver: Box<dyn KktSolver + Send>,
     /// The matrix was found structurally singular without the `δc` regularization (a constraint
     /// ordered before its variables), so later solves start with it instead of rediscovering it
@@ -245,7 +246,8 @@ impl Solver {
             kkt: &mut self.kkt_restoration,
             start_time,
         };
-        let result = Algorithm::new(&lay, analysis.solver.as_mut(), settings, &mut stats).run(
+        let structure = (&analysis.rows[..], &analysis.cols[..]);
+        let result = Algorithm::new(&lay, analysis.solver.as_mut(), structure, settings, &mut stats).run(
             &mut scaled,
             &start,
             &mut NoMonitor,

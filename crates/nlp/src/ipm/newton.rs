@@ -26,8 +26,9 @@ const RESIDUAL_RATIO_SINGULAR: f64 = 1e-5;
 /// allocated in [`NewtonSystem::new`].
 pub(crate) struct NewtonSystem<'a, K: KktSolver + ?Sized> {
     kkt: &'a mut K,
-    rows: Vec<usize>,
-    cols: Vec<usize>,
+    /// The structure `kkt` analysed ([`Layout::kkt_structure`]).
+    rows: &'a [usize],
+    cols: &'a [usize],
     /// Number of Hessian triplets, which lead the structure: the only off-diagonal-block
     /// triplets that can lie on the diagonal.
     nh: usize,
@@ -42,9 +43,9 @@ pub(crate) struct NewtonSystem<'a, K: KktSolver + ?Sized> {
 }
 
 impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
-    /// `kkt` must already have analysed `lay.kkt_structure()`.
-    pub(crate) fn new(kkt: &'a mut K, lay: &Layout) -> Self {
-        let (dim, rows, cols) = lay.kkt_structure();
+    /// `kkt` must already have analysed `lay.kkt_structure()`, given as `(rows, cols)`.
+    pub(crate) fn new(kkt: &'a mut K, (rows, cols): (&'a [usize], &'a [usize]), lay: &Layout) -> Self {
+        let dim = lay.nw() + lay.m;
         Self {
             kkt,
             rows,
