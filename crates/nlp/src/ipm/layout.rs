@@ -60,22 +60,13 @@ impl Layout {
         }
     }
 
-    /// The same layout with constraint `j` (and its bounds) multiplied by `con_scale[j] > 0`.
-    pub(crate) fn scaled(&self, con_scale: &[f64]) -> Self {
-        let scale = |b: &[f64]| b.iter().zip(con_scale).map(|(v, s)| v * s).collect();
-        Self {
-            ineq: self.ineq.clone(),
-            slack_of: self.slack_of.clone(),
-            fixed: self.fixed.clone(),
-            jac_rows: self.jac_rows.clone(),
-            jac_cols: self.jac_cols.clone(),
-            hess_rows: self.hess_rows.clone(),
-            hess_cols: self.hess_cols.clone(),
-            x_lower: self.x_lower.clone(),
-            x_upper: self.x_upper.clone(),
-            g_lower: scale(&self.g_lower),
-            g_upper: scale(&self.g_upper),
-            ..*self
+    /// Multiplies the bounds of constraint `j` by `con_scale[j] > 0`: the layout of the scaled
+    /// problem (the same structure).
+    pub(crate) fn scale_constraints(&mut self, con_scale: &[f64]) {
+        for b in [&mut self.g_lower, &mut self.g_upper] {
+            for (v, s) in b.iter_mut().zip(con_scale) {
+                *v *= s;
+            }
         }
     }
 

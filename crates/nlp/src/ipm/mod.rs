@@ -156,7 +156,7 @@ impl Solver {
         let m = problem.num_constraints();
         let mut stats = Statistics::default();
         let fail = |status: Status, stats: Statistics| failed(status, n, m, stats);
-        let layout = match Layout::new(&*problem) {
+        let mut layout = match Layout::new(&*problem) {
             Ok(l) => l,
             Err(e) => {
                 if self.options.print_log {
@@ -192,9 +192,12 @@ impl Solver {
             opts.nlp_scaling_max_gradient,
             1e-8,
         );
-        // The scaled problem's layout: the same structure, with the constraint bounds scaled.
-        let lay = layout.scaled(&scaled.con_scale);
-        let analysis = match self.kkt.prepare(opts.linear_solver, &lay, &mut stats) {
+        // The scaled problem's layout: the same structure, with the constraint bounds scaled (the
+        // original ones are back for the final check).
+        let g_bounds = (layout.g_lower.clone(), layout.g_upper.clone());
+        layout.scale_constraints(&scaled.con_scale);
+        let lay = &layout;
+        let analysis = match self.kkt.prepare(opts.linear_solver, lay, &mut stats) {
             Ok(a) => a,
             Err(_) => return fail(Status::NumericalFailure, stats),
         };
@@ -222,7 +225,7 @@ impl Solver {
             lambda: ws.as_ref().map(|w| w.0.as_slice()),
             z_lower: ws.as_ref().map(|w| w.1.as_slice()),
             z_upper: ws.as_ref().map(|w| w.2.as_slice()),
-            mu: warm.map(|w| w.mu.unwrap_or_else(|| warm_mu(&layout, w, &opts))),
+            mu: warm.map(|w| w.mu.unwrap_or_else(|| warm_mu(lay, w, &opts))),
             bound_push: if warm.is_some() {
                 opts.warm_start_bound_push
             } else {
@@ -247,7 +250,7 @@ impl Solver {
             start_time,
         };
         let structure = (&analysis.rows[..], &analysis.cols[..]);
-        let result = Algorithm::new(&lay, analysis.solver.as_mut(), structure, settings, &mut stats).run(
+        let result = Algorithm::new(lay, analysis.solver.as_mut(), structure, settings, &mut stats).run(
             &mut scaled,
             &start,
             &mut NoMonitor,
@@ -255,6 +258,7 @@ impl Solver {
         );
         analysis.needs_delta_c = result.needs_delta_c;
         drop(scaled);
+        (layout.g_lower, layout.g_upper) = g_bounds;
         let mut status = match result.outcome {
             Outcome::Status(s) => s,
             Outcome::Stopped => Status::NumericalFailure,
