@@ -9,9 +9,12 @@ pub(crate) struct Scaled<'a, P: ?Sized> {
     pub obj_scale: f64,
     pub con_scale: Vec<f64>,
     lambda_buf: Vec<f64>,
-    /// `con_scale` of each Jacobian entry's row (empty for the unit scaling): one vectorizable
-    /// product per entry instead of a lookup through the row.
+    /// `con_scale` of each Jacobian entry's row (empty when every constraint's scale is 1): one
+    /// vectorizable product per entry instead of a lookup through the row.
     jac_scale: Vec<f64>,
+    /// Every constraint's scale is 1: the constraints, their Jacobian and the multipliers pass
+    /// through unchanged (a product with 1 is exact).
+    unit_constraints: bool,
 }
 
 impl<'a, P: Problem + ?Sized> Scaled<'a, P> {
@@ -24,6 +27,7 @@ impl<'a, P: Problem + ?Sized> Scaled<'a, P> {
             con_scale: vec![1.0; m],
             lambda_buf: vec![0.0; m],
             jac_scale: Vec::new(),
+            unit_constraints: true,
         }
     }
 
@@ -57,7 +61,10 @@ impl<'a, P: Problem + ?Sized> Scaled<'a, P> {
                 }
             }
         }
-        s.jac_scale = jac_rows.iter().map(|&r| s.con_scale[r]).collect();
+        s.unit_constraints = s.con_scale.iter().all(|&c| c == 1.0);
+        if !s.unit_constraints {
+            s.jac_scale = jac_rows.iter().map(|&r| s.con_scale[r]).collect();
+        }
         s
     }
 }
@@ -90,12 +97,16 @@ impl<P: Problem + ?Sized> Problem for Scaled<'_, P> {
     }
     fn gradient(&mut self, x: &[f64], grad: &mut [f64]) -> EvalResult {
         self.inner.gradient(x, grad)?;
-        grad.iter_mut().for_each(|v| *v *= self.obj_scale);
+        if self.obj_scale != 1.0 {
+            grad.iter_mut().for_each(|v| *v *= self.obj_scale);
+        }
         Ok(())
     }
     fn constraints(&mut self, x: &[f64], g: &mut [f64]) -> EvalResult {
         self.inner.constraints(x, g)?;
-        g.iter_mut().zip(&self.con_scale).for_each(|(v, s)| *v *= s);
+        if !self.unit_constraints {
+            g.iter_mut().zip(&self.con_scale).for_each(|(v, s)| *v *= s);
+        }
         Ok(())
     }
     fn jacobian_values(&mut self, x: &[f64], values: &mut [f64]) -> EvalResult {
@@ -112,6 +123,11 @@ impl<P: Problem + ?Sized> Problem for Scaled<'_, P> {
         lambda: &[f64],
         values: &mut [f64],
     ) -> EvalResult {
+        if self.unit_constraints {
+            return self
+                .inner
+                .hessian_values(x, obj_factor * self.obj_scale, lambda, values);
+        }
         for ((b, l), s) in self.lambda_buf.iter_mut().zip(lambda).zip(&self.con_scale) {
             *b = l * s;
         }
