@@ -234,7 +234,8 @@ impl<'a> Iterate<'a> {
             let lay = self.lay;
             let nh = lay.hess_rows.len();
             let (jtl, lam, jac) = (&mut self.jtl, &self.lam, &self.kkt[nh..nh + lay.jac_rows.len()]);
-            jtl.fill(0.0);
+            // Only the variables' part: every slack's entry is written below.
+            jtl[..lay.n].fill(0.0);
             for ((&r, &c), &v) in lay.jac_rows.iter().zip(&lay.jac_cols).zip(jac) {
                 jtl[c] += v * lam[r];
             }
