@@ -119,8 +119,9 @@ struct Measures {
     dual: Option<f64>,
     /// Constraint violation.
     primal: Option<f64>,
-    /// Complementarity at the `μ` it was computed for: `(μ, value)`.
-    compl: Option<(f64, f64)>,
+    /// The largest and the smallest product `slack · z` over the bounds (NaN skipped;
+    /// `(−∞, ∞)` without any): the complementarity at every `μ` follows.
+    products: Option<(f64, f64)>,
     /// The optimality error's scales `(s_d, s_c)`.
     scales: Option<(f64, f64)>,
 }
@@ -288,27 +289,36 @@ impl<'a> Iterate<'a> {
         // The iterate's errors are asked for up to four times (the log, the convergence
         // check, the barrier update): each is computed once per iterate (and `μ`).
         let primal = *self.measures.primal.get_or_insert_with(|| max_abs(&self.cres));
-        let compl = match self.measures.compl {
-            Some((m, c)) if m.to_bits() == mu.to_bits() => c,
-            _ => {
+        let (p_max, p_min) = match self.measures.products {
+            Some(r) => r,
+            None => {
                 let b = &self.bounds;
                 // Every array sliced to the iterate's length: no bounds checks in the loop.
                 let nw = self.w.len();
                 let (w, zl, zu) = (&self.w[..], &self.zl[..nw], &self.zu[..nw]);
                 let (lower, upper) = (&b.lower[..nw], &b.upper[..nw]);
                 let (has_lower, has_upper) = (&b.has_lower[..nw], &b.has_upper[..nw]);
-                let mut compl = 0.0f64;
+                let (mut p_max, mut p_min) = (f64::NEG_INFINITY, f64::INFINITY);
                 for i in 0..nw {
                     if has_lower[i] {
-                        compl = compl.max(((w[i] - lower[i]) * zl[i] - mu).abs());
+                        let p = (w[i] - lower[i]) * zl[i];
+                        (p_max, p_min) = (p_max.max(p), p_min.min(p));
                     }
                     if has_upper[i] {
-                        compl = compl.max(((upper[i] - w[i]) * zu[i] - mu).abs());
+                        let p = (upper[i] - w[i]) * zu[i];
+                        (p_max, p_min) = (p_max.max(p), p_min.min(p));
                     }
                 }
-                self.measures.compl = Some((mu, compl));
-                compl
+                self.measures.products = Some((p_max, p_min));
+                (p_max, p_min)
             }
+        };
+        // `max |p − μ|` over the products `p`: rounding is monotone, so it is reached at the
+        // largest or the smallest one, and is exactly the maximum over all of them.
+        let compl = if p_max >= p_min {
+            0.0f64.max((p_max - mu).abs()).max((p_min - mu).abs())
+        } else {
+            0.0
         };
         (dual, primal, compl)
     }
