@@ -442,15 +442,12 @@ impl Analysis {
 
     /// The fixed-order factorization of the scattered values.
     fn factorize_fixed(&mut self, zero_pivot_tol: f64) -> Result<Inertia, LinearSolverError> {
-        let mut inertia = Inertia::default();
+        // Counted without branches: the signs of the pivots follow no pattern.
+        let (mut zero, mut positive) = (0usize, 0usize);
         let mut count = |d: f64, mag: f64| {
-            if d.abs() <= zero_pivot_tol * mag {
-                inertia.zero += 1;
-            } else if d > 0.0 {
-                inertia.positive += 1;
-            } else {
-                inertia.negative += 1;
-            }
+            let z = d.abs() <= zero_pivot_tol * mag;
+            zero += usize::from(z);
+            positive += usize::from(!z & (d > 0.0));
         };
         match &mut self.kernel {
             Kernel::Simplicial(k) => {
@@ -487,7 +484,11 @@ impl Analysis {
                 }
             }
         }
-        Ok(inertia)
+        Ok(Inertia {
+            positive,
+            negative: self.dim - zero - positive,
+            zero,
+        })
     }
 
     fn solve(&mut self, rhs: &mut [f64]) -> Result<(), LinearSolverError> {
