@@ -224,12 +224,18 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
     fn solve_refined_inner(&mut self, vals: &[f64]) -> Result<(), LinearSolverError> {
         self.sol.copy_from_slice(&self.rhs);
         self.kkt.solve(&mut self.sol)?;
-        let norm_k = *self.norm.get_or_insert_with(|| max_abs(vals));
         let norm_b = max_abs(&self.rhs);
         let mut last = f64::INFINITY;
         for step in 0..=MAX_REFINEMENT {
             self.residual(vals);
             let r = max_abs(&self.res);
+            // `‖K‖‖sol‖ ≥ 0` only enlarges the ratio's denominator, and rounding is monotone: a
+            // residual small against `‖rhs‖` alone passes the test below whatever they are
+            // (then finite: `K` is, and is not zero), so they are computed only when needed.
+            if r / norm_b.max(f64::MIN_POSITIVE) <= RESIDUAL_RATIO_MAX {
+                return Ok(());
+            }
+            let norm_k = *self.norm.get_or_insert_with(|| max_abs(vals));
             let norm_x = max_abs(&self.sol);
             let ratio = r / (norm_k * norm_x + norm_b).max(f64::MIN_POSITIVE);
             if !ratio.is_finite() {
