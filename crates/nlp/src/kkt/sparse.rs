@@ -412,8 +412,16 @@ impl Analysis {
         }
         // Local slices: writing through `self` makes the compiler reload the pointers per entry.
         let a = &mut self.a_values[..];
-        for (x, &t) in a.iter_mut().zip(&self.first) {
-            // `0.0 +` as in a sum into a zeroed slot: a `−0.0` entry becomes `+0.0`.
+        // `0.0 +` as in a sum into a zeroed slot: a `−0.0` entry becomes `+0.0`. Four slots per
+        // step: the loop's own instructions are a third of the work at one.
+        let (mut xs, mut ts) = (a.chunks_exact_mut(4), self.first.chunks_exact(4));
+        for (x, t) in (&mut xs).zip(&mut ts) {
+            x[0] = 0.0 + values[t[0]];
+            x[1] = 0.0 + values[t[1]];
+            x[2] = 0.0 + values[t[2]];
+            x[3] = 0.0 + values[t[3]];
+        }
+        for (x, &t) in xs.into_remainder().iter_mut().zip(ts.remainder()) {
             *x = 0.0 + values[t];
         }
         for &(s, t) in &self.repeats {
