@@ -237,7 +237,17 @@ impl<'a> Iterate<'a> {
             let (jtl, lam, jac) = (&mut self.jtl, &self.lam, &self.kkt[nh..nh + lay.jac_rows.len()]);
             // Only the variables' part: every slack's entry is written below.
             jtl[..lay.n].fill(0.0);
-            for ((&r, &c), &v) in lay.jac_rows.iter().zip(&lay.jac_cols).zip(jac) {
+            // Four triplets per step (in their order): the loop's own instructions are a
+            // quarter of the work at one.
+            let (rows, cols) = (&lay.jac_rows[..jac.len()], &lay.jac_cols[..jac.len()]);
+            let (mut rs, mut cs, mut vs) = (rows.chunks_exact(4), cols.chunks_exact(4), jac.chunks_exact(4));
+            for ((r, c), v) in (&mut rs).zip(&mut cs).zip(&mut vs) {
+                jtl[c[0]] += v[0] * lam[r[0]];
+                jtl[c[1]] += v[1] * lam[r[1]];
+                jtl[c[2]] += v[2] * lam[r[2]];
+                jtl[c[3]] += v[3] * lam[r[3]];
+            }
+            for ((&r, &c), &v) in rs.remainder().iter().zip(cs.remainder()).zip(vs.remainder()) {
                 jtl[c] += v * lam[r];
             }
             if lay.any_fixed {
