@@ -184,7 +184,9 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
 
     /// `res = rhs − K sol` over the triplets assembled in `vals`.
     fn residual(&mut self, vals: &[f64]) {
-        let (res, sol) = (&mut self.res, &self.sol);
+        let (res, sol) = (&mut self.res[..], &self.sol[..]);
+        // The same length for both: one bounds check per index.
+        let sol = &sol[..res.len()];
         res.copy_from_slice(&self.rhs);
         // The structure ends with the whole diagonal (see `Layout::kkt_structure`).
         let d0 = vals.len() - res.len();
@@ -197,8 +199,21 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
             }
         }
         // The Jacobian's and the slacks' triplets lie below the diagonal (row ≥ nw > column).
+        // Four triplets per step (in their order): the loop's own instructions are a fifth of
+        // the work at one.
         let (rows, cols, vals_j) = (&self.rows[nh..d0], &self.cols[nh..d0], &vals[nh..d0]);
-        for ((&r, &c), &v) in rows.iter().zip(cols).zip(vals_j) {
+        let (mut rs, mut cs, mut vs) = (rows.chunks_exact(4), cols.chunks_exact(4), vals_j.chunks_exact(4));
+        for ((r, c), v) in (&mut rs).zip(&mut cs).zip(&mut vs) {
+            res[r[0]] -= v[0] * sol[c[0]];
+            res[c[0]] -= v[0] * sol[r[0]];
+            res[r[1]] -= v[1] * sol[c[1]];
+            res[c[1]] -= v[1] * sol[r[1]];
+            res[r[2]] -= v[2] * sol[c[2]];
+            res[c[2]] -= v[2] * sol[r[2]];
+            res[r[3]] -= v[3] * sol[c[3]];
+            res[c[3]] -= v[3] * sol[r[3]];
+        }
+        for ((&r, &c), &v) in rs.remainder().iter().zip(cs.remainder()).zip(vs.remainder()) {
             res[r] -= v * sol[c];
             res[c] -= v * sol[r];
         }
