@@ -508,9 +508,7 @@ impl Analysis {
                 self.dim
             )));
         }
-        for (x, &f) in self.x.iter_mut().zip(&self.perm_fwd) {
-            *x = rhs[f];
-        }
+        permute(&mut self.x, rhs, &self.perm_fwd);
         match &mut self.kernel {
             _ if self.pivoted => {
                 let kernel = self
@@ -532,10 +530,23 @@ impl Analysis {
                 );
             }
         }
-        for (r, &i) in rhs.iter_mut().zip(&self.perm_inv) {
-            *r = self.x[i];
-        }
+        permute(rhs, &self.x, &self.perm_inv);
         Ok(())
+    }
+}
+
+/// `out[k] = v[index[k]]`, four entries per step (the loop's own instructions were half of
+/// the work at one).
+fn permute(out: &mut [f64], v: &[f64], index: &[usize]) {
+    let (mut os, mut is) = (out.chunks_exact_mut(4), index.chunks_exact(4));
+    for (o, i) in (&mut os).zip(&mut is) {
+        o[0] = v[i[0]];
+        o[1] = v[i[1]];
+        o[2] = v[i[2]];
+        o[3] = v[i[3]];
+    }
+    for (o, &i) in os.into_remainder().iter_mut().zip(is.remainder()) {
+        *o = v[i];
     }
 }
 
