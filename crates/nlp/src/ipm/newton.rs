@@ -199,7 +199,7 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
             }
         }
         // The Jacobian's and the slacks' triplets lie below the diagonal (row ≥ nw > column).
-        // Four triplets per step (in their order): the loop's own instructions are a fifth of
+        // Four triplets per step (in their order): the loop's own instructions are a sixth of
         // the work at one.
         let (rows, cols, vals_j) = (&self.rows[nh..d0], &self.cols[nh..d0], &vals[nh..d0]);
         let (mut rs, mut cs, mut vs) = (rows.chunks_exact(4), cols.chunks_exact(4), vals_j.chunks_exact(4));
