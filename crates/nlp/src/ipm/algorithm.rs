@@ -114,10 +114,12 @@ pub(crate) struct Algorithm<'a, K: KktSolver + ?Sized> {
 }
 
 impl<'a, K: KktSolver + ?Sized> Algorithm<'a, K> {
-    /// Sets up the run; `kkt` must already have analysed `lay.kkt_structure()`.
+    /// Sets up the run; `kkt` must already have analysed `lay.kkt_structure()`, given as
+    /// `structure` (its rows and columns).
     pub(crate) fn new(
         lay: &'a Layout,
         kkt: &'a mut K,
+        structure: (&'a [usize], &'a [usize]),
         settings: RunSettings<'a>,
         stats: &'a mut Statistics,
     ) -> Self {
@@ -126,7 +128,7 @@ impl<'a, K: KktSolver + ?Sized> Algorithm<'a, K> {
         Self {
             it: Iterate::new(lay, bounds, o.print_log),
             dir: Direction::new(lay),
-            newton: NewtonSystem::new(kkt, lay),
+            newton: NewtonSystem::new(kkt, structure, lay),
             perturbation: PerturbationHandler::new(settings.needs_delta_c),
             barrier: BarrierUpdate::new(o, &settings.limits, settings.is_restoration),
             filter: FilterAcceptor::new(),
@@ -259,7 +261,7 @@ impl<'a, K: KktSolver + ?Sized> Algorithm<'a, K> {
     /// `μ`, and solves for the direction. `false` if there is none.
     fn compute_search_direction(&mut self) -> bool {
         let factorized = self.newton.factorize_with_correction(
-            &self.it,
+            &mut self.it,
             &mut self.perturbation,
             self.barrier.mu(),
             self.stats,
@@ -276,7 +278,7 @@ impl<'a, K: KktSolver + ?Sized> Algorithm<'a, K> {
         self.it.barrier_gradient(mu);
         let solved = factorized && {
             self.newton.set_rhs(&mut self.it, None);
-            self.newton.solve_refined(self.stats).is_ok()
+            self.newton.solve_refined(&self.it, self.stats).is_ok()
         };
         if solved {
             self.dir.unpack(&self.newton.sol, &self.it, mu);

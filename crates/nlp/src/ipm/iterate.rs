@@ -81,8 +81,11 @@ pub(crate) struct Iterate<'a> {
     pub g: Vec<f64>,
     /// `c̃(w)`.
     pub cres: Vec<f64>,
-    pub jac: Vec<f64>,
-    pub hess: Vec<f64>,
+    /// The values of the Newton matrix in the order of [`Layout::kkt_structure`]: the Hessian
+    /// and the Jacobian are evaluated in place (the Newton system masks them in place), the
+    /// slacks' `−1` are written once, the diagonal by each assembly; the factorization reads
+    /// them without a copy.
+    pub kkt: Vec<f64>,
     /// `∇φ_μ` at the `μ` of the last [`Iterate::barrier_gradient`].
     pub grad_phi: Vec<f64>,
     /// The current iterate's error measures, each once computed.
@@ -96,6 +99,14 @@ pub(crate) struct Iterate<'a> {
     jtl_ok: bool,
     /// Work space of the Lagrangian gradient.
     scratch: Vec<f64>,
+    /// `ln` of each bound's slack at `w` (where it has the bound), valid when `logs_ok`: the
+    /// line search computes them for the trial point it accepts, so the barrier function at
+    /// the new iterate needs no logarithm.
+    pub ln_lower: Vec<f64>,
+    pub ln_upper: Vec<f64>,
+    pub logs_ok: bool,
+    /// `(μ, φ_μ)` at the iterate, if known (from the line search's trial point).
+    pub phi: Option<(f64, f64)>,
     /// Log the reason of each failed evaluation (the options' `print_log`).
     pub(crate) print_failures: bool,
 }
@@ -108,8 +119,9 @@ struct Measures {
     dual: Option<f64>,
     /// Constraint violation.
     primal: Option<f64>,
-    /// Complementarity at the `μ` it was computed for: `(μ, value)`.
-    compl: Option<(f64, f64)>,
+    /// The largest and the smallest product `slack · z` over the bounds (NaN skipped;
+    /// `(−∞, ∞)` without any): the complementarity at every `μ` follows.
+    products: Option<(f64, f64)>,
     /// The optimality error's scales `(s_d, s_c)`.
     scales: Option<(f64, f64)>,
 }
@@ -132,14 +144,22 @@ impl<'a> Iterate<'a> {
             grad: vec![0.0; n],
             g: vec![0.0; m],
             cres: vec![0.0; m],
-            jac: vec![0.0; lay.jac_rows.len()],
-            hess: vec![0.0; lay.hess_rows.len()],
+            kkt: {
+                let (nh, nj, ns) = (lay.hess_rows.len(), lay.jac_rows.len(), lay.ineq.len());
+                let mut kkt = vec![0.0; nh + nj + ns + nw + m];
+                kkt[nh + nj..nh + nj + ns].fill(-1.0);
+                kkt
+            },
             grad_phi: vec![0.0; nw],
             measures: Measures::default(),
             bound_count,
             jtl: vec![0.0; nw],
             jtl_ok: false,
             scratch: vec![0.0; nw],
+            ln_lower: vec![0.0; nw],
+            ln_upper: vec![0.0; nw],
+            logs_ok: false,
+            phi: None,
             print_failures,
         }
     }
@@ -158,6 +178,9 @@ impl<'a> Iterate<'a> {
         }
         self.lay.residual(&self.w, &self.g, &mut self.cres);
         self.invalidate();
+        // A new point from outside the line search: its logarithms are not known.
+        self.logs_ok = false;
+        self.phi = None;
         self.evaluate_derivatives(p, stats)
     }
 
@@ -167,8 +190,8 @@ impl<'a> Iterate<'a> {
         p: &mut P,
         stats: &mut Statistics,
     ) -> bool {
-        let n = self.lay.n;
-        let (w, grad, jac) = (&self.w, &mut self.grad, &mut self.jac);
+        let (n, nh, nj) = (self.lay.n, self.lay.hess_rows.len(), self.lay.jac_rows.len());
+        let (w, grad, jac) = (&self.w, &mut self.grad, &mut self.kkt[nh..nh + nj]);
         let r = timed(stats, |stats| {
             stats.gradient_evals += 1;
             stats.jacobian_evals += 1;
@@ -186,8 +209,8 @@ impl<'a> Iterate<'a> {
         p: &mut P,
         stats: &mut Statistics,
     ) -> bool {
-        let n = self.lay.n;
-        let (w, lam, hess) = (&self.w, &self.lam, &mut self.hess);
+        let (n, nh) = (self.lay.n, self.lay.hess_rows.len());
+        let (w, lam, hess) = (&self.w, &self.lam, &mut self.kkt[..nh]);
         let r = timed(stats, |stats| {
             stats.hessian_evals += 1;
             p.hessian_values(&w[..n], 1.0, lam, hess)
@@ -210,9 +233,21 @@ impl<'a> Iterate<'a> {
     pub(crate) fn ensure_jtl(&mut self) {
         if !self.jtl_ok {
             let lay = self.lay;
-            let (jtl, lam) = (&mut self.jtl, &self.lam);
-            jtl.fill(0.0);
-            for ((&r, &c), &v) in lay.jac_rows.iter().zip(&lay.jac_cols).zip(&self.jac) {
+            let nh = lay.hess_rows.len();
+            let (jtl, lam, jac) = (&mut self.jtl, &self.lam, &self.kkt[nh..nh + lay.jac_rows.len()]);
+            // Only the variables' part: every slack's entry is written below.
+            jtl[..lay.n].fill(0.0);
+            // Four triplets per step (in their order): the loop's own instructions are a
+            // quarter of the work at one.
+            let (rows, cols) = (&lay.jac_rows[..jac.len()], &lay.jac_cols[..jac.len()]);
+            let (mut rs, mut cs, mut vs) = (rows.chunks_exact(4), cols.chunks_exact(4), jac.chunks_exact(4));
+            for ((r, c), v) in (&mut rs).zip(&mut cs).zip(&mut vs) {
+                jtl[c[0]] += v[0] * lam[r[0]];
+                jtl[c[1]] += v[1] * lam[r[1]];
+                jtl[c[2]] += v[2] * lam[r[2]];
+                jtl[c[3]] += v[3] * lam[r[3]];
+            }
+            for ((&r, &c), &v) in rs.remainder().iter().zip(cs.remainder()).zip(vs.remainder()) {
                 jtl[c] += v * lam[r];
             }
             if lay.any_fixed {
@@ -264,27 +299,36 @@ impl<'a> Iterate<'a> {
         // The iterate's errors are asked for up to four times (the log, the convergence
         // check, the barrier update): each is computed once per iterate (and `μ`).
         let primal = *self.measures.primal.get_or_insert_with(|| max_abs(&self.cres));
-        let compl = match self.measures.compl {
-            Some((m, c)) if m.to_bits() == mu.to_bits() => c,
-            _ => {
+        let (p_max, p_min) = match self.measures.products {
+            Some(r) => r,
+            None => {
                 let b = &self.bounds;
                 // Every array sliced to the iterate's length: no bounds checks in the loop.
                 let nw = self.w.len();
                 let (w, zl, zu) = (&self.w[..], &self.zl[..nw], &self.zu[..nw]);
                 let (lower, upper) = (&b.lower[..nw], &b.upper[..nw]);
                 let (has_lower, has_upper) = (&b.has_lower[..nw], &b.has_upper[..nw]);
-                let mut compl = 0.0f64;
+                let (mut p_max, mut p_min) = (f64::NEG_INFINITY, f64::INFINITY);
                 for i in 0..nw {
                     if has_lower[i] {
-                        compl = compl.max(((w[i] - lower[i]) * zl[i] - mu).abs());
+                        let p = (w[i] - lower[i]) * zl[i];
+                        (p_max, p_min) = (p_max.max(p), p_min.min(p));
                     }
                     if has_upper[i] {
-                        compl = compl.max(((upper[i] - w[i]) * zu[i] - mu).abs());
+                        let p = (upper[i] - w[i]) * zu[i];
+                        (p_max, p_min) = (p_max.max(p), p_min.min(p));
                     }
                 }
-                self.measures.compl = Some((mu, compl));
-                compl
+                self.measures.products = Some((p_max, p_min));
+                (p_max, p_min)
             }
+        };
+        // `max |p − μ|` over the products `p`: rounding is monotone, so it is reached at the
+        // largest or the smallest one, and is exactly the maximum over all of them.
+        let compl = if p_max >= p_min {
+            0.0f64.max((p_max - mu).abs()).max((p_min - mu).abs())
+        } else {
+            0.0
         };
         (dual, primal, compl)
     }
@@ -321,9 +365,21 @@ impl<'a> Iterate<'a> {
             .barrier_gradient(self.lay, &self.grad, &self.w, mu, &mut self.grad_phi);
     }
 
-    /// The barrier function at the iterate.
-    pub(crate) fn barrier(&self, mu: f64) -> f64 {
-        self.bounds.barrier(self.f, &self.w, mu)
+    /// The barrier function at the iterate (known for the `μ` of the step to it, else from the
+    /// logarithms kept at `w`, if any).
+    pub(crate) fn barrier(&mut self, mu: f64) -> f64 {
+        if let Some((m, phi)) = self.phi {
+            if m.to_bits() == mu.to_bits() {
+                return phi;
+            }
+        }
+        let (b, f, w) = (&self.bounds, self.f, &self.w);
+        if self.logs_ok {
+            b.barrier_from_logs(f, w, mu, &self.ln_lower, &self.ln_upper)
+        } else {
+            self.logs_ok = true;
+            b.barrier_keeping_logs(f, w, mu, &mut self.ln_lower, &mut self.ln_upper)
+        }
     }
 }
 

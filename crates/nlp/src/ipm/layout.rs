@@ -60,22 +60,13 @@ impl Layout {
         }
     }
 
-    /// The same layout with constraint `j` (and its bounds) multiplied by `con_scale[j] > 0`.
-    pub(crate) fn scaled(&self, con_scale: &[f64]) -> Self {
-        let scale = |b: &[f64]| b.iter().zip(con_scale).map(|(v, s)| v * s).collect();
-        Self {
-            ineq: self.ineq.clone(),
-            slack_of: self.slack_of.clone(),
-            fixed: self.fixed.clone(),
-            jac_rows: self.jac_rows.clone(),
-            jac_cols: self.jac_cols.clone(),
-            hess_rows: self.hess_rows.clone(),
-            hess_cols: self.hess_cols.clone(),
-            x_lower: self.x_lower.clone(),
-            x_upper: self.x_upper.clone(),
-            g_lower: scale(&self.g_lower),
-            g_upper: scale(&self.g_upper),
-            ..*self
+    /// Multiplies the bounds of constraint `j` by `con_scale[j] > 0`: the layout of the scaled
+    /// problem (the same structure).
+    pub(crate) fn scale_constraints(&mut self, con_scale: &[f64]) {
+        for b in [&mut self.g_lower, &mut self.g_upper] {
+            for (v, s) in b.iter_mut().zip(con_scale) {
+                *v *= s;
+            }
         }
     }
 
@@ -237,6 +228,56 @@ impl Bounds {
 
     /// The barrier function `f − μ Σ ln(slacks) + κ_d μ Σ (one-sided slacks)`.
     pub(crate) fn barrier(&self, f: f64, w: &[f64], mu: f64) -> f64 {
+        self.barrier_with(f, w, mu, |_, _, d| d.ln())
+    }
+
+    /// [`Bounds::barrier`], keeping the logarithm of each bound's slack in `ln_lower` and
+    /// `ln_upper` (length `w.len()`) for [`Bounds::barrier_from_logs`] at the same `w`.
+    pub(crate) fn barrier_keeping_logs(
+        &self,
+        f: f64,
+        w: &[f64],
+        mu: f64,
+        ln_lower: &mut [f64],
+        ln_upper: &mut [f64],
+    ) -> f64 {
+        let nw = w.len();
+        let (ln_lower, ln_upper) = (&mut ln_lower[..nw], &mut ln_upper[..nw]);
+        self.barrier_with(f, w, mu, |i, upper, d| {
+            let l = d.ln();
+            if upper {
+                ln_upper[i] = l;
+            } else {
+                ln_lower[i] = l;
+            }
+            l
+        })
+    }
+
+    /// [`Bounds::barrier`] at the `w` the logarithms were kept at by
+    /// [`Bounds::barrier_keeping_logs`] (for another `μ`): the same value without a logarithm.
+    pub(crate) fn barrier_from_logs(
+        &self,
+        f: f64,
+        w: &[f64],
+        mu: f64,
+        ln_lower: &[f64],
+        ln_upper: &[f64],
+    ) -> f64 {
+        let nw = w.len();
+        let (ln_lower, ln_upper) = (&ln_lower[..nw], &ln_upper[..nw]);
+        self.barrier_with(
+            f,
+            w,
+            mu,
+            |i, upper, _| if upper { ln_upper[i] } else { ln_lower[i] },
+        )
+    }
+
+    /// The barrier function with `ln(i, upper, d)` the logarithm of bound slack `d` of
+    /// component `i`: one sum, in one order, for every way of getting the logarithms.
+    #[inline(always)]
+    fn barrier_with(&self, f: f64, w: &[f64], mu: f64, mut ln: impl FnMut(usize, bool, f64) -> f64) -> f64 {
         let mut phi = f;
         // Every array sliced to `w`'s length: no bounds checks in the loop.
         let nw = w.len();
@@ -246,14 +287,14 @@ impl Bounds {
             let (hl, hu) = (has_lower[i], has_upper[i]);
             if hl {
                 let d = w[i] - lower[i];
-                phi -= mu * d.ln();
+                phi -= mu * ln(i, false, d);
                 if !hu {
                     phi += KAPPA_D * mu * d;
                 }
             }
             if hu {
                 let d = upper[i] - w[i];
-                phi -= mu * d.ln();
+                phi -= mu * ln(i, true, d);
                 if !hl {
                     phi += KAPPA_D * mu * d;
                 }

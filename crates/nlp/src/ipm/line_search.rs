@@ -48,6 +48,12 @@ pub(crate) struct LineSearch {
     g_t: Vec<f64>,
     c_t: Vec<f64>,
     c_soc: Vec<f64>,
+    /// `ln` of the bound slacks at `w_t`, valid when `phi_t` is known (the barrier function
+    /// was evaluated there): they pass to the iterate with `w_t`.
+    ln_lower: Vec<f64>,
+    ln_upper: Vec<f64>,
+    /// `(μ, φ_μ(w_t))` of the last barrier function at `w_t`.
+    phi_t: Option<(f64, f64)>,
     /// Consecutive tiny steps (the monotone barrier update decreases `μ` after two).
     tiny_steps: usize,
     /// The last step moved the iterate but its derivatives failed to evaluate.
@@ -61,6 +67,9 @@ impl LineSearch {
             g_t: vec![0.0; m],
             c_t: vec![0.0; m],
             c_soc: vec![0.0; m],
+            ln_lower: vec![0.0; nw],
+            ln_upper: vec![0.0; nw],
+            phi_t: None,
             tiny_steps: 0,
             derivatives_failed: false,
         }
@@ -116,6 +125,7 @@ impl LineSearch {
             for ((t, &w), &d) in self.w_t[..nw].iter_mut().zip(&it.w).zip(&cx.dir.dw) {
                 *t = w + alpha * d;
             }
+            self.phi_t = None;
             let passed = if tiny {
                 self.tiny_steps += 1;
                 evaluate_fg(p, stats, it.print_failures, &self.w_t, n, &mut self.g_t)
@@ -142,6 +152,15 @@ impl LineSearch {
         }
     }
 
+    /// The barrier function at `w_t` (objective `f_t`), keeping its logarithms.
+    fn barrier_keeping_logs(&mut self, it: &Iterate, f_t: f64, mu: f64) -> f64 {
+        let phi = it
+            .bounds
+            .barrier_keeping_logs(f_t, &self.w_t, mu, &mut self.ln_lower, &mut self.ln_upper);
+        self.phi_t = Some((mu, phi));
+        phi
+    }
+
     /// Evaluates the trial point `w_t` and applies the filter test. Returns the objective and
     /// the kind of step, if it passes.
     fn try_point<P: Problem + ?Sized, K: KktSolver + ?Sized>(
@@ -159,7 +178,7 @@ impl LineSearch {
         };
         it.lay.residual(&self.w_t, &self.g_t, &mut self.c_t);
         let theta_t = theta(&self.c_t);
-        let phi_t = it.bounds.barrier(f_t, &self.w_t, cx.mu);
+        let phi_t = self.barrier_keeping_logs(it, f_t, cx.mu);
         cx.filter
             .test(alpha, cx.theta, cx.phi, gd, theta_t, phi_t)
             .map(|kind| (f_t, kind))
@@ -182,7 +201,7 @@ impl LineSearch {
         let mut theta_old = theta(&self.c_t);
         for k in 0..MAX_SOC {
             cx.newton.set_rhs(cx.it, Some(&self.c_soc));
-            if cx.newton.solve_refined(stats).is_err() {
+            if cx.newton.solve_refined(cx.it, stats).is_err() {
                 return None;
             }
             let it = &*cx.it;
@@ -191,10 +210,11 @@ impl LineSearch {
             for ((t, &w), &d) in self.w_t[..nw].iter_mut().zip(&it.w).zip(dw_soc) {
                 *t = w + a_soc * d;
             }
+            self.phi_t = None;
             let f_t = evaluate_fg(p, stats, it.print_failures, &self.w_t, n, &mut self.g_t)?;
             it.lay.residual(&self.w_t, &self.g_t, &mut self.c_t);
             let theta_t = theta(&self.c_t);
-            let phi_t = it.bounds.barrier(f_t, &self.w_t, cx.mu);
+            let phi_t = self.barrier_keeping_logs(it, f_t, cx.mu);
             if let Some(kind) = cx.filter.test(alpha, cx.theta, cx.phi, gd, theta_t, phi_t) {
                 cx.filter.taken(kind, cx.theta, cx.phi);
                 cx.dir.unpack(&cx.newton.sol, cx.it, cx.mu);
@@ -247,6 +267,12 @@ impl LineSearch {
         self.derivatives_failed = false;
         std::mem::swap(&mut it.w, &mut self.w_t);
         std::mem::swap(&mut it.g, &mut self.g_t);
+        if self.phi_t.is_some() {
+            std::mem::swap(&mut it.ln_lower, &mut self.ln_lower);
+            std::mem::swap(&mut it.ln_upper, &mut self.ln_upper);
+        }
+        it.logs_ok = self.phi_t.is_some();
+        it.phi = self.phi_t.take();
         it.f = f_t;
         for (l, &d) in it.lam[..it.lay.m].iter_mut().zip(&dir.dlam) {
             *l += alpha * d;

@@ -412,8 +412,16 @@ impl Analysis {
         }
         // Local slices: writing through `self` makes the compiler reload the pointers per entry.
         let a = &mut self.a_values[..];
-        for (x, &t) in a.iter_mut().zip(&self.first) {
-            // `0.0 +` as in a sum into a zeroed slot: a `−0.0` entry becomes `+0.0`.
+        // `0.0 +` as in a sum into a zeroed slot: a `−0.0` entry becomes `+0.0`. Four slots per
+        // step: the loop's own instructions are a third of the work at one.
+        let (mut xs, mut ts) = (a.chunks_exact_mut(4), self.first.chunks_exact(4));
+        for (x, t) in (&mut xs).zip(&mut ts) {
+            x[0] = 0.0 + values[t[0]];
+            x[1] = 0.0 + values[t[1]];
+            x[2] = 0.0 + values[t[2]];
+            x[3] = 0.0 + values[t[3]];
+        }
+        for (x, &t) in xs.into_remainder().iter_mut().zip(ts.remainder()) {
             *x = 0.0 + values[t];
         }
         for &(s, t) in &self.repeats {
@@ -442,15 +450,12 @@ impl Analysis {
 
     /// The fixed-order factorization of the scattered values.
     fn factorize_fixed(&mut self, zero_pivot_tol: f64) -> Result<Inertia, LinearSolverError> {
-        let mut inertia = Inertia::default();
+        // Counted without branches: the signs of the pivots follow no pattern.
+        let (mut zero, mut positive) = (0usize, 0usize);
         let mut count = |d: f64, mag: f64| {
-            if d.abs() <= zero_pivot_tol * mag {
-                inertia.zero += 1;
-            } else if d > 0.0 {
-                inertia.positive += 1;
-            } else {
-                inertia.negative += 1;
-            }
+            let z = d.abs() <= zero_pivot_tol * mag;
+            zero += usize::from(z);
+            positive += usize::from(!z & (d > 0.0));
         };
         match &mut self.kernel {
             Kernel::Simplicial(k) => {
@@ -487,7 +492,11 @@ impl Analysis {
                 }
             }
         }
-        Ok(inertia)
+        Ok(Inertia {
+            positive,
+            negative: self.dim - zero - positive,
+            zero,
+        })
     }
 
     fn solve(&mut self, rhs: &mut [f64]) -> Result<(), LinearSolverError> {
@@ -499,9 +508,7 @@ impl Analysis {
                 self.dim
             )));
         }
-        for (x, &f) in self.x.iter_mut().zip(&self.perm_fwd) {
-            *x = rhs[f];
-        }
+        permute(&mut self.x, rhs, &self.perm_fwd);
         match &mut self.kernel {
             _ if self.pivoted => {
                 let kernel = self
@@ -523,10 +530,23 @@ impl Analysis {
                 );
             }
         }
-        for (r, &i) in rhs.iter_mut().zip(&self.perm_inv) {
-            *r = self.x[i];
-        }
+        permute(rhs, &self.x, &self.perm_inv);
         Ok(())
+    }
+}
+
+/// `out[k] = v[index[k]]`, four entries per step (the loop's own instructions were half of
+/// the work at one).
+fn permute(out: &mut [f64], v: &[f64], index: &[usize]) {
+    let (mut os, mut is) = (out.chunks_exact_mut(4), index.chunks_exact(4));
+    for (o, i) in (&mut os).zip(&mut is) {
+        o[0] = v[i[0]];
+        o[1] = v[i[1]];
+        o[2] = v[i[2]];
+        o[3] = v[i[3]];
+    }
+    for (o, &i) in os.into_remainder().iter_mut().zip(is.remainder()) {
+        *o = v[i];
     }
 }
 
