@@ -154,23 +154,25 @@ impl Touchdown {
 }
 
 impl Stance {
-    fn new(p: &ModelParams, targets: &GaitTargets, td: Touchdown, t: f64) -> Self {
+    fn new(p: &ModelParams, targets: &GaitTargets, td: Touchdown, trig: &Trig) -> Self {
+        let t = trig.t;
         // The leg slows the body before mid-stance and speeds it up after: fit that once.
-        let plain = Self::with_decel(p, targets, td, t, 0.0);
+        let plain = Self::with_decel(p, targets, td, trig, 0.0);
         let w = PI / t;
         let mut first_half = 0.0;
         for i in 0..SAMPLES {
             let s = (i as f64 + 0.5) / SAMPLES as f64 * 0.5 * t;
-            let (st, _) = plain.at(s);
+            let st = plain.state_with(s, trig.at(2 * i + 1));
             let l = physics::leg(&st);
             first_half += physics::leg_force(p, &st, &l) * st.x * l.inv_r / p.mass;
         }
         first_half *= 0.5 * t / SAMPLES as f64;
         let decel = (-w * first_half).clamp(0.0, 0.8 * targets.apex_velocity * w);
-        Self::with_decel(p, targets, td, t, decel)
+        Self::with_decel(p, targets, td, trig, decel)
     }
 
-    fn with_decel(p: &ModelParams, targets: &GaitTargets, td: Touchdown, t: f64, decel: f64) -> Self {
+    fn with_decel(p: &ModelParams, targets: &GaitTargets, td: Touchdown, trig: &Trig, decel: f64) -> Self {
+        let t = trig.t;
         let (h, v, g) = (targets.apex_height, targets.apex_velocity, p.gravity);
         let l0 = p.leg_length;
         let w = PI / t;
@@ -191,19 +193,16 @@ impl Stance {
             decel,
         };
         // Leg force zero at liftoff: k b T² + c (2 b T − ṙ_lo) = 0 with r0(t) = r_td + b t².
-        let s_lo = stance.state_kin(t);
+        let s_lo = stance.state_kin_with(t, trig.at(4 * SAMPLES));
         let r_dot_lo = (s_lo.0 * s_lo.2 + s_lo.1 * s_lo.3) / r_td;
         stance.b = p.damping * r_dot_lo / (p.stiffness * t * t + 2.0 * p.damping * t);
         // Dip so that ∫ F y/r dt = m (g T − 2 ẏ_td); the impulse grows with the dip.
         let need = p.mass * (g * t - 2.0 * vy_td);
         let plain = -vy_td * t / PI;
         let (lo, hi) = (-0.9 * plain, (y_td - plain - SHORTEST_LEG * l0).max(-0.9 * plain));
-        // The samples' sines depend on the stance time only: once for the whole root search.
-        let trig = stance.impulse_trig();
-        stance.dip = root_in(lo, hi, |dip| {
-            stance.dip = dip;
-            stance.impulse(p, &trig) - need
-        });
+        // Only the height and its rate depend on the dip: the rest once for the whole search.
+        let samples = stance.impulse_samples(trig);
+        stance.dip = root_in(lo, hi, |dip| stance.impulse_at(p, &samples, dip) - need);
         stance
     }
 
@@ -211,12 +210,7 @@ impl Stance {
         PI / self.t
     }
 
-    /// `(x, y, ẋ, ẏ, ÿ)` at time `s`.
-    fn state_kin(&self, s: f64) -> (f64, f64, f64, f64, f64) {
-        self.state_kin_with(s, trig_at(self.omega(), s))
-    }
-
-    /// [`Stance::state_kin`] given `trig_at(ω, s)`.
+    /// `(x, y, ẋ, ẏ, ÿ)` at time `s` given `trig_at(ω, s)`.
     #[inline]
     fn state_kin_with(&self, s: f64, [sn, cs, sn2, cs2]: [f64; 4]) -> (f64, f64, f64, f64, f64) {
         let w = self.omega();
@@ -234,10 +228,25 @@ impl Stance {
         (i as f64 + 0.5) / SAMPLES as f64 * self.t
     }
 
-    /// `trig_at` at every sample of the impulse quadrature.
-    fn impulse_trig(&self) -> [[f64; 4]; SAMPLES] {
+    /// The parts of every sample of the impulse quadrature that do not depend on the dip.
+    fn impulse_samples(&self, trig: &Trig) -> [ImpulseSample; SAMPLES] {
         let w = self.omega();
-        std::array::from_fn(|i| trig_at(w, self.impulse_sample(i)))
+        std::array::from_fn(|i| {
+            let s = self.impulse_sample(i);
+            let [sn, cs, sn2, _] = trig.at(2 * (2 * i + 1));
+            // `state_with` at dip zero, term by term.
+            let st = self.state_with(s, trig.at(2 * (2 * i + 1)));
+            ImpulseSample {
+                sn,
+                sn2,
+                y_rest: self.y_td + self.vy_td / w * sn,
+                vy_rest: self.vy_td * cs,
+                xx: st.x * st.x,
+                xvx: st.x * st.vx,
+                r0: st.r0,
+                r0_dot: st.r0_dot,
+            }
+        })
     }
 
     /// The guessed state and leg acceleration at time `s`.
@@ -260,42 +269,112 @@ impl Stance {
     }
 
     /// The guessed leg force at time `s`.
+    #[cfg(test)]
     fn force(&self, p: &ModelParams, s: f64) -> f64 {
         let (st, _) = self.at(s);
         physics::leg_force(p, &st, &physics::leg(&st))
     }
 
-    /// `∫ F y/r dt` by the midpoint rule, given `self.impulse_trig()`.
-    fn impulse(&self, p: &ModelParams, trig: &[[f64; 4]; SAMPLES]) -> f64 {
+    /// `∫ F y/r dt` by the midpoint rule at dip `dip`, given `self.impulse_samples(..)`: the
+    /// operations of `state_with`, `physics::leg` and `physics::leg_force` in their order, with
+    /// the dip-free parts taken from the samples.
+    fn impulse_at(&self, p: &ModelParams, samples: &[ImpulseSample; SAMPLES], dip: f64) -> f64 {
+        let dip_w = dip * self.omega();
         let mut total = 0.0;
-        for (i, &tr) in trig.iter().enumerate() {
-            let s = self.impulse_sample(i);
-            let st = self.state_with(s, tr);
-            let l = physics::leg(&st);
-            total += physics::leg_force(p, &st, &l) * st.y * l.inv_r;
+        for q in samples {
+            let y = q.y_rest - dip * q.sn * q.sn;
+            let vy = q.vy_rest - dip_w * q.sn2;
+            let r = (q.xx + y * y).sqrt();
+            let inv_r = 1.0 / r;
+            let r_dot = (q.xvx + y * vy) * inv_r;
+            let force = (q.r0 - r) * p.stiffness + (q.r0_dot - r_dot) * p.damping;
+            total += force * y * inv_r;
         }
         total * self.t / SAMPLES as f64
     }
 
-    fn peak_force(&self, p: &ModelParams) -> f64 {
+    /// The largest leg force at the samples `i t / SAMPLES`, `i = 0..=SAMPLES`.
+    fn peak_force(&self, p: &ModelParams, trig: &Trig) -> f64 {
         (0..=SAMPLES)
-            .map(|i| self.force(p, i as f64 / SAMPLES as f64 * self.t))
+            .map(|i| {
+                let st = self.state_with(i as f64 / SAMPLES as f64 * self.t, trig.at(4 * i));
+                physics::leg_force(p, &st, &physics::leg(&st))
+            })
             .fold(f64::MIN, f64::max)
     }
 
-    fn shortest_leg(&self) -> f64 {
+    fn shortest_leg(&self, trig: &Trig) -> f64 {
         (0..=SAMPLES)
             .map(|i| {
-                let (x, y, ..) = self.state_kin(i as f64 / SAMPLES as f64 * self.t);
+                let (x, y, ..) = self.state_kin_with(i as f64 / SAMPLES as f64 * self.t, trig.at(4 * i));
                 (x * x + y * y).sqrt()
             })
             .fold(f64::MAX, f64::min)
     }
 
-    fn acceptable(&self, p: &ModelParams) -> bool {
-        self.peak_force(p) <= FORCE_MARGIN * limits::F_MAX * p.mass * p.gravity
-            && self.shortest_leg() >= SHORTEST_LEG * p.leg_length
+    fn acceptable(&self, p: &ModelParams, trig: &Trig) -> bool {
+        self.peak_force(p, trig) <= FORCE_MARGIN * limits::F_MAX * p.mass * p.gravity
+            && self.shortest_leg(trig) >= SHORTEST_LEG * p.leg_length
             && 2.0 * self.b.abs() <= 0.9 * limits::U_MAX * p.gravity
+    }
+}
+
+/// The dip-free parts of one sample of the impulse quadrature.
+#[derive(Debug, Clone, Copy)]
+struct ImpulseSample {
+    /// `sin(ωs)`, `sin(2ωs)`.
+    sn: f64,
+    sn2: f64,
+    /// The height and its rate at dip zero.
+    y_rest: f64,
+    vy_rest: f64,
+    /// `x²` and `x ẋ`.
+    xx: f64,
+    xvx: f64,
+    r0: f64,
+    r0_dot: f64,
+}
+
+/// Grid of the sampled angles: `ω s` at `s = k t / GRID`, for `k = 0..=2 GRID` (the samples
+/// of the quadratures and the peak searches are at multiples of `t / GRID`, their double
+/// angles at most at `2 ω t`).
+const GRID: usize = 4 * SAMPLES;
+
+/// The sines and cosines of the angles every sample of the stances of one duration `t` uses,
+/// each once: the first-half samples at odd `k`, the impulse samples at `k ≡ 2 (mod 4)`, the
+/// peak samples at multiples of 4, each also at `2k`. Entry `k` is `(sin, cos)` of
+/// `ω · (k / GRID · t)`; since `2ω · s = ω · 2s` in floating point (doubling is exact), that is
+/// bit for bit what [`trig_at`] gives for a sample at `s = (k / GRID) t` and its double angle.
+struct Trig {
+    t: f64,
+    sc: [[f64; 2]; 2 * GRID + 1],
+}
+
+impl Trig {
+    fn new(t: f64) -> Self {
+        let w = PI / t;
+        let mut sc = [[0.0; 2]; 2 * GRID + 1];
+        for (k, e) in sc.iter_mut().enumerate() {
+            let needed = if k <= GRID / 2 {
+                true
+            } else if k <= GRID {
+                k % 2 == 0
+            } else {
+                k % 4 == 0
+            };
+            if needed {
+                let a = w * (k as f64 / GRID as f64 * t);
+                *e = [a.sin(), a.cos()];
+            }
+        }
+        Self { t, sc }
+    }
+
+    /// `trig_at(ω, k t / GRID)` for `k ≤ GRID`.
+    #[inline]
+    fn at(&self, k: usize) -> [f64; 4] {
+        let ([sn, cs], [sn2, cs2]) = (self.sc[k], self.sc[2 * k]);
+        [sn, cs, sn2, cs2]
     }
 }
 
@@ -359,7 +438,7 @@ pub(crate) fn stance_of(p: &ModelParams, targets: &GaitTargets, guess: Guess) ->
         }
     }
     let shortest = (0.5 * natural).max(t_min);
-    let ok = |s: &Stance| s.acceptable(p);
+    let ok = |s: &Stance, trig: &Trig| s.acceptable(p, trig);
     search(p, targets, td, natural, shortest, longest, ok)
         .unwrap_or_else(|| least_force(p, targets, td, natural, shortest, longest))
 }
@@ -376,21 +455,23 @@ fn grounded(
     t_min: f64,
 ) -> Option<Stance> {
     let at_apex = |s: &Stance| s.y_td == targets.apex_height;
-    let ok = |s: &Stance| at_apex(s) && s.acceptable(p);
-    let nominal = Stance::new(p, targets, td, natural);
-    if ok(&nominal) {
+    let ok = |s: &Stance, trig: &Trig| at_apex(s) && s.acceptable(p, trig);
+    let of = |t: f64| Stance::new(p, targets, td, &Trig::new(t));
+    let trig = Trig::new(natural);
+    let nominal = Stance::new(p, targets, td, &trig);
+    if ok(&nominal, &trig) {
         return Some(nominal);
     }
     let (mut lo, mut hi) = (t_min, natural);
     if at_apex(&nominal) {
         lo = natural;
-    } else if !at_apex(&Stance::new(p, targets, td, lo)) {
+    } else if !at_apex(&of(lo)) {
         return None;
     }
     // Bisection for the longest stance touching down at the apex, within 1e-6 of it.
     while hi - lo > 1e-6 * natural {
         let mid = 0.5 * (lo + hi);
-        if at_apex(&Stance::new(p, targets, td, mid)) {
+        if at_apex(&of(mid)) {
             lo = mid;
         } else {
             hi = mid;
@@ -411,17 +492,19 @@ fn search(
     natural: f64,
     shortest: f64,
     longest: f64,
-    ok: impl Fn(&Stance) -> bool,
+    ok: impl Fn(&Stance, &Trig) -> bool,
 ) -> Option<Stance> {
-    let nominal = Stance::new(p, targets, td, natural);
-    if ok(&nominal) {
+    let trig = Trig::new(natural);
+    let nominal = Stance::new(p, targets, td, &trig);
+    if ok(&nominal, &trig) {
         return Some(nominal);
     }
     let mut best_ok: Option<Stance> = None;
     for i in 0..=STEPS {
         let t = shortest + (longest - shortest) * i as f64 / STEPS as f64;
-        let candidate = Stance::new(p, targets, td, t);
-        if ok(&candidate)
+        let trig = Trig::new(t);
+        let candidate = Stance::new(p, targets, td, &trig);
+        if ok(&candidate, &trig)
             && !matches!(best_ok, Some(b) if (b.t - natural).abs() <= (candidate.t - natural).abs())
         {
             best_ok = Some(candidate);
@@ -440,12 +523,17 @@ fn least_force(
     shortest: f64,
     longest: f64,
 ) -> Stance {
-    let mut best = Stance::new(p, targets, td, natural);
+    let trig = Trig::new(natural);
+    let mut best = Stance::new(p, targets, td, &trig);
+    let mut best_force = best.peak_force(p, &trig);
     for i in 0..=STEPS {
         let t = shortest + (longest - shortest) * i as f64 / STEPS as f64;
-        let candidate = Stance::new(p, targets, td, t);
-        if candidate.peak_force(p) < best.peak_force(p) {
+        let trig = Trig::new(t);
+        let candidate = Stance::new(p, targets, td, &trig);
+        let force = candidate.peak_force(p, &trig);
+        if force < best_force {
             best = candidate;
+            best_force = force;
         }
     }
     best
@@ -472,6 +560,76 @@ mod tests {
         assert!((guess.force(&p, 0.0) + p.damping * r_dot).abs() < 1e-12);
         assert!(guess.force(&p, guess.t).abs() < 1e-9);
         assert!(guess.force(&p, 0.5 * guess.t) > 1.0);
+    }
+
+    /// The angle table gives, bit for bit, `trig_at` at every sample the stance uses (the
+    /// first-half, impulse and peak samples, computed as they are), for several durations.
+    #[test]
+    fn angle_table_is_trig_at_at_every_sample() {
+        let bits = |a: [f64; 4]| a.map(f64::to_bits);
+        for t in [0.3, 0.41, 0.5 + 1e-9, 0.77, 1.0, 1.234_567, 2.9] {
+            let trig = Trig::new(t);
+            let w = PI / t;
+            let stance = Stance {
+                t,
+                x_td: 0.0,
+                y_td: 0.0,
+                vy_td: 0.0,
+                v: 0.0,
+                dip: 0.0,
+                r_td: 0.0,
+                b: 0.0,
+                decel: 0.0,
+            };
+            for i in 0..SAMPLES {
+                let first_half = (i as f64 + 0.5) / SAMPLES as f64 * 0.5 * t;
+                assert_eq!(
+                    bits(trig.at(2 * i + 1)),
+                    bits(trig_at(w, first_half)),
+                    "t {t} i {i}"
+                );
+                let impulse = stance.impulse_sample(i);
+                assert_eq!(
+                    bits(trig.at(2 * (2 * i + 1))),
+                    bits(trig_at(w, impulse)),
+                    "t {t} i {i}"
+                );
+            }
+            for i in 0..=SAMPLES {
+                let peak = i as f64 / SAMPLES as f64 * t;
+                assert_eq!(bits(trig.at(4 * i)), bits(trig_at(w, peak)), "t {t} i {i}");
+            }
+        }
+    }
+
+    /// The impulse from the dip-free sample parts is, bit for bit, the midpoint rule over the
+    /// full states and the model's leg force, at any dip, for the stances of several gaits.
+    #[test]
+    fn impulse_from_samples_is_the_full_quadrature() {
+        let p = ModelParams::default();
+        for (h, v) in [(0.7, 1.0), (1.1, 1.0), (0.95, 1.6), (1.2, 0.6)] {
+            let targets = GaitTargets {
+                apex_height: h,
+                apex_velocity: v,
+                alpha: 0.5,
+            };
+            let mut stance = stance_of(&p, &targets, Guess::Standard);
+            let trig = Trig::new(stance.t);
+            let samples = stance.impulse_samples(&trig);
+            for dip in [0.0, -0.02, 0.013, stance.dip] {
+                stance.dip = dip;
+                let mut total = 0.0;
+                for i in 0..SAMPLES {
+                    let s = stance.impulse_sample(i);
+                    let st = stance.state_with(s, trig_at(stance.omega(), s));
+                    let l = physics::leg(&st);
+                    total += physics::leg_force(&p, &st, &l) * st.y * l.inv_r;
+                }
+                let full = total * stance.t / SAMPLES as f64;
+                let fast = stance.impulse_at(&p, &samples, dip);
+                assert_eq!(fast.to_bits(), full.to_bits(), "h {h} v {v} dip {dip}");
+            }
+        }
     }
 
     #[test]
