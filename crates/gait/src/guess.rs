@@ -484,7 +484,7 @@ fn grounded(
 const STEPS: usize = 24;
 
 /// The stance of duration `natural` if `ok`, else the `ok` one of the durations searched in
-/// `[shortest, longest]` closest to `natural`.
+/// `[shortest, longest]` closest to `natural` (of equally close ones, the shorter).
 fn search(
     p: &ModelParams,
     targets: &GaitTargets,
@@ -499,18 +499,16 @@ fn search(
     if ok(&nominal, &trig) {
         return Some(nominal);
     }
-    let mut best_ok: Option<Stance> = None;
-    for i in 0..=STEPS {
-        let t = shortest + (longest - shortest) * i as f64 / STEPS as f64;
+    // Closest first (a stable sort: ties in grid order), so the first `ok` one is the answer
+    // and the farther durations need no stance.
+    let mut grid: [f64; STEPS + 1] =
+        std::array::from_fn(|i| shortest + (longest - shortest) * i as f64 / STEPS as f64);
+    grid.sort_by(|a, b| (a - natural).abs().total_cmp(&(b - natural).abs()));
+    grid.into_iter().find_map(|t| {
         let trig = Trig::new(t);
         let candidate = Stance::new(p, targets, td, &trig);
-        if ok(&candidate, &trig)
-            && !matches!(best_ok, Some(b) if (b.t - natural).abs() <= (candidate.t - natural).abs())
-        {
-            best_ok = Some(candidate);
-        }
-    }
-    best_ok
+        ok(&candidate, &trig).then_some(candidate)
+    })
 }
 
 /// Of the stance of duration `natural` and those searched in `[shortest, longest]`, the one
@@ -630,6 +628,52 @@ mod tests {
                 assert_eq!(fast.to_bits(), full.to_bits(), "h {h} v {v} dip {dip}");
             }
         }
+    }
+
+    /// The closest-first search finds the stance a scan of the whole grid keeping the closest
+    /// acceptable one finds, on a grid of gaits some of whose natural stance is not acceptable.
+    #[test]
+    fn closest_first_search_is_the_full_scan() {
+        let mut searched = 0;
+        for h in [0.6, 0.8, 0.95, 1.1, 1.2] {
+            for v in [0.4, 0.6, 1.0, 1.6, 2.2] {
+                for (stiffness, damping) in [(20.0, 0.1), (20.0, 0.8), (8.0, 0.4), (40.0, 0.4)] {
+                    let p = ModelParams {
+                        stiffness,
+                        damping,
+                        ..ModelParams::default()
+                    };
+                    let targets = GaitTargets {
+                        apex_height: h,
+                        apex_velocity: v,
+                        alpha: 0.5,
+                    };
+                    let td = Touchdown::of(Guess::Standard);
+                    let natural = PI * (p.mass / p.stiffness).sqrt();
+                    let (shortest, longest) = (0.5 * natural, 2.0 * natural);
+                    let ok = |s: &Stance, trig: &Trig| s.acceptable(&p, trig);
+                    let trig = Trig::new(natural);
+                    if ok(&Stance::new(&p, &targets, td, &trig), &trig) {
+                        continue;
+                    }
+                    searched += 1;
+                    let mut best_ok: Option<Stance> = None;
+                    for i in 0..=STEPS {
+                        let t = shortest + (longest - shortest) * i as f64 / STEPS as f64;
+                        let trig = Trig::new(t);
+                        let c = Stance::new(&p, &targets, td, &trig);
+                        if ok(&c, &trig)
+                            && !matches!(best_ok, Some(b) if (b.t - natural).abs() <= (c.t - natural).abs())
+                        {
+                            best_ok = Some(c);
+                        }
+                    }
+                    let found = search(&p, &targets, td, natural, shortest, longest, ok);
+                    assert_eq!(found, best_ok, "h {h} v {v} k {stiffness} c {damping}");
+                }
+            }
+        }
+        assert!(searched >= 5, "only {searched} gaits needed the search");
     }
 
     #[test]
