@@ -36,9 +36,34 @@ pub(crate) trait Collocation: Sync {
     /// The defect rows of one interval, per state component.
     fn defects(&self) -> &'static [Defect];
 
-    /// The controls at fraction `frac ∈ [0, 1]` of interval `k`, interpolated as the method
-    /// assumes, from `ctrl(point)`.
-    fn interpolate(&self, k: usize, frac: f64, ctrl: &dyn Fn(usize) -> (f64, f64)) -> (f64, f64);
+    /// The controls of interval `k` as the method interpolates them, from `ctrl(point)`.
+    fn interpolant(&self, k: usize, ctrl: &dyn Fn(usize) -> (f64, f64)) -> Interpolant;
+}
+
+/// The controls `(u, τ)` of one interval as a function of the fraction of it, from the
+/// controls of its points: evaluated many times by the simulation of the interval.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Interpolant {
+    /// Linear between the interval's knots (trapezoid).
+    Linear([(f64, f64); 2]),
+    /// Quadratic through knot, midpoint, knot (Hermite–Simpson).
+    Quadratic([(f64, f64); 3]),
+}
+
+impl Interpolant {
+    /// The controls at fraction `frac ∈ [0, 1]` of the interval.
+    #[inline]
+    pub(crate) fn at(&self, frac: f64) -> (f64, f64) {
+        match *self {
+            Interpolant::Linear([a, b]) => (a.0 + (b.0 - a.0) * frac, a.1 + (b.1 - a.1) * frac),
+            Interpolant::Quadratic([a, m, b]) => {
+                let la = (2.0 * frac - 1.0) * (frac - 1.0);
+                let lm = 4.0 * frac * (1.0 - frac);
+                let lb = frac * (2.0 * frac - 1.0);
+                (a.0 * la + m.0 * lm + b.0 * lb, a.1 * la + m.1 * lm + b.1 * lb)
+            }
+        }
+    }
 }
 
 /// One defect row of an interval, for each state component `i`:
@@ -105,9 +130,8 @@ impl Collocation for Trapezoid {
         }]
     }
 
-    fn interpolate(&self, k: usize, frac: f64, ctrl: &dyn Fn(usize) -> (f64, f64)) -> (f64, f64) {
-        let (a, b) = (ctrl(k), ctrl(k + 1));
-        (a.0 + (b.0 - a.0) * frac, a.1 + (b.1 - a.1) * frac)
+    fn interpolant(&self, k: usize, ctrl: &dyn Fn(usize) -> (f64, f64)) -> Interpolant {
+        Interpolant::Linear([ctrl(k), ctrl(k + 1)])
     }
 }
 
@@ -147,12 +171,8 @@ impl Collocation for HermiteSimpson {
         ]
     }
 
-    fn interpolate(&self, k: usize, frac: f64, ctrl: &dyn Fn(usize) -> (f64, f64)) -> (f64, f64) {
-        let (a, m, b) = (ctrl(2 * k), ctrl(2 * k + 1), ctrl(2 * k + 2));
-        let la = (2.0 * frac - 1.0) * (frac - 1.0);
-        let lm = 4.0 * frac * (1.0 - frac);
-        let lb = frac * (2.0 * frac - 1.0);
-        (a.0 * la + m.0 * lm + b.0 * lb, a.1 * la + m.1 * lm + b.1 * lb)
+    fn interpolant(&self, k: usize, ctrl: &dyn Fn(usize) -> (f64, f64)) -> Interpolant {
+        Interpolant::Quadratic([ctrl(2 * k), ctrl(2 * k + 1), ctrl(2 * k + 2)])
     }
 }
 
@@ -179,7 +199,7 @@ mod tests {
                 assert!((x / per + f).abs() < 1e-15, "{:?}", d.part);
             }
             let ctrl = |p: usize| (p as f64, 2.0 * p as f64);
-            let (u, tau) = c.interpolate(2, 0.5, &ctrl);
+            let (u, tau) = c.interpolant(2, &ctrl).at(0.5);
             let mid = c.knot_point(2) as f64 + 0.5 * (points - 1) as f64 / intervals;
             assert!((u - mid).abs() < 1e-15 && (tau - 2.0 * mid).abs() < 1e-15);
         }

@@ -102,27 +102,33 @@ pub fn dormand_prince<const N: usize>(
         if last {
             h = t1 - t;
         }
-        for s in 1..7 {
-            let mut ys = y;
+        // Stage `s`'s state and its weighted slope sums.
+        let combine = |s: usize, k: &[[f64; N]; 7]| {
+            let (mut ys, mut sums) = (y, [0.0; N]);
             for i in 0..N {
                 let mut acc = 0.0;
                 for (j, kj) in k.iter().enumerate().take(s) {
                     acc += A[s][j] * kj[i];
                 }
                 ys[i] += h * acc;
+                sums[i] = acc;
             }
+            (ys, sums)
+        };
+        for s in 1..6 {
+            let (ys, _) = combine(s, &k);
             k[s] = f(t + C[s] * h, &ys);
         }
-        let mut y5 = y;
+        // The last stage is at the fifth-order solution (its weights are A's last row).
+        let (y5, d5) = combine(6, &k);
+        k[6] = f(t + C[6] * h, &y5);
         let mut err = 0.0f64;
         for i in 0..N {
-            let mut d5 = 0.0;
             let mut d4 = 0.0;
             for s in 0..7 {
-                d5 += A[6][s.min(5)] * if s < 6 { k[s][i] } else { 0.0 };
                 d4 += B4[s] * k[s][i];
             }
-            y5[i] += h * d5;
+            let d5 = d5[i];
             let sc = tol.atol + tol.rtol * y[i].abs().max(y5[i].abs());
             err = err.max((h * (d5 - d4) / sc).abs());
         }
