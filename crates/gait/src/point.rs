@@ -7,7 +7,7 @@
 #[cfg(test)]
 use num_dual::{Dual2SVec64, DualSVec64};
 
-use crate::hd::{Hd, NT};
+use crate::hd::{self, Hd, NT};
 use crate::layout::{local, Layout, NJ};
 use crate::lcg::Lcg;
 use crate::physics::{self, Scalar, State};
@@ -174,10 +174,51 @@ pub(crate) fn derivative_pass(
     hess: &mut [[f64; NT]; out::COUNT],
 ) {
     match (lay.tau.is_some(), lay.s_leg.is_some()) {
-        (false, false) => derivative_pass_of::<false, false>(c, xp, vals, grads, hess),
-        (false, true) => derivative_pass_of::<false, true>(c, xp, vals, grads, hess),
-        (true, false) => derivative_pass_of::<true, false>(c, xp, vals, grads, hess),
-        (true, true) => derivative_pass_of::<true, true>(c, xp, vals, grads, hess),
+        (false, false) => derivative_pass_of::<false, false, true, true>(c, xp, vals, grads, hess),
+        (false, true) => derivative_pass_of::<false, true, true, true>(c, xp, vals, grads, hess),
+        (true, false) => derivative_pass_of::<true, false, true, true>(c, xp, vals, grads, hess),
+        (true, true) => derivative_pass_of::<true, true, true, true>(c, xp, vals, grads, hess),
+    }
+}
+
+/// [`derivative_pass`] for the program's callbacks: every value, but the derivatives only of
+/// the outputs the rows can use at a point of this layout at an end of the mesh (`end`) or
+/// inside it ([`rows_use`]), and only their nonzero leading parts; the other derivatives are
+/// left as they were (the callbacks never read them). The derivatives it does write are the
+/// full pass's, bit for bit (the same operations; the rest is dead code to the compiler).
+#[inline]
+pub(crate) fn derivative_pass_used(
+    lay: &Layout,
+    c: &Ctx,
+    xp: &[f64],
+    end: bool,
+    vals: &mut [f64; out::COUNT],
+    grads: &mut [[f64; NJ]; out::COUNT],
+    hess: &mut [[f64; NT]; out::COUNT],
+) {
+    match (lay.tau.is_some(), lay.s_leg.is_some(), end) {
+        (false, false, false) => derivative_pass_of::<false, false, false, false>(c, xp, vals, grads, hess),
+        (false, false, true) => derivative_pass_of::<false, false, false, true>(c, xp, vals, grads, hess),
+        (false, true, false) => derivative_pass_of::<false, true, false, false>(c, xp, vals, grads, hess),
+        (false, true, true) => derivative_pass_of::<false, true, false, true>(c, xp, vals, grads, hess),
+        (true, false, false) => derivative_pass_of::<true, false, false, false>(c, xp, vals, grads, hess),
+        (true, false, true) => derivative_pass_of::<true, false, false, true>(c, xp, vals, grads, hess),
+        (true, true, false) => derivative_pass_of::<true, true, false, false>(c, xp, vals, grads, hess),
+        (true, true, true) => derivative_pass_of::<true, true, false, true>(c, xp, vals, grads, hess),
+    }
+}
+
+/// Whether the rows (`rows.rs`) can use output `j` at a point of the layout with (`ankle`) or
+/// without the ankle, with (`slack`) or without slacks, at an end of the mesh (`end`) or
+/// inside it: the centre-of-pressure margins only with the ankle, each slack's gap row only
+/// with that slack, the apex and unloading rows only at the ends (a test checks it).
+pub(crate) const fn rows_use(ankle: bool, slack: bool, end: bool, j: usize) -> bool {
+    match j {
+        out::COP_LO | out::COP_HI => ankle,
+        out::GAP_LEG => slack,
+        out::GAP_ANKLE => ankle && slack,
+        out::APEX | out::UNLOAD => end,
+        _ => true,
     }
 }
 
@@ -197,8 +238,10 @@ const fn fixed_places(ankle: bool, slack: bool) -> [(usize, usize); 4] {
 /// [`derivative_pass`] for one point layout, whose variables' derivative slots are then
 /// constants: every width of the forward-mode numbers is known at compile time (and the
 /// ASLIP's zero torque folds away), so the width dispatch of each operation disappears.
+/// `ALL`: every derivative, as [`derivative_pass`]; else those [`derivative_pass_used`] writes
+/// for a point at an end of the mesh (`END`) or inside it.
 #[inline(always)]
-fn derivative_pass_of<const ANKLE: bool, const SLACK: bool>(
+fn derivative_pass_of<const ANKLE: bool, const SLACK: bool, const ALL: bool, const END: bool>(
     c: &Ctx,
     xp: &[f64],
     vals: &mut [f64; out::COUNT],
@@ -228,12 +271,25 @@ fn derivative_pass_of<const ANKLE: bool, const SLACK: bool>(
         s_ankle: var(s_ankle),
     };
     let o = point_outputs(c, &v);
+    // The variables and the nonlinear ones of the layout: the gradient and Hessian entries
+    // beyond them are zero in every output.
+    let nvp = const { 7 + ANKLE as usize + SLACK as usize + (ANKLE && SLACK) as usize };
+    let nt = const { hd::packed(6 + ANKLE as usize, 0) };
     for j in 0..out::COUNT {
         vals[j] = o[j].re;
-        grads[j] = o[j].g;
+        if ALL {
+            grads[j] = o[j].g;
+        } else if rows_use(ANKLE, SLACK, END, j) {
+            grads[j][..nvp].copy_from_slice(&o[j].g[..nvp]);
+        }
     }
     for j in out::CURVED {
-        hess[j] = o[j].h;
+        if ALL {
+            hess[j] = o[j].h;
+        } else if rows_use(ANKLE, SLACK, END, j) && !(SLACK && j == out::RHO) {
+            // (With slacks the cost integrand is their sum: its Hessian is zero, as left.)
+            hess[j][..nt].copy_from_slice(&o[j].h[..nt]);
+        }
     }
 }
 
@@ -358,6 +414,66 @@ mod tests {
                                 0.0
                             };
                             close(a, b[i][k], &format!("{model:?} {objective:?} hessian ({i},{k})"));
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The callbacks' pass writes, bit for bit, the full pass's derivatives of every output a
+    /// row uses at the point ([`rows_use`] covers every row term of both models, both
+    /// objectives, both methods, at the ends and inside), and every value; the Hessian it
+    /// leaves (the slack program's cost integrand) is zero in the full pass.
+    #[test]
+    fn used_pass_is_the_full_pass_where_the_rows_read() {
+        let mut rng = Lcg(23);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for model in [Model::Aaslip, Model::Aslip] {
+            for objective in [Objective::Slack, Objective::Smooth] {
+                for method in [crate::Method::Trapezoid, crate::Method::HermiteSimpson] {
+                    let tr = Transcription {
+                        objective,
+                        method,
+                        knots: 6,
+                        ..Transcription::default()
+                    };
+                    let lay = Layout::new(model, &tr);
+                    let c = generic_ctx(objective, &mut rng);
+                    let mut rows = crate::rows::Rows::default();
+                    crate::rows::build_rows(&lay, &c, &mut rows);
+                    let last = lay.points - 1;
+                    let (ankle, slack) = (lay.tau.is_some(), lay.s_leg.is_some());
+                    for t in &rows.terms {
+                        let end = t.point == 0 || t.point == last;
+                        assert!(
+                            rows_use(ankle, slack, end, t.out),
+                            "{model:?} {objective:?} {t:?}"
+                        );
+                    }
+                    for pt in [0, 1, last] {
+                        let end = pt == 0 || pt == last;
+                        let xp = random_point(&lay, &mut rng);
+                        let (mut fv, mut fg, mut fh) = (
+                            [0.0; out::COUNT],
+                            [[0.0; NJ]; out::COUNT],
+                            [[0.0; NT]; out::COUNT],
+                        );
+                        derivative_pass(&lay, &c, &xp, &mut fv, &mut fg, &mut fh);
+                        let (mut uv, mut ug, mut uh) = (
+                            [0.0; out::COUNT],
+                            [[0.0; NJ]; out::COUNT],
+                            [[0.0; NT]; out::COUNT],
+                        );
+                        derivative_pass_used(&lay, &c, &xp, end, &mut uv, &mut ug, &mut uh);
+                        let what = format!("{model:?} {objective:?} {method:?} point {pt}");
+                        assert_eq!(bits(&uv), bits(&fv), "{what} values");
+                        let nt = hd::packed(lay.nonlinear.len(), 0);
+                        for j in (0..out::COUNT).filter(|&j| rows_use(ankle, slack, end, j)) {
+                            assert_eq!(bits(&ug[j][..lay.nvp]), bits(&fg[j][..lay.nvp]), "{what} d{j}");
+                            assert!(fg[j][lay.nvp..].iter().all(|&g| g == 0.0), "{what} d{j}");
+                            assert_eq!(bits(&uh[j][..nt]), bits(&fh[j][..nt]), "{what} hessian {j}");
+                            assert!(fh[j][nt..].iter().all(|&h| h == 0.0), "{what} hessian {j}");
                         }
                     }
                 }

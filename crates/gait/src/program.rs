@@ -14,7 +14,7 @@ use num_dual::{Dual2SVec64, DualSVec64};
 
 use crate::hd::{self, NT};
 use crate::layout::{Layout, NJ};
-use crate::point::{derivative_pass, objective_of, out, point_outputs, Ctx, PointVars};
+use crate::point::{derivative_pass_used, objective_of, out, point_outputs, Ctx, PointVars};
 use crate::rows::{build_rows, variable_bounds, Rows};
 use crate::start;
 use crate::structure::{JacTerm, Structure};
@@ -230,10 +230,11 @@ impl GaitProblem {
         if self.jac_ok && self.jac_x == x {
             return Ok(());
         }
+        let last = self.lay.points - 1;
         for p in 0..self.lay.points {
             let xp = self.lay.point(x, p);
             let (vals, grads, hess) = (&mut self.jac_vals[p], &mut self.grads[p], &mut self.hess[p]);
-            derivative_pass(&self.lay, &self.ctx, xp, vals, grads, hess);
+            derivative_pass_used(&self.lay, &self.ctx, xp, p == 0 || p == last, vals, grads, hess);
             if !nlp::all_finite(vals) || !nlp::all_finite(grads.as_flattened()) {
                 self.jac_ok = false;
                 self.val_ok = false;
