@@ -256,9 +256,13 @@ impl GaitProblem {
         for e in &self.rows.lin {
             g[e.row] += e.coef * x[e.var];
         }
-        for e in &self.rows.terms {
-            let v = self.vals[e.point][e.out] * e.coef;
-            g[e.row] += if e.times_t { v * t } else { v };
+        // (Each row's terms are all in one list, in the rows' order: see `Structure::val_terms_t`.)
+        let vals = self.vals.as_flattened();
+        for e in &self.st.val_terms {
+            g[e.row as usize] += vals[e.src as usize] * e.coef;
+        }
+        for e in &self.st.val_terms_t {
+            g[e.row as usize] += vals[e.src as usize] * e.coef * t;
         }
     }
 
@@ -408,14 +412,18 @@ impl Problem for GaitProblem {
             *hw = [0.0; out::COUNT];
             *tw = [0.0; out::COUNT];
         }
-        for e in &self.rows.terms {
-            let w = lambda[e.row] * e.coef;
-            if e.times_t {
-                self.hess_weights[e.point][e.out] += w * t;
-                self.tcross_weights[e.point][e.out] += w;
-            } else {
-                self.hess_weights[e.point][e.out] += w;
-            }
+        // (Each output's terms are all in one list, in the rows' order.)
+        let (hw, tw) = (
+            self.hess_weights.as_flattened_mut(),
+            self.tcross_weights.as_flattened_mut(),
+        );
+        for e in &self.st.val_terms {
+            hw[e.src as usize] += lambda[e.row as usize] * e.coef;
+        }
+        for e in &self.st.val_terms_t {
+            let w = lambda[e.row as usize] * e.coef;
+            hw[e.src as usize] += w * t;
+            tw[e.src as usize] += w;
         }
         // Only the triangle of the nonlinear variables can be nonzero.
         let nt = hd::packed(self.lay.nonlinear.len(), 0);
@@ -631,6 +639,66 @@ mod tests {
                 p.hessian_values(&x, sigma, &lambda, &mut zeroed).unwrap();
                 p.hessian_values(&x, sigma, &lambda, &mut stale).unwrap();
                 assert_eq!(bits(&zeroed), bits(&stale), "{model:?} {tr:?} Hessian, σ {sigma}");
+            }
+        }
+    }
+
+    /// The split term lists are the rows' terms (coefficients refreshed with the gait), a
+    /// row's terms and an output's all in one list, so the constraints are bit for bit the
+    /// rows' sums in the rows' order.
+    #[test]
+    fn value_terms_are_the_row_terms_split_by_the_t_factor() {
+        let params = ModelParams {
+            damping: 0.3,
+            ..ModelParams::default()
+        };
+        let targets = GaitTargets {
+            apex_height: 0.9,
+            apex_velocity: 1.4,
+            alpha: 0.2,
+        };
+        for (model, tr) in specs() {
+            let a = GaitProblem::new_unchecked(model, &tr, &ModelParams::default(), &GaitTargets::default());
+            let mut b = a.clone();
+            b.set_gait(&params, &targets);
+            for mut p in [a, b] {
+                let terms = &p.rows.terms;
+                let mut row_t = vec![None; p.num_constraints()];
+                let mut out_t = std::collections::HashMap::new();
+                for t in terms {
+                    assert_eq!(*row_t[t.row].get_or_insert(t.times_t), t.times_t, "{t:?}");
+                    assert_eq!(
+                        *out_t.entry((t.point, t.out)).or_insert(t.times_t),
+                        t.times_t,
+                        "{t:?}"
+                    );
+                }
+                for (list, times_t) in [(&p.st.val_terms, false), (&p.st.val_terms_t, true)] {
+                    assert!(list.windows(2).all(|w| w[0].term < w[1].term));
+                    for e in list {
+                        let t = &terms[e.term as usize];
+                        assert_eq!(t.times_t, times_t);
+                        assert_eq!(
+                            (e.row as usize, e.src as usize),
+                            (t.row, t.point * out::COUNT + t.out)
+                        );
+                        assert_eq!(e.coef.to_bits(), t.coef.to_bits());
+                    }
+                }
+                assert_eq!(p.st.val_terms.len() + p.st.val_terms_t.len(), terms.len());
+                let x = test_point(&p, 11);
+                let mut g = vec![0.0; p.num_constraints()];
+                p.constraints(&x, &mut g).unwrap();
+                let mut want = vec![0.0; g.len()];
+                for e in &p.rows.lin {
+                    want[e.row] += e.coef * x[e.var];
+                }
+                for e in &p.rows.terms {
+                    let v = p.vals[e.point][e.out] * e.coef;
+                    want[e.row] += if e.times_t { v * x[p.lay.idx_t] } else { v };
+                }
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&g), bits(&want), "{model:?} {tr:?}");
             }
         }
     }

@@ -28,6 +28,17 @@ pub(crate) struct JacTerm {
     pub coef: f64,
 }
 
+/// One row term as the constraint and Hessian-weight loops read it: `row += coef (T?) ·
+/// values[src]`, with `src = point · out::COUNT + out` in the flattened per-point caches and
+/// `coef` the term's coefficient (copied from the rows, see [`Structure::copy_coefs`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ValTerm {
+    pub row: u32,
+    pub src: u32,
+    pub term: u32,
+    pub coef: f64,
+}
+
 /// Moves the entries of `list` whose slot is not `seen` yet (the first to write it) to the front,
 /// both parts in their order, marks their slots seen, and returns how many there are. Each slot's
 /// entries keep their order, so its sum is unchanged.
@@ -76,6 +87,13 @@ pub(crate) struct Structure {
     pub hess_first: Vec<[usize; 2]>,
     /// The same for `hess_obj`.
     pub hess_obj_first: usize,
+    /// The row terms without the `T` factor, in the rows' order.
+    pub val_terms: Vec<ValTerm>,
+    /// The row terms with the `T` factor, in the rows' order. A row's terms all have the
+    /// factor or all lack it, and so do an output's (a test checks it): each row's sum, and
+    /// each output's weight sum, keeps its order when the two lists are summed one after
+    /// the other.
+    pub val_terms_t: Vec<ValTerm>,
 }
 
 /// A multiplicative hash of the `(row, column)` keys: the structure is built at every solver's
@@ -130,6 +148,9 @@ impl Structure {
             .chain(&mut self.jac_grad_t)
             .chain(&mut self.jac_tcol)
         {
+            e.coef = rows.terms[e.term as usize].coef;
+        }
+        for e in self.val_terms.iter_mut().chain(&mut self.val_terms_t) {
             e.coef = rows.terms[e.term as usize].coef;
         }
     }
@@ -270,6 +291,20 @@ impl Structure {
         }
         let hess_obj_first = partition_first(&mut hess_obj, &mut seen, |e| e.0);
         debug_assert!(seen.iter().all(|&s| s));
+        let (mut val_terms, mut val_terms_t) = (Vec::new(), Vec::new());
+        for (i, t) in rows.terms.iter().enumerate() {
+            let e = ValTerm {
+                row: t.row as u32,
+                src: (t.point * out::COUNT + t.out) as u32,
+                term: i as u32,
+                coef: t.coef,
+            };
+            if t.times_t {
+                val_terms_t.push(e);
+            } else {
+                val_terms.push(e);
+            }
+        }
         Self {
             jac_positions: js.positions,
             jac_lin,
@@ -286,6 +321,8 @@ impl Structure {
             hess_obj,
             hess_first,
             hess_obj_first,
+            val_terms,
+            val_terms_t,
         }
     }
 }
