@@ -185,7 +185,9 @@ pub(crate) fn derivative_pass(
 /// the outputs the rows can use at a point of this layout at an end of the mesh (`end`) or
 /// inside it ([`rows_use`]), and only their nonzero leading parts; the other derivatives are
 /// left as they were (the callbacks never read them). The derivatives it does write are the
-/// full pass's, bit for bit (the same operations; the rest is dead code to the compiler).
+/// full pass's, bit for bit (the same operations; the rest is dead code to the compiler). So
+/// the Jacobian's finiteness check sees only derivatives that enter it: a non-finite
+/// derivative of an output no row uses there no longer fails an evaluation.
 #[inline]
 pub(crate) fn derivative_pass_used(
     lay: &Layout,

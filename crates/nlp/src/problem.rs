@@ -71,10 +71,13 @@ pub trait Problem {
     fn gradient(&mut self, x: &[f64], grad: &mut [f64]) -> EvalResult;
     /// Constraint values `g(x)` into `g` (`m`).
     fn constraints(&mut self, x: &[f64], g: &mut [f64]) -> EvalResult;
-    /// Jacobian values in the order of [`Problem::jacobian_structure`].
+    /// Jacobian values in the order of [`Problem::jacobian_structure`]. Every entry must be
+    /// written at every call: the solver reuses the buffer, so what it held before is not the
+    /// last call's values.
     fn jacobian_values(&mut self, x: &[f64], values: &mut [f64]) -> EvalResult;
     /// Values of the lower triangle of `σ ∇²f(x) + Σᵢ λᵢ ∇²gᵢ(x)` in the order of
-    /// [`Problem::hessian_structure`].
+    /// [`Problem::hessian_structure`]. Every entry must be written at every call, as for
+    /// [`Problem::jacobian_values`].
     fn hessian_values(
         &mut self,
         x: &[f64],

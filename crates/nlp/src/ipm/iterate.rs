@@ -172,15 +172,16 @@ impl<'a> Iterate<'a> {
 
     /// Evaluates `f`, `g`, `c̃`, `∇f` and the Jacobian at `w`.
     pub(crate) fn evaluate<P: Problem + ?Sized>(&mut self, p: &mut P, stats: &mut Statistics) -> bool {
+        // A new point from outside the line search: nothing cached is of it (also when its
+        // evaluation fails, so that no later request reads the old point's values).
+        self.invalidate();
+        self.logs_ok = false;
+        self.phi = None;
         match evaluate_fg(p, stats, self.print_failures, &self.w, self.lay.n, &mut self.g) {
             Some(f) => self.f = f,
             None => return false,
         }
         self.lay.residual(&self.w, &self.g, &mut self.cres);
-        self.invalidate();
-        // A new point from outside the line search: its logarithms are not known.
-        self.logs_ok = false;
-        self.phi = None;
         self.evaluate_derivatives(p, stats)
     }
 

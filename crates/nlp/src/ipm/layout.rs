@@ -366,3 +366,55 @@ pub(crate) fn unscaled_violation(lay: &Layout, con_scale: &[f64], x: &[f64], g: 
     }
     v.max(0.0)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+
+    /// The barrier from kept logarithms is the barrier with fresh ones, bit for bit, at any
+    /// `μ`, with lower, upper, two-sided and absent bounds mixed (so each branch of the sum).
+    #[test]
+    fn barrier_from_kept_logarithms_is_the_barrier() {
+        let mut rng = Rng::new(7);
+        let nw = 40;
+        let mut b = Bounds {
+            lower: vec![f64::NEG_INFINITY; nw],
+            upper: vec![f64::INFINITY; nw],
+            has_lower: vec![false; nw],
+            has_upper: vec![false; nw],
+        };
+        let mut w = vec![0.0; nw];
+        for i in 0..nw {
+            let kind = rng.below(4);
+            w[i] = rng.range(-2.0, 2.0);
+            if kind == 1 || kind == 3 {
+                b.has_lower[i] = true;
+                b.lower[i] = w[i] - rng.range(1e-8, 3.0);
+            }
+            if kind == 2 || kind == 3 {
+                b.has_upper[i] = true;
+                b.upper[i] = w[i] + rng.range(1e-8, 3.0);
+            }
+        }
+        let (mut ln_lower, mut ln_upper) = (vec![f64::NAN; nw], vec![f64::NAN; nw]);
+        let f = 0.37;
+        let kept = b.barrier_keeping_logs(f, &w, 0.1, &mut ln_lower, &mut ln_upper);
+        assert_eq!(kept.to_bits(), b.barrier(f, &w, 0.1).to_bits());
+        for mu in [0.1, 1e-3, 2.5e-9, 0.0] {
+            let fresh = b.barrier(f, &w, mu);
+            assert!(fresh.is_finite());
+            assert_eq!(
+                b.barrier_from_logs(f, &w, mu, &ln_lower, &ln_upper).to_bits(),
+                fresh.to_bits()
+            );
+        }
+        // The test can tell: logarithms kept at another point give another value.
+        let moved: Vec<f64> = w.iter().map(|v| v * 0.999).collect();
+        assert_ne!(
+            b.barrier_from_logs(f, &moved, 0.1, &ln_lower, &ln_upper)
+                .to_bits(),
+            b.barrier(f, &moved, 0.1).to_bits()
+        );
+    }
+}

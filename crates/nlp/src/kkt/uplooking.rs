@@ -61,6 +61,7 @@ const MAX_WIDTH: usize = 4;
 const FLAT: u32 = 8;
 const FLAT_2: u32 = FLAT | 2;
 const FLAT_3: u32 = FLAT | 3;
+const FLAT_4: u32 = FLAT | 4;
 
 /// The rows' entries, with each group's first entry marked by the group's width and the
 /// others by 0 (see [`RowEntry`]). `row_entries` must be valid single entries (checked in
@@ -369,7 +370,11 @@ impl UpLooking {
                 4 => group!(4, true),
                 FLAT_2 => group!(2, false),
                 FLAT_3 => group!(3, false),
-                _ => group!(4, false),
+                // The only other width `column_groups` makes.
+                _ => {
+                    debug_assert_eq!(g.width, FLAT_4);
+                    group!(4, false)
+                }
             }
         }
         for (j, c) in self.col_ptr.windows(2).enumerate().rev() {
@@ -477,7 +482,12 @@ unsafe fn factor_row(
                 4 => group!(4, true),
                 FLAT_2 => group!(2, false),
                 FLAT_3 => group!(3, false),
-                _ => group!(4, false),
+                // The only other width `group_entries` marks a group's first entry with (the
+                // later entries, marked 0, are skipped with their group).
+                _ => {
+                    debug_assert_eq!(e.width, FLAT_4);
+                    group!(4, false)
+                }
             }
             t += 1;
             let (j, c0, p) = (e.col as usize, e.start as usize, e.pos as usize);
