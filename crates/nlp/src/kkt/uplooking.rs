@@ -63,6 +63,26 @@ const FLAT_2: u32 = FLAT | 2;
 const FLAT_3: u32 = FLAT | 3;
 const FLAT_4: u32 = FLAT | 4;
 
+/// The one decoding of a group width (1, `w` for a chain, `FLAT | w`): `$one` for a single
+/// entry or column, else `$group!(w, chain)` with the width as a constant.
+macro_rules! by_width {
+    ($width:expr, $one:expr, $group:ident) => {
+        match $width {
+            1 => $one,
+            2 => $group!(2, true),
+            3 => $group!(3, true),
+            4 => $group!(4, true),
+            FLAT_2 => $group!(2, false),
+            FLAT_3 => $group!(3, false),
+            // The only other width the grouping makes.
+            w => {
+                debug_assert_eq!(w, FLAT_4);
+                $group!(4, false)
+            }
+        }
+    };
+}
+
 /// The rows' entries, with each group's first entry marked by the group's width and the
 /// others by 0 (see [`RowEntry`]). `row_entries` must be valid single entries (checked in
 /// [`UpLooking::new`]); grouping only marks them, so the kernel stays within the bounds checked
@@ -348,8 +368,9 @@ impl UpLooking {
                     unsafe { forward_group::<$w, $chain>(x, col_ptr, row_idx, values, d_inv, j) }
                 };
             }
-            match g.width {
-                1 => unsafe {
+            by_width!(
+                g.width,
+                unsafe {
                     let xj = *x.get_unchecked(j);
                     if xj != 0.0 {
                         let (c0, c1) = (
@@ -365,17 +386,8 @@ impl UpLooking {
                     }
                     *x.get_unchecked_mut(j) = xj * *d_inv.get_unchecked(j);
                 },
-                2 => group!(2, true),
-                3 => group!(3, true),
-                4 => group!(4, true),
-                FLAT_2 => group!(2, false),
-                FLAT_3 => group!(3, false),
-                // The only other width `column_groups` makes.
-                _ => {
-                    debug_assert_eq!(g.width, FLAT_4);
-                    group!(4, false)
-                }
-            }
+                group
+            )
         }
         for (j, c) in self.col_ptr.windows(2).enumerate().rev() {
             let (c0, c1) = (c[0] as usize + 1, c[1] as usize);
@@ -475,20 +487,8 @@ unsafe fn factor_row(
                     continue;
                 }};
             }
-            match e.width {
-                1 => {}
-                2 => group!(2, true),
-                3 => group!(3, true),
-                4 => group!(4, true),
-                FLAT_2 => group!(2, false),
-                FLAT_3 => group!(3, false),
-                // The only other width `group_entries` marks a group's first entry with (the
-                // later entries, marked 0, are skipped with their group).
-                _ => {
-                    debug_assert_eq!(e.width, FLAT_4);
-                    group!(4, false)
-                }
-            }
+            // A group's later entries (marked 0) are skipped with their group.
+            by_width!(e.width, {}, group);
             t += 1;
             let (j, c0, p) = (e.col as usize, e.start as usize, e.pos as usize);
             let xj_ref = x.get_unchecked_mut(j);
