@@ -24,7 +24,7 @@ use crate::refined::{self, RefinedPoint};
 use crate::search::{self, Poisoned, StartErrors, ThreadsError};
 use crate::store::{Store, StoreError, SweepDef};
 use crate::sweep::CancelFlag;
-use crate::sweep::{describe_point, set_param, UNPOLISHED_MARGIN};
+use crate::sweep::{describe_point, set_param};
 use gait::{
     Family, GaitError, GaitSolver, GaitTargets, Model, ModelParams, SolvedGait, Transcription, UtilitySolver,
 };
@@ -1060,9 +1060,9 @@ fn polished(solver: &mut GaitSolver, g: SolvedGait, errors: &mut StartErrors) ->
     errors.ok(search::polish(solver, &g)).flatten().unwrap_or(g)
 }
 
-/// A warm solve from `from` (an extra start: capped), polished unless it ends more than
-/// [`UNPOLISHED_MARGIN`] above `best` (then it cannot win, as in a sweep's rounds); `None` if
-/// the start could not be made (its error counted).
+/// A warm solve from `from` (an extra start: capped), polished unless it cannot win
+/// ([`search::cannot_win`], as in a sweep's rounds; a failed polish keeps it unpolished);
+/// `None` if the start could not be made (its error counted).
 fn warm(
     solver: &mut GaitSolver,
     p: &ModelParams,
@@ -1072,10 +1072,8 @@ fn warm(
     errors: &mut StartErrors,
 ) -> Option<SolvedGait> {
     let g = errors.ok(search::warm_capped(solver, p, t, from))?;
-    if let (Some(c), Some(b)) = (g.converged_cot(), best) {
-        if c > b * (1.0 + UNPOLISHED_MARGIN) {
-            return Some(g);
-        }
+    if search::cannot_win(&g, best) {
+        return Some(g);
     }
     Some(polished(solver, g, errors))
 }

@@ -33,6 +33,13 @@ pub fn thread_pool(jobs: usize) -> Result<rayon::ThreadPool, ThreadsError> {
         })
 }
 
+/// Whether a warm start's converged CoT is more than [`crate::sweep::UNPOLISHED_MARGIN`]
+/// (relative) above `best`: a polish moves a CoT by about 1e-7, so such a candidate cannot win
+/// and is kept unpolished, as an optimum seen at the solver's own accuracy.
+pub fn cannot_win(g: &SolvedGait, best: Option<f64>) -> bool {
+    matches!((g.converged_cot(), best), (Some(c), Some(b)) if c > b * (1.0 + crate::sweep::UNPOLISHED_MARGIN))
+}
+
 /// `g` polished to the tightest of [`gait::POLISH_TOLS`] it reaches (`None` if none, or not
 /// converged).
 pub fn polish(solver: &mut GaitSolver, g: &SolvedGait) -> Result<Option<SolvedGait>, GaitError> {

@@ -800,15 +800,12 @@ fn next_round(
         let best = pick(&prev, m).converged_cot();
         for (word, from) in starts {
             let g = gs.solve_warm(&p, &t, from).map_err(gait_err)?;
-            // A polish moves a CoT by about 1e-7 (relative): one this far above the best
-            // cannot win, and is kept as an optimum seen at the solver's own accuracy.
-            if let (Some(c), Some(b)) = (g.converged_cot(), best) {
-                if c > b * (1.0 + UNPOLISHED_MARGIN) {
-                    seconds += g.solve_seconds;
-                    candidates.push((word, g));
-                    continue;
-                }
+            if crate::search::cannot_win(&g, best) {
+                seconds += g.solve_seconds;
+                candidates.push((word, g));
+                continue;
             }
+            // Unlike a refinement's start, a candidate whose polish fails is dropped.
             match polish(gs, &g)? {
                 Some(q) => {
                     seconds += q.solve_seconds;
