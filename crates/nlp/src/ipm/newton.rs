@@ -192,11 +192,22 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
         let d0 = vals.len() - res.len();
         let nh = self.nh;
         let (rows, cols, vals_h) = (&self.rows[..nh], &self.cols[..nh], &vals[..nh]);
-        for ((&r, &c), &v) in rows.iter().zip(cols).zip(vals_h) {
+        // Four triplets per step, as the Jacobian's below.
+        let hess = |res: &mut [f64], r: usize, c: usize, v: f64| {
             res[r] -= v * sol[c];
             if r != c {
                 res[c] -= v * sol[r];
             }
+        };
+        let (mut rs, mut cs, mut vs) = (rows.chunks_exact(4), cols.chunks_exact(4), vals_h.chunks_exact(4));
+        for ((r, c), v) in (&mut rs).zip(&mut cs).zip(&mut vs) {
+            hess(res, r[0], c[0], v[0]);
+            hess(res, r[1], c[1], v[1]);
+            hess(res, r[2], c[2], v[2]);
+            hess(res, r[3], c[3], v[3]);
+        }
+        for ((&r, &c), &v) in rs.remainder().iter().zip(cs.remainder()).zip(vs.remainder()) {
+            hess(res, r, c, v);
         }
         // The Jacobian's and the slacks' triplets lie below the diagonal (row ≥ nw > column).
         // Four triplets per step (in their order): the loop's own instructions are a sixth of
