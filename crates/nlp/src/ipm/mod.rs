@@ -195,14 +195,14 @@ impl Solver {
         // The scaled problem's layout: the same structure, with the constraint bounds scaled (the
         // original ones are back for the final check).
         let g_bounds = (layout.g_lower.clone(), layout.g_upper.clone());
-        layout.scale_constraints(&scaled.con_scale);
+        layout.scale_constraints(scaled.con_scale());
         let lay = &layout;
         let analysis = match self.kkt.prepare(opts.linear_solver, lay, &mut stats) {
             Ok(a) => a,
             Err(_) => return fail(Status::NumericalFailure, stats),
         };
         let obj_scale = scaled.obj_scale;
-        let con_scale = scaled.con_scale.clone();
+        let con_scale = scaled.con_scale().to_vec();
         // Warm-start multipliers in internal (scaled) form.
         let nw = lay.nw();
         let ws = warm.map(|w| {
