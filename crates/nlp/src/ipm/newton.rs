@@ -9,8 +9,8 @@ use std::time::Instant;
 
 use super::iterate::Iterate;
 use super::layout::Layout;
-use super::max_abs;
 use super::perturbation::{Perturbation, PerturbationHandler};
+use super::{all_finite, max_abs};
 use crate::kkt::{Inertia, KktSolver, LinearSolverError};
 use crate::Statistics;
 
@@ -259,7 +259,7 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
             // residual small against `‖rhs‖` alone passes the test below whatever they are
             // (then finite: `K` is, and is not zero), so they are computed only when needed.
             if r / norm_b.max(f64::MIN_POSITIVE) <= RESIDUAL_RATIO_MAX {
-                return Ok(());
+                return self.finite_solution();
             }
             let norm_k = *self.norm.get_or_insert_with(|| max_abs(vals));
             let norm_x = max_abs(&self.sol);
@@ -268,12 +268,12 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
                 return Err(LinearSolverError::Singular);
             }
             if ratio <= RESIDUAL_RATIO_MAX {
-                return Ok(());
+                return self.finite_solution();
             }
             if step == MAX_REFINEMENT || r > 0.5 * last {
                 // Refinement stalled: accept a reasonable solution, reject a bad one.
                 return if ratio <= RESIDUAL_RATIO_SINGULAR {
-                    Ok(())
+                    self.finite_solution()
                 } else {
                     Err(LinearSolverError::Singular)
                 };
@@ -285,6 +285,67 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
                 *s += c;
             }
         }
-        Ok(())
+        self.finite_solution()
+    }
+
+    /// `Ok` for a finite solution. A NaN in it passes the residual test unseen (its residual
+    /// entry is NaN too, which `max_abs` skips), so it is refused here.
+    fn finite_solution(&self) -> Result<(), LinearSolverError> {
+        if all_finite(&self.sol) {
+            Ok(())
+        } else {
+            Err(LinearSolverError::Singular)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ipm::sqrt_valley::SqrtValley;
+    use crate::kkt::Inertia;
+
+    /// A solver of `K = [k]` (1×1) that answers `x = rhs / k`, or NaN when `nan`.
+    struct OneByOne {
+        k: f64,
+        nan: bool,
+    }
+
+    impl KktSolver for OneByOne {
+        fn analyze(&mut self, _: usize, _: &[usize], _: &[usize]) -> Result<(), LinearSolverError> {
+            Ok(())
+        }
+        fn factorize(&mut self, _: &[f64]) -> Result<Inertia, LinearSolverError> {
+            Ok(Inertia {
+                positive: 1,
+                negative: 0,
+                zero: 0,
+            })
+        }
+        fn solve(&mut self, rhs: &mut [f64]) -> Result<(), LinearSolverError> {
+            rhs[0] = if self.nan { f64::NAN } else { rhs[0] / self.k };
+            Ok(())
+        }
+    }
+
+    /// A NaN solution is an error, a right one is not (same matrix, same right-hand side).
+    #[test]
+    fn a_nan_solution_is_refused() {
+        let lay = Layout::new(&SqrtValley { x0: 4.0 }).unwrap();
+        let (_, rows, cols) = lay.kkt_structure();
+        // The Hessian's (0, 0) and the diagonal: `K = [2]`.
+        let vals = [1.5, 0.5];
+        for nan in [false, true] {
+            let mut k = OneByOne { k: 2.0, nan };
+            let mut sys = NewtonSystem::new(&mut k, (&rows, &cols), &lay);
+            sys.rhs[0] = 3.0;
+            let r = sys.solve_refined_inner(&vals);
+            if nan {
+                assert!(matches!(r, Err(LinearSolverError::Singular)));
+            } else {
+                assert!(r.is_ok());
+                assert_eq!(sys.sol[0], 1.5);
+            }
+        }
     }
 }
