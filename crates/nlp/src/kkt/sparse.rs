@@ -54,7 +54,7 @@ use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRe
 use faer::{Conj, MatMut, Par, Side, Spec};
 
 use super::pivoting::Pivoting;
-use super::uplooking::UpLooking;
+use super::uplooking::{InputMap, UpLooking};
 use super::{check_lower_triplets, Inertia, KktSolver, LinearSolverError, DEFAULT_ZERO_PIVOT_TOLERANCE};
 
 /// How the numeric LDLᵀ factorization is organised.
@@ -124,6 +124,8 @@ struct Analysis {
     /// Structure of `P K Pᵀ`: upper triangle for the simplicial kernel, lower for the
     /// supernodal one (what each kernel reads), rows sorted, no duplicates.
     a_structure: SymbolicSparseColMat<usize>,
+    /// The values of `P K Pᵀ`, gathered for the supernodal kernel and the pivoting fallback
+    /// (the up-looking kernel reads the input values itself).
     a_values: Vec<f64>,
     /// The first input triplet of each slot of `a_values` (every slot has one).
     first: Vec<usize>,
@@ -351,7 +353,16 @@ impl Analysis {
         }
 
         let kernel = match symbolic.raw() {
-            SymbolicCholeskyRaw::Simplicial(s) => Kernel::Simplicial(UpLooking::new(s)?),
+            SymbolicCholeskyRaw::Simplicial(s) => {
+                let input = InputMap {
+                    col_ptr: a_structure.col_ptr(),
+                    row_idx: a_structure.row_idx(),
+                    first: &first,
+                    repeats: &repeats,
+                    n_values: rows.len(),
+                };
+                Kernel::Simplicial(UpLooking::new(s, &input)?)
+            }
             SymbolicCholeskyRaw::Supernodal(s) => {
                 let mut d_pos = Vec::with_capacity(dim);
                 for k in 0..s.n_supernodes() {
@@ -410,6 +421,39 @@ impl Analysis {
                 self.n_entries
             )));
         }
+        self.pivoted = false;
+        let fixed = match &mut self.kernel {
+            // The kernel reads `values` itself, and finds non-finite ones.
+            Kernel::Simplicial(k) => k.factorize(values, zero_pivot_tol),
+            Kernel::Supernodal(_) => {
+                self.gather(values)?;
+                self.factorize_supernodal(zero_pivot_tol)
+            }
+        };
+        match fixed {
+            Ok(inertia) if inertia.zero == 0 => Ok(inertia),
+            // A zero pivot in the fixed order: the same matrix again, with pivoting.
+            Ok(_) | Err(LinearSolverError::Singular) if fallback => {
+                if matches!(self.kernel, Kernel::Simplicial(_)) {
+                    // A non-finite matrix stops here, as before the supernodal kernel.
+                    self.gather(values)?;
+                }
+                let a = self.a_structure.as_ref();
+                let upper = matches!(self.kernel, Kernel::Simplicial(_));
+                let kernel = self
+                    .pivoting
+                    .get_or_insert_with(|| Pivoting::new(self.dim, a.col_ptr(), a.row_idx(), upper));
+                let inertia = kernel.factorize(&self.a_values, zero_pivot_tol)?;
+                self.pivoted = true;
+                Ok(inertia)
+            }
+            fixed => fixed,
+        }
+    }
+
+    /// The values of `P K Pᵀ` into `a_values`, or [`LinearSolverError::Singular`] if one is not
+    /// finite.
+    fn gather(&mut self, values: &[f64]) -> Result<(), LinearSolverError> {
         // Local slices: writing through `self` makes the compiler reload the pointers per entry.
         let a = &mut self.a_values[..];
         // `0.0 +` as in a sum into a zeroed slot: a `−0.0` entry becomes `+0.0`. Four slots per
@@ -427,70 +471,43 @@ impl Analysis {
         for &(s, t) in &self.repeats {
             a[s] += values[t];
         }
-        if !crate::ipm::all_finite(a) {
-            return Err(LinearSolverError::Singular);
-        }
-        self.pivoted = false;
-        match self.factorize_fixed(zero_pivot_tol) {
-            Ok(inertia) if inertia.zero == 0 => Ok(inertia),
-            // A zero pivot in the fixed order: the same matrix again, with pivoting.
-            Ok(_) | Err(LinearSolverError::Singular) if fallback => {
-                let a = self.a_structure.as_ref();
-                let upper = matches!(self.kernel, Kernel::Simplicial(_));
-                let kernel = self
-                    .pivoting
-                    .get_or_insert_with(|| Pivoting::new(self.dim, a.col_ptr(), a.row_idx(), upper));
-                let inertia = kernel.factorize(&self.a_values, zero_pivot_tol)?;
-                self.pivoted = true;
-                Ok(inertia)
-            }
-            fixed => fixed,
+        if crate::ipm::all_finite(a) {
+            Ok(())
+        } else {
+            Err(LinearSolverError::Singular)
         }
     }
 
-    /// The fixed-order factorization of the scattered values.
-    fn factorize_fixed(&mut self, zero_pivot_tol: f64) -> Result<Inertia, LinearSolverError> {
-        // Counted without branches: the signs of the pivots follow no pattern.
+    /// The supernodal fixed-order factorization of the gathered values.
+    fn factorize_supernodal(&mut self, zero_pivot_tol: f64) -> Result<Inertia, LinearSolverError> {
+        let Kernel::Supernodal(k) = &mut self.kernel else {
+            return Err(LinearSolverError::NotReady("inconsistent analysis"));
+        };
+        let a = SparseColMatRef::new(self.a_structure.as_ref(), &self.a_values);
+        let SymbolicCholeskyRaw::Supernodal(s) = k.symbolic.raw() else {
+            return Err(LinearSolverError::NotReady("inconsistent analysis"));
+        };
+        supernodal::factorize_supernodal_numeric_ldlt(
+            &mut k.l_values,
+            a,
+            LdltRegularization::default(),
+            s,
+            Par::Seq,
+            MemStack::new(&mut k.mem),
+            Spec::default(),
+        )
+        // faer stops at an exactly zero or non-finite pivot.
+        .map_err(|_| LinearSolverError::Singular)?;
+        k.pivot_magnitudes(&self.a_values, &mut self.magnitude);
         let (mut zero, mut positive) = (0usize, 0usize);
-        let mut count = |d: f64, mag: f64| {
+        for (&p, &mag) in k.d_pos.iter().zip(&self.magnitude) {
+            let d = k.l_values[p];
+            if !d.is_finite() {
+                return Err(LinearSolverError::Singular);
+            }
             let z = d.abs() <= zero_pivot_tol * mag;
             zero += usize::from(z);
             positive += usize::from(!z & (d > 0.0));
-        };
-        match &mut self.kernel {
-            Kernel::Simplicial(k) => {
-                let a = self.a_structure.as_ref();
-                k.factorize(a.col_ptr(), a.row_idx(), &self.a_values, &mut self.magnitude)
-                    .map_err(|_| LinearSolverError::Singular)?;
-                for (i, &mag) in self.magnitude.iter().enumerate() {
-                    count(k.pivot(i), mag);
-                }
-            }
-            Kernel::Supernodal(k) => {
-                let a = SparseColMatRef::new(self.a_structure.as_ref(), &self.a_values);
-                let SymbolicCholeskyRaw::Supernodal(s) = k.symbolic.raw() else {
-                    return Err(LinearSolverError::NotReady("inconsistent analysis"));
-                };
-                supernodal::factorize_supernodal_numeric_ldlt(
-                    &mut k.l_values,
-                    a,
-                    LdltRegularization::default(),
-                    s,
-                    Par::Seq,
-                    MemStack::new(&mut k.mem),
-                    Spec::default(),
-                )
-                // faer stops at an exactly zero or non-finite pivot.
-                .map_err(|_| LinearSolverError::Singular)?;
-                k.pivot_magnitudes(&self.a_values, &mut self.magnitude);
-                for (&p, &mag) in k.d_pos.iter().zip(&self.magnitude) {
-                    let d = k.l_values[p];
-                    if !d.is_finite() {
-                        return Err(LinearSolverError::Singular);
-                    }
-                    count(d, mag);
-                }
-            }
         }
         Ok(Inertia {
             positive,

@@ -13,7 +13,7 @@
 
 use faer::sparse::linalg::cholesky::simplicial::SymbolicSimplicialCholesky;
 
-use super::LinearSolverError;
+use super::{Inertia, LinearSolverError};
 
 /// Factor `L D Lᵀ` of a permuted matrix, stored by columns with `D_kk` in place of the unit
 /// diagonal of `L`.
@@ -38,6 +38,34 @@ pub(super) struct UpLooking {
     /// `work` may hold leftovers of a factorization that did not end: one stopped by a zero
     /// pivot leaves it clean, so only a panic part-way through a row can.
     dirty: bool,
+    /// The input values scattered into row `k` are `inputs[input_ptr[k]..input_ptr[k + 1]]`
+    /// (see [`Input`]), `n + 1` entries.
+    input_ptr: Vec<u32>,
+    inputs: Vec<Input>,
+    /// Length of the caller's value list.
+    n_values: usize,
+}
+
+/// One value of the caller's list and the row of the accumulator it is added to. A row's
+/// inputs are the first value of each of its slots, then the slots' other values in the
+/// caller's order: each slot gets `0.0 + v_1 + v_2 + …`, the sum a zeroed slot would hold,
+/// without a gathered copy of the matrix.
+#[derive(Clone, Copy)]
+struct Input {
+    row: u32,
+    value: u32,
+}
+
+/// Where the values of the permuted matrix's upper triangle come from: its structure by
+/// columns (rows `≤` column, no duplicates), the caller's value of each slot's first term
+/// (`first[s]`), and the other terms as `(slot, value)` in the order they are added.
+pub(super) struct InputMap<'a> {
+    pub(super) col_ptr: &'a [usize],
+    pub(super) row_idx: &'a [usize],
+    pub(super) first: &'a [usize],
+    pub(super) repeats: &'a [(usize, usize)],
+    /// Length of the value lists [`UpLooking::factorize`] will get.
+    pub(super) n_values: usize,
 }
 
 /// Entry `L_kj` of a row of `L`: its column, where column `j`'s entries below the diagonal
@@ -195,20 +223,79 @@ fn column_groups(col_ptr: &[usize], row_idx: &[usize]) -> Vec<ColGroup> {
     groups
 }
 
-/// A pivot came out exactly zero or not finite.
-pub(super) struct ZeroPivot;
+/// The inputs of each row (see [`Input`]), checked against the structure the kernel's
+/// unchecked scatter relies on: rows at most the column, values within `n_values`.
+fn scatter_inputs(n: usize, input: &InputMap) -> Result<(Vec<u32>, Vec<Input>), LinearSolverError> {
+    let bad = || LinearSolverError::InvalidStructure("inconsistent input map of the factorization".into());
+    let (col_ptr, row_idx) = (input.col_ptr, input.row_idx);
+    let n_slots = row_idx.len();
+    if col_ptr.len() != n + 1
+        || col_ptr[0] != 0
+        || col_ptr[n] != n_slots
+        || col_ptr.windows(2).any(|w| w[0] > w[1])
+        || input.first.len() != n_slots
+    {
+        return Err(bad());
+    }
+    let mut slot_col = vec![0usize; n_slots];
+    for k in 0..n {
+        slot_col[col_ptr[k]..col_ptr[k + 1]].fill(k);
+    }
+    // Each column's repeats, in the order given.
+    let mut n_repeats = vec![0usize; n + 1];
+    for &(slot, _) in input.repeats {
+        n_repeats[*slot_col.get(slot).ok_or_else(bad)? + 1] += 1;
+    }
+    for k in 0..n {
+        n_repeats[k + 1] += n_repeats[k];
+    }
+    let mut repeats = vec![(0, 0); input.repeats.len()];
+    for &(slot, value) in input.repeats {
+        let k = slot_col[slot];
+        repeats[n_repeats[k]] = (slot, value);
+        n_repeats[k] += 1;
+    }
+    let mut input_ptr = Vec::with_capacity(n + 1);
+    let mut inputs = Vec::with_capacity(n_slots + repeats.len());
+    let mut next_repeat = 0;
+    input_ptr.push(0);
+    for k in 0..n {
+        let column = (col_ptr[k]..col_ptr[k + 1]).map(|s| (s, input.first[s]));
+        let column_repeats = repeats[next_repeat..n_repeats[k]].iter().copied();
+        next_repeat = n_repeats[k];
+        for (slot, value) in column.chain(column_repeats) {
+            let row = row_idx[slot];
+            if row > k || value >= input.n_values {
+                return Err(bad());
+            }
+            // In range: `n` and `n_values` fit in u32 (checked by the caller).
+            inputs.push(Input {
+                row: row as u32,
+                value: value as u32,
+            });
+        }
+        let len = u32::try_from(inputs.len()).map_err(|_| bad())?;
+        input_ptr.push(len);
+    }
+    Ok((input_ptr, inputs))
+}
 
 impl UpLooking {
-    /// Take the structure of `L` from `faer`'s simplicial symbolic factor.
-    pub(super) fn new(symbolic: &SymbolicSimplicialCholesky<usize>) -> Result<Self, LinearSolverError> {
+    /// Take the structure of `L` from `faer`'s simplicial symbolic factor, and where the
+    /// matrix's values come from (`input`, on the same structure as the symbolic analysis).
+    pub(super) fn new(
+        symbolic: &SymbolicSimplicialCholesky<usize>,
+        input: &InputMap,
+    ) -> Result<Self, LinearSolverError> {
         let n = symbolic.nrows();
         let (col_ptr, row_idx) = (symbolic.col_ptr(), symbolic.row_idx());
         let nnz = row_idx.len();
-        if u32::try_from(nnz).is_err() {
+        if u32::try_from(nnz).is_err() || u32::try_from(input.n_values).is_err() {
             return Err(LinearSolverError::InvalidStructure(format!(
                 "the factor would have {nnz} entries, more than this solver indexes"
             )));
         }
+        let (input_ptr, inputs) = scatter_inputs(n, input)?;
         // Check the layout the kernel relies on: diagonal first, rows increasing and in range.
         for j in 0..n {
             let col = &row_idx[col_ptr[j]..col_ptr[j + 1]];
@@ -277,6 +364,9 @@ impl UpLooking {
             d_inv: vec![0.0; n],
             work: vec![0.0; n],
             dirty: false,
+            input_ptr,
+            inputs,
+            n_values: input.n_values,
         })
     }
 
@@ -285,16 +375,51 @@ impl UpLooking {
         self.values.len()
     }
 
-    /// Factorize the matrix whose upper triangle is given by columns (rows `≤` column, any
-    /// order, no duplicates), and store `|a_kk| + Σ_j L_kj² |D_jj|` in `magnitude[k]`.
+    /// Factorize the matrix whose values are `values` (see [`InputMap`]) and count the signs
+    /// of the pivots: a pivot with `|d_kk| ≤ zero_pivot_tol · (|a_kk| + Σ_j L_kj² |D_jj|)`
+    /// counts as zero.
+    ///
+    /// An exactly zero or non-finite pivot stops the factorization with
+    /// [`LinearSolverError::Singular`], and so does any non-finite value (or sum of a slot's
+    /// values): each is added into the accumulator of its row `k`, and a non-finite `x_i` makes
+    /// `d_kk` non-finite (its `L_ki² D_ii` term is, and no later term makes it finite again).
     pub(super) fn factorize(
         &mut self,
-        a_col_ptr: &[usize],
-        a_row_idx: &[usize],
-        a_values: &[f64],
+        values: &[f64],
+        zero_pivot_tol: f64,
+    ) -> Result<Inertia, LinearSolverError> {
+        self.factorize_rows::<false>(values, zero_pivot_tol, &mut [])
+    }
+
+    /// [`UpLooking::factorize`], storing `|a_kk| + Σ_j L_kj² |D_jj|` in `magnitude[k]`.
+    #[cfg(test)]
+    fn factorize_with_magnitudes(
+        &mut self,
+        values: &[f64],
+        zero_pivot_tol: f64,
         magnitude: &mut [f64],
-    ) -> Result<(), ZeroPivot> {
+    ) -> Result<Inertia, LinearSolverError> {
+        assert_eq!(magnitude.len(), self.n);
+        self.factorize_rows::<true>(values, zero_pivot_tol, magnitude)
+    }
+
+    /// The factorization, with `MAGNITUDE` storing the pivot magnitudes (then `magnitude` has
+    /// `n` entries).
+    #[inline(always)]
+    fn factorize_rows<const MAGNITUDE: bool>(
+        &mut self,
+        values: &[f64],
+        zero_pivot_tol: f64,
+        magnitude: &mut [f64],
+    ) -> Result<Inertia, LinearSolverError> {
         let n = self.n;
+        if values.len() != self.n_values {
+            return Err(LinearSolverError::InvalidStructure(format!(
+                "{} values for a structure of {} entries",
+                values.len(),
+                self.n_values
+            )));
+        }
         // A previous factorization may have stopped halfway (see `dirty`).
         if self.dirty {
             self.work.fill(0.0);
@@ -305,27 +430,34 @@ impl UpLooking {
             row_idx,
             row_ptr,
             row_entries,
-            values,
+            values: l_values,
             d_inv,
             work,
+            input_ptr,
+            inputs,
             ..
         } = self;
-        let (x, a_col_ptr, magnitude) = (&mut work[..n], &a_col_ptr[..n + 1], &mut magnitude[..n]);
+        let x = &mut work[..n];
+        // Counted without branches: the signs of the pivots follow no pattern.
+        let (mut zero, mut positive) = (0usize, 0usize);
         for k in 0..n {
-            let (a0, a1) = (a_col_ptr[k], a_col_ptr[k + 1]);
-            for (&i, &v) in a_row_idx[a0..a1].iter().zip(&a_values[a0..a1]) {
-                x[i] += v;
-            }
             // SAFETY: `new` checked for every entry `j < k < n` and
             // `col_ptr[j] < start ≤ pos < col_ptr[j + 1] ≤ values.len()`, and every row of `L`
             // below `n`; `work` and `d_inv` have `n` entries; `row_ptr` has `n + 1` entries,
             // increasing up to `row_entries.len()`, and each column has its diagonal entry
-            // first, so `col_ptr[k] < col_ptr[k + 1] ≤ values.len()`.
+            // first, so `col_ptr[k] < col_ptr[k + 1] ≤ values.len()`. `input_ptr` has `n + 1`
+            // entries, increasing up to `inputs.len()`, and every input's row is at most `k`
+            // and its value below `n_values = values.len()` (checked in `scatter_inputs` and
+            // above); `magnitude` has `n` entries when it is written (`MAGNITUDE`).
             unsafe {
+                let (i0, i1) = (*input_ptr.get_unchecked(k), *input_ptr.get_unchecked(k + 1));
+                for a in inputs.get_unchecked(i0 as usize..i1 as usize) {
+                    *x.get_unchecked_mut(a.row as usize) += *values.get_unchecked(a.value as usize);
+                }
                 let (r0, r1) = (*row_ptr.get_unchecked(k), *row_ptr.get_unchecked(k + 1));
                 let (d, mag) = factor_row(
                     x,
-                    values,
+                    l_values,
                     d_inv,
                     row_idx,
                     row_entries.get_unchecked(r0 as usize..r1 as usize),
@@ -334,19 +466,29 @@ impl UpLooking {
                 // Zero, or infinite or NaN (then `d - d` is NaN).
                 #[allow(clippy::eq_op)]
                 if d == 0.0 || d - d != 0.0 {
-                    return Err(ZeroPivot);
+                    return Err(LinearSolverError::Singular);
                 }
-                *values.get_unchecked_mut(*col_ptr.get_unchecked(k) as usize) = d;
+                *l_values.get_unchecked_mut(*col_ptr.get_unchecked(k) as usize) = d;
                 *d_inv.get_unchecked_mut(k) = d.recip();
-                *magnitude.get_unchecked_mut(k) = mag;
+                let z = d.abs() <= zero_pivot_tol * mag;
+                zero += usize::from(z);
+                positive += usize::from(!z & (d > 0.0));
+                if MAGNITUDE {
+                    *magnitude.get_unchecked_mut(k) = mag;
+                }
             }
         }
         self.dirty = false;
-        Ok(())
+        Ok(Inertia {
+            positive,
+            negative: n - zero - positive,
+            zero,
+        })
     }
 
     /// The pivot `D_kk`.
-    pub(super) fn pivot(&self, k: usize) -> f64 {
+    #[cfg(test)]
+    fn pivot(&self, k: usize) -> f64 {
         self.values[self.col_ptr[k] as usize]
     }
 
@@ -715,11 +857,10 @@ mod tests {
             )
             .unwrap();
 
-            let mut kernel = UpLooking::new(&s).unwrap();
+            let mut kernel = kernel_of(&s, &a);
             let mut magnitude = vec![0.0; dim];
-            let (col_ptr, row_idx) = (a.symbolic().col_ptr(), a.symbolic().row_idx());
             assert!(kernel
-                .factorize(col_ptr, row_idx, a.val(), &mut magnitude)
+                .factorize_with_magnitudes(a.val(), 0.0, &mut magnitude)
                 .is_ok());
             for (p, (&got, &want)) in kernel.values.iter().zip(&expected).enumerate() {
                 assert!(
@@ -734,6 +875,91 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// The kernel on `faer`'s symbolic factor of `a`, reading `a`'s values in place.
+    fn kernel_of(s: &SymbolicSimplicialCholesky<usize>, a: &SparseColMat<usize, f64>) -> UpLooking {
+        let first: Vec<usize> = (0..a.val().len()).collect();
+        let input = InputMap {
+            col_ptr: a.symbolic().col_ptr(),
+            row_idx: a.symbolic().row_idx(),
+            first: &first,
+            repeats: &[],
+            n_values: first.len(),
+        };
+        UpLooking::new(s, &input).unwrap()
+    }
+
+    /// Values given as several terms each: the kernel sums a slot's terms in the caller's
+    /// order (first, then its repeats in turn), which is what a zeroed slot accumulating them
+    /// would hold, so the factor is the one of those sums bit for bit. A non-finite term, or
+    /// terms whose sum overflows, make the factorization fail.
+    #[test]
+    fn split_values_are_summed_in_order() {
+        let mut rng = Rng::new(24);
+        let (a, s) = setup(&mut rng, 80, 40, Kind::QuasiDefinite);
+        let (col_ptr, row_idx) = (a.symbolic().col_ptr(), a.symbolic().row_idx());
+        let n_slots = a.val().len();
+        // Each slot split in 1–3 terms; the terms of all slots in a shuffled order.
+        let mut terms: Vec<(usize, f64)> = Vec::new();
+        for (slot, &v) in a.val().iter().enumerate() {
+            let parts = 1 + rng.below(3);
+            for q in 0..parts {
+                let t = if q + 1 == parts { v } else { rng.range(-1.0, 1.0) };
+                terms.push((slot, t));
+            }
+        }
+        for i in (1..terms.len()).rev() {
+            terms.swap(i, rng.below(i + 1));
+        }
+        let values: Vec<f64> = terms.iter().map(|&(_, v)| v).collect();
+        let mut first = vec![usize::MAX; n_slots];
+        let mut repeats = Vec::new();
+        let mut summed = vec![0.0; n_slots];
+        for (t, &(slot, v)) in terms.iter().enumerate() {
+            summed[slot] += v;
+            if first[slot] == usize::MAX {
+                first[slot] = t;
+            } else {
+                repeats.push((slot, t));
+            }
+        }
+        let input = InputMap {
+            col_ptr,
+            row_idx,
+            first: &first,
+            repeats: &repeats,
+            n_values: values.len(),
+        };
+        let mut kernel = UpLooking::new(&s, &input).unwrap();
+        let a_summed = SparseColMat::new(a.symbolic().clone(), summed);
+        let (want, _) = reference(&s, &a_summed);
+        assert!(kernel.factorize(&values, 0.0).is_ok());
+        assert!(kernel.values.iter().zip(&want).all(|(&x, &y)| same(x, y)));
+        // A value list of another length is refused.
+        assert!(matches!(
+            kernel.factorize(&values[1..], 0.0),
+            Err(LinearSolverError::InvalidStructure(_))
+        ));
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for t in (0..values.len()).step_by(7) {
+                let mut v = values.clone();
+                v[t] = bad;
+                assert_eq!(
+                    kernel.factorize(&v, 0.0),
+                    Err(LinearSolverError::Singular),
+                    "term {t}"
+                );
+            }
+        }
+        // Two finite terms of a slot whose sum overflows.
+        let (slot, t) = repeats[repeats.len() / 2];
+        let mut v = values.clone();
+        v[first[slot]] = f64::MAX;
+        v[t] = f64::MAX;
+        assert_eq!(kernel.factorize(&v, 0.0), Err(LinearSolverError::Singular));
+        assert!(kernel.factorize(&values, 0.0).is_ok());
+        assert!(kernel.values.iter().zip(&want).all(|(&x, &y)| same(x, y)));
     }
 
     /// Upper triangle of a random KKT matrix and `faer`'s simplicial symbolic factor of it, in
@@ -901,7 +1127,7 @@ mod tests {
         for (case, (a, s)) in cases.into_iter().enumerate() {
             let (n, m) = (s.nrows(), case);
             let (want, want_mag) = reference(&s, &a);
-            let mut kernel = UpLooking::new(&s).unwrap();
+            let mut kernel = kernel_of(&s, &a);
             for e in &kernel.row_entries {
                 let w = (e.width & !FLAT) as usize;
                 widths[usize::from(e.width & FLAT != 0)][w] = true;
@@ -911,15 +1137,39 @@ mod tests {
                 col_widths[usize::from(g.width & FLAT != 0)][w] = true;
             }
             let mut magnitude = vec![0.0; s.nrows()];
-            let (col_ptr, row_idx) = (a.symbolic().col_ptr(), a.symbolic().row_idx());
             // A pivot of the reference may be zero; then the kernel must say so.
-            let ok = kernel
-                .factorize(col_ptr, row_idx, a.val(), &mut magnitude)
-                .is_ok();
-            assert_eq!(ok, s.col_ptr()[..s.nrows()].iter().all(|&p| want[p] != 0.0));
-            if !ok {
+            let tol = 1e-3;
+            let found = kernel.factorize_with_magnitudes(a.val(), tol, &mut magnitude);
+            assert_eq!(
+                found.is_ok(),
+                s.col_ptr()[..s.nrows()].iter().all(|&p| want[p] != 0.0)
+            );
+            let Ok(found) = found else {
                 continue;
-            }
+            };
+            // The signs counted as the solver's caller would from the reference's pivots (a
+            // large tolerance, so that some count as zero).
+            let pivots = || {
+                s.col_ptr()[..n]
+                    .iter()
+                    .zip(&want_mag)
+                    .map(|(&p, &mag)| (want[p], mag))
+            };
+            let zero = pivots().filter(|&(d, mag)| d.abs() <= tol * mag).count();
+            let positive = pivots()
+                .filter(|&(d, mag)| d > 0.0 && d.abs() > tol * mag)
+                .count();
+            assert_eq!(
+                found,
+                Inertia {
+                    positive,
+                    negative: n - positive - zero,
+                    zero
+                },
+                "case {m}"
+            );
+            let no_magnitudes = kernel_of(&s, &a).factorize(a.val(), tol);
+            assert_eq!(no_magnitudes, Ok(found), "case {m}");
             for (p, (&got, &w)) in kernel.values.iter().zip(&want).enumerate() {
                 assert!(same(got, w), "n={n} case {m} entry {p}: {got:e} vs {w:e}");
             }
@@ -987,9 +1237,11 @@ mod tests {
         let mut rng = Rng::new(23);
         let (a, s) = setup(&mut rng, 100, 60, Kind::QuasiDefinite);
         let (col_ptr, row_idx) = (a.symbolic().col_ptr(), a.symbolic().row_idx());
-        let mut fresh = UpLooking::new(&s).unwrap();
+        let mut fresh = kernel_of(&s, &a);
         let mut magnitude = vec![0.0; s.nrows()];
-        assert!(fresh.factorize(col_ptr, row_idx, a.val(), &mut magnitude).is_ok());
+        assert!(fresh
+            .factorize_with_magnitudes(a.val(), 0.0, &mut magnitude)
+            .is_ok());
         // Zero a whole column and row halfway down: its pivot is exactly zero.
         let k = s.nrows() / 2;
         let mut bad = a.val().to_vec();
@@ -1000,9 +1252,11 @@ mod tests {
                 }
             }
         }
-        let mut used = UpLooking::new(&s).unwrap();
-        assert!(used.factorize(col_ptr, row_idx, &bad, &mut magnitude).is_err());
-        assert!(used.factorize(col_ptr, row_idx, a.val(), &mut magnitude).is_ok());
+        let mut used = kernel_of(&s, &a);
+        assert!(used.factorize_with_magnitudes(&bad, 0.0, &mut magnitude).is_err());
+        assert!(used
+            .factorize_with_magnitudes(a.val(), 0.0, &mut magnitude)
+            .is_ok());
         assert!(used.values.iter().zip(&fresh.values).all(|(&x, &y)| same(x, y)));
     }
 }
