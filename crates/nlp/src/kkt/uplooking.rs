@@ -673,17 +673,22 @@ unsafe fn factor_group<const W: usize, const CHAIN: bool>(
         // Offsets of each column's shared rows in `values`.
         let mut shared = [0usize; W];
         let mut a = [0.0; W];
+        // The group's `x_j`, updated in registers by a chain's earlier columns (the rows above
+        // `k` they share are later rows, so nothing else reads or writes them here).
+        let mut xs = [0.0; W];
+        for (q, xq) in xs.iter_mut().enumerate() {
+            let xj_ref = x.get_unchecked_mut(entries.get_unchecked(q).col as usize);
+            *xq = *xj_ref;
+            *xj_ref = 0.0;
+        }
         for q in 0..W {
             let e = entries.get_unchecked(q);
             let (j, c0, p) = (e.col as usize, e.start as usize, e.pos as usize);
-            let xj_ref = x.get_unchecked_mut(j);
-            let xj = *xj_ref;
-            *xj_ref = 0.0;
+            let xj = xs[q];
             // A chain's later columns are this column's first rows (a flat group has none).
             if CHAIN {
                 for t in q + 1..W {
-                    let i = entries.get_unchecked(t).col as usize;
-                    *x.get_unchecked_mut(i) += *values.get_unchecked(c0 + t - q - 1) * -xj;
+                    xs[t] += *values.get_unchecked(c0 + t - q - 1) * -xj;
                 }
             }
             a[q] = -xj;
@@ -960,6 +965,69 @@ mod tests {
         assert_eq!(kernel.factorize(&v, 0.0), Err(LinearSolverError::Singular));
         assert!(kernel.factorize(&values, 0.0).is_ok());
         assert!(kernel.values.iter().zip(&want).all(|(&x, &y)| same(x, y)));
+    }
+
+    /// The unrolled loops (pairs, two pairs per turn, a single remainder) against plain ones
+    /// at every length up to 9, so that each remainder path runs; scattered targets in a
+    /// shuffled order, bit for bit.
+    #[test]
+    fn unrolled_loops_match_plain_ones_at_every_length() {
+        let mut rng = Rng::new(25);
+        let n = 12;
+        for len in 0..=9 {
+            let mut rows: Vec<u32> = (0..n as u32).collect();
+            for i in (1..rows.len()).rev() {
+                rows.swap(i, rng.below(i + 1));
+            }
+            let rows = &rows[..len];
+            let x0: Vec<f64> = (0..n).map(|_| rng.range(-1.0, 1.0)).collect();
+            let vals: Vec<f64> = (0..4 * len + 4).map(|_| rng.range(-1.0, 1.0)).collect();
+            let a = rng.range(-2.0, 2.0);
+
+            let mut got = x0.clone();
+            // SAFETY: every row is below `n = got.len()`, and `vals` has `len` entries.
+            unsafe { axpy_scatter(&mut got, rows, &vals[..len], a) };
+            let mut want = x0.clone();
+            for (&i, &v) in rows.iter().zip(&vals) {
+                want[i as usize] += v * a;
+            }
+            assert!(
+                got.iter().zip(&want).all(|(&g, &w)| same(g, w)),
+                "axpy, length {len}"
+            );
+
+            // SAFETY: as above.
+            let got = unsafe { dot_gather(&x0, rows, &vals[..len]) };
+            let want = rows
+                .iter()
+                .zip(&vals)
+                .fold(0.0, |s, (&i, &v)| s + v * x0[i as usize]);
+            assert!(same(got, want), "dot, length {len}");
+
+            fn check<const W: usize>(rng: &mut Rng, x0: &[f64], rows: &[u32], vals: &[f64]) {
+                let len = rows.len();
+                let shared: [usize; W] = std::array::from_fn(|q| q * (len + 1));
+                let a: [f64; W] = std::array::from_fn(|_| rng.range(-2.0, 2.0));
+                let mut got = x0.to_vec();
+                // SAFETY: the rows are distinct and below `x0.len()`, and
+                // `shared[q] + len ≤ 4 (len + 1) ≤ vals.len()`.
+                unsafe { shared_rows::<W>(&mut got, rows, vals, &shared, &a) };
+                let mut want = x0.to_vec();
+                for (r, &i) in rows.iter().enumerate() {
+                    for q in 0..W {
+                        want[i as usize] += vals[shared[q] + r] * a[q];
+                    }
+                }
+                assert!(
+                    got.iter().zip(&want).all(|(&g, &w)| same(g, w)),
+                    "shared rows, width {W}, length {len}"
+                );
+            }
+            check::<1>(&mut rng, &x0, rows, &vals);
+            check::<2>(&mut rng, &x0, rows, &vals);
+            check::<3>(&mut rng, &x0, rows, &vals);
+            check::<4>(&mut rng, &x0, rows, &vals);
+        }
     }
 
     /// Upper triangle of a random KKT matrix and `faer`'s simplicial symbolic factor of it, in
