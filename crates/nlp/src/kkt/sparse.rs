@@ -435,7 +435,7 @@ impl Analysis {
             // A zero pivot in the fixed order: the same matrix again, with pivoting.
             Ok(_) | Err(LinearSolverError::Singular) if fallback => {
                 if matches!(self.kernel, Kernel::Simplicial(_)) {
-                    // A non-finite matrix stops here, as before the supernodal kernel.
+                    // A non-finite value stops here (the supernodal path checks it first).
                     self.gather(values)?;
                 }
                 let a = self.a_structure.as_ref();

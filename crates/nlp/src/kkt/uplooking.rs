@@ -835,7 +835,7 @@ mod tests {
         SymmetricOrdering,
     };
     use faer::sparse::linalg::SupernodalThreshold;
-    use faer::sparse::{SparseColMat, Triplet};
+    use faer::sparse::{SparseColMat, SymbolicSparseColMat, Triplet};
     use faer::Side;
 
     use super::super::test_support::{random_kkt, Kind, Rng};
@@ -937,7 +937,9 @@ mod tests {
             n_values: values.len(),
         };
         let mut kernel = UpLooking::new(&s, &input).unwrap();
-        let a_summed = SparseColMat::new(a.symbolic().clone(), summed);
+        let dim = a.nrows();
+        let structure = SymbolicSparseColMat::new_checked(dim, dim, col_ptr.to_vec(), None, row_idx.to_vec());
+        let a_summed = SparseColMat::new(structure, summed);
         let (want, _) = reference(&s, &a_summed);
         assert!(kernel.factorize(&values, 0.0).is_ok());
         assert!(kernel.values.iter().zip(&want).all(|(&x, &y)| same(x, y)));
