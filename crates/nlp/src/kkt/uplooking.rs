@@ -687,8 +687,8 @@ unsafe fn factor_group<const W: usize, const CHAIN: bool>(
             let xj = xs[q];
             // A chain's later columns are this column's first rows (a flat group has none).
             if CHAIN {
-                for t in q + 1..W {
-                    xs[t] += *values.get_unchecked(c0 + t - q - 1) * -xj;
+                for (t, xt) in xs.iter_mut().enumerate().skip(q + 1) {
+                    *xt += *values.get_unchecked(c0 + t - q - 1) * -xj;
                 }
             }
             a[q] = -xj;
