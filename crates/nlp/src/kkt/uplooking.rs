@@ -687,8 +687,10 @@ unsafe fn factor_group<const W: usize, const CHAIN: bool>(
             let xj = xs[q];
             // A chain's later columns are this column's first rows (a flat group has none).
             if CHAIN {
-                for (t, xt) in xs.iter_mut().enumerate().skip(q + 1) {
-                    *xt += *values.get_unchecked(c0 + t - q - 1) * -xj;
+                // Indexed: the iterator form was 0.9 M instructions slower on the range gaits.
+                #[allow(clippy::needless_range_loop)]
+                for t in q + 1..W {
+                    xs[t] += *values.get_unchecked(c0 + t - q - 1) * -xj;
                 }
             }
             a[q] = -xj;
