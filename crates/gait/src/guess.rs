@@ -375,7 +375,7 @@ impl Trig {
     fn at(&self, k: usize) -> [f64; 4] {
         // Only these angles and their doubles are in the table (see `new`).
         debug_assert!(
-            k <= GRID / 2 || (k <= GRID && k % 2 == 0),
+            k <= GRID / 2 || (k <= GRID && k.is_multiple_of(2)),
             "angle {k} is not in the table"
         );
         let ([sn, cs], [sn2, cs2]) = (self.sc[k], self.sc[2 * k]);
