@@ -370,7 +370,8 @@ impl Trig {
         Self { t, sc }
     }
 
-    /// `trig_at(ω, k t / GRID)` for `k ≤ GRID`.
+    /// `trig_at(ω, k t / GRID)` for the angles the table holds with their doubles: `k ≤ GRID / 2`,
+    /// or `k ≤ GRID` even.
     #[inline]
     fn at(&self, k: usize) -> [f64; 4] {
         // Only these angles and their doubles are in the table (see `new`).

@@ -3,8 +3,10 @@
 //!
 //! [`KktSolver::analyze`] computes an AMD fill-reducing ordering `P` and the symbolic factor of
 //! `P K Pᵀ` with `faer`, and the map from each input triplet to its slot in the permuted matrix;
-//! every buffer the later calls need is allocated there. [`KktSolver::factorize`] scatters the
-//! values, computes `L D Lᵀ = P K Pᵀ` and reads the inertia from the signs of `D`.
+//! every buffer the later calls need is allocated there. [`KktSolver::factorize`] computes
+//! `L D Lᵀ = P K Pᵀ` (the up-looking kernel reads the input triplets through that map itself;
+//! the values are gathered into the permuted matrix only for the supernodal kernel and the
+//! pivoting fallback) and reads the inertia from the signs of `D`.
 //! [`KktSolver::solve`] applies the permutation and the two triangular solves.
 //!
 //! `faer`'s heuristic (flops per factor entry) picks one of two numeric kernels:
@@ -18,7 +20,7 @@
 //! a pivot can come out tiny or zero even when the matrix is well conditioned: with `δc = 0` a
 //! constraint row that AMD eliminates before any of its variables (a low-degree row, such as a
 //! boundary condition on one variable) has an exactly zero pivot although the matrix is
-//! nonsingular. Then (a kernel error, or a pivot counted zero) the same scattered values are
+//! nonsingular. Then (a kernel error, or a pivot counted zero) the same values are
 //! factorized again by the pivoting multifrontal kernel of `pivoting.rs` (threshold partial
 //! pivoting with 1×1 and 2×2 pivots and delays, on the elimination tree of the same order),
 //! whose inertia is right for every nonsingular matrix; only what it finds zero is reported
@@ -131,7 +133,8 @@ struct Analysis {
     first: Vec<usize>,
     /// `(slot, triplet)` for the other triplets of repeated entries, in the input's order.
     repeats: Vec<(usize, usize)>,
-    /// `|a_kk| + Σ_j L_kj² |d_j|`: the size of the terms pivot `k` is computed from.
+    /// `|a_kk| + Σ_j L_kj² |d_j|`: the size of the terms pivot `k` is computed from (the
+    /// supernodal kernel's; the up-looking one keeps its own in registers).
     magnitude: Vec<f64>,
     kernel: Kernel,
     /// Permuted right-hand side.
@@ -851,6 +854,42 @@ mod tests {
             for (xi, ti) in x.iter().zip(&x_true) {
                 assert!((xi - ti).abs() < 1e-14, "{x:?}");
             }
+        }
+    }
+
+    #[test]
+    fn non_finite_values_fail_without_the_fallback() {
+        // The matrix of `duplicates_are_summed`: the fixed order itself must refuse a
+        // non-finite value anywhere, and repeats whose sum overflows (triplets 0 and 2 are
+        // both K[0,0]).
+        let rows = [0, 1, 0, 1, 2, 1, 2, 2, 1];
+        let cols = [0, 0, 0, 1, 1, 0, 2, 2, 1];
+        let vals = [3.0, 0.25, 1.0, 3.5, 2.0, 0.75, -2.0, -3.0, -0.5];
+        for method in METHODS {
+            let mut solver = SparseLdlt {
+                fallback: false,
+                ..SparseLdlt::with_method(method)
+            };
+            solver.analyze(3, &rows, &cols).unwrap();
+            assert!(solver.factorize(&vals).is_ok());
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                for t in 0..vals.len() {
+                    let mut v = vals;
+                    v[t] = bad;
+                    assert_eq!(
+                        solver.factorize(&v),
+                        Err(LinearSolverError::Singular),
+                        "{method:?} {t} {bad}"
+                    );
+                }
+            }
+            let mut v = vals;
+            (v[0], v[2]) = (f64::MAX, f64::MAX);
+            assert_eq!(
+                solver.factorize(&v),
+                Err(LinearSolverError::Singular),
+                "{method:?}"
+            );
         }
     }
 

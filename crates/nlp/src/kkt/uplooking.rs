@@ -268,7 +268,8 @@ fn scatter_inputs(n: usize, input: &InputMap) -> Result<(Vec<u32>, Vec<Input>), 
             if row > k || value >= input.n_values {
                 return Err(bad());
             }
-            // In range: `n` and `n_values` fit in u32 (checked by the caller).
+            // In range: `row ≤ k < n ≤ nnz` (each column holds its diagonal; `new` rejects any
+            // other layout) and `value < n_values`, both of which `new` checked fit in u32.
             inputs.push(Input {
                 row: row as u32,
                 value: value as u32,
@@ -292,7 +293,8 @@ impl UpLooking {
         let nnz = row_idx.len();
         if u32::try_from(nnz).is_err() || u32::try_from(input.n_values).is_err() {
             return Err(LinearSolverError::InvalidStructure(format!(
-                "the factor would have {nnz} entries, more than this solver indexes"
+                "the factor would have {nnz} entries and the matrix {} input values, more than this solver indexes",
+                input.n_values
             )));
         }
         let (input_ptr, inputs) = scatter_inputs(n, input)?;
@@ -413,6 +415,10 @@ impl UpLooking {
         magnitude: &mut [f64],
     ) -> Result<Inertia, LinearSolverError> {
         let n = self.n;
+        // Makes the unchecked writes of the magnitudes sound; folds away without them.
+        if MAGNITUDE {
+            assert_eq!(magnitude.len(), n);
+        }
         if values.len() != self.n_values {
             return Err(LinearSolverError::InvalidStructure(format!(
                 "{} values for a structure of {} entries",
