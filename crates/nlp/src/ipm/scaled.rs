@@ -148,8 +148,10 @@ mod tests {
 
     /// Three constraints over two variables, `g = (100 x0 + x1, x0 − x1, x0 x1)`, and the
     /// objective `f = 50 x0²`: its own derivatives at any `x`, so the scaled ones can be
-    /// checked against them.
-    struct Mixed;
+    /// checked against them. The Hessian's entry (1, 0) reads the multiplier `λ_reads`.
+    struct Mixed {
+        reads: usize,
+    }
 
     impl Problem for Mixed {
         fn num_variables(&self) -> usize {
@@ -189,13 +191,17 @@ mod tests {
             Ok(())
         }
         fn hessian_values(&mut self, _: &[f64], s: f64, l: &[f64], h: &mut [f64]) -> EvalResult {
-            h.copy_from_slice(&[100.0 * s, l[2]]);
+            h.copy_from_slice(&[100.0 * s, l[self.reads]]);
             Ok(())
         }
     }
 
     fn jac_rows() -> Vec<usize> {
-        Mixed.jacobian_structure().into_iter().map(|(r, _)| r).collect()
+        Mixed { reads: 2 }
+            .jacobian_structure()
+            .into_iter()
+            .map(|(r, _)| r)
+            .collect()
     }
 
     /// With `max_gradient = 10` the objective and constraint 0 (gradients 100) are scaled by
@@ -204,7 +210,7 @@ mod tests {
     #[test]
     fn mixed_factors_scale_only_their_rows() {
         let x0 = [1.0, 2.0];
-        let mut p = Mixed;
+        let mut p = Mixed { reads: 2 };
         let mut s = Scaled::gradient_based(&mut p, &x0, &jac_rows(), 10.0, 1e-8);
         assert_eq!(s.obj_scale, 0.1);
         assert_eq!(s.con_scale(), &[0.1, 1.0, 1.0]);
@@ -213,12 +219,12 @@ mod tests {
         let mut g = [0.0; 3];
         s.constraints(&x, &mut g).unwrap();
         let mut g_raw = [0.0; 3];
-        Mixed.constraints(&x, &mut g_raw).unwrap();
+        Mixed { reads: 2 }.constraints(&x, &mut g_raw).unwrap();
         assert_eq!(g, [g_raw[0] * 0.1, g_raw[1], g_raw[2]]);
         let mut j = [0.0; 6];
         s.jacobian_values(&x, &mut j).unwrap();
         let mut j_raw = [0.0; 6];
-        Mixed.jacobian_values(&x, &mut j_raw).unwrap();
+        Mixed { reads: 2 }.jacobian_values(&x, &mut j_raw).unwrap();
         assert_eq!(
             j,
             [
@@ -239,46 +245,9 @@ mod tests {
         let mut h = [0.0; 2];
         s.hessian_values(&x, 1.0, &[4.0, 5.0, 6.0], &mut h).unwrap();
         assert_eq!(h, [100.0 * 0.1, 6.0]);
-        // A scaled constraint's multiplier is scaled: constraint 0's Hessian is zero here, so
-        // look at it through a problem whose Hessian reads `λ_0`.
-        struct ReadsLambda0(Mixed);
-        impl Problem for ReadsLambda0 {
-            fn num_variables(&self) -> usize {
-                self.0.num_variables()
-            }
-            fn num_constraints(&self) -> usize {
-                self.0.num_constraints()
-            }
-            fn bounds(&self, a: &mut [f64], b: &mut [f64], c: &mut [f64], d: &mut [f64]) {
-                self.0.bounds(a, b, c, d)
-            }
-            fn initial_point(&self, x: &mut [f64]) {
-                self.0.initial_point(x)
-            }
-            fn jacobian_structure(&self) -> Vec<(usize, usize)> {
-                self.0.jacobian_structure()
-            }
-            fn hessian_structure(&self) -> Vec<(usize, usize)> {
-                self.0.hessian_structure()
-            }
-            fn objective(&mut self, x: &[f64]) -> EvalResult<f64> {
-                self.0.objective(x)
-            }
-            fn gradient(&mut self, x: &[f64], g: &mut [f64]) -> EvalResult {
-                self.0.gradient(x, g)
-            }
-            fn constraints(&mut self, x: &[f64], g: &mut [f64]) -> EvalResult {
-                self.0.constraints(x, g)
-            }
-            fn jacobian_values(&mut self, x: &[f64], v: &mut [f64]) -> EvalResult {
-                self.0.jacobian_values(x, v)
-            }
-            fn hessian_values(&mut self, _: &[f64], s: f64, l: &[f64], h: &mut [f64]) -> EvalResult {
-                h.copy_from_slice(&[100.0 * s, l[0]]);
-                Ok(())
-            }
-        }
-        let mut q = ReadsLambda0(Mixed);
+        // A scaled constraint's multiplier is scaled: the same problem with the entry (1, 0)
+        // reading `λ_0` instead.
+        let mut q = Mixed { reads: 0 };
         let mut s = Scaled::gradient_based(&mut q, &x0, &jac_rows(), 10.0, 1e-8);
         s.hessian_values(&x, 1.0, &[4.0, 5.0, 6.0], &mut h).unwrap();
         assert_eq!(h, [100.0 * 0.1, 4.0 * 0.1]);
@@ -289,7 +258,7 @@ mod tests {
     #[test]
     fn unit_factors_pass_through() {
         let x0 = [1.0, 2.0];
-        let mut p = Mixed;
+        let mut p = Mixed { reads: 2 };
         // Constraint 0's gradient is 100: below the threshold 200, so every factor is 1, and
         // so is the objective's.
         let mut s = Scaled::gradient_based(&mut p, &x0, &jac_rows(), 200.0, 1e-8);
@@ -299,11 +268,11 @@ mod tests {
         let x = [0.5, -3.0];
         let (mut g, mut g_raw) = ([0.0; 3], [0.0; 3]);
         s.constraints(&x, &mut g).unwrap();
-        Mixed.constraints(&x, &mut g_raw).unwrap();
+        Mixed { reads: 2 }.constraints(&x, &mut g_raw).unwrap();
         assert_eq!(g, g_raw);
         let (mut j, mut j_raw) = ([0.0; 6], [0.0; 6]);
         s.jacobian_values(&x, &mut j).unwrap();
-        Mixed.jacobian_values(&x, &mut j_raw).unwrap();
+        Mixed { reads: 2 }.jacobian_values(&x, &mut j_raw).unwrap();
         assert_eq!(j, j_raw);
         let mut h = [0.0; 2];
         s.hessian_values(&x, 2.0, &[4.0, 5.0, 6.0], &mut h).unwrap();
