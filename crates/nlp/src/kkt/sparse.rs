@@ -437,12 +437,13 @@ impl Analysis {
             Ok(inertia) if inertia.zero == 0 => Ok(inertia),
             // A zero pivot in the fixed order: the same matrix again, with pivoting.
             Ok(_) | Err(LinearSolverError::Singular) if fallback => {
-                if matches!(self.kernel, Kernel::Simplicial(_)) {
+                // The up-looking kernel reads the upper triangle, and leaves `a_values` unset.
+                let upper = matches!(self.kernel, Kernel::Simplicial(_));
+                if upper {
                     // A non-finite value stops here (the supernodal path checks it first).
                     self.gather(values)?;
                 }
                 let a = self.a_structure.as_ref();
-                let upper = matches!(self.kernel, Kernel::Simplicial(_));
                 let kernel = self
                     .pivoting
                     .get_or_insert_with(|| Pivoting::new(self.dim, a.col_ptr(), a.row_idx(), upper));
