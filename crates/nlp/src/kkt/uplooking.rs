@@ -72,7 +72,7 @@ pub(super) struct InputMap<'a> {
 /// start in `values`, and its own position there (the entries of column `j` above row `k` are
 /// `start..pos`). Kept together so that the factorization reads one stream per row.
 ///
-/// `width` says how the kernel does it: 1 alone, `w` or `FLAT | w` as the first of a chain or
+/// `width` says how the kernel does it: 1 alone, `w` or `FLAT + w` as the first of a chain or
 /// flat [group](group_entries) of `w` entries, 0 as a later entry of a group.
 #[derive(Clone, Copy)]
 struct RowEntry {
@@ -85,17 +85,29 @@ struct RowEntry {
 /// Widest group (see [`group_entries`]): wider ones spill registers and were slower.
 const MAX_WIDTH: usize = 4;
 
-/// Marks a flat group in [`RowEntry::width`] and [`ColGroup::width`] (see [`group_entries`]).
-const FLAT: u32 = 8;
-const FLAT_2: u32 = FLAT | 2;
-const FLAT_3: u32 = FLAT | 3;
-const FLAT_4: u32 = FLAT | 4;
+/// Added to a flat group's width in [`RowEntry::width`] and [`ColGroup::width`] (see
+/// [`group_entries`]). The codes are then 1–7, so the kernel's dispatch on `code & 7` is one
+/// table lookup, without a range check.
+const FLAT: u32 = 3;
+const FLAT_2: u32 = FLAT + 2;
+const FLAT_3: u32 = FLAT + 3;
+const FLAT_4: u32 = FLAT + 4;
 
-/// The one decoding of a group width (1, `w` for a chain, `FLAT | w`): `$one` for a single
+/// A width code's group width and whether the group is flat.
+#[cfg(test)]
+fn decode_width(code: u32) -> (usize, bool) {
+    if code > FLAT + 1 {
+        ((code - FLAT) as usize, true)
+    } else {
+        (code as usize, false)
+    }
+}
+
+/// The one decoding of a group width (1, `w` for a chain, `FLAT + w`): `$one` for a single
 /// entry or column, else `$group!(w, chain)` with the width as a constant.
 macro_rules! by_width {
     ($width:expr, $one:expr, $group:ident) => {
-        match $width {
+        match $width & 7 {
             1 => $one,
             2 => $group!(2, true),
             3 => $group!(3, true),
@@ -165,7 +177,7 @@ fn group_entries(row_idx: &[usize], row_ptr: &[u32], row_entries: &mut [RowEntry
             row[t].width = match w {
                 1 => 1,
                 _ if chain => w as u32,
-                _ => FLAT | w as u32,
+                _ => FLAT + w as u32,
             };
             for e in &mut row[t + 1..t + w] {
                 e.width = 0;
@@ -178,7 +190,7 @@ fn group_entries(row_idx: &[usize], row_ptr: &[u32], row_entries: &mut [RowEntry
 /// Consecutive columns `j_0, …, j_0 + w − 1` of `L` whose patterns end with the same rows
 /// `S` (the last column's pattern), preceded by the group's later columns (a chain, as in a
 /// supernode) or by nothing (flat): the forward solve updates `S` in one pass for all `w`.
-/// `width` is 1, `w` or `FLAT | w`.
+/// `width` is 1, `w` or `FLAT + w`.
 #[derive(Clone, Copy)]
 struct ColGroup {
     col: u32,
@@ -214,7 +226,7 @@ fn column_groups(col_ptr: &[usize], row_idx: &[usize]) -> Vec<ColGroup> {
         let width = match w {
             1 => 1,
             _ if chain => w as u32,
-            _ => FLAT | w as u32,
+            _ => FLAT + w as u32,
         };
         // `n` fits in u32: the factor's entry count does (checked in `new`).
         groups.push(ColGroup { col: j as u32, width });
@@ -457,7 +469,15 @@ impl UpLooking {
             // above); `magnitude` has `n` entries when it is written (`MAGNITUDE`).
             unsafe {
                 let (i0, i1) = (*input_ptr.get_unchecked(k), *input_ptr.get_unchecked(k + 1));
-                for a in inputs.get_unchecked(i0 as usize..i1 as usize) {
+                // Two per turn, one after the other (two may share a slot): the loop's own
+                // bookkeeping was a third of the work.
+                let mut pairs = inputs.get_unchecked(i0 as usize..i1 as usize).chunks_exact(2);
+                for p in &mut pairs {
+                    let (a, b) = (p.get_unchecked(0), p.get_unchecked(1));
+                    *x.get_unchecked_mut(a.row as usize) += *values.get_unchecked(a.value as usize);
+                    *x.get_unchecked_mut(b.row as usize) += *values.get_unchecked(b.value as usize);
+                }
+                for a in pairs.remainder() {
                     *x.get_unchecked_mut(a.row as usize) += *values.get_unchecked(a.value as usize);
                 }
                 let (r0, r1) = (*row_ptr.get_unchecked(k), *row_ptr.get_unchecked(k + 1));
@@ -819,17 +839,35 @@ unsafe fn axpy_scatter(x: &mut [f64], idx: &[u32], val: &[f64], a: f64) {
     }
 }
 
-/// `Σ_t val[t] · x[idx[t]]`.
+/// `Σ_t val[t] · x[idx[t]]`, the terms added one by one in order from `0.0`.
 ///
 /// # Safety
-/// As for [`axpy_scatter`]: every `idx[t]` must be below `x.len()`.
+/// As for [`axpy_scatter`]: every `idx[t]` must be below `x.len()`, and `idx` and `val` of
+/// equal length.
 #[inline(always)]
 unsafe fn dot_gather(x: &[f64], idx: &[u32], val: &[f64]) -> f64 {
     debug_assert!(idx.iter().all(|&i| (i as usize) < x.len()));
+    debug_assert_eq!(idx.len(), val.len());
+    let len = idx.len();
+    let (xp, ip, vp) = (x.as_ptr(), idx.as_ptr(), val.as_ptr());
     let mut s = 0.0;
-    for (&i, &l) in idx.iter().zip(val) {
-        // SAFETY: the caller guarantees the index is in range.
-        s += l * unsafe { *x.get_unchecked(i as usize) };
+    let mut t = 0;
+    // SAFETY: `t < len` for every access, and the caller guarantees the indices are in range.
+    unsafe {
+        let term = |t: usize| *vp.add(t) * *xp.add(*ip.add(t) as usize);
+        // Four terms per turn (still summed one by one): the loop's own bookkeeping was as
+        // much as its work.
+        while t + 3 < len {
+            s += term(t);
+            s += term(t + 1);
+            s += term(t + 2);
+            s += term(t + 3);
+            t += 4;
+        }
+        while t < len {
+            s += term(t);
+            t += 1;
+        }
     }
     s
 }
@@ -1207,12 +1245,12 @@ mod tests {
             let (want, want_mag) = reference(&s, &a);
             let mut kernel = kernel_of(&s, &a);
             for e in &kernel.row_entries {
-                let w = (e.width & !FLAT) as usize;
-                widths[usize::from(e.width & FLAT != 0)][w] = true;
+                let (w, flat) = decode_width(e.width);
+                widths[usize::from(flat)][w] = true;
             }
             for g in &kernel.col_groups {
-                let w = (g.width & !FLAT) as usize;
-                col_widths[usize::from(g.width & FLAT != 0)][w] = true;
+                let (w, flat) = decode_width(g.width);
+                col_widths[usize::from(flat)][w] = true;
             }
             let mut magnitude = vec![0.0; s.nrows()];
             // A pivot of the reference may be zero; then the kernel must say so.
