@@ -145,7 +145,7 @@ impl<'a> Iterate<'a> {
             g: vec![0.0; m],
             cres: vec![0.0; m],
             kkt: {
-                let (nh, nj, ns) = (lay.hess_rows.len(), lay.jac_rows.len(), lay.ineq.len());
+                let (nh, nj, ns) = (lay.hess_rows().len(), lay.jac_rows().len(), lay.ineq.len());
                 let mut kkt = vec![0.0; nh + nj + ns + nw + m];
                 kkt[nh + nj..nh + nj + ns].fill(-1.0);
                 kkt
@@ -191,7 +191,7 @@ impl<'a> Iterate<'a> {
         p: &mut P,
         stats: &mut Statistics,
     ) -> bool {
-        let (n, nh, nj) = (self.lay.n, self.lay.hess_rows.len(), self.lay.jac_rows.len());
+        let (n, nh, nj) = (self.lay.n, self.lay.hess_rows().len(), self.lay.jac_rows().len());
         let (w, grad, jac) = (&self.w, &mut self.grad, &mut self.kkt[nh..nh + nj]);
         let r = timed(stats, |stats| {
             stats.gradient_evals += 1;
@@ -210,7 +210,7 @@ impl<'a> Iterate<'a> {
         p: &mut P,
         stats: &mut Statistics,
     ) -> bool {
-        let (n, nh) = (self.lay.n, self.lay.hess_rows.len());
+        let (n, nh) = (self.lay.n, self.lay.hess_rows().len());
         let (w, lam, hess) = (&self.w, &self.lam, &mut self.kkt[..nh]);
         let r = timed(stats, |stats| {
             stats.hessian_evals += 1;
@@ -234,23 +234,11 @@ impl<'a> Iterate<'a> {
     pub(crate) fn ensure_jtl(&mut self) {
         if !self.jtl_ok {
             let lay = self.lay;
-            let nh = lay.hess_rows.len();
-            let (jtl, lam, jac) = (&mut self.jtl, &self.lam, &self.kkt[nh..nh + lay.jac_rows.len()]);
+            let nh = lay.hess_rows().len();
+            let (jtl, lam, jac) = (&mut self.jtl, &self.lam, &self.kkt[nh..nh + lay.jac_rows().len()]);
             // Only the variables' part: every slack's entry is written below.
             jtl[..lay.n].fill(0.0);
-            // Four triplets per step (in their order): the loop's own instructions are a
-            // quarter of the work at one.
-            let (rows, cols) = (&lay.jac_rows[..jac.len()], &lay.jac_cols[..jac.len()]);
-            let (mut rs, mut cs, mut vs) = (rows.chunks_exact(4), cols.chunks_exact(4), jac.chunks_exact(4));
-            for ((r, c), v) in (&mut rs).zip(&mut cs).zip(&mut vs) {
-                jtl[c[0]] += v[0] * lam[r[0]];
-                jtl[c[1]] += v[1] * lam[r[1]];
-                jtl[c[2]] += v[2] * lam[r[2]];
-                jtl[c[3]] += v[3] * lam[r[3]];
-            }
-            for ((&r, &c), &v) in rs.remainder().iter().zip(cs.remainder()).zip(vs.remainder()) {
-                jtl[c] += v * lam[r];
-            }
+            lay.add_jac_transpose_times(jac, lam, jtl);
             if lay.any_fixed {
                 for i in 0..lay.n {
                     if lay.fixed[i] {

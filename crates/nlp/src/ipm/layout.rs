@@ -29,10 +29,13 @@ pub(crate) struct Layout {
     pub fixed: Vec<bool>,
     /// Some variable is fixed by equal bounds (its rows and columns are masked in the KKT).
     pub any_fixed: bool,
-    pub jac_rows: Vec<usize>,
-    pub jac_cols: Vec<usize>,
-    pub hess_rows: Vec<usize>,
-    pub hess_cols: Vec<usize>,
+    /// The structures, checked in [`Layout::new`] (Jacobian rows below `m` and columns below
+    /// `n`; Hessian entries `(r, c)` with `c ≤ r < n`) and never changed after: the products
+    /// below index with them unchecked.
+    jac_rows: Vec<usize>,
+    jac_cols: Vec<usize>,
+    hess_rows: Vec<usize>,
+    hess_cols: Vec<usize>,
     /// Original (scaled, unrelaxed) bounds.
     pub x_lower: Vec<f64>,
     pub x_upper: Vec<f64>,
@@ -43,6 +46,97 @@ pub(crate) struct Layout {
 impl Layout {
     pub(crate) fn nw(&self) -> usize {
         self.n + self.ineq.len()
+    }
+
+    /// Rows of the Jacobian's triplets.
+    pub(crate) fn jac_rows(&self) -> &[usize] {
+        &self.jac_rows
+    }
+
+    /// Columns of the Jacobian's triplets.
+    pub(crate) fn jac_cols(&self) -> &[usize] {
+        &self.jac_cols
+    }
+
+    /// Rows of the Hessian's triplets (lower triangle).
+    pub(crate) fn hess_rows(&self) -> &[usize] {
+        &self.hess_rows
+    }
+
+    /// Columns of the Hessian's triplets.
+    pub(crate) fn hess_cols(&self) -> &[usize] {
+        &self.hess_cols
+    }
+
+    /// `out[c] += v λ_r` over the Jacobian's triplets `(r, c)` with values `jac`, in their
+    /// order (`out` has at least `n` entries, `λ` at least `m`).
+    pub(crate) fn add_jac_transpose_times(&self, jac: &[f64], lam: &[f64], out: &mut [f64]) {
+        let (lam, out) = (&lam[..self.m], &mut out[..self.n]);
+        let nj = self.jac_rows.len();
+        let (rows, cols, jac) = (&self.jac_rows[..], &self.jac_cols[..nj], &jac[..nj]);
+        // Four triplets per step (in their order): the loop's own instructions are a quarter
+        // of the work at one.
+        let (mut rs, mut cs, mut vs) = (rows.chunks_exact(4), cols.chunks_exact(4), jac.chunks_exact(4));
+        // SAFETY (both loops): `new` checked every row below `m = lam.len()` and every column
+        // below `n = out.len()`, and the private fields are not changed after.
+        for ((r, c), v) in (&mut rs).zip(&mut cs).zip(&mut vs) {
+            for q in 0..4 {
+                unsafe { *out.get_unchecked_mut(c[q]) += v[q] * *lam.get_unchecked(r[q]) };
+            }
+        }
+        for ((&r, &c), &v) in rs.remainder().iter().zip(cs.remainder()).zip(vs.remainder()) {
+            unsafe { *out.get_unchecked_mut(c) += v * *lam.get_unchecked(r) };
+        }
+    }
+
+    /// `res −= K sol` over the KKT matrix's Hessian and Jacobian triplets (the first of
+    /// [`Layout::kkt_structure`]'s, whose values lead `vals`), each triplet `(r, c, v)` doing
+    /// `res_r −= v sol_c`, then (off the diagonal) `res_c −= v sol_r`, in their order. `sol`
+    /// and `res` have `nw + m` entries.
+    pub(crate) fn subtract_kkt_times(&self, vals: &[f64], sol: &[f64], res: &mut [f64]) {
+        let (nw, dim) = (self.nw(), self.nw() + self.m);
+        assert!(
+            sol.len() == dim && res.len() == dim,
+            "a KKT vector of the wrong length"
+        );
+        let nh = self.hess_rows.len();
+        let (rows, cols, vals_h) = (&self.hess_rows[..], &self.hess_cols[..nh], &vals[..nh]);
+        // SAFETY (every access below): `new` checked Hessian rows and columns below `n`,
+        // Jacobian rows below `m` (so `nw + r < dim`) and columns below `n`, and the private
+        // fields are not changed after; `n ≤ nw < dim = sol.len() = res.len()`.
+        let hess = |res: &mut [f64], r: usize, c: usize, v: f64| unsafe {
+            *res.get_unchecked_mut(r) -= v * *sol.get_unchecked(c);
+            if r != c {
+                *res.get_unchecked_mut(c) -= v * *sol.get_unchecked(r);
+            }
+        };
+        // Four triplets per step, as the Jacobian's below.
+        let (mut rs, mut cs, mut vs) = (rows.chunks_exact(4), cols.chunks_exact(4), vals_h.chunks_exact(4));
+        for ((r, c), v) in (&mut rs).zip(&mut cs).zip(&mut vs) {
+            for q in 0..4 {
+                hess(res, r[q], c[q], v[q]);
+            }
+        }
+        for ((&r, &c), &v) in rs.remainder().iter().zip(cs.remainder()).zip(vs.remainder()) {
+            hess(res, r, c, v);
+        }
+        // The Jacobian's triplets lie below the diagonal (row ≥ nw > column). Four per step
+        // (in their order): the loop's own instructions are a sixth of the work at one.
+        let nj = self.jac_rows.len();
+        let (rows, cols, vals_j) = (&self.jac_rows[..], &self.jac_cols[..nj], &vals[nh..nh + nj]);
+        let jac = |res: &mut [f64], r: usize, c: usize, v: f64| unsafe {
+            *res.get_unchecked_mut(nw + r) -= v * *sol.get_unchecked(c);
+            *res.get_unchecked_mut(c) -= v * *sol.get_unchecked(nw + r);
+        };
+        let (mut rs, mut cs, mut vs) = (rows.chunks_exact(4), cols.chunks_exact(4), vals_j.chunks_exact(4));
+        for ((r, c), v) in (&mut rs).zip(&mut cs).zip(&mut vs) {
+            for q in 0..4 {
+                jac(res, r[q], c[q], v[q]);
+            }
+        }
+        for ((&r, &c), &v) in rs.remainder().iter().zip(cs.remainder()).zip(vs.remainder()) {
+            jac(res, r, c, v);
+        }
     }
 
     /// `c̃(w)` from `g(x)` and the slacks.

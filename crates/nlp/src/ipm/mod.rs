@@ -188,7 +188,7 @@ impl Solver {
         let mut scaled = Scaled::gradient_based(
             &mut *problem,
             &x_scale,
-            &layout.jac_rows,
+            layout.jac_rows(),
             opts.nlp_scaling_max_gradient,
             1e-8,
         );

@@ -32,6 +32,7 @@ pub(crate) struct NewtonSystem<'a, K: KktSolver + ?Sized> {
     /// Number of Hessian triplets, which lead the structure: the only off-diagonal-block
     /// triplets that can lie on the diagonal.
     nh: usize,
+    lay: &'a Layout,
     /// Right-hand side, set by [`NewtonSystem::set_rhs`] (or directly).
     pub rhs: Vec<f64>,
     /// Solution of the last [`NewtonSystem::solve_refined`].
@@ -44,13 +45,14 @@ pub(crate) struct NewtonSystem<'a, K: KktSolver + ?Sized> {
 
 impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
     /// `kkt` must already have analysed `lay.kkt_structure()`, given as `(rows, cols)`.
-    pub(crate) fn new(kkt: &'a mut K, (rows, cols): (&'a [usize], &'a [usize]), lay: &Layout) -> Self {
+    pub(crate) fn new(kkt: &'a mut K, (rows, cols): (&'a [usize], &'a [usize]), lay: &'a Layout) -> Self {
         let dim = lay.nw() + lay.m;
         Self {
             kkt,
             rows,
             cols,
-            nh: lay.hess_rows.len(),
+            nh: lay.hess_rows().len(),
+            lay,
             rhs: vec![0.0; dim],
             sol: vec![0.0; dim],
             res: vec![0.0; dim],
@@ -75,8 +77,8 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
         let lay = it.lay;
         let n = lay.n;
         let nw = it.nw();
-        let nh = lay.hess_rows.len();
-        let nj = lay.jac_rows.len();
+        let nh = lay.hess_rows().len();
+        let nj = lay.jac_rows().len();
         self.norm = None;
         let v = &mut it.kkt;
         if identity_block {
@@ -84,12 +86,12 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
         }
         if lay.any_fixed {
             for k in 0..nh {
-                if lay.fixed[lay.hess_rows[k]] || lay.fixed[lay.hess_cols[k]] {
+                if lay.fixed[lay.hess_rows()[k]] || lay.fixed[lay.hess_cols()[k]] {
                     v[k] = 0.0;
                 }
             }
             for k in 0..nj {
-                if lay.fixed[lay.jac_cols[k]] {
+                if lay.fixed[lay.jac_cols()[k]] {
                     v[nh + k] = 0.0;
                 }
             }
@@ -185,46 +187,16 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
     /// `res = rhs − K sol` over the triplets assembled in `vals`.
     fn residual(&mut self, vals: &[f64]) {
         let (res, sol) = (&mut self.res[..], &self.sol[..]);
+        res.copy_from_slice(&self.rhs);
+        // The Hessian's and the Jacobian's triplets lead the structure, then the slacks' and
+        // the whole diagonal (see `Layout::kkt_structure`).
+        self.lay.subtract_kkt_times(vals, sol, res);
+        let d0 = vals.len() - res.len();
         // The same length for both: one bounds check per index.
         let sol = &sol[..res.len()];
-        res.copy_from_slice(&self.rhs);
-        // The structure ends with the whole diagonal (see `Layout::kkt_structure`).
-        let d0 = vals.len() - res.len();
-        let nh = self.nh;
-        let (rows, cols, vals_h) = (&self.rows[..nh], &self.cols[..nh], &vals[..nh]);
-        // Four triplets per step, as the Jacobian's below.
-        let hess = |res: &mut [f64], r: usize, c: usize, v: f64| {
-            res[r] -= v * sol[c];
-            if r != c {
-                res[c] -= v * sol[r];
-            }
-        };
-        let (mut rs, mut cs, mut vs) = (rows.chunks_exact(4), cols.chunks_exact(4), vals_h.chunks_exact(4));
-        for ((r, c), v) in (&mut rs).zip(&mut cs).zip(&mut vs) {
-            hess(res, r[0], c[0], v[0]);
-            hess(res, r[1], c[1], v[1]);
-            hess(res, r[2], c[2], v[2]);
-            hess(res, r[3], c[3], v[3]);
-        }
-        for ((&r, &c), &v) in rs.remainder().iter().zip(cs.remainder()).zip(vs.remainder()) {
-            hess(res, r, c, v);
-        }
-        // The Jacobian's and the slacks' triplets lie below the diagonal (row ≥ nw > column).
-        // Four triplets per step (in their order): the loop's own instructions are a sixth of
-        // the work at one.
-        let (rows, cols, vals_j) = (&self.rows[nh..d0], &self.cols[nh..d0], &vals[nh..d0]);
-        let (mut rs, mut cs, mut vs) = (rows.chunks_exact(4), cols.chunks_exact(4), vals_j.chunks_exact(4));
-        for ((r, c), v) in (&mut rs).zip(&mut cs).zip(&mut vs) {
-            res[r[0]] -= v[0] * sol[c[0]];
-            res[c[0]] -= v[0] * sol[r[0]];
-            res[r[1]] -= v[1] * sol[c[1]];
-            res[c[1]] -= v[1] * sol[r[1]];
-            res[r[2]] -= v[2] * sol[c[2]];
-            res[c[2]] -= v[2] * sol[r[2]];
-            res[r[3]] -= v[3] * sol[c[3]];
-            res[c[3]] -= v[3] * sol[r[3]];
-        }
-        for ((&r, &c), &v) in rs.remainder().iter().zip(cs.remainder()).zip(vs.remainder()) {
+        let d1 = self.nh + self.lay.jac_rows().len();
+        let (rows, cols, vals_s) = (&self.rows[d1..d0], &self.cols[d1..d0], &vals[d1..d0]);
+        for ((&r, &c), &v) in rows.iter().zip(cols).zip(vals_s) {
             res[r] -= v * sol[c];
             res[c] -= v * sol[r];
         }

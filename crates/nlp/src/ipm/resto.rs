@@ -175,8 +175,8 @@ impl Restoration<'_> {
         let mu = req.mu.max(max_abs(req.cres));
         let x_ref = req.w[..n].to_vec();
         let d_ref = x_ref.iter().map(|v| 1.0f64.min(1.0 / v.abs())).collect();
-        let nh = lay.hess_rows.len();
-        let nj = lay.jac_rows.len();
+        let nh = lay.hess_rows().len();
+        let nj = lay.jac_rows().len();
         let mut rp = RestorationProblem {
             inner: &mut *req.problem,
             n,
