@@ -310,6 +310,15 @@ impl Analysis {
             Some(p) => (p.arrays().0.to_vec(), p.arrays().1.to_vec()),
             None => ((0..dim).collect(), (0..dim).collect()),
         };
+        // `permute` indexes with them unchecked.
+        if perm_fwd.len() != dim
+            || perm_inv.len() != dim
+            || perm_fwd.iter().chain(&perm_inv).any(|&i| i >= dim)
+        {
+            return Err(LinearSolverError::InvalidStructure(
+                "the ordering is not a permutation".into(),
+            ));
+        }
         let supernodal = matches!(symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_));
 
         // Permuted structure, in the triangle the numeric kernel reads.
@@ -529,7 +538,9 @@ impl Analysis {
                 self.dim
             )));
         }
-        permute(&mut self.x, rhs, &self.perm_fwd);
+        // SAFETY (both): the permutations' entries are below `dim` (checked in the analysis),
+        // and `rhs` (checked above) and `x` have `dim` entries.
+        unsafe { permute(&mut self.x, rhs, &self.perm_fwd) };
         match &mut self.kernel {
             _ if self.pivoted => {
                 let kernel = self
@@ -551,23 +562,31 @@ impl Analysis {
                 );
             }
         }
-        permute(rhs, &self.x, &self.perm_inv);
+        unsafe { permute(rhs, &self.x, &self.perm_inv) };
         Ok(())
     }
 }
 
 /// `out[k] = v[index[k]]`, four entries per step (the loop's own instructions were half of
-/// the work at one).
-fn permute(out: &mut [f64], v: &[f64], index: &[usize]) {
+/// the work at one), unchecked (the checks were a third of it).
+///
+/// # Safety
+/// Every `index[k]` must be below `v.len()`.
+unsafe fn permute(out: &mut [f64], v: &[f64], index: &[usize]) {
+    debug_assert!(index.iter().all(|&i| i < v.len()));
     let (mut os, mut is) = (out.chunks_exact_mut(4), index.chunks_exact(4));
+    // SAFETY (both loops): the caller guarantees the indices are in range.
     for (o, i) in (&mut os).zip(&mut is) {
-        o[0] = v[i[0]];
-        o[1] = v[i[1]];
-        o[2] = v[i[2]];
-        o[3] = v[i[3]];
+        // SAFETY: as above.
+        unsafe {
+            o[0] = *v.get_unchecked(i[0]);
+            o[1] = *v.get_unchecked(i[1]);
+            o[2] = *v.get_unchecked(i[2]);
+            o[3] = *v.get_unchecked(i[3]);
+        }
     }
     for (o, &i) in os.into_remainder().iter_mut().zip(is.remainder()) {
-        *o = v[i];
+        *o = unsafe { *v.get_unchecked(i) };
     }
 }
 
