@@ -18,6 +18,23 @@ pub(crate) const INF_BOUND: f64 = 1e19;
 /// Weight of the linear damping term of one-sided bounds in the barrier function (`κ_d`).
 const KAPPA_D: f64 = 1e-5;
 
+/// `f(r, c, v)` for every triplet of `(rows, cols, vals)`, in order, four per step: the
+/// loop's own instructions were a quarter to a sixth of the work at one.
+#[inline(always)]
+fn each_triplet(rows: &[usize], cols: &[usize], vals: &[f64], mut f: impl FnMut(usize, usize, f64)) {
+    let (cols, vals) = (&cols[..rows.len()], &vals[..rows.len()]);
+    let (mut rs, mut cs, mut vs) = (rows.chunks_exact(4), cols.chunks_exact(4), vals.chunks_exact(4));
+    for ((r, c), v) in (&mut rs).zip(&mut cs).zip(&mut vs) {
+        f(r[0], c[0], v[0]);
+        f(r[1], c[1], v[1]);
+        f(r[2], c[2], v[2]);
+        f(r[3], c[3], v[3]);
+    }
+    for ((&r, &c), &v) in rs.remainder().iter().zip(cs.remainder()).zip(vs.remainder()) {
+        f(r, c, v);
+    }
+}
+
 /// Structure of the problem in internal form.
 pub(crate) struct Layout {
     pub n: usize,
@@ -36,6 +53,8 @@ pub(crate) struct Layout {
     jac_cols: Vec<usize>,
     hess_rows: Vec<usize>,
     hess_cols: Vec<usize>,
+    /// `(m, n)` as the structures were checked against (`m` and `n` are public).
+    checked: (usize, usize),
     /// Original (scaled, unrelaxed) bounds.
     pub x_lower: Vec<f64>,
     pub x_upper: Vec<f64>,
@@ -71,22 +90,13 @@ impl Layout {
     /// `out[c] += v λ_r` over the Jacobian's triplets `(r, c)` with values `jac`, in their
     /// order (`out` has at least `n` entries, `λ` at least `m`).
     pub(crate) fn add_jac_transpose_times(&self, jac: &[f64], lam: &[f64], out: &mut [f64]) {
-        let (lam, out) = (&lam[..self.m], &mut out[..self.n]);
-        let nj = self.jac_rows.len();
-        let (rows, cols, jac) = (&self.jac_rows[..], &self.jac_cols[..nj], &jac[..nj]);
-        // Four triplets per step (in their order): the loop's own instructions are a quarter
-        // of the work at one.
-        let (mut rs, mut cs, mut vs) = (rows.chunks_exact(4), cols.chunks_exact(4), jac.chunks_exact(4));
-        // SAFETY (both loops): `new` checked every row below `m = lam.len()` and every column
-        // below `n = out.len()`, and the private fields are not changed after.
-        for ((r, c), v) in (&mut rs).zip(&mut cs).zip(&mut vs) {
-            for q in 0..4 {
-                unsafe { *out.get_unchecked_mut(c[q]) += v[q] * *lam.get_unchecked(r[q]) };
-            }
-        }
-        for ((&r, &c), &v) in rs.remainder().iter().zip(cs.remainder()).zip(vs.remainder()) {
-            unsafe { *out.get_unchecked_mut(c) += v * *lam.get_unchecked(r) };
-        }
+        let (m, n) = self.checked;
+        let (lam, out) = (&lam[..m], &mut out[..n]);
+        // SAFETY: `new` checked every row below `m = lam.len()` and every column below
+        // `n = out.len()`, and the private fields are not changed after.
+        each_triplet(&self.jac_rows, &self.jac_cols, jac, |r, c, v| unsafe {
+            *out.get_unchecked_mut(c) += v * *lam.get_unchecked(r);
+        });
     }
 
     /// `res −= K sol` over the KKT matrix's Hessian and Jacobian triplets (the first of
@@ -94,49 +104,29 @@ impl Layout {
     /// `res_r −= v sol_c`, then (off the diagonal) `res_c −= v sol_r`, in their order. `sol`
     /// and `res` have `nw + m` entries.
     pub(crate) fn subtract_kkt_times(&self, vals: &[f64], sol: &[f64], res: &mut [f64]) {
-        let (nw, dim) = (self.nw(), self.nw() + self.m);
+        let ((m, n), nw) = (self.checked, self.nw());
+        let dim = sol.len();
         assert!(
-            sol.len() == dim && res.len() == dim,
+            res.len() == dim && n <= dim && nw + m <= dim,
             "a KKT vector of the wrong length"
         );
         let nh = self.hess_rows.len();
-        let (rows, cols, vals_h) = (&self.hess_rows[..], &self.hess_cols[..nh], &vals[..nh]);
-        // SAFETY (every access below): `new` checked Hessian rows and columns below `n`,
-        // Jacobian rows below `m` (so `nw + r < dim`) and columns below `n`, and the private
-        // fields are not changed after; `n ≤ nw < dim = sol.len() = res.len()`.
-        let hess = |res: &mut [f64], r: usize, c: usize, v: f64| unsafe {
+        // SAFETY (both loops): `new` checked Hessian rows and columns below `n` and Jacobian
+        // rows below `m` (so `nw + r < dim`) and columns below `n`, and the private fields
+        // are not changed after; `n ≤ dim`, `nw + m ≤ dim`, and `sol` and `res` have `dim`
+        // entries (asserted above).
+        each_triplet(&self.hess_rows, &self.hess_cols, &vals[..nh], |r, c, v| unsafe {
             *res.get_unchecked_mut(r) -= v * *sol.get_unchecked(c);
             if r != c {
                 *res.get_unchecked_mut(c) -= v * *sol.get_unchecked(r);
             }
-        };
-        // Four triplets per step, as the Jacobian's below.
-        let (mut rs, mut cs, mut vs) = (rows.chunks_exact(4), cols.chunks_exact(4), vals_h.chunks_exact(4));
-        for ((r, c), v) in (&mut rs).zip(&mut cs).zip(&mut vs) {
-            for q in 0..4 {
-                hess(res, r[q], c[q], v[q]);
-            }
-        }
-        for ((&r, &c), &v) in rs.remainder().iter().zip(cs.remainder()).zip(vs.remainder()) {
-            hess(res, r, c, v);
-        }
-        // The Jacobian's triplets lie below the diagonal (row ≥ nw > column). Four per step
-        // (in their order): the loop's own instructions are a sixth of the work at one.
-        let nj = self.jac_rows.len();
-        let (rows, cols, vals_j) = (&self.jac_rows[..], &self.jac_cols[..nj], &vals[nh..nh + nj]);
-        let jac = |res: &mut [f64], r: usize, c: usize, v: f64| unsafe {
+        });
+        // The Jacobian's triplets lie below the diagonal (row ≥ nw > column).
+        let vals_j = &vals[nh..nh + self.jac_rows.len()];
+        each_triplet(&self.jac_rows, &self.jac_cols, vals_j, |r, c, v| unsafe {
             *res.get_unchecked_mut(nw + r) -= v * *sol.get_unchecked(c);
             *res.get_unchecked_mut(c) -= v * *sol.get_unchecked(nw + r);
-        };
-        let (mut rs, mut cs, mut vs) = (rows.chunks_exact(4), cols.chunks_exact(4), vals_j.chunks_exact(4));
-        for ((r, c), v) in (&mut rs).zip(&mut cs).zip(&mut vs) {
-            for q in 0..4 {
-                jac(res, r[q], c[q], v[q]);
-            }
-        }
-        for ((&r, &c), &v) in rs.remainder().iter().zip(cs.remainder()).zip(vs.remainder()) {
-            jac(res, r, c, v);
-        }
+        });
     }
 
     /// `c̃(w)` from `g(x)` and the slacks.
@@ -237,6 +227,7 @@ impl Layout {
             jac_cols,
             hess_rows,
             hess_cols,
+            checked: (m, n),
             x_lower,
             x_upper,
             g_lower,
@@ -465,6 +456,122 @@ pub(crate) fn unscaled_violation(lay: &Layout, con_scale: &[f64], x: &[f64], g: 
 mod tests {
     use super::*;
     use crate::rng::Rng;
+    use crate::EvalResult;
+
+    /// A problem that is only a structure (its callbacks are never called here).
+    struct Structure {
+        n: usize,
+        m: usize,
+        jac: Vec<(usize, usize)>,
+        hess: Vec<(usize, usize)>,
+    }
+
+    impl Problem for Structure {
+        fn num_variables(&self) -> usize {
+            self.n
+        }
+        fn num_constraints(&self) -> usize {
+            self.m
+        }
+        fn bounds(&self, xl: &mut [f64], xu: &mut [f64], gl: &mut [f64], gu: &mut [f64]) {
+            xl.fill(-1.0);
+            xu.fill(1.0);
+            // Every third constraint an inequality (a slack), the others equalities.
+            for j in 0..self.m {
+                gl[j] = 0.0;
+                gu[j] = if j % 3 == 0 { 1.0 } else { 0.0 };
+            }
+        }
+        fn initial_point(&self, x: &mut [f64]) {
+            x.fill(0.0);
+        }
+        fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+            self.jac.clone()
+        }
+        fn hessian_structure(&self) -> Vec<(usize, usize)> {
+            self.hess.clone()
+        }
+        fn objective(&mut self, _: &[f64]) -> EvalResult<f64> {
+            Ok(0.0)
+        }
+        fn gradient(&mut self, _: &[f64], _: &mut [f64]) -> EvalResult {
+            Ok(())
+        }
+        fn constraints(&mut self, _: &[f64], _: &mut [f64]) -> EvalResult {
+            Ok(())
+        }
+        fn jacobian_values(&mut self, _: &[f64], _: &mut [f64]) -> EvalResult {
+            Ok(())
+        }
+        fn hessian_values(&mut self, _: &[f64], _: f64, _: &[f64], _: &mut [f64]) -> EvalResult {
+            Ok(())
+        }
+    }
+
+    /// The unchecked triplet products are the plain ones over [`Layout::kkt_structure`], bit
+    /// for bit: random structures with repeated triplets, diagonal Hessian entries and
+    /// lengths that are not multiples of four (so each loop's remainder).
+    #[test]
+    fn triplet_products_are_the_plain_ones() {
+        let mut rng = Rng::new(11);
+        for case in 0..30 {
+            let (n, m) = (1 + rng.below(9), rng.below(7));
+            let jac = (0..rng.below(4 * n * m + 1))
+                .map(|_| (rng.below(m), rng.below(n)))
+                .collect();
+            let hess = (0..rng.below(3 * n + 1))
+                .map(|_| {
+                    let r = rng.below(n);
+                    (r, if case % 2 == 0 { r } else { rng.below(r + 1) })
+                })
+                .collect();
+            let lay = Layout::new(&Structure { n, m, jac, hess }).unwrap();
+            let (dim, rows, cols) = lay.kkt_structure();
+            let vals: Vec<f64> = rows.iter().map(|_| rng.range(-2.0, 2.0)).collect();
+            let sol: Vec<f64> = (0..dim).map(|_| rng.range(-2.0, 2.0)).collect();
+            let start: Vec<f64> = (0..dim).map(|_| rng.range(-2.0, 2.0)).collect();
+            // res −= K sol over the Hessian's and the Jacobian's triplets, one by one.
+            let mut want = start.clone();
+            let off = lay.hess_rows().len() + lay.jac_rows().len();
+            for k in 0..off {
+                let (r, c, v) = (rows[k], cols[k], vals[k]);
+                want[r] -= v * sol[c];
+                if r != c {
+                    want[c] -= v * sol[r];
+                }
+            }
+            let mut got = start.clone();
+            lay.subtract_kkt_times(&vals, &sol, &mut got);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&got), bits(&want), "case {case}: residual");
+            // Jᵀλ added into `out`, one triplet at a time.
+            let lam: Vec<f64> = (0..m).map(|_| rng.range(-2.0, 2.0)).collect();
+            let jac_vals = &vals[lay.hess_rows().len()..off];
+            let mut want = start[..lay.nw()].to_vec();
+            for ((&r, &c), &v) in lay.jac_rows().iter().zip(lay.jac_cols()).zip(jac_vals) {
+                want[c] += v * lam[r];
+            }
+            let mut got = start[..lay.nw()].to_vec();
+            lay.add_jac_transpose_times(jac_vals, &lam, &mut got);
+            assert_eq!(bits(&got), bits(&want), "case {case}: Jᵀλ");
+        }
+    }
+
+    /// A KKT vector of the wrong length is refused (the products index unchecked).
+    #[test]
+    #[should_panic(expected = "a KKT vector of the wrong length")]
+    fn a_short_kkt_vector_is_refused() {
+        let p = Structure {
+            n: 3,
+            m: 2,
+            jac: vec![(1, 2), (0, 0)],
+            hess: vec![(2, 1)],
+        };
+        let lay = Layout::new(&p).unwrap();
+        let (dim, rows, _) = lay.kkt_structure();
+        let vals = vec![1.0; rows.len()];
+        lay.subtract_kkt_times(&vals, &vec![1.0; dim - 1], &mut vec![0.0; dim - 1]);
+    }
 
     /// The barrier from kept logarithms is the barrier with fresh ones, bit for bit, at any
     /// `μ`, with lower, upper, two-sided and absent bounds mixed (so each branch of the sum).

@@ -29,9 +29,7 @@ pub(crate) struct NewtonSystem<'a, K: KktSolver + ?Sized> {
     /// The structure `kkt` analysed ([`Layout::kkt_structure`]).
     rows: &'a [usize],
     cols: &'a [usize],
-    /// Number of Hessian triplets, which lead the structure: the only off-diagonal-block
-    /// triplets that can lie on the diagonal.
-    nh: usize,
+    /// The layout whose structure that is (its triplet products make the residual).
     lay: &'a Layout,
     /// Right-hand side, set by [`NewtonSystem::set_rhs`] (or directly).
     pub rhs: Vec<f64>,
@@ -51,7 +49,6 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
             kkt,
             rows,
             cols,
-            nh: lay.hess_rows().len(),
             lay,
             rhs: vec![0.0; dim],
             sol: vec![0.0; dim],
@@ -194,7 +191,7 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
         let d0 = vals.len() - res.len();
         // The same length for both: one bounds check per index.
         let sol = &sol[..res.len()];
-        let d1 = self.nh + self.lay.jac_rows().len();
+        let d1 = self.lay.hess_rows().len() + self.lay.jac_rows().len();
         let (rows, cols, vals_s) = (&self.rows[d1..d0], &self.cols[d1..d0], &vals[d1..d0]);
         for ((&r, &c), &v) in rows.iter().zip(cols).zip(vals_s) {
             res[r] -= v * sol[c];

@@ -311,10 +311,8 @@ impl Analysis {
             None => ((0..dim).collect(), (0..dim).collect()),
         };
         // `permute` indexes with them unchecked.
-        if perm_fwd.len() != dim
-            || perm_inv.len() != dim
-            || perm_fwd.iter().chain(&perm_inv).any(|&i| i >= dim)
-        {
+        let inverse = |i: usize| perm_fwd.get(i).and_then(|&j| perm_inv.get(j)) == Some(&i);
+        if perm_fwd.len() != dim || perm_inv.len() != dim || !(0..dim).all(inverse) {
             return Err(LinearSolverError::InvalidStructure(
                 "the ordering is not a permutation".into(),
             ));
@@ -575,9 +573,8 @@ impl Analysis {
 unsafe fn permute(out: &mut [f64], v: &[f64], index: &[usize]) {
     debug_assert!(index.iter().all(|&i| i < v.len()));
     let (mut os, mut is) = (out.chunks_exact_mut(4), index.chunks_exact(4));
-    // SAFETY (both loops): the caller guarantees the indices are in range.
     for (o, i) in (&mut os).zip(&mut is) {
-        // SAFETY: as above.
+        // SAFETY (both loops): the caller guarantees the indices are in range.
         unsafe {
             o[0] = *v.get_unchecked(i[0]);
             o[1] = *v.get_unchecked(i[1]);

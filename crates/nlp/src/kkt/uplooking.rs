@@ -86,8 +86,9 @@ struct RowEntry {
 const MAX_WIDTH: usize = 4;
 
 /// Added to a flat group's width in [`RowEntry::width`] and [`ColGroup::width`] (see
-/// [`group_entries`]). The codes are then 1–7, so the kernel's dispatch on `code & 7` is one
-/// table lookup, without a range check.
+/// [`group_entries`]). The codes are then 1–7 (and 0 for a group's later entries, never
+/// dispatched), so the kernel's dispatch on `code & 7` is one table lookup, without a range
+/// check.
 const FLAT: u32 = 3;
 const FLAT_2: u32 = FLAT + 2;
 const FLAT_3: u32 = FLAT + 3;
@@ -107,7 +108,11 @@ fn decode_width(code: u32) -> (usize, bool) {
 /// entry or column, else `$group!(w, chain)` with the width as a constant.
 macro_rules! by_width {
     ($width:expr, $one:expr, $group:ident) => {
-        match $width & 7 {
+        match {
+            let code: u32 = $width;
+            debug_assert!((1..8).contains(&code), "width code {code}");
+            code & 7
+        } {
             1 => $one,
             2 => $group!(2, true),
             3 => $group!(3, true),
