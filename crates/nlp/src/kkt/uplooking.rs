@@ -94,6 +94,15 @@ const FLAT_2: u32 = FLAT + 2;
 const FLAT_3: u32 = FLAT + 3;
 const FLAT_4: u32 = FLAT + 4;
 
+/// The width code of a group of `w` entries or columns (a chain or flat; 1 alone).
+fn encode_width(w: usize, chain: bool) -> u32 {
+    match w {
+        1 => 1,
+        _ if chain => w as u32,
+        _ => FLAT + w as u32,
+    }
+}
+
 /// A width code's group width and whether the group is flat.
 #[cfg(test)]
 fn decode_width(code: u32) -> (usize, bool) {
@@ -179,11 +188,7 @@ fn group_entries(row_idx: &[usize], row_ptr: &[u32], row_entries: &mut [RowEntry
                 chain = is_chain;
                 w += 1;
             }
-            row[t].width = match w {
-                1 => 1,
-                _ if chain => w as u32,
-                _ => FLAT + w as u32,
-            };
+            row[t].width = encode_width(w, chain);
             for e in &mut row[t + 1..t + w] {
                 e.width = 0;
             }
@@ -228,11 +233,7 @@ fn column_groups(col_ptr: &[usize], row_idx: &[usize]) -> Vec<ColGroup> {
             }
             w += 1;
         }
-        let width = match w {
-            1 => 1,
-            _ if chain => w as u32,
-            _ => FLAT + w as u32,
-        };
+        let width = encode_width(w, chain);
         // `n` fits in u32: the factor's entry count does (checked in `new`).
         groups.push(ColGroup { col: j as u32, width });
         j += w;
