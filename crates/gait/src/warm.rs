@@ -31,18 +31,30 @@ pub(crate) fn map(lay: &Layout, ctx: &Ctx, rows: &Rows, from: &SolvedGait) -> Re
         });
     }
     let src = Layout::new(from.model, a);
+    // The rows' keys depend on the layout alone: on the same layout they are this program's,
+    // and each multiplier maps onto itself.
+    let same = src == *lay;
     let mut src_rows = Rows::default();
-    build_rows(
-        &src,
-        &Ctx {
-            params: from.params,
-            targets: from.targets(),
-            ..*ctx
-        },
-        &mut src_rows,
-    );
+    if !same {
+        build_rows(
+            &src,
+            &Ctx {
+                params: from.params,
+                targets: from.targets(),
+                ..*ctx
+            },
+            &mut src_rows,
+        );
+    }
     let raw = &from.raw;
-    let (n_src, m_src) = (src.n, src_rows.lower.len());
+    let (n_src, m_src) = (
+        src.n,
+        if same {
+            rows.keys.len()
+        } else {
+            src_rows.keys.len()
+        },
+    );
     if raw.x.len() != n_src
         || raw.lambda.len() != m_src
         || raw.z_lower.len() != n_src
@@ -85,7 +97,12 @@ pub(crate) fn map(lay: &Layout, ctx: &Ctx, rows: &Rows, from: &SolvedGait) -> Re
     let src_t = raw.x[src.idx_t];
     let index: HashMap<RowKey, usize> = src_rows.keys.iter().enumerate().map(|(i, k)| (*k, i)).collect();
     let mesh = MeshMap::new(&src, lay);
-    let lambda_e = index.get(&RowKey::Energy).map_or(0.0, |&r| raw.lambda[r]) * mesh.ratio;
+    let energy_row = if same {
+        rows.keys.iter().rposition(|k| *k == RowKey::Energy)
+    } else {
+        index.get(&RowKey::Energy).copied()
+    };
+    let lambda_e = energy_row.map_or(0.0, |r| raw.lambda[r]) * mesh.ratio;
     for pt in 0..lay.points {
         let (s0, s1, w) = mesh.point(pt);
         let mix = |v: &[f64], sl: usize| (1.0 - w) * v[src.var(s0, sl)] + w * v[src.var(s1, sl)];
@@ -116,15 +133,16 @@ pub(crate) fn map(lay: &Layout, ctx: &Ctx, rows: &Rows, from: &SolvedGait) -> Re
         zl[d] = raw.z_lower[s] * mesh.ratio;
         zu[d] = raw.z_upper[s] * mesh.ratio;
     }
-    if src != *lay {
+    let lambda = if same {
+        raw.lambda.clone()
+    } else {
         // Another layout: restate the energy so that its defining row holds at the start.
         x[lay.idx_e] = src_t * start::energy_rate(lay, ctx, &x);
-    }
-    let lambda = rows
-        .keys
-        .iter()
-        .map(|k| mesh.multiplier(*k, &|k| index.get(&k).map(|&i| raw.lambda[i])))
-        .collect();
+        rows.keys
+            .iter()
+            .map(|k| mesh.multiplier(*k, &|k| index.get(&k).map(|&i| raw.lambda[i])))
+            .collect()
+    };
     Ok(WarmStart {
         x,
         lambda,
@@ -254,7 +272,9 @@ impl<'a> MeshMap<'a> {
 mod tests {
     use super::*;
     use crate::collocation::DefectPart;
-    use crate::{default_solver_options, GaitSolver, GaitTargets, Method, Model, ModelParams, Transcription};
+    use crate::{
+        default_solver_options, GaitSolver, GaitTargets, Method, Model, ModelParams, Objective, Transcription,
+    };
 
     fn mesh(knots: usize, method: Method) -> Transcription {
         Transcription {
@@ -320,6 +340,34 @@ mod tests {
                     midpoints.len() > 50 && median(&mut midpoints) < 0.1,
                     "{midpoints:?}"
                 );
+            }
+        }
+    }
+
+    /// A row's key names it uniquely in every layout, so that on the same layout the mapping of
+    /// multipliers by key is the identity the warm start takes.
+    #[test]
+    fn row_keys_are_unique() {
+        for model in [Model::Aslip, Model::Aaslip] {
+            for method in [Method::Trapezoid, Method::HermiteSimpson] {
+                for objective in [Objective::Slack, Objective::Smooth] {
+                    let tr = Transcription {
+                        objective,
+                        ..mesh(7, method)
+                    };
+                    let lay = Layout::new(model, &tr);
+                    let ctx = Ctx {
+                        params: ModelParams::default(),
+                        targets: GaitTargets::default(),
+                        objective,
+                        epsilon: tr.smoothing_epsilon,
+                    };
+                    let mut rows = Rows::default();
+                    build_rows(&lay, &ctx, &mut rows);
+                    let keys: std::collections::HashSet<_> = rows.keys.iter().collect();
+                    assert!(rows.keys.len() > 50);
+                    assert_eq!(keys.len(), rows.keys.len(), "{model:?} {method:?} {objective:?}");
+                }
             }
         }
     }
