@@ -676,7 +676,12 @@ fn record(p: &mut GaitProblem, sol: &nlp::Solution, secs: f64, start: Start) -> 
         Vec::new()
     };
     let verification = if ok { verify(&lay, &ctx, x) } else { None };
-    let max_constraint_violation = if ok { p.max_violation(x) } else { f64::INFINITY };
+    // The solver's constraint values are of `x`.
+    let max_constraint_violation = if ok {
+        p.max_violation(x, Some(&sol.g))
+    } else {
+        f64::INFINITY
+    };
     SolvedGait {
         model: lay.model,
         status: sol.status,

@@ -277,11 +277,16 @@ impl Solver {
             let v = unscaled_violation(&layout, &unit, x, &g);
             (f.is_finite() && v.is_finite()).then_some((f, g, v))
         };
-        let best = match (evaluate(&x_proj), evaluate(&x_raw)) {
-            (Some(a), Some(b)) if b.2 < a.2 => Some((x_raw, b)),
-            (Some(a), _) => Some((x_proj, a)),
-            (None, Some(b)) => Some((x_raw, b)),
-            (None, None) => None,
+        let best = if x_proj == x_raw {
+            // Inside the bounds already: one point to evaluate.
+            evaluate(&x_raw).map(|b| (x_raw, b))
+        } else {
+            match (evaluate(&x_proj), evaluate(&x_raw)) {
+                (Some(a), Some(b)) if b.2 < a.2 => Some((x_raw, b)),
+                (Some(a), _) => Some((x_proj, a)),
+                (None, Some(b)) => Some((x_raw, b)),
+                (None, None) => None,
+            }
         };
         let Some((x, (objective, g, violation))) = best else {
             return fail(Status::NumericalFailure, stats);
