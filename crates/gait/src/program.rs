@@ -267,22 +267,14 @@ impl GaitProblem {
     }
 
     /// Largest violation of any bound (variables and constraints) at `x`, whose constraint
-    /// values `g` are evaluated here unless given.
-    pub(crate) fn max_violation(&mut self, x: &[f64], g: Option<&[f64]>) -> f64 {
+    /// values are `g` (infinite if either has the wrong length).
+    pub(crate) fn max_violation(&self, x: &[f64], g: &[f64]) -> f64 {
         let (n, m) = (self.num_variables(), self.num_constraints());
+        if x.len() != n || g.len() != m {
+            return f64::INFINITY;
+        }
         let (mut xl, mut xu, mut gl, mut gu) = (vec![0.0; n], vec![0.0; n], vec![0.0; m], vec![0.0; m]);
         self.bounds(&mut xl, &mut xu, &mut gl, &mut gu);
-        let mut own = Vec::new();
-        let g = match g {
-            Some(g) if g.len() == m => g,
-            _ => {
-                own.resize(m, 0.0);
-                if self.constraints(x, &mut own).is_err() {
-                    return f64::INFINITY;
-                }
-                &own
-            }
-        };
         let mut worst = 0.0f64;
         for i in 0..n {
             worst = worst.max(xl[i] - x[i]).max(x[i] - xu[i]);

@@ -678,7 +678,7 @@ fn record(p: &mut GaitProblem, sol: &nlp::Solution, secs: f64, start: Start) -> 
     let verification = if ok { verify(&lay, &ctx, x) } else { None };
     // The solver's constraint values are of `x`.
     let max_constraint_violation = if ok {
-        p.max_violation(x, Some(&sol.g))
+        p.max_violation(x, &sol.g)
     } else {
         f64::INFINITY
     };

@@ -344,29 +344,48 @@ mod tests {
         }
     }
 
-    /// A row's key names it uniquely in every layout, so that on the same layout the mapping of
+    /// A row's key names it uniquely in every layout, and the keys depend on the layout alone
+    /// (not on the parameters or targets), so that on the same layout the mapping of
     /// multipliers by key is the identity the warm start takes.
     #[test]
-    fn row_keys_are_unique() {
+    fn row_keys_are_unique_and_of_the_layout_alone() {
+        let other = Ctx {
+            params: ModelParams {
+                leg_length: 0.9,
+                ..ModelParams::default()
+            },
+            targets: GaitTargets {
+                apex_height: 0.95,
+                apex_velocity: 1.4,
+                alpha: 0.3,
+            },
+            objective: Objective::Slack,
+            epsilon: 1e-3,
+        };
         for model in [Model::Aslip, Model::Aaslip] {
             for method in [Method::Trapezoid, Method::HermiteSimpson] {
                 for objective in [Objective::Slack, Objective::Smooth] {
-                    let tr = Transcription {
-                        objective,
-                        ..mesh(7, method)
-                    };
-                    let lay = Layout::new(model, &tr);
-                    let ctx = Ctx {
-                        params: ModelParams::default(),
-                        targets: GaitTargets::default(),
-                        objective,
-                        epsilon: tr.smoothing_epsilon,
-                    };
-                    let mut rows = Rows::default();
-                    build_rows(&lay, &ctx, &mut rows);
-                    let keys: std::collections::HashSet<_> = rows.keys.iter().collect();
-                    assert!(rows.keys.len() > 50);
-                    assert_eq!(keys.len(), rows.keys.len(), "{model:?} {method:?} {objective:?}");
+                    for knots in [3, 7, 12] {
+                        let tr = Transcription {
+                            objective,
+                            ..mesh(knots, method)
+                        };
+                        let lay = Layout::new(model, &tr);
+                        let ctx = Ctx {
+                            params: ModelParams::default(),
+                            targets: GaitTargets::default(),
+                            objective,
+                            epsilon: tr.smoothing_epsilon,
+                        };
+                        let (mut rows, mut again) = (Rows::default(), Rows::default());
+                        build_rows(&lay, &ctx, &mut rows);
+                        build_rows(&lay, &Ctx { objective, ..other }, &mut again);
+                        let what = format!("{model:?} {method:?} {objective:?} {knots} knots");
+                        let keys: std::collections::HashSet<_> = rows.keys.iter().collect();
+                        assert!(rows.keys.len() >= 6 * (knots - 1), "{what}");
+                        assert_eq!(keys.len(), rows.keys.len(), "{what}");
+                        assert_eq!(again.keys, rows.keys, "{what}");
+                    }
                 }
             }
         }

@@ -270,25 +270,27 @@ impl Solver {
             .map(|i| x_raw[i].max(layout.x_lower[i]).min(layout.x_upper[i]))
             .collect();
         let unit = vec![1.0; m];
-        let mut evaluate = |x: &[f64]| -> Option<(f64, Vec<f64>, f64)> {
+        // Both buffers up front, so a solve allocates the same whichever point it reports.
+        let (mut g_proj, mut g_raw) = (vec![0.0; m], vec![0.0; m]);
+        let mut evaluate = |x: &[f64], g: &mut [f64]| -> Option<(f64, f64)> {
             let f = problem.objective(x).ok()?;
-            let mut g = vec![0.0; m];
-            problem.constraints(x, &mut g).ok()?;
-            let v = unscaled_violation(&layout, &unit, x, &g);
-            (f.is_finite() && v.is_finite()).then_some((f, g, v))
+            problem.constraints(x, g).ok()?;
+            let v = unscaled_violation(&layout, &unit, x, g);
+            (f.is_finite() && v.is_finite()).then_some((f, v))
         };
-        let best = if x_proj == x_raw {
+        let same_bits = x_proj.iter().zip(&x_raw).all(|(a, b)| a.to_bits() == b.to_bits());
+        let best = if same_bits {
             // Inside the bounds already: one point to evaluate.
-            evaluate(&x_raw).map(|b| (x_raw, b))
+            evaluate(&x_raw, &mut g_raw).map(|(f, v)| (x_raw, f, g_raw, v))
         } else {
-            match (evaluate(&x_proj), evaluate(&x_raw)) {
-                (Some(a), Some(b)) if b.2 < a.2 => Some((x_raw, b)),
-                (Some(a), _) => Some((x_proj, a)),
-                (None, Some(b)) => Some((x_raw, b)),
+            match (evaluate(&x_proj, &mut g_proj), evaluate(&x_raw, &mut g_raw)) {
+                (Some(a), Some(b)) if b.1 < a.1 => Some((x_raw, b.0, g_raw, b.1)),
+                (Some(a), _) => Some((x_proj, a.0, g_proj, a.1)),
+                (None, Some(b)) => Some((x_raw, b.0, g_raw, b.1)),
                 (None, None) => None,
             }
         };
-        let Some((x, (objective, g, violation))) = best else {
+        let Some((x, objective, g, violation)) = best else {
             return fail(Status::NumericalFailure, stats);
         };
         stats.iterations = result.iterations;
