@@ -35,7 +35,9 @@ pub(crate) fn map(lay: &Layout, ctx: &Ctx, rows: &Rows, from: &SolvedGait) -> Re
     // and each multiplier maps onto itself.
     let same = src == *lay;
     let mut src_rows = Rows::default();
-    if !same {
+    let src_keys = if same {
+        &rows.keys
+    } else {
         build_rows(
             &src,
             &Ctx {
@@ -45,16 +47,10 @@ pub(crate) fn map(lay: &Layout, ctx: &Ctx, rows: &Rows, from: &SolvedGait) -> Re
             },
             &mut src_rows,
         );
-    }
+        &src_rows.keys
+    };
     let raw = &from.raw;
-    let (n_src, m_src) = (
-        src.n,
-        if same {
-            rows.keys.len()
-        } else {
-            src_rows.keys.len()
-        },
-    );
+    let (n_src, m_src) = (src.n, src_keys.len());
     if raw.x.len() != n_src
         || raw.lambda.len() != m_src
         || raw.z_lower.len() != n_src
@@ -95,13 +91,8 @@ pub(crate) fn map(lay: &Layout, ctx: &Ctx, rows: &Rows, from: &SolvedGait) -> Re
         }
     };
     let src_t = raw.x[src.idx_t];
-    let index: HashMap<RowKey, usize> = src_rows.keys.iter().enumerate().map(|(i, k)| (*k, i)).collect();
     let mesh = MeshMap::new(&src, lay);
-    let energy_row = if same {
-        rows.keys.iter().rposition(|k| *k == RowKey::Energy)
-    } else {
-        index.get(&RowKey::Energy).copied()
-    };
+    let energy_row = src_keys.iter().rposition(|k| *k == RowKey::Energy);
     let lambda_e = energy_row.map_or(0.0, |r| raw.lambda[r]) * mesh.ratio;
     for pt in 0..lay.points {
         let (s0, s1, w) = mesh.point(pt);
@@ -138,6 +129,7 @@ pub(crate) fn map(lay: &Layout, ctx: &Ctx, rows: &Rows, from: &SolvedGait) -> Re
     } else {
         // Another layout: restate the energy so that its defining row holds at the start.
         x[lay.idx_e] = src_t * start::energy_rate(lay, ctx, &x);
+        let index: HashMap<RowKey, usize> = src_keys.iter().enumerate().map(|(i, k)| (*k, i)).collect();
         rows.keys
             .iter()
             .map(|k| mesh.multiplier(*k, &|k| index.get(&k).map(|&i| raw.lambda[i])))
