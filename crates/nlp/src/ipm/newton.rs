@@ -217,8 +217,7 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
     }
 
     fn solve_refined_inner(&mut self, vals: &[f64]) -> Result<(), LinearSolverError> {
-        self.sol.copy_from_slice(&self.rhs);
-        self.kkt.solve(&mut self.sol)?;
+        self.kkt.solve_into(&self.rhs, &mut self.sol)?;
         let norm_b = max_abs(&self.rhs);
         let mut last = f64::INFINITY;
         for step in 0..=MAX_REFINEMENT {
@@ -248,8 +247,7 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
                 };
             }
             last = r;
-            self.cor.copy_from_slice(&self.res);
-            self.kkt.solve(&mut self.cor)?;
+            self.kkt.solve_into(&self.res, &mut self.cor)?;
             for (s, c) in self.sol.iter_mut().zip(&self.cor) {
                 *s += c;
             }

@@ -93,6 +93,20 @@ pub trait KktSolver {
     fn factorize(&mut self, values: &[f64]) -> Result<Inertia, LinearSolverError>;
     /// Solve `K x = rhs` in place with the last factorization.
     fn solve(&mut self, rhs: &mut [f64]) -> Result<(), LinearSolverError>;
+    /// Solve `K x = rhs` into `x` (of the same length) with the last factorization. The
+    /// default copies `rhs` into `x` and solves in place; a solver that permutes anyway reads
+    /// `rhs` directly and saves the copy.
+    fn solve_into(&mut self, rhs: &[f64], x: &mut [f64]) -> Result<(), LinearSolverError> {
+        if rhs.len() != x.len() {
+            return Err(LinearSolverError::InvalidStructure(format!(
+                "right-hand side of length {} for a solution of length {}",
+                rhs.len(),
+                x.len()
+            )));
+        }
+        x.copy_from_slice(rhs);
+        self.solve(x)
+    }
     /// Whether the last successful factorization needed a pivoting fallback (the sparse
     /// solver's fixed order met a zero pivot and the matrix was refactored with pivoting).
     fn last_factorization_pivoted(&self) -> bool {

@@ -527,18 +527,39 @@ impl Analysis {
         })
     }
 
-    fn solve(&mut self, rhs: &mut [f64]) -> Result<(), LinearSolverError> {
-        if rhs.len() != self.dim {
-            return Err(LinearSolverError::InvalidStructure(format!(
-                "right-hand side of length {} for a {}×{} matrix",
-                rhs.len(),
-                self.dim,
-                self.dim
-            )));
+    /// Checks that a vector has the matrix's dimension.
+    fn check_len(&self, what: &str, len: usize) -> Result<(), LinearSolverError> {
+        if len == self.dim {
+            return Ok(());
         }
+        Err(LinearSolverError::InvalidStructure(format!(
+            "{what} of length {len} for a {}×{} matrix",
+            self.dim, self.dim
+        )))
+    }
+
+    fn solve(&mut self, rhs: &mut [f64]) -> Result<(), LinearSolverError> {
+        self.check_len("right-hand side", rhs.len())?;
         // SAFETY (both): the permutations' entries are below `dim` (checked in the analysis),
         // and `rhs` (checked above) and `x` have `dim` entries.
         unsafe { permute(&mut self.x, rhs, &self.perm_fwd) };
+        self.solve_permuted()?;
+        unsafe { permute(rhs, &self.x, &self.perm_inv) };
+        Ok(())
+    }
+
+    fn solve_into(&mut self, rhs: &[f64], out: &mut [f64]) -> Result<(), LinearSolverError> {
+        self.check_len("right-hand side", rhs.len())?;
+        self.check_len("solution", out.len())?;
+        // SAFETY (both): as in `solve`, with `out` checked too.
+        unsafe { permute(&mut self.x, rhs, &self.perm_fwd) };
+        self.solve_permuted()?;
+        unsafe { permute(out, &self.x, &self.perm_inv) };
+        Ok(())
+    }
+
+    /// Solves in place on the permuted right-hand side in `x`.
+    fn solve_permuted(&mut self) -> Result<(), LinearSolverError> {
         match &mut self.kernel {
             _ if self.pivoted => {
                 let kernel = self
@@ -560,7 +581,6 @@ impl Analysis {
                 );
             }
         }
-        unsafe { permute(rhs, &self.x, &self.perm_inv) };
         Ok(())
     }
 }
@@ -647,6 +667,18 @@ impl KktSolver for SparseLdlt {
         }
         match self.analysis.as_mut() {
             Some(analysis) => analysis.solve(rhs),
+            None => Err(LinearSolverError::NotReady("solve before analyze")),
+        }
+    }
+
+    fn solve_into(&mut self, rhs: &[f64], x: &mut [f64]) -> Result<(), LinearSolverError> {
+        if !self.factorized {
+            return Err(LinearSolverError::NotReady(
+                "solve without a successful factorization",
+            ));
+        }
+        match self.analysis.as_mut() {
+            Some(analysis) => analysis.solve_into(rhs, x),
             None => Err(LinearSolverError::NotReady("solve before analyze")),
         }
     }
@@ -1008,6 +1040,35 @@ mod tests {
                 let (found, residual) = refactor_and_solve(&mut solver, &t, &mut rng);
                 assert_eq!(found, reference, "{method:?} round {round}");
                 assert!(residual < 1e-10, "{method:?} round {round}: {residual:e}");
+            }
+        }
+    }
+
+    #[test]
+    fn solve_into_equals_the_in_place_solve() {
+        let mut rng = Rng::new(11);
+        let quasi_definite = random_kkt(&mut rng, 40, 15, Kind::QuasiDefinite);
+        // Constraint-first with `δc = 0`: the pivoting fallback's solve.
+        let pivoted = constraints_first_by_amd(&mut rng, 30, 12, false);
+        for (t, methods, fallback) in [
+            (&quasi_definite, &METHODS[..], false),
+            (&pivoted, &METHODS[..1], true),
+        ] {
+            for &method in methods {
+                let mut solver = SparseLdlt::with_method(method);
+                solver.analyze(t.dim, &t.rows, &t.cols).unwrap();
+                solver.factorize(&t.vals).unwrap();
+                assert_eq!(solver.last_factorization_pivoted(), fallback, "{method:?}");
+                let rhs: Vec<f64> = (0..t.dim).map(|_| rng.range(-1.0, 1.0)).collect();
+                let mut in_place = rhs.clone();
+                solver.solve(&mut in_place).unwrap();
+                let mut into = vec![f64::NAN; t.dim];
+                solver.solve_into(&rhs, &mut into).unwrap();
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&into), bits(&in_place), "{method:?}");
+                let mut short = vec![0.0; t.dim - 1];
+                assert!(solver.solve_into(&rhs, &mut short).is_err());
+                assert!(solver.solve_into(&rhs[1..], &mut into).is_err());
             }
         }
     }
