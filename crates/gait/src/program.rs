@@ -64,6 +64,9 @@ pub struct GaitProblem {
     val_x: Vec<f64>,
     val_ok: bool,
     vals: Vec<[f64; out::COUNT]>,
+    /// The current outputs are `jac_vals` at `jac_x` (those of the last derivative pass), not
+    /// `vals`: read through [`GaitProblem::current_vals`], so they need no copy.
+    vals_in_jac: bool,
     jac_x: Vec<f64>,
     /// Outputs at `jac_x` (kept apart from `vals`, which the line search overwrites at trial
     /// points while the Jacobian at the iterate stays valid).
@@ -142,6 +145,7 @@ impl GaitProblem {
             jac_base: Vec::new(),
             val_x: vec![0.0; n],
             val_ok: false,
+            vals_in_jac: false,
             vals: vec![[0.0; out::COUNT]; pts],
             jac_x: vec![0.0; n],
             jac_vals: vec![[0.0; out::COUNT]; pts],
@@ -198,18 +202,32 @@ impl GaitProblem {
         }
     }
 
+    /// The outputs made current by the last [`GaitProblem::ensure_values`] or
+    /// [`GaitProblem::ensure_jacobian`].
+    fn current_vals(&self) -> &[[f64; out::COUNT]] {
+        if self.vals_in_jac {
+            &self.jac_vals
+        } else {
+            &self.vals
+        }
+    }
+
     /// Point outputs at `x` (cached).
     fn ensure_values(&mut self, x: &[f64]) -> EvalResult {
-        if self.val_ok && self.val_x == x {
+        if self.vals_in_jac && self.jac_ok && self.jac_x == x {
             return Ok(());
         }
         if self.jac_ok && self.jac_x == x {
             // The derivative pass already has the values.
-            self.vals.copy_from_slice(&self.jac_vals);
-            self.val_x.copy_from_slice(x);
-            self.val_ok = true;
+            self.vals_in_jac = true;
             return Ok(());
         }
+        // (The value pass is deterministic: values kept at `x` are those it would give.)
+        if self.val_ok && self.val_x == x {
+            self.vals_in_jac = false;
+            return Ok(());
+        }
+        self.vals_in_jac = false;
         for p in 0..self.lay.points {
             let xp = self.lay.point(x, p);
             let v: PointVars<f64> = PointVars::of(&self.lay, xp, |x, _| x);
@@ -243,9 +261,7 @@ impl GaitProblem {
         }
         self.jac_x.copy_from_slice(x);
         self.jac_ok = true;
-        self.vals.copy_from_slice(&self.jac_vals);
-        self.val_x.copy_from_slice(x);
-        self.val_ok = true;
+        self.vals_in_jac = true;
         Ok(())
     }
 
@@ -257,7 +273,7 @@ impl GaitProblem {
             g[e.row] += e.coef * x[e.var];
         }
         // (Each row's terms are all in one list, in the rows' order: see `Structure::val_terms_t`.)
-        let vals = self.vals.as_flattened();
+        let vals = self.current_vals().as_flattened();
         for e in &self.st.val_terms {
             g[e.row as usize] += vals[e.src as usize] * e.coef;
         }
@@ -302,7 +318,7 @@ impl GaitProblem {
     /// The outputs of every point at `x` (for reports).
     pub(crate) fn outputs_at(&mut self, x: &[f64]) -> EvalResult<Vec<[f64; out::COUNT]>> {
         self.ensure_values(x)?;
-        Ok(self.vals.clone())
+        Ok(self.current_vals().to_vec())
     }
 }
 
@@ -694,7 +710,7 @@ mod tests {
                     want[e.row] += e.coef * x[e.var];
                 }
                 for e in &p.rows.terms {
-                    let v = p.vals[e.point][e.out] * e.coef;
+                    let v = p.current_vals()[e.point][e.out] * e.coef;
                     want[e.row] += if e.times_t { v * x[p.lay.idx_t] } else { v };
                 }
                 let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();

@@ -188,7 +188,7 @@ impl<'a, K: KktSolver + ?Sized> Algorithm<'a, K> {
             let theta = theta(&self.it.cres);
             let phi = self.it.barrier(self.barrier.mu());
             let found = if have_direction {
-                step.dnorm = max_abs(&self.dir.dw);
+                step.dnorm = max_abs(self.dir.dw());
                 self.search_step(p, theta, phi)
             } else {
                 None
@@ -281,7 +281,7 @@ impl<'a, K: KktSolver + ?Sized> Algorithm<'a, K> {
             self.newton.solve_refined(&self.it, self.stats).is_ok()
         };
         if solved {
-            self.dir.unpack(&self.newton.sol, &self.it, mu);
+            self.dir.unpack(&mut self.newton.sol, &self.it, mu);
         }
         solved
     }

@@ -180,18 +180,18 @@ fn probe_mu<K: KktSolver + ?Sized>(
     if newton.solve_refined(it, stats).is_err() {
         return None;
     }
-    dir.unpack(&newton.sol, it, 0.0);
-    let a_pr = Direction::max_primal_step(&dir.dw, it, 1.0);
+    dir.unpack(&mut newton.sol, it, 0.0);
+    let a_pr = Direction::max_primal_step(dir.dw(), it, 1.0);
     let a_du = dir.max_dual_step(it, 1.0);
-    let b = &it.bounds;
+    let (b, dw) = (&it.bounds, dir.dw());
     let (mut sum, mut count) = (0.0, 0usize);
     for i in 0..it.nw() {
         if b.has_lower[i] {
-            sum += (it.w[i] + a_pr * dir.dw[i] - b.lower[i]) * (it.zl[i] + a_du * dir.dzl[i]);
+            sum += (it.w[i] + a_pr * dw[i] - b.lower[i]) * (it.zl[i] + a_du * dir.dzl[i]);
             count += 1;
         }
         if b.has_upper[i] {
-            sum += (b.upper[i] - it.w[i] - a_pr * dir.dw[i]) * (it.zu[i] + a_du * dir.dzu[i]);
+            sum += (b.upper[i] - it.w[i] - a_pr * dw[i]) * (it.zu[i] + a_du * dir.dzu[i]);
             count += 1;
         }
     }

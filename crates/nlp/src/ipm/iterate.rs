@@ -374,8 +374,9 @@ impl<'a> Iterate<'a> {
 
 /// A primal-dual search direction.
 pub(crate) struct Direction {
-    pub dw: Vec<f64>,
-    pub dlam: Vec<f64>,
+    /// `(dw, dλ)`, the Newton solution itself (see [`Direction::unpack`]).
+    d: Vec<f64>,
+    nw: usize,
     pub dzl: Vec<f64>,
     pub dzu: Vec<f64>,
 }
@@ -384,21 +385,33 @@ impl Direction {
     pub(crate) fn new(lay: &Layout) -> Self {
         let (m, nw) = (lay.m, lay.nw());
         Self {
-            dw: vec![0.0; nw],
-            dlam: vec![0.0; m],
+            d: vec![0.0; nw + m],
+            nw,
             dzl: vec![0.0; nw],
             dzu: vec![0.0; nw],
         }
     }
 
-    /// Splits the Newton solution `sol = (dw, dλ)` and recovers `dz` at `mu`.
-    pub(crate) fn unpack(&mut self, sol: &[f64], it: &Iterate, mu: f64) {
-        let nw = self.dw.len();
-        self.dw.copy_from_slice(&sol[..nw]);
-        self.dlam.copy_from_slice(&sol[nw..]);
+    /// The primal step `dw`.
+    pub(crate) fn dw(&self) -> &[f64] {
+        &self.d[..self.nw]
+    }
+
+    /// The multipliers' step `dλ`.
+    pub(crate) fn dlam(&self) -> &[f64] {
+        &self.d[self.nw..]
+    }
+
+    /// Takes the Newton solution `sol = (dw, dλ)` and recovers `dz` at `mu`. The vectors are
+    /// swapped, not copied: `sol` is left holding the previous direction, which the next
+    /// solve overwrites whole.
+    pub(crate) fn unpack(&mut self, sol: &mut Vec<f64>, it: &Iterate, mu: f64) {
+        debug_assert_eq!(sol.len(), self.d.len());
+        std::mem::swap(&mut self.d, sol);
+        let nw = self.nw;
         let b = &it.bounds;
         // Every array sliced to `nw`: no bounds checks in the loop.
-        let (dw, dzl, dzu) = (&self.dw[..], &mut self.dzl[..nw], &mut self.dzu[..nw]);
+        let (dw, dzl, dzu) = (&self.d[..nw], &mut self.dzl[..nw], &mut self.dzu[..nw]);
         let (w, zl, zu) = (&it.w[..nw], &it.zl[..nw], &it.zu[..nw]);
         let (lower, upper) = (&b.lower[..nw], &b.upper[..nw]);
         let (has_lower, has_upper) = (&b.has_lower[..nw], &b.has_upper[..nw]);

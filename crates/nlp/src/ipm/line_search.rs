@@ -104,15 +104,15 @@ impl LineSearch {
     ) -> Option<Step> {
         let it = &*cx.it;
         let (nw, n, m) = (it.nw(), it.lay.n, it.lay.m);
-        let alpha_max = Direction::max_primal_step(&cx.dir.dw, it, cx.tau);
-        let gd: f64 = it.grad_phi.iter().zip(&cx.dir.dw).map(|(a, b)| a * b).sum();
+        let alpha_max = Direction::max_primal_step(cx.dir.dw(), it, cx.tau);
+        let gd: f64 = it.grad_phi.iter().zip(cx.dir.dw()).map(|(a, b)| a * b).sum();
         // Tiny steps at a nearly feasible point: accept without search (IPOPT's tiny_step_tol);
         // at an infeasible one a null step means the linearization is stuck: restore instead.
         let nearly_feasible = it.cres.iter().all(|c| c.abs() <= TINY_STEP_MAX_INFEASIBILITY);
         let tiny = nearly_feasible
             && cx
                 .dir
-                .dw
+                .dw()
                 .iter()
                 .zip(&it.w)
                 .all(|(d, w)| d.abs() <= 10.0 * f64::EPSILON * (1.0 + w.abs()));
@@ -122,7 +122,7 @@ impl LineSearch {
         loop {
             trials += 1;
             let it = &*cx.it;
-            for ((t, &w), &d) in self.w_t[..nw].iter_mut().zip(&it.w).zip(&cx.dir.dw) {
+            for ((t, &w), &d) in self.w_t[..nw].iter_mut().zip(&it.w).zip(cx.dir.dw()) {
                 *t = w + alpha * d;
             }
             self.phi_t = None;
@@ -217,7 +217,7 @@ impl LineSearch {
             let phi_t = self.barrier_keeping_logs(it, f_t, cx.mu);
             if let Some(kind) = cx.filter.test(alpha, cx.theta, cx.phi, gd, theta_t, phi_t) {
                 cx.filter.taken(kind, cx.theta, cx.phi);
-                cx.dir.unpack(&cx.newton.sol, cx.it, cx.mu);
+                cx.dir.unpack(&mut cx.newton.sol, cx.it, cx.mu);
                 // The first trial point and the corrections up to this one.
                 let trials = k + 2;
                 return self.take(p, stats, cx, f_t, a_soc, trials);
@@ -274,7 +274,7 @@ impl LineSearch {
         it.logs_ok = self.phi_t.is_some();
         it.phi = self.phi_t.take();
         it.f = f_t;
-        for (l, &d) in it.lam[..it.lay.m].iter_mut().zip(&dir.dlam) {
+        for (l, &d) in it.lam[..it.lay.m].iter_mut().zip(dir.dlam()) {
             *l += alpha * d;
         }
         let b = &it.bounds;
