@@ -659,6 +659,52 @@ mod tests {
         }
     }
 
+    /// The constraint values follow the last point asked, through both caches: after a
+    /// derivative pass at `x` they are that pass's outputs, else the value pass's, bit for bit
+    /// as in a program that saw only that point.
+    #[test]
+    fn cached_outputs_follow_the_last_point() {
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let (params, targets) = (ModelParams::default(), GaitTargets::default());
+        for (model, tr) in specs() {
+            let fresh = GaitProblem::new_unchecked(model, &tr, &params, &targets);
+            let (m, nj) = (fresh.num_constraints(), fresh.jacobian_structure().len());
+            let (x1, x2) = (test_point(&fresh, 7), test_point(&fresh, 8));
+            // `with_jacobian`: the reference program takes a derivative pass at `x` first.
+            let reference = |x: &[f64], with_jacobian: bool| {
+                let mut q = fresh.clone();
+                if with_jacobian {
+                    q.jacobian_values(x, &mut vec![0.0; nj]).unwrap();
+                }
+                let mut g = vec![0.0; m];
+                q.constraints(x, &mut g).unwrap();
+                bits(&g)
+            };
+            let mut p = fresh.clone();
+            let mut g = vec![0.0; m];
+            let mut jac = vec![0.0; nj];
+            let mut check = |p: &mut GaitProblem, x: &[f64], with_jacobian: bool, step: &str| {
+                p.constraints(x, &mut g).unwrap();
+                assert_eq!(bits(&g), reference(x, with_jacobian), "{model:?} {tr:?}: {step}");
+            };
+            p.jacobian_values(&x1, &mut jac).unwrap();
+            check(&mut p, &x1, true, "after the derivative pass");
+            check(&mut p, &x2, false, "a trial point");
+            check(&mut p, &x1, true, "back at the derivative pass's point");
+            check(&mut p, &x2, false, "the trial point again");
+            p.jacobian_values(&x2, &mut jac).unwrap();
+            check(&mut p, &x2, true, "a derivative pass at the trial point");
+            check(&mut p, &x1, false, "the first point, now without derivatives");
+            let outputs = p.outputs_at(&x2).unwrap();
+            let flat: Vec<f64> = outputs.iter().flatten().copied().collect();
+            assert_eq!(
+                bits(&flat),
+                bits(p.jac_vals.as_flattened()),
+                "{model:?} {tr:?}: outputs"
+            );
+        }
+    }
+
     /// The split term lists are the rows' terms (coefficients refreshed with the gait), a
     /// row's terms and an output's all in one list, so the constraints are bit for bit the
     /// rows' sums in the rows' order.

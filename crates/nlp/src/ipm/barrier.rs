@@ -185,13 +185,13 @@ fn probe_mu<K: KktSolver + ?Sized>(
     let a_du = dir.max_dual_step(it, 1.0);
     let (b, dw) = (&it.bounds, dir.dw());
     let (mut sum, mut count) = (0.0, 0usize);
-    for i in 0..it.nw() {
+    for (i, &d) in dw.iter().enumerate() {
         if b.has_lower[i] {
-            sum += (it.w[i] + a_pr * dw[i] - b.lower[i]) * (it.zl[i] + a_du * dir.dzl[i]);
+            sum += (it.w[i] + a_pr * d - b.lower[i]) * (it.zl[i] + a_du * dir.dzl[i]);
             count += 1;
         }
         if b.has_upper[i] {
-            sum += (b.upper[i] - it.w[i] - a_pr * dw[i]) * (it.zu[i] + a_du * dir.dzu[i]);
+            sum += (b.upper[i] - it.w[i] - a_pr * d) * (it.zu[i] + a_du * dir.dzu[i]);
             count += 1;
         }
     }
