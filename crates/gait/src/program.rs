@@ -202,8 +202,8 @@ impl GaitProblem {
         }
     }
 
-    /// The outputs made current by the last [`GaitProblem::ensure_values`] or
-    /// [`GaitProblem::ensure_jacobian`].
+    /// The outputs at the point of the last successful [`GaitProblem::ensure_values`] (every
+    /// reader calls it first).
     fn current_vals(&self) -> &[[f64; out::COUNT]] {
         if self.vals_in_jac {
             &self.jac_vals
@@ -214,9 +214,7 @@ impl GaitProblem {
 
     /// Point outputs at `x` (cached).
     fn ensure_values(&mut self, x: &[f64]) -> EvalResult {
-        if self.vals_in_jac && self.jac_ok && self.jac_x == x {
-            return Ok(());
-        }
+        // (Points compare as `f64`s, ±0 alike, as the caches always have.)
         if self.jac_ok && self.jac_x == x {
             // The derivative pass already has the values.
             self.vals_in_jac = true;
@@ -659,9 +657,10 @@ mod tests {
         }
     }
 
-    /// The constraint values follow the last point asked, through both caches: after a
-    /// derivative pass at `x` they are that pass's outputs, else the value pass's, bit for bit
-    /// as in a program that saw only that point.
+    /// The constraint values follow the last point asked, through both caches (the outputs of
+    /// the derivative pass where it ran at that point, else the value pass's), bit for bit as
+    /// in a program that saw only that point. (The two passes agree bit for bit here, so what
+    /// this checks is that no cache answers for another point.)
     #[test]
     fn cached_outputs_follow_the_last_point() {
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();

@@ -33,7 +33,8 @@ pub(crate) struct NewtonSystem<'a, K: KktSolver + ?Sized> {
     lay: &'a Layout,
     /// Right-hand side, set by [`NewtonSystem::set_rhs`] (or directly).
     pub rhs: Vec<f64>,
-    /// Solution of the last [`NewtonSystem::solve_refined`].
+    /// Solution of the last [`NewtonSystem::solve_refined`], until `Direction::unpack` swaps
+    /// it out.
     pub sol: Vec<f64>,
     res: Vec<f64>,
     cor: Vec<f64>,
