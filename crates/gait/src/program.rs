@@ -220,12 +220,11 @@ impl GaitProblem {
             self.vals_in_jac = true;
             return Ok(());
         }
+        self.vals_in_jac = false;
         // (The value pass is deterministic: values kept at `x` are those it would give.)
         if self.val_ok && self.val_x == x {
-            self.vals_in_jac = false;
             return Ok(());
         }
-        self.vals_in_jac = false;
         for p in 0..self.lay.points {
             let xp = self.lay.point(x, p);
             let v: PointVars<f64> = PointVars::of(&self.lay, xp, |x, _| x);

@@ -220,6 +220,18 @@ impl SparseLdlt {
             Kernel::Supernodal(k) => k.l_values.len(),
         })
     }
+
+    /// The analysis, once a factorization has succeeded: what a solve needs.
+    fn factorized_analysis(&mut self) -> Result<&mut Analysis, LinearSolverError> {
+        if !self.factorized {
+            return Err(LinearSolverError::NotReady(
+                "solve without a successful factorization",
+            ));
+        }
+        self.analysis
+            .as_mut()
+            .ok_or(LinearSolverError::NotReady("solve before analyze"))
+    }
 }
 
 /// The lower-triangle CSC structure of the distinct positions of a triplet list.
@@ -660,27 +672,11 @@ impl KktSolver for SparseLdlt {
     }
 
     fn solve(&mut self, rhs: &mut [f64]) -> Result<(), LinearSolverError> {
-        if !self.factorized {
-            return Err(LinearSolverError::NotReady(
-                "solve without a successful factorization",
-            ));
-        }
-        match self.analysis.as_mut() {
-            Some(analysis) => analysis.solve(rhs),
-            None => Err(LinearSolverError::NotReady("solve before analyze")),
-        }
+        self.factorized_analysis()?.solve(rhs)
     }
 
     fn solve_into(&mut self, rhs: &[f64], x: &mut [f64]) -> Result<(), LinearSolverError> {
-        if !self.factorized {
-            return Err(LinearSolverError::NotReady(
-                "solve without a successful factorization",
-            ));
-        }
-        match self.analysis.as_mut() {
-            Some(analysis) => analysis.solve_into(rhs, x),
-            None => Err(LinearSolverError::NotReady("solve before analyze")),
-        }
+        self.factorized_analysis()?.solve_into(rhs, x)
     }
 }
 
