@@ -52,6 +52,8 @@ pub struct GaitProblem {
     pub(crate) ctx: Ctx,
     pub(crate) rows: Rows,
     pub(crate) st: Structure,
+    /// A hash of the dimensions and structures ([`Problem::structure_id`]); they never change.
+    structure_id: u64,
     /// The start point (`initial_point`); the standard guess of the gait unless set otherwise.
     pub(crate) start: Vec<f64>,
     /// `start` is not yet the standard guess of the current gait (a solve that sets its own
@@ -81,6 +83,18 @@ pub struct GaitProblem {
     /// Per point and output, the weight of the output's gradient in the `(T, z)` cross terms:
     /// `Σ λ_row coef` over the terms of the output that are multiplied by `T`.
     tcross_weights: Vec<[f64; out::COUNT]>,
+}
+
+/// A hash of `n`, `m` and the structures' positions (FNV-1a over their words), so that
+/// programs of different structures practically never share an id.
+fn structure_hash(n: usize, m: usize, st: &Structure) -> u64 {
+    let (jac, hess) = (&st.jac_positions, &st.hess_positions);
+    let words = [n, m, jac.len(), hess.len()]
+        .into_iter()
+        .chain(jac.iter().chain(hess).flat_map(|&(r, c)| [r, c]));
+    words.fold(0xcbf2_9ce4_8422_2325, |h, w| {
+        (h ^ w as u64).wrapping_mul(0x0000_0100_0000_01b3)
+    })
 }
 
 impl GaitProblem {
@@ -133,6 +147,7 @@ impl GaitProblem {
         let mut rows = Rows::default();
         build_rows(&lay, &ctx, &mut rows);
         let st = Structure::new(&lay, &rows);
+        let structure_id = structure_hash(lay.n, rows.lower.len(), &st);
         let pts = lay.points;
         let n = lay.n;
         let mut me = Self {
@@ -140,6 +155,7 @@ impl GaitProblem {
             ctx,
             rows,
             st,
+            structure_id,
             start: vec![0.0; n],
             start_stale: true,
             jac_base: Vec::new(),
@@ -350,6 +366,10 @@ impl Problem for GaitProblem {
         self.st.hess_positions.clone()
     }
 
+    fn structure_id(&self) -> Option<u64> {
+        Some(self.structure_id)
+    }
+
     fn objective(&mut self, x: &[f64]) -> EvalResult<f64> {
         let (e, d) = (x[self.lay.idx_e], x[self.lay.idx_d]);
         if d <= 0.0 || !e.is_finite() || !d.is_finite() {
@@ -513,6 +533,48 @@ mod tests {
     use super::*;
     use crate::lcg::Lcg;
     use crate::{Method, Objective};
+
+    /// Programs share a structure id exactly when their structures are the same: the gait
+    /// (parameters, targets) changes neither, the model, mesh and method change both.
+    #[test]
+    fn structure_ids_follow_the_structures() {
+        let program = |model, knots, method, apex_height| {
+            let tr = Transcription {
+                knots,
+                method,
+                ..Transcription::default()
+            };
+            let targets = GaitTargets {
+                apex_height,
+                ..GaitTargets::default()
+            };
+            let params = ModelParams {
+                damping: apex_height - 0.5,
+                ..ModelParams::default()
+            };
+            GaitProblem::new_unchecked(model, &tr, &params, &targets)
+        };
+        let key = |p: &GaitProblem| (p.jacobian_structure(), p.hessian_structure(), p.num_constraints());
+        let mut programs = Vec::new();
+        for model in [Model::Aslip, Model::Aaslip] {
+            for knots in [9, 10, 30] {
+                for method in [Method::Trapezoid, Method::HermiteSimpson] {
+                    for apex in [0.9, 1.0] {
+                        programs.push(program(model, knots, method, apex));
+                    }
+                }
+            }
+        }
+        let mut set_later = program(Model::Aaslip, 10, Method::Trapezoid, 0.9);
+        set_later.set_gait_without_start(&ModelParams::default(), &GaitTargets::default());
+        programs.push(set_later);
+        for a in &programs {
+            for b in &programs {
+                let same = key(a) == key(b);
+                assert_eq!(a.structure_id() == b.structure_id(), same);
+            }
+        }
+    }
 
     fn specs() -> Vec<(Model, Transcription)> {
         let mut v = Vec::new();

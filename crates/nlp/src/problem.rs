@@ -65,6 +65,15 @@ pub trait Problem {
     /// Positions `(row, column)` with `row ≥ column` of the lower triangle of the Hessian of the
     /// Lagrangian.
     fn hessian_structure(&self) -> Vec<(usize, usize)>;
+    /// A fingerprint of the structures, for a [`Solver`](crate::Solver) that solves the
+    /// problem again and again: `Some(id)` promises that every problem answering `id` has the
+    /// same `n`, `m`, [`Problem::jacobian_structure`] and [`Problem::hessian_structure`], so
+    /// the solver reads and checks them once per `id` instead of at every solve (a hash of the
+    /// structures is a good `id`). `None`, the default: they are read at every solve. A wrong
+    /// promise gives wrong results, never memory errors.
+    fn structure_id(&self) -> Option<u64> {
+        None
+    }
     /// Objective `f(x)`.
     fn objective(&mut self, x: &[f64]) -> EvalResult<f64>;
     /// Objective gradient `∇f(x)` into `grad` (`n`).

@@ -10,6 +10,8 @@
 // Index loops over several parallel arrays read more clearly than zipped iterators here.
 #![allow(clippy::needless_range_loop)]
 
+use std::sync::Arc;
+
 use crate::{Options, Problem};
 
 /// Bounds beyond this magnitude are treated as absent (IPOPT's `nlp_lower_bound_inf`).
@@ -35,6 +37,48 @@ fn each_triplet(rows: &[usize], cols: &[usize], vals: &[f64], mut f: impl FnMut(
     }
 }
 
+/// The Jacobian's and the Hessian's triplet positions, as read from a problem and checked:
+/// Jacobian rows below `m` and columns below `n`, Hessian entries `(r, c)` with `c ≤ r < n`.
+pub(crate) struct Triplets {
+    jac_rows: Vec<usize>,
+    jac_cols: Vec<usize>,
+    hess_rows: Vec<usize>,
+    hess_cols: Vec<usize>,
+    /// `(m, n)`.
+    checked: (usize, usize),
+}
+
+impl Triplets {
+    /// Reads the structures of `p`, of `m` constraints and `n` variables, and checks them.
+    fn read<P: Problem + ?Sized>(p: &P, m: usize, n: usize) -> Result<Self, String> {
+        let (jac_rows, jac_cols): (Vec<_>, Vec<_>) = p.jacobian_structure().into_iter().unzip();
+        let (hess_rows, hess_cols): (Vec<_>, Vec<_>) = p.hessian_structure().into_iter().unzip();
+        if let Some(k) = (0..jac_rows.len()).find(|&k| jac_rows[k] >= m || jac_cols[k] >= n) {
+            return Err(format!(
+                "Jacobian entry ({}, {}) out of range",
+                jac_rows[k], jac_cols[k]
+            ));
+        }
+        if let Some(k) = (0..hess_rows.len()).find(|&k| hess_rows[k] >= n || hess_cols[k] > hess_rows[k]) {
+            return Err(format!(
+                "Hessian entry ({}, {}) is out of range or not in the lower triangle",
+                hess_rows[k], hess_cols[k]
+            ));
+        }
+        Ok(Self {
+            jac_rows,
+            jac_cols,
+            hess_rows,
+            hess_cols,
+            checked: (m, n),
+        })
+    }
+}
+
+/// The structures last read for a [`Problem::structure_id`], kept between solves.
+#[derive(Default)]
+pub(crate) struct StructureCache(Option<(u64, Arc<Triplets>)>);
+
 /// Structure of the problem in internal form.
 pub(crate) struct Layout {
     pub n: usize,
@@ -46,15 +90,11 @@ pub(crate) struct Layout {
     pub fixed: Vec<bool>,
     /// Some variable is fixed by equal bounds (its rows and columns are masked in the KKT).
     pub any_fixed: bool,
-    /// The structures, checked in [`Layout::new`] (Jacobian rows below `m` and columns below
-    /// `n`; Hessian entries `(r, c)` with `c ≤ r < n`) and never changed after: the products
-    /// below index with them unchecked.
-    jac_rows: Vec<usize>,
-    jac_cols: Vec<usize>,
-    hess_rows: Vec<usize>,
-    hess_cols: Vec<usize>,
-    /// `(m, n)` as the structures were checked against (`m` and `n` are public).
-    checked: (usize, usize),
+    /// The structures, checked and never changed after: the products below index with them
+    /// unchecked.
+    tri: Arc<Triplets>,
+    /// The problem's [`Problem::structure_id`].
+    pub structure_id: Option<u64>,
     /// Original (scaled, unrelaxed) bounds.
     pub x_lower: Vec<f64>,
     pub x_upper: Vec<f64>,
@@ -69,32 +109,32 @@ impl Layout {
 
     /// Rows of the Jacobian's triplets.
     pub(crate) fn jac_rows(&self) -> &[usize] {
-        &self.jac_rows
+        &self.tri.jac_rows
     }
 
     /// Columns of the Jacobian's triplets.
     pub(crate) fn jac_cols(&self) -> &[usize] {
-        &self.jac_cols
+        &self.tri.jac_cols
     }
 
     /// Rows of the Hessian's triplets (lower triangle).
     pub(crate) fn hess_rows(&self) -> &[usize] {
-        &self.hess_rows
+        &self.tri.hess_rows
     }
 
     /// Columns of the Hessian's triplets.
     pub(crate) fn hess_cols(&self) -> &[usize] {
-        &self.hess_cols
+        &self.tri.hess_cols
     }
 
     /// `out[c] += v λ_r` over the Jacobian's triplets `(r, c)` with values `jac`, in their
     /// order (`out` has at least `n` entries, `λ` at least `m`).
     pub(crate) fn add_jac_transpose_times(&self, jac: &[f64], lam: &[f64], out: &mut [f64]) {
-        let (m, n) = self.checked;
+        let (m, n) = self.tri.checked;
         let (lam, out) = (&lam[..m], &mut out[..n]);
-        // SAFETY: `new` checked every row below `m = lam.len()` and every column below
+        // SAFETY: `Triplets::read` checked every row below `m = lam.len()` and every column below
         // `n = out.len()`, and the private fields are not changed after.
-        each_triplet(&self.jac_rows, &self.jac_cols, jac, |r, c, v| unsafe {
+        each_triplet(&self.tri.jac_rows, &self.tri.jac_cols, jac, |r, c, v| unsafe {
             *out.get_unchecked_mut(c) += v * *lam.get_unchecked(r);
         });
     }
@@ -104,26 +144,31 @@ impl Layout {
     /// `res_r −= v sol_c`, then (off the diagonal) `res_c −= v sol_r`, in their order. `sol`
     /// and `res` have `nw + m` entries.
     pub(crate) fn subtract_kkt_times(&self, vals: &[f64], sol: &[f64], res: &mut [f64]) {
-        let ((m, n), nw) = (self.checked, self.nw());
+        let ((m, n), nw) = (self.tri.checked, self.nw());
         let dim = sol.len();
         assert!(
             res.len() == dim && n <= dim && nw + m <= dim,
             "a KKT vector of the wrong length"
         );
-        let nh = self.hess_rows.len();
-        // SAFETY (both loops): `new` checked Hessian rows and columns below `n` and Jacobian
+        let nh = self.tri.hess_rows.len();
+        // SAFETY (both loops): `Triplets::read` checked Hessian rows and columns below `n` and Jacobian
         // rows below `m` (so `nw + r < dim`) and columns below `n`, and the private fields
         // are not changed after; `n ≤ dim`, `nw + m ≤ dim`, and `sol` and `res` have `dim`
         // entries (asserted above).
-        each_triplet(&self.hess_rows, &self.hess_cols, &vals[..nh], |r, c, v| unsafe {
-            *res.get_unchecked_mut(r) -= v * *sol.get_unchecked(c);
-            if r != c {
-                *res.get_unchecked_mut(c) -= v * *sol.get_unchecked(r);
-            }
-        });
+        each_triplet(
+            &self.tri.hess_rows,
+            &self.tri.hess_cols,
+            &vals[..nh],
+            |r, c, v| unsafe {
+                *res.get_unchecked_mut(r) -= v * *sol.get_unchecked(c);
+                if r != c {
+                    *res.get_unchecked_mut(c) -= v * *sol.get_unchecked(r);
+                }
+            },
+        );
         // The Jacobian's triplets lie below the diagonal (row ≥ nw > column).
-        let vals_j = &vals[nh..nh + self.jac_rows.len()];
-        each_triplet(&self.jac_rows, &self.jac_cols, vals_j, |r, c, v| unsafe {
+        let vals_j = &vals[nh..nh + self.tri.jac_rows.len()];
+        each_triplet(&self.tri.jac_rows, &self.tri.jac_cols, vals_j, |r, c, v| unsafe {
             *res.get_unchecked_mut(nw + r) -= v * *sol.get_unchecked(c);
             *res.get_unchecked_mut(c) -= v * *sol.get_unchecked(nw + r);
         });
@@ -156,6 +201,12 @@ impl Layout {
 
     /// Reads and checks the problem's dimensions, bounds and structures.
     pub(crate) fn new<P: Problem + ?Sized>(p: &P) -> Result<Self, String> {
+        Self::with_cache(p, &mut StructureCache::default())
+    }
+
+    /// [`Layout::new`], taking the structures from `cache` if they were read for the problem's
+    /// [`Problem::structure_id`] and the same dimensions (keeping them there otherwise).
+    pub(crate) fn with_cache<P: Problem + ?Sized>(p: &P, cache: &mut StructureCache) -> Result<Self, String> {
         let n = p.num_variables();
         let m = p.num_constraints();
         let mut x_lower = vec![0.0; n];
@@ -202,20 +253,15 @@ impl Layout {
         }
         let fixed: Vec<bool> = (0..n).map(|i| x_lower[i] == x_upper[i]).collect();
         let any_fixed = fixed.iter().any(|&f| f);
-        let (jac_rows, jac_cols): (Vec<_>, Vec<_>) = p.jacobian_structure().into_iter().unzip();
-        let (hess_rows, hess_cols): (Vec<_>, Vec<_>) = p.hessian_structure().into_iter().unzip();
-        if let Some(k) = (0..jac_rows.len()).find(|&k| jac_rows[k] >= m || jac_cols[k] >= n) {
-            return Err(format!(
-                "Jacobian entry ({}, {}) out of range",
-                jac_rows[k], jac_cols[k]
-            ));
-        }
-        if let Some(k) = (0..hess_rows.len()).find(|&k| hess_rows[k] >= n || hess_cols[k] > hess_rows[k]) {
-            return Err(format!(
-                "Hessian entry ({}, {}) is out of range or not in the lower triangle",
-                hess_rows[k], hess_cols[k]
-            ));
-        }
+        let structure_id = p.structure_id();
+        let tri = match &cache.0 {
+            Some((id, tri)) if Some(*id) == structure_id && tri.checked == (m, n) => Arc::clone(tri),
+            _ => {
+                let tri = Arc::new(Triplets::read(p, m, n)?);
+                cache.0 = structure_id.map(|id| (id, Arc::clone(&tri)));
+                tri
+            }
+        };
         Ok(Self {
             n,
             m,
@@ -223,11 +269,8 @@ impl Layout {
             slack_of,
             fixed,
             any_fixed,
-            jac_rows,
-            jac_cols,
-            hess_rows,
-            hess_cols,
-            checked: (m, n),
+            tri,
+            structure_id,
             x_lower,
             x_upper,
             g_lower,
@@ -240,13 +283,13 @@ impl Layout {
     pub(crate) fn kkt_structure(&self) -> (usize, Vec<usize>, Vec<usize>) {
         let nw = self.nw();
         let dim = nw + self.m;
-        let cap = self.hess_rows.len() + self.jac_rows.len() + self.ineq.len() + dim;
+        let cap = self.tri.hess_rows.len() + self.tri.jac_rows.len() + self.ineq.len() + dim;
         let mut rows = Vec::with_capacity(cap);
         let mut cols = Vec::with_capacity(cap);
-        rows.extend_from_slice(&self.hess_rows);
-        cols.extend_from_slice(&self.hess_cols);
-        rows.extend(self.jac_rows.iter().map(|r| nw + r));
-        cols.extend_from_slice(&self.jac_cols);
+        rows.extend_from_slice(&self.tri.hess_rows);
+        cols.extend_from_slice(&self.tri.hess_cols);
+        rows.extend(self.tri.jac_rows.iter().map(|r| nw + r));
+        cols.extend_from_slice(&self.tri.jac_cols);
         for (k, &j) in self.ineq.iter().enumerate() {
             rows.push(nw + j);
             cols.push(self.n + k);

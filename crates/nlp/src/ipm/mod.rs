@@ -23,7 +23,7 @@ use std::time::Instant;
 
 use self::algorithm::{Algorithm, NoMonitor, Outcome, RunSettings};
 use self::init::InitialIterate;
-use self::layout::{unscaled_violation, Layout};
+use self::layout::{unscaled_violation, Layout, StructureCache};
 use self::resto::Restoration;
 use self::scaled::Scaled;
 use crate::kkt::{DenseBunchKaufman, KktSolver, LinearSolverError, SparseLdlt};
@@ -37,6 +37,9 @@ pub(crate) struct KktAnalysis {
     /// The analysed structure ([`Layout::kkt_structure`]).
     pub rows: Vec<usize>,
     pub cols: Vec<usize>,
+    /// The layout's [`Problem::structure_id`], `n`, `m` and inequalities the structure was
+    /// built for, if it had an id: a layout with the same has the same KKT structure.
+    source: Option<(u64, usize, usize, Vec<usize>)>,
     pub solver: Box<dyn KktSolver + Send>,
     /// The matrix was found structurally singular without the `δc` regularization (a constraint
     /// ordered before its variables), so later solves start with it instead of rediscovering it
@@ -57,9 +60,21 @@ impl KktCache {
         lay: &Layout,
         stats: &mut Statistics,
     ) -> Result<&mut KktAnalysis, LinearSolverError> {
+        let same_source = |a: &KktAnalysis| {
+            matches!((&a.source, lay.structure_id), (Some((id, n, m, ineq)), Some(this))
+                if *id == this && (*n, *m) == (lay.n, lay.m) && *ineq == lay.ineq)
+        };
+        if matches!(&self.0, Some(a) if a.kind == kind && same_source(a)) {
+            return self.0.as_mut().ok_or(LinearSolverError::NotReady("no analysis"));
+        }
         let (dim, rows, cols) = lay.kkt_structure();
+        let source = lay.structure_id.map(|id| (id, lay.n, lay.m, lay.ineq.clone()));
         let cached = matches!(&self.0, Some(a) if a.kind == kind && a.rows == rows && a.cols == cols);
-        if !cached {
+        if cached {
+            if let Some(a) = self.0.as_mut() {
+                a.source = source;
+            }
+        } else {
             self.0 = None;
             let t = Instant::now();
             let mut solver: Box<dyn KktSolver + Send> = match kind {
@@ -74,6 +89,7 @@ impl KktCache {
                 kind,
                 rows,
                 cols,
+                source,
                 solver,
                 needs_delta_c: false,
             });
@@ -89,6 +105,8 @@ impl KktCache {
 /// only `Statistics::factorizations` does, by the failed factorization the memory saves).
 pub struct Solver {
     options: Options,
+    /// The problem's structures, for a problem with a [`Problem::structure_id`].
+    structures: StructureCache,
     kkt: KktCache,
     kkt_restoration: KktCache,
 }
@@ -99,6 +117,7 @@ impl Solver {
         options.check()?;
         Ok(Self {
             options,
+            structures: StructureCache::default(),
             kkt: KktCache::default(),
             kkt_restoration: KktCache::default(),
         })
@@ -156,7 +175,7 @@ impl Solver {
         let m = problem.num_constraints();
         let mut stats = Statistics::default();
         let fail = |status: Status, stats: Statistics| failed(status, n, m, stats);
-        let mut layout = match Layout::new(&*problem) {
+        let mut layout = match Layout::with_cache(&*problem, &mut self.structures) {
             Ok(l) => l,
             Err(e) => {
                 if self.options.print_log {
