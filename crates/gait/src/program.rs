@@ -554,7 +554,10 @@ mod tests {
             };
             GaitProblem::new_unchecked(model, &tr, &params, &targets)
         };
-        let key = |p: &GaitProblem| (p.jacobian_structure(), p.hessian_structure(), p.num_constraints());
+        let key = |p: &GaitProblem| {
+            let dims = (p.num_variables(), p.num_constraints());
+            (dims, p.jacobian_structure(), p.hessian_structure())
+        };
         let mut programs = Vec::new();
         for model in [Model::Aslip, Model::Aaslip] {
             for knots in [9, 10, 30] {

@@ -68,9 +68,9 @@ pub trait Problem {
     /// A fingerprint of the structures, for a [`Solver`](crate::Solver) that solves the
     /// problem again and again: `Some(id)` promises that every problem answering `id` has the
     /// same `n`, `m`, [`Problem::jacobian_structure`] and [`Problem::hessian_structure`], so
-    /// the solver reads and checks them once per `id` instead of at every solve (a hash of the
-    /// structures is a good `id`). `None`, the default: they are read at every solve. A wrong
-    /// promise gives wrong results, never memory errors.
+    /// the solver reads and checks them once while the `id` stays the same instead of at every
+    /// solve (a hash of the structures is a good `id`). `None`, the default: they are read at
+    /// every solve. A wrong promise gives wrong results or panics, never memory errors.
     fn structure_id(&self) -> Option<u64> {
         None
     }

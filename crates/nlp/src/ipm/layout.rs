@@ -107,6 +107,11 @@ impl Layout {
         self.n + self.ineq.len()
     }
 
+    /// The triplets, shared with the structure cache.
+    pub(crate) fn triplets(&self) -> &Arc<Triplets> {
+        &self.tri
+    }
+
     /// Rows of the Jacobian's triplets.
     pub(crate) fn jac_rows(&self) -> &[usize] {
         &self.tri.jac_rows
@@ -132,8 +137,8 @@ impl Layout {
     pub(crate) fn add_jac_transpose_times(&self, jac: &[f64], lam: &[f64], out: &mut [f64]) {
         let (m, n) = self.tri.checked;
         let (lam, out) = (&lam[..m], &mut out[..n]);
-        // SAFETY: `Triplets::read` checked every row below `m = lam.len()` and every column below
-        // `n = out.len()`, and the private fields are not changed after.
+        // SAFETY: `Triplets::read` checked every row below `m = lam.len()` and every column
+        // below `n = out.len()`, and the triplets' private fields are not changed after.
         each_triplet(&self.tri.jac_rows, &self.tri.jac_cols, jac, |r, c, v| unsafe {
             *out.get_unchecked_mut(c) += v * *lam.get_unchecked(r);
         });
@@ -151,10 +156,10 @@ impl Layout {
             "a KKT vector of the wrong length"
         );
         let nh = self.tri.hess_rows.len();
-        // SAFETY (both loops): `Triplets::read` checked Hessian rows and columns below `n` and Jacobian
-        // rows below `m` (so `nw + r < dim`) and columns below `n`, and the private fields
-        // are not changed after; `n ≤ dim`, `nw + m ≤ dim`, and `sol` and `res` have `dim`
-        // entries (asserted above).
+        // SAFETY (both loops): `Triplets::read` checked Hessian rows and columns below `n`
+        // and Jacobian rows below `m` (so `nw + r < dim`) and columns below `n`, and the
+        // triplets' private fields are not changed after; `n ≤ dim`, `nw + m ≤ dim`, and `sol`
+        // and `res` have `dim` entries (asserted above).
         each_triplet(
             &self.tri.hess_rows,
             &self.tri.hess_cols,
@@ -205,7 +210,8 @@ impl Layout {
     }
 
     /// [`Layout::new`], taking the structures from `cache` if they were read for the problem's
-    /// [`Problem::structure_id`] and the same dimensions (keeping them there otherwise).
+    /// [`Problem::structure_id`] and the same dimensions, else reading them and keeping them
+    /// there under the id (a problem without one empties the cache).
     pub(crate) fn with_cache<P: Problem + ?Sized>(p: &P, cache: &mut StructureCache) -> Result<Self, String> {
         let n = p.num_variables();
         let m = p.num_constraints();

@@ -19,11 +19,12 @@ mod scaled;
 #[cfg(test)]
 mod sqrt_valley;
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use self::algorithm::{Algorithm, NoMonitor, Outcome, RunSettings};
 use self::init::InitialIterate;
-use self::layout::{unscaled_violation, Layout, StructureCache};
+use self::layout::{unscaled_violation, Layout, StructureCache, Triplets};
 use self::resto::Restoration;
 use self::scaled::Scaled;
 use crate::kkt::{DenseBunchKaufman, KktSolver, LinearSolverError, SparseLdlt};
@@ -37,9 +38,9 @@ pub(crate) struct KktAnalysis {
     /// The analysed structure ([`Layout::kkt_structure`]).
     pub rows: Vec<usize>,
     pub cols: Vec<usize>,
-    /// The layout's [`Problem::structure_id`], `n`, `m` and inequalities the structure was
-    /// built for, if it had an id: a layout with the same has the same KKT structure.
-    source: Option<(u64, usize, usize, Vec<usize>)>,
+    /// The triplets, `n`, `m` and inequalities of the layout the structure was built for, if
+    /// its triplets came from the structure cache (its problem had a [`Problem::structure_id`]).
+    source: Option<(Arc<Triplets>, usize, usize, Vec<usize>)>,
     pub solver: Box<dyn KktSolver + Send>,
     /// The matrix was found structurally singular without the `δc` regularization (a constraint
     /// ordered before its variables), so later solves start with it instead of rediscovering it
@@ -60,15 +61,20 @@ impl KktCache {
         lay: &Layout,
         stats: &mut Statistics,
     ) -> Result<&mut KktAnalysis, LinearSolverError> {
+        // The very triplets (kept alive here, so no other can take their address) with the same
+        // dimensions and inequalities give the same KKT structure.
         let same_source = |a: &KktAnalysis| {
-            matches!((&a.source, lay.structure_id), (Some((id, n, m, ineq)), Some(this))
-                if *id == this && (*n, *m) == (lay.n, lay.m) && *ineq == lay.ineq)
+            matches!(&a.source, Some((tri, n, m, ineq))
+                if Arc::ptr_eq(tri, lay.triplets()) && (*n, *m) == (lay.n, lay.m) && *ineq == lay.ineq)
         };
         if matches!(&self.0, Some(a) if a.kind == kind && same_source(a)) {
             return self.0.as_mut().ok_or(LinearSolverError::NotReady("no analysis"));
         }
         let (dim, rows, cols) = lay.kkt_structure();
-        let source = lay.structure_id.map(|id| (id, lay.n, lay.m, lay.ineq.clone()));
+        // Only triplets from the structure cache can come again.
+        let source = lay
+            .structure_id
+            .map(|_| (Arc::clone(lay.triplets()), lay.n, lay.m, lay.ineq.clone()));
         let cached = matches!(&self.0, Some(a) if a.kind == kind && a.rows == rows && a.cols == cols);
         if cached {
             if let Some(a) = self.0.as_mut() {
