@@ -114,12 +114,10 @@ pub(crate) struct Algorithm<'a, K: KktSolver + ?Sized> {
 }
 
 impl<'a, K: KktSolver + ?Sized> Algorithm<'a, K> {
-    /// Sets up the run; `kkt` must already have analysed `lay.kkt_structure()`, given as
-    /// `structure` (its rows and columns).
+    /// Sets up the run; `kkt` must already have analysed `lay.kkt_structure()`.
     pub(crate) fn new(
         lay: &'a Layout,
         kkt: &'a mut K,
-        structure: (&'a [usize], &'a [usize]),
         settings: RunSettings<'a>,
         stats: &'a mut Statistics,
     ) -> Self {
@@ -128,7 +126,7 @@ impl<'a, K: KktSolver + ?Sized> Algorithm<'a, K> {
         Self {
             it: Iterate::new(lay, bounds, o.print_log),
             dir: Direction::new(lay),
-            newton: NewtonSystem::new(kkt, structure, lay),
+            newton: NewtonSystem::new(kkt, lay),
             perturbation: PerturbationHandler::new(settings.needs_delta_c),
             barrier: BarrierUpdate::new(o, &settings.limits, settings.is_restoration),
             filter: FilterAcceptor::new(),

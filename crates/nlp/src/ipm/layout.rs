@@ -144,15 +144,16 @@ impl Layout {
         });
     }
 
-    /// `res −= K sol` over the KKT matrix's Hessian and Jacobian triplets (the first of
-    /// [`Layout::kkt_structure`]'s, whose values lead `vals`), each triplet `(r, c, v)` doing
-    /// `res_r −= v sol_c`, then (off the diagonal) `res_c −= v sol_r`, in their order. `sol`
-    /// and `res` have `nw + m` entries.
+    /// `res −= K sol` over the KKT matrix's entries in the order of
+    /// [`Layout::kkt_structure`] (its values `vals`): each triplet `(r, c, v)` of the Hessian,
+    /// the Jacobian and the slacks does `res_r −= v sol_c`, then (off the diagonal)
+    /// `res_c −= v sol_r`, and the diagonal comes last. `sol` and `res` have `nw + m` entries.
     pub(crate) fn subtract_kkt_times(&self, vals: &[f64], sol: &[f64], res: &mut [f64]) {
         let ((m, n), nw) = (self.tri.checked, self.nw());
         let dim = sol.len();
+        let (nh, nj, ns) = (self.tri.hess_rows.len(), self.tri.jac_rows.len(), self.ineq.len());
         assert!(
-            res.len() == dim && n <= dim && nw + m <= dim,
+            res.len() == dim && n <= dim && nw + m <= dim && vals.len() == nh + nj + ns + dim,
             "a KKT vector of the wrong length"
         );
         let nh = self.tri.hess_rows.len();
@@ -172,11 +173,20 @@ impl Layout {
             },
         );
         // The Jacobian's triplets lie below the diagonal (row ≥ nw > column).
-        let vals_j = &vals[nh..nh + self.tri.jac_rows.len()];
+        let vals_j = &vals[nh..nh + nj];
         each_triplet(&self.tri.jac_rows, &self.tri.jac_cols, vals_j, |r, c, v| unsafe {
             *res.get_unchecked_mut(nw + r) -= v * *sol.get_unchecked(c);
             *res.get_unchecked_mut(c) -= v * *sol.get_unchecked(nw + r);
         });
+        // Slack `k` of inequality `j` is the triplet `(nw + j, n + k)`.
+        for (k, (&j, &v)) in self.ineq.iter().zip(&vals[nh + nj..nh + nj + ns]).enumerate() {
+            let (r, c) = (nw + j, n + k);
+            res[r] -= v * sol[c];
+            res[c] -= v * sol[r];
+        }
+        for ((ri, &v), &x) in res.iter_mut().zip(&vals[nh + nj + ns..]).zip(sol) {
+            *ri -= v * x;
+        }
     }
 
     /// `c̃(w)` from `g(x)` and the slacks.
@@ -558,7 +568,7 @@ mod tests {
     }
 
     /// The unchecked triplet products are the plain ones over [`Layout::kkt_structure`], bit
-    /// for bit: random structures with repeated triplets, diagonal Hessian entries and
+    /// for bit: random structures with repeated triplets, diagonal Hessian entries, slacks and
     /// lengths that are not multiples of four (so each loop's remainder).
     #[test]
     fn triplet_products_are_the_plain_ones() {
@@ -579,10 +589,10 @@ mod tests {
             let vals: Vec<f64> = rows.iter().map(|_| rng.range(-2.0, 2.0)).collect();
             let sol: Vec<f64> = (0..dim).map(|_| rng.range(-2.0, 2.0)).collect();
             let start: Vec<f64> = (0..dim).map(|_| rng.range(-2.0, 2.0)).collect();
-            // res −= K sol over the Hessian's and the Jacobian's triplets, one by one.
+            // res −= K sol over every triplet of the structure, one by one.
             let mut want = start.clone();
             let off = lay.hess_rows().len() + lay.jac_rows().len();
-            for k in 0..off {
+            for k in 0..rows.len() {
                 let (r, c, v) = (rows[k], cols[k], vals[k]);
                 want[r] -= v * sol[c];
                 if r != c {

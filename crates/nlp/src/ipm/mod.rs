@@ -274,8 +274,7 @@ impl Solver {
             kkt: &mut self.kkt_restoration,
             start_time,
         };
-        let structure = (&analysis.rows[..], &analysis.cols[..]);
-        let result = Algorithm::new(lay, analysis.solver.as_mut(), structure, settings, &mut stats).run(
+        let result = Algorithm::new(lay, analysis.solver.as_mut(), settings, &mut stats).run(
             &mut scaled,
             &start,
             &mut NoMonitor,

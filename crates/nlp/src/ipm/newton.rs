@@ -26,10 +26,8 @@ const RESIDUAL_RATIO_SINGULAR: f64 = 1e-5;
 /// allocated in [`NewtonSystem::new`].
 pub(crate) struct NewtonSystem<'a, K: KktSolver + ?Sized> {
     kkt: &'a mut K,
-    /// The structure `kkt` analysed ([`Layout::kkt_structure`]).
-    rows: &'a [usize],
-    cols: &'a [usize],
-    /// The layout whose structure that is (its triplet products make the residual).
+    /// The layout whose [`Layout::kkt_structure`] `kkt` analysed (its products make the
+    /// residual).
     lay: &'a Layout,
     /// Right-hand side, set by [`NewtonSystem::set_rhs`] (or directly).
     pub rhs: Vec<f64>,
@@ -43,13 +41,11 @@ pub(crate) struct NewtonSystem<'a, K: KktSolver + ?Sized> {
 }
 
 impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
-    /// `kkt` must already have analysed `lay.kkt_structure()`, given as `(rows, cols)`.
-    pub(crate) fn new(kkt: &'a mut K, (rows, cols): (&'a [usize], &'a [usize]), lay: &'a Layout) -> Self {
+    /// `kkt` must already have analysed `lay.kkt_structure()`.
+    pub(crate) fn new(kkt: &'a mut K, lay: &'a Layout) -> Self {
         let dim = lay.nw() + lay.m;
         Self {
             kkt,
-            rows,
-            cols,
             lay,
             rhs: vec![0.0; dim],
             sol: vec![0.0; dim],
@@ -182,25 +178,10 @@ impl<'a, K: KktSolver + ?Sized> NewtonSystem<'a, K> {
         }
     }
 
-    /// `res = rhs − K sol` over the triplets assembled in `vals`.
+    /// `res = rhs − K sol` over the matrix assembled in `vals`.
     fn residual(&mut self, vals: &[f64]) {
-        let (res, sol) = (&mut self.res[..], &self.sol[..]);
-        res.copy_from_slice(&self.rhs);
-        // The Hessian's and the Jacobian's triplets lead the structure, then the slacks' and
-        // the whole diagonal (see `Layout::kkt_structure`).
-        self.lay.subtract_kkt_times(vals, sol, res);
-        let d0 = vals.len() - res.len();
-        // The same length for both: one bounds check per index.
-        let sol = &sol[..res.len()];
-        let d1 = self.lay.hess_rows().len() + self.lay.jac_rows().len();
-        let (rows, cols, vals_s) = (&self.rows[d1..d0], &self.cols[d1..d0], &vals[d1..d0]);
-        for ((&r, &c), &v) in rows.iter().zip(cols).zip(vals_s) {
-            res[r] -= v * sol[c];
-            res[c] -= v * sol[r];
-        }
-        for ((ri, &v), &x) in res.iter_mut().zip(&vals[d0..]).zip(sol.iter()) {
-            *ri -= v * x;
-        }
+        self.res.copy_from_slice(&self.rhs);
+        self.lay.subtract_kkt_times(vals, &self.sol, &mut self.res);
     }
 
     /// Solves `K sol = rhs` with iterative refinement against the matrix assembled at `it`,
@@ -300,12 +281,11 @@ mod tests {
     #[test]
     fn a_nan_solution_is_refused() {
         let lay = Layout::new(&SqrtValley { x0: 4.0 }).unwrap();
-        let (_, rows, cols) = lay.kkt_structure();
         // The Hessian's (0, 0) and the diagonal: `K = [2]`.
         let vals = [1.5, 0.5];
         for nan in [false, true] {
             let mut k = OneByOne { k: 2.0, nan };
-            let mut sys = NewtonSystem::new(&mut k, (&rows, &cols), &lay);
+            let mut sys = NewtonSystem::new(&mut k, &lay);
             sys.rhs[0] = 3.0;
             let r = sys.solve_refined_inner(&vals);
             if nan {

@@ -260,14 +260,7 @@ impl Restoration<'_> {
             g: vec![0.0; m],
             c: vec![0.0; m],
         };
-        let structure = (&analysis.rows[..], &analysis.cols[..]);
-        let algorithm = Algorithm::new(
-            &lay_r,
-            analysis.solver.as_mut(),
-            structure,
-            settings,
-            &mut *req.stats,
-        );
+        let algorithm = Algorithm::new(&lay_r, analysis.solver.as_mut(), settings, &mut *req.stats);
         let mut no_nested =
             |_: &mut RestorationRequest<'_, RestorationProblem<'_, P>>| RestorationReply::Failed {
                 status: Status::RestorationFailed,
