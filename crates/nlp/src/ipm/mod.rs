@@ -50,7 +50,12 @@ pub(crate) struct KktAnalysis {
 
 /// The analysis of a KKT structure kept between solves, if any.
 #[derive(Default)]
-pub(crate) struct KktCache(Option<KktAnalysis>);
+pub(crate) struct KktCache {
+    analysis: Option<KktAnalysis>,
+    /// How many times [`KktCache::prepare`] built a KKT structure (to compare or analyse it).
+    #[cfg(test)]
+    structures_built: usize,
+}
 
 impl KktCache {
     /// A solver of `kind` that has analysed the KKT structure of `lay`: the cached one if it
@@ -67,21 +72,28 @@ impl KktCache {
             matches!(&a.source, Some((tri, n, m, ineq))
                 if Arc::ptr_eq(tri, lay.triplets()) && (*n, *m) == (lay.n, lay.m) && *ineq == lay.ineq)
         };
-        if matches!(&self.0, Some(a) if a.kind == kind && same_source(a)) {
-            return self.0.as_mut().ok_or(LinearSolverError::NotReady("no analysis"));
+        if matches!(&self.analysis, Some(a) if a.kind == kind && same_source(a)) {
+            return self
+                .analysis
+                .as_mut()
+                .ok_or(LinearSolverError::NotReady("no analysis"));
         }
         let (dim, rows, cols) = lay.kkt_structure();
+        #[cfg(test)]
+        {
+            self.structures_built += 1;
+        }
         // Only triplets from the structure cache can come again.
         let source = lay
             .structure_id
             .map(|_| (Arc::clone(lay.triplets()), lay.n, lay.m, lay.ineq.clone()));
-        let cached = matches!(&self.0, Some(a) if a.kind == kind && a.rows == rows && a.cols == cols);
+        let cached = matches!(&self.analysis, Some(a) if a.kind == kind && a.rows == rows && a.cols == cols);
         if cached {
-            if let Some(a) = self.0.as_mut() {
+            if let Some(a) = self.analysis.as_mut() {
                 a.source = source;
             }
         } else {
-            self.0 = None;
+            self.analysis = None;
             let t = Instant::now();
             let mut solver: Box<dyn KktSolver + Send> = match kind {
                 LinearSolverKind::SparseLdltPivoting => Box::new(SparseLdlt::default()),
@@ -91,7 +103,7 @@ impl KktCache {
             let analysed = solver.analyze(dim, &rows, &cols);
             stats.factor_seconds += t.elapsed().as_secs_f64();
             analysed?;
-            self.0 = Some(KktAnalysis {
+            self.analysis = Some(KktAnalysis {
                 kind,
                 rows,
                 cols,
@@ -100,7 +112,9 @@ impl KktCache {
                 needs_delta_c: false,
             });
         }
-        self.0.as_mut().ok_or(LinearSolverError::NotReady("no analysis"))
+        self.analysis
+            .as_mut()
+            .ok_or(LinearSolverError::NotReady("no analysis"))
     }
 }
 
@@ -427,7 +441,108 @@ pub fn all_finite(v: &[f64]) -> bool {
 
 #[cfg(test)]
 mod tests {
-    use super::{all_finite, max_abs};
+    use super::layout::{Layout, StructureCache};
+    use super::{all_finite, max_abs, KktCache};
+    use crate::{EvalResult, LinearSolverKind, Problem, Statistics};
+
+    /// `min x₀² + x₁²` subject to `0 ≤ x₀ + x₁ ≤ upper` (an equality when `upper` is 0), with
+    /// the structure id `id`.
+    struct Pair {
+        id: Option<u64>,
+        upper: f64,
+    }
+
+    impl Problem for Pair {
+        fn num_variables(&self) -> usize {
+            2
+        }
+        fn num_constraints(&self) -> usize {
+            1
+        }
+        fn bounds(&self, xl: &mut [f64], xu: &mut [f64], gl: &mut [f64], gu: &mut [f64]) {
+            xl.fill(-10.0);
+            xu.fill(10.0);
+            (gl[0], gu[0]) = (0.0, self.upper);
+        }
+        fn initial_point(&self, x: &mut [f64]) {
+            x.fill(1.0);
+        }
+        fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+            vec![(0, 0), (0, 1)]
+        }
+        fn hessian_structure(&self) -> Vec<(usize, usize)> {
+            vec![(0, 0), (1, 1)]
+        }
+        fn structure_id(&self) -> Option<u64> {
+            self.id
+        }
+        fn objective(&mut self, x: &[f64]) -> EvalResult<f64> {
+            Ok(x[0] * x[0] + x[1] * x[1])
+        }
+        fn gradient(&mut self, x: &[f64], g: &mut [f64]) -> EvalResult {
+            (g[0], g[1]) = (2.0 * x[0], 2.0 * x[1]);
+            Ok(())
+        }
+        fn constraints(&mut self, x: &[f64], g: &mut [f64]) -> EvalResult {
+            g[0] = x[0] + x[1];
+            Ok(())
+        }
+        fn jacobian_values(&mut self, _: &[f64], v: &mut [f64]) -> EvalResult {
+            v.fill(1.0);
+            Ok(())
+        }
+        fn hessian_values(&mut self, _: &[f64], s: f64, _: &[f64], h: &mut [f64]) -> EvalResult {
+            h.fill(2.0 * s);
+            Ok(())
+        }
+    }
+
+    /// The KKT cache skips building the KKT structure exactly when the layout's triplets are
+    /// the very ones of its analysis (a problem with a structure id, read once into the
+    /// structure cache) with the same dimensions and inequalities; otherwise it builds the
+    /// structure and compares it, and reuses the analysis only if it is the same.
+    #[test]
+    fn the_kkt_structure_is_built_only_when_it_may_differ() {
+        let kind = LinearSolverKind::SparseLdltPivoting;
+        let mut stats = Statistics::default();
+        let mut prepare = |kkt: &mut KktCache, structures: &mut StructureCache, p: &Pair| {
+            let lay = Layout::with_cache(p, structures).unwrap();
+            let a = kkt.prepare(kind, &lay, &mut stats).unwrap();
+            std::ptr::addr_of!(*a.solver) as *const u8 as usize
+        };
+        let (inequality, equality) = (1.0, 0.0);
+        // With an id: built once, then skipped; the same analysis throughout.
+        let (mut kkt, mut structures) = (KktCache::default(), StructureCache::default());
+        let p = Pair {
+            id: Some(7),
+            upper: inequality,
+        };
+        let first = prepare(&mut kkt, &mut structures, &p);
+        for _ in 0..3 {
+            assert_eq!(prepare(&mut kkt, &mut structures, &p), first);
+        }
+        assert_eq!(kkt.structures_built, 1);
+        // The inequality made an equality under the same id: one slack fewer, a new analysis.
+        let q = Pair {
+            id: Some(7),
+            upper: equality,
+        };
+        prepare(&mut kkt, &mut structures, &q);
+        assert_eq!(kkt.structures_built, 2);
+        prepare(&mut kkt, &mut structures, &q);
+        assert_eq!(kkt.structures_built, 2);
+        // Without an id: built (and compared) every time, the analysis still reused.
+        let (mut kkt, mut structures) = (KktCache::default(), StructureCache::default());
+        let p = Pair {
+            id: None,
+            upper: inequality,
+        };
+        let first = prepare(&mut kkt, &mut structures, &p);
+        for _ in 0..3 {
+            assert_eq!(prepare(&mut kkt, &mut structures, &p), first);
+        }
+        assert_eq!(kkt.structures_built, 4);
+    }
 
     #[test]
     fn all_finite_finds_any_infinity_or_nan() {
