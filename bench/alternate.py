@@ -25,10 +25,13 @@ import sys
 def run(binary, model, reps, warm):
     env = dict(os.environ, REPS=str(reps), WARM="1" if warm else "0")
     args = [binary] + (["aaslip"] if model == "aaslip" else [])
-    out = subprocess.run(args, env=env, capture_output=True, text=True, check=False)
+    try:
+        out = subprocess.run(args, env=env, capture_output=True, text=True, check=False, timeout=600)
+    except subprocess.TimeoutExpired:
+        sys.exit(f"{binary} {model}: no answer within 600 s")
     m = re.search(r"([0-9.]+) ms per", out.stdout)
-    if out.returncode != 0 or m is None:
-        sys.exit(f"{binary} {model}: no time in its output (exit {out.returncode}): {out.stderr.strip()}")
+    if out.returncode != 0 or m is None or float(m.group(1)) <= 0.0:
+        sys.exit(f"{binary} {model}: no positive time in its output (exit {out.returncode}): {out.stderr.strip()}")
     return float(m.group(1))
 
 
@@ -41,7 +44,7 @@ def main():
     ap.add_argument("--cold", action="store_true", help="cold solves of the default gait")
     opts = ap.parse_args()
     for path in (opts.a, opts.b):
-        if not os.access(path, os.X_OK):
+        if not (os.path.isfile(path) and os.access(path, os.X_OK)):
             sys.exit(f"{path}: not an executable")
     if opts.rounds < 1 or opts.reps < 1:
         sys.exit("--rounds and --reps must be positive")

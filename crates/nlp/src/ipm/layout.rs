@@ -156,8 +156,7 @@ impl Layout {
             res.len() == dim && n <= dim && nw + m <= dim && vals.len() == nh + nj + ns + dim,
             "a KKT vector of the wrong length"
         );
-        let nh = self.tri.hess_rows.len();
-        // SAFETY (both loops): `Triplets::read` checked Hessian rows and columns below `n`
+        // SAFETY (the two unchecked loops): `Triplets::read` checked Hessian rows and columns below `n`
         // and Jacobian rows below `m` (so `nw + r < dim`) and columns below `n`, and the
         // triplets' private fields are not changed after; `n ≤ dim`, `nw + m ≤ dim`, and `sol`
         // and `res` have `dim` entries (asserted above).

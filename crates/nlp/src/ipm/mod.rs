@@ -36,8 +36,8 @@ use crate::{
 pub(crate) struct KktAnalysis {
     kind: LinearSolverKind,
     /// The analysed structure ([`Layout::kkt_structure`]).
-    pub rows: Vec<usize>,
-    pub cols: Vec<usize>,
+    rows: Vec<usize>,
+    cols: Vec<usize>,
     /// The triplets, `n`, `m` and inequalities of the layout the structure was built for, if
     /// its triplets came from the structure cache (its problem had a [`Problem::structure_id`]).
     source: Option<(Arc<Triplets>, usize, usize, Vec<usize>)>,
@@ -52,9 +52,12 @@ pub(crate) struct KktAnalysis {
 #[derive(Default)]
 pub(crate) struct KktCache {
     analysis: Option<KktAnalysis>,
-    /// How many times [`KktCache::prepare`] built a KKT structure (to compare or analyse it).
+    /// How many times [`KktCache::prepare`] built a KKT structure (to compare or analyse it),
+    /// and analysed one.
     #[cfg(test)]
     structures_built: usize,
+    #[cfg(test)]
+    analyses: usize,
 }
 
 impl KktCache {
@@ -101,6 +104,10 @@ impl KktCache {
                 LinearSolverKind::DenseBunchKaufman => Box::new(DenseBunchKaufman::default()),
             };
             let analysed = solver.analyze(dim, &rows, &cols);
+            #[cfg(test)]
+            {
+                self.analyses += 1;
+            }
             stats.factor_seconds += t.elapsed().as_secs_f64();
             analysed?;
             self.analysis = Some(KktAnalysis {
@@ -507,41 +514,37 @@ mod tests {
         let mut stats = Statistics::default();
         let mut prepare = |kkt: &mut KktCache, structures: &mut StructureCache, p: &Pair| {
             let lay = Layout::with_cache(p, structures).unwrap();
-            let a = kkt.prepare(kind, &lay, &mut stats).unwrap();
-            std::ptr::addr_of!(*a.solver) as *const u8 as usize
+            kkt.prepare(kind, &lay, &mut stats).unwrap();
+            (kkt.structures_built, kkt.analyses)
         };
         let (inequality, equality) = (1.0, 0.0);
-        // With an id: built once, then skipped; the same analysis throughout.
+        // Counts: (structures built, analyses).
+        // With an id: built and analysed once, then skipped.
         let (mut kkt, mut structures) = (KktCache::default(), StructureCache::default());
         let p = Pair {
             id: Some(7),
             upper: inequality,
         };
-        let first = prepare(&mut kkt, &mut structures, &p);
-        for _ in 0..3 {
-            assert_eq!(prepare(&mut kkt, &mut structures, &p), first);
+        for _ in 0..4 {
+            assert_eq!(prepare(&mut kkt, &mut structures, &p), (1, 1));
         }
-        assert_eq!(kkt.structures_built, 1);
         // The inequality made an equality under the same id: one slack fewer, a new analysis.
         let q = Pair {
             id: Some(7),
             upper: equality,
         };
-        prepare(&mut kkt, &mut structures, &q);
-        assert_eq!(kkt.structures_built, 2);
-        prepare(&mut kkt, &mut structures, &q);
-        assert_eq!(kkt.structures_built, 2);
-        // Without an id: built (and compared) every time, the analysis still reused.
+        for _ in 0..2 {
+            assert_eq!(prepare(&mut kkt, &mut structures, &q), (2, 2));
+        }
+        // Without an id: built (and compared) every time, the analysis reused.
         let (mut kkt, mut structures) = (KktCache::default(), StructureCache::default());
         let p = Pair {
             id: None,
             upper: inequality,
         };
-        let first = prepare(&mut kkt, &mut structures, &p);
-        for _ in 0..3 {
-            assert_eq!(prepare(&mut kkt, &mut structures, &p), first);
+        for k in 1..=4 {
+            assert_eq!(prepare(&mut kkt, &mut structures, &p), (k, 1));
         }
-        assert_eq!(kkt.structures_built, 4);
     }
 
     #[test]
