@@ -30,9 +30,10 @@ def run(binary, model, reps, warm):
     except subprocess.TimeoutExpired:
         sys.exit(f"{binary} {model}: no answer within 600 s")
     m = re.search(r"([0-9.]+) ms per", out.stdout)
-    if out.returncode != 0 or m is None or float(m.group(1)) <= 0.0:
+    ms = float(m.group(1)) if m else 0.0
+    if out.returncode != 0 or ms <= 0.0:
         sys.exit(f"{binary} {model}: no positive time in its output (exit {out.returncode}): {out.stderr.strip()}")
-    return float(m.group(1))
+    return ms
 
 
 def main():

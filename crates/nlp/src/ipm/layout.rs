@@ -156,10 +156,10 @@ impl Layout {
             res.len() == dim && n <= dim && nw + m <= dim && vals.len() == nh + nj + ns + dim,
             "a KKT vector of the wrong length"
         );
-        // SAFETY (the two unchecked loops): `Triplets::read` checked Hessian rows and columns below `n`
-        // and Jacobian rows below `m` (so `nw + r < dim`) and columns below `n`, and the
-        // triplets' private fields are not changed after; `n ≤ dim`, `nw + m ≤ dim`, and `sol`
-        // and `res` have `dim` entries (asserted above).
+        // SAFETY (the two unchecked loops): `Triplets::read` checked Hessian rows and columns
+        // below `n` and Jacobian rows below `m` (so `nw + r < dim`) and columns below `n`, and
+        // the triplets' private fields are not changed after; `n ≤ dim`, `nw + m ≤ dim`, and
+        // `sol` and `res` have `dim` entries (asserted above).
         each_triplet(
             &self.tri.hess_rows,
             &self.tri.hess_cols,
